@@ -1,0 +1,130 @@
+"""Evaluation backends: the compiled extension, and an in-process CasADi fallback.
+
+Both expose the same two calls:
+
+``rollout(variant, x, exo, p, hold, hold_every, n_steps, h, step0, record_every,
+rec_x, rec_y, theta_limit, det_threshold, det_sign_change, det_prev)``
+    advance up to ``n_steps`` RK4 steps, updating ``x``, ``hold`` and
+    ``det_prev`` in place and writing recorded rows into ``rec_x``, ``rec_y``;
+    returns ``(steps_done, event_code, n_recorded)``.
+``evaluate(variant, kind, inputs, outputs)``
+    call one generated function (``kind`` in ``manifest.KIND_INDEX``) once.
+
+:class:`CasadiBackend` is the reference the compiled loop is tested against:
+it evaluates the very same CasADi Functions (built from ``derivation``) one
+step at a time, with the same event rules as the C loop in ``_core.c``.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from functools import lru_cache
+
+import numpy as np
+
+from . import manifest
+
+#: Event codes returned by rollout (same numbers as in _core.c).
+EV_NONE, EV_NONFINITE, EV_THETA, EV_DET = 0, 1, 2, 3
+
+
+class CompiledBackend:
+    """The C extension ``auvsim._core`` (GIL released during rollouts)."""
+
+    name = "compiled"
+
+    def __init__(self):
+        from . import _core  # noqa: PLC0415  (import error handled by get_backend)
+
+        self._core = _core
+        if tuple(_core.variants()) != manifest.variant_names():
+            raise ImportError(
+                f"compiled variants {_core.variants()} differ from the manifest's "
+                f"{manifest.variant_names()}: reinstall auvsim"
+            )
+        self.rollout = _core.rollout
+        self.evaluate = _core.evaluate
+
+
+@lru_cache(maxsize=None)
+def _casadi_functions(variant_index):
+    from derivation.closed_loop import FUNCTION_KINDS, build_functions  # noqa: PLC0415
+    from derivation.controller import LawOptions  # noqa: PLC0415
+
+    name = manifest.variant_names()[variant_index]
+    options = manifest.load()["variants"][name]["options"]
+    functions = build_functions(name, LawOptions(**options))
+    return tuple(functions[k] for k in FUNCTION_KINDS)
+
+
+class CasadiBackend:
+    """The same CasADi Functions, evaluated in-process once per step (slow)."""
+
+    name = "casadi"
+
+    def evaluate(self, variant, kind, inputs, outputs):
+        f = _casadi_functions(variant)[kind]
+        results = f.call([np.asarray(a, dtype=float).ravel() for a in inputs])
+        for out, res in zip(outputs, results):
+            np.asarray(out).reshape(-1)[:] = np.asarray(res, dtype=float).ravel()
+
+    def rollout(self, variant, x, exo, p, hold, hold_every, n_steps, h, step0, record_every,
+                rec_x, rec_y, theta_limit, det_threshold, det_sign_change, det_prev):
+        _, step, control, outputs = _casadi_functions(variant)
+        nexo = len(manifest.EXO_NAMES)
+        exo = np.asarray(exo).reshape(-1, nexo)
+        theta_index = manifest.STATE_NAMES.index("theta")
+        n_rec, capacity = 0, min(len(rec_x), len(rec_y))
+        for i in range(n_steps):
+            e0, e1, e2 = exo[2 * i], exo[2 * i + 1], exo[2 * i + 2]
+            k = step0 + i
+            if hold_every > 0 and k % hold_every == 0:
+                y = np.asarray(control(x, e0, p)).ravel()
+                hold[:] = (1.0, y[3], y[4], y[5])
+            if k % record_every == 0 and n_rec < capacity:
+                rec_x[n_rec] = x
+                rec_y[n_rec] = np.asarray(outputs(x, e0, p, hold)).ravel()
+                n_rec += 1
+            x_next, aux = step(x, e0, e1, e2, p, hold, h)
+            x_next = np.asarray(x_next).ravel()
+            det = float(aux[0])
+            if math.isnan(det):
+                return i, EV_NONFINITE, n_rec
+            if abs(det) < det_threshold or (det_sign_change and det_prev[0] * det < 0.0):
+                det_prev[0] = det
+                return i, EV_DET, n_rec
+            det_prev[0] = det
+            if not np.all(np.isfinite(x_next)):
+                return i, EV_NONFINITE, n_rec
+            x[:] = x_next
+            if abs(x[theta_index]) >= theta_limit:
+                return i + 1, EV_THETA, n_rec
+        return n_steps, EV_NONE, n_rec
+
+
+_BACKENDS = {"compiled": CompiledBackend, "casadi": CasadiBackend}
+
+
+@lru_cache(maxsize=None)
+def get_backend(name="auto"):
+    """Return a backend by name: "compiled", "casadi", or "auto".
+
+    "auto" takes the compiled extension and falls back, with a warning, to the
+    in-process CasADi evaluation (the same functions, about 100 times slower).
+    """
+    if name == "auto":
+        try:
+            return CompiledBackend()
+        except ImportError as exc:
+            warnings.warn(
+                f"auvsim's compiled extension cannot be used ({exc}); falling back to "
+                "in-process CasADi evaluation of the same functions, which is much slower. "
+                "Reinstall with `pip install .` on a machine with a C compiler.",
+                RuntimeWarning,
+                stacklevel=2,
+            )
+            return CasadiBackend()
+    if name not in _BACKENDS:
+        raise ValueError(f"unknown backend {name!r}; allowed: auto, {', '.join(_BACKENDS)}")
+    return _BACKENDS[name]()

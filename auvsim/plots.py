@@ -1,0 +1,135 @@
+"""Figures of one run: paths against the reference, errors, velocities, inputs."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from . import results  # noqa: E402
+
+DPI = 130
+
+
+def _title(ds, what):
+    event = results.event_of(ds)
+    status = "completed" if event is None else f"ended by {event['name']} at t = {event['time']:.2f} s"
+    return f"{what}: {ds.attrs['scenario']} ({ds.attrs['variant']}), {status}"
+
+
+def _mark_corners(ax, corners, t_end):
+    for label, t in corners:
+        if t <= t_end:
+            ax.axvline(t, color="0.75", lw=0.8, zorder=0)
+            ax.text(t, 1.0, f" {label}", transform=ax.get_xaxis_transform(), va="top", fontsize=7, color="0.4")
+
+
+def _reference_curve(scenario, ds):
+    t = np.linspace(scenario.integrator.t_start, scenario.integrator.t_final, 4001)
+    return scenario.reference.position(t)
+
+
+def path_figures(ds, scenario):
+    """3-D path, XY and XZ projections against the reference."""
+    ref = _reference_curve(scenario, ds)
+    x, y, z = ds["x"].values, ds["y"].values, ds["z"].values
+    figs = {}
+
+    fig = plt.figure(figsize=(8, 6.5))
+    ax = fig.add_subplot(projection="3d")
+    ax.plot(ref[:, 0], ref[:, 1], ref[:, 2], "--", color="tab:red", lw=1, label="reference")
+    ax.plot(x, y, z, color="tab:blue", lw=1.2, label="AUV")
+    ax.scatter([x[0]], [y[0]], [z[0]], color="k", s=12, label="start")
+    ax.set_xlabel("x (north) [m]")
+    ax.set_ylabel("y (east) [m]")
+    ax.set_zlabel("z (depth) [m]")
+    ax.invert_zaxis()
+    ax.legend(loc="upper left")
+    ax.set_title(_title(ds, "3-D path"), fontsize=9)
+    figs["path_3d"] = fig
+
+    for name, (i, j), labels in (("path_xy", (1, 0), ("y (east) [m]", "x (north) [m]")),
+                                 ("path_xz", (0, 2), ("x (north) [m]", "z (depth) [m]"))):
+        fig, ax = plt.subplots(figsize=(7, 6))
+        data = np.column_stack([x, y, z])
+        ax.plot(ref[:, i], ref[:, j], "--", color="tab:red", lw=1, label="reference")
+        ax.plot(data[:, i], data[:, j], color="tab:blue", lw=1.2, label="AUV")
+        ax.plot(data[0, i], data[0, j], "ko", ms=4, label="start")
+        for label, t in scenario.reference.corners:
+            pc = scenario.reference.position([t])[0]
+            ax.annotate(label, (pc[i], pc[j]), fontsize=8, color="0.3", xytext=(4, 4), textcoords="offset points")
+        ax.set_xlabel(labels[0])
+        ax.set_ylabel(labels[1])
+        if name == "path_xz":
+            ax.invert_yaxis()
+        else:
+            ax.set_aspect("equal", adjustable="datalim")
+        ax.grid(alpha=0.3)
+        ax.legend()
+        ax.set_title(_title(ds, "XY projection" if name == "path_xy" else "XZ projection"), fontsize=9)
+        figs[name] = fig
+    return figs
+
+
+def _series(ds, scenario, name, panels, title):
+    """One figure of stacked time-series panels: [(ylabel, [(var, label, scale)])]."""
+    t = ds["time"].values
+    fig, axes = plt.subplots(len(panels), 1, figsize=(9, 2.3 * len(panels) + 0.6), sharex=True, squeeze=False)
+    for ax, (ylabel, curves) in zip(axes[:, 0], panels):
+        for var, label, scale, style in curves:
+            ax.plot(t, ds[var].values * scale, style, lw=1, label=label)
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+        ax.legend(loc="upper right", fontsize=8, ncols=min(3, len(curves)))
+        _mark_corners(ax, scenario.reference.corners, t[-1])
+    axes[-1, 0].set_xlabel("time [s]")
+    axes[0, 0].set_title(_title(ds, title), fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def time_figures(ds, scenario):
+    deg = 180.0 / math.pi
+    figs = {}
+    figs["errors"] = _series(ds, scenario, "errors", [
+        ("E [m]", [("E", "E", 1.0, "-")]),
+        ("position error [m]", [("e_x", "e_x", 1.0, "-"), ("e_y", "e_y", 1.0, "-"), ("e_z", "e_z", 1.0, "-")]),
+        ("attitude error [deg]", [("e_theta", "e_theta", deg, "-"), ("e_psi", "e_psi (wrapped)", deg, "-")]),
+    ], "Position and attitude errors")
+    figs["velocities"] = _series(ds, scenario, "velocities", [
+        ("linear [m/s]", [("u", "u", 1.0, "-"), ("v", "v", 1.0, "-"), ("w", "w", 1.0, "-")]),
+        ("angular [rad/s]", [("q", "q", 1.0, "-"), ("r", "r", 1.0, "-")]),
+    ], "Velocities")
+    panels = []
+    for axis, unit in (("u", "N"), ("q", "N m"), ("r", "N m")):
+        panels.append((f"tau_{axis} [{unit}]", [(f"tau_{axis}_cmd", "commanded", 1.0, "-"),
+                                                 (f"tau_{axis}", "applied", 1.0, "--")]))
+    fig = _series(ds, scenario, "inputs", panels, "Control inputs")
+    for ax, limit in zip(fig.axes, scenario.limits.tau_max):
+        if math.isfinite(limit):
+            for sign in (1, -1):
+                ax.axhline(sign * limit, color="tab:red", lw=0.8, ls=":")
+    figs["inputs"] = fig
+    figs["regulation"] = _series(ds, scenario, "regulation", [
+        (f"e_{a}, S_{a} [{u}]", [(f"e_{a}", f"e_{a}", 1.0, "-"), (f"S_{a}", f"S_{a}", 1.0, "--")])
+        for a, u in (("u", "m/s"), ("q", "rad/s"), ("r", "rad/s"))
+    ] + [("det(I - G)", [("decoupling_det", "det(I - G)", 1.0, "-")])], "Velocity errors, regulator outputs, det(I - G)")
+    return figs
+
+
+def write_figures(ds, scenario, outdir):
+    """Write every figure as PNG into ``outdir``; return the paths."""
+    outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for name, fig in {**path_figures(ds, scenario), **time_figures(ds, scenario)}.items():
+        path = outdir / f"{name}.png"
+        fig.savefig(path, dpi=DPI)
+        plt.close(fig)
+        paths.append(path)
+    return paths

@@ -1,0 +1,186 @@
+"""Reference trajectories and their jets p_d, p_d', p_d'', p_d''' (SPEC section 3).
+
+Every reference maps an array of times to an ``(n, 12)`` array, the jet in the
+order of ``derivation.layout.JET_NAMES``, evaluated in NumPy a chunk at a time
+so that the generated code never needs regeneration for a new trajectory.
+At a corner the jet is the one-sided jet of the piece that starts there.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+JET_SIZE = 12
+
+
+class Reference:
+    """Base class.  Subclasses implement :meth:`jet`."""
+
+    #: (label, time) of the corners (switching points) of the reference.
+    corners: tuple = ()
+
+    def jet(self, t):
+        """Return the ``(len(t), 12)`` jet at the times ``t``."""
+        raise NotImplementedError
+
+    def position(self, t):
+        return self.jet(np.atleast_1d(np.asarray(t, dtype=float)))[:, 0:3]
+
+    def min_horizontal_speed(self, t0, t1, n=4001):
+        """Smallest v_t = sqrt(xd'^2 + yd'^2) on a grid of [t0, t1] and at the corners.
+
+        Returns (v_t_min, t_at_min).  The control law divides by v_t (Eq. 23).
+        """
+        grid = np.linspace(t0, t1, n)
+        extra = [t for _, t in self.corners if t0 <= t <= t1]
+        t = np.concatenate([grid, extra]) if extra else grid
+        j = self.jet(t)
+        v_t = np.hypot(j[:, 3], j[:, 4])
+        i = int(np.argmin(v_t))
+        return float(v_t[i]), float(t[i])
+
+
+@dataclass(frozen=True)
+class Helix(Reference):
+    """x = xc + R sin(w t + phase), y = yc + R cos(w t + phase), z = z0 + climb t.
+
+    The paper's spiral dive (Section 5) is Helix(R=100, w=0.01, climb=0.1).
+    """
+
+    center: tuple = (0.0, 0.0)
+    radius: float = 100.0
+    omega: float = 0.01
+    climb: float = 0.1
+    z0: float = 0.0
+    phase: float = 0.0
+    corners: tuple = ()
+
+    def jet(self, t):
+        t = np.asarray(t, dtype=float)
+        a = self.omega * t + self.phase
+        s, c = np.sin(a), np.cos(a)
+        R, w = self.radius, self.omega
+        out = np.zeros((t.size, JET_SIZE))
+        out[:, 0], out[:, 1], out[:, 2] = self.center[0] + R * s, self.center[1] + R * c, self.z0 + self.climb * t
+        out[:, 3], out[:, 4], out[:, 5] = R * w * c, -R * w * s, self.climb
+        out[:, 6], out[:, 7] = -R * w**2 * s, -R * w**2 * c
+        out[:, 9], out[:, 10] = -R * w**3 * c, R * w**3 * s
+        return out
+
+
+@dataclass(frozen=True)
+class Waypoints(Reference):
+    """A polyline through ``points`` at constant ``speed`` from ``t_start``.
+
+    Each interior point is a corner.  Before the first and after the last
+    point the first and last segments are extended at the same speed, so
+    the speed never drops to zero.
+    """
+
+    points: tuple = ()
+    speed: float = 1.0
+    t_start: float = 0.0
+    labels: tuple = ()
+    corners: tuple = field(init=False, default=())
+
+    def __post_init__(self):
+        pts = np.asarray(self.points, dtype=float)
+        if pts.ndim != 2 or pts.shape[1] != 3 or len(pts) < 2:
+            raise ValueError("waypoints need at least two points of 3 coordinates")
+        lengths = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+        if np.any(lengths <= 0):
+            raise ValueError("consecutive waypoints must differ")
+        times = self.t_start + np.concatenate([[0.0], np.cumsum(lengths) / self.speed])
+        labels = self.labels or tuple(f"p{i}" for i in range(len(pts)))
+        object.__setattr__(self, "_pts", pts)
+        object.__setattr__(self, "_times", times)
+        object.__setattr__(self, "_dirs", np.diff(pts, axis=0) / lengths[:, None])
+        object.__setattr__(self, "corners", tuple((labels[i], float(times[i])) for i in range(1, len(pts) - 1)))
+
+    @property
+    def times(self):
+        """Times at which the points are reached."""
+        return self._times
+
+    def jet(self, t):
+        t = np.asarray(t, dtype=float)
+        seg = np.clip(np.searchsorted(self._times, t, side="right") - 1, 0, len(self._dirs) - 1)
+        vel = self.speed * self._dirs[seg]
+        out = np.zeros((t.size, JET_SIZE))
+        out[:, 0:3] = self._pts[seg] + vel * (t - self._times[seg])[:, None]
+        out[:, 3:6] = vel
+        return out
+
+
+@dataclass(frozen=True)
+class Sequence(Reference):
+    """Pieces switched at given start times: piece i holds on [starts[i], starts[i+1])."""
+
+    starts: tuple = ()
+    pieces: tuple = ()
+    corners: tuple = ()
+
+    def jet(self, t):
+        t = np.asarray(t, dtype=float)
+        which = np.clip(np.searchsorted(np.asarray(self.starts), t, side="right") - 1, 0, len(self.pieces) - 1)
+        out = np.empty((t.size, JET_SIZE))
+        for i, piece in enumerate(self.pieces):
+            mask = which == i
+            if np.any(mask):
+                out[mask] = piece.jet(t[mask])
+        return out
+
+
+#: Switching points a-f of Section 5 (SPEC section 3, corrected coordinates).
+PAPER_POINTS = (
+    ("a", (-54.4, -84.0, 100.0)),
+    ("b", (-104.4, -84.0, 100.0)),
+    ("c", (-104.4, 66.0, 100.0)),
+    ("d", (-154.4, 66.0, 100.0)),
+    ("e", (-154.4, -84.0, 100.0)),
+    ("f", (-204.4, -84.0, 100.0)),
+    ("end", (-204.4, 66.0, 100.0)),
+)
+
+
+def paper_reference():
+    """The corrected reference of SPEC section 3: spiral dive, then the polyline a-f.
+
+    The spiral ends 0.093 m from a (rounding in the paper): a harmless step at
+    t = 1000 s, kept as the paper has it.
+    """
+    spiral = Helix(center=(0.0, 0.0), radius=100.0, omega=0.01, climb=0.1)
+    labels = tuple(label for label, _ in PAPER_POINTS)
+    line = Waypoints(points=tuple(p for _, p in PAPER_POINTS), speed=1.0, t_start=1000.0, labels=labels)
+    corners = (("a", 1000.0),) + line.corners
+    return Sequence(starts=(-np.inf, 1000.0), pieces=(spiral, line), corners=corners)
+
+
+class Expression(Reference):
+    """Any SymPy expressions of t for x_d, y_d, z_d; the jet by SymPy differentiation."""
+
+    def __init__(self, x, y, z, corners=()):
+        import sympy as sp  # noqa: PLC0415  (only this reference needs SymPy at run time)
+        from sympy.parsing.sympy_parser import parse_expr, standard_transformations  # noqa: PLC0415
+
+        t = sp.Symbol("t", real=True)
+        self.source = (x, y, z)
+        self.corners = tuple(corners)
+        exprs = []
+        for text in (x, y, z):
+            expr = parse_expr(str(text), local_dict={"t": t}, transformations=standard_transformations)
+            extra = expr.free_symbols - {t}
+            if extra:
+                raise ValueError(f"{text!r} uses {sorted(map(str, extra))}; only t is allowed")
+            exprs.append(expr)
+        jet = [e.diff(t, k) for k in range(4) for e in exprs]
+        self._funcs = [sp.lambdify(t, e, modules="numpy") for e in jet]
+
+    def jet(self, t):
+        t = np.asarray(t, dtype=float)
+        out = np.empty((t.size, JET_SIZE))
+        for i, f in enumerate(self._funcs):
+            out[:, i] = np.broadcast_to(np.asarray(f(t), dtype=float), t.shape)
+        return out

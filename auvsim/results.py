@@ -1,0 +1,115 @@
+"""Results as labeled datasets (xarray), with units and descriptions; NetCDF and CSV."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+#: name -> (units, description).  Every recorded variable has an entry.
+VARIABLES = {
+    "x": ("m", "north position (NED)"),
+    "y": ("m", "east position"),
+    "z": ("m", "depth (down positive)"),
+    "theta": ("rad", "pitch angle"),
+    "psi": ("rad", "yaw angle (unwrapped)"),
+    "u": ("m/s", "surge velocity"),
+    "v": ("m/s", "sway velocity"),
+    "w": ("m/s", "heave velocity"),
+    "q": ("rad/s", "pitch rate"),
+    "r": ("rad/s", "yaw rate"),
+    "S_u": ("m/s", "shunting-model output regulating e_u (Eq. 28)"),
+    "S_q": ("rad/s", "shunting-model output regulating e_q (Eq. 28)"),
+    "S_r": ("rad/s", "shunting-model output regulating e_r (Eq. 28)"),
+    "what_u": ("N", "estimate of the surge disturbance"),
+    "what_q": ("N m", "estimate of the pitch disturbance"),
+    "what_r": ("N m", "estimate of the yaw disturbance"),
+    "tau_u_cmd": ("N", "surge force commanded by the law, before limits"),
+    "tau_q_cmd": ("N m", "pitch moment commanded by the law, before limits"),
+    "tau_r_cmd": ("N m", "yaw moment commanded by the law, before limits"),
+    "tau_u": ("N", "surge force applied to the plant"),
+    "tau_q": ("N m", "pitch moment applied to the plant"),
+    "tau_r": ("N m", "yaw moment applied to the plant"),
+    "e_x": ("m", "body-frame position error, x (Eq. 6)"),
+    "e_y": ("m", "body-frame position error, y (Eq. 6)"),
+    "e_z": ("m", "body-frame position error, z (Eq. 6)"),
+    "e_theta": ("rad", "pitch error theta - theta_d"),
+    "e_psi": ("rad", "yaw error psi - psi_d, wrapped to (-pi, pi]"),
+    "e_u": ("m/s", "surge velocity error u - u_d (Eq. 18)"),
+    "e_q": ("rad/s", "pitch rate error q - q_d (Eq. 24)"),
+    "e_r": ("rad/s", "yaw rate error r - r_d (Eq. 24)"),
+    "e_alpha": ("m/s", "virtual velocity error alpha - alpha_d (Eq. 18)"),
+    "e_beta": ("m/s", "virtual velocity error beta - beta_d (Eq. 18)"),
+    "u_d": ("m/s", "desired surge velocity (Eq. 17)"),
+    "q_d": ("rad/s", "desired pitch rate (Eq. 23)"),
+    "r_d": ("rad/s", "desired yaw rate (Eq. 23)"),
+    "alpha_d": ("m/s", "desired virtual velocity alpha (Eq. 17)"),
+    "beta_d": ("m/s", "desired virtual velocity beta (Eq. 17)"),
+    "u_d_dot": ("m/s^2", "total time derivative of u_d (automatic differentiation)"),
+    "q_d_dot": ("rad/s^2", "total time derivative of q_d at the solved tau"),
+    "r_d_dot": ("rad/s^2", "total time derivative of r_d at the solved tau"),
+    "alpha_d_dot": ("m/s^2", "total time derivative of alpha_d"),
+    "beta_d_dot": ("m/s^2", "total time derivative of beta_d"),
+    "decoupling_det": ("1", "det(I - G) of the implicit law tau = F + G tau (SPEC 7)"),
+    "G_qu": ("1", "decoupling matrix entry d tau_q / d tau_u"),
+    "G_qq": ("1", "decoupling matrix entry d tau_q / d tau_q"),
+    "G_qr": ("1", "decoupling matrix entry d tau_q / d tau_r"),
+    "G_ru": ("1", "decoupling matrix entry d tau_r / d tau_u"),
+    "G_rq": ("1", "decoupling matrix entry d tau_r / d tau_q"),
+    "G_rr": ("1", "decoupling matrix entry d tau_r / d tau_r"),
+    "V5": ("mixed", "Lyapunov function V5 (Eq. 39, weights c_i/(2 m_ii), SPEC 6)"),
+    "E": ("m", "overall position error sqrt(e_x^2 + e_y^2 + e_z^2) (Fig. 8)"),
+    "theta_d": ("rad", "desired pitch angle (Eq. 5)"),
+    "psi_d": ("rad", "desired yaw angle atan2(yd', xd') (Eq. 5, SPEC 3)"),
+    "v_t": ("m/s", "horizontal reference speed"),
+    "v_p": ("m/s", "reference speed"),
+    "x_d": ("m", "reference north position"),
+    "y_d": ("m", "reference east position"),
+    "z_d": ("m", "reference depth"),
+}
+
+
+def make_dataset(time, states, outputs, state_names, output_names, reference_xyz, attrs):
+    """Assemble the dataset of one run; ``attrs`` must be NetCDF-storable."""
+    data = {}
+    columns = [(n, states[:, i]) for i, n in enumerate(state_names)]
+    columns += [(n, outputs[:, i]) for i, n in enumerate(output_names)]
+    columns += [(n, reference_xyz[:, i]) for i, n in enumerate(("x_d", "y_d", "z_d"))]
+    for name, values in columns:
+        units, description = VARIABLES[name]
+        data[name] = ("time", np.ascontiguousarray(values), {"units": units, "long_name": description})
+    ds = xr.Dataset(data, coords={"time": ("time", time, {"units": "s", "long_name": "simulated time"})})
+    ds.attrs.update(attrs)
+    return ds
+
+
+def save(ds, path):
+    """Write NetCDF (HDF5-based, via h5netcdf)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    ds.to_netcdf(path, engine="h5netcdf")
+    return path
+
+
+def load(path):
+    """Read a result written by :func:`save` (fully into memory)."""
+    with xr.open_dataset(path, engine="h5netcdf") as ds:
+        return ds.load()
+
+
+def to_csv(ds, path):
+    """Export every time series as one CSV column (units in the header)."""
+    path = Path(path)
+    names = list(ds.data_vars)
+    header = ",".join(["time [s]"] + [f"{n} [{ds[n].attrs.get('units', '')}]" for n in names])
+    table = np.column_stack([ds["time"].values] + [ds[n].values for n in names])
+    np.savetxt(path, table, delimiter=",", header=header, comments="", fmt="%.10g")
+    return path
+
+
+def event_of(ds):
+    """The event dict stored in a result's attributes, or None for a completed run."""
+    text = ds.attrs.get("event_json", "")
+    return json.loads(text) if text else None

@@ -1,0 +1,215 @@
+"""CasADi builder of the tracking controller (paper Sections 3-4, SPEC 3-8).
+
+One builder, :func:`build_controller`, with the variants as options
+(:class:`LawOptions`): the paper's virtual rates (Eq. 23) or Xu et al.'s
+(Appendix Eq. 47); the corrected cross terms (SPEC 6) or Eq. (29) as printed;
+the shunting regulator (Eq. 28) or linear regulation (SPEC 8).
+
+Time derivatives of the virtual controls are total derivatives computed by
+automatic differentiation along the controller's model (SPEC 7), never by
+finite differences.  Because q_d' and r_d' depend on nu', they are affine in
+tau, and the law tau = F + G tau is solved exactly (SPEC 7).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+
+from . import model
+
+VIRTUAL_RATES = ("paper", "xu")
+CROSS_TERMS = ("corrected", "printed")
+REGULATORS = ("bio", "linear")
+
+
+@dataclass(frozen=True)
+class LawOptions:
+    """Options of the controller builder.
+
+    Parameters
+    ----------
+    virtual_rates : {"paper", "xu"}
+        "paper": r_d, q_d of Eq. (23); "xu": Appendix Eq. (47), with
+        cos(e_psi), cos(e_theta) in the denominators (singular at +-90 deg).
+    cross_terms : {"corrected", "printed"}
+        "corrected": SPEC 6 (the cancellation Eq. 27 needs); "printed": Eq. (29)
+        and (52) as printed, with the cross terms of tau_q and tau_r swapped.
+    regulator : {"bio", "linear"}
+        "bio": the shunting model outputs S_i (Eq. 28); "linear": S_i replaced
+        by (B_j / A_j) e_i (SPEC 8).
+    """
+
+    virtual_rates: str = "paper"
+    cross_terms: str = "corrected"
+    regulator: str = "bio"
+
+    def __post_init__(self):
+        for name, allowed in (
+            ("virtual_rates", VIRTUAL_RATES),
+            ("cross_terms", CROSS_TERMS),
+            ("regulator", REGULATORS),
+        ):
+            if getattr(self, name) not in allowed:
+                raise ValueError(f"LawOptions.{name}={getattr(self, name)!r}; allowed: {allowed}")
+
+
+class TimeDerivative:
+    """Total time derivative along the controller's model and the reference jet.
+
+    d/dt f(x, p_d, .., p_d''') = df/dx x' + sum_k df/dp_d^(k) p_d^(k+1), with
+    x' the controller's model of Eq. (3)-(4) (SPEC 7).  The jet is known up to
+    p_d''', so an expression that already depends on p_d''' cannot be
+    differentiated: that raises instead of silently dropping p_d''''.
+    """
+
+    def __init__(self, plant_state, plant_state_dot, jet):
+        self.x = plant_state
+        self.x_dot = plant_state_dot
+        self.jet = jet  # 12 symbols: p_d, p_d', p_d'', p_d'''
+
+    def __call__(self, expr):
+        if ca.depends_on(expr, self.jet[9:12]):
+            raise ValueError("expression depends on p_d''': its derivative needs p_d''''")
+        return ca.jtimes(expr, self.x, self.x_dot) + ca.jtimes(expr, self.jet[0:9], self.jet[3:12])
+
+
+def reference_quantities(jet):
+    """Desired speeds and attitude from the jet (SPEC 3; Eq. 5 with atan2)."""
+    xd1, yd1, zd1 = jet[3], jet[4], jet[5]
+    v_t = ca.sqrt(xd1**2 + yd1**2)
+    v_p = ca.sqrt(xd1**2 + yd1**2 + zd1**2)
+    psi_d = ca.atan2(yd1, xd1)
+    theta_d = -ca.atan(zd1 / v_t)
+    return v_t, v_p, psi_d, theta_d
+
+
+def build_controller(state, jet, vehicle, gains, options=LawOptions()):
+    """Build the control law and every intermediate quantity.
+
+    Parameters
+    ----------
+    state : dict of SX
+        Closed-loop state symbols by name (``derivation.layout.STATE_NAMES``).
+    jet : SX (12,)
+        p_d, p_d', p_d'', p_d'''.
+    vehicle : dict of SX
+        The controller's model of the vehicle (``layout.VEHICLE_PARAMS``).
+    gains : dict of SX
+        ``layout.CONTROLLER_PARAMS``.
+    options : LawOptions
+
+    Returns
+    -------
+    dict of SX
+        Errors (Eq. 6-7, 16, 18, 24), virtual controls (Eq. 17, 23 or 47) and
+        their derivatives at the solved tau, the decoupling matrix G and
+        ``decoupling_det`` = det(I - G), the commanded ``tau`` (3,), and the
+        regulator and estimator right-hand sides ``S_dot``, ``what_dot``.
+    """
+    s = state
+    theta, psi = s["theta"], s["psi"]
+    nu = ca.vertcat(s["u"], s["v"], s["w"], s["q"], s["r"])
+    plant_state = ca.vertcat(s["x"], s["y"], s["z"], theta, psi, nu)
+    what = ca.vertcat(s["what_u"], s["what_q"], s["what_r"])
+    S = ca.vertcat(s["S_u"], s["S_q"], s["S_r"])
+    g = gains
+
+    # Controller's model (SPEC 7): estimates on (u, q, r), nothing on (v, w);
+    # tau is a free symbol here, the unknown of the implicit law.
+    tau = ca.SX.sym("tau", 3)
+    model_force = ca.vertcat(what[0], 0, 0, what[1], what[2])
+    x_dot_model = ca.vertcat(
+        model.kinematics(theta, psi, nu), model.dynamics(vehicle, theta, nu, tau, model_force)
+    )
+    D = TimeDerivative(plant_state, x_dot_model, jet)
+
+    v_t, v_p, psi_d, theta_d = reference_quantities(jet)
+    R = model.rotation(theta, psi)
+    e_body = ca.mtimes(R.T, ca.vertcat(s["x"], s["y"], s["z"]) - jet[0:3])  # Eq. (6)
+    e_x, e_y, e_z = e_body[0], e_body[1], e_body[2]
+    e_theta = theta - theta_d
+    e_psi = psi - psi_d  # used only through sin and cos (SPEC 4)
+    e = ca.sqrt(1 + ca.sumsqr(e_body))
+
+    # Virtual velocities (Eq. 16-18).
+    alpha = v_t * ca.sin(e_psi)
+    beta = v_p * ca.sin(e_theta)
+    u_d = -g["k1"] * e_x / e + v_p * ca.sin(theta_d) * ca.sin(theta) + v_t * ca.cos(theta) * ca.cos(e_psi)
+    alpha_d = -g["k2"] * e_y / e - s["v"]
+    beta_d = g["k3"] * e_z / e - v_t * ca.sin(theta) * (ca.cos(e_psi) - 1) + s["w"]
+    e_u = s["u"] - u_d
+    e_alpha = alpha - alpha_d
+    e_beta = beta - beta_d
+
+    # Virtual rates (Eq. 23, or Appendix Eq. 47 with l_i = k_i).
+    alpha_d_dot, beta_d_dot = D(alpha_d), D(beta_d)
+    yaw_num = (-g["k4"] * e_alpha - e_y + alpha_d_dot - D(v_t) * ca.sin(e_psi)) * ca.cos(theta)
+    pitch_num = -g["k5"] * e_beta + e_z + beta_d_dot - D(v_p) * ca.sin(e_theta)
+    yaw_den, pitch_den = v_t, v_p
+    if options.virtual_rates == "xu":
+        yaw_den, pitch_den = v_t * ca.cos(e_psi), v_p * ca.cos(e_theta)
+    r_d = yaw_num / yaw_den + D(psi_d) * ca.cos(theta)
+    q_d = pitch_num / pitch_den + D(theta_d)
+    e_q = s["q"] - q_d
+    e_r = s["r"] - r_d
+    errors = ca.vertcat(e_u, e_q, e_r)
+
+    # Regulated velocity errors: shunting outputs S (Eq. 28) or linear K e.
+    A = ca.vertcat(g["A_u"], g["A_q"], g["A_r"])
+    B = ca.vertcat(g["B_u"], g["B_q"], g["B_r"])
+    Dlow = ca.vertcat(g["D_u"], g["D_q"], g["D_r"])
+    excite, inhibit = ca.fmax(errors, 0), ca.fmax(-errors, 0)
+    S_dot = -A * S + (B - S) * excite - (Dlow + S) * inhibit
+    regulated = S if options.regulator == "bio" else B / A * errors
+
+    # Disturbance estimator (SPEC 6): what_i' = e_i / c_i - sigma_i what_i.
+    c = ca.vertcat(g["c_u"], g["c_q"], g["c_r"])
+    sigma = ca.vertcat(g["sigma_u"], g["sigma_q"], g["sigma_r"])
+    what_dot = errors / c - sigma * what
+
+    # Control law (Eq. 29-30, corrected in SPEC 6).
+    cross_pitch = e_beta * v_p * ca.cos(e_theta)
+    cross_yaw = e_alpha * v_t * ca.cos(e_psi) / ca.cos(theta)
+    if options.cross_terms == "printed":
+        cross_pitch, cross_yaw = cross_yaw, cross_pitch
+    f_u, _, _, f_q, f_r = model.coriolis_restoring(vehicle, theta, nu)
+    u_d_dot, q_d_dot, r_d_dot = D(u_d), D(q_d), D(r_d)
+    law = ca.vertcat(
+        vehicle["m11"] * (u_d_dot - f_u - e_x - regulated[0]) - what[0],
+        vehicle["m55"] * (q_d_dot - f_q - cross_pitch - regulated[1]) - what[1],
+        vehicle["m66"] * (r_d_dot - f_r - cross_yaw - regulated[2]) - what[2],
+    )
+
+    # Implicit law tau = F + G tau (SPEC 7), solved exactly.
+    G = ca.jacobian(law, tau)
+    if ca.depends_on(G, tau):
+        raise RuntimeError("control law is not affine in tau")
+    if not all(G[0, j].is_zero() for j in range(3)):
+        raise RuntimeError("tau_u row of G is not structurally zero")
+    for name, expr in (("u_d'", u_d_dot), ("alpha_d'", alpha_d_dot), ("beta_d'", beta_d_dot)):
+        if ca.depends_on(expr, tau):
+            raise RuntimeError(f"{name} depends on tau (SPEC 7 says it cannot)")
+    F = ca.substitute(law, tau, ca.DM.zeros(3))
+    tau_u = F[0]
+    a11, a12, a21, a22 = 1 - G[1, 1], -G[1, 2], -G[2, 1], 1 - G[2, 2]
+    b1 = F[1] + G[1, 0] * tau_u
+    b2 = F[2] + G[2, 0] * tau_u
+    decoupling_det = a11 * a22 - a12 * a21  # det(I - G), first row of G is zero
+    tau_cmd = ca.vertcat(tau_u, (b1 * a22 - a12 * b2) / decoupling_det, (a11 * b2 - a21 * b1) / decoupling_det)
+
+    def at_solution(expr):
+        return ca.substitute(expr, tau, tau_cmd)
+
+    return dict(
+        e_x=e_x, e_y=e_y, e_z=e_z, e_theta=e_theta, e_psi=e_psi, e=e,
+        alpha=alpha, beta=beta,
+        e_u=e_u, e_q=e_q, e_r=e_r, e_alpha=e_alpha, e_beta=e_beta,
+        u_d=u_d, q_d=q_d, r_d=r_d, alpha_d=alpha_d, beta_d=beta_d,
+        u_d_dot=u_d_dot, alpha_d_dot=alpha_d_dot, beta_d_dot=beta_d_dot,
+        q_d_dot=at_solution(q_d_dot), r_d_dot=at_solution(r_d_dot),
+        theta_d=theta_d, psi_d=psi_d, v_t=v_t, v_p=v_p,
+        G=G, F=F, decoupling_det=decoupling_det, tau=tau_cmd,
+        regulated=regulated, S_dot=S_dot, what_dot=what_dot,
+    )

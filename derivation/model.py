@@ -1,0 +1,71 @@
+"""CasADi model of the 5-DOF underactuated AUV (paper Eq. 3-4, SPEC sections 1-2).
+
+All functions take and return CasADi SX expressions; vehicle parameters are
+symbols (run-time inputs of the generated code), never numbers.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+
+
+def rotation(theta, psi):
+    """R = Rz(psi) Ry(theta), body to earth (SPEC 1).
+
+    The paper's J of Eq. (1) is the transpose of this map (see docs/errata.md);
+    Eq. (3) and Eq. (6) use it consistently as R and R^T.
+    """
+    ct, st = ca.cos(theta), ca.sin(theta)
+    cp, sp = ca.cos(psi), ca.sin(psi)
+    return ca.vertcat(
+        ca.horzcat(cp * ct, -sp, cp * st),
+        ca.horzcat(sp * ct, cp, sp * st),
+        ca.horzcat(-st, 0, ct),
+    )
+
+
+def kinematics(theta, psi, nu):
+    """Eq. (3): derivatives of (x, y, z, theta, psi) given nu = (u, v, w, q, r)."""
+    u, v, w, q, r = (nu[i] for i in range(5))
+    p_dot = ca.mtimes(rotation(theta, psi), ca.vertcat(u, v, w))
+    return ca.vertcat(p_dot, q, r / ca.cos(theta))
+
+
+def damping(vehicle, nu):
+    """Diagonal damping d11, d22, d33, d55, d66 of Eq. (4) (SPEC 2)."""
+    u, v, w, q, r = (nu[i] for i in range(5))
+    return (
+        vehicle["X_u"] + vehicle["X_uu"] * ca.fabs(u),
+        vehicle["Y_v"] + vehicle["Y_vv"] * ca.fabs(v),
+        vehicle["Z_w"] + vehicle["Z_ww"] * ca.fabs(w),
+        vehicle["M_q"] + vehicle["M_qq"] * ca.fabs(q),
+        vehicle["N_r"] + vehicle["N_rr"] * ca.fabs(r),
+    )
+
+
+def coriolis_restoring(vehicle, theta, nu):
+    """The unforced parts of Eq. (4) times m_ii^-1: (f_u, f_v, f_w, f_q, f_r).
+
+    f_u, f_q and f_r are Eq. (30) of the control law.
+    """
+    u, v, w, q, r = (nu[i] for i in range(5))
+    m11, m22, m33 = vehicle["m11"], vehicle["m22"], vehicle["m33"]
+    m55, m66 = vehicle["m55"], vehicle["m66"]
+    d11, d22, d33, d55, d66 = damping(vehicle, nu)
+    return (
+        (m22 * v * r - m33 * w * q - d11 * u) / m11,
+        (-m11 * u * r - d22 * v) / m22,
+        (m11 * u * q - d33 * w) / m33,
+        ((m33 - m11) * u * w - d55 * q - vehicle["W_GM"] * ca.sin(theta)) / m55,
+        ((m11 - m22) * u * v - d66 * r) / m66,
+    )
+
+
+def dynamics(vehicle, theta, nu, tau, force):
+    """Eq. (4): nu' given the inputs tau = (tau_u, tau_q, tau_r) and the
+    external forces ``force`` on (u, v, w, q, r) (disturbances, or their
+    estimates in the controller's model)."""
+    f = coriolis_restoring(vehicle, theta, nu)
+    mass = (vehicle["m11"], vehicle["m22"], vehicle["m33"], vehicle["m55"], vehicle["m66"])
+    actuation = (tau[0], 0, 0, tau[1], tau[2])
+    return ca.vertcat(*(f[i] + (actuation[i] + force[i]) / mass[i] for i in range(5)))

@@ -1,0 +1,30 @@
+project('auvsim', 'c',
+  version : '0.1.0',
+  meson_version : '>=1.1',
+  default_options : ['buildtype=release', 'optimization=2', 'c_std=c99', 'warning_level=1'])
+
+py = import('python').find_installation(pure : false)
+
+# The generated C is compiled as is (never edited); symbols stay hidden so
+# that names like `step` cannot clash with the C library or other extensions.
+hidden = ['-fvisibility=hidden']
+cc = meson.get_compiler('c')
+generated_warnings = cc.get_supported_arguments(['-Wno-unused-parameter', '-Wno-unused-variable',
+                                                 '-Wno-unused-function', '-Wno-maybe-uninitialized'])
+
+py.extension_module('_core',
+  ['auvsim/_core.c', 'generated/auvsim_generated.c'],
+  include_directories : include_directories('generated'),
+  c_args : hidden + generated_warnings,
+  dependencies : py.dependency(),
+  install : true,
+  subdir : 'auvsim')
+
+# Pure-Python packages: the runtime and the derivation (the fallback backend
+# and `auvsim generate` build the CasADi functions from it).
+install_dir = py.get_install_dir()
+install_subdir('auvsim', install_dir : install_dir,
+  exclude_files : ['_core.c'], exclude_directories : ['__pycache__', 'scenarios/__pycache__'])
+install_subdir('derivation', install_dir : install_dir,
+  exclude_directories : ['__pycache__', 'symbolic/__pycache__'])
+install_data('generated/manifest.json', install_dir : install_dir / 'auvsim' / '_generated')
