@@ -19,7 +19,7 @@ DPI = 130
 def _title(ds, what):
     event = results.event_of(ds)
     status = "completed" if event is None else f"ended by {event['name']} at t = {event['time']:.2f} s"
-    return f"{what}: {ds.attrs['scenario']} ({ds.attrs['variant']}), {status}"
+    return f"{what}: {ds.attrs['scenario']} ({ds.attrs['variant']})\n{status}"
 
 
 def _mark_corners(ax, corners, t_end):
@@ -29,15 +29,37 @@ def _mark_corners(ax, corners, t_end):
             ax.text(t, 1.0, f" {label}", transform=ax.get_xaxis_transform(), va="top", fontsize=7, color="0.4")
 
 
+def _span_limits(values, min_span):
+    """Axis limits around finite ``values`` spanning at least ``min_span``.
+
+    Keeps a level path from being drawn on a 1e-4 m scale.
+    """
+    finite = values[np.isfinite(values)]
+    lo, hi = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
+    half = max(hi - lo, min_span) / 2 * 1.05
+    mid = (lo + hi) / 2
+    return mid - half, mid + half
+
+
 def _reference_curve(scenario, ds):
     t = np.linspace(scenario.integrator.t_start, scenario.integrator.t_final, 4001)
     return scenario.reference.position(t)
 
 
+def _clip_diverged(values, ref_values):
+    """Hide samples far outside the reference's extent (a diverged run) so the
+    reference stays readable; return the clipped copy and whether anything was hidden."""
+    lo, hi = np.nanmin(ref_values), np.nanmax(ref_values)
+    margin = max(hi - lo, 10.0)
+    out = np.where((values < lo - margin) | (values > hi + margin), np.nan, values)
+    return out, bool(np.any(np.isnan(out) & np.isfinite(values)))
+
+
 def path_figures(ds, scenario):
     """3-D path, XY and XZ projections against the reference."""
     ref = _reference_curve(scenario, ds)
-    x, y, z = ds["x"].values, ds["y"].values, ds["z"].values
+    (x, cx), (y, cy), (z, cz) = (_clip_diverged(ds[n].values, ref[:, i]) for i, n in enumerate("xyz"))
+    clipped = cx or cy or cz
     figs = {}
 
     fig = plt.figure(figsize=(8, 6.5))
@@ -48,9 +70,11 @@ def path_figures(ds, scenario):
     ax.set_xlabel("x (north) [m]")
     ax.set_ylabel("y (east) [m]")
     ax.set_zlabel("z (depth) [m]")
-    ax.invert_zaxis()
+    horizontal = max(np.ptp(np.r_[x[np.isfinite(x)], ref[:, 0]]), np.ptp(np.r_[y[np.isfinite(y)], ref[:, 1]]))
+    ax.set_zlim(*_span_limits(np.r_[z, ref[:, 2]], max(2.0, 0.1 * horizontal))[::-1])  # depth down
     ax.legend(loc="upper left")
-    ax.set_title(_title(ds, "3-D path"), fontsize=9)
+    note = "; samples far outside the reference not drawn" if clipped else ""
+    ax.set_title(_title(ds, "3-D path") + note, fontsize=9)
     figs["path_3d"] = fig
 
     for name, (i, j), labels in (("path_xy", (1, 0), ("y (east) [m]", "x (north) [m]")),
@@ -66,12 +90,12 @@ def path_figures(ds, scenario):
         ax.set_xlabel(labels[0])
         ax.set_ylabel(labels[1])
         if name == "path_xz":
-            ax.invert_yaxis()
+            ax.set_ylim(*_span_limits(np.r_[z, ref[:, 2]], 2.0)[::-1])  # depth down
         else:
             ax.set_aspect("equal", adjustable="datalim")
         ax.grid(alpha=0.3)
         ax.legend()
-        ax.set_title(_title(ds, "XY projection" if name == "path_xy" else "XZ projection"), fontsize=9)
+        ax.set_title(_title(ds, "XY projection" if name == "path_xy" else "XZ projection") + note, fontsize=9)
         figs[name] = fig
     return figs
 
@@ -84,6 +108,7 @@ def _series(ds, scenario, name, panels, title):
         for var, label, scale, style in curves:
             ax.plot(t, ds[var].values * scale, style, lw=1, label=label)
         ax.set_ylabel(ylabel)
+        ax.ticklabel_format(axis="y", useOffset=False)
         ax.grid(alpha=0.3)
         ax.legend(loc="upper right", fontsize=8, ncols=min(3, len(curves)))
         _mark_corners(ax, scenario.reference.corners, t[-1])

@@ -1,0 +1,71 @@
+"""The command line writes every promised output; the fallback warns."""
+
+import json
+
+import numpy as np
+import pytest
+
+import auvsim
+from auvsim import backend, cli, results
+
+FIGURES = ("path_3d", "path_xy", "path_xz", "errors", "velocities", "inputs", "regulation")
+
+
+def test_run_writes_result_metrics_and_figures(tmp_path, capsys):
+    out = tmp_path / "run"
+    status = cli.main(["run", "paper", "--out", str(out), "--t-final", "5", "--csv", "--no-progress"])
+    assert status == 0
+    stdout = capsys.readouterr().out
+    assert "decoupling_singularity" in stdout  # the default paper run ends with this event (SPEC 7)
+    ds = results.load(out / "result.nc")
+    assert ds.attrs["scenario"] == "paper" and ds.attrs["event"] == "decoupling_singularity"
+    assert ds["tau_u"].attrs["units"] == "N" and "long_name" in ds["E"].attrs
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["event"]["name"] == "decoupling_singularity"
+    assert set(metrics["corners"]) == set("abcdef")
+    assert metrics["corners"]["a"]["E_max"] is None  # not reached
+    assert metrics["inputs"]["tau_u"]["peak_commanded"] > 1000.0
+    for name in FIGURES:
+        assert (out / f"{name}.png").stat().st_size > 10_000, name
+    header = (out / "result.csv").read_text().splitlines()[0]
+    assert header.startswith("time [s],x [m],")
+
+
+def test_metrics_per_corner(on_spiral):
+    sc = on_spiral.updated({"integrator": {"t_final": 1100.0}, "limits": {"tau_max": [500.0, 100.0, 100.0]},
+                            "events": {"det_threshold": 0.0, "det_sign_change": False},
+                            "output": {"record_every": 10}})
+    ds = auvsim.simulate(sc)
+    from auvsim import metrics  # noqa: PLC0415
+
+    m = metrics.compute(ds, sc)
+    t, E = ds["time"].values, ds["E"].values
+    window = (t >= 1000.0) & (t < 1050.0)
+    assert m["corners"]["a"]["E_max"] == pytest.approx(E[window].max())
+    assert m["corners"]["c"]["E_max"] is None
+    assert m["inputs"]["tau_u"]["limit"] == 500.0
+    beyond = np.count_nonzero(np.abs(ds["tau_u_cmd"].values) > 500.0) * 0.1
+    assert m["inputs"]["tau_u"]["time_beyond_limit_s"] == pytest.approx(beyond)
+    json.loads(metrics.to_json(m))  # strict JSON
+
+
+def test_generate_command(tmp_path, capsys):
+    assert cli.main(["generate", "--out", str(tmp_path)]) == 0
+    assert (tmp_path / "manifest.json").exists() and (tmp_path / "auvsim_generated.c").exists()
+
+
+def test_fallback_warns_and_matches(monkeypatch, paper):
+    def broken():
+        raise ImportError("simulated missing extension")
+
+    backend.get_backend.cache_clear()
+    monkeypatch.setattr(backend, "CompiledBackend", broken)
+    try:
+        with pytest.warns(RuntimeWarning, match="falling back to in-process CasADi"):
+            be = backend.get_backend("auto")
+        assert be.name == "casadi"
+    finally:
+        backend.get_backend.cache_clear()
+    a = auvsim.evaluate(paper, 1.0, paper.initial_state(), backend=be)
+    b = auvsim.evaluate(paper, 1.0, paper.initial_state(), backend="compiled")
+    np.testing.assert_allclose(a["tau"], b["tau"], rtol=1e-13)

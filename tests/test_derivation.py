@@ -1,0 +1,124 @@
+"""Properties of the CasADi derivation: the implicit law, det(I - G), exact derivatives."""
+
+import casadi as ca
+import numpy as np
+import pytest
+
+import auvsim
+from derivation import layout
+from derivation.closed_loop import build_closed_loop
+from derivation.controller import LawOptions, TimeDerivative
+
+RNG = np.random.default_rng(20261213)
+
+
+def _functions(options=LawOptions()):
+    cl = build_closed_loop(options)
+    q = cl.quantities
+    args = [cl.x, cl.exo, cl.p]
+    f = ca.Function("f", args, [q["F"], q["G"], q["tau_cmd"], q["decoupling_det"]])
+    return cl, f
+
+
+def _random_points(paper, n):
+    """Random states near the spiral and random times."""
+    for _ in range(n):
+        t = RNG.uniform(0, 1600)
+        x = paper.initial_state()
+        x[0:3] = paper.reference.position([t])[0] + RNG.normal(0, 3, 3)
+        x[3] = RNG.uniform(-0.6, 0.6)
+        x[4] = RNG.uniform(-np.pi, np.pi)
+        x[5:10] = RNG.normal(0, [0.7, 0.2, 0.2, 0.2, 0.2])
+        x[10:] = RNG.normal(0, 1, 6)
+        yield t, x
+
+
+@pytest.mark.parametrize("law", ["paper", "printed", "xu"])
+def test_solved_tau_satisfies_the_implicit_law(paper, law):
+    options = LawOptions(**layout.VARIANTS[f"{law}_bio"])
+    _, f = _functions(options)
+    p = paper.param_vector()
+    checked = 0
+    for t, x in _random_points(paper, 200):
+        F, G, tau, det = (np.array(v) for v in f(x, paper.exo([t])[0], p))
+        tau, det = tau.ravel(), det.item()
+        if abs(det) < 1e-3:
+            continue
+        residual = F.ravel() + G @ tau - tau
+        assert np.all(np.abs(residual) <= 1e-9 * np.maximum(1.0, np.abs(tau)))
+        # det(I - G) = (1 - G_qq)(1 - G_rr): G_qr G_rq vanishes (SPEC 7), G's first row is zero
+        assert det == pytest.approx((1 - G[1, 1]) * (1 - G[2, 2]), rel=1e-12, abs=1e-14)
+        assert np.all(G[0] == 0)
+        checked += 1
+    assert checked > 150
+
+
+def _on_straight_track(u, e_psi_deg=0.0):
+    """A level straight track along +x at 1 m/s; the vehicle on it, heading e_psi off."""
+    sc = auvsim.load_scenario("paper").updated({
+        "reference": {"type": "waypoints", "points": [[0.0, 0.0, 50.0], [1000.0, 0.0, 50.0]], "speed": 1.0},
+        "initial": {"position": [0.0, 0.0, 50.0], "velocity": [u, 0.0, 0.0, 0.0, 0.0],
+                    "attitude_deg": [0.0, e_psi_deg]},
+        "disturbance": {"constant": [0.0] * 5}, "integrator": {"t_final": 10.0}})
+    return auvsim.evaluate(sc, 0.0, sc.initial_state())
+
+
+def test_decoupling_det_on_the_track():
+    # SPEC 7: small but positive at 1 m/s and zero at u = (m22/m11) v_t.  On a
+    # level straight track G_qq = G_rr = (m11/m22) u / v_t, so det(I - G) =
+    # (1 - m11 u / (m22 v_t))^2 touches zero there without changing sign.
+    det_1 = _on_straight_track(1.0)["decoupling_det"]
+    assert 0.02 < det_1 < 0.06
+    u_star = 265.0 / 215.0
+    assert abs(_on_straight_track(u_star)["decoupling_det"]) < 1e-12
+    for u in (0.5, 1.0, 1.2, u_star + 0.05, 2.0):
+        out = _on_straight_track(u)
+        assert out["G_qq"] == pytest.approx(215.0 / 265.0 * u, rel=1e-12)
+        assert out["G_rr"] == pytest.approx(215.0 / 265.0 * u, rel=1e-12)
+        assert out["decoupling_det"] == pytest.approx((1 - 215.0 / 265.0 * u) ** 2, rel=1e-10)
+
+
+@pytest.mark.parametrize("e_psi", [90.0, -90.0])
+def test_decoupling_det_negative_just_after_a_right_angle_corner(e_psi):
+    assert _on_straight_track(1.0, e_psi)["decoupling_det"] < 0
+
+
+def test_time_derivative_refuses_to_need_the_fourth_derivative():
+    x = ca.SX.sym("x", 2)
+    jet = ca.SX.sym("j", 12)
+    D = TimeDerivative(x, ca.vertcat(x[1], -x[0]), jet)
+    assert ca.depends_on(D(jet[6] * x[0]), jet[9])  # p_d'' -> p_d''' is fine
+    with pytest.raises(ValueError, match="p_d''''"):
+        D(jet[9])
+
+
+@pytest.mark.parametrize("start", [
+    {"velocity": [0.8, 0, 0, 0, 0], "attitude_deg": [-5.71, 3.0]},
+    {"position": [0.0, 100.0, 0.3], "attitude_deg": [-3.0, 0.0]},
+])
+def test_virtual_control_derivatives_match_finite_differences(paper, start):
+    # The controller differentiates along its own model; make the model exact
+    # (estimates start at the true disturbance and are frozen by a huge c, no
+    # limits) and compare with fourth-order central differences of the recorded controls.
+    initial = {"position": [0.0, 100.0, 0.0], "velocity": [1.0, 0, 0, 0, 0], "estimates": [0.5, 0.1, 0.1]}
+    sc = paper.updated({"initial": {**initial, **start}, "controller": {"c": [1e12, 1e12, 1e12]},
+                        "integrator": {"t_final": 20.0, "h": 0.002}})
+    ds = auvsim.simulate(sc)
+    assert ds.attrs["completed"] == 1
+    t = ds["time"].values
+    h = t[1] - t[0]
+    # The damping |v| v etc. makes the second derivatives jump where a velocity
+    # changes sign; the stencil is only fourth order away from those instants.
+    smooth = np.ones(t.size, dtype=bool)
+    for name in ("u", "v", "w", "q", "r"):
+        for i in np.flatnonzero(np.diff(np.sign(ds[name].values)) != 0):
+            smooth[max(0, i - 3):i + 5] = False
+    smooth = smooth[2:-2]
+    assert smooth.mean() > 0.95
+    for name in ("u_d", "alpha_d", "beta_d", "q_d", "r_d"):
+        v = ds[name].values
+        fd = (v[:-4] - 8 * v[1:-3] + 8 * v[3:-1] - v[4:]) / (12 * h)  # fourth-order central difference
+        exact = ds[f"{name}_dot"].values[2:-2]
+        scale = max(np.max(np.abs(exact)), 1e-3)
+        assert np.max(np.abs(fd - exact)[smooth]) < 1e-6 * scale, name
+        assert np.ptp(v) > 1e-4, name  # the signal moves: the check has teeth

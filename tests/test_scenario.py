@@ -1,0 +1,100 @@
+"""Scenario files: the built-in one, the examples, and bad files with clear errors."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import auvsim
+from auvsim import cli
+from auvsim.errors import ScenarioError
+
+REPO = Path(__file__).resolve().parent.parent
+
+BAD = {
+    # name: (TOML text, key named in the message, words of the message)
+    "unknown_key": ("[controller]\nkk = 1.0\n", "controller.kk", "unknown key"),
+    "unknown_section": ("[gains]\nk = 1.0\n", "gains", "unknown section"),
+    "wrong_type": ('[integrator]\nh = "0.01"\n', "integrator.h", "expected a number"),
+    "wrong_length": ("[controller]\nk = [1.0, 2.0]\n", "controller.k", "list of 5 numbers"),
+    "B_not_D": ("[controller]\nD = [10.0, 9.0, 9.0]\n", "controller.D[2]", "B_j = D_j"),
+    "negative_gain": ("[controller]\nk = [2.0, -0.5, 1.0, 0.5, 0.5]\n", "controller.k[1]", "is -0.5"),
+    "nan": ("[vehicle]\nm11 = nan\n", "vehicle.m11", "NaN"),
+    "theta0_90": ("[initial]\nattitude_deg = [90.0, 0.0]\n", "initial.attitude_deg[0]", "abs(theta) < 90"),
+    "theta0_minus_95": ("[initial]\nattitude_deg = [-95.0, 0.0]\n", "initial.attitude_deg[0]", "pitch -95"),
+    "zero_speed_waypoints": ('[reference]\ntype = "waypoints"\npoints = [[0, 0, 0], [10, 0, 0]]\nspeed = 0.0\n',
+                             "reference.speed", "is 0"),
+    "zero_speed_expression": ('[reference]\ntype = "expression"\nx = "5"\ny = "3"\nz = "t"\n',
+                              "reference.type", "horizontal reference speed"),
+    "vertical_waypoints": ('[reference]\ntype = "waypoints"\npoints = [[0, 0, 0], [0, 0, 10]]\n',
+                           "reference.type", "v_t"),
+    "key_of_other_type": ('[reference]\ntype = "paper"\nradius = 5.0\n', "reference.radius", "not used"),
+    "bad_expression": ('[reference]\ntype = "expression"\nx = "sin(s)"\ny = "t"\nz = "0"\n',
+                       "reference.type", "only t is allowed"),
+    "bad_choice": ('[controller]\nlaw = "xu2014"\n', "controller.law", "paper, printed, xu"),
+    "not_toml": ("[controller\n", "", "not valid TOML"),
+    "t_final_before_start": ("[integrator]\nt_final = -1.0\n", "integrator.t_final", "not after"),
+    "sample_period": ("[integrator]\nsample_period = 0.015\n", "integrator.sample_period", "multiple"),
+    "bool_for_number": ("[vehicle]\nm22 = true\n", "vehicle.m22", "expected a number"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD))
+def test_bad_file_gives_one_clear_error(tmp_path, capsys, case):
+    text, key, words = BAD[case]
+    path = tmp_path / f"{case}.toml"
+    path.write_text(text)
+    with pytest.raises(ScenarioError) as info:
+        auvsim.load_scenario(path)
+    message = str(info.value)
+    assert message.startswith(str(path))
+    assert key in message and words in message
+    status = cli.main(["run", str(path), "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert status == 2
+    assert err.strip() == f"auvsim: error: {message}"
+    assert not (tmp_path / "out" / "result.nc").exists()
+
+
+def test_no_traceback_from_the_command(tmp_path):
+    path = tmp_path / "bad.toml"
+    path.write_text("[controller]\nk = [2.0, -0.5, 1.0, 0.5, 0.5]\n")
+    proc = subprocess.run([sys.executable, "-m", "auvsim", "run", str(path)], capture_output=True, text=True,
+                          cwd=tmp_path)
+    assert proc.returncode == 2
+    assert "Traceback" not in proc.stderr and "controller.k[1]" in proc.stderr
+    assert proc.stdout == ""
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(ScenarioError, match="no such file or built-in scenario"):
+        auvsim.load_scenario(tmp_path / "nope.toml")
+
+
+def test_paper_scenario_is_spec(paper):
+    assert paper.variant == "paper_bio"
+    p = dict(zip(auvsim.PARAM_NAMES, paper.param_vector()))
+    assert p["plant_m33"] == 265.0 and p["model_m33"] == 265.0  # m - Z_wdot (SPEC 2)
+    assert (p["k1"], p["k2"], p["k3"], p["k4"], p["k5"]) == (2.0, 0.5, 1.0, 0.5, 0.5)
+    assert (p["A_q"], p["B_q"], p["D_q"]) == (14.5, 9.0, 9.0)
+    assert np.isinf(p["tau_max_u"])
+    x0 = dict(zip(auvsim.STATE_NAMES, paper.initial_state()))
+    assert (x0["x"], x0["y"], x0["z"], x0["theta"], x0["u"]) == (10.0, 90.0, 10.0, 0.0, 0.0)
+    np.testing.assert_array_equal(paper.exo([5.0])[0, 12:], [0.5, 0.0, 0.0, 0.1, 0.1])
+
+
+def test_model_mismatch_is_a_runtime_input(paper):
+    sc = paper.updated({"controller": {"model": {"m11": 230.0}}})
+    p = dict(zip(auvsim.PARAM_NAMES, sc.param_vector()))
+    assert p["plant_m11"] == 215.0 and p["model_m11"] == 230.0 and p["model_m22"] == 265.0
+    a = auvsim.evaluate(paper, 0.0, paper.initial_state())["tau"]
+    b = auvsim.evaluate(sc, 0.0, paper.initial_state())["tau"]
+    assert abs(a[0] - b[0]) > 1.0
+
+
+@pytest.mark.parametrize("path", sorted((REPO / "examples").glob("*.toml")), ids=lambda p: p.name)
+def test_examples_load(path):
+    sc = auvsim.load_scenario(path)
+    assert sc.variant in auvsim.manifest.variant_names()
