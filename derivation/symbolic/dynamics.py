@@ -1,0 +1,264 @@
+"""Kinematics (Eq. 1, 3), dynamics (Eq. 4, 30), regulator (Eq. 28), estimator.
+
+Also the total time derivative along a given right-hand side plus the
+reference jet, which is how every derivative of the derivation is taken
+(SPEC.md section 7: exact derivatives, no finite differences).
+
+Departures from the paper
+-------------------------
+* Eq. (1) prints ``J`` whose position block is ``R^T``, the inverse of the
+  map in Eq. (3); we use Eq. (3), ``p' = R [u v w]^T`` with
+  ``R = Rz(psi) Ry(theta)`` (SPEC 1). :func:`printed_J` returns the printed
+  matrix for the errata check.
+* Eq. (4) prints ``m33 = m - N_rdot``; the heave added mass is ``Z_wdot``
+  (SPEC 2). Only ``m33`` enters here.
+* The controller's model (SPEC 7) is Eq. (4) with the estimates ``what`` for
+  the (u, q, r) disturbances and zero for (v, w).
+* The disturbance estimator is ``what_i' = e_i / c_i - sigma_i what_i``
+  (SPEC 6); Eq. (41) is written for the estimation error and needs the
+  unknown disturbance (see :mod:`.errata`).
+"""
+import sympy as sp
+
+from .symbols import symbols, t
+
+__all__ = ["Rz", "Ry", "rotation", "printed_J", "body_rates", "damping",
+           "f_terms", "plant_rhs", "controller_model_rhs", "regulator_rhs",
+           "estimator_rhs", "total_derivative", "total_derivative_via_functions"]
+
+
+def Rz(a):
+    """Rotation about z by ``a``."""
+    return sp.Matrix([[sp.cos(a), -sp.sin(a), 0], [sp.sin(a), sp.cos(a), 0],
+                      [0, 0, 1]])
+
+
+def Ry(a):
+    """Rotation about y by ``a``."""
+    return sp.Matrix([[sp.cos(a), 0, sp.sin(a)], [0, 1, 0],
+                      [-sp.sin(a), 0, sp.cos(a)]])
+
+
+def rotation(theta=None, psi=None):
+    """Body-to-earth rotation ``R = Rz(psi) Ry(theta)`` of Eq. (3), SPEC 1."""
+    s = symbols()
+    theta = s.theta if theta is None else theta
+    psi = s.psi if psi is None else psi
+    return Rz(psi) * Ry(theta)
+
+
+def printed_J():
+    """Position block (3x3) of the matrix ``J`` printed under Eq. (2)."""
+    s = symbols()
+    c, sn = sp.cos, sp.sin
+    th, ps = s.theta, s.psi
+    return sp.Matrix([
+        [c(ps) * c(th), sn(ps) * c(th), -sn(th)],
+        [-sn(ps), c(ps), 0],
+        [sn(th) * c(ps), sn(th) * sn(ps), c(th)],
+    ])
+
+
+def body_rates():
+    """Body angular velocity ``(p, q, r)`` implied by zero roll (SPEC 1).
+
+    Returns
+    -------
+    sympy.Matrix
+        ``(-r tan(theta), q, r)``: with ``theta' = q`` and
+        ``psi' = r / cos(theta)`` (Eq. 3), ``R^T R' = skew(omega_b)``.
+    """
+    s = symbols()
+    return sp.Matrix([-s.r * sp.tan(s.theta), s.q, s.r])
+
+
+def damping():
+    """Damping coefficients ``(d11, d22, d33, d55, d66)`` of Eq. (4)."""
+    s = symbols()
+    return (s.X_u + s.X_uu * sp.Abs(s.u), s.Y_v + s.Y_vv * sp.Abs(s.v),
+            s.Z_w + s.Z_ww * sp.Abs(s.w), s.M_q + s.M_qq * sp.Abs(s.q),
+            s.N_r + s.N_rr * sp.Abs(s.r))
+
+
+def f_terms():
+    """``(f_u, f_q, f_r)`` of Eq. (30): the known accelerations of Eq. (4)."""
+    s = symbols()
+    d11, _, _, d55, d66 = damping()
+    f_u = (s.m22 * s.v * s.r - s.m33 * s.w * s.q - d11 * s.u) / s.m11
+    f_q = ((s.m33 - s.m11) * s.u * s.w - d55 * s.q
+           - s.W_GM * sp.sin(s.theta)) / s.m55
+    f_r = ((s.m11 - s.m22) * s.u * s.v - d66 * s.r) / s.m66
+    return f_u, f_q, f_r
+
+
+def _rhs(tau, dist):
+    s = symbols()
+    tau_u, tau_q, tau_r = tau
+    w_u, w_v, w_w, w_q, w_r = dist
+    _, d22, d33, _, _ = damping()
+    f_u, f_q, f_r = f_terms()
+    pdot = rotation() * sp.Matrix([s.u, s.v, s.w])
+    return {
+        s.x: pdot[0], s.y: pdot[1], s.z: pdot[2],
+        s.theta: s.q, s.psi: s.r / sp.cos(s.theta),
+        s.u: f_u + (tau_u + w_u) / s.m11,
+        s.v: (-s.m11 * s.u * s.r - d22 * s.v + w_v) / s.m22,
+        s.w: (s.m11 * s.u * s.q - d33 * s.w + w_w) / s.m33,
+        s.q: f_q + (tau_q + w_q) / s.m55,
+        s.r: f_r + (tau_r + w_r) / s.m66,
+    }
+
+
+def plant_rhs(tau=None):
+    """Plant: Eq. (3) kinematics and Eq. (4) dynamics.
+
+    Parameters
+    ----------
+    tau : sequence of 3 expressions, optional
+        ``(tau_u, tau_q, tau_r)``; defaults to the input symbols.
+
+    Returns
+    -------
+    dict
+        Symbol -> time derivative for ``x, y, z, theta, psi, u, v, w, q, r``,
+        with the true disturbances ``omega_u .. omega_r``.
+    """
+    s = symbols()
+    return _rhs(s.tau if tau is None else tau, s.omega)
+
+
+def controller_model_rhs(tau=None):
+    """The controller's model (SPEC 7) used for the exact derivatives.
+
+    Eq. (4) with ``what_u, what_q, what_r`` in place of
+    ``omega_u, omega_q, omega_r`` and zero disturbance on ``v`` and ``w``.
+
+    Parameters
+    ----------
+    tau : sequence of 3 expressions, optional
+        Defaults to the input symbols.
+
+    Returns
+    -------
+    dict
+        Same keys as :func:`plant_rhs`.
+    """
+    s = symbols()
+    dist = (s.what_u, 0, 0, s.what_q, s.what_r)
+    return _rhs(s.tau if tau is None else tau, dist)
+
+
+def regulator_rhs(e_u, e_q, e_r):
+    """Bio-inspired shunting model, Eq. (28) (SPEC 5).
+
+    ``S_i' = -A S_i + (B - S_i) max(e_i, 0) - (D + S_i) max(-e_i, 0)``.
+
+    Returns
+    -------
+    dict
+        ``{S_u: ..., S_q: ..., S_r: ...}``.
+    """
+    s = symbols()
+    out = {}
+    for S, e, A, B, D in ((s.S_u, e_u, s.A_u, s.B_u, s.D_u),
+                          (s.S_q, e_q, s.A_q, s.B_q, s.D_q),
+                          (s.S_r, e_r, s.A_r, s.B_r, s.D_r)):
+        out[S] = -A * S + (B - S) * sp.Max(e, 0) - (D + S) * sp.Max(-e, 0)
+    return out
+
+
+def estimator_rhs(e_u, e_q, e_r):
+    """Disturbance estimator of SPEC 6: ``what_i' = e_i/c_i - sigma_i what_i``.
+
+    Returns
+    -------
+    dict
+        ``{what_u: ..., what_q: ..., what_r: ...}``.
+    """
+    s = symbols()
+    return {s.what_u: e_u / s.c_u - s.sigma_u * s.what_u,
+            s.what_q: e_q / s.c_q - s.sigma_q * s.what_q,
+            s.what_r: e_r / s.c_r - s.sigma_r * s.what_r}
+
+
+def _jet_rhs():
+    s = symbols()
+    out = {}
+    for k in range(3):
+        for a, b in zip(s.jet[k], s.jet[k + 1]):
+            out[a] = b
+    return out
+
+
+def total_derivative(expr, rhs, jet=True):
+    """Total time derivative of ``expr`` along ``rhs`` and the reference jet.
+
+    Parameters
+    ----------
+    expr : sympy.Expr or sympy.Matrix
+        Expression in plain symbols.
+    rhs : dict
+        Symbol -> time derivative for the states that ``expr`` may contain.
+        Every state symbol (of :data:`STATE_NAMES`) in ``expr`` must have an
+        entry; parameters, gains and disturbances are constant.
+    jet : bool
+        If true, ``x_dk`` has derivative ``x_d(k+1)`` (k = 0, 1, 2), and
+        ``expr`` must not contain the third-derivative symbols.
+
+    Returns
+    -------
+    sympy.Expr or sympy.Matrix
+        ``sum(d expr/d s * rhs[s]) + sum(d expr/d x_dk * x_d(k+1))``
+        (+ ``d expr/d t`` if ``t`` appears). This is the chain rule, the same
+        as treating the states as functions of ``t``
+        (see :func:`total_derivative_via_functions`).
+
+    Raises
+    ------
+    ValueError
+        If ``expr`` contains ``x_d3``, ``y_d3`` or ``z_d3`` (the jet stops
+        there), or a state symbol without an entry in ``rhs``.
+    """
+    if isinstance(expr, sp.MatrixBase):
+        return expr.applyfunc(lambda e: total_derivative(e, rhs, jet))
+    expr = sp.sympify(expr)
+    s = symbols()
+    free = expr.free_symbols
+    if jet:
+        top = set(s.jet[3]) & free
+        if top:
+            raise ValueError("cannot differentiate the reference jet beyond "
+                             f"third order: {sorted(map(str, top))}")
+    missing = (set(s.state) & free) - set(rhs)
+    if missing:
+        raise ValueError(f"no right-hand side for {sorted(map(str, missing))}")
+    out = sp.Integer(0)
+    for sym, val in rhs.items():
+        if sym in free:
+            out += sp.diff(expr, sym) * val
+    if jet:
+        for sym, val in _jet_rhs().items():
+            if sym in free:
+                out += sp.diff(expr, sym) * val
+    if t in free:
+        out += sp.diff(expr, t)
+    return out
+
+
+def total_derivative_via_functions(expr, rhs, jet=True):
+    """Same as :func:`total_derivative`, by making the states functions of t.
+
+    Used as an independent cross-check: every state and jet symbol is
+    replaced by an undefined function of ``t``, ``sympy.diff`` is taken, and
+    the derivatives are replaced by ``rhs`` (and the next jet level).
+    """
+    subs_map = dict(rhs)
+    if jet:
+        subs_map.update(_jet_rhs())
+    funcs = {sym: sp.Function(sym.name)(t) for sym in subs_map}
+    back = {f: sym for sym, f in funcs.items()}
+    e_t = sp.sympify(expr).subs(funcs)
+    d = sp.diff(e_t, t)
+    d = d.subs({sp.Derivative(funcs[sym], t): val.subs(funcs)
+                for sym, val in subs_map.items()})
+    return d.subs(back)

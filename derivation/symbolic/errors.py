@@ -1,0 +1,173 @@
+"""Tracking errors and virtual controls: Eq. (6)-(8), (16)-(18), (23)-(25), (47).
+
+Conventions (SPEC.md section 4):
+
+* ``(e_x, e_y, e_z) = R^T (p - p_d)`` with ``R = Rz(psi) Ry(theta)``
+  (Eq. 6 with ``J`` read as ``R^T``); ``e_theta = theta - theta_d``,
+  ``e_psi = psi - psi_d`` (``psi_d`` by atan2, SPEC 3).
+* ``e = sqrt(1 + e_x^2 + e_y^2 + e_z^2)``; written here in the equivalent
+  rotation-invariant form ``sqrt(1 + |p - p_d|^2)`` (shorter derivatives).
+* ``alpha = v_t sin(e_psi)``, ``beta = v_p sin(e_theta)`` (Eq. 16);
+  ``u_d, alpha_d, beta_d`` as Eq. (17) (right as printed).
+* ``r_d, q_d`` as Eq. (23) with ``alpha_d'``, ``beta_d'`` the total time
+  derivatives along the controller's model (SPEC 7). They do not depend on
+  ``tau`` (the model's ``v'`` and ``w'`` are unactuated).
+* The appendix law of Xu et al. (Eq. 47) has ``cos(e_psi)``,
+  ``cos(e_theta)`` in the denominators and ``l_i = k_i`` (SPEC 8).
+"""
+from functools import lru_cache
+
+import sympy as sp
+
+from .dynamics import controller_model_rhs, plant_rhs, rotation, \
+    total_derivative
+from .reference import reference_quantities, printed_eq8_speeds
+from .symbols import symbols
+
+__all__ = ["error_variables", "xu_virtual_controls", "eq8_derived",
+           "eq8_expected"]
+
+
+@lru_cache(maxsize=None)
+def _errors():
+    s = symbols()
+    ref = reference_quantities()
+    v_t, v_p = ref["v_t"], ref["v_p"]
+    dp = sp.Matrix([s.x - s.x_d, s.y - s.y_d, s.z - s.z_d])
+    exyz = rotation().T * dp
+    e_x, e_y, e_z = exyz
+    e_theta = s.theta - ref["theta_d"]
+    e_psi = s.psi - ref["psi_d"]
+    e = sp.sqrt(1 + dp.dot(dp))
+    alpha = v_t * sp.sin(e_psi)
+    beta = v_p * sp.sin(e_theta)
+    u_d = (-s.k1 * e_x / e + v_p * sp.sin(ref["theta_d"]) * sp.sin(s.theta)
+           + v_t * sp.cos(s.theta) * sp.cos(e_psi))
+    alpha_d = -s.k2 * e_y / e - s.v
+    beta_d = (s.k3 * e_z / e - v_t * sp.sin(s.theta) * (sp.cos(e_psi) - 1)
+              + s.w)
+    e_u = s.u - u_d
+    e_alpha = alpha - alpha_d
+    e_beta = beta - beta_d
+    model = controller_model_rhs()
+    alpha_d_dot = total_derivative(alpha_d, model)
+    beta_d_dot = total_derivative(beta_d, model)
+    # Eq. (23)
+    num_r = (-s.k4 * e_alpha - e_y + alpha_d_dot
+             - ref["v_t_dot"] * sp.sin(e_psi))
+    num_q = (-s.k5 * e_beta + e_z + beta_d_dot
+             - ref["v_p_dot"] * sp.sin(e_theta))
+    r_d = num_r * sp.cos(s.theta) / v_t + ref["psi_d_dot"] * sp.cos(s.theta)
+    q_d = num_q / v_p + ref["theta_d_dot"]
+    delta1 = (r_d - ref["psi_d_dot"] * sp.cos(s.theta)) * (sp.cos(e_psi) - 1)
+    delta2 = (q_d - ref["theta_d_dot"]) * (sp.cos(e_theta) - 1)
+    return {
+        "dp": dp, "e_x": e_x, "e_y": e_y, "e_z": e_z,
+        "e_theta": e_theta, "e_psi": e_psi, "e": e,
+        "alpha": alpha, "beta": beta,
+        "u_d": u_d, "alpha_d": alpha_d, "beta_d": beta_d,
+        "e_u": e_u, "e_alpha": e_alpha, "e_beta": e_beta,
+        "alpha_d_dot": alpha_d_dot, "beta_d_dot": beta_d_dot,
+        "num_r": num_r, "num_q": num_q,
+        "r_d": r_d, "q_d": q_d, "e_r": s.r - r_d, "e_q": s.q - q_d,
+        "delta1": delta1, "delta2": delta2,
+        "delta": (e_alpha * v_t * delta1 / sp.cos(s.theta)
+                  + e_beta * v_p * delta2),
+    }
+
+
+def error_variables():
+    """Errors and virtual controls of Sections 2-3 (Eq. 6-7, 16-18, 23-25).
+
+    Returns
+    -------
+    dict
+        ``e_x, e_y, e_z`` (Eq. 6, ``R^T (p - p_d)``), ``e_theta, e_psi``,
+        ``e`` (``sqrt(1 + e_x^2 + e_y^2 + e_z^2)``), ``alpha, beta``
+        (Eq. 16), ``u_d, alpha_d, beta_d`` (Eq. 17), ``e_u, e_alpha,
+        e_beta`` (Eq. 18), ``alpha_d_dot, beta_d_dot`` (total derivatives
+        along the controller's model, SPEC 7), ``r_d, q_d`` (Eq. 23),
+        ``e_r, e_q`` (Eq. 24), ``delta1, delta2`` (Eq. 25), ``delta``
+        (Eq. 27), the numerators ``num_r, num_q`` of Eq. (23) and ``dp``
+        (``p - p_d``). All in plain symbols.
+    """
+    return dict(_errors())
+
+
+@lru_cache(maxsize=None)
+def _xu():
+    s = symbols()
+    ev = _errors()
+    ref = reference_quantities()
+    r_d = (ev["num_r"] * sp.cos(s.theta) / (ref["v_t"] * sp.cos(ev["e_psi"]))
+           + ref["psi_d_dot"] * sp.cos(s.theta))
+    q_d = (ev["num_q"] / (ref["v_p"] * sp.cos(ev["e_theta"]))
+           + ref["theta_d_dot"])
+    return {"r_d": r_d, "q_d": q_d, "e_r": s.r - r_d, "e_q": s.q - q_d}
+
+
+def xu_virtual_controls():
+    """Virtual controls of the appendix law, Eq. (47)-(48), ``l_i = k_i``.
+
+    Returns
+    -------
+    dict
+        ``r_d, q_d`` (Eq. 47: Eq. 23 divided by ``cos(e_psi)``,
+        ``cos(e_theta)``) and ``e_r, e_q`` (Eq. 48). ``u_d``, ``alpha_d``,
+        ``beta_d`` are those of :func:`error_variables` (SPEC 8).
+    """
+    return dict(_xu())
+
+
+def eq8_derived():
+    """Eq. (8) derived: time derivative of the errors along Eq. (3).
+
+    Returns
+    -------
+    sympy.Matrix
+        ``d/dt (e_x, e_y, e_z, e_theta, e_psi)`` along the plant kinematics
+        and the reference jet (no dynamics needed).
+    """
+    ev = _errors()
+    rhs = plant_rhs()
+    vec = sp.Matrix([ev["e_x"], ev["e_y"], ev["e_z"], ev["e_theta"],
+                     ev["e_psi"]])
+    return total_derivative(vec, rhs)
+
+
+def eq8_expected(speeds="reference"):
+    """Right side of Eq. (8) as printed, with a choice for ``v_p, v_r``.
+
+    Parameters
+    ----------
+    speeds : {"reference", "printed"}
+        ``"reference"``: ``v_p, v_r`` are the reference speeds
+        ``|p_d'|`` and ``v_t`` (SPEC 3). ``"printed"``: the literal
+        ``sqrt(x_d^2 + y_d^2 + z_d^2)`` and ``sqrt(x_d^2 + y_d^2)``.
+
+    Returns
+    -------
+    sympy.Matrix
+        The five rows of Eq. (8) in plain symbols.
+    """
+    s = symbols()
+    ev = _errors()
+    ref = reference_quantities()
+    if speeds == "reference":
+        v_p, v_r = ref["v_p"], ref["v_t"]
+    elif speeds == "printed":
+        v_p, v_r = printed_eq8_speeds()
+    else:
+        raise ValueError(speeds)
+    e_x, e_y, e_z, e_psi = ev["e_x"], ev["e_y"], ev["e_z"], ev["e_psi"]
+    th, thd = s.theta, ref["theta_d"]
+    tan, sin, cos = sp.tan, sp.sin, sp.cos
+    return sp.Matrix([
+        s.u + s.r * e_y - s.q * e_z - v_p * sin(thd) * sin(th)
+        - v_r * cos(th) * cos(e_psi),
+        s.v - s.r * e_x - e_z * s.r * tan(th) + v_r * sin(e_psi),
+        s.w + s.q * e_x + e_y * s.r * tan(th) + v_p * sin(thd) * cos(th)
+        - v_r * sin(th) * cos(e_psi),
+        s.q - ref["theta_d_dot"],
+        s.r / cos(th) - ref["psi_d_dot"],
+    ])

@@ -1,0 +1,229 @@
+"""Numerical evaluation helpers for the identity checks.
+
+Large expressions are compared at random points rather than by
+``simplify``: :func:`compile_expr` lambdifies with common-subexpression
+elimination over a fixed argument list (every project symbol), and
+:func:`random_points` draws a seeded sample of states, reference jets,
+parameters, gains and inputs in ranges where all expressions are defined
+(``v_t > 0``, ``|theta| < pi/2``).
+"""
+from functools import lru_cache
+
+import numpy as np
+import sympy as sp
+
+from .symbols import symbols, paper_values
+
+__all__ = ["ARG_NAMES", "compile_expr", "evaluate", "random_points",
+           "max_rel_error", "solve_tau", "on_track_point"]
+
+_S = symbols()
+#: Argument order of every compiled function (all project symbols).
+ARG_NAMES = tuple(_S.all)
+_ARGS = tuple(_S.all[n] for n in ARG_NAMES)
+
+
+def compile_expr(expr):
+    """Lambdify ``expr`` (scalar or Matrix) over :data:`ARG_NAMES` (NumPy).
+
+    Compiled functions are cached by expression.
+
+    Returns
+    -------
+    callable
+        ``f(point)`` where ``point`` maps names to floats or equal-length
+        arrays; returns an array (broadcast to the sample size) or, for a
+        Matrix, an array of shape ``(rows, cols, n)``.
+    """
+    if isinstance(expr, sp.MatrixBase):
+        expr = sp.ImmutableMatrix(expr)
+    else:
+        expr = sp.sympify(expr)
+    return _compile(expr)
+
+
+@lru_cache(maxsize=None)
+def _compile(expr):
+    if isinstance(expr, sp.MatrixBase):
+        shape = expr.shape
+        flat = list(expr)
+        fn = sp.lambdify(_ARGS, flat, modules="numpy", cse=True)
+
+        def run_m(point):
+            vals = _call(fn, point)
+            n = _size(point)
+            arr = np.array([np.broadcast_to(np.asarray(v, dtype=float), (n,))
+                            for v in vals])
+            return arr.reshape(shape + (n,))
+        return run_m
+    fn = sp.lambdify(_ARGS, sp.sympify(expr), modules="numpy", cse=True)
+
+    def run(point):
+        return np.broadcast_to(np.asarray(_call(fn, point), dtype=float),
+                               (_size(point),)).copy()
+    return run
+
+
+def _size(point):
+    return max(np.size(v) for v in point.values())
+
+
+def _call(fn, point):
+    n = _size(point)
+    args = [np.broadcast_to(np.asarray(point.get(name, 0.0), dtype=float),
+                            (n,)) for name in ARG_NAMES]
+    with np.errstate(all="ignore"):
+        return fn(*args)
+
+
+def evaluate(expr, point):
+    """Compile and evaluate ``expr`` at ``point`` (see :func:`compile_expr`)."""
+    return compile_expr(expr)(point)
+
+
+def random_points(n=200, seed=0, paper=False, angle_error_max=None,
+                  **fixed):
+    """Seeded random sample of every symbol.
+
+    Parameters
+    ----------
+    n : int
+        Number of points.
+    seed : int
+        Seed of ``numpy.random.default_rng``.
+    paper : bool
+        If true, parameters, gains and disturbances take the numbers of
+        :func:`paper_values` instead of random values.
+    angle_error_max : float, optional
+        If given, draw ``e_psi`` and ``e_theta`` uniformly in
+        ``(-angle_error_max, angle_error_max)`` (``|theta| <= 1.3``) instead
+        of drawing ``psi``, ``theta`` freely (keeps Eq. 47 well conditioned).
+    **fixed
+        Name -> value (scalar or array) overriding the draw.
+
+    Returns
+    -------
+    dict
+        Name -> ``ndarray`` of shape ``(n,)``.
+    """
+    rng = np.random.default_rng(seed)
+    U = lambda a, b: rng.uniform(a, b, n)  # noqa: E731
+    p = {}
+    for c in "xyz":
+        p[c] = U(-5, 5)
+        p[f"{c}_d"] = U(-5, 5)
+    p["theta"] = U(-1.2, 1.2)
+    p["psi"] = U(-np.pi, np.pi)
+    p["u"] = U(-2, 2)
+    for c in ("v", "w", "q", "r"):
+        p[c] = U(-1, 1)
+    for c in "uqr":
+        p[f"S_{c}"] = U(-5, 5)
+        p[f"what_{c}"] = U(-2, 2)
+    ang = U(-np.pi, np.pi)
+    sp_t = U(0.4, 2.0)
+    p["x_d1"], p["y_d1"] = sp_t * np.cos(ang), sp_t * np.sin(ang)
+    p["z_d1"] = U(-1, 1)
+    for k in (2, 3):
+        for c in "xyz":
+            p[f"{c}_d{k}"] = U(-1, 1)
+    for c in ("u", "v", "w", "q", "r"):
+        p[f"omega_{c}"] = U(-2, 2)
+    for name in ("m11", "m22", "m33", "m55", "m66"):
+        p[name] = U(50, 300)
+    for name in ("X_u", "X_uu", "Y_v", "Y_vv", "Z_w", "Z_ww", "M_q", "M_qq",
+                 "N_r", "N_rr"):
+        p[name] = U(10, 200)
+    p["W_GM"] = U(10, 50)
+    for name in ("k1", "k2", "k3", "k4", "k5"):
+        p[name] = U(0.2, 3)
+    for c in "uqr":
+        p[f"c_{c}"] = U(0.1, 1)
+        p[f"A_{c}"] = U(1, 20)
+        p[f"B_{c}"] = U(1, 15)
+        p[f"D_{c}"] = U(1, 15)
+        p[f"sigma_{c}"] = U(0, 1)
+    for c in "uqr":
+        p[f"tau_{c}"] = U(-100, 100)
+    if angle_error_max is not None:
+        a = angle_error_max
+        psi_d = np.arctan2(p["y_d1"], p["x_d1"])
+        theta_d = -np.arctan(p["z_d1"] / np.hypot(p["x_d1"], p["y_d1"]))
+        p["psi"] = psi_d + U(-a, a)
+        p["theta"] = np.clip(theta_d + U(-a, a), -1.3, 1.3)
+    if paper:
+        for k, v in paper_values().items():
+            p[k] = np.full(n, v)
+    for k, v in fixed.items():
+        p[k] = np.broadcast_to(np.asarray(v, dtype=float), (n,)).copy()
+    return p
+
+
+def max_rel_error(a, b):
+    """``max |a - b| / max(1, |a|, |b|)`` over the sample (NaN counts as inf)."""
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    err = np.abs(a - b) / np.maximum(1.0, np.maximum(np.abs(a), np.abs(b)))
+    err = np.where(np.isfinite(err), err, np.inf)
+    return float(np.max(err))
+
+
+def solve_tau(G_fn, F_fn, point):
+    """Solve ``(I - G) tau = F`` pointwise (the implicit law, SPEC 7).
+
+    Returns
+    -------
+    dict
+        ``point`` updated with ``tau_u, tau_q, tau_r``.
+    """
+    G = np.moveaxis(G_fn(point), -1, 0)
+    F = np.moveaxis(F_fn(point), -1, 0)
+    tau = np.linalg.solve(np.eye(3)[None] - G, F)
+    out = dict(point)
+    for i, name in enumerate(("tau_u", "tau_q", "tau_r")):
+        out[name] = tau[:, i, 0]
+    return out
+
+
+def on_track_point(speed=1.0, heading=0.0, e_psi=0.0, u=None, n=1, **extra):
+    """State exactly on a straight level track (SPEC 3 numbers).
+
+    Parameters
+    ----------
+    speed : float
+        Reference speed ``v_t = v_p`` (m/s) of the straight level leg.
+    heading : float
+        Direction of the leg (``psi_d``).
+    e_psi : float
+        Yaw error: the vehicle heads ``psi = psi_d + e_psi`` (``+-pi/2``
+        just after a right-angle corner).
+    u : float or array, optional
+        Surge speed; default ``speed`` (the on-track value of ``u_d`` when
+        ``e_psi = 0``).
+    n : int
+        Sample size (broadcast).
+    **extra
+        Overrides.
+
+    Returns
+    -------
+    dict
+        Zero position, pitch and estimation errors, ``v = w = q = r = 0``,
+        ``S = 0``, ``what = omega``; paper parameters (SPEC 2-5).
+    """
+    p = {k: np.full(n, v) for k, v in paper_values().items()}
+    zero = ("x", "y", "z", "x_d", "y_d", "z_d", "theta", "v", "w", "q", "r",
+            "S_u", "S_q", "S_r", "z_d1", "x_d2", "y_d2", "z_d2", "x_d3",
+            "y_d3", "z_d3", "tau_u", "tau_q", "tau_r")
+    for k in zero:
+        p[k] = np.zeros(n)
+    p["x_d1"] = np.full(n, speed * np.cos(heading))
+    p["y_d1"] = np.full(n, speed * np.sin(heading))
+    p["psi"] = np.full(n, heading + e_psi)
+    p["u"] = np.broadcast_to(np.asarray(speed if u is None else u,
+                                        dtype=float), (n,)).copy()
+    for c in "uqr":
+        p[f"what_{c}"] = p[f"omega_{c}"].copy()
+    for k, v in extra.items():
+        p[k] = np.broadcast_to(np.asarray(v, dtype=float), (n,)).copy()
+    return p

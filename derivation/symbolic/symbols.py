@@ -1,0 +1,98 @@
+"""Symbols and the paper's numbers for the SymPy derivation.
+
+Every symbol is a real SymPy ``Symbol`` whose name is fixed by the project
+(state, reference jet, disturbances, vehicle parameters, gains, inputs).
+Expressions exported by :mod:`derivation.symbolic` use only these symbols
+(plus ``t`` where a reference is a function of time).
+
+Notes
+-----
+The vehicle model is the paper's Eq. (4) with the damping written as
+``d11 = X_u + X_uu*|u|`` etc. and ``W_GM = rho g Nabla GM_L`` (SPEC.md
+section 2). The numbers of :func:`paper_values` are those of SPEC.md
+sections 2-4 (the paper's Section 5 numbers, with the misprints of the
+parameter list corrected and the missing values assumed as stated there).
+"""
+from types import SimpleNamespace
+
+import sympy as sp
+
+__all__ = [
+    "STATE_NAMES", "JET_NAMES", "DISTURBANCE_NAMES", "VEHICLE_NAMES",
+    "GAIN_NAMES", "INPUT_NAMES", "symbols", "paper_values", "t",
+]
+
+#: Plant state (Eq. 3-4), regulator outputs (Eq. 28), disturbance estimates.
+STATE_NAMES = ("x", "y", "z", "theta", "psi", "u", "v", "w", "q", "r",
+               "S_u", "S_q", "S_r", "what_u", "what_q", "what_r")
+#: Reference jet: ``x_dk`` is the k-th time derivative of ``x_d``.
+JET_NAMES = tuple(f"{c}_d{k if k else ''}" for k in range(4) for c in "xyz")
+DISTURBANCE_NAMES = ("omega_u", "omega_v", "omega_w", "omega_q", "omega_r")
+VEHICLE_NAMES = ("m11", "m22", "m33", "m55", "m66", "X_u", "X_uu", "Y_v",
+                 "Y_vv", "Z_w", "Z_ww", "M_q", "M_qq", "N_r", "N_rr", "W_GM")
+GAIN_NAMES = ("k1", "k2", "k3", "k4", "k5", "c_u", "c_q", "c_r",
+              "A_u", "A_q", "A_r", "B_u", "B_q", "B_r", "D_u", "D_q", "D_r",
+              "sigma_u", "sigma_q", "sigma_r")
+INPUT_NAMES = ("tau_u", "tau_q", "tau_r")
+
+#: Time (only for references given as functions of time).
+t = sp.Symbol("t", real=True)
+
+_ALL = STATE_NAMES + JET_NAMES + DISTURBANCE_NAMES + VEHICLE_NAMES \
+    + GAIN_NAMES + INPUT_NAMES
+_SYMS = {name: sp.Symbol(name, real=True) for name in _ALL}
+_SYMS["t"] = t
+
+
+def symbols():
+    """Return a namespace holding every project symbol.
+
+    Returns
+    -------
+    types.SimpleNamespace
+        Attribute per symbol name (``ns.x``, ``ns.x_d2``, ``ns.tau_q``, ...),
+        plus the tuples ``ns.plant_state`` (x .. r), ``ns.state`` (all 16
+        states), ``ns.nu`` (u, v, w, q, r), ``ns.jet`` (list of 4 tuples
+        ``(x_dk, y_dk, z_dk)``), ``ns.tau``, ``ns.omega``, ``ns.what``,
+        ``ns.S``, ``ns.vehicle`` and ``ns.gains``, and ``ns.all`` (a dict
+        name -> symbol). The same objects are returned on every call.
+    """
+    s = SimpleNamespace(**_SYMS)
+    s.all = dict(_SYMS)
+    s.state = tuple(_SYMS[n] for n in STATE_NAMES)
+    s.plant_state = s.state[:10]
+    s.nu = s.state[5:10]
+    s.S = s.state[10:13]
+    s.what = s.state[13:16]
+    s.jet = [tuple(_SYMS[f"{c}_d{k if k else ''}"] for c in "xyz")
+             for k in range(4)]
+    s.tau = tuple(_SYMS[n] for n in INPUT_NAMES)
+    s.omega = tuple(_SYMS[n] for n in DISTURBANCE_NAMES)
+    s.vehicle = tuple(_SYMS[n] for n in VEHICLE_NAMES)
+    s.gains = tuple(_SYMS[n] for n in GAIN_NAMES)
+    return s
+
+
+def paper_values():
+    """Numbers of SPEC.md sections 2-4 as a dict symbol-name -> float.
+
+    Returns
+    -------
+    dict
+        Vehicle parameters (SPEC 2: m11 = 215, m22 = m33 = 265, m55 = m66 = 80,
+        d11 = 70 + 100|u|, d22 = d33 = 100 + 200|.|, d55 = d66 = 50 + 100|.|,
+        W_GM = 36.3 N m), gains (SPEC 4: k = (2, 0.5, 1, 0.5, 0.5),
+        c = (0.5, 0.1, 0.1)), bio-inspired parameters (SPEC 5, B = D),
+        sigma = 0 and the constant disturbances of SPEC 3.
+    """
+    v = dict(m11=215.0, m22=265.0, m33=265.0, m55=80.0, m66=80.0,
+             X_u=70.0, X_uu=100.0, Y_v=100.0, Y_vv=200.0, Z_w=100.0,
+             Z_ww=200.0, M_q=50.0, M_qq=100.0, N_r=50.0, N_rr=100.0,
+             W_GM=36.3,
+             k1=2.0, k2=0.5, k3=1.0, k4=0.5, k5=0.5,
+             c_u=0.5, c_q=0.1, c_r=0.1,
+             A_u=12.0, A_q=14.5, A_r=14.0, B_u=10.0, B_q=9.0, B_r=9.5,
+             D_u=10.0, D_q=9.0, D_r=9.5,
+             sigma_u=0.0, sigma_q=0.0, sigma_r=0.0,
+             omega_u=0.5, omega_v=0.0, omega_w=0.0, omega_q=0.1, omega_r=0.1)
+    return v
