@@ -1,4 +1,4 @@
-"""Command line: ``auvsim run``, ``auvsim generate``.
+"""Command line: ``auvsim run``, ``auvsim verify``, ``auvsim generate``.
 
 User errors (a bad scenario file, a bad option) end with one message on
 standard error and exit status 2, without a traceback.
@@ -43,6 +43,23 @@ def _run(args):
     return 0
 
 
+def _verify(args):
+    from . import verify  # noqa: PLC0415
+
+    results, path = verify.run(args.out, progress=not args.no_progress)
+    failed = [r for r in results if not r.passed]
+    for r in results:
+        if r.group != "errata" or not r.passed:
+            print(f"{'pass' if r.passed else 'FAIL'}  {r.group:12s} {r.name}: {r.summary}")
+    errata = [r for r in results if r.group == "errata"]
+    verdicts = {}
+    for r in errata:
+        verdicts[r.summary] = verdicts.get(r.summary, 0) + 1
+    print(f"errata checks: {len(errata)} ({', '.join(f'{n} {v}' for v, n in sorted(verdicts.items()))})")
+    print(f"{len(results) - len(failed)} of {len(results)} checks passed; wrote {path}")
+    return 1 if failed else 0
+
+
 def _generate(args):
     from derivation import codegen  # noqa: PLC0415
 
@@ -68,6 +85,11 @@ def build_parser():
     bar.add_argument("--progress", dest="progress", action="store_true", default=None, help="show a progress bar")
     bar.add_argument("--no-progress", dest="progress", action="store_false", help="hide the progress bar")
     run.set_defaults(func=_run)
+
+    ver = sub.add_parser("verify", help="run every check of the math and write docs/errata.md")
+    ver.add_argument("--out", default="docs/errata.md", help="report path (default: docs/errata.md)")
+    ver.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    ver.set_defaults(func=_verify)
 
     gen = sub.add_parser("generate", help="regenerate the C code and manifest in generated/")
     gen.add_argument("--out", default="generated", help="output directory (default: ./generated)")

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 import auvsim
+from auvsim import verify
 from derivation import layout
 from derivation.closed_loop import build_closed_loop
 from derivation.controller import LawOptions, TimeDerivative
@@ -92,33 +93,12 @@ def test_time_derivative_refuses_to_need_the_fourth_derivative():
         D(jet[9])
 
 
-@pytest.mark.parametrize("start", [
-    {"velocity": [0.8, 0, 0, 0, 0], "attitude_deg": [-5.71, 3.0]},
-    {"position": [0.0, 100.0, 0.3], "attitude_deg": [-3.0, 0.0]},
-])
-def test_virtual_control_derivatives_match_finite_differences(paper, start):
+def test_virtual_control_derivatives_match_finite_differences():
     # The controller differentiates along its own model; make the model exact
     # (estimates start at the true disturbance and are frozen by a huge c, no
-    # limits) and compare with fourth-order central differences of the recorded controls.
-    initial = {"position": [0.0, 100.0, 0.0], "velocity": [1.0, 0, 0, 0, 0], "estimates": [0.5, 0.1, 0.1]}
-    sc = paper.updated({"initial": {**initial, **start}, "controller": {"c": [1e12, 1e12, 1e12]},
-                        "integrator": {"t_final": 20.0, "h": 0.002}})
-    ds = auvsim.simulate(sc)
-    assert ds.attrs["completed"] == 1
-    t = ds["time"].values
-    h = t[1] - t[0]
-    # The damping |v| v etc. makes the second derivatives jump where a velocity
-    # changes sign; the stencil is only fourth order away from those instants.
-    smooth = np.ones(t.size, dtype=bool)
-    for name in ("u", "v", "w", "q", "r"):
-        for i in np.flatnonzero(np.diff(np.sign(ds[name].values)) != 0):
-            smooth[max(0, i - 3):i + 5] = False
-    smooth = smooth[2:-2]
-    assert smooth.mean() > 0.95
-    for name in ("u_d", "alpha_d", "beta_d", "q_d", "r_d"):
-        v = ds[name].values
-        fd = (v[:-4] - 8 * v[1:-3] + 8 * v[3:-1] - v[4:]) / (12 * h)  # fourth-order central difference
-        exact = ds[f"{name}_dot"].values[2:-2]
-        scale = max(np.max(np.abs(exact)), 1e-3)
-        assert np.max(np.abs(fd - exact)[smooth]) < 1e-6 * scale, name
-        assert np.ptp(v) > 1e-4, name  # the signal moves: the check has teeth
+    # limits) and compare with fourth-order central differences.
+    _, ds = verify.simulate_trajectory(verify.EXACT_MODEL_CHANGES)
+    assert verify.smooth_mask(ds).mean() > 0.95
+    for name, err in verify.derivative_errors(ds).items():
+        assert err < 1e-6, name
+        assert np.ptp(ds[name].values) > 1e-4, name  # the signal moves: the check has teeth
