@@ -184,3 +184,39 @@ class Expression(Reference):
         for i, f in enumerate(self._funcs):
             out[:, i] = np.broadcast_to(np.asarray(f(t), dtype=float), t.shape)
         return out
+
+
+@dataclass(frozen=True)
+class ShapedStart(Reference):
+    """A reference that starts at the vehicle and blends onto ``base`` over ``duration``.
+
+    p_d*(t) = p_d(t) + (p0 - p_d(t0)) s((t - t0) / T), with s = 1 - (35 x^4 -
+    84 x^5 + 70 x^6 - 20 x^7) on [0, 1] and 0 after: s and its first three
+    derivatives are continuous, so the jet the law needs stays continuous.
+    Reference shaping of the initial transient: a departure from the paper
+    (docs/study.md).
+    """
+
+    base: Reference = None
+    start: tuple = (0.0, 0.0, 0.0)
+    duration: float = 60.0
+    t0: float = 0.0
+    corners: tuple = ()
+
+    def __post_init__(self):
+        object.__setattr__(self, "corners", self.base.corners)
+
+    def jet(self, t):
+        t = np.asarray(t, dtype=float)
+        out = self.base.jet(t)
+        offset = np.asarray(self.start, dtype=float) - self.base.jet([self.t0])[0, 0:3]
+        T = self.duration
+        x = np.clip((t - self.t0) / T, 0.0, 1.0)
+        inside = ((t - self.t0) < T).astype(float)
+        g0 = 35 * x**4 - 84 * x**5 + 70 * x**6 - 20 * x**7
+        g1 = (140 * x**3 - 420 * x**4 + 420 * x**5 - 140 * x**6) / T * inside
+        g2 = (420 * x**2 - 1680 * x**3 + 2100 * x**4 - 840 * x**5) / T**2 * inside
+        g3 = (840 * x - 5040 * x**2 + 8400 * x**3 - 4200 * x**4) / T**3 * inside
+        for k, weight in enumerate((1 - g0, -g1, -g2, -g3)):
+            out[:, 3 * k:3 * k + 3] += np.outer(weight, offset)
+        return out

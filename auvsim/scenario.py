@@ -24,6 +24,13 @@ from .errors import ScenarioError
 
 LAWS = {"paper": ("paper", "corrected"), "printed": ("paper", "printed"), "xu": ("xu", "corrected")}
 REGULATORS = ("bio", "linear")
+#: Structural options of the law (derivation.controller.LawOptions) a scenario selects.
+STRUCTURE = {
+    "derivatives": ("exact", "filtered"),
+    "rate_error": ("virtual", "filter_output"),
+    "position_coupling": ("paper", "normalized"),
+    "velocity_feedforward": ("paper", "none"),
+}
 REFERENCE_TYPES = ("paper", "helix", "waypoints", "expression")
 
 PAPER_VEHICLE = dict(
@@ -140,6 +147,11 @@ SCHEMA = {
         "A": (_vector(3, **_POS), (12.0, 14.5, 14.0)),
         "B": (_vector(3, **_POS), (10.0, 9.0, 9.5)),
         "D": (_vector(3, **_POS), (10.0, 9.0, 9.5)),
+        **{key: (_choice(allowed), allowed[0]) for key, allowed in STRUCTURE.items()},
+        "filter_omega": (_number(**_POS), 10.0),
+        "filter_zeta": (_number(**_POS), 1.0),
+        "estimate_bounds": (_vector(3, allow_inf=True, **_POS), (math.inf,) * 3),
+        "virtual_velocity_max": (_number(allow_inf=True, **_POS), math.inf),
         "model": (None, None),  # sub-table of vehicle overrides, checked below
     },
     "reference": {
@@ -158,6 +170,7 @@ SCHEMA = {
         "y": (_STRING, None),
         "z": (_STRING, None),
         "corner_times": (_typed(list, "a list of times"), None),
+        "initial_blend_time": (_number(**_NONNEG), 0.0),
     },
     "initial": {
         "position": (_vector(3), (10.0, 90.0, 10.0)),
@@ -165,6 +178,7 @@ SCHEMA = {
         "velocity": (_vector(5), (0.0,) * 5),
         "S": (_vector(3), (0.0,) * 3),
         "estimates": (_vector(3), (0.0,) * 3),
+        "filter": (_vector(4), (0.0,) * 4),
     },
     "disturbance": {"constant": (_vector(5), (0.5, 0.0, 0.0, 0.1, 0.1))},
     "limits": {"tau_max": (_vector(3, allow_inf=True, **_POS), (math.inf,) * 3)},
@@ -238,9 +252,14 @@ class Scenario:
 
     # -- derived run-time inputs ------------------------------------------
     @property
+    def law_options(self):
+        """The structural options of the law (``derivation.controller.LawOptions``)."""
+        return law_options(self.controller.values)
+
+    @property
     def variant(self):
         """Name of the generated variant this scenario runs."""
-        return f"{self.controller.law}_{self.controller.regulator}"
+        return variant_for(self.law_options)
 
     @property
     def model_vehicle(self):
@@ -255,13 +274,16 @@ class Scenario:
         for group, vec in (("c", c.c), ("A", c.A), ("B", c.B), ("D", c.D), ("sigma", c.sigma)):
             values.update({f"{group}_{ax}": v for ax, v in zip("uqr", vec)})
         values.update({f"tau_max_{ax}": v for ax, v in zip("uqr", self.limits.tau_max)})
+        values.update({f"what_max_{ax}": v for ax, v in zip("uqr", c.estimate_bounds)})
+        values.update(filter_omega=c.filter_omega, filter_zeta=c.filter_zeta,
+                      virtual_velocity_max=c.virtual_velocity_max)
         return np.array([values[n] for n in manifest.PARAM_NAMES], dtype=float)
 
     def initial_state(self):
         """The initial state in ``manifest.STATE_NAMES`` order."""
         i = self.initial
         theta, psi = np.deg2rad(i.attitude_deg)
-        x0 = np.concatenate([i.position, [theta, psi], i.velocity, i.S, i.estimates])
+        x0 = np.concatenate([i.position, [theta, psi], i.velocity, i.S, i.estimates, i.filter])
         return np.asarray(x0, dtype=float)
 
     def exo(self, t):
@@ -278,6 +300,21 @@ class Scenario:
         for section, values in changes.items():
             raw.setdefault(section, {}).update(values)
         return from_dict(raw, source=self.source)
+
+
+def law_options(controller):
+    """LawOptions fields from a validated [controller] section."""
+    virtual_rates, cross_terms = LAWS[controller["law"]]
+    return dict(virtual_rates=virtual_rates, cross_terms=cross_terms, regulator=controller["regulator"],
+                **{key: controller[key] for key in STRUCTURE})
+
+
+def variant_for(options):
+    """The generated variant with these options, or None."""
+    for name, variant in manifest.load()["variants"].items():
+        if variant["options"] == options:
+            return name
+    return None
 
 
 def _check_section(raw, section, source):
@@ -297,10 +334,10 @@ def _check_section(raw, section, source):
     return out
 
 
-def _build_reference(ref, source, integrator):
+def _build_reference(ref, source, integrator, initial):
     where = lambda key: _Where(source, f"reference.{key}")  # noqa: E731
     kind = ref["type"]
-    given = set(ref["_given"]) - {"type"}
+    given = set(ref["_given"]) - {"type", "initial_blend_time"}
     extra = sorted(given - set(REFERENCE_KEYS[kind]))
     if extra:
         where(extra[0]).fail(f"not used by type {kind!r}", ", ".join(REFERENCE_KEYS[kind]) or "no other keys")
@@ -327,6 +364,9 @@ def _build_reference(ref, source, integrator):
                                               corners=tuple((f"t={t:g}", t) for t in times))
     except (ValueError, TypeError, SyntaxError) as exc:
         where("type").fail(f"{kind} reference cannot be built: {exc}")
+    if ref["initial_blend_time"] > 0:
+        reference = references.ShapedStart(base=reference, start=tuple(initial["position"]),
+                                           duration=ref["initial_blend_time"], t0=integrator["t_start"])
     v_min, t_min = reference.min_horizontal_speed(integrator["t_start"], integrator["t_final"])
     if not np.isfinite(v_min) or v_min < 1e-6:
         where("type").fail(
@@ -370,11 +410,19 @@ def from_dict(raw, source="<dict>"):
             raise ScenarioError(source, "integrator.sample_period", f"{integ['sample_period']:g} s is not a "
                                 f"whole multiple of h = {integ['h']:g} s")
     ref = dict(sections["reference"], _given=tuple(raw.get("reference", {})))
-    reference = _build_reference(ref, source, integ)
+    reference = _build_reference(ref, source, integ, sections["initial"])
+    if variant_for(law_options(c)) is None:
+        generated = ", ".join(f"{n} ({_describe(v['options'])})" for n, v in manifest.load()["variants"].items())
+        raise ScenarioError(source, "controller", f"no generated variant has {_describe(law_options(c))}",
+                            generated)
     meta = sections["scenario"]
     return Scenario(name=meta["name"], description=meta["description"], source=source,
                     sections={k: Section(v) for k, v in sections.items()}, raw=copy.deepcopy(raw),
                     reference=reference)
+
+
+def _describe(options):
+    return ", ".join(f"{k}={v}" for k, v in options.items())
 
 
 def builtin_names():

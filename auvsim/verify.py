@@ -88,7 +88,7 @@ def simulate_trajectory(changes):
     from .scenario import load_scenario  # noqa: PLC0415
     from .simulate import simulate  # noqa: PLC0415
 
-    sc = load_scenario("paper").updated(changes)
+    sc = load_scenario("paper_exact").updated(changes)
     ds = simulate(sc, progress=False)
     if not ds.attrs["completed"]:
         raise RuntimeError(f"verification trajectory ended early: {ds.attrs['event_message']}")

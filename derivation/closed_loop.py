@@ -74,6 +74,7 @@ def build_closed_loop(options=LawOptions()):
         model.dynamics(plant, theta, nu, tau_applied, omega),
         q["S_dot"],
         q["what_dot"],
+        q["filter_dot"],
     )
 
     # Lyapunov function V5 (Eq. 14, 20, 26, 32, 39 with the weights c_i/(2 m_ii)
@@ -122,6 +123,10 @@ def build_functions(name, options, cse=True):
     - ``outputs(x, exo, p, hold) -> y`` (``layout.OUTPUT_NAMES``).
     """
     cl = build_closed_loop(options)
+    # Outputs are dense: the generated C writes only structural nonzeros, and
+    # the runtime's buffers are dense (G is structurally zero where the
+    # derivatives are filtered, for instance).
+    cl.x_dot = ca.densify(cl.x_dot)
     opts = {"cse": cse}
     prefix = f"{layout.PROJECT_PREFIX}_{name}"
     rhs = ca.Function(f"{prefix}_rhs", [cl.x, cl.exo, cl.p, cl.hold], [cl.x_dot],
@@ -137,16 +142,16 @@ def build_functions(name, options, cse=True):
     x_next = x0 + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
     q = cl.quantities
     aux_of = ca.Function("aux", [cl.x, cl.exo, cl.p, cl.hold],
-                         [ca.vertcat(q["decoupling_det"], q["tau_applied"])])
+                         [ca.densify(ca.vertcat(q["decoupling_det"], q["tau_applied"]))])
     aux = aux_of(x0, e0, cl.p, cl.hold)
     step = ca.Function(f"{prefix}_step", [x0, e0, e1, e2, cl.p, cl.hold, h], [x_next, aux],
                        ["x", "exo0", "exo_half", "exo1", "p", "hold", "h"], ["x_next", "aux"], opts)
 
     no_hold = ca.DM.zeros(cl.hold.numel())
-    control_y = ca.substitute(
-        ca.vertcat(q["tau_cmd"], q["tau_applied"], q["decoupling_det"]), cl.hold, no_hold)
+    control_y = ca.densify(ca.substitute(
+        ca.vertcat(q["tau_cmd"], q["tau_applied"], q["decoupling_det"]), cl.hold, no_hold))
     control = ca.Function(f"{prefix}_control", [cl.x, cl.exo, cl.p], [control_y],
                           ["x", "exo", "p"], ["y"], opts)
-    outputs = ca.Function(f"{prefix}_outputs", [cl.x, cl.exo, cl.p, cl.hold], [output_vector(cl)],
+    outputs = ca.Function(f"{prefix}_outputs", [cl.x, cl.exo, cl.p, cl.hold], [ca.densify(output_vector(cl))],
                           ["x", "exo", "p", "hold"], ["y"], opts)
     return {"rhs": rhs, "step": step, "control": control, "outputs": outputs}

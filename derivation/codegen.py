@@ -8,6 +8,7 @@ by hand; ``tests/test_codegen.py`` fails when it is stale.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import hashlib
 import json
 import sys
@@ -65,7 +66,7 @@ def _manifest(functions, source_hash):
         "output_names": list(layout.OUTPUT_NAMES),
         "variants": {
             name: {
-                "options": layout.VARIANTS[name],
+                "options": dataclasses.asdict(LawOptions(**layout.VARIANTS[name])),
                 "functions": {
                     kind: {
                         "name": f.name(),
@@ -89,7 +90,9 @@ def generate(outdir=DEFAULT_OUTDIR):
         )
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
-    functions = {name: build_functions(name, LawOptions(**opts)) for name, opts in layout.VARIANTS.items()}
+    # Sorted by name: the manifest's JSON keys are sorted, and the C registry
+    # must list the variants in the same order.
+    functions = {name: build_functions(name, LawOptions(**layout.VARIANTS[name])) for name in sorted(layout.VARIANTS)}
     cg = ca.CodeGenerator(f"{SOURCE_NAME}.c", {"with_header": True})
     for fs in functions.values():
         for kind in FUNCTION_KINDS:

@@ -22,6 +22,10 @@ from . import model
 VIRTUAL_RATES = ("paper", "xu")
 CROSS_TERMS = ("corrected", "printed")
 REGULATORS = ("bio", "linear")
+DERIVATIVES = ("exact", "filtered")
+RATE_ERRORS = ("virtual", "filter_output")
+POSITION_COUPLINGS = ("paper", "normalized")
+VELOCITY_FEEDFORWARDS = ("paper", "none")
 
 
 @dataclass(frozen=True)
@@ -39,17 +43,39 @@ class LawOptions:
     regulator : {"bio", "linear"}
         "bio": the shunting model outputs S_i (Eq. 28); "linear": S_i replaced
         by (B_j / A_j) e_i (SPEC 8).
+    derivatives : {"exact", "filtered"}
+        "exact": q_d', r_d' by AD along the controller's model, the implicit
+        law solved exactly (SPEC 7).  "filtered": q_d', r_d' replaced by the
+        derivative of the command filters x'' = w^2 (q_d - x) - 2 zeta w x'
+        (a departure from the paper: the law no longer contains tau, G = 0).
+    rate_error : {"virtual", "filter_output"}
+        e_q = q - q_d (keeps the cross-term cancellation of Eq. 27), or
+        q - x_f (command-filtered backstepping without compensation).
+    position_coupling : {"paper", "normalized"}
+        Cross terms e_x, e_y, e_z of Eq. (19) (from V1 = |p_e|^2 / 2), or
+        e_x/e, e_y/e, e_z/e (from V1 = sqrt(1 + |p_e|^2) - 1): bounded by 1.
+    velocity_feedforward : {"paper", "none"}
+        The -v and +w of alpha_d, beta_d in Eq. (17), or none (sway and heave
+        treated as bounded perturbations).
     """
 
     virtual_rates: str = "paper"
     cross_terms: str = "corrected"
     regulator: str = "bio"
+    derivatives: str = "exact"
+    rate_error: str = "virtual"
+    position_coupling: str = "paper"
+    velocity_feedforward: str = "paper"
 
     def __post_init__(self):
         for name, allowed in (
             ("virtual_rates", VIRTUAL_RATES),
             ("cross_terms", CROSS_TERMS),
             ("regulator", REGULATORS),
+            ("derivatives", DERIVATIVES),
+            ("rate_error", RATE_ERRORS),
+            ("position_coupling", POSITION_COUPLINGS),
+            ("velocity_feedforward", VELOCITY_FEEDFORWARDS),
         ):
             if getattr(self, name) not in allowed:
                 raise ValueError(f"LawOptions.{name}={getattr(self, name)!r}; allowed: {allowed}")
@@ -104,9 +130,11 @@ def build_controller(state, jet, vehicle, gains, options=LawOptions()):
     -------
     dict of SX
         Errors (Eq. 6-7, 16, 18, 24), virtual controls (Eq. 17, 23 or 47) and
-        their derivatives at the solved tau, the decoupling matrix G and
-        ``decoupling_det`` = det(I - G), the commanded ``tau`` (3,), and the
-        regulator and estimator right-hand sides ``S_dot``, ``what_dot``.
+        their exact derivatives at the solved tau (``q_d_dot_used``,
+        ``r_d_dot_used``: what the law uses), the decoupling matrix G and
+        ``decoupling_det`` = det(I - G) (1 where derivatives are filtered),
+        the commanded ``tau`` (3,), and the right-hand sides ``S_dot``,
+        ``what_dot``, ``filter_dot``.
     """
     s = state
     theta, psi = s["theta"], s["psi"]
@@ -132,28 +160,46 @@ def build_controller(state, jet, vehicle, gains, options=LawOptions()):
     e_theta = theta - theta_d
     e_psi = psi - psi_d  # used only through sin and cos (SPEC 4)
     e = ca.sqrt(1 + ca.sumsqr(e_body))
+    # Position cross terms of Eq. (19): e_i, or e_i / e (options.position_coupling).
+    coupling = 1 if options.position_coupling == "paper" else 1 / e
+    c_x, c_y, c_z = coupling * e_x, coupling * e_y, coupling * e_z
 
-    # Virtual velocities (Eq. 16-18).
+    # Virtual velocities (Eq. 16-18), optionally without the v, w feed-forward
+    # and smoothly limited to |sin e_psi|, |sin e_theta| <= virtual_velocity_max.
     alpha = v_t * ca.sin(e_psi)
     beta = v_p * ca.sin(e_theta)
     u_d = -g["k1"] * e_x / e + v_p * ca.sin(theta_d) * ca.sin(theta) + v_t * ca.cos(theta) * ca.cos(e_psi)
-    alpha_d = -g["k2"] * e_y / e - s["v"]
-    beta_d = g["k3"] * e_z / e - v_t * ca.sin(theta) * (ca.cos(e_psi) - 1) + s["w"]
+    feedforward = 1 if options.velocity_feedforward == "paper" else 0
+    alpha_d = -g["k2"] * e_y / e - feedforward * s["v"]
+    beta_d = g["k3"] * e_z / e - v_t * ca.sin(theta) * (ca.cos(e_psi) - 1) + feedforward * s["w"]
+    inv_max = 1 / g["virtual_velocity_max"]  # 0 when off: then exactly the identity, and finite AD
+    alpha_d = alpha_d / ca.sqrt(1 + (alpha_d * inv_max / v_t) ** 2)
+    beta_d = beta_d / ca.sqrt(1 + (beta_d * inv_max / v_p) ** 2)
     e_u = s["u"] - u_d
     e_alpha = alpha - alpha_d
     e_beta = beta - beta_d
 
     # Virtual rates (Eq. 23, or Appendix Eq. 47 with l_i = k_i).
     alpha_d_dot, beta_d_dot = D(alpha_d), D(beta_d)
-    yaw_num = (-g["k4"] * e_alpha - e_y + alpha_d_dot - D(v_t) * ca.sin(e_psi)) * ca.cos(theta)
-    pitch_num = -g["k5"] * e_beta + e_z + beta_d_dot - D(v_p) * ca.sin(e_theta)
+    yaw_num = (-g["k4"] * e_alpha - c_y + alpha_d_dot - D(v_t) * ca.sin(e_psi)) * ca.cos(theta)
+    pitch_num = -g["k5"] * e_beta + c_z + beta_d_dot - D(v_p) * ca.sin(e_theta)
     yaw_den, pitch_den = v_t, v_p
     if options.virtual_rates == "xu":
         yaw_den, pitch_den = v_t * ca.cos(e_psi), v_p * ca.cos(e_theta)
     r_d = yaw_num / yaw_den + D(psi_d) * ca.cos(theta)
     q_d = pitch_num / pitch_den + D(theta_d)
-    e_q = s["q"] - q_d
-    e_r = s["r"] - r_d
+
+    # Command filters on q_d, r_d (used by the law only if derivatives="filtered").
+    w_f, zeta_f = g["filter_omega"], g["filter_zeta"]
+    xf_q, xf_q_dot, xf_r, xf_r_dot = s["xf_q"], s["xf_q_dot"], s["xf_r"], s["xf_r_dot"]
+    filter_dot = ca.vertcat(
+        xf_q_dot, w_f**2 * (q_d - xf_q) - 2 * zeta_f * w_f * xf_q_dot,
+        xf_r_dot, w_f**2 * (r_d - xf_r) - 2 * zeta_f * w_f * xf_r_dot,
+    )
+    if options.rate_error == "virtual":
+        e_q, e_r = s["q"] - q_d, s["r"] - r_d
+    else:
+        e_q, e_r = s["q"] - xf_q, s["r"] - xf_r
     errors = ca.vertcat(e_u, e_q, e_r)
 
     # Regulated velocity errors: shunting outputs S (Eq. 28) or linear K e.
@@ -164,10 +210,15 @@ def build_controller(state, jet, vehicle, gains, options=LawOptions()):
     S_dot = -A * S + (B - S) * excite - (Dlow + S) * inhibit
     regulated = S if options.regulator == "bio" else B / A * errors
 
-    # Disturbance estimator (SPEC 6): what_i' = e_i / c_i - sigma_i what_i.
+    # Disturbance estimator (SPEC 6): what_i' = e_i / c_i - sigma_i what_i,
+    # with projection onto |what_i| <= what_max_i (inf = off; Ioannou & Sun,
+    # Robust Adaptive Control, Sec. 8.5.6 / 4.11.3).
     c = ca.vertcat(g["c_u"], g["c_q"], g["c_r"])
     sigma = ca.vertcat(g["sigma_u"], g["sigma_q"], g["sigma_r"])
-    what_dot = errors / c - sigma * what
+    what_max = ca.vertcat(g["what_max_u"], g["what_max_q"], g["what_max_r"])
+    raw_rate = errors / c - sigma * what
+    outward = ca.logic_or(ca.logic_and(what >= what_max, raw_rate > 0), ca.logic_and(what <= -what_max, raw_rate < 0))
+    what_dot = ca.if_else(outward, ca.DM.zeros(3), raw_rate)
 
     # Control law (Eq. 29-30, corrected in SPEC 6).
     cross_pitch = e_beta * v_p * ca.cos(e_theta)
@@ -176,10 +227,14 @@ def build_controller(state, jet, vehicle, gains, options=LawOptions()):
         cross_pitch, cross_yaw = cross_yaw, cross_pitch
     f_u, _, _, f_q, f_r = model.coriolis_restoring(vehicle, theta, nu)
     u_d_dot, q_d_dot, r_d_dot = D(u_d), D(q_d), D(r_d)
+    if options.derivatives == "exact":
+        q_d_dot_used, r_d_dot_used = q_d_dot, r_d_dot
+    else:
+        q_d_dot_used, r_d_dot_used = xf_q_dot, xf_r_dot
     law = ca.vertcat(
-        vehicle["m11"] * (u_d_dot - f_u - e_x - regulated[0]) - what[0],
-        vehicle["m55"] * (q_d_dot - f_q - cross_pitch - regulated[1]) - what[1],
-        vehicle["m66"] * (r_d_dot - f_r - cross_yaw - regulated[2]) - what[2],
+        vehicle["m11"] * (u_d_dot - f_u - c_x - regulated[0]) - what[0],
+        vehicle["m55"] * (q_d_dot_used - f_q - cross_pitch - regulated[1]) - what[1],
+        vehicle["m66"] * (r_d_dot_used - f_r - cross_yaw - regulated[2]) - what[2],
     )
 
     # Implicit law tau = F + G tau (SPEC 7), solved exactly.
@@ -209,7 +264,8 @@ def build_controller(state, jet, vehicle, gains, options=LawOptions()):
         u_d=u_d, q_d=q_d, r_d=r_d, alpha_d=alpha_d, beta_d=beta_d,
         u_d_dot=u_d_dot, alpha_d_dot=alpha_d_dot, beta_d_dot=beta_d_dot,
         q_d_dot=at_solution(q_d_dot), r_d_dot=at_solution(r_d_dot),
+        q_d_dot_used=at_solution(q_d_dot_used), r_d_dot_used=at_solution(r_d_dot_used),
         theta_d=theta_d, psi_d=psi_d, v_t=v_t, v_p=v_p,
         G=G, F=F, decoupling_det=decoupling_det, tau=tau_cmd,
-        regulated=regulated, S_dot=S_dot, what_dot=what_dot,
+        regulated=regulated, S_dot=S_dot, what_dot=what_dot, filter_dot=filter_dot,
     )

@@ -30,8 +30,14 @@ SCALARS = (
     "u_d", "alpha_d", "beta_d", "q_d", "r_d",
     "u_d_dot", "alpha_d_dot", "beta_d_dot", "q_d_dot", "r_d_dot", "decoupling_det",
 )
+#: The paper's states (the command-filter states are not part of the paper's design).
+PAPER_STATES = layout.PLANT_STATES + layout.REGULATOR_STATES + layout.ESTIMATE_STATES
 #: Points where |det(I - G)| is below this are skipped: the solve amplifies rounding there.
 DET_FLOOR = 1e-2
+#: Run-time parameters the SymPy derivation does not have (the paper's law has
+#: no projection, no virtual-velocity limit, no command filter): their "off" values.
+OFF = {"what_max_u": np.inf, "what_max_q": np.inf, "what_max_r": np.inf,
+       "virtual_velocity_max": np.inf, "filter_omega": 10.0, "filter_zeta": 1.0}
 
 
 def _casadi_inputs(point):
@@ -48,6 +54,8 @@ def _casadi_inputs(point):
             values.append(col(name.split("_", 1)[1]))
         elif name in layout.LIMIT_PARAMS:
             values.append(np.full(n, np.inf))
+        elif name in OFF:
+            values.append(np.full(n, OFF[name]))
         else:
             values.append(col(name))
     return x, exo, np.array(values)
@@ -65,7 +73,7 @@ def casadi_values(variant, point):
     out = dict(zip(SCALARS, scalars))
     out["G"] = G.reshape(3, 3, -1)
     out["tau"] = tau
-    out["x_dot"] = x_dot
+    out["x_dot"] = x_dot[:len(PAPER_STATES)]
     return out
 
 
@@ -91,7 +99,7 @@ def sympy_values(variant, point):
     out["tau"] = tau
     rhs = sym.closed_loop_rhs(family)
     s = sym.symbols()
-    out["x_dot"] = np.array([numeric.evaluate(rhs[s.all[name]], solved) for name in layout.STATE_NAMES])
+    out["x_dot"] = np.array([numeric.evaluate(rhs[s.all[name]], solved) for name in PAPER_STATES])
     return out
 
 

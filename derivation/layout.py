@@ -18,7 +18,11 @@ PLANT_STATES = ("x", "y", "z", "theta", "psi", "u", "v", "w", "q", "r")
 REGULATOR_STATES = ("S_u", "S_q", "S_r")
 #: Disturbance estimates what_i (SPEC section 6).
 ESTIMATE_STATES = ("what_u", "what_q", "what_r")
-STATE_NAMES = PLANT_STATES + REGULATOR_STATES + ESTIMATE_STATES
+#: Second-order command filters on q_d and r_d (output and its derivative).
+#: Integrated in every variant; they feed the law only where
+#: ``derivatives="filtered"`` (docs/study.md).
+FILTER_STATES = ("xf_q", "xf_q_dot", "xf_r", "xf_r_dot")
+STATE_NAMES = PLANT_STATES + REGULATOR_STATES + ESTIMATE_STATES + FILTER_STATES
 
 #: Reference jet p_d, p_d', p_d'', p_d''' (SPEC section 3) and the true
 #: disturbance forces/moments on (u, v, w, q, r), sampled at each RK stage.
@@ -43,6 +47,12 @@ CONTROLLER_PARAMS = (
     "B_u", "B_q", "B_r",
     "D_u", "D_q", "D_r",
     "sigma_u", "sigma_q", "sigma_r",
+    # command filter x'' = w^2 (q_d - x) - 2 zeta w x' (filtered variants)
+    "filter_omega", "filter_zeta",
+    # projection of the estimates onto |what_i| <= what_max_i (inf = off)
+    "what_max_u", "what_max_q", "what_max_r",
+    # smooth limit |sin e_psi|, |sin e_theta| <= virtual_velocity_max of alpha_d, beta_d (inf = off)
+    "virtual_velocity_max",
 )
 #: Input limits of Assumption 1 (inf = no limit).
 LIMIT_PARAMS = ("tau_max_u", "tau_max_q", "tau_max_r")
@@ -73,18 +83,21 @@ OUTPUT_NAMES = (
     "e_u", "e_q", "e_r", "e_alpha", "e_beta",
     "u_d", "q_d", "r_d", "alpha_d", "beta_d",
     "u_d_dot", "q_d_dot", "r_d_dot", "alpha_d_dot", "beta_d_dot",
+    "q_d_dot_used", "r_d_dot_used",
     "decoupling_det", "G_qu", "G_qq", "G_qr", "G_ru", "G_rq", "G_rr",
     "V5", "E",
     "theta_d", "psi_d", "v_t", "v_p",
 )
 
-#: Controller variants generated into C: name -> builder options.
-#: ``virtual_rates``: "paper" (Eq. 23) or "xu" (Appendix Eq. 47).
-#: ``cross_terms``: "corrected" (SPEC 6) or "printed" (Eq. 29 as printed).
-#: ``regulator``: "bio" (Eq. 28) or "linear" (SPEC 8, S_i -> B_j/A_j e_i).
+#: Controller variants generated into C: name -> builder options
+#: (``derivation.controller.LawOptions``; unnamed options take their defaults).
+_REMEDY = dict(derivatives="filtered", position_coupling="normalized", velocity_feedforward="none")
 VARIANTS = {
     "paper_bio": dict(virtual_rates="paper", cross_terms="corrected", regulator="bio"),
     "paper_linear": dict(virtual_rates="paper", cross_terms="corrected", regulator="linear"),
     "printed_bio": dict(virtual_rates="paper", cross_terms="printed", regulator="bio"),
     "xu_bio": dict(virtual_rates="xu", cross_terms="corrected", regulator="bio"),
+    "filtered_bio": dict(regulator="bio", derivatives="filtered"),
+    "remedy_bio": dict(regulator="bio", **_REMEDY),
+    "remedy_linear": dict(regulator="linear", **_REMEDY),
 }

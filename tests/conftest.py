@@ -1,4 +1,4 @@
-"""Shared fixtures: the paper scenario and a start exactly on the spiral."""
+"""Shared fixtures: the exact-law paper scenario and a start exactly on the spiral."""
 
 import math
 from pathlib import Path
@@ -19,13 +19,13 @@ ON_SPIRAL = {
 
 
 @pytest.fixture(scope="session")
-def paper():
-    return auvsim.load_scenario("paper")
+def paper_exact():
+    return auvsim.load_scenario("paper_exact")
 
 
 @pytest.fixture(scope="session")
-def on_spiral(paper):
-    return paper.updated(ON_SPIRAL)
+def on_spiral(paper_exact):
+    return paper_exact.updated(ON_SPIRAL)
 
 
 def write_toml(path, text):

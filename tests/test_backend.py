@@ -20,6 +20,12 @@ CASES = {
     "xu_law": ({"controller": {"law": "xu"}, **ON_SPIRAL_DISTURBED}, 10.0),
     "linear_regulator": ({"controller": {"regulator": "linear"}, **ON_SPIRAL_DISTURBED}, 10.0),
     "printed_law": ({"controller": {"law": "printed"}, **ON_SPIRAL_DISTURBED}, 10.0),
+    # the built-in paper scenario's law (filtered derivatives, projection, shaped start, limits)
+    "remedy_paper_start": ({"controller": {"derivatives": "filtered", "position_coupling": "normalized",
+                                           "velocity_feedforward": "none", "estimate_bounds": [1.0, 0.5, 0.5],
+                                           "virtual_velocity_max": 0.9},
+                            "reference": {"initial_blend_time": 60.0},
+                            "limits": {"tau_max": [500.0, 100.0, 200.0]}}, 10.0),
 }
 
 
@@ -31,9 +37,9 @@ def _assert_close(a, b, rtol=1e-12):
 
 
 @pytest.mark.parametrize("case", sorted(CASES))
-def test_compiled_rollout_equals_casadi_in_process(paper, case):
+def test_compiled_rollout_equals_casadi_in_process(paper_exact, case):
     changes, t_final = CASES[case]
-    sc = paper.updated(changes).updated({"integrator": {"t_final": t_final}})
+    sc = paper_exact.updated(changes).updated({"integrator": {"t_final": t_final}})
     n_steps = round(t_final / sc.integrator.h)
     assert n_steps == 1000
     compiled = auvsim.simulate(sc, backend="compiled", chunk_steps=300)
@@ -50,18 +56,18 @@ def test_compiled_rollout_equals_casadi_in_process(paper, case):
     assert np.max(np.ptp(states, axis=0)) > 0.5
 
 
-def test_zero_order_hold_holds_the_applied_input(paper):
-    sc = paper.updated(CASES["zero_order_hold"][0]).updated({"integrator": {"t_final": 1.0}})
+def test_zero_order_hold_holds_the_applied_input(paper_exact):
+    sc = paper_exact.updated(CASES["zero_order_hold"][0]).updated({"integrator": {"t_final": 1.0}})
     ds = auvsim.simulate(sc)
     tau = ds["tau_q"].values[:-1].reshape(-1, 5)  # sample period 0.05 s = 5 steps
     assert np.all(tau == tau[:, :1])
     assert np.ptp(tau[:, 0]) > 0  # and it is resampled
 
 
-def test_evaluate_backends_agree(paper):
-    x = paper.initial_state() + 0.1
-    a = auvsim.evaluate(paper, 3.0, x, backend="compiled")
-    b = auvsim.evaluate(paper, 3.0, x, backend=CasadiBackend())
+def test_evaluate_backends_agree(paper_exact):
+    x = paper_exact.initial_state() + 0.1
+    a = auvsim.evaluate(paper_exact, 3.0, x, backend="compiled")
+    b = auvsim.evaluate(paper_exact, 3.0, x, backend=CasadiBackend())
     for key in ("tau", "tau_applied", "xdot"):
         np.testing.assert_allclose(a[key], b[key], rtol=1e-13)
     assert a["decoupling_det"] == pytest.approx(b["decoupling_det"], rel=1e-13)
@@ -75,11 +81,11 @@ def test_compiled_matches_manifest():
                                            len(manifest.OUTPUT_NAMES))
 
 
-def test_rollout_rejects_bad_buffers(paper):
+def test_rollout_rejects_bad_buffers(paper_exact):
     core = CompiledBackend()._core
-    x = paper.initial_state()
-    p = paper.param_vector()
-    exo = paper.exo([0.0, 0.005, 0.01])
+    x = paper_exact.initial_state()
+    p = paper_exact.param_vector()
+    exo = paper_exact.exo([0.0, 0.005, 0.01])
     rec = np.zeros((2, core.NX)), np.zeros((2, core.NY))
     args = [0, x, exo, p, np.zeros(4), 0, 1, 0.01, 0, 1, rec[0], rec[1], 1.5, 0.0, False, np.zeros(1)]
     core.rollout(*args)  # well-formed

@@ -13,12 +13,12 @@ FIGURES = ("path_3d", "path_xy", "path_xz", "errors", "velocities", "inputs", "r
 
 def test_run_writes_result_metrics_and_figures(tmp_path, capsys):
     out = tmp_path / "run"
-    status = cli.main(["run", "paper", "--out", str(out), "--t-final", "5", "--csv", "--no-progress"])
+    status = cli.main(["run", "paper_exact", "--out", str(out), "--t-final", "5", "--csv", "--no-progress"])
     assert status == 0
     stdout = capsys.readouterr().out
-    assert "decoupling_singularity" in stdout  # the default paper run ends with this event (SPEC 7)
+    assert "decoupling_singularity" in stdout  # the exact law ends with this event (SPEC 7)
     ds = results.load(out / "result.nc")
-    assert ds.attrs["scenario"] == "paper" and ds.attrs["event"] == "decoupling_singularity"
+    assert ds.attrs["scenario"] == "paper_exact" and ds.attrs["event"] == "decoupling_singularity"
     assert ds["tau_u"].attrs["units"] == "N" and "long_name" in ds["E"].attrs
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["event"]["name"] == "decoupling_singularity"
@@ -54,7 +54,7 @@ def test_generate_command(tmp_path, capsys):
     assert (tmp_path / "manifest.json").exists() and (tmp_path / "auvsim_generated.c").exists()
 
 
-def test_fallback_warns_and_matches(monkeypatch, paper):
+def test_fallback_warns_and_matches(monkeypatch, paper_exact):
     def broken():
         raise ImportError("simulated missing extension")
 
@@ -66,6 +66,6 @@ def test_fallback_warns_and_matches(monkeypatch, paper):
         assert be.name == "casadi"
     finally:
         backend.get_backend.cache_clear()
-    a = auvsim.evaluate(paper, 1.0, paper.initial_state(), backend=be)
-    b = auvsim.evaluate(paper, 1.0, paper.initial_state(), backend="compiled")
+    a = auvsim.evaluate(paper_exact, 1.0, paper_exact.initial_state(), backend=be)
+    b = auvsim.evaluate(paper_exact, 1.0, paper_exact.initial_state(), backend="compiled")
     np.testing.assert_allclose(a["tau"], b["tau"], rtol=1e-13)

@@ -21,27 +21,27 @@ def _functions(options=LawOptions()):
     return cl, f
 
 
-def _random_points(paper, n):
+def _random_points(paper_exact, n):
     """Random states near the spiral and random times."""
     for _ in range(n):
         t = RNG.uniform(0, 1600)
-        x = paper.initial_state()
-        x[0:3] = paper.reference.position([t])[0] + RNG.normal(0, 3, 3)
+        x = paper_exact.initial_state()
+        x[0:3] = paper_exact.reference.position([t])[0] + RNG.normal(0, 3, 3)
         x[3] = RNG.uniform(-0.6, 0.6)
         x[4] = RNG.uniform(-np.pi, np.pi)
         x[5:10] = RNG.normal(0, [0.7, 0.2, 0.2, 0.2, 0.2])
-        x[10:] = RNG.normal(0, 1, 6)
+        x[10:16] = RNG.normal(0, 1, 6)
         yield t, x
 
 
 @pytest.mark.parametrize("law", ["paper", "printed", "xu"])
-def test_solved_tau_satisfies_the_implicit_law(paper, law):
+def test_solved_tau_satisfies_the_implicit_law(paper_exact, law):
     options = LawOptions(**layout.VARIANTS[f"{law}_bio"])
     _, f = _functions(options)
-    p = paper.param_vector()
+    p = paper_exact.param_vector()
     checked = 0
-    for t, x in _random_points(paper, 200):
-        F, G, tau, det = (np.array(v) for v in f(x, paper.exo([t])[0], p))
+    for t, x in _random_points(paper_exact, 200):
+        F, G, tau, det = (np.array(v) for v in f(x, paper_exact.exo([t])[0], p))
         tau, det = tau.ravel(), det.item()
         if abs(det) < 1e-3:
             continue
@@ -56,7 +56,7 @@ def test_solved_tau_satisfies_the_implicit_law(paper, law):
 
 def _on_straight_track(u, e_psi_deg=0.0):
     """A level straight track along +x at 1 m/s; the vehicle on it, heading e_psi off."""
-    sc = auvsim.load_scenario("paper").updated({
+    sc = auvsim.load_scenario("paper_exact").updated({
         "reference": {"type": "waypoints", "points": [[0.0, 0.0, 50.0], [1000.0, 0.0, 50.0]], "speed": 1.0},
         "initial": {"position": [0.0, 0.0, 50.0], "velocity": [u, 0.0, 0.0, 0.0, 0.0],
                     "attitude_deg": [0.0, e_psi_deg]},
@@ -102,3 +102,18 @@ def test_virtual_control_derivatives_match_finite_differences():
     for name, err in verify.derivative_errors(ds).items():
         assert err < 1e-6, name
         assert np.ptp(ds[name].values) > 1e-4, name  # the signal moves: the check has teeth
+
+
+@pytest.mark.parametrize("rate_error", ["virtual", "filter_output"])
+def test_filtered_derivatives_remove_the_implicit_law(paper_exact, rate_error):
+    cl = build_closed_loop(LawOptions(derivatives="filtered", rate_error=rate_error))
+    q = cl.quantities
+    assert ca.SX(q["G"]).nnz() == 0  # structurally zero: no tau on the right-hand side
+    f = ca.Function("f", [cl.x, cl.exo, cl.p], [q["decoupling_det"], q["e_q"], q["e_r"], q["q_d"], q["r_d"]])
+    x = paper_exact.initial_state()
+    x[layout.STATE_NAMES.index("xf_q")], x[layout.STATE_NAMES.index("xf_r")] = 0.3, -0.2
+    det, e_q, e_r, q_d, r_d = (float(v) for v in f(x, paper_exact.exo([0.0])[0], paper_exact.param_vector()))
+    assert det == 1.0
+    reference_q, reference_r = (q_d, r_d) if rate_error == "virtual" else (0.3, -0.2)
+    assert e_q == pytest.approx(x[layout.STATE_NAMES.index("q")] - reference_q)
+    assert e_r == pytest.approx(x[layout.STATE_NAMES.index("r")] - reference_r)

@@ -48,8 +48,8 @@ def test_event_fires_and_partial_result_is_kept(on_spiral, name):
         assert ds.attrs["steps_done"] == 500  # stopped after the first chunk
 
 
-def test_det_sign_change_is_an_event(paper):
-    ds = auvsim.simulate(paper.updated({"events": {"det_threshold": 0.0}, "integrator": {"t_final": 5.0}}))
+def test_det_sign_change_is_an_event(paper_exact):
+    ds = auvsim.simulate(paper_exact.updated({"events": {"det_threshold": 0.0}, "integrator": {"t_final": 5.0}}))
     assert ds.attrs["event"] == "decoupling_singularity"
     det = ds["decoupling_det"].values
     assert np.all(det[:-1] > 0)  # positive until the step where it changed sign

@@ -73,24 +73,24 @@ def test_missing_file(tmp_path):
         auvsim.load_scenario(tmp_path / "nope.toml")
 
 
-def test_paper_scenario_is_spec(paper):
-    assert paper.variant == "paper_bio"
-    p = dict(zip(auvsim.PARAM_NAMES, paper.param_vector()))
+def test_paper_scenario_is_spec(paper_exact):
+    assert paper_exact.variant == "paper_bio"
+    p = dict(zip(auvsim.PARAM_NAMES, paper_exact.param_vector()))
     assert p["plant_m33"] == 265.0 and p["model_m33"] == 265.0  # m - Z_wdot (SPEC 2)
     assert (p["k1"], p["k2"], p["k3"], p["k4"], p["k5"]) == (2.0, 0.5, 1.0, 0.5, 0.5)
     assert (p["A_q"], p["B_q"], p["D_q"]) == (14.5, 9.0, 9.0)
     assert np.isinf(p["tau_max_u"])
-    x0 = dict(zip(auvsim.STATE_NAMES, paper.initial_state()))
+    x0 = dict(zip(auvsim.STATE_NAMES, paper_exact.initial_state()))
     assert (x0["x"], x0["y"], x0["z"], x0["theta"], x0["u"]) == (10.0, 90.0, 10.0, 0.0, 0.0)
-    np.testing.assert_array_equal(paper.exo([5.0])[0, 12:], [0.5, 0.0, 0.0, 0.1, 0.1])
+    np.testing.assert_array_equal(paper_exact.exo([5.0])[0, 12:], [0.5, 0.0, 0.0, 0.1, 0.1])
 
 
-def test_model_mismatch_is_a_runtime_input(paper):
-    sc = paper.updated({"controller": {"model": {"m11": 230.0}}})
+def test_model_mismatch_is_a_runtime_input(paper_exact):
+    sc = paper_exact.updated({"controller": {"model": {"m11": 230.0}}})
     p = dict(zip(auvsim.PARAM_NAMES, sc.param_vector()))
     assert p["plant_m11"] == 215.0 and p["model_m11"] == 230.0 and p["model_m22"] == 265.0
-    a = auvsim.evaluate(paper, 0.0, paper.initial_state())["tau"]
-    b = auvsim.evaluate(sc, 0.0, paper.initial_state())["tau"]
+    a = auvsim.evaluate(paper_exact, 0.0, paper_exact.initial_state())["tau"]
+    b = auvsim.evaluate(sc, 0.0, paper_exact.initial_state())["tau"]
     assert abs(a[0] - b[0]) > 1.0
 
 

@@ -34,10 +34,10 @@ def test_rk4_fourth_order(on_spiral):
         assert 13.0 < ratio < 19.0, (errors, ratios)
 
 
-def test_regulator_outputs_stay_inside_bounds(paper):
-    # A hard start (paper initial condition, saturated inputs) drives e_u, e_q,
+def test_regulator_outputs_stay_inside_bounds(paper_exact):
+    # A hard start (paper_exact initial condition, saturated inputs) drives e_u, e_q,
     # e_r far beyond B_j; S must still stay within (-D_j, B_j).
-    sc = paper.updated({"limits": {"tau_max": [500.0, 100.0, 100.0]},
+    sc = paper_exact.updated({"limits": {"tau_max": [500.0, 100.0, 100.0]},
                         "events": {"det_threshold": 0.0, "det_sign_change": False},
                         "integrator": {"t_final": 4.0}})
     ds = auvsim.simulate(sc)
@@ -48,17 +48,17 @@ def test_regulator_outputs_stay_inside_bounds(paper):
     assert np.max(np.abs(ds["S_q"].values)) > 0.4 * sc.controller.B[1]
 
 
-def test_regulator_boundary_is_invariant(paper):
+def test_regulator_boundary_is_invariant(paper_exact):
     # At S_j = B_j the shunting rate points inward whatever the error (Eq. 28):
     # S' = -A B - 2 B max(-e, 0) < 0, and symmetrically at -D_j.
     rng = np.random.default_rng(5)
     names = auvsim.STATE_NAMES
     for _ in range(200):
-        x = paper.initial_state()
+        x = paper_exact.initial_state()
         x[0:10] += rng.normal(0, [5, 5, 5, 0.5, 3, 1, 0.3, 0.3, 0.5, 0.5])
         for sign in (1.0, -1.0):
-            x[10:13] = sign * np.array(paper.controller.B)
-            xdot = auvsim.evaluate(paper, rng.uniform(0, 1600), x)["xdot"]
+            x[10:13] = sign * np.array(paper_exact.controller.B)
+            xdot = auvsim.evaluate(paper_exact, rng.uniform(0, 1600), x)["xdot"]
             for axis in "uqr":
                 assert sign * xdot[names.index(f"S_{axis}")] < 0
 
@@ -82,9 +82,9 @@ def test_chunking_does_not_change_the_result(on_spiral):
         np.testing.assert_array_equal(a[name].values, b[name].values)
 
 
-def test_evaluate_reports_named_quantities(paper):
-    out = auvsim.evaluate(paper, 0.0, paper.initial_state())
-    # SPEC 7: from the paper's initial condition the exact law asks for q_d, r_d
+def test_evaluate_reports_named_quantities(paper_exact):
+    out = auvsim.evaluate(paper_exact, 0.0, paper_exact.initial_state())
+    # SPEC 7: from the paper_exact's initial condition the exact law asks for q_d, r_d
     # near 10 rad/s and tau_u near -2100 N.
     assert 9.0 < out["q_d"] < 11.5 and 9.0 < out["r_d"] < 11.5
     assert -2300 < out["tau"][0] < -1900
@@ -92,8 +92,8 @@ def test_evaluate_reports_named_quantities(paper):
     assert out["xdot"].shape == (len(auvsim.STATE_NAMES),)
     # xdot of the estimates is e_i / c_i (SPEC 6)
     i = auvsim.STATE_NAMES.index("what_q")
-    assert out["xdot"][i] == pytest.approx(out["e_q"] / paper.controller.c[1])
+    assert out["xdot"][i] == pytest.approx(out["e_q"] / paper_exact.controller.c[1])
     for key in ("e_x", "e_y", "e_z", "e_theta", "e_psi", "e_u", "e_q", "e_r", "e_alpha", "e_beta", "u_d"):
         assert np.isfinite(out[key])
     with pytest.raises(ValueError, match="entries"):
-        auvsim.evaluate(paper, 0.0, [0.0, 1.0])
+        auvsim.evaluate(paper_exact, 0.0, [0.0, 1.0])
