@@ -60,6 +60,16 @@ def _verify(args):
     return 1 if failed else 0
 
 
+def _reproduce(args):
+    from . import reproduce  # noqa: PLC0415
+
+    claims, rows, figures = reproduce.run(args.out)
+    for c in claims:
+        print(f"{c['verdict']:>15s}  {c['claim']}\n                 ours: {c['ours']}")
+    print(f"wrote {len(figures)} figures, report.md, claims.json, variants.md, variants.json into {args.out}")
+    return 0
+
+
 def _generate(args):
     from derivation import codegen  # noqa: PLC0415
 
@@ -90,6 +100,10 @@ def build_parser():
     ver.add_argument("--out", default="docs/errata.md", help="report path (default: docs/errata.md)")
     ver.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     ver.set_defaults(func=_verify)
+
+    rep = sub.add_parser("reproduce", help="regenerate Section 5 and the Appendix: figures, claims, variants")
+    rep.add_argument("--out", default="reproduction", help="output directory (default: reproduction)")
+    rep.set_defaults(func=_reproduce)
 
     gen = sub.add_parser("generate", help="regenerate the C code and manifest in generated/")
     gen.add_argument("--out", default="generated", help="output directory (default: ./generated)")

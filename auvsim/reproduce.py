@@ -1,0 +1,275 @@
+"""``auvsim reproduce``: the paper's Section 5 and Appendix, claim by claim.
+
+Runs the built-in ``paper`` scenario (the configuration chosen in
+docs/study.md), the faithful exact law and the study's variants, the linear
+regulator on the same scenario, and the Xu-type law of the Appendix with
+corner b at 89 deg; writes Figs. 3-17, ``report.md``, ``claims.json`` and the
+variant table (``variants.md``, ``variants.json``).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from . import metrics, paper_figures, references
+from .scenario import load_scenario
+from .simulate import simulate
+
+EVENTS_OFF = {"det_threshold": 0.0, "det_sign_change": False}
+EXACT = {"controller": {"derivatives": "exact", "position_coupling": "paper", "velocity_feedforward": "paper",
+                        "estimate_bounds": [math.inf] * 3, "virtual_velocity_max": math.inf},
+         "reference": {"initial_blend_time": 0.0}, "limits": {"tau_max": [math.inf] * 3}}
+
+
+def _merge(*changes):
+    out = {}
+    for change in changes:
+        for section, values in change.items():
+            out.setdefault(section, {}).update(values)
+    return out
+
+
+#: The variant table: name -> (description, changes to the built-in paper scenario).
+VARIANTS = {
+    "exact": ("exact law (SPEC 6-7), no limits: the faithful paper", EXACT),
+    "exact, det events off": ("same, decoupling events off", _merge(EXACT, {"events": EVENTS_OFF})),
+    "exact, limits 500/100/100": ("exact law, input limits (500 N, 100 N m, 100 N m), det events off",
+                                  _merge(EXACT, {"limits": {"tau_max": [500.0, 100.0, 100.0]}, "events": EVENTS_OFF})),
+    "exact, limits 300/100/100": ("exact law, input limits (300 N, 100 N m, 100 N m), det events off",
+                                  _merge(EXACT, {"limits": {"tau_max": [300.0, 100.0, 100.0]}, "events": EVENTS_OFF})),
+    "exact, limits 500/100/100, projection": (
+        "exact law, limits (500, 100, 100), estimates projected onto (1, 0.5, 0.5), det events off",
+        _merge(EXACT, {"limits": {"tau_max": [500.0, 100.0, 100.0]}, "events": EVENTS_OFF,
+                       "controller": {"estimate_bounds": [1.0, 0.5, 0.5]}})),
+    "filtered only, limits 500/100/100": (
+        "paper law with command-filtered q_d', r_d' (w = 10, zeta = 1) and nothing else, limits (500, 100, 100)",
+        _merge(EXACT, {"controller": {"derivatives": "filtered", "estimate_bounds": [1.0, 0.5, 0.5]},
+                       "limits": {"tau_max": [500.0, 100.0, 100.0]}})),
+    "remedy, no shaped start": ("the default without the shaped start (R1)", {"reference": {"initial_blend_time": 0.0}}),
+    "remedy, limits 500/100/100": ("the default with a 100 N m yaw limit", {"limits": {"tau_max": [500.0, 100.0, 100.0]}}),
+    "remedy, yaw limit 160": ("the default with a 160 N m yaw limit", {"limits": {"tau_max": [500.0, 100.0, 160.0]}}),
+    "remedy, no limits": ("the default without input limits", {"limits": {"tau_max": [math.inf] * 3}}),
+    "remedy, filter w = 3": ("the default with a 3 rad/s command filter", {"controller": {"filter_omega": 3.0}}),
+    "remedy, filter w = 50": ("the default with a 50 rad/s command filter", {"controller": {"filter_omega": 50.0}}),
+    "default (paper scenario)": ("the built-in paper scenario (docs/study.md)", {}),
+}
+DEFAULT = "default (paper scenario)"
+LINEAR = "default, linear regulation"
+
+#: Appendix: corner b at 89 deg, then 90 deg corners (Figs. 16-17).
+APPENDIX_HEADINGS_DEG = (180.0, 91.0, 181.0, 271.0, 181.0, 91.0)
+APPENDIX_LENGTHS = (50.0, 150.0, 50.0, 150.0, 50.0, 150.0)
+
+
+def appendix_reference():
+    """Spiral dive, then a polyline from a whose first turn (b) is 89 deg and the others 90 deg."""
+    points = [np.array(references.PAPER_POINTS[0][1])]
+    for heading, length in zip(APPENDIX_HEADINGS_DEG, APPENDIX_LENGTHS):
+        h = math.radians(heading)
+        points.append(points[-1] + length * np.array([math.cos(h), math.sin(h), 0.0]))
+    labels = ("a", "b (89 deg)", "c", "d", "e", "f", "end")
+    line = references.Waypoints(points=tuple(map(tuple, points)), speed=1.0, t_start=1000.0, labels=labels)
+    spiral = references.Helix(radius=100.0, omega=0.01, climb=0.1)
+    return references.Sequence(starts=(-np.inf, 1000.0), pieces=(spiral, line), corners=(("a", 1000.0),) + line.corners)
+
+
+def _appendix_scenario(base):
+    """The Xu-type law (exact, Eq. 47) on the Appendix reference, started on the spiral."""
+    sc = base.updated(_merge(EXACT, {
+        "controller": {"law": "xu"}, "events": EVENTS_OFF,
+        "initial": {"position": [0.0, 100.0, 0.0], "velocity": [1.0, 0.0, 0.0, 0.0, 0.0],
+                    "attitude_deg": [-math.degrees(math.atan(0.1)), 0.0]},
+        "limits": {"tau_max": [500.0, 100.0, 200.0]}}))
+    return _with_reference(sc, appendix_reference())
+
+
+def _with_reference(sc, reference):
+    from dataclasses import replace  # noqa: PLC0415
+
+    return replace(sc, reference=reference)
+
+
+def variant_row(name, description, ds, sc):
+    m = metrics.compute(ds, sc)
+    event = m["event"]
+    return {
+        "variant": name,
+        "description": description,
+        "outcome": "completes" if m["completed"] else f"{event['name']} at {event['time']:.2f} s",
+        "corner_E_max_m": {k: v["E_max"] for k, v in m["corners"].items()},
+        "theta_max_deg": m["theta_max_deg"],
+        "theta_below_90_deg": m["theta_max_deg"] < 90.0,
+        "decoupling_det_min": m["decoupling_det_min"],
+        "peak_inputs": {k: v["peak_commanded"] for k, v in m["inputs"].items()},
+        "time_at_limits_s": {k: v["time_beyond_limit_s"] for k, v in m["inputs"].items()},
+        "E_max_on_spiral_after_100s": _window_max(ds, "E", 100.0, 1000.0),
+    }
+
+
+def _window_max(ds, name, t0, t1, absolute=True):
+    t = ds["time"].values
+    v = ds[name].values[(t >= t0) & (t < t1)]
+    v = v[np.isfinite(v)]
+    if v.size == 0:
+        return None
+    return float(np.max(np.abs(v) if absolute else v))
+
+
+def _overshoot(ds_bio, ds_lin, axis, windows):
+    """Peak |S| against peak |e| (same run), and bio against linear regulation, over windows."""
+    def peak(ds, name):
+        values = [_window_max(ds, name, a, b) for a, b in windows]
+        values = [v for v in values if v is not None]
+        return max(values) if values else None
+
+    e_bio, s_bio, e_lin = peak(ds_bio, f"e_{axis}"), peak(ds_bio, f"S_{axis}"), peak(ds_lin, f"e_{axis}")
+    return {
+        "peak_abs_e_bio": e_bio, "peak_abs_S_bio": s_bio, "peak_abs_e_linear": e_lin,
+        "reduction_S_vs_e": None if not e_bio else 1.0 - s_bio / e_bio,
+        "reduction_bio_vs_linear": None if not e_lin else 1.0 - e_bio / e_lin,
+    }
+
+
+def _verdict(ok, partly=False):
+    return "reproduced" if ok else ("partly" if partly else "not reproduced")
+
+
+def claims(runs):
+    """One record per claim of SPEC section 9."""
+    sc, ds = runs[DEFAULT]
+    _, lin = runs[LINEAR]
+    m = metrics.compute(ds, sc)
+    right_angles = {k: m["corners"][k]["E_max"] for k in "bcdef"}
+    worst = max(v for v in right_angles.values() if v is not None) if all(right_angles.values()) else None
+    exact_sc, exact_ds = runs["exact"]
+    exact_m = metrics.compute(exact_ds, exact_sc)
+    out = []
+    out.append({
+        "claim": "tracks the spiral and the five right-angle corners; position error within 2 m at the corners "
+                 "(Figs. 3-7)",
+        "paper": "within 2 m", "ours": f"default: max E at b-f {worst:.2f} m, completes 1600 s, "
+                                      f"max |theta| {m['theta_max_deg']:.1f} deg; the exact law: "
+                                      f"{'completes' if exact_m['completed'] else exact_m['event']['name'] + ' at ' + format(exact_m['event']['time'], '.2f') + ' s'}",
+        "verdict": _verdict(worst is not None and worst <= 2.0 and m["completed"], partly=m["completed"]),
+        "evidence": "fig03-fig07, variants.md; only with the departures of docs/study.md",
+    })
+    t = ds["time"].values
+    ends = [1050.0, 1200.0, 1250.0, 1400.0, 1450.0, 1600.0]
+    before = [float(ds["E"].values[np.searchsorted(t, te - 1.0)]) for te in ends]
+    yaw = []
+    for _, tc in sc.reference.corners[1:]:
+        j0, j1 = sc.reference.jet([tc - 1e-6])[0], sc.reference.jet([tc])[0]
+        jump = math.degrees(math.atan2(j1[4], j1[3]) - math.atan2(j0[4], j0[3]))
+        yaw.append((jump + 180) % 360 - 180)
+    e_psi_peaks = [_window_max(ds, "e_psi", tc, tc + 5.0) for _, tc in sc.reference.corners[1:]]
+    spiral = _window_max(ds, "E", 100.0, 1000.0)
+    out.append({
+        "claim": "E and the position errors go to (near) zero between corners; five yaw errors of +-90 deg "
+                 "(Figs. 8-9)",
+        "paper": "near zero; five +-90 deg", "ours": f"E on the spiral after 100 s <= {spiral:.3f} m; E 1 s before "
+        f"each corner and at the end: {', '.join(f'{v:.3f}' for v in before)} m; yaw-error peaks after b-f: "
+        f"{', '.join(f'{math.degrees(v):.1f}' for v in e_psi_peaks)} deg (reference turns "
+        f"{', '.join(f'{v:+.0f}' for v in yaw)} deg)",
+        "verdict": _verdict(max(before) < 0.1 and all(abs(abs(v) - 90) < 1e-6 for v in yaw)),
+        "evidence": "fig08, fig09",
+    })
+    dv = {n: max(_window_max(ds, n, tc, tc + 50.0) or 0.0 for _, tc in sc.reference.corners[1:])
+          for n in ("v", "w", "q", "r")}
+    du = max(_window_max(ds, "u", tc, tc + 50.0) or 0.0 for _, tc in sc.reference.corners[1:])
+    out.append({
+        "claim": "velocities change moderately at the corners (Figs. 10-11); control inputs (Fig. 12)",
+        "paper": "moderate (qualitative)", "ours": f"at the corners: max u {du:.2f} m/s, max |v| {dv['v']:.2f} m/s, "
+        f"max |w| {dv['w']:.3f} m/s, max |q| {dv['q']:.2f} rad/s, max |r| {dv['r']:.2f} rad/s; inputs at their "
+        f"limits {m['inputs']['tau_u']['time_beyond_limit_s']:.1f} / {m['inputs']['tau_q']['time_beyond_limit_s']:.1f}"
+        f" / {m['inputs']['tau_r']['time_beyond_limit_s']:.1f} s",
+        "verdict": "partly", "evidence": "fig10-fig12 (a qualitative claim; inputs saturate at the corners)",
+    })
+    corners = [(tc, tc + 50.0) for _, tc in sc.reference.corners[1:]]
+    for axis, claimed, windows, where in (("u", 0.25, corners, "at the corners"),
+                                          ("q", 0.28, [(995.0, 1050.0)], "spiral-to-plane transition"),
+                                          ("r", 0.26, corners, "at each corner")):
+        o = _overshoot(ds, lin, axis, windows)
+        a, b = o["reduction_S_vs_e"], o["reduction_bio_vs_linear"]
+        fmt = lambda v: "n/a" if v is None else f"{100 * v:.0f} %"  # noqa: E731
+        out.append({
+            "claim": f"peak reduction of the {axis}-error overshoot {where}: about {100 * claimed:.0f} % "
+                     f"(Fig. {13 + 'uqr'.index(axis)})",
+            "paper": f"{100 * claimed:.0f} %",
+            "ours": f"peak |S_{axis}| vs peak |e_{axis}| (same run): {fmt(a)}; bio vs linear regulation (peak "
+                    f"|e_{axis}|): {fmt(b)}",
+            "verdict": _verdict(a is not None and abs(a - claimed) < 0.05, partly=a is not None and a > 0),
+            "evidence": f"fig{13 + 'uqr'.index(axis)}, {o}",
+        })
+    xu_sc, xu = runs["xu appendix"]
+    xm = metrics.compute(xu, xu_sc)
+    b_err = xm["corners"].get("b (89 deg)", {}).get("E_max")
+    c_err = xm["corners"].get("c", {}).get("E_max")
+    chatter = _window_max(xu, "tau_r", 1200.0, 1600.0)
+    out.append({
+        "claim": "the Xu-type law passes the 89 deg corner b, diverges at the 90 deg corners c and d; its inputs "
+                 "chatter after about 1200 s (Figs. 16-17)",
+        "paper": "passes b, diverges at c, d",
+        "ours": f"{'completes' if xm['completed'] else xm['event']['name'] + ' at ' + format(xm['event']['time'], '.2f') + ' s'}"
+                f"; max E after b: {b_err if b_err is None else format(b_err, '.2f')} m, after c: "
+                f"{c_err if c_err is None else format(c_err, '.3g')} m; peak |tau_r| after 1200 s: "
+                f"{chatter if chatter is None else format(chatter, '.3g')} N m",
+        "verdict": _verdict(b_err is not None and b_err < 5.0 and (c_err is None or c_err > 5.0)),
+        "evidence": "fig16, fig17",
+    })
+    return out
+
+
+def _table(rows):
+    corners = list(rows[0]["corner_E_max_m"])
+    head = ["variant", "outcome"] + [f"E {c} [m]" for c in corners] + ["max abs theta [deg]", "min det(I-G)",
+                                                                       "peak tau (N, N m)", "time at limits [s]"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    f = lambda v, p=2: "-" if v is None or (isinstance(v, float) and not math.isfinite(v)) else f"{v:.{p}f}"  # noqa: E731
+    for r in rows:
+        cells = [r["variant"], r["outcome"]] + [f(r["corner_E_max_m"][c]) for c in corners]
+        cells += [f(r["theta_max_deg"], 1), f(r["decoupling_det_min"], 3),
+                  " / ".join(f"{v:.3g}" for v in r["peak_inputs"].values()),
+                  " / ".join(f"{v:.1f}" for v in r["time_at_limits_s"].values())]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def run(outdir, progress=False):
+    """Run everything and write the outputs into ``outdir``; return the claims."""
+    started = time.perf_counter()
+    outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    base = load_scenario("paper")
+    runs = {}
+    rows = []
+    for name, (description, changes) in VARIANTS.items():
+        sc = base.updated(changes) if changes else base
+        ds = simulate(sc, progress=progress, record_every=1 if name == DEFAULT else 10)
+        runs[name] = (sc, ds)
+        rows.append(variant_row(name, description, ds, sc))
+    lin_sc = base.updated({"controller": {"regulator": "linear"}})
+    runs[LINEAR] = (lin_sc, simulate(lin_sc, progress=progress))
+    rows.append(variant_row(LINEAR, "the default with linear regulation (SPEC 8)", runs[LINEAR][1], lin_sc))
+    xu_sc = _appendix_scenario(base)
+    runs["xu appendix"] = (xu_sc, simulate(xu_sc, progress=progress))
+    found = claims(runs)
+    figures = paper_figures.write_all(runs, DEFAULT, "xu appendix", outdir)
+
+    (outdir / "claims.json").write_text(json.dumps(metrics._clean(found), indent=2) + "\n")
+    (outdir / "variants.json").write_text(json.dumps(metrics._clean(rows), indent=2) + "\n")
+    table = _table(rows)
+    (outdir / "variants.md").write_text("# Variant table\n\n" + table + "\n")
+    lines = ["# Reproduction of Section 5 and the Appendix", "",
+             f"Generated by `auvsim reproduce` in {time.perf_counter() - started:.0f} s. The default is the built-in "
+             "`paper` scenario, chosen in docs/study.md; the faithful exact law is the row `exact`.", "",
+             "## Claims (SPEC section 9)", "", "| claim | paper | ours | verdict | evidence |", "|---|---|---|---|---|"]
+    for c in found:
+        lines.append(f"| {c['claim']} | {c['paper']} | {c['ours']} | {c['verdict']} | {c['evidence'].split(', {')[0]} |")
+    lines += ["", "## Variants", "", table, "", "## Figures", ""] + [f"- {p.name}" for p in figures]
+    (outdir / "report.md").write_text("\n".join(lines) + "\n")
+    return found, rows, figures
