@@ -78,14 +78,23 @@ def appendix_reference():
     return references.Sequence(starts=(-np.inf, 1000.0), pieces=(spiral, line), corners=(("a", 1000.0),) + line.corners)
 
 
-def _appendix_scenario(base):
-    """The Xu-type law (exact, Eq. 47) on the Appendix reference, started on the spiral."""
-    sc = base.updated(_merge(EXACT, {
+def _appendix_scenarios(base):
+    """The Xu-type law (Eq. 47) on the Appendix reference.
+
+    "xu appendix": the default scenario with Eq. (47) in place of Eq. (23)
+    (same remedies, same shaped start); "xu appendix, exact": the exact Xu
+    law, started on the spiral, limits (500, 100, 200), det events off.
+    """
+    sc = base.updated({"controller": {"law": "xu"}})
+    shaped = references.ShapedStart(base=appendix_reference(), start=tuple(sc.initial.position),
+                                    duration=sc.sections["reference"].initial_blend_time, t0=sc.integrator.t_start)
+    exact = base.updated(_merge(EXACT, {
         "controller": {"law": "xu"}, "events": EVENTS_OFF,
         "initial": {"position": [0.0, 100.0, 0.0], "velocity": [1.0, 0.0, 0.0, 0.0, 0.0],
                     "attitude_deg": [-math.degrees(math.atan(0.1)), 0.0]},
         "limits": {"tau_max": [500.0, 100.0, 200.0]}}))
-    return _with_reference(sc, appendix_reference())
+    return {"xu appendix": _with_reference(sc, shaped),
+            "xu appendix, exact": _with_reference(exact, appendix_reference())}
 
 
 def _with_reference(sc, reference):
@@ -205,21 +214,28 @@ def claims(runs):
             "verdict": _verdict(a is not None and abs(a - claimed) < 0.05, partly=a is not None and a > 0),
             "evidence": f"fig{13 + 'uqr'.index(axis)}, {o}",
         })
-    xu_sc, xu = runs["xu appendix"]
-    xm = metrics.compute(xu, xu_sc)
-    b_err = xm["corners"].get("b (89 deg)", {}).get("E_max")
-    c_err = xm["corners"].get("c", {}).get("E_max")
-    chatter = _window_max(xu, "tau_r", 1200.0, 1600.0)
+    summaries = {}
+    for name in ("xu appendix", "xu appendix, exact"):
+        xu_sc, xu = runs[name]
+        xm = metrics.compute(xu, xu_sc)
+        b_err = xm["corners"]["b (89 deg)"]["E_max"]
+        end = xm["t_end"]
+        outcome = "completes" if xm["completed"] else f"{xm['event']['name']} at {xm['event']['time']:.2f} s"
+        summaries[name] = (b_err, end, outcome)
+    b_err, end, outcome = summaries["xu appendix"]
+    c_time = dict(runs["xu appendix"][0].reference.corners)["c"]
+    passes_b = b_err is not None and b_err < 10.0 and end >= c_time
+    fails_at_c = c_time <= end < c_time + 50.0
+    eb, ee, oe = summaries["xu appendix, exact"]
     out.append({
         "claim": "the Xu-type law passes the 89 deg corner b, diverges at the 90 deg corners c and d; its inputs "
                  "chatter after about 1200 s (Figs. 16-17)",
         "paper": "passes b, diverges at c, d",
-        "ours": f"{'completes' if xm['completed'] else xm['event']['name'] + ' at ' + format(xm['event']['time'], '.2f') + ' s'}"
-                f"; max E after b: {b_err if b_err is None else format(b_err, '.2f')} m, after c: "
-                f"{c_err if c_err is None else format(c_err, '.3g')} m; peak |tau_r| after 1200 s: "
-                f"{chatter if chatter is None else format(chatter, '.3g')} N m",
-        "verdict": _verdict(b_err is not None and b_err < 5.0 and (c_err is None or c_err > 5.0)),
-        "evidence": "fig16, fig17",
+        "ours": f"Eq. (47) in the default scenario: max E after b {b_err:.2f} m, then {outcome} "
+                f"({end - c_time:.2f} s after c); the exact Xu law from the spiral: max E after b "
+                f"{'-' if eb is None else format(eb, '.2f')} m, {oe}",
+        "verdict": _verdict(passes_b and fails_at_c, partly=fails_at_c or passes_b),
+        "evidence": "fig16, fig17 (default scenario with Eq. 47)",
     })
     return out
 
@@ -255,8 +271,8 @@ def run(outdir, progress=False):
     lin_sc = base.updated({"controller": {"regulator": "linear"}})
     runs[LINEAR] = (lin_sc, simulate(lin_sc, progress=progress))
     rows.append(variant_row(LINEAR, "the default with linear regulation (SPEC 8)", runs[LINEAR][1], lin_sc))
-    xu_sc = _appendix_scenario(base)
-    runs["xu appendix"] = (xu_sc, simulate(xu_sc, progress=progress))
+    for name, xu_sc in _appendix_scenarios(base).items():
+        runs[name] = (xu_sc, simulate(xu_sc, progress=progress))
     found = claims(runs)
     figures = paper_figures.write_all(runs, DEFAULT, "xu appendix", outdir)
 

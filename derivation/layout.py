@@ -100,4 +100,5 @@ VARIANTS = {
     "filtered_bio": dict(regulator="bio", derivatives="filtered"),
     "remedy_bio": dict(regulator="bio", **_REMEDY),
     "remedy_linear": dict(regulator="linear", **_REMEDY),
+    "xu_remedy_bio": dict(virtual_rates="xu", regulator="bio", **_REMEDY),
 }

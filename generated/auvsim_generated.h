@@ -521,6 +521,78 @@ int auvsim_xu_bio_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, cas
 #define auvsim_xu_bio_outputs_SZ_RES 1
 #define auvsim_xu_bio_outputs_SZ_IW 0
 #define auvsim_xu_bio_outputs_SZ_W 0
+int auvsim_xu_remedy_bio_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_xu_remedy_bio_rhs_checkout(void);
+void auvsim_xu_remedy_bio_rhs_release(int mem);
+void auvsim_xu_remedy_bio_rhs_incref(void);
+void auvsim_xu_remedy_bio_rhs_decref(void);
+casadi_int auvsim_xu_remedy_bio_rhs_n_in(void);
+casadi_int auvsim_xu_remedy_bio_rhs_n_out(void);
+casadi_real auvsim_xu_remedy_bio_rhs_default_in(casadi_int i);
+const char* auvsim_xu_remedy_bio_rhs_name_in(casadi_int i);
+const char* auvsim_xu_remedy_bio_rhs_name_out(casadi_int i);
+const casadi_int* auvsim_xu_remedy_bio_rhs_sparsity_in(casadi_int i);
+const casadi_int* auvsim_xu_remedy_bio_rhs_sparsity_out(casadi_int i);
+int auvsim_xu_remedy_bio_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_xu_remedy_bio_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_xu_remedy_bio_rhs_SZ_ARG 4
+#define auvsim_xu_remedy_bio_rhs_SZ_RES 1
+#define auvsim_xu_remedy_bio_rhs_SZ_IW 0
+#define auvsim_xu_remedy_bio_rhs_SZ_W 0
+int auvsim_xu_remedy_bio_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_xu_remedy_bio_step_checkout(void);
+void auvsim_xu_remedy_bio_step_release(int mem);
+void auvsim_xu_remedy_bio_step_incref(void);
+void auvsim_xu_remedy_bio_step_decref(void);
+casadi_int auvsim_xu_remedy_bio_step_n_in(void);
+casadi_int auvsim_xu_remedy_bio_step_n_out(void);
+casadi_real auvsim_xu_remedy_bio_step_default_in(casadi_int i);
+const char* auvsim_xu_remedy_bio_step_name_in(casadi_int i);
+const char* auvsim_xu_remedy_bio_step_name_out(casadi_int i);
+const casadi_int* auvsim_xu_remedy_bio_step_sparsity_in(casadi_int i);
+const casadi_int* auvsim_xu_remedy_bio_step_sparsity_out(casadi_int i);
+int auvsim_xu_remedy_bio_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_xu_remedy_bio_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_xu_remedy_bio_step_SZ_ARG 7
+#define auvsim_xu_remedy_bio_step_SZ_RES 2
+#define auvsim_xu_remedy_bio_step_SZ_IW 0
+#define auvsim_xu_remedy_bio_step_SZ_W 0
+int auvsim_xu_remedy_bio_control(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_xu_remedy_bio_control_checkout(void);
+void auvsim_xu_remedy_bio_control_release(int mem);
+void auvsim_xu_remedy_bio_control_incref(void);
+void auvsim_xu_remedy_bio_control_decref(void);
+casadi_int auvsim_xu_remedy_bio_control_n_in(void);
+casadi_int auvsim_xu_remedy_bio_control_n_out(void);
+casadi_real auvsim_xu_remedy_bio_control_default_in(casadi_int i);
+const char* auvsim_xu_remedy_bio_control_name_in(casadi_int i);
+const char* auvsim_xu_remedy_bio_control_name_out(casadi_int i);
+const casadi_int* auvsim_xu_remedy_bio_control_sparsity_in(casadi_int i);
+const casadi_int* auvsim_xu_remedy_bio_control_sparsity_out(casadi_int i);
+int auvsim_xu_remedy_bio_control_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_xu_remedy_bio_control_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_xu_remedy_bio_control_SZ_ARG 3
+#define auvsim_xu_remedy_bio_control_SZ_RES 1
+#define auvsim_xu_remedy_bio_control_SZ_IW 0
+#define auvsim_xu_remedy_bio_control_SZ_W 0
+int auvsim_xu_remedy_bio_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_xu_remedy_bio_outputs_checkout(void);
+void auvsim_xu_remedy_bio_outputs_release(int mem);
+void auvsim_xu_remedy_bio_outputs_incref(void);
+void auvsim_xu_remedy_bio_outputs_decref(void);
+casadi_int auvsim_xu_remedy_bio_outputs_n_in(void);
+casadi_int auvsim_xu_remedy_bio_outputs_n_out(void);
+casadi_real auvsim_xu_remedy_bio_outputs_default_in(casadi_int i);
+const char* auvsim_xu_remedy_bio_outputs_name_in(casadi_int i);
+const char* auvsim_xu_remedy_bio_outputs_name_out(casadi_int i);
+const casadi_int* auvsim_xu_remedy_bio_outputs_sparsity_in(casadi_int i);
+const casadi_int* auvsim_xu_remedy_bio_outputs_sparsity_out(casadi_int i);
+int auvsim_xu_remedy_bio_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_xu_remedy_bio_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_xu_remedy_bio_outputs_SZ_ARG 4
+#define auvsim_xu_remedy_bio_outputs_SZ_RES 1
+#define auvsim_xu_remedy_bio_outputs_SZ_IW 0
+#define auvsim_xu_remedy_bio_outputs_SZ_W 0
 void auvsim_generated_casadi_version(int* major, int* minor, int* patch);
 int auvsim_generated_casadi_int_size(void);
 int auvsim_generated_casadi_real_size(void);

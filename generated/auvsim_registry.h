@@ -18,5 +18,6 @@
     X(remedy_bio) \
     X(remedy_linear) \
     X(xu_bio) \
+    X(xu_remedy_bio) \
 
 #endif
