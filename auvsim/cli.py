@@ -63,7 +63,7 @@ def _verify(args):
 def _reproduce(args):
     from . import reproduce  # noqa: PLC0415
 
-    claims, rows, figures = reproduce.run(args.out)
+    claims, rows, figures = reproduce.run(args.out, progress=not args.no_progress)
     for c in claims:
         print(f"{c['verdict']:>15s}  {c['claim']}\n                 ours: {c['ours']}")
     print(f"wrote {len(figures)} figures, report.md, claims.json, variants.md, variants.json into {args.out}")
@@ -103,6 +103,7 @@ def build_parser():
 
     rep = sub.add_parser("reproduce", help="regenerate Section 5 and the Appendix: figures, claims, variants")
     rep.add_argument("--out", default="reproduction", help="output directory (default: reproduction)")
+    rep.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     rep.set_defaults(func=_reproduce)
 
     gen = sub.add_parser("generate", help="regenerate the C code and manifest in generated/")

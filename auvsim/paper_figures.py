@@ -43,24 +43,6 @@ def _xy(ax, sc, ds, title, window=None):
     ax.set_title(title, fontsize=9)
 
 
-def _series(ds, sc, panels, title):
-    t = ds["time"].values
-    fig, axes = plt.subplots(len(panels), 1, figsize=(9, 2.4 * len(panels) + 0.5), sharex=True, squeeze=False)
-    for ax, (ylabel, curves, limit) in zip(axes[:, 0], panels):
-        for var, label, scale, style in curves:
-            ax.plot(t, ds[var].values * scale, style, lw=1, label=label)
-        if limit is not None and math.isfinite(limit):
-            for sign in (1, -1):
-                ax.axhline(sign * limit, color="tab:red", lw=0.8, ls=":", label="limit" if sign > 0 else None)
-        ax.set_ylabel(ylabel)
-        ax.grid(alpha=0.3)
-        ax.legend(loc="upper right", fontsize=8, ncols=3)
-        plots._mark_corners(ax, sc.reference.corners, t[-1])
-    axes[-1, 0].set_xlabel("time [s]")
-    axes[0, 0].set_title(title, fontsize=9)
-    return fig
-
-
 def write_all(runs, default, appendix, outdir):
     """Write fig03..fig17 into ``outdir``; return the paths."""
     sc, ds = runs[default]
@@ -94,10 +76,7 @@ def write_all(runs, default, appendix, outdir):
          "Fig. 10: linear velocities"),
         (11, "angular_velocities", [("q, r [rad/s]", [("q", "q", 1, "-"), ("r", "r", 1, "-")], None)],
          "Fig. 11: angular velocities"),
-        (12, "control_inputs", [(f"tau_{a} [{u}]", [(f"tau_{a}_cmd", "commanded", 1, "-"),
-                                                   (f"tau_{a}", "applied", 1, "--")], lim)
-                                for (a, u), lim in zip((("u", "N"), ("q", "N m"), ("r", "N m")), sc.limits.tau_max)],
-         "Fig. 12: control inputs (limits dotted)"),
+        (12, "control_inputs", plots.input_panels(sc), "Fig. 12: control inputs (limits dotted)"),
     ]
     for number, (axis, unit, what) in zip((13, 14, 15), (("u", "m/s", "surge velocity"), ("q", "rad/s", "pitch rate"),
                                                          ("r", "rad/s", "yaw rate"))):
@@ -105,7 +84,7 @@ def write_all(runs, default, appendix, outdir):
             (f"e_{axis}", f"error e_{axis}", 1, "-"), (f"S_{axis}", f"regulated output S_{axis}", 1, "--")], None)],
             f"Fig. {number}: {what} error and its regulated output"))
     for number, name, panels, title in specs:
-        paths.append(_save(_series(ds, sc, panels, title), outdir, f"fig{number:02d}_{name}"))
+        paths.append(_save(plots.series(ds, sc, panels, title), outdir, f"fig{number:02d}_{name}"))
 
     xsc, xds = runs[appendix]
     fig, axes = plt.subplots(1, 2, figsize=(12, 6))
@@ -118,9 +97,7 @@ def write_all(runs, default, appendix, outdir):
     p = xsc.reference.position([tc])[0]
     _xy(axes[1], xsc, xds, "corner b (89 deg) and c magnified", window=((p[1] + 75, p[0]), 90.0))
     paths.append(_save(fig, outdir, "fig16_xu_path"))
-    panels = [(f"tau_{a} [{u}]", [(f"tau_{a}_cmd", "commanded", 1, "-"), (f"tau_{a}", "applied", 1, "--")], lim)
-              for (a, u), lim in zip((("u", "N"), ("q", "N m"), ("r", "N m")), xsc.limits.tau_max)]
-    fig = _series(xds, xsc, panels, "Fig. 17: Xu-type law, control inputs")
+    fig = plots.series(xds, xsc, plots.input_panels(xsc), "Fig. 17: Xu-type law, control inputs")
     for ax, lim in zip(fig.axes, xsc.limits.tau_max):
         if math.isfinite(lim):
             ax.set_ylim(-3 * lim, 3 * lim)

@@ -100,51 +100,57 @@ def path_figures(ds, scenario):
     return figs
 
 
-def _series(ds, scenario, name, panels, title):
-    """One figure of stacked time-series panels: [(ylabel, [(var, label, scale)])]."""
+def series(ds, scenario, panels, title):
+    """One figure of stacked time-series panels, sharing the time axis.
+
+    ``panels``: [(ylabel, [(variable, label, scale, style)], limit)], with
+    ``limit`` a symmetric bound drawn dotted (None or inf: none).  Corners of
+    the reference are marked on every panel.
+    """
     t = ds["time"].values
     fig, axes = plt.subplots(len(panels), 1, figsize=(9, 2.3 * len(panels) + 0.6), sharex=True, squeeze=False)
-    for ax, (ylabel, curves) in zip(axes[:, 0], panels):
+    for ax, (ylabel, curves, limit) in zip(axes[:, 0], panels):
         for var, label, scale, style in curves:
             ax.plot(t, ds[var].values * scale, style, lw=1, label=label)
+        if limit is not None and math.isfinite(limit):
+            for sign in (1, -1):
+                ax.axhline(sign * limit, color="tab:red", lw=0.8, ls=":", label="limit" if sign > 0 else None)
         ax.set_ylabel(ylabel)
         ax.ticklabel_format(axis="y", useOffset=False)
         ax.grid(alpha=0.3)
-        ax.legend(loc="upper right", fontsize=8, ncols=min(3, len(curves)))
+        ax.legend(loc="upper right", fontsize=8, ncols=3)
         _mark_corners(ax, scenario.reference.corners, t[-1])
     axes[-1, 0].set_xlabel("time [s]")
-    axes[0, 0].set_title(_title(ds, title), fontsize=9)
+    axes[0, 0].set_title(title, fontsize=9)
     fig.tight_layout()
     return fig
 
 
+def input_panels(scenario):
+    """Commanded and applied inputs with their limits (Assumption 1)."""
+    return [(f"tau_{a} [{unit}]", [(f"tau_{a}_cmd", "commanded", 1.0, "-"), (f"tau_{a}", "applied", 1.0, "--")], limit)
+            for (a, unit), limit in zip((("u", "N"), ("q", "N m"), ("r", "N m")), scenario.limits.tau_max)]
+
+
 def time_figures(ds, scenario):
     deg = 180.0 / math.pi
-    figs = {}
-    figs["errors"] = _series(ds, scenario, "errors", [
-        ("E [m]", [("E", "E", 1.0, "-")]),
-        ("position error [m]", [("e_x", "e_x", 1.0, "-"), ("e_y", "e_y", 1.0, "-"), ("e_z", "e_z", 1.0, "-")]),
-        ("attitude error [deg]", [("e_theta", "e_theta", deg, "-"), ("e_psi", "e_psi (wrapped)", deg, "-")]),
-    ], "Position and attitude errors")
-    figs["velocities"] = _series(ds, scenario, "velocities", [
-        ("linear [m/s]", [("u", "u", 1.0, "-"), ("v", "v", 1.0, "-"), ("w", "w", 1.0, "-")]),
-        ("angular [rad/s]", [("q", "q", 1.0, "-"), ("r", "r", 1.0, "-")]),
-    ], "Velocities")
-    panels = []
-    for axis, unit in (("u", "N"), ("q", "N m"), ("r", "N m")):
-        panels.append((f"tau_{axis} [{unit}]", [(f"tau_{axis}_cmd", "commanded", 1.0, "-"),
-                                                 (f"tau_{axis}", "applied", 1.0, "--")]))
-    fig = _series(ds, scenario, "inputs", panels, "Control inputs")
-    for ax, limit in zip(fig.axes, scenario.limits.tau_max):
-        if math.isfinite(limit):
-            for sign in (1, -1):
-                ax.axhline(sign * limit, color="tab:red", lw=0.8, ls=":")
-    figs["inputs"] = fig
-    figs["regulation"] = _series(ds, scenario, "regulation", [
-        (f"e_{a}, S_{a} [{u}]", [(f"e_{a}", f"e_{a}", 1.0, "-"), (f"S_{a}", f"S_{a}", 1.0, "--")])
-        for a, u in (("u", "m/s"), ("q", "rad/s"), ("r", "rad/s"))
-    ] + [("det(I - G)", [("decoupling_det", "det(I - G)", 1.0, "-")])], "Velocity errors, regulator outputs, det(I - G)")
-    return figs
+    return {
+        "errors": series(ds, scenario, [
+            ("E [m]", [("E", "E", 1.0, "-")], None),
+            ("position error [m]", [("e_x", "e_x", 1.0, "-"), ("e_y", "e_y", 1.0, "-"), ("e_z", "e_z", 1.0, "-")], None),
+            ("attitude error [deg]", [("e_theta", "e_theta", deg, "-"), ("e_psi", "e_psi (wrapped)", deg, "-")], None),
+        ], _title(ds, "Position and attitude errors")),
+        "velocities": series(ds, scenario, [
+            ("linear [m/s]", [("u", "u", 1.0, "-"), ("v", "v", 1.0, "-"), ("w", "w", 1.0, "-")], None),
+            ("angular [rad/s]", [("q", "q", 1.0, "-"), ("r", "r", 1.0, "-")], None),
+        ], _title(ds, "Velocities")),
+        "inputs": series(ds, scenario, input_panels(scenario), _title(ds, "Control inputs (limits dotted)")),
+        "regulation": series(ds, scenario, [
+            (f"e_{a}, S_{a} [{u}]", [(f"e_{a}", f"e_{a}", 1.0, "-"), (f"S_{a}", f"S_{a}", 1.0, "--")], None)
+            for a, u in (("u", "m/s"), ("q", "rad/s"), ("r", "rad/s"))
+        ] + [("det(I - G)", [("decoupling_det", "det(I - G)", 1.0, "-")], None)],
+            _title(ds, "Velocity errors, regulator outputs, det(I - G)")),
+    }
 
 
 def write_figures(ds, scenario, outdir):

@@ -15,6 +15,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from tqdm import tqdm
 
 from . import metrics, paper_figures, references
 from .scenario import load_scenario
@@ -261,18 +262,17 @@ def run(outdir, progress=False):
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     base = load_scenario("paper")
-    runs = {}
-    rows = []
-    for name, (description, changes) in VARIANTS.items():
-        sc = base.updated(changes) if changes else base
-        ds = simulate(sc, progress=progress, record_every=1 if name == DEFAULT else 10)
+    scenarios = {name: (description, base.updated(changes) if changes else base)
+                 for name, (description, changes) in VARIANTS.items()}
+    scenarios[LINEAR] = ("the default with linear regulation (SPEC 8)", base.updated({"controller": {"regulator": "linear"}}))
+    scenarios.update({name: ("Appendix", sc) for name, sc in _appendix_scenarios(base).items()})
+    runs, rows = {}, []
+    for name, (description, sc) in tqdm(scenarios.items(), desc="reproduce", unit="run", disable=not progress):
+        # the study's rows need no per-step record; the figures' runs do
+        ds = simulate(sc, progress=False, record_every=10 if name in VARIANTS and name != DEFAULT else 1)
         runs[name] = (sc, ds)
-        rows.append(variant_row(name, description, ds, sc))
-    lin_sc = base.updated({"controller": {"regulator": "linear"}})
-    runs[LINEAR] = (lin_sc, simulate(lin_sc, progress=progress))
-    rows.append(variant_row(LINEAR, "the default with linear regulation (SPEC 8)", runs[LINEAR][1], lin_sc))
-    for name, xu_sc in _appendix_scenarios(base).items():
-        runs[name] = (xu_sc, simulate(xu_sc, progress=progress))
+        if description != "Appendix":
+            rows.append(variant_row(name, description, ds, sc))
     found = claims(runs)
     figures = paper_figures.write_all(runs, DEFAULT, "xu appendix", outdir)
 
