@@ -27,7 +27,7 @@ typedef struct {
     count_fn n_in, n_out;
 } kernel;
 
-enum { K_RHS, K_STEP, K_CONTROL, K_OUTPUTS, N_KINDS };
+enum { K_RHS, K_STEP, K_CONTROL, K_OUTPUTS, K_STEP_RECORD, N_KINDS };
 
 typedef struct {
     const char *name;
@@ -38,7 +38,7 @@ typedef struct {
     {auvsim_##v##_##kind, auvsim_##v##_##kind##_work, auvsim_##v##_##kind##_sparsity_in, \
      auvsim_##v##_##kind##_sparsity_out, auvsim_##v##_##kind##_n_in, auvsim_##v##_##kind##_n_out}
 #define VARIANT_ENTRY(v) \
-    {#v, {KERNEL(v, rhs), KERNEL(v, step), KERNEL(v, control), KERNEL(v, outputs)}},
+    {#v, {KERNEL(v, rhs), KERNEL(v, step), KERNEL(v, control), KERNEL(v, outputs), KERNEL(v, step_record)}},
 
 static const variant VARIANTS[] = {AUVSIM_VARIANTS(VARIANT_ENTRY)};
 #define N_VARIANTS ((int)(sizeof(VARIANTS) / sizeof(VARIANTS[0])))
@@ -144,17 +144,18 @@ static rollout_result rollout_loop(const variant *v, workspace *ws, double *x, c
             hold[0] = 1.0;
             hold[1] = control[3]; hold[2] = control[4]; hold[3] = control[5];
         }
-        if (global % record_every == 0 && out.n_recorded < rec_capacity) {
-            memcpy(rec_x + (size_t)out.n_recorded * AUVSIM_NX, x, sizeof(double) * AUVSIM_NX);
-            ws->arg[0] = x; ws->arg[1] = e0; ws->arg[2] = p; ws->arg[3] = hold;
-            ws->res[0] = rec_y + (size_t)out.n_recorded * AUVSIM_NY;
-            run_kernel(&v->k[K_OUTPUTS], ws);
-            out.n_recorded++;
-        }
         ws->arg[0] = x; ws->arg[1] = e0; ws->arg[2] = e0 + AUVSIM_NEXO; ws->arg[3] = e0 + 2 * AUVSIM_NEXO;
         ws->arg[4] = p; ws->arg[5] = hold; ws->arg[6] = &h;
         ws->res[0] = x_next; ws->res[1] = aux;
-        run_kernel(&v->k[K_STEP], ws);
+        if (global % record_every == 0 && out.n_recorded < rec_capacity) {
+            /* one kernel for the step and the outputs at its start (shared first stage) */
+            memcpy(rec_x + (size_t)out.n_recorded * AUVSIM_NX, x, sizeof(double) * AUVSIM_NX);
+            ws->res[2] = rec_y + (size_t)out.n_recorded * AUVSIM_NY;
+            run_kernel(&v->k[K_STEP_RECORD], ws);
+            out.n_recorded++;
+        } else {
+            run_kernel(&v->k[K_STEP], ws);
+        }
         double det = aux[0];
         if (isnan(det)) {
             out.event = EV_NONFINITE;
@@ -254,7 +255,8 @@ r_x:
 PyDoc_STRVAR(evaluate_doc,
 "evaluate(variant, kind, inputs, outputs)\n"
 "--\n\n"
-"Call one generated function once. kind: 0 rhs, 1 step, 2 control, 3 outputs.\n"
+"Call one generated function once. kind: 0 rhs, 1 step, 2 control, 3 outputs,\n"
+"4 step_record.\n"
 "inputs and outputs are sequences of float64 buffers of the manifest's sizes.");
 
 static PyObject *py_evaluate(PyObject *self, PyObject *args) {

@@ -71,7 +71,7 @@ class CasadiBackend:
 
     def rollout(self, variant, x, exo, p, hold, hold_every, n_steps, h, step0, record_every,
                 rec_x, rec_y, theta_limit, det_threshold, det_sign_change, det_prev):
-        _, step, control, outputs = _casadi_functions(variant)
+        _, step, control, outputs, _ = _casadi_functions(variant)
         nexo = len(manifest.EXO_NAMES)
         exo = np.asarray(exo).reshape(-1, nexo)
         theta_index = manifest.STATE_NAMES.index("theta")

@@ -11,7 +11,7 @@ from functools import lru_cache
 from importlib import resources
 
 #: Index of each generated function kind in the C registry (auvsim/_core.c).
-KIND_INDEX = {"rhs": 0, "step": 1, "control": 2, "outputs": 3}
+KIND_INDEX = {"rhs": 0, "step": 1, "control": 2, "outputs": 3, "step_record": 4}
 
 
 @lru_cache(maxsize=1)

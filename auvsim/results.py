@@ -78,14 +78,18 @@ VARIABLES = {
 
 
 def make_dataset(time, states, outputs, state_names, output_names, reference_xyz, attrs):
-    """Assemble the dataset of one run; ``attrs`` must be NetCDF-storable."""
+    """Assemble the dataset of one run; ``attrs`` must be NetCDF-storable.
+
+    The variables are views into the recorded arrays (no copies): a long
+    run's memory is the record itself.
+    """
     data = {}
     columns = [(n, states[:, i]) for i, n in enumerate(state_names)]
     columns += [(n, outputs[:, i]) for i, n in enumerate(output_names)]
     columns += [(n, reference_xyz[:, i]) for i, n in enumerate(("x_d", "y_d", "z_d"))]
     for name, values in columns:
         units, description = VARIABLES[name]
-        data[name] = ("time", np.ascontiguousarray(values), {"units": units, "long_name": description})
+        data[name] = ("time", values, {"units": units, "long_name": description})
     ds = xr.Dataset(data, coords={"time": ("time", time, {"units": "s", "long_name": "simulated time"})})
     ds.attrs.update(attrs)
     return ds

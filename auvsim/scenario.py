@@ -303,17 +303,28 @@ class Scenario:
 
 
 def law_options(controller):
-    """LawOptions fields from a validated [controller] section."""
+    """LawOptions fields from a validated [controller] section.
+
+    A finite ``virtual_velocity_max`` needs the structural limit; with inf
+    either variant computes the same law (the limit is then the identity).
+    """
     virtual_rates, cross_terms = LAWS[controller["law"]]
+    limit = "smooth" if math.isfinite(controller["virtual_velocity_max"]) else "none"
     return dict(virtual_rates=virtual_rates, cross_terms=cross_terms, regulator=controller["regulator"],
-                **{key: controller[key] for key in STRUCTURE})
+                **{key: controller[key] for key in STRUCTURE}, virtual_velocity_limit=limit)
 
 
 def variant_for(options):
-    """The generated variant with these options, or None."""
-    for name, variant in manifest.load()["variants"].items():
+    """The generated variant with these options, or None (see :func:`law_options`)."""
+    variants = manifest.load()["variants"]
+    for name, variant in variants.items():
         if variant["options"] == options:
             return name
+    if options["virtual_velocity_limit"] == "none":
+        relaxed = dict(options, virtual_velocity_limit="smooth")
+        for name, variant in variants.items():
+            if variant["options"] == relaxed:
+                return name
     return None
 
 

@@ -34,12 +34,17 @@ def _version():
 
 
 class _Recorder:
-    """Preallocated arrays that the rollout writes rows into."""
+    """Preallocated arrays that the rollout writes rows into.
+
+    Uninitialised (np.empty): only the first ``n`` rows are ever read, and
+    untouched pages cost no memory.
+    """
 
     def __init__(self, n_rows):
-        self.x = np.full((n_rows, len(manifest.STATE_NAMES)), np.nan)
-        self.y = np.full((n_rows, len(manifest.OUTPUT_NAMES)), np.nan)
-        self.index = np.zeros(n_rows, dtype=np.int64)
+        self.x = np.empty((n_rows, len(manifest.STATE_NAMES)))
+        self.y = np.empty((n_rows, len(manifest.OUTPUT_NAMES)))
+        self.index = np.empty(n_rows, dtype=np.int64)
+        self.reference = np.empty((n_rows, 3))  # p_d at the recorded times, from the exo rows
         self.n = 0
 
 
@@ -101,7 +106,9 @@ def simulate(scenario, *, t_final=None, record_every=None, progress=None, backen
             done, code, n_rec = be.rollout(
                 vi, x, exo, p, hold, hold_every, n, h, step, k, rec.x[rec.n:], rec.y[rec.n:],
                 theta_limit, det_threshold, det_sign_change, det_prev)
-            rec.index[rec.n:rec.n + n_rec] = (step + k - 1) // k * k + k * np.arange(n_rec)
+            recorded = (step + k - 1) // k * k + k * np.arange(n_rec)
+            rec.index[rec.n:rec.n + n_rec] = recorded
+            rec.reference[rec.n:rec.n + n_rec] = exo[2 * (recorded - step), 0:3]
             rec.n += n_rec
             step += done
             bar.update(done)
@@ -123,6 +130,7 @@ def simulate(scenario, *, t_final=None, record_every=None, progress=None, backen
         rec.x[rec.n] = x
         be.evaluate(vi, manifest.KIND_INDEX["outputs"], [x, exo_end, p, hold], [rec.y[rec.n]])
         rec.index[rec.n] = step
+        rec.reference[rec.n] = exo_end[0:3]
         rec.n += 1
 
     n = rec.n
@@ -161,9 +169,8 @@ def simulate(scenario, *, t_final=None, record_every=None, progress=None, backen
         "event_json": json.dumps(event.as_dict()) if event else "",
         "wall_time_s": wall,
     }
-    ref_xyz = sc.reference.position(t)
     return results.make_dataset(t, rec.x[:n], rec.y[:n], manifest.STATE_NAMES, manifest.OUTPUT_NAMES,
-                                ref_xyz, attrs)
+                                rec.reference[:n], attrs)
 
 
 def evaluate(scenario, t, state, *, hold=None, backend="auto"):

@@ -17,7 +17,7 @@ from . import layout, model
 from .controller import LawOptions, build_controller
 
 #: Names of the generated functions of one variant, in generation order.
-FUNCTION_KINDS = ("rhs", "step", "control", "outputs")
+FUNCTION_KINDS = ("rhs", "step", "control", "outputs", "step_record")
 
 
 @dataclass
@@ -121,6 +121,9 @@ def build_functions(name, options, cse=True):
       taken at the first stage.
     - ``control(x, exo, p) -> y`` (``layout.CONTROL_NAMES``), without hold.
     - ``outputs(x, exo, p, hold) -> y`` (``layout.OUTPUT_NAMES``).
+    - ``step_record(x, exo0, exo_half, exo1, p, hold, h) -> (x_next, aux, y)``:
+      ``step`` and ``outputs`` at the step's start in one function, so that a
+      recorded step shares the first stage's work with its outputs.
     """
     cl = build_closed_loop(options)
     # Outputs are dense: the generated C writes only structural nonzeros, and
@@ -154,4 +157,8 @@ def build_functions(name, options, cse=True):
                           ["x", "exo", "p"], ["y"], opts)
     outputs = ca.Function(f"{prefix}_outputs", [cl.x, cl.exo, cl.p, cl.hold], [ca.densify(output_vector(cl))],
                           ["x", "exo", "p", "hold"], ["y"], opts)
-    return {"rhs": rhs, "step": step, "control": control, "outputs": outputs}
+    step_record = ca.Function(
+        f"{prefix}_step_record", [x0, e0, e1, e2, cl.p, cl.hold, h],
+        [x_next, aux, outputs(x0, e0, cl.p, cl.hold)],
+        ["x", "exo0", "exo_half", "exo1", "p", "hold", "h"], ["x_next", "aux", "y"], opts)
+    return {"rhs": rhs, "step": step, "control": control, "outputs": outputs, "step_record": step_record}

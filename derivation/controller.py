@@ -26,6 +26,7 @@ DERIVATIVES = ("exact", "filtered")
 RATE_ERRORS = ("virtual", "filter_output")
 POSITION_COUPLINGS = ("paper", "normalized")
 VELOCITY_FEEDFORWARDS = ("paper", "none")
+VIRTUAL_VELOCITY_LIMITS = ("none", "smooth")
 
 
 @dataclass(frozen=True)
@@ -57,6 +58,11 @@ class LawOptions:
     velocity_feedforward : {"paper", "none"}
         The -v and +w of alpha_d, beta_d in Eq. (17), or none (sway and heave
         treated as bounded perturbations).
+    virtual_velocity_limit : {"none", "smooth"}
+        "smooth": alpha_d, beta_d limited to |sin e_psi|, |sin e_theta| <=
+        the run-time ``virtual_velocity_max`` (exactly the identity when it
+        is inf).  A structural option because its AD terms cost about 20 %
+        of the exact law's step even when the bound is inf.
     """
 
     virtual_rates: str = "paper"
@@ -66,6 +72,7 @@ class LawOptions:
     rate_error: str = "virtual"
     position_coupling: str = "paper"
     velocity_feedforward: str = "paper"
+    virtual_velocity_limit: str = "none"
 
     def __post_init__(self):
         for name, allowed in (
@@ -76,6 +83,7 @@ class LawOptions:
             ("rate_error", RATE_ERRORS),
             ("position_coupling", POSITION_COUPLINGS),
             ("velocity_feedforward", VELOCITY_FEEDFORWARDS),
+            ("virtual_velocity_limit", VIRTUAL_VELOCITY_LIMITS),
         ):
             if getattr(self, name) not in allowed:
                 raise ValueError(f"LawOptions.{name}={getattr(self, name)!r}; allowed: {allowed}")
@@ -172,9 +180,10 @@ def build_controller(state, jet, vehicle, gains, options=LawOptions()):
     feedforward = 1 if options.velocity_feedforward == "paper" else 0
     alpha_d = -g["k2"] * e_y / e - feedforward * s["v"]
     beta_d = g["k3"] * e_z / e - v_t * ca.sin(theta) * (ca.cos(e_psi) - 1) + feedforward * s["w"]
-    inv_max = 1 / g["virtual_velocity_max"]  # 0 when off: then exactly the identity, and finite AD
-    alpha_d = alpha_d / ca.sqrt(1 + (alpha_d * inv_max / v_t) ** 2)
-    beta_d = beta_d / ca.sqrt(1 + (beta_d * inv_max / v_p) ** 2)
+    if options.virtual_velocity_limit == "smooth":
+        inv_max = 1 / g["virtual_velocity_max"]  # 0 when inf: then exactly the identity, and finite AD
+        alpha_d = alpha_d / ca.sqrt(1 + (alpha_d * inv_max / v_t) ** 2)
+        beta_d = beta_d / ca.sqrt(1 + (beta_d * inv_max / v_p) ** 2)
     e_u = s["u"] - u_d
     e_alpha = alpha - alpha_d
     e_beta = beta - beta_d

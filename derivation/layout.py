@@ -91,7 +91,8 @@ OUTPUT_NAMES = (
 
 #: Controller variants generated into C: name -> builder options
 #: (``derivation.controller.LawOptions``; unnamed options take their defaults).
-_REMEDY = dict(derivatives="filtered", position_coupling="normalized", velocity_feedforward="none")
+_REMEDY = dict(derivatives="filtered", position_coupling="normalized", velocity_feedforward="none",
+               virtual_velocity_limit="smooth")
 VARIANTS = {
     "paper_bio": dict(virtual_rates="paper", cross_terms="corrected", regulator="bio"),
     "paper_linear": dict(virtual_rates="paper", cross_terms="corrected", regulator="linear"),

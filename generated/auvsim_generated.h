@@ -89,6 +89,24 @@ int auvsim_filtered_bio_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_re
 #define auvsim_filtered_bio_outputs_SZ_RES 1
 #define auvsim_filtered_bio_outputs_SZ_IW 0
 #define auvsim_filtered_bio_outputs_SZ_W 0
+int auvsim_filtered_bio_step_record(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_filtered_bio_step_record_checkout(void);
+void auvsim_filtered_bio_step_record_release(int mem);
+void auvsim_filtered_bio_step_record_incref(void);
+void auvsim_filtered_bio_step_record_decref(void);
+casadi_int auvsim_filtered_bio_step_record_n_in(void);
+casadi_int auvsim_filtered_bio_step_record_n_out(void);
+casadi_real auvsim_filtered_bio_step_record_default_in(casadi_int i);
+const char* auvsim_filtered_bio_step_record_name_in(casadi_int i);
+const char* auvsim_filtered_bio_step_record_name_out(casadi_int i);
+const casadi_int* auvsim_filtered_bio_step_record_sparsity_in(casadi_int i);
+const casadi_int* auvsim_filtered_bio_step_record_sparsity_out(casadi_int i);
+int auvsim_filtered_bio_step_record_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_filtered_bio_step_record_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_filtered_bio_step_record_SZ_ARG 7
+#define auvsim_filtered_bio_step_record_SZ_RES 3
+#define auvsim_filtered_bio_step_record_SZ_IW 0
+#define auvsim_filtered_bio_step_record_SZ_W 0
 int auvsim_paper_bio_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int auvsim_paper_bio_rhs_checkout(void);
 void auvsim_paper_bio_rhs_release(int mem);
@@ -161,6 +179,24 @@ int auvsim_paper_bio_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, 
 #define auvsim_paper_bio_outputs_SZ_RES 1
 #define auvsim_paper_bio_outputs_SZ_IW 0
 #define auvsim_paper_bio_outputs_SZ_W 0
+int auvsim_paper_bio_step_record(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_paper_bio_step_record_checkout(void);
+void auvsim_paper_bio_step_record_release(int mem);
+void auvsim_paper_bio_step_record_incref(void);
+void auvsim_paper_bio_step_record_decref(void);
+casadi_int auvsim_paper_bio_step_record_n_in(void);
+casadi_int auvsim_paper_bio_step_record_n_out(void);
+casadi_real auvsim_paper_bio_step_record_default_in(casadi_int i);
+const char* auvsim_paper_bio_step_record_name_in(casadi_int i);
+const char* auvsim_paper_bio_step_record_name_out(casadi_int i);
+const casadi_int* auvsim_paper_bio_step_record_sparsity_in(casadi_int i);
+const casadi_int* auvsim_paper_bio_step_record_sparsity_out(casadi_int i);
+int auvsim_paper_bio_step_record_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_paper_bio_step_record_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_paper_bio_step_record_SZ_ARG 7
+#define auvsim_paper_bio_step_record_SZ_RES 3
+#define auvsim_paper_bio_step_record_SZ_IW 0
+#define auvsim_paper_bio_step_record_SZ_W 0
 int auvsim_paper_linear_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int auvsim_paper_linear_rhs_checkout(void);
 void auvsim_paper_linear_rhs_release(int mem);
@@ -233,6 +269,24 @@ int auvsim_paper_linear_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_re
 #define auvsim_paper_linear_outputs_SZ_RES 1
 #define auvsim_paper_linear_outputs_SZ_IW 0
 #define auvsim_paper_linear_outputs_SZ_W 0
+int auvsim_paper_linear_step_record(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_paper_linear_step_record_checkout(void);
+void auvsim_paper_linear_step_record_release(int mem);
+void auvsim_paper_linear_step_record_incref(void);
+void auvsim_paper_linear_step_record_decref(void);
+casadi_int auvsim_paper_linear_step_record_n_in(void);
+casadi_int auvsim_paper_linear_step_record_n_out(void);
+casadi_real auvsim_paper_linear_step_record_default_in(casadi_int i);
+const char* auvsim_paper_linear_step_record_name_in(casadi_int i);
+const char* auvsim_paper_linear_step_record_name_out(casadi_int i);
+const casadi_int* auvsim_paper_linear_step_record_sparsity_in(casadi_int i);
+const casadi_int* auvsim_paper_linear_step_record_sparsity_out(casadi_int i);
+int auvsim_paper_linear_step_record_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_paper_linear_step_record_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_paper_linear_step_record_SZ_ARG 7
+#define auvsim_paper_linear_step_record_SZ_RES 3
+#define auvsim_paper_linear_step_record_SZ_IW 0
+#define auvsim_paper_linear_step_record_SZ_W 0
 int auvsim_printed_bio_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int auvsim_printed_bio_rhs_checkout(void);
 void auvsim_printed_bio_rhs_release(int mem);
@@ -305,6 +359,24 @@ int auvsim_printed_bio_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res
 #define auvsim_printed_bio_outputs_SZ_RES 1
 #define auvsim_printed_bio_outputs_SZ_IW 0
 #define auvsim_printed_bio_outputs_SZ_W 0
+int auvsim_printed_bio_step_record(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_printed_bio_step_record_checkout(void);
+void auvsim_printed_bio_step_record_release(int mem);
+void auvsim_printed_bio_step_record_incref(void);
+void auvsim_printed_bio_step_record_decref(void);
+casadi_int auvsim_printed_bio_step_record_n_in(void);
+casadi_int auvsim_printed_bio_step_record_n_out(void);
+casadi_real auvsim_printed_bio_step_record_default_in(casadi_int i);
+const char* auvsim_printed_bio_step_record_name_in(casadi_int i);
+const char* auvsim_printed_bio_step_record_name_out(casadi_int i);
+const casadi_int* auvsim_printed_bio_step_record_sparsity_in(casadi_int i);
+const casadi_int* auvsim_printed_bio_step_record_sparsity_out(casadi_int i);
+int auvsim_printed_bio_step_record_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_printed_bio_step_record_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_printed_bio_step_record_SZ_ARG 7
+#define auvsim_printed_bio_step_record_SZ_RES 3
+#define auvsim_printed_bio_step_record_SZ_IW 0
+#define auvsim_printed_bio_step_record_SZ_W 0
 int auvsim_remedy_bio_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int auvsim_remedy_bio_rhs_checkout(void);
 void auvsim_remedy_bio_rhs_release(int mem);
@@ -377,6 +449,24 @@ int auvsim_remedy_bio_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res,
 #define auvsim_remedy_bio_outputs_SZ_RES 1
 #define auvsim_remedy_bio_outputs_SZ_IW 0
 #define auvsim_remedy_bio_outputs_SZ_W 0
+int auvsim_remedy_bio_step_record(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_remedy_bio_step_record_checkout(void);
+void auvsim_remedy_bio_step_record_release(int mem);
+void auvsim_remedy_bio_step_record_incref(void);
+void auvsim_remedy_bio_step_record_decref(void);
+casadi_int auvsim_remedy_bio_step_record_n_in(void);
+casadi_int auvsim_remedy_bio_step_record_n_out(void);
+casadi_real auvsim_remedy_bio_step_record_default_in(casadi_int i);
+const char* auvsim_remedy_bio_step_record_name_in(casadi_int i);
+const char* auvsim_remedy_bio_step_record_name_out(casadi_int i);
+const casadi_int* auvsim_remedy_bio_step_record_sparsity_in(casadi_int i);
+const casadi_int* auvsim_remedy_bio_step_record_sparsity_out(casadi_int i);
+int auvsim_remedy_bio_step_record_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_remedy_bio_step_record_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_remedy_bio_step_record_SZ_ARG 7
+#define auvsim_remedy_bio_step_record_SZ_RES 3
+#define auvsim_remedy_bio_step_record_SZ_IW 0
+#define auvsim_remedy_bio_step_record_SZ_W 0
 int auvsim_remedy_linear_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int auvsim_remedy_linear_rhs_checkout(void);
 void auvsim_remedy_linear_rhs_release(int mem);
@@ -449,6 +539,24 @@ int auvsim_remedy_linear_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
 #define auvsim_remedy_linear_outputs_SZ_RES 1
 #define auvsim_remedy_linear_outputs_SZ_IW 0
 #define auvsim_remedy_linear_outputs_SZ_W 0
+int auvsim_remedy_linear_step_record(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_remedy_linear_step_record_checkout(void);
+void auvsim_remedy_linear_step_record_release(int mem);
+void auvsim_remedy_linear_step_record_incref(void);
+void auvsim_remedy_linear_step_record_decref(void);
+casadi_int auvsim_remedy_linear_step_record_n_in(void);
+casadi_int auvsim_remedy_linear_step_record_n_out(void);
+casadi_real auvsim_remedy_linear_step_record_default_in(casadi_int i);
+const char* auvsim_remedy_linear_step_record_name_in(casadi_int i);
+const char* auvsim_remedy_linear_step_record_name_out(casadi_int i);
+const casadi_int* auvsim_remedy_linear_step_record_sparsity_in(casadi_int i);
+const casadi_int* auvsim_remedy_linear_step_record_sparsity_out(casadi_int i);
+int auvsim_remedy_linear_step_record_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_remedy_linear_step_record_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_remedy_linear_step_record_SZ_ARG 7
+#define auvsim_remedy_linear_step_record_SZ_RES 3
+#define auvsim_remedy_linear_step_record_SZ_IW 0
+#define auvsim_remedy_linear_step_record_SZ_W 0
 int auvsim_xu_bio_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int auvsim_xu_bio_rhs_checkout(void);
 void auvsim_xu_bio_rhs_release(int mem);
@@ -521,6 +629,24 @@ int auvsim_xu_bio_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, cas
 #define auvsim_xu_bio_outputs_SZ_RES 1
 #define auvsim_xu_bio_outputs_SZ_IW 0
 #define auvsim_xu_bio_outputs_SZ_W 0
+int auvsim_xu_bio_step_record(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_xu_bio_step_record_checkout(void);
+void auvsim_xu_bio_step_record_release(int mem);
+void auvsim_xu_bio_step_record_incref(void);
+void auvsim_xu_bio_step_record_decref(void);
+casadi_int auvsim_xu_bio_step_record_n_in(void);
+casadi_int auvsim_xu_bio_step_record_n_out(void);
+casadi_real auvsim_xu_bio_step_record_default_in(casadi_int i);
+const char* auvsim_xu_bio_step_record_name_in(casadi_int i);
+const char* auvsim_xu_bio_step_record_name_out(casadi_int i);
+const casadi_int* auvsim_xu_bio_step_record_sparsity_in(casadi_int i);
+const casadi_int* auvsim_xu_bio_step_record_sparsity_out(casadi_int i);
+int auvsim_xu_bio_step_record_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_xu_bio_step_record_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_xu_bio_step_record_SZ_ARG 7
+#define auvsim_xu_bio_step_record_SZ_RES 3
+#define auvsim_xu_bio_step_record_SZ_IW 0
+#define auvsim_xu_bio_step_record_SZ_W 0
 int auvsim_xu_remedy_bio_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int auvsim_xu_remedy_bio_rhs_checkout(void);
 void auvsim_xu_remedy_bio_rhs_release(int mem);
@@ -593,6 +719,24 @@ int auvsim_xu_remedy_bio_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
 #define auvsim_xu_remedy_bio_outputs_SZ_RES 1
 #define auvsim_xu_remedy_bio_outputs_SZ_IW 0
 #define auvsim_xu_remedy_bio_outputs_SZ_W 0
+int auvsim_xu_remedy_bio_step_record(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_xu_remedy_bio_step_record_checkout(void);
+void auvsim_xu_remedy_bio_step_record_release(int mem);
+void auvsim_xu_remedy_bio_step_record_incref(void);
+void auvsim_xu_remedy_bio_step_record_decref(void);
+casadi_int auvsim_xu_remedy_bio_step_record_n_in(void);
+casadi_int auvsim_xu_remedy_bio_step_record_n_out(void);
+casadi_real auvsim_xu_remedy_bio_step_record_default_in(casadi_int i);
+const char* auvsim_xu_remedy_bio_step_record_name_in(casadi_int i);
+const char* auvsim_xu_remedy_bio_step_record_name_out(casadi_int i);
+const casadi_int* auvsim_xu_remedy_bio_step_record_sparsity_in(casadi_int i);
+const casadi_int* auvsim_xu_remedy_bio_step_record_sparsity_out(casadi_int i);
+int auvsim_xu_remedy_bio_step_record_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_xu_remedy_bio_step_record_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_xu_remedy_bio_step_record_SZ_ARG 7
+#define auvsim_xu_remedy_bio_step_record_SZ_RES 3
+#define auvsim_xu_remedy_bio_step_record_SZ_IW 0
+#define auvsim_xu_remedy_bio_step_record_SZ_W 0
 void auvsim_generated_casadi_version(int* major, int* minor, int* patch);
 int auvsim_generated_casadi_int_size(void);
 int auvsim_generated_casadi_real_size(void);
