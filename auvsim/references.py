@@ -209,6 +209,8 @@ class ShapedStart(Reference):
     def jet(self, t):
         t = np.asarray(t, dtype=float)
         out = self.base.jet(t)
+        if t.size and t.min() >= self.t0 + self.duration:
+            return out  # after the blend: the base reference itself
         offset = np.asarray(self.start, dtype=float) - self.base.jet([self.t0])[0, 0:3]
         T = self.duration
         x = np.clip((t - self.t0) / T, 0.0, 1.0)
