@@ -241,6 +241,11 @@ def claims(runs):
     return out
 
 
+def _cell(text):
+    """Markdown table cell: a literal | would split the cell."""
+    return str(text).replace("|", "\\|")
+
+
 def _table(rows):
     corners = list(rows[0]["corner_E_max_m"])
     head = ["variant", "outcome"] + [f"E {c} [m]" for c in corners] + ["max abs theta [deg]", "min det(I-G)",
@@ -252,7 +257,7 @@ def _table(rows):
         cells += [f(r["theta_max_deg"], 1), f(r["decoupling_det_min"], 3),
                   " / ".join(f"{v:.3g}" for v in r["peak_inputs"].values()),
                   " / ".join(f"{v:.1f}" for v in r["time_at_limits_s"].values())]
-        lines.append("| " + " | ".join(cells) + " |")
+        lines.append("| " + " | ".join(_cell(c) for c in cells) + " |")
     return "\n".join(lines)
 
 
@@ -285,7 +290,8 @@ def run(outdir, progress=False):
              "`paper` scenario, chosen in docs/study.md; the faithful exact law is the row `exact`.", "",
              "## Claims (SPEC section 9)", "", "| claim | paper | ours | verdict | evidence |", "|---|---|---|---|---|"]
     for c in found:
-        lines.append(f"| {c['claim']} | {c['paper']} | {c['ours']} | {c['verdict']} | {c['evidence'].split(', {')[0]} |")
+        cells = (c["claim"], c["paper"], c["ours"], c["verdict"], c["evidence"].split(", {")[0])
+        lines.append("| " + " | ".join(_cell(x) for x in cells) + " |")
     lines += ["", "## Variants", "", table, "", "## Figures", ""] + [f"- {p.name}" for p in figures]
     (outdir / "report.md").write_text("\n".join(lines) + "\n")
     return found, rows, figures
