@@ -229,7 +229,8 @@ def _markdown(errata_rows, results, wall):
     ]
     for r in results:
         if r.group != "errata":
-            lines.append(f"| {r.group} | {r.name} | {'pass' if r.passed else '**FAIL**'} | {r.summary} |")
+            summary = r.summary.replace("|", "\\|")  # a literal | would split the cell
+            lines.append(f"| {r.group} | {r.name} | {'pass' if r.passed else '**FAIL**'} | {summary} |")
     for r in results:
         if r.group != "errata":
             lines += ["", f"### {r.name}", ""] + [f"- {k}: {v}" for k, v in r.details.items()]
