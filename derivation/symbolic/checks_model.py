@@ -31,6 +31,17 @@ from .symbols import symbols, t
 CORRECT, MISPRINT, SUBSTANTIVE = "correct", "misprint", "substantive error"
 TOL = 1e-9
 
+
+def printed_vs_derived(err_expected, err_printed):
+    """Verdict when a derived quantity is held against the expected and the printed form.
+
+    The expected (correct) form must match (else the derivation disagrees:
+    substantive); the printed form then decides between correct and misprint.
+    """
+    if err_expected >= TOL:
+        return SUBSTANTIVE
+    return CORRECT if err_printed < TOL else MISPRINT
+
 __all__ = ["CORRECT", "MISPRINT", "SUBSTANTIVE", "TOL", "check_eq1",
            "check_eq5", "check_eq8", "check_m33", "check_units",
            "check_reference", "check_eq15", "check_eq19", "check_eq25",
@@ -227,8 +238,7 @@ def check_eq15(n=200, seed=12):
     d = evaluate(ly["Vdot"][1], pts)
     e_c = max_rel_error(d, evaluate(ly["expected"]["eq15"], pts))
     e_p = max_rel_error(d, evaluate(ly["printed"]["eq15"], pts))
-    verdict = (CORRECT if e_p < TOL else MISPRINT) if e_c < TOL \
-        else SUBSTANTIVE
+    verdict = printed_vs_derived(e_c, e_p)
     return {"verdict": verdict,
             "details": {"max_rel_err_corrected": e_c,
                         "max_rel_err_printed": e_p}}

@@ -6,7 +6,7 @@ evaluated at the solved input ``tau = (I - G)^{-1} F`` (SPEC 7).
 import numpy as np
 import sympy as sp
 
-from .checks_model import CORRECT, MISPRINT, SUBSTANTIVE, TOL
+from .checks_model import CORRECT, MISPRINT, SUBSTANTIVE, TOL, printed_vs_derived
 from .closed_loop import error_dynamics, estimation_errors, printed_eq35
 from .control import control_law, cross_terms
 from .dynamics import plant_rhs, total_derivative
@@ -125,8 +125,7 @@ def check_eq31(n=200, seed=24):
     p = closed_loop_sample("corrected", n, seed)
     e_c = _vdot_residual("corrected", 3, "eq31", p)
     e_p = _vdot_residual("corrected", 3, "eq31", p, printed=True)
-    verdict = (CORRECT if e_p < TOL else MISPRINT) if e_c < TOL \
-        else SUBSTANTIVE
+    verdict = printed_vs_derived(e_c, e_p)
     return {"verdict": verdict,
             "details": {"max_rel_err_with_1/m_ii": e_c,
                         "max_rel_err_printed": e_p}}
