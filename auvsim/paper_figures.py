@@ -26,20 +26,13 @@ def _save(fig, outdir, name):
 
 def _xy(ax, sc, ds, title, window=None):
     ref = sc.reference.position(np.linspace(sc.integrator.t_start, sc.integrator.t_final, 8001))
-    ax.plot(ref[:, 1], ref[:, 0], "--", color="tab:red", lw=1, label="reference")
-    ax.plot(ds["y"].values, ds["x"].values, color="tab:blue", lw=1.2, label="AUV")
-    for label, t in sc.reference.corners:
-        p = sc.reference.position([t])[0]
-        ax.annotate(label, (p[1], p[0]), fontsize=8, color="0.3", xytext=(4, 4), textcoords="offset points")
+    path = np.column_stack([ds[n].values for n in "xyz"])
+    plots.projection(ax, sc, ref, path, *plots.XY)
     if window is not None:
         (cy, cx), half = window
         ax.set_xlim(cy - half, cy + half)
         ax.set_ylim(cx - half, cx + half)
     ax.set_aspect("equal", adjustable="box" if window else "datalim")
-    ax.set_xlabel("y (east) [m]")
-    ax.set_ylabel("x (north) [m]")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
     ax.set_title(title, fontsize=9)
 
 

@@ -55,6 +55,25 @@ def _clip_diverged(values, ref_values):
     return out, bool(np.any(np.isnan(out) & np.isfinite(values)))
 
 
+XY = ((1, 0), ("y (east) [m]", "x (north) [m]"))
+
+
+def projection(ax, scenario, ref, path, axes, labels):
+    """Reference and vehicle path projected on the coordinates ``axes`` (indices
+    into x, y, z), with the start and the corners labelled."""
+    i, j = axes
+    ax.plot(ref[:, i], ref[:, j], "--", color="tab:red", lw=1, label="reference")
+    ax.plot(path[:, i], path[:, j], color="tab:blue", lw=1.2, label="AUV")
+    ax.plot(path[0, i], path[0, j], "ko", ms=4, label="start")
+    for label, t in scenario.reference.corners:
+        pc = scenario.reference.position([t])[0]
+        ax.annotate(label, (pc[i], pc[j]), fontsize=8, color="0.3", xytext=(4, 4), textcoords="offset points")
+    ax.set_xlabel(labels[0])
+    ax.set_ylabel(labels[1])
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+
+
 def path_figures(ds, scenario):
     """3-D path, XY and XZ projections against the reference."""
     ref = _reference_curve(scenario, ds)
@@ -77,24 +96,14 @@ def path_figures(ds, scenario):
     ax.set_title(_title(ds, "3-D path") + note, fontsize=9)
     figs["path_3d"] = fig
 
-    for name, (i, j), labels in (("path_xy", (1, 0), ("y (east) [m]", "x (north) [m]")),
+    for name, (i, j), labels in (("path_xy", *XY),
                                  ("path_xz", (0, 2), ("x (north) [m]", "z (depth) [m]"))):
         fig, ax = plt.subplots(figsize=(7, 6))
-        data = np.column_stack([x, y, z])
-        ax.plot(ref[:, i], ref[:, j], "--", color="tab:red", lw=1, label="reference")
-        ax.plot(data[:, i], data[:, j], color="tab:blue", lw=1.2, label="AUV")
-        ax.plot(data[0, i], data[0, j], "ko", ms=4, label="start")
-        for label, t in scenario.reference.corners:
-            pc = scenario.reference.position([t])[0]
-            ax.annotate(label, (pc[i], pc[j]), fontsize=8, color="0.3", xytext=(4, 4), textcoords="offset points")
-        ax.set_xlabel(labels[0])
-        ax.set_ylabel(labels[1])
+        projection(ax, scenario, ref, np.column_stack([x, y, z]), (i, j), labels)
         if name == "path_xz":
             ax.set_ylim(*_span_limits(np.r_[z, ref[:, 2]], 2.0)[::-1])  # depth down
         else:
             ax.set_aspect("equal", adjustable="datalim")
-        ax.grid(alpha=0.3)
-        ax.legend()
         ax.set_title(_title(ds, "XY projection" if name == "path_xy" else "XZ projection") + note, fontsize=9)
         figs[name] = fig
     return figs
