@@ -9,7 +9,6 @@ variant table (``variants.md``, ``variants.json``).
 
 from __future__ import annotations
 
-import json
 import math
 import time
 from pathlib import Path
@@ -281,8 +280,8 @@ def run(outdir, progress=False):
     found = claims(runs)
     figures = paper_figures.write_all(runs, DEFAULT, "xu appendix", outdir)
 
-    (outdir / "claims.json").write_text(json.dumps(metrics._clean(found), indent=2) + "\n")
-    (outdir / "variants.json").write_text(json.dumps(metrics._clean(rows), indent=2) + "\n")
+    (outdir / "claims.json").write_text(metrics.to_json(found))
+    (outdir / "variants.json").write_text(metrics.to_json(rows))
     table = _table(rows)
     (outdir / "variants.md").write_text("# Variant table\n\n" + table + "\n")
     lines = ["# Reproduction of Section 5 and the Appendix", "",

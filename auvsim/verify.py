@@ -110,11 +110,12 @@ def trajectory_point(ds, scenario):
     point = {name: ds[name].values for name in layout.STATE_NAMES}
     exo = scenario.exo(t)
     point.update({name: exo[:, i] for i, name in enumerate(layout.EXO_NAMES)})
-    point.update(scenario.vehicle.values)
-    c = scenario.controller
-    point.update({f"k{i + 1}": v for i, v in enumerate(c.k)})
-    for group, vec in (("c", c.c), ("A", c.A), ("B", c.B), ("D", c.D), ("sigma", c.sigma)):
-        point.update({f"{group}_{a}": v for a, v in zip("uqr", vec)})
+    # the scenario's own parameter vector; SymPy has one vehicle: the plant's
+    for name, value in zip(layout.PARAM_NAMES, scenario.param_vector()):
+        if name.startswith("plant_"):
+            point[name[len("plant_"):]] = value
+        elif not name.startswith("model_"):
+            point[name] = value
     point.update({f"tau_{a}": ds[f"tau_{a}"].values for a in "uqr"})
     return point
 
