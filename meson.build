@@ -20,11 +20,23 @@ py.extension_module('_core',
   install : true,
   subdir : 'auvsim')
 
+# The forward-sensitivity kernels of the tuning (derivation/sensitivity.py; docs/tuning.md), one
+# generated file per variant so that they compile in parallel.
+py.extension_module('_sensitivity',
+  ['auvsim/_sensitivity.c', 'generated/auvsim_sensitivity_exact_bio.c',
+   'generated/auvsim_sensitivity_remedy_bio.c', 'generated/auvsim_sensitivity_remedy_linear.c'],
+  include_directories : include_directories('generated'),
+  c_args : hidden + generated_warnings,
+  dependencies : py.dependency(),
+  install : true,
+  subdir : 'auvsim')
+
 # Pure-Python packages: the runtime and the derivation (the fallback backend
 # and `auvsim generate` build the CasADi functions from it).
 install_dir = py.get_install_dir()
 install_subdir('auvsim', install_dir : install_dir,
-  exclude_files : ['_core.c'], exclude_directories : ['__pycache__', 'scenarios/__pycache__'])
+  exclude_files : ['_core.c', '_sensitivity.c'], exclude_directories : ['__pycache__', 'scenarios/__pycache__'])
 install_subdir('derivation', install_dir : install_dir,
   exclude_directories : ['__pycache__', 'symbolic/__pycache__'])
-install_data('generated/manifest.json', install_dir : install_dir / 'auvsim' / '_generated')
+install_data('generated/manifest.json', 'generated/sensitivity_manifest.json',
+  install_dir : install_dir / 'auvsim' / '_generated')

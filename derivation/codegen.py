@@ -17,7 +17,7 @@ from pathlib import Path
 
 import casadi as ca
 
-from . import layout
+from . import layout, sensitivity
 from .closed_loop import FUNCTION_KINDS, build_functions
 from .controller import LAW_OPTION_VALUES, LawOptions
 
@@ -111,6 +111,7 @@ def generate(outdir=DEFAULT_OUTDIR):
     }
     manifest = _manifest(functions, hashlib.sha256(c_text).hexdigest())
     files[MANIFEST_NAME] = (json.dumps(manifest, indent=1, sort_keys=True) + "\n").encode()
+    files.update(sensitivity.generate_files())  # the tuning kernels (derivation/sensitivity.py)
     for name, data in files.items():
         (outdir / name).write_bytes(data)
     return [outdir / name for name in files]

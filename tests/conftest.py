@@ -1,5 +1,6 @@
-"""Shared fixtures: the exact-law paper scenario and the built-in start on the spiral."""
+"""Shared fixtures: the exact-law paper scenario, the built-in start on the spiral, a short run with corners."""
 
+import math
 from pathlib import Path
 
 import pytest
@@ -19,3 +20,23 @@ def paper_exact():
 def on_spiral():
     """The built-in ``on_spiral`` start (auvsim/scenarios/on_spiral.toml) without the disturbance."""
     return auvsim.load_scenario("on_spiral").updated(NO_DISTURBANCE)
+
+
+#: A short scenario with two corners, in the default scenario's law (remedy_bio): 40 s at 1 m/s
+#: along a level polyline that turns by 90 deg at t = 15 s and by 45 deg at 30 s.  Without the
+#: projection of the estimates (D5), whose switch makes the discrete step discontinuous
+#: (docs/tuning.md §2), the run is smooth in the parameters almost everywhere.
+SHORT_CORNERS = {
+    "scenario": {"name": "short_corners"},
+    "controller": {"estimate_bounds": [math.inf] * 3},
+    "reference": {"type": "waypoints", "points": [[10.0, 90.0, 10.0], [25.0, 90.0, 10.0], [25.0, 105.0, 10.0],
+                                                  [40.0, 120.0, 10.0]], "speed": 1.0, "initial_blend_time": 5.0},
+    "initial": {"velocity": [0.5, 0.0, 0.0, 0.0, 0.0]},
+    "integrator": {"t_final": 40.0},
+}
+
+
+@pytest.fixture(scope="session")
+def short_corners():
+    """``paper_remedied``'s law on :data:`SHORT_CORNERS` (the sensitivity and tuning tests)."""
+    return auvsim.load_scenario("paper_remedied").updated(SHORT_CORNERS)

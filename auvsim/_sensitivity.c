@@ -1,0 +1,385 @@
+/*
+ * auvsim._sensitivity: the C loop over the generated sensitivity kernels (derivation/sensitivity.py).
+ *
+ * sens_rollout() advances the augmented state xa = (x, running costs) and its forward
+ * sensitivities Sa = d xa / d theta (AUVSIM_SENS_DIRECTIONS directions, column-major) through
+ * many RK4 steps in one call with the GIL released, reproducing the discrete logic of
+ * auvsim/_core.c's rollout: the zero-order hold of the command at sampling instants (with the
+ * sensitivity of the held command), and the same event checks, in the same order.  Several
+ * Python threads may call it at once on different direction groups (each with its own buffers).
+ * Every position in a vector is passed in by the caller (from the manifest): this file holds no
+ * layout.  evaluate() calls one generated kernel once (the tests hold it against CasADi).
+ */
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "auvsim_sensitivity_registry.h"
+
+typedef int (*kernel_fn)(const casadi_real **, casadi_real **, casadi_int *, casadi_real *, int);
+typedef int (*work_fn)(casadi_int *, casadi_int *, casadi_int *, casadi_int *);
+typedef const casadi_int *(*sparsity_fn)(casadi_int);
+typedef casadi_int (*count_fn)(void);
+
+typedef struct {
+    kernel_fn eval;
+    work_fn work;
+    sparsity_fn sparsity_in, sparsity_out;
+    count_fn n_in, n_out;
+} kernel;
+
+/* The generated kinds, in the order of derivation.sensitivity.SENSITIVITY_KINDS. */
+enum { K_SENS_STEP, K_SENS_CONTROL, N_KINDS };
+
+typedef struct {
+    const char *name;
+    kernel k[N_KINDS];
+} variant;
+
+#define KERNEL(v, kind)                                                              \
+    {auvsim_##v##_##kind, auvsim_##v##_##kind##_work, auvsim_##v##_##kind##_sparsity_in, \
+     auvsim_##v##_##kind##_sparsity_out, auvsim_##v##_##kind##_n_in, auvsim_##v##_##kind##_n_out}
+#define VARIANT_ENTRY(v) {#v, {KERNEL(v, sens_step), KERNEL(v, sens_control)}},
+
+static const variant VARIANTS[] = {AUVSIM_SENSITIVITY_VARIANTS(VARIANT_ENTRY)};
+#define N_VARIANTS ((int)(sizeof(VARIANTS) / sizeof(VARIANTS[0])))
+
+/* Event codes of auvsim.events (the same as auvsim/_core.c's). */
+enum { EV_NONE = 0, EV_NONFINITE = 1, EV_THETA = 2, EV_DET = 3, EV_DIVERGED = 4 };
+
+static Py_ssize_t numel(const casadi_int *sp) { return (Py_ssize_t)(sp[0] * sp[1]); }
+
+/* Sizes of one variant, from its kernels' sparsities. */
+typedef struct {
+    Py_ssize_t nxa, nx, nexo, np, nhold, naux, ncontrol, ncp, nd;
+} sizes;
+
+static sizes variant_sizes(const variant *v) {
+    const kernel *st = &v->k[K_SENS_STEP], *ct = &v->k[K_SENS_CONTROL];
+    sizes s;
+    s.nxa = numel(st->sparsity_in(0));
+    s.nexo = numel(st->sparsity_in(2));
+    s.np = numel(st->sparsity_in(5));
+    s.nhold = numel(st->sparsity_in(6));
+    s.ncp = numel(st->sparsity_in(10));
+    s.naux = numel(st->sparsity_out(2));
+    s.nx = numel(ct->sparsity_in(0));
+    s.ncontrol = numel(ct->sparsity_out(0));
+    s.nd = AUVSIM_SENS_DIRECTIONS;
+    return s;
+}
+
+typedef struct {
+    const casadi_real **arg;
+    casadi_real **res;
+    casadi_int *iw;
+    casadi_real *w;
+    double *xa_next, *Sa_next, *aux, *Sx, *y, *Sy;
+} workspace;
+
+static void workspace_free(workspace *ws) {
+    free(ws->arg);
+    free(ws->res);
+    free(ws->iw);
+    free(ws->w);
+    free(ws->xa_next);
+    free(ws->Sa_next);
+    free(ws->aux);
+    free(ws->Sx);
+    free(ws->y);
+    free(ws->Sy);
+}
+
+static double *doubles(Py_ssize_t n) { return malloc(sizeof(double) * (size_t)(n + 1)); }
+
+static int workspace_alloc(const variant *v, workspace *ws) {
+    casadi_int n_arg = 0, n_res = 0, n_iw = 0, n_w = 0;
+    for (int k = 0; k < N_KINDS; k++) {
+        casadi_int a, r, i, w;
+        v->k[k].work(&a, &r, &i, &w);
+        if (a > n_arg) n_arg = a;
+        if (r > n_res) n_res = r;
+        if (i > n_iw) n_iw = i;
+        if (w > n_w) n_w = w;
+    }
+    sizes s = variant_sizes(v);
+    memset(ws, 0, sizeof(*ws));
+    ws->arg = malloc(sizeof(*ws->arg) * (size_t)(n_arg + 1));
+    ws->res = malloc(sizeof(*ws->res) * (size_t)(n_res + 1));
+    ws->iw = malloc(sizeof(*ws->iw) * (size_t)(n_iw + 1));
+    ws->w = malloc(sizeof(*ws->w) * (size_t)(n_w + 1));
+    ws->xa_next = doubles(s.nxa);
+    ws->Sa_next = doubles(s.nxa * s.nd);
+    ws->aux = doubles(s.naux);
+    ws->Sx = doubles(s.nx * s.nd);
+    ws->y = doubles(s.ncontrol);
+    ws->Sy = doubles(s.ncontrol * s.nd);
+    if (ws->arg && ws->res && ws->iw && ws->w && ws->xa_next && ws->Sa_next && ws->aux && ws->Sx && ws->y && ws->Sy)
+        return 1;
+    workspace_free(ws);
+    return 0;
+}
+
+static int run_kernel(const kernel *k, workspace *ws) { return k->eval(ws->arg, ws->res, ws->iw, ws->w, 0); }
+
+static int get_doubles(PyObject *obj, Py_buffer *view, int writable, Py_ssize_t need, const char *what) {
+    int flags = PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0);
+    if (PyObject_GetBuffer(obj, view, flags) != 0) {
+        PyErr_Format(PyExc_TypeError, "%s: expected a %sC-contiguous float64 buffer", what,
+                     writable ? "writable " : "");
+        return 0;
+    }
+    if (view->itemsize != sizeof(double) || view->format == NULL || strcmp(view->format, "d") != 0) {
+        PyErr_Format(PyExc_TypeError, "%s: expected float64 items (format 'd')", what);
+        PyBuffer_Release(view);
+        return 0;
+    }
+    if (view->len / (Py_ssize_t)sizeof(double) < need) {
+        PyErr_Format(PyExc_ValueError, "%s: needs at least %zd doubles, got %zd", what, need,
+                     view->len / (Py_ssize_t)sizeof(double));
+        PyBuffer_Release(view);
+        return 0;
+    }
+    return 1;
+}
+
+static const variant *get_variant(int index) {
+    if (index < 0 || index >= N_VARIANTS) {
+        PyErr_Format(PyExc_IndexError, "sensitivity variant index %d out of range [0, %d)", index, N_VARIANTS);
+        return NULL;
+    }
+    return &VARIANTS[index];
+}
+
+typedef struct {
+    Py_ssize_t theta_index, det_index;
+    double theta_limit, theta_domain, det_threshold;
+    int det_sign_change;
+} checks;
+
+typedef struct {
+    Py_ssize_t every, flag_index, tau_start, applied_start, ntau;
+} sampling;
+
+typedef struct {
+    Py_ssize_t steps_done;
+    int event;
+} result;
+
+/*
+ * Step i (global index step0 + i) takes (xa_i, Sa_i) to (xa_{i+1}, Sa_{i+1}) with the exogenous
+ * rows 2i, 2i+1, 2i+2.  At a sampling instant (global % every == 0) the command and its
+ * sensitivity are held: hold[tau] = y[applied], Shold[tau, :] = Sy[applied, :], the flag set to 1
+ * (its sensitivity 0).  The checks are _core.c's rollout_loop's, in its order.
+ */
+static result sens_loop(const variant *v, const sizes *sz, workspace *ws, double *xa, double *Sa, const double *exo,
+                        const double *p, double *hold, double *Shold, const double *dp, const double *cp,
+                        double *det_prev, Py_ssize_t n_steps, double h, Py_ssize_t step0, const checks *ck,
+                        const sampling *sm) {
+    result out = {0, EV_NONE};
+    const Py_ssize_t nxa = sz->nxa, nx = sz->nx, nd = sz->nd;
+    for (Py_ssize_t i = 0; i < n_steps; i++) {
+        const double *e0 = exo + (size_t)(2 * i) * (size_t)sz->nexo;
+        Py_ssize_t global = step0 + i;
+        if (sm->every > 0 && global % sm->every == 0) {
+            for (Py_ssize_t d = 0; d < nd; d++) memcpy(ws->Sx + d * nx, Sa + d * nxa, sizeof(double) * (size_t)nx);
+            ws->arg[0] = xa; ws->arg[1] = ws->Sx; ws->arg[2] = e0; ws->arg[3] = p; ws->arg[4] = hold;
+            ws->arg[5] = Shold; ws->arg[6] = dp;
+            ws->res[0] = ws->y; ws->res[1] = ws->Sy;
+            run_kernel(&v->k[K_SENS_CONTROL], ws);
+            hold[sm->flag_index] = 1.0;
+            for (Py_ssize_t d = 0; d < nd; d++) Shold[sm->flag_index + d * sz->nhold] = 0.0;
+            for (Py_ssize_t j = 0; j < sm->ntau; j++) {
+                hold[sm->tau_start + j] = ws->y[sm->applied_start + j];
+                for (Py_ssize_t d = 0; d < nd; d++)
+                    Shold[sm->tau_start + j + d * sz->nhold] = ws->Sy[sm->applied_start + j + d * sz->ncontrol];
+            }
+        }
+        ws->arg[0] = xa; ws->arg[1] = Sa; ws->arg[2] = e0; ws->arg[3] = e0 + sz->nexo; ws->arg[4] = e0 + 2 * sz->nexo;
+        ws->arg[5] = p; ws->arg[6] = hold; ws->arg[7] = Shold; ws->arg[8] = &h; ws->arg[9] = dp; ws->arg[10] = cp;
+        ws->res[0] = ws->xa_next; ws->res[1] = ws->Sa_next; ws->res[2] = ws->aux;
+        run_kernel(&v->k[K_SENS_STEP], ws);
+        double det = ws->aux[ck->det_index];
+        if (isnan(det)) {
+            out.event = EV_NONFINITE;
+            return out;
+        }
+        if (fabs(det) < ck->det_threshold || (ck->det_sign_change && (*det_prev) * det < 0.0)) {
+            *det_prev = det;
+            out.event = EV_DET;
+            return out;
+        }
+        for (Py_ssize_t j = 0; j < nxa; j++) {
+            if (!isfinite(ws->xa_next[j])) {
+                out.event = EV_NONFINITE;
+                return out;
+            }
+        }
+        if (fabs(ws->xa_next[ck->theta_index]) >= ck->theta_domain) {
+            out.event = EV_DIVERGED;
+            return out;
+        }
+        *det_prev = det;
+        memcpy(xa, ws->xa_next, sizeof(double) * (size_t)nxa);
+        memcpy(Sa, ws->Sa_next, sizeof(double) * (size_t)(nxa * nd));
+        out.steps_done = i + 1;
+        if (fabs(xa[ck->theta_index]) >= ck->theta_limit) {
+            out.event = EV_THETA;
+            return out;
+        }
+    }
+    return out;
+}
+
+PyDoc_STRVAR(sens_rollout_doc,
+"sens_rollout(variant, xa, Sa, exo, p, hold, Shold, dp, cp, det_prev, n_steps, h, step0, checks, sampling)\n"
+"--\n\n"
+"Advance up to n_steps RK4 steps of the augmented state and its sensitivities, GIL released.\n\n"
+"xa (nxa,), Sa (nxa*D, column-major), hold (nhold,), Shold (nhold*D) and det_prev (1,) are\n"
+"updated in place; dp (np*D) holds the parameter seeds, cp the cost parameters; exo holds\n"
+"2*n_steps+1 rows of the exogenous signal on the half-step grid. checks and sampling are\n"
+"auvsim._core.rollout's tuples (auvsim.backend.loop_settings). Returns (steps_done, event_code).");
+
+static PyObject *py_sens_rollout(PyObject *self, PyObject *args) {
+    int vi;
+    PyObject *oxa, *oSa, *oexo, *op, *ohold, *oShold, *odp, *ocp, *odet;
+    Py_ssize_t n_steps, step0;
+    double h;
+    checks ck;
+    sampling sm;
+    if (!PyArg_ParseTuple(args, "iOOOOOOOOOndn(nddndp)(nnnnn)", &vi, &oxa, &oSa, &oexo, &op, &ohold, &oShold, &odp,
+                          &ocp, &odet, &n_steps, &h, &step0, &ck.theta_index, &ck.theta_limit, &ck.theta_domain,
+                          &ck.det_index, &ck.det_threshold, &ck.det_sign_change, &sm.every, &sm.flag_index,
+                          &sm.tau_start, &sm.applied_start, &sm.ntau))
+        return NULL;
+    const variant *v = get_variant(vi);
+    if (!v) return NULL;
+    sizes sz = variant_sizes(v);
+    if (n_steps < 0 || sm.every < 0 || step0 < 0) {
+        PyErr_SetString(PyExc_ValueError, "n_steps, step0 and hold_every must be >= 0");
+        return NULL;
+    }
+    if (ck.theta_index < 0 || ck.theta_index >= sz.nx || ck.det_index < 0 || ck.det_index >= sz.naux ||
+        sm.flag_index < 0 || sm.flag_index >= sz.nhold || sm.ntau < 0 || sm.tau_start < 0 ||
+        sm.tau_start + sm.ntau > sz.nhold || sm.applied_start < 0 || sm.applied_start + sm.ntau > sz.ncontrol) {
+        PyErr_SetString(PyExc_IndexError, "a position in checks or sampling is outside its vector");
+        return NULL;
+    }
+    PyObject *objs[10] = {oxa, oSa, oexo, op, ohold, oShold, odp, ocp, odet, NULL};
+    const int writable[9] = {1, 1, 0, 0, 1, 1, 0, 0, 1};
+    const Py_ssize_t need[9] = {sz.nxa, sz.nxa * sz.nd, (2 * n_steps + 1) * sz.nexo, sz.np, sz.nhold,
+                                sz.nhold * sz.nd, sz.np * sz.nd, sz.ncp, 1};
+    const char *what[9] = {"xa", "Sa", "exo", "p", "hold", "Shold", "dp", "cp", "det_prev"};
+    Py_buffer b[9];
+    int got = 0;
+    PyObject *ret = NULL;
+    for (; got < 9; got++)
+        if (!get_doubles(objs[got], &b[got], writable[got], need[got], what[got])) goto done;
+    {
+        workspace ws;
+        if (!workspace_alloc(v, &ws)) {
+            PyErr_NoMemory();
+            goto done;
+        }
+        result res;
+        Py_BEGIN_ALLOW_THREADS
+        res = sens_loop(v, &sz, &ws, b[0].buf, b[1].buf, b[2].buf, b[3].buf, b[4].buf, b[5].buf, b[6].buf, b[7].buf,
+                        b[8].buf, n_steps, h, step0, &ck, &sm);
+        Py_END_ALLOW_THREADS
+        workspace_free(&ws);
+        ret = Py_BuildValue("ni", res.steps_done, res.event);
+    }
+done:
+    for (int i = 0; i < got; i++) PyBuffer_Release(&b[i]);
+    return ret;
+}
+
+PyDoc_STRVAR(evaluate_doc,
+"evaluate(variant, kind, inputs, outputs)\n"
+"--\n\n"
+"Call one generated sensitivity kernel once. kind: 0 sens_step, 1 sens_control.\n"
+"inputs and outputs are sequences of float64 buffers of the sensitivity manifest's sizes.");
+
+static PyObject *py_evaluate(PyObject *self, PyObject *args) {
+    int vi, kind;
+    PyObject *oin, *oout;
+    if (!PyArg_ParseTuple(args, "iiOO", &vi, &kind, &oin, &oout)) return NULL;
+    const variant *v = get_variant(vi);
+    if (!v) return NULL;
+    if (kind < 0 || kind >= N_KINDS) {
+        PyErr_Format(PyExc_IndexError, "kind %d out of range [0, %d)", kind, N_KINDS);
+        return NULL;
+    }
+    const kernel *k = &v->k[kind];
+    PyObject *seq_in = PySequence_Fast(oin, "inputs must be a sequence");
+    if (!seq_in) return NULL;
+    PyObject *seq_out = PySequence_Fast(oout, "outputs must be a sequence");
+    if (!seq_out) {
+        Py_DECREF(seq_in);
+        return NULL;
+    }
+    Py_ssize_t n_in = PySequence_Fast_GET_SIZE(seq_in), n_out = PySequence_Fast_GET_SIZE(seq_out);
+    Py_buffer bufs[20];
+    Py_ssize_t n_got = 0;
+    int ok = 0, have_ws = 0;
+    workspace ws;
+    if (n_in != k->n_in() || n_out != k->n_out() || n_in + n_out > 20) {
+        PyErr_Format(PyExc_ValueError, "%s kind %d takes %d inputs and %d outputs", v->name, kind, (int)k->n_in(),
+                     (int)k->n_out());
+        goto done;
+    }
+    if (!workspace_alloc(v, &ws)) {
+        PyErr_NoMemory();
+        goto done;
+    }
+    have_ws = 1;
+    for (Py_ssize_t i = 0; i < n_in + n_out; i++) {
+        int is_out = i >= n_in;
+        Py_ssize_t j = is_out ? i - n_in : i;
+        PyObject *o = is_out ? PySequence_Fast_GET_ITEM(seq_out, j) : PySequence_Fast_GET_ITEM(seq_in, j);
+        Py_ssize_t need = is_out ? numel(k->sparsity_out((casadi_int)j)) : numel(k->sparsity_in((casadi_int)j));
+        char what[32];
+        snprintf(what, sizeof what, "%s[%d]", is_out ? "outputs" : "inputs", (int)j);
+        if (!get_doubles(o, &bufs[i], is_out, need, what)) goto done;
+        n_got++;
+        if (is_out) ws.res[j] = bufs[i].buf;
+        else ws.arg[j] = bufs[i].buf;
+    }
+    run_kernel(k, &ws);
+    ok = 1;
+done:
+    for (Py_ssize_t i = 0; i < n_got; i++) PyBuffer_Release(&bufs[i]);
+    if (have_ws) workspace_free(&ws);
+    Py_DECREF(seq_in);
+    Py_DECREF(seq_out);
+    if (!ok) return NULL;
+    Py_RETURN_NONE;
+}
+
+static PyObject *py_variants(PyObject *self, PyObject *noargs) {
+    PyObject *names = PyTuple_New(N_VARIANTS);
+    if (!names) return NULL;
+    for (int i = 0; i < N_VARIANTS; i++) PyTuple_SET_ITEM(names, i, PyUnicode_FromString(VARIANTS[i].name));
+    return names;
+}
+
+static PyObject *py_directions(PyObject *self, PyObject *noargs) {
+    return PyLong_FromLong(AUVSIM_SENS_DIRECTIONS);
+}
+
+static PyMethodDef methods[] = {
+    {"sens_rollout", py_sens_rollout, METH_VARARGS, sens_rollout_doc},
+    {"evaluate", py_evaluate, METH_VARARGS, evaluate_doc},
+    {"variants", py_variants, METH_NOARGS, "Names of the variants with sensitivity kernels, in index order."},
+    {"directions", py_directions, METH_NOARGS, "Directions per kernel call."},
+    {NULL, NULL, 0, NULL},
+};
+
+static struct PyModuleDef module = {
+    PyModuleDef_HEAD_INIT, "_sensitivity",
+    "Forward-sensitivity kernels of auvsim's closed loop (generated by CasADi; docs/tuning.md).", -1, methods,
+};
+
+PyMODINIT_FUNC PyInit__sensitivity(void) { return PyModule_Create(&module); }

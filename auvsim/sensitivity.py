@@ -1,0 +1,367 @@
+"""Forward sensitivities of a whole run: d(running costs)/d(parameters) through every RK4 step.
+
+The generated kernels (``derivation/sensitivity.py``, compiled into
+``auvsim._sensitivity``) advance the augmented state xa = (x, running costs)
+and Sa = d xa / d theta through one RK4 step exactly: the derivative of the
+discrete step by CasADi's forward AD.  :func:`run` drives them over a whole
+horizon in chunks, like :func:`auvsim.simulation.run_loop` drives the plain
+rollout: the same exogenous rows (:class:`auvsim.exogenous.ExoRows`), the
+same zero-order hold and the same events.  The tuned parameters theta are
+seeds: ``dp`` (d p / d theta) has a column per parameter, so any subset of
+the parameter layout (``manifest.PARAM``) is chosen at run time.  Parameters
+are taken in groups of ``DIRECTIONS`` per kernel call; the groups advance the
+same nominal trajectory independently, so they can run on separate threads
+(the C loop releases the GIL).
+
+The result holds the cumulative running costs and their sensitivities at the
+*snapshot* steps the caller asks for (the objectives of :mod:`auvsim.objectives`
+are functions of those numbers).  After an event the costs stay at their
+value at the last accepted state: the gradient is then that of the truncated
+run with its end time held fixed (docs/tuning.md §2).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from functools import lru_cache
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from derivation.layout import VectorLayout
+
+from . import events, manifest
+from .backend import loop_settings
+from .exceptions import ArgumentError, AuvsimError
+from .exogenous import ExoRows
+from .scenario import load_scenario
+
+_SOURCE_TREE_MANIFEST = Path(__file__).resolve().parent.parent / "generated" / "sensitivity_manifest.json"
+#: Kind index of each generated kernel in auvsim/_sensitivity.c.
+KIND_INDEX = {"sens_step": 0, "sens_control": 1}
+DEFAULT_CHUNK_STEPS = 2000
+
+#: Parameters that the scenario ties together: D_j = B_j (Eq. 36-38, checked by
+#: ``Controller.check``).  Tuning ``B_j`` moves both; ``D_j`` is not a separate direction.
+TIED = {f"B_{a}": (f"B_{a}", f"D_{a}") for a in "uqr"}
+FOLLOWERS = {f"D_{a}": f"B_{a}" for a in "uqr"}
+
+
+@lru_cache(maxsize=1)
+def load_manifest():
+    """The sensitivity manifest (written by ``derivation/sensitivity.py`` next to the generated C)."""
+    installed = resources.files("auvsim").joinpath("_generated", "sensitivity_manifest.json")
+    if installed.is_file():
+        return json.loads(installed.read_text())
+    if _SOURCE_TREE_MANIFEST.is_file():
+        return json.loads(_SOURCE_TREE_MANIFEST.read_text())
+    raise AuvsimError(f"auvsim's sensitivity manifest is missing (looked for {installed} and "
+                      f"{_SOURCE_TREE_MANIFEST}); reinstall auvsim")
+
+
+def _layout(name):
+    return VectorLayout.from_manifest(load_manifest()["layouts"][name])
+
+
+COST = _layout("cost")
+COST_PARAMS = _layout("cost_params")
+DIRECTIONS = int(load_manifest()["directions"])
+
+
+def variant_names():
+    """The variants with sensitivity kernels, in index order."""
+    return tuple(load_manifest()["variants"])
+
+
+def check_supported(sc):
+    """Raise :class:`ArgumentError` unless the scenario's run can be differentiated here."""
+    if sc.variant not in variant_names():
+        raise ArgumentError(f"scenario {sc.name!r} runs variant {sc.variant!r}, which has no sensitivity kernels; "
+                            f"generated for: {', '.join(variant_names())} (derivation/sensitivity.py)")
+    if sc.sensors.enabled:
+        raise ArgumentError(f"scenario {sc.name!r} has [sensors] on; sensitivities are generated for the still-water "
+                            "loop only")
+
+
+def seed_matrix(names):
+    """d p / d theta for the parameters ``names``: (len(names), len(PARAM)), one row per parameter.
+
+    A tied parameter (:data:`TIED`) has ones at every entry it sets.
+    """
+    rows = np.zeros((len(names), len(manifest.PARAM)))
+    for i, name in enumerate(names):
+        check_parameter_name(name)
+        for entry in TIED.get(name, (name,)):
+            rows[i, manifest.PARAM.index(entry)] = 1.0
+    return rows
+
+
+def check_parameter_name(name):
+    if name in FOLLOWERS:
+        raise ArgumentError(f"parameter {name!r} is tied to {FOLLOWERS[name]!r} (D_j = B_j, Eq. 36-38): "
+                            f"use {FOLLOWERS[name]!r}, which sets both")
+    if name not in manifest.PARAM.names:
+        raise ArgumentError(f"unknown parameter {name!r}; parameters: {', '.join(manifest.PARAM.names)}")
+
+
+def apply_parameters(p, names, values):
+    """A copy of the parameter vector ``p`` with ``names`` set to ``values`` (tied entries too)."""
+    out = np.array(p, dtype=float)
+    for name, value in zip(names, values):
+        check_parameter_name(name)
+        for entry in TIED.get(name, (name,)):
+            out[manifest.PARAM.index(entry)] = float(value)
+    return out
+
+
+# --- kernels ------------------------------------------------------------------------------------
+class CompiledKernels:
+    """``auvsim._sensitivity`` (the C loop; GIL released)."""
+
+    name = "compiled"
+
+    def __init__(self):
+        from . import _sensitivity  # noqa: PLC0415
+
+        if tuple(_sensitivity.variants()) != variant_names() or _sensitivity.directions() != DIRECTIONS:
+            raise ImportError(f"compiled sensitivity kernels {_sensitivity.variants()} differ from the manifest's "
+                              f"{variant_names()}: reinstall auvsim")
+        self.sens_rollout = _sensitivity.sens_rollout
+        self.evaluate = _sensitivity.evaluate
+
+
+@lru_cache(maxsize=None)
+def casadi_functions(variant):
+    """The CasADi functions the kernels of ``variant`` were generated from (built in-process)."""
+    from derivation.controller import LawOptions  # noqa: PLC0415
+    from derivation.sensitivity import build_sensitivity_functions  # noqa: PLC0415
+
+    options = manifest.load()["variants"][variant]["options"]
+    return build_sensitivity_functions(variant, LawOptions(**options), directions=DIRECTIONS)
+
+
+class CasadiKernels:
+    """The same CasADi functions evaluated in-process, one step at a time, with the C loop's logic (slow)."""
+
+    name = "casadi"
+
+    def evaluate(self, variant, kind, inputs, outputs):
+        f = casadi_functions(variant_names()[variant])[list(KIND_INDEX)[kind]]
+        results = f.call([np.reshape(np.asarray(a, dtype=float).ravel(), f.size_in(i), order="F")
+                          for i, a in enumerate(inputs)])
+        for out, res in zip(outputs, results):
+            np.asarray(out).reshape(-1)[:] = np.asarray(res, dtype=float).ravel(order="F")
+
+    def sens_rollout(self, variant, xa, Sa, exo, p, hold, Shold, dp, cp, det_prev, n_steps, h, step0, checks,
+                     sampling):
+        fs = casadi_functions(variant_names()[variant])
+        step, control = fs["sens_step"], fs["sens_control"]
+        nxa, nx, nhold = len(xa), len(manifest.STATE), len(hold)
+        exo = np.asarray(exo).reshape(-1, len(manifest.EXO))
+        theta_index, theta_limit, theta_domain, det_index, det_threshold, det_sign_change = checks
+        hold_every, flag, tau_start, applied_start, ntau = sampling
+        S = Sa.reshape(DIRECTIONS, nxa)
+        SH = Shold.reshape(DIRECTIONS, nhold)
+        D = dp.reshape(DIRECTIONS, -1)
+        for i in range(n_steps):
+            e0, e1, e2 = exo[2 * i], exo[2 * i + 1], exo[2 * i + 2]
+            k = step0 + i
+            if hold_every > 0 and k % hold_every == 0:
+                y, Sy = control(xa[:nx], S[:, :nx].T, e0, p, hold, SH.T, D.T)
+                y, Sy = np.asarray(y).ravel(), np.asarray(Sy)
+                hold[flag] = 1.0
+                SH[:, flag] = 0.0
+                hold[tau_start:tau_start + ntau] = y[applied_start:applied_start + ntau]
+                SH[:, tau_start:tau_start + ntau] = Sy[applied_start:applied_start + ntau, :].T
+            xn, Sn, aux = step(xa, S.T, e0, e1, e2, p, hold, SH.T, h, D.T, cp)
+            xn, Sn, aux = np.asarray(xn).ravel(), np.asarray(Sn), np.asarray(aux).ravel()
+            det = float(aux[det_index])
+            if math.isnan(det):
+                return i, events.EV_NONFINITE
+            if abs(det) < det_threshold or (det_sign_change and det_prev[0] * det < 0.0):
+                det_prev[0] = det
+                return i, events.EV_DET
+            if not np.all(np.isfinite(xn)):
+                return i, events.EV_NONFINITE
+            if abs(xn[theta_index]) >= theta_domain:
+                return i, events.EV_DIVERGED
+            det_prev[0] = det
+            xa[:] = xn
+            S[:] = Sn.T
+            if abs(xa[theta_index]) >= theta_limit:
+                return i + 1, events.EV_THETA
+        return n_steps, events.EV_NONE
+
+
+@lru_cache(maxsize=None)
+def get_kernels(name="compiled"):
+    """The kernels by name: "compiled" (the C loop) or "casadi" (in-process, for checks)."""
+    if name == "compiled":
+        return CompiledKernels()
+    if name == "casadi":
+        return CasadiKernels()
+    raise ArgumentError(f"unknown sensitivity backend {name!r}; allowed: compiled, casadi")
+
+
+# --- a whole run ---------------------------------------------------------------------------------
+@dataclass
+class SensitivityResult:
+    """Running costs of a run and their derivatives with respect to the parameters ``params``.
+
+    Attributes
+    ----------
+    params : tuple of str
+    p : ndarray
+        The parameter vector of the run.
+    snapshot_steps : ndarray of int (n_snapshots,)
+    costs : ndarray (n_snapshots, len(COST))
+        Cumulative running costs at the snapshot steps (held at the last accepted state after an event).
+    dcosts : ndarray (n_snapshots, len(COST), len(params))
+    x_final : ndarray (len(STATE),), S_final : ndarray (len(STATE), len(params))
+        The last accepted state and its sensitivity.
+    steps_done, n_total : int
+    event : str or None
+        The event that ended the run early.
+    t_end : float
+    """
+
+    params: tuple
+    p: np.ndarray
+    snapshot_steps: np.ndarray
+    costs: np.ndarray
+    dcosts: np.ndarray
+    x_final: np.ndarray
+    S_final: np.ndarray
+    steps_done: int
+    n_total: int
+    event: str | None
+    t_end: float
+
+    @property
+    def completed(self):
+        return self.event is None
+
+
+@dataclass
+class _Group:
+    """One kernel call's worth of directions and its buffers."""
+
+    columns: list
+    xa: np.ndarray
+    Sa: np.ndarray
+    hold: np.ndarray
+    Shold: np.ndarray
+    dp: np.ndarray
+    det_prev: np.ndarray
+
+
+def _step_count(sc):
+    return max(0, int(round((sc.integrator.t_final - sc.integrator.t_start) / sc.integrator.h)))
+
+
+def run(scenario, params, cost_params, *, p=None, snapshot_steps=(), threads=1, backend="compiled",
+        chunk_steps=DEFAULT_CHUNK_STEPS, pool=None):
+    """Integrate a scenario with the running costs and their sensitivities to ``params``.
+
+    Parameters
+    ----------
+    scenario : Scenario or str
+    params : sequence of str
+        Names of the parameter layout (``manifest.PARAM``; a tied name sets its followers too).
+    cost_params : array_like (len(COST_PARAMS),)
+        Settings of the cost integrands (:func:`auvsim.objectives.cost_parameters`).
+    p : array_like, optional
+        The parameter vector (default: the scenario's).
+    snapshot_steps : sequence of int
+        Steps at which the cumulative costs and their sensitivities are kept (the last step is always kept).
+    threads : int
+        Threads over the direction groups (ceil(len(params) / DIRECTIONS) groups).
+    backend : {"compiled", "casadi"}
+    pool : concurrent.futures.Executor, optional
+        Where the groups run (default: a pool of ``threads`` made for this call).
+
+    Returns
+    -------
+    SensitivityResult
+    """
+    sc = load_scenario(scenario)
+    check_supported(sc)
+    params = tuple(params)
+    if not params:
+        raise ArgumentError("no parameters to differentiate with respect to")
+    if len(set(params)) != len(params):
+        raise ArgumentError(f"a parameter is named twice in {list(params)}")
+    kernels = get_kernels(backend) if isinstance(backend, str) else backend
+    cp = np.ascontiguousarray(cost_params, dtype=float)
+    if cp.shape != (len(COST_PARAMS),):
+        raise ArgumentError(f"cost_params needs {len(COST_PARAMS)} values ({', '.join(COST_PARAMS.names)})")
+    p = np.ascontiguousarray(sc.param_vector() if p is None else p, dtype=float)
+    seeds = seed_matrix(params)
+    h = sc.integrator.h
+    n_total = _step_count(sc)
+    snaps = np.unique(np.r_[np.asarray(snapshot_steps, dtype=np.int64), n_total])
+    if snaps[0] < 0 or snaps[-1] > n_total:
+        raise ArgumentError(f"snapshot steps must lie in 0..{n_total}")
+    hold_every = 0 if sc.integrator.sample_period is None else int(round(sc.integrator.sample_period / h))
+    checks, sampling = loop_settings(math.radians(sc.events.theta_limit_deg), sc.events.det_threshold,
+                                     sc.events.det_sign_change, hold_every)
+    vi = variant_names().index(sc.variant)
+    nx, nc = len(manifest.STATE), len(COST)
+    nxa = nx + nc
+    x0 = np.r_[sc.initial_state(), np.zeros(nc)]
+    groups = []
+    for start in range(0, len(params), DIRECTIONS):
+        cols = list(range(start, min(start + DIRECTIONS, len(params))))
+        dp = np.zeros((DIRECTIONS, len(manifest.PARAM)))
+        dp[:len(cols)] = seeds[cols]
+        groups.append(_Group(cols, x0.copy(), np.zeros((DIRECTIONS, nxa)), np.zeros(len(manifest.HOLD)),
+                             np.zeros((DIRECTIONS, len(manifest.HOLD))), dp, np.zeros(1)))
+    costs = np.empty((len(snaps), nc))
+    dcosts = np.empty((len(snaps), nc, len(params)))
+
+    def keep(index):
+        costs[index] = groups[0].xa[nx:]
+        for g in groups:
+            dcosts[index][:, g.columns] = g.Sa[:len(g.columns), nx:].T
+
+    def advance(g, exo, step, n):
+        return kernels.sens_rollout(vi, g.xa, g.Sa, exo, p, g.hold, g.Shold, g.dp, cp, g.det_prev, n, h, step,
+                                    checks, sampling)
+
+    own_pool = pool is None and threads > 1 and len(groups) > 1
+    executor = ThreadPoolExecutor(min(threads, len(groups))) if own_pool else pool
+    rows = ExoRows(sc, n_total)
+    step, event, s = 0, None, 0
+    try:
+        while s < len(snaps) and snaps[s] == 0:
+            keep(s)
+            s += 1
+        while step < n_total and event is None:
+            n = int(min(chunk_steps, n_total - step, snaps[s] - step))
+            exo = rows.rows(step, n)
+            if executor is None or len(groups) == 1:
+                outcomes = [advance(g, exo, step, n) for g in groups]
+            else:
+                outcomes = list(executor.map(lambda g: advance(g, exo, step, n), groups))
+            if any(o != outcomes[0] for o in outcomes):
+                raise RuntimeError(f"direction groups disagree on the nominal run: {outcomes}")
+            done, code = outcomes[0]
+            step += done
+            if code:
+                event = events.CODE_NAMES[code]
+            while s < len(snaps) and (snaps[s] <= step or event is not None):
+                keep(s)
+                s += 1
+    finally:
+        if own_pool:
+            executor.shutdown()
+    S_final = np.zeros((nx, len(params)))
+    for g in groups:
+        S_final[:, g.columns] = g.Sa[:len(g.columns), :nx].T
+    return SensitivityResult(params=params, p=p, snapshot_steps=snaps, costs=costs, dcosts=dcosts,
+                             x_final=groups[0].xa[:nx].copy(), S_final=S_final, steps_done=step, n_total=n_total,
+                             event=event, t_end=sc.integrator.t_start + step * h)

@@ -1,0 +1,280 @@
+"""Forward sensitivities of the RK4 step and running costs carried as extra states (docs/tuning.md §1).
+
+For a variant of :mod:`derivation.closed_loop`, the *augmented* state is the
+closed-loop state x followed by the running costs c (``COST.names``), whose
+rates are the integrands of the tuning objectives (:func:`cost_rates`):
+c' = L(x, exo, p, hold, cp).  One classical RK4 step of the augmented state
+uses the very stages of ``build_functions(...)["step"]`` (the x part is the same
+expression graph), and the costs are integrated with the same weights, so the
+cost of a run is the RK4 quadrature of its integrand along the computed
+trajectory.
+
+The generated functions of a variant (``auvsim_<variant>_<kind>``):
+
+- ``sens_step(xa, Sa, exo0, exo_half, exo1, p, hold, Shold, h, dp, cp) -> (xa_next, Sa_next, aux)``:
+  the augmented step and the directional derivative of the discrete step
+  in ``DIRECTIONS`` directions at once (forward AD, ``ca.jtimes``):
+  Sa_next = d xa_next/d(xa, hold, p) [Sa; Shold; dp].  Sa (len(xa) x DIRECTIONS)
+  holds d xa / d theta and Shold d hold / d theta for the tuned parameters
+  theta; dp (len(PARAM) x DIRECTIONS) is d p / d theta, so *which* parameters
+  are tuned is a choice of seeds at run time, never a regeneration.
+  ``aux`` is the plain step's auxiliary output (the loop's event checks).
+- ``sens_control(x, Sx, exo, p, hold, Shold, dp) -> (y, Sy)``: the ``control``
+  function at a sampling instant and its directional derivative, so that the
+  zero-order hold carries the sensitivity of the held command.
+
+Columns of the seeds are directions; matrices are stored column-major
+(CasADi's order): entry (i, j) at ``i + j * rows``.
+
+The non-smooth operations (fmin/fmax of the limits, |.| of the damping and of
+the costs, if_else of the hold flag) are differentiated as CasADi does: the
+derivative of the branch that is active at the evaluation point.  The
+derivative computed is therefore that of the discrete map the C loop computes,
+wherever the active branches do not change under a small change of the
+parameters (docs/tuning.md §2).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import tempfile
+from pathlib import Path
+
+import casadi as ca
+
+from . import layout
+from .closed_loop import build_closed_loop, build_functions
+from .controller import LawOptions
+
+#: Directions per generated kernel: d xa / d theta for up to this many parameters per call
+#: (more parameters are taken in groups, which can run on separate threads).
+DIRECTIONS = 5
+
+#: Variants with sensitivity kernels: the default scenario's law (remedy_bio), its linear twin
+#: (the regulator comparison of docs/tuning.md §5) and the faithful exact law (paper_exact).
+SENSITIVITY_VARIANTS = ("exact_bio", "remedy_bio", "remedy_linear")
+
+#: Kinds of the generated sensitivity functions, in generation order (auvsim/_sensitivity.c).
+SENSITIVITY_KINDS = ("sens_step", "sens_control")
+
+#: Running costs carried as extra states (their rates: :func:`cost_rates`).
+COST = layout.VectorLayout.from_groups(
+    ("tracking", ("cost_E2",)),             # E^2, m^2
+    ("corner", ("cost_E_pow", "cost_E_exp")),  # E_s^P (p-norm), exp(beta (E_s - shift)) (log-sum-exp)
+    ("inputs", ("cost_input_energy",)),    # sum_j (tau_j / tau_scale_j)^2 of the applied input
+    ("beyond", ("cost_beyond",)),          # smooth count of the channels whose command exceeds its limit
+    ("decoupling", ("cost_det_margin",)),  # (max(0, 1 - |det(I - G)| / det_margin))^2
+)
+
+#: Parameters of the cost integrands (not differentiated): the run-time settings of the objectives.
+COST_PARAMS = layout.VectorLayout.from_groups(
+    ("corner", ("p_norm", "lse_beta", "lse_shift")),
+    ("inputs", ("tau_scale_u", "tau_scale_q", "tau_scale_r")),
+    ("beyond", ("beyond_width",)),
+    ("decoupling", ("det_margin",)),
+)
+
+#: Layouts written into generated/sensitivity_manifest.json.
+LAYOUTS = {"cost": COST, "cost_params": COST_PARAMS}
+
+#: E in the log-sum-exp integrand is sqrt(E^2 + E_SMOOTHING^2), m: |.| is not differentiable at E = 0,
+#: where the shaped start (docs/default_scenario.md, D6) begins every run.
+E_SMOOTHING = 1e-3
+#: Input limits at or above this are "no limit" (inf) for the smooth time-beyond count.
+_NO_LIMIT = 1e300
+
+
+def _smooth_step(z):
+    """0.5 (1 + tanh(z / 2)), the logistic function written so that its derivative stays finite for any z."""
+    return 0.5 * (1 + ca.tanh(z / 2))
+
+
+def cost_rates(cl, cp):
+    """The integrands of the running costs at one state (:data:`COST` order).
+
+    Parameters
+    ----------
+    cl : derivation.closed_loop.ClosedLoop
+    cp : SX
+        Cost parameters (:data:`COST_PARAMS`).
+
+    Notes
+    -----
+    - E is the true position error |R^T (p - p_d)| (docs/law.md §1); in the corner integrands
+      ``cost_E_pow`` = E_s^P and ``cost_E_exp`` it is E_s = sqrt(E^2 + E_SMOOTHING^2), which is
+      smooth at E = 0 and differs from E by at most 1 mm.
+    - ``cost_beyond`` replaces the indicator of |tau_cmd,j| > tau_max,j (the metric
+      ``time_beyond_limit_s``, whose derivative is zero almost everywhere) by a logistic
+      step of relative width ``beyond_width``; a channel without a limit counts 0.
+    - ``cost_det_margin`` is zero while |det(I - G)| >= ``det_margin`` and grows
+      quadratically below it (C1): a barrier that keeps the exact law's implicit
+      solve away from its singularity (docs/law.md §5).
+    """
+    q = cl.quantities
+    P = cp[COST_PARAMS.index("p_norm")]
+    beta = cp[COST_PARAMS.index("lse_beta")]
+    shift = cp[COST_PARAMS.index("lse_shift")]
+    scale = cp[COST_PARAMS.slice("inputs")]
+    width = cp[COST_PARAMS.index("beyond_width")]
+    margin = cp[COST_PARAMS.index("det_margin")]
+    E2 = q["e_x"] ** 2 + q["e_y"] ** 2 + q["e_z"] ** 2
+    E2_smooth = E2 + E_SMOOTHING ** 2
+    E = ca.sqrt(E2_smooth)
+    tau, cmd, tau_max = q["tau_applied"], q["tau_cmd"], q["tau_max"]
+    energy = sum((tau[j] / scale[j]) ** 2 for j in range(3))
+    beyond = 0
+    for j in range(3):
+        limited = tau_max[j] < _NO_LIMIT
+        safe_max = ca.if_else(limited, tau_max[j], 1.0)
+        beyond += ca.if_else(limited, _smooth_step((ca.fabs(cmd[j]) - safe_max) / (width * safe_max)), 0.0)
+    det = q["decoupling_det"]
+    det_margin = ca.fmax(0, 1 - ca.fabs(det) / margin) ** 2
+    rates = {"cost_E2": E2, "cost_E_pow": E2_smooth ** (P / 2), "cost_E_exp": ca.exp(beta * (E - shift)),
+             "cost_input_energy": energy, "cost_beyond": beyond, "cost_det_margin": det_margin}
+    return ca.vertcat(*(rates[n] for n in COST.names))
+
+
+def build_sensitivity_functions(name, options, directions=DIRECTIONS, cse=True):
+    """The sensitivity functions of one variant (see the module docstring), and two in-process helpers.
+
+    Returns
+    -------
+    dict
+        ``sens_step``, ``sens_control`` (generated), and, for checks only:
+        ``cost_step(xa, exo0, exo_half, exo1, p, hold, h, cp) -> xa_next`` (the
+        augmented step without sensitivities, for CasADi's own AD of a chain of
+        steps) and ``cost_rate(x, exo, p, hold, cp) -> c'``.
+    """
+    fs = build_functions(name, options, cse=cse)
+    rhs, aux_of, control = fs["rhs"], fs["aux"], fs["control"]
+    cl = build_closed_loop(options)
+    cp = ca.SX.sym("cp", len(COST_PARAMS))
+    opts = {"cse": cse}
+    prefix = f"{layout.PROJECT_PREFIX}_{name}"
+    cost_rate = ca.Function(f"{prefix}_cost_rate", [cl.x, cl.exo, cl.p, cl.hold, cp],
+                            [ca.densify(cost_rates(cl, cp))], ["x", "exo", "p", "hold", "cp"], ["c_dot"], opts)
+
+    nx, nc = len(layout.STATE), len(COST)
+    xa = ca.SX.sym("xa", nx + nc)
+    x0 = xa[:nx]
+    e0, e1, e2 = (ca.SX.sym(n, len(layout.EXO)) for n in ("exo0", "exo_half", "exo1"))
+    p = ca.SX.sym("p", len(layout.PARAM))
+    hold = ca.SX.sym("hold", len(layout.HOLD))
+    h = ca.SX.sym("h")
+    # the stages of derivation.closed_loop.build_functions' step, and the costs at the same stages
+    k1 = rhs(x0, e0, p, hold)
+    x2 = x0 + h / 2 * k1
+    k2 = rhs(x2, e1, p, hold)
+    x3 = x0 + h / 2 * k2
+    k3 = rhs(x3, e1, p, hold)
+    x4 = x0 + h * k3
+    k4 = rhs(x4, e2, p, hold)
+    x_next = x0 + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    l1, l2, l3, l4 = (cost_rate(s, e, p, hold, cp) for s, e in ((x0, e0), (x2, e1), (x3, e1), (x4, e2)))
+    c_next = xa[nx:] + h / 6 * (l1 + 2 * l2 + 2 * l3 + l4)
+    xa_next = ca.vertcat(x_next, c_next)
+    aux = aux_of(x0, e0, p, hold)
+    cost_step = ca.Function(f"{prefix}_cost_step", [xa, e0, e1, e2, p, hold, h, cp], [xa_next],
+                            ["xa", "exo0", "exo_half", "exo1", "p", "hold", "h", "cp"], ["xa_next"], opts)
+
+    Sa = ca.SX.sym("Sa", nx + nc, directions)
+    Shold = ca.SX.sym("Shold", len(layout.HOLD), directions)
+    dp = ca.SX.sym("dp", len(layout.PARAM), directions)
+    Sa_next = ca.jtimes(xa_next, ca.vertcat(xa, hold, p), ca.vertcat(Sa, Shold, dp))
+    sens_step = ca.Function(
+        f"{prefix}_sens_step", [xa, Sa, e0, e1, e2, p, hold, Shold, h, dp, cp],
+        [xa_next, ca.densify(Sa_next), ca.densify(aux)],
+        ["xa", "Sa", "exo0", "exo_half", "exo1", "p", "hold", "Shold", "h", "dp", "cp"],
+        ["xa_next", "Sa_next", "aux"], opts)
+
+    x = ca.SX.sym("x", nx)
+    Sx = ca.SX.sym("Sx", nx, directions)
+    exo = ca.SX.sym("exo", len(layout.EXO))
+    y = control(x, exo, p, hold)
+    Sy = ca.jtimes(y, ca.vertcat(x, hold, p), ca.vertcat(Sx, Shold, dp))
+    sens_control = ca.Function(
+        f"{prefix}_sens_control", [x, Sx, exo, p, hold, Shold, dp], [ca.densify(y), ca.densify(Sy)],
+        ["x", "Sx", "exo", "p", "hold", "Shold", "dp"], ["y", "Sy"], opts)
+    return {"sens_step": sens_step, "sens_control": sens_control, "cost_step": cost_step, "cost_rate": cost_rate}
+
+
+def build_all(variants=SENSITIVITY_VARIANTS):
+    """The sensitivity functions of every variant in ``variants`` (sorted by name, as generated)."""
+    return {name: build_sensitivity_functions(name, LawOptions(**layout.GENERATED_VARIANTS[name]))
+            for name in sorted(variants)}
+
+
+# --- code generation (called by derivation.codegen.generate) -----------------------------------
+#: Each variant's kernels go into a C file of their own, so that the build compiles them in parallel.
+SOURCE_PREFIX = "auvsim_sensitivity"
+REGISTRY_NAME = "auvsim_sensitivity_registry.h"
+MANIFEST_NAME = "sensitivity_manifest.json"
+
+
+def source_name(variant):
+    """The generated C file (without suffix) of one variant's sensitivity kernels."""
+    return f"{SOURCE_PREFIX}_{variant}"
+
+
+def _registry(functions):
+    lines = [
+        "/* Generated by derivation/sensitivity.py (through derivation/codegen.py): do not edit. */",
+        "#ifndef AUVSIM_SENSITIVITY_REGISTRY_H",
+        "#define AUVSIM_SENSITIVITY_REGISTRY_H",
+        *(f'#include "{source_name(name)}.h"' for name in functions),
+        f"#define AUVSIM_SENS_DIRECTIONS {DIRECTIONS}",
+        f"#define AUVSIM_SENS_NCOST {len(COST)}",
+        f"#define AUVSIM_SENS_NCOST_PARAMS {len(COST_PARAMS)}",
+        "/* X-macro over the variants with sensitivity kernels, in manifest order. */",
+        "#define AUVSIM_SENSITIVITY_VARIANTS(X) \\",
+    ]
+    lines += [f"    X({name}) \\" for name in functions]
+    lines += ["", "#endif", ""]
+    return "\n".join(lines)
+
+
+def _manifest(functions, source_hashes):
+    return {
+        "generator": "derivation.sensitivity",
+        "casadi_version": ca.__version__,
+        "directions": DIRECTIONS,
+        "layouts": {name: vector.as_manifest() for name, vector in LAYOUTS.items()},
+        "variants": {
+            name: {
+                "source": f"{source_name(name)}.c",
+                "source_sha256": source_hashes[name],
+                "functions": {
+                    kind: {
+                        "name": fs[kind].name(),
+                        "inputs": [[fs[kind].name_in(i), fs[kind].numel_in(i)] for i in range(fs[kind].n_in())],
+                        "outputs": [[fs[kind].name_out(i), fs[kind].numel_out(i)] for i in range(fs[kind].n_out())],
+                        "instructions": fs[kind].n_instructions(),
+                    }
+                    for kind in SENSITIVITY_KINDS
+                },
+            }
+            for name, fs in functions.items()
+        },
+    }
+
+
+def generate_files():
+    """The generated sensitivity files: name -> bytes (a C source and header per variant, the registry
+    header and ``sensitivity_manifest.json``); deterministic."""
+    functions = build_all()
+    files, hashes = {}, {}
+    for name, fs in functions.items():
+        base = source_name(name)
+        cg = ca.CodeGenerator(f"{base}.c", {"with_header": True})
+        for kind in SENSITIVITY_KINDS:
+            cg.add(fs[kind])
+        # CasADi writes relative to a directory given with a trailing separator.
+        with tempfile.TemporaryDirectory() as tmp:
+            cg.generate(str(Path(tmp)) + "/")
+            files[f"{base}.c"] = (Path(tmp) / f"{base}.c").read_bytes()
+            files[f"{base}.h"] = (Path(tmp) / f"{base}.h").read_bytes()
+        hashes[name] = hashlib.sha256(files[f"{base}.c"]).hexdigest()
+    files[REGISTRY_NAME] = _registry(functions).encode()
+    files[MANIFEST_NAME] = (json.dumps(_manifest(functions, hashes), indent=1, sort_keys=True) + "\n").encode()
+    return files

@@ -1,0 +1,186 @@
+"""Forward sensitivities of whole runs (derivation/sensitivity.py, auvsim/_sensitivity.c, auvsim.sensitivity).
+
+Held against: the plain compiled rollout (the nominal trajectory), central finite differences of
+the same objective at several parameter points, CasADi's own AD of the same chain of steps
+evaluated in-process, and the in-process evaluation of the same kernels (hold and events).
+"""
+
+import hashlib
+import json
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+import pytest
+
+import auvsim
+from auvsim import manifest, objectives, sensitivity
+from auvsim.exceptions import ArgumentError
+
+PARAMS = ("k1", "k2", "k3", "k4", "k5", "c_u", "A_u", "B_q", "filter_omega", "virtual_velocity_max")
+OBJECTIVE = objectives.parse("tracking=1,corner_pnorm=1,corner_lse=0.5,input_energy=0.2,beyond_limits=0.1")
+
+
+@pytest.fixture(scope="module")
+def short(short_corners):
+    return short_corners
+
+
+def _at(sc, names, values):
+    return sensitivity.apply_parameters(sc.param_vector(), names, values)
+
+
+def _objective(sc, p):
+    return objectives.value_and_gradient(OBJECTIVE, sc, PARAMS, p=p)
+
+
+def test_nominal_run_is_the_plain_rollout(short):
+    value = objectives.value_and_gradient(OBJECTIVE, short, PARAMS)
+    ds = auvsim.simulate(short, record_every=10**6)
+    x_plain = np.array([float(ds[n].values[-1]) for n in manifest.STATE_NAMES])
+    assert value.completed and value.result.steps_done == 4000
+    np.testing.assert_array_equal(value.result.x_final, x_plain)  # the same discrete map, bit for bit
+
+
+def test_exact_law_ends_at_the_same_event(paper_exact):
+    sc = paper_exact.updated({"integrator": {"t_final": 2.0}})
+    result = sensitivity.run(sc, ("k1", "k2"), objectives.cost_parameters(objectives.parse("det_margin"), sc))
+    ds = auvsim.simulate(sc, record_every=1)
+    assert result.event == ds.attrs["event"] == "decoupling_singularity"
+    assert result.steps_done == ds.attrs["steps_done"]
+    np.testing.assert_array_equal(result.x_final, [float(ds[n].values[-1]) for n in manifest.STATE_NAMES])
+
+
+@pytest.mark.parametrize("point", [0, 1, 2])
+def test_gradient_against_central_differences(short, point):
+    rng = np.random.default_rng(np.random.SeedSequence(1300 + point))
+    base = np.array([short.param_vector()[manifest.PARAM.index(n)] for n in PARAMS])
+    theta = base * (1 if point == 0 else rng.uniform(0.8, 1.25, size=base.size))
+    value = _objective(short, _at(short, PARAMS, theta))
+    assert value.completed
+    fd = np.empty(len(PARAMS))
+    for i in range(len(PARAMS)):
+        eps = 1e-5 * abs(theta[i])
+        up, down = theta.copy(), theta.copy()
+        up[i] += eps
+        down[i] -= eps
+        fd[i] = (_objective(short, _at(short, PARAMS, up)).value
+                 - _objective(short, _at(short, PARAMS, down)).value) / (2 * eps)
+    scale = np.abs(value.gradient) * np.abs(theta)  # sensitivities to relative changes
+    error = np.abs(fd - value.gradient) * np.abs(theta)
+    # 1e-5 relative to each sensitivity, or to 1 % of the largest for the ones near zero (FD noise)
+    assert np.all(error <= 1e-5 * np.maximum(scale, 1e-2 * np.max(scale))), (fd, value.gradient)
+
+
+def _casadi_chain_gradient(sc, names, cp, n_steps):
+    """d(costs after n_steps)/d(theta) by CasADi's own reverse AD of the chain of augmented steps."""
+    fs = sensitivity.casadi_functions(sc.variant)
+    step = fs["cost_step"]
+    theta = ca.MX.sym("theta", len(names))
+    p0 = sc.param_vector()
+    theta0 = np.array([p0[manifest.PARAM.index(n)] for n in names])
+    p = ca.DM(p0) + ca.mtimes(ca.DM(sensitivity.seed_matrix(names).T), theta - theta0)  # p(theta0) = p0
+    h = sc.integrator.h
+    rows = auvsim.exogenous.ExoRows(sc, n_steps).rows(0, n_steps)
+    xa = ca.DM(np.r_[sc.initial_state(), np.zeros(len(sensitivity.COST))])
+    hold = ca.DM.zeros(len(manifest.HOLD))
+    for i in range(n_steps):
+        xa = step(xa, rows[2 * i], rows[2 * i + 1], rows[2 * i + 2], p, hold, h, cp)
+    f = ca.Function("chain", [theta], [xa, ca.jacobian(xa, theta)])
+    value, jac = f(theta0)
+    return np.asarray(value).ravel(), np.asarray(jac)
+
+
+def test_against_casadi_ad_of_the_step_chain(short):
+    n = 150
+    sc = short.updated({"integrator": {"t_final": n * short.integrator.h}})
+    cp = objectives.cost_parameters(OBJECTIVE, sc)
+    result = sensitivity.run(sc, PARAMS, cp)
+    value, jac = _casadi_chain_gradient(sc, PARAMS, cp, n)
+    nx = len(manifest.STATE)
+    np.testing.assert_allclose(result.costs[-1], value[nx:], rtol=1e-12, atol=0)
+    scale = np.max(np.abs(jac), axis=1, keepdims=True)
+    error = np.abs(np.r_[result.S_final, result.dcosts[-1]] - jac)
+    assert np.all(error <= 1e-10 * np.maximum(scale, 1e-300)), np.max(error / np.maximum(scale, 1e-300))
+
+
+def test_zero_sensitivity_to_a_parameter_the_run_cannot_depend_on(short):
+    # plant_m is the inertia of the water's acceleration (only in a current) and the actuators are off
+    value = objectives.value_and_gradient(OBJECTIVE, short, ("k1", "plant_m", "actuator_T_u"))
+    assert value.gradient[0] != 0
+    assert value.gradient[1] == 0 and value.gradient[2] == 0
+    assert np.all(value.result.dcosts[..., 1:] == 0) and np.all(value.result.S_final[:, 1:] == 0)
+
+
+def test_threads_and_groups_give_the_same_numbers(short):
+    one = objectives.value_and_gradient(OBJECTIVE, short, PARAMS, threads=1)
+    two = objectives.value_and_gradient(OBJECTIVE, short, PARAMS, threads=2)
+    np.testing.assert_array_equal(one.gradient, two.gradient)
+    alone = objectives.value_and_gradient(OBJECTIVE, short, PARAMS[7:8])  # the same column, in a group of one
+    assert alone.gradient[0] == one.gradient[7]
+
+
+def test_sampled_hold_compiled_against_in_process_and_differences(short):
+    sc = short.updated({"integrator": {"t_final": 2.0, "sample_period": 0.05}})
+    cp = objectives.cost_parameters(OBJECTIVE, sc)
+    names = ("k1", "A_u")  # parameters whose 2-s effect stands well above the noise of differences
+    compiled = sensitivity.run(sc, names, cp)
+    in_process = sensitivity.run(sc, names, cp, backend="casadi")
+    np.testing.assert_allclose(compiled.dcosts, in_process.dcosts, rtol=1e-12, atol=1e-300)
+    np.testing.assert_allclose(compiled.S_final, in_process.S_final, rtol=1e-12, atol=1e-14)
+    # the hold carries the sensitivity of the held command: the costs' derivatives match differences
+    theta = np.array([sc.param_vector()[manifest.PARAM.index(n)] for n in names])
+    for i in range(len(names)):
+        eps = 1e-5 * theta[i]
+        c = []
+        for sign in (1, -1):
+            t = theta.copy()
+            t[i] += sign * eps
+            c.append(sensitivity.run(sc, names, cp, p=_at(sc, names, t)).costs[-1])
+        fd = (c[0] - c[1]) / (2 * eps)
+        exact = compiled.dcosts[-1][:, i]
+        assert np.all(np.abs(fd - exact) <= 1e-5 * np.maximum(np.abs(exact), 1e-2 * np.max(np.abs(exact)))), (fd, exact)
+
+
+def test_tied_and_unknown_parameters():
+    seeds = sensitivity.seed_matrix(["B_u"])
+    assert seeds[0, manifest.PARAM.index("B_u")] == seeds[0, manifest.PARAM.index("D_u")] == 1
+    with pytest.raises(ArgumentError, match="tied"):
+        sensitivity.seed_matrix(["D_u"])
+    with pytest.raises(ArgumentError, match="unknown parameter"):
+        sensitivity.seed_matrix(["k9"])
+
+
+def test_unsupported_variant_is_a_clear_error():
+    sc = auvsim.load_scenario("paper_remedied").updated({"controller": {"virtual_rates": "eq47"}})
+    with pytest.raises(ArgumentError, match="no sensitivity kernels"):
+        sensitivity.run(sc, ("k1",), np.zeros(len(sensitivity.COST_PARAMS)))
+
+
+@pytest.mark.parametrize("text, message", [
+    ("tracking=1,__import__('os')", "unknown term"),
+    ("tracking=1e", "not a non-negative number"),
+    ("tracking=-1", "not a non-negative number"),
+    ("tracking,tracking", "given twice"),
+    ("", "expected name"),
+])
+def test_objective_text_is_parsed_not_evaluated(text, message):
+    with pytest.raises(ArgumentError, match=message):
+        objectives.parse(text)
+
+
+def test_objective_parse():
+    obj = objectives.parse("corner_pnorm = 2, input_energy=0.5e-1")
+    assert obj.weights == (("corner_pnorm", 2.0), ("input_energy", 0.05))
+
+
+def test_generated_kernels_are_built_and_described():
+    repo = Path(__file__).resolve().parent.parent
+    data = json.loads((repo / "generated" / "sensitivity_manifest.json").read_text())
+    assert data == sensitivity.load_manifest(), "the installed sensitivity manifest differs from generated/"
+    meson = (repo / "meson.build").read_text()
+    for name, entry in data["variants"].items():
+        source = repo / "generated" / entry["source"]
+        assert hashlib.sha256(source.read_bytes()).hexdigest() == entry["source_sha256"]
+        assert f"generated/{entry['source']}" in meson, f"meson.build does not compile {entry['source']}"
+    assert sensitivity.get_kernels("compiled").evaluate is not None
