@@ -1,4 +1,5 @@
-"""Command line: ``auvsim run``, ``verify``, ``reproduce``, ``campaign``, ``animate``, ``report``, ``generate``.
+"""Command line: ``auvsim run``, ``verify``, ``reproduce``, ``campaign``, ``animate``, ``report``, ``tune``,
+``generate``.
 
 User errors (a bad scenario file, a bad option) end with one message on
 standard error and exit status 2, without a traceback.
@@ -10,7 +11,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from . import animate, report_page
+from . import animate, report_page, tune_command
 from .exceptions import AuvsimError
 
 
@@ -175,6 +176,7 @@ def build_parser():
 
     animate.add_parser(sub)
     report_page.add_parser(sub)
+    tune_command.add_parser(sub)
 
     gen = sub.add_parser("generate", help="regenerate the C code and manifest in generated/")
     gen.add_argument("--out", default="generated", help="output directory (default: ./generated)")
