@@ -158,6 +158,7 @@ class Problem:
             sensitivity.check_supported(sc)
         self.base_p = [sc.param_vector() for sc in self.scenarios]
         self.evaluations = 0
+        self.log = []  # every evaluation: theta, value, how far the runs got and what ended them
 
     def evaluate(self, theta, pool=None):
         def one(i):
@@ -170,6 +171,8 @@ class Problem:
         else:
             values = [one(i) for i in range(len(self.scenarios))]
         self.evaluations += 1
+        self.log.append({"theta": [float(t) for t in theta], "value": float(np.mean([v.value for v in values])),
+                         "t_end": [v.t_end for v in values], "events": [v.result.event for v in values]})
         terms = {k: float(np.mean([v.terms[k] for v in values])) for k in values[0].terms}
         return Evaluation(theta=np.array(theta, dtype=float), value=float(np.mean([v.value for v in values])),
                           gradient=np.mean([v.gradient for v in values], axis=0), terms=terms,
@@ -207,7 +210,7 @@ class TuneResult:
     extra: dict = field(default_factory=dict)
 
 
-def tune(sc, names, objective, *, bounds=None, scenarios=None, maxiter=30, threads=2, log=None):
+def tune(sc, names, objective, *, bounds=None, scenarios=None, maxiter=30, ftol=1e-6, threads=2, log=None):
     """Minimise ``objective`` over the parameters ``names`` of ``sc`` (or the mean over ``scenarios``).
 
     Parameters
@@ -221,6 +224,9 @@ def tune(sc, names, objective, *, bounds=None, scenarios=None, maxiter=30, threa
         Conditions to average over (:func:`conditions`); default ``[sc]``.
     maxiter : int
         L-BFGS-B iterations.
+    ftol : float
+        Stop when an iteration lowers the objective by less than this, relatively (L-BFGS-B's ``ftol``;
+        scipy's default 2.2e-9 spends many line-search runs on the small jumps of §2 of docs/tuning.md).
     threads : int
         Threads over conditions (or over the direction groups of a single scenario).
     log : callable, optional
@@ -258,7 +264,8 @@ def tune(sc, names, objective, *, bounds=None, scenarios=None, maxiter=30, threa
                         "t_end_min": e.t_end_min, "evaluations": problem.evaluations,
                         "wall_s": time.perf_counter() - started})
         if log:
-            log(f"iteration {iteration:3d}: objective {e.value:.6g} ({', '.join(f'{k} {v:.4g}' for k, v in e.terms.items())}); "
+            terms = ", ".join(f"{k} {v:.4g}" for k, v in e.terms.items())
+            log(f"iteration {iteration:3d}: objective {e.value:.6g} ({terms}); "
                 f"|grad| {history[-1]['gradient_norm']:.3g}; {problem.evaluations} evaluations")
 
     z0 = np.ones(len(names))
@@ -266,8 +273,8 @@ def tune(sc, names, objective, *, bounds=None, scenarios=None, maxiter=30, threa
         start = evaluate(z0)
         record(z0, 0)
         zb = [(b[0] / t, b[1] / t) for b, t in zip((bounds[n] for n in names), theta0)]
-        res = minimize(fun, z0, jac=True, method="L-BFGS-B", bounds=zb,
-                       callback=lambda z: record(z, len(history)), options={"maxiter": int(maxiter)})
+        res = minimize(fun, z0, jac=True, method="L-BFGS-B", bounds=zb, callback=lambda z: record(z, len(history)),
+                       options={"maxiter": int(maxiter), "ftol": float(ftol)})
         best = evaluate(res.x)
         if best.value > start.value:  # never report a worse point than the start
             best = start
@@ -276,7 +283,8 @@ def tune(sc, names, objective, *, bounds=None, scenarios=None, maxiter=30, threa
             pool.shutdown()
     return TuneResult(names=tuple(names), theta0=theta0, theta=best.theta, bounds=bounds, history=history,
                       start=start, best=best, message=str(res.message), success=bool(res.success),
-                      evaluations=problem.evaluations, wall_s=time.perf_counter() - started, objective=objective)
+                      evaluations=problem.evaluations, wall_s=time.perf_counter() - started, objective=objective,
+                      extra={"evaluations": problem.log})
 
 
 # --- metrics before and after -----------------------------------------------------------------------
@@ -287,7 +295,7 @@ def _worst_right_angle(flat):
 
 
 METRIC_ROWS = (
-    ("completed", "runs completed", lambda f: float(f["completed"])),
+    ("completed", "fraction of the runs that complete", lambda f: float(f["completed"])),
     ("t_end", "t_end [s]", lambda f: f["t_end"]),
     ("corner_E_max_b_f", "worst E at corners b-f [m]", _worst_right_angle),
     ("corner_E_max_all", "worst E at any corner [m]",

@@ -38,6 +38,8 @@ def add_parser(subparsers):
     p.add_argument("--validation-seed", type=int, default=None,
                    help="seed of the validation sample (default: the campaign's seed + 1)")
     p.add_argument("--maxiter", type=int, default=30, help="L-BFGS-B iterations (default 30)")
+    p.add_argument("--ftol", type=float, default=1e-6,
+                   help="stop when an iteration lowers the objective by less than this, relatively (default 1e-6)")
     p.add_argument("--threads", type=int, default=2, help="threads over conditions or direction groups (default 2)")
     p.add_argument("--t-final", type=float, default=None, help="override the end time [s]")
     p.add_argument("--p-norm", type=float, default=8.0, help="exponent of corner_pnorm (default 8)")
@@ -60,6 +62,8 @@ def main(args):
     names = tune.parse_params(args.params)
     objective = objectives.parse(args.objective, p_norm=args.p_norm, lse_beta=args.lse_beta,
                                  det_margin=args.det_margin)
+    if not args.ftol > 0:
+        raise ArgumentError(f"--ftol must be > 0, got {args.ftol}")
     for value, name in ((args.samples, "--samples"), (args.validation_samples, "--validation-samples"),
                         (args.maxiter, "--maxiter"), (args.threads, "--threads")):
         _positive_int(value, name)
@@ -80,7 +84,7 @@ def main(args):
     print(f"{sc.name}: {sc.law_description()}")
     print(f"tuning {', '.join(names)} for {objective.describe()} over {len(training)} condition(s)")
     result = tune.tune(sc, names, objective, bounds=bounds, scenarios=training, maxiter=args.maxiter,
-                       threads=args.threads, log=print)
+                       ftol=args.ftol, threads=args.threads, log=print)
     report = evaluate_report(result, sc, training, validation, args.threads)
     write(result, sc, report, out)
     print(f"{result.message}; objective {result.start.value:.6g} -> {result.best.value:.6g} "
@@ -139,7 +143,8 @@ def metrics_markdown(result, report):
                   f"| objective | {_cell(before['objective'])} | {_cell(after['objective'])} |"]
         for key, entry in before["metrics"].items():
             a = after["metrics"][key]
-            lines.append(f"| {formatting.markdown_cell(entry['label'])} | {_cell(entry['mean'])} ({_cell(entry['worst'])}) | "
+            label = formatting.markdown_cell(entry["label"])
+            lines.append(f"| {label} | {_cell(entry['mean'])} ({_cell(entry['worst'])}) | "
                          f"{_cell(a['mean'])} ({_cell(a['worst'])}) |")
     return "\n".join(lines) + "\n"
 
@@ -152,14 +157,16 @@ def convergence_figure(result, path):
 
     it = [h["iteration"] for h in result.history]
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2))
-    a.semilogy(it, [h["value"] for h in result.history], "k-o", label="objective", ms=3)
+    start = result.history[0]
+    a.plot(it, [h["value"] / start["value"] for h in result.history], "k-o", ms=3,
+           label=f"objective (start {start['value']:.4g})")
     for name, _ in result.objective.weights:
-        values = [h["terms"][name] for h in result.history]
-        if all(v > 0 for v in values):
-            a.semilogy(it, values, "--", label=name)
+        if start["terms"][name] != 0:
+            a.plot(it, [h["terms"][name] / start["terms"][name] for h in result.history], "--",
+                   label=f"{name} (start {start['terms'][name]:.4g})")
     a.set_xlabel("L-BFGS-B iteration")
-    a.set_ylabel("value")
-    a.set_title(f"objective: {result.objective.describe()}")
+    a.set_ylabel("value / value at the start")
+    a.set_title(f"{result.objective.describe()}", fontsize=10)
     a.grid(True, which="both", alpha=0.3)
     a.legend(fontsize=8)
     for n, t0 in zip(result.names, result.theta0):
@@ -184,7 +191,7 @@ def write(result, sc, report, out):
                "theta0": result.theta0.tolist(), "theta": result.theta.tolist(),
                "bounds": {n: list(b) for n, b in result.bounds.items()}, "message": result.message,
                "success": result.success, "evaluations": result.evaluations, "wall_s": result.wall_s,
-               "history": result.history}
+               "history": result.history, "evaluations_log": result.extra.get("evaluations", [])}
     summary = {label: {when: {k: v for k, v in entry.items() if k != "runs"} for when, entry in data.items()}
                for label, data in report.items() if data}
     with outputs.StagedOutputs(out) as staged:

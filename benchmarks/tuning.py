@@ -1,0 +1,285 @@
+#!/usr/bin/env python
+"""Tuning benchmarks (issue 13): the cost of an exact gradient against plain runs, threads, finite
+differences and CasADi's in-process AD; the compile time of the sensitivity kernels. Every ratio is
+measured in this run, side by side; nothing here is a test.
+
+    python benchmarks/tuning.py            # about 6 minutes on 2 cores
+    python benchmarks/tuning.py --report-only
+
+Writes docs/tuning_performance.json (the measurements, the settings and the targets) and renders
+docs/tuning_performance.md from that file alone.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import subprocess
+import sys
+import sysconfig
+import tempfile
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parent
+
+import numpy as np  # noqa: E402
+
+import auvsim  # noqa: E402
+from auvsim import _core, formatting, manifest, objectives, sensitivity  # noqa: E402
+from auvsim.backend import loop_settings  # noqa: E402
+
+SETTINGS = {
+    "scenario": "paper_remedied",     # the default scenario, 1600 s at h = 0.01 s
+    "params": ["k1", "k2", "k3", "k4", "k5", "c_u", "A_u", "A_q", "A_r", "filter_omega"],
+    "objective": "corner_pnorm=1,input_energy=1,beyond_limits=0.01",
+    "rounds": 3,                      # each configuration once per round, the order rotating
+    "fd_relative_step": 1e-6,         # forward differences: theta_i (1 + step)
+    "casadi_steps": [250, 500, 1000, 2000],  # horizons of CasADi's in-process AD (fresh processes)
+    "casadi_memory_limit_gb": 4.0,    # what a process may take on this shared machine
+}
+TARGETS = {
+    "gradient_ratio": {"at_most": 12.0,
+                       "text": "gradient wrt 10 parameters (forward mode, 1 thread) <= 12x one plain run"},
+    "threads_speedup": {"at_least": 1.8, "text": "directions on 2 threads >= 1.8x faster than on 1"},
+}
+OUT = REPO / "docs"
+
+
+def log(*a):
+    print(f"[{time.strftime('%H:%M:%S')}]", *a, flush=True)
+
+
+def timed(fn):
+    started = time.perf_counter()
+    fn()
+    return time.perf_counter() - started
+
+
+def bare_rollout(sc):
+    """One bare compiled rollout of the whole horizon: inputs prepared, nothing recorded (seconds)."""
+    h, steps = sc.integrator.h, int(round(sc.integrator.t_final / sc.integrator.h))
+    exo = sc.exo(np.arange(2 * steps + 1) * (h / 2))
+    p = sc.param_vector()
+    checks, sampling = loop_settings(np.radians(sc.events.theta_limit_deg), sc.events.det_threshold,
+                                     sc.events.det_sign_change, 0)
+    vi = manifest.variant_index(sc.variant)
+    started = time.perf_counter()
+    x = sc.initial_state()
+    done, code, _ = _core.rollout(vi, x, exo, p, np.zeros(len(manifest.HOLD)), np.zeros(1), steps, h, 0, 2**62,
+                                  np.empty((0, len(manifest.STATE))), np.empty((0, len(manifest.OUTPUT))),
+                                  checks, sampling, None, None)
+    assert done == steps and code == 0
+    return time.perf_counter() - started
+
+
+def fd_gradient(sc, objective, names):
+    """Forward differences of the objective (11 runs of the objective), and their wall time."""
+    p0 = sc.param_vector()
+    theta = np.array([p0[manifest.PARAM.index(n)] for n in names])
+    started = time.perf_counter()
+    f0 = objectives.value_and_gradient(objective, sc, names[:1]).value
+    grad = np.empty(len(names))
+    for i in range(len(names)):
+        t = theta.copy()
+        step = SETTINGS["fd_relative_step"] * theta[i]
+        t[i] += step
+        p = sensitivity.apply_parameters(p0, names, t)
+        grad[i] = (objectives.value_and_gradient(objective, sc, names[:1], p=p).value - f0) / step
+    return grad, time.perf_counter() - started
+
+
+CASADI_CHILD = r"""
+import json, resource, sys, time
+import casadi as ca, numpy as np, auvsim
+from auvsim import exogenous, manifest, objectives, sensitivity
+n, names, text = int(sys.argv[1]), sys.argv[2].split(","), sys.argv[3]
+sc = auvsim.load_scenario("paper_remedied")
+sc = sc.updated({"integrator": {"t_final": n * sc.integrator.h}})
+cp = objectives.cost_parameters(objectives.parse(text), sc)
+started = time.perf_counter()
+step = sensitivity.casadi_functions(sc.variant)["cost_step"]
+p0 = sc.param_vector()
+theta0 = np.array([p0[manifest.PARAM.index(k)] for k in names])
+theta = ca.MX.sym("theta", len(names))
+p = ca.DM(p0) + ca.mtimes(ca.DM(sensitivity.seed_matrix(names).T), theta - theta0)
+rows = exogenous.ExoRows(sc, n).rows(0, n)
+xa = ca.DM(np.r_[sc.initial_state(), np.zeros(len(sensitivity.COST))])
+hold = ca.DM.zeros(len(manifest.HOLD))
+for i in range(n):
+    xa = step(xa, rows[2 * i], rows[2 * i + 1], rows[2 * i + 2], p, hold, sc.integrator.h, cp)
+f = ca.Function("chain", [theta], [xa[len(manifest.STATE):], ca.jacobian(xa[len(manifest.STATE):], theta)])
+built = time.perf_counter()
+value, jac = f(theta0)
+done = time.perf_counter()
+ours = sensitivity.run(sc, names, cp)
+rel = float(np.max(np.abs(np.asarray(jac) - ours.dcosts[-1])) / np.max(np.abs(np.asarray(jac))))
+print(json.dumps({"steps": n, "build_s": built - started, "evaluate_s": done - built,
+                  "max_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+                  "relative_difference_to_ours": rel}))
+"""
+
+
+def casadi_ad(n):
+    """CasADi's own reverse AD of an n-step chain of the augmented step, in a fresh process."""
+    out = subprocess.run([sys.executable, "-c", CASADI_CHILD, str(n), ",".join(SETTINGS["params"]),
+                          SETTINGS["objective"]], capture_output=True, text=True, check=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def compile_seconds():
+    """CPU seconds to compile each generated file with the extension's flags (-O2, hidden symbols)."""
+    include = sysconfig.get_paths()["include"]
+    files = sorted(p.name for p in (REPO / "generated").glob("auvsim_sensitivity_*.c"))
+    files = ["auvsim_generated.c", *files]
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in files:
+            before = resource.getrusage(resource.RUSAGE_CHILDREN)
+            subprocess.run(["cc", "-O2", "-fPIC", "-fvisibility=hidden", "-std=c99", "-w", f"-I{include}",
+                            f"-I{REPO / 'generated'}", "-c", str(REPO / "generated" / name), "-o",
+                            str(Path(tmp) / "x.o")], check=True)
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            out[name] = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+            log("compile", name, f"{out[name]:.1f} s")
+    return out
+
+
+def measure():
+    R = {"settings": SETTINGS, "targets": TARGETS,
+         "machine": {"cpus": os.cpu_count(), "python": sys.version.split()[0], "load_average_start": os.getloadavg()},
+         "rounds": []}
+    sc = auvsim.load_scenario(SETTINGS["scenario"])
+    objective = objectives.parse(SETTINGS["objective"])
+    names = SETTINGS["params"]
+    auvsim.simulate(sc.updated({"integrator": {"t_final": 10.0}}), record_every=10**9)  # warm-up (imports, jet)
+    objectives.value_and_gradient(objective, sc.updated({"integrator": {"t_final": 10.0}}), names)
+    configs = [
+        ("plain", lambda: auvsim.simulate(sc, record_every=10**9, progress=False)),
+        ("bare", lambda: bare_rollout(sc)),
+        ("gradient_1_thread", lambda: objectives.value_and_gradient(objective, sc, names, threads=1)),
+        ("gradient_2_threads", lambda: objectives.value_and_gradient(objective, sc, names, threads=2)),
+        ("value_1_direction", lambda: objectives.value_and_gradient(objective, sc, names[:1])),
+        ("plain_x11", lambda: [auvsim.simulate(sc, record_every=10**9, progress=False) for _ in range(11)]),
+    ]
+    for r in range(SETTINGS["rounds"]):
+        row = {}
+        for name, task in configs[r % len(configs):] + configs[:r % len(configs)]:
+            row[name] = bare_rollout(sc) if name == "bare" else timed(task)
+            log(f"round {r}: {name} {row[name]:.3f} s")
+        R["rounds"].append(row)
+    exact = objectives.value_and_gradient(objective, sc, names)
+    fd, fd_s = fd_gradient(sc, objective, names)
+    R["gradient"] = {"exact": exact.gradient.tolist(), "forward_differences": fd.tolist(), "fd_wall_s": fd_s,
+                     "value": exact.value}
+    log("fd done", fd_s)
+    R["casadi_ad"] = []
+    for n in SETTINGS["casadi_steps"]:
+        R["casadi_ad"].append(casadi_ad(n))
+        log("casadi", R["casadi_ad"][-1])
+    R["compile_cpu_s"] = compile_seconds()
+    R["machine"]["load_average_end"] = os.getloadavg()
+    return R
+
+
+def summary(R):
+    med = lambda k: float(np.median([r[k] for r in R["rounds"]]))  # noqa: E731
+    plain, g1, g2 = med("plain"), med("gradient_1_thread"), med("gradient_2_threads")
+    exact, fd = np.array(R["gradient"]["exact"]), np.array(R["gradient"]["forward_differences"])
+    ad = R["casadi_ad"]
+    per_step = [a["build_s"] / a["steps"] + a["evaluate_s"] / a["steps"] for a in ad]
+    mem_per_step = (ad[-1]["max_rss_mb"] - ad[0]["max_rss_mb"]) / (ad[-1]["steps"] - ad[0]["steps"])
+    limit_mb = R["settings"]["casadi_memory_limit_gb"] * 1024
+    n_full = 160_000
+    compile_sens = sum(v for k, v in R["compile_cpu_s"].items() if k.startswith("auvsim_sensitivity_"))
+    return {
+        "plain_s": plain, "bare_s": med("bare"), "gradient_1_thread_s": g1, "gradient_2_threads_s": g2,
+        "value_1_direction_s": med("value_1_direction"), "plain_x11_s": med("plain_x11"),
+        "gradient_ratio": g1 / plain, "gradient_ratio_bare": g1 / med("bare"), "gradient_2_ratio": g2 / plain,
+        "threads_speedup": g1 / g2, "fd_ratio": med("plain_x11") / g1,
+        "fd_relative_difference": float(np.max(np.abs(fd - exact)) / np.max(np.abs(exact))),
+        "fd_wall_s": R["gradient"]["fd_wall_s"],
+        "casadi_seconds_per_step": per_step[-1], "casadi_memory_mb_per_step": mem_per_step,
+        "casadi_longest_steps_in_memory": int((limit_mb - ad[0]["max_rss_mb"]) / mem_per_step + ad[0]["steps"]),
+        "casadi_full_horizon_s": per_step[-1] * n_full, "casadi_full_horizon_gb": (ad[0]["max_rss_mb"]
+                                                                                   + mem_per_step * n_full) / 1024,
+        "compile_sensitivity_cpu_s": compile_sens, "compile_core_cpu_s": R["compile_cpu_s"]["auvsim_generated.c"],
+    }
+
+
+def verdict(target, value):
+    return value >= target["at_least"] if "at_least" in target else value <= target["at_most"]
+
+
+def render(R):
+    S = summary(R)
+    st = R["settings"]
+    lines = ["<!-- Generated by benchmarks/tuning.py from docs/tuning_performance.json; do not edit. -->", "",
+             "# Tuning performance", "",
+             f"The gradient of the objective `{st['objective']}` of the 1600-s `{st['scenario']}` run (160 000 RK4 "
+             f"steps) with respect to {len(st['params'])} parameters ({', '.join(st['params'])}); every "
+             f"configuration timed once per round in {st['rounds']} rounds (order rotating), medians; "
+             f"{R['machine']['cpus']} cores, load average {R['machine']['load_average_start'][0]:.2f} at the start and "
+             f"{R['machine']['load_average_end'][0]:.2f} at the end (a shared machine: other work ran beside it).", "",
+             "| what | wall time [s] | / one plain run |", "|---|---|---|",
+             f"| one plain run (`auvsim.simulate`, nothing recorded) | {S['plain_s']:.3f} | 1 |",
+             f"| the bare compiled rollout (inputs prepared) | {S['bare_s']:.3f} | {S['bare_s'] / S['plain_s']:.2f} |",
+             f"| objective and gradient, 10 directions, 1 thread | {S['gradient_1_thread_s']:.3f} | "
+             f"{S['gradient_ratio']:.2f} |",
+             f"| the same, directions on 2 threads (2 groups of 5) | {S['gradient_2_threads_s']:.3f} | "
+             f"{S['gradient_2_ratio']:.2f} |",
+             f"| the objective alone (one direction) | {S['value_1_direction_s']:.3f} | "
+             f"{S['value_1_direction_s'] / S['plain_s']:.2f} |",
+             f"| 11 plain runs (the cost of forward differences) | {S['plain_x11_s']:.3f} | "
+             f"{S['plain_x11_s'] / S['plain_s']:.2f} |", "",
+             f"Against the bare rollout the gradient costs {S['gradient_ratio_bare']:.1f}x. Forward differences "
+             f"(step {st['fd_relative_step']:g} relative, 11 runs of the objective, {S['fd_wall_s']:.1f} s) "
+             "differ from "
+             f"the exact gradient by {S['fd_relative_difference']:.2g} of its largest component on this run (the "
+             "projection of the estimates and the input limits switch along it: docs/tuning.md §2).", "",
+             "CasADi's own reverse AD of the chain of augmented steps, built and evaluated in-process (MX graph of "
+             "n calls of the step, `ca.jacobian`), fresh process per horizon:", "",
+             "| steps | build [s] | evaluate [s] | peak RSS [MB] | max difference to ours (relative) |",
+             "|---|---|---|---|---|"]
+    for a in R["casadi_ad"]:
+        lines.append(f"| {a['steps']} | {a['build_s']:.2f} | {a['evaluate_s']:.2f} | {a['max_rss_mb']:.0f} | "
+                     f"{a['relative_difference_to_ours']:.1e} |")
+    lines += ["", f"Memory grows by {S['casadi_memory_mb_per_step'] * 1024:.0f} kB per step: within "
+              f"{st['casadi_memory_limit_gb']:g} GB it holds about {S['casadi_longest_steps_in_memory']:,} steps "
+              f"({S['casadi_longest_steps_in_memory'] * 0.01:.0f} s of the run); the whole 160 000-step horizon would "
+              f"need about {S['casadi_full_horizon_gb']:.0f} GB and, at "
+              f"{1e3 * S['casadi_seconds_per_step']:.2f} ms per "
+              f"step, {S['casadi_full_horizon_s'] / 60:.0f} minutes, against {S['gradient_1_thread_s']:.1f} s for the "
+              "compiled forward sensitivities.", "",
+              f"Compile time (CPU seconds, `cc -O2`, one file at a time): the sensitivity kernels "
+              + ", ".join(f"`{k}` {v:.1f} s" for k, v in R["compile_cpu_s"].items() if k.startswith("auvsim_sens"))
+              + f" (total {S['compile_sensitivity_cpu_s']:.1f} s), against {S['compile_core_cpu_s']:.1f} s for "
+              "`auvsim_generated.c` (all eleven variants' plain kernels); meson compiles the files in parallel.", "",
+              "| target | measured | met |", "|---|---|---|"]
+    for key, target in R["targets"].items():
+        value = S[key]
+        lines.append(f"| {target['text']} | {value:.3g} | {'yes' if verdict(target, value) else '**no**'} |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--report-only", action="store_true")
+    parser.add_argument("--out", default=str(OUT))
+    args = parser.parse_args(argv)
+    out = Path(args.out)
+    path = out / "tuning_performance.json"
+    if not args.report_only:
+        R = measure()
+        path.write_text(formatting.to_json(R))
+    R = json.loads(path.read_text())
+    (out / "tuning_performance.md").write_text(render(R))
+    print(render(R))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
