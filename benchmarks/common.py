@@ -85,3 +85,41 @@ def run_rounds(name, tasks, rounds, store):
             gc.collect()
             store[key].append(fn())
         log(f"  {name} round {r + 1}/{rounds}: {time.perf_counter() - t_round:.1f} s")
+
+
+# --- the stand-alone benchmark scripts (campaigns.py, tuning.py) ----------------------------------
+def verdict(target, value):
+    """Whether ``value`` meets ``target`` ({"at_least": x} or {"at_most": x})."""
+    return value >= target["at_least"] if "at_least" in target else value <= target["at_most"]
+
+
+def targets_table(targets, summary):
+    """The Markdown rows "target | measured | met" of ``targets`` against the values in ``summary``."""
+    lines = ["| target | measured | met |", "|---|---|---|"]
+    for key, target in targets.items():
+        value = summary[key]
+        lines.append(f"| {target['text']} | {value:.3g} | {'yes' if verdict(target, value) else '**no**'} |")
+    return lines
+
+
+def standalone_main(argv, doc, out_default, stem, measure, render):
+    """The command line of a stand-alone benchmark: measure into ``OUT/stem.json`` (or only render it
+    with ``--report-only``), then render ``OUT/stem.md`` from that file alone and print it."""
+    import argparse  # noqa: PLC0415
+    import json  # noqa: PLC0415
+    from pathlib import Path  # noqa: PLC0415
+
+    from auvsim import formatting  # noqa: PLC0415
+
+    parser = argparse.ArgumentParser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--report-only", action="store_true")
+    parser.add_argument("--out", default=str(out_default))
+    args = parser.parse_args(argv)
+    out = Path(args.out)
+    path = out / f"{stem}.json"
+    if not args.report_only:
+        path.write_text(formatting.to_json(measure()))
+    text = render(json.loads(path.read_text()))
+    (out / f"{stem}.md").write_text(text)
+    print(text)
+    return 0

@@ -12,7 +12,6 @@ docs/tuning_performance.md from that file alone.
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import resource
@@ -29,8 +28,10 @@ REPO = HERE.parent
 import numpy as np  # noqa: E402
 
 import auvsim  # noqa: E402
-from auvsim import _core, formatting, manifest, objectives, sensitivity  # noqa: E402
+from auvsim import _core, manifest, objectives, sensitivity  # noqa: E402
 from auvsim.backend import loop_settings  # noqa: E402
+
+import common  # noqa: E402
 
 SETTINGS = {
     "scenario": "paper_remedied",     # the default scenario, 1600 s at h = 0.01 s
@@ -210,10 +211,6 @@ def summary(R):
     }
 
 
-def verdict(target, value):
-    return value >= target["at_least"] if "at_least" in target else value <= target["at_most"]
-
-
 def render(R):
     S = summary(R)
     st = R["settings"]
@@ -258,27 +255,12 @@ def render(R):
               + ", ".join(f"`{k}` {v:.1f} s" for k, v in R["compile_cpu_s"].items() if k.startswith("auvsim_sens"))
               + f" (total {S['compile_sensitivity_cpu_s']:.1f} s), against {S['compile_core_cpu_s']:.1f} s for "
               "`auvsim_generated.c` (all eleven variants' plain kernels); meson compiles the files in parallel.", "",
-              "| target | measured | met |", "|---|---|---|"]
-    for key, target in R["targets"].items():
-        value = S[key]
-        lines.append(f"| {target['text']} | {value:.3g} | {'yes' if verdict(target, value) else '**no**'} |")
+              *common.targets_table(R["targets"], S)]
     return "\n".join(lines) + "\n"
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--report-only", action="store_true")
-    parser.add_argument("--out", default=str(OUT))
-    args = parser.parse_args(argv)
-    out = Path(args.out)
-    path = out / "tuning_performance.json"
-    if not args.report_only:
-        R = measure()
-        path.write_text(formatting.to_json(R))
-    R = json.loads(path.read_text())
-    (out / "tuning_performance.md").write_text(render(R))
-    print(render(R))
-    return 0
+    return common.standalone_main(argv, __doc__, OUT, "tuning_performance", measure, render)
 
 
 if __name__ == "__main__":
