@@ -169,8 +169,12 @@ def convergence_figure(result, path):
     a.set_title(f"{result.objective.describe()}", fontsize=10)
     a.grid(True, which="both", alpha=0.3)
     a.legend(fontsize=8)
-    for n, t0 in zip(result.names, result.theta0):
-        b.plot(it, [h["theta"][n] / t0 for h in result.history], "-o", ms=3, label=n)
+    colours = plt.get_cmap("tab10").colors
+    for i, (n, t0) in enumerate(zip(result.names, result.theta0)):
+        # Beyond ten parameters the colours repeat: the marker and line style tell them apart.
+        style = ("-o", "--s", ":^")[(i // len(colours)) % 3]
+        b.plot(it, [h["theta"][n] / t0 for h in result.history], style, ms=3, color=colours[i % len(colours)],
+               label=n)
     b.set_xlabel("L-BFGS-B iteration")
     b.set_ylabel("parameter / start value")
     b.set_title("parameters")
