@@ -35,7 +35,7 @@ py.extension_module('_sensitivity',
 # and `auvsim generate` build the CasADi functions from it).
 install_dir = py.get_install_dir()
 install_subdir('auvsim', install_dir : install_dir,
-  exclude_files : ['_core.c', '_sensitivity.c'], exclude_directories : ['__pycache__', 'scenarios/__pycache__'])
+  exclude_files : ['_core.c', '_sensitivity.c', '_loop_common.h'], exclude_directories : ['__pycache__', 'scenarios/__pycache__'])
 install_subdir('derivation', install_dir : install_dir,
   exclude_directories : ['__pycache__', 'symbolic/__pycache__'])
 install_data('generated/manifest.json', 'generated/sensitivity_manifest.json',

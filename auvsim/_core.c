@@ -17,18 +17,7 @@
 
 #include "auvsim_generated.h"
 #include "auvsim_registry.h"
-
-typedef int (*kernel_fn)(const casadi_real **, casadi_real **, casadi_int *, casadi_real *, int);
-typedef int (*work_fn)(casadi_int *, casadi_int *, casadi_int *, casadi_int *);
-typedef const casadi_int *(*sparsity_fn)(casadi_int);
-typedef casadi_int (*count_fn)(void);
-
-typedef struct {
-    kernel_fn eval;
-    work_fn work;
-    sparsity_fn sparsity_in, sparsity_out;
-    count_fn n_in, n_out;
-} kernel;
+#include "_loop_common.h"
 
 /* The generated function kinds, in the order of auvsim.manifest.KIND_INDEX. */
 enum { K_RHS, K_STEP, K_CONTROL, K_OUTPUTS, K_STEP_RECORD, K_AUX, N_KINDS };
@@ -38,9 +27,6 @@ typedef struct {
     kernel k[N_KINDS];
 } variant;
 
-#define KERNEL(v, kind)                                                              \
-    {auvsim_##v##_##kind, auvsim_##v##_##kind##_work, auvsim_##v##_##kind##_sparsity_in, \
-     auvsim_##v##_##kind##_sparsity_out, auvsim_##v##_##kind##_n_in, auvsim_##v##_##kind##_n_out}
 #define VARIANT_ENTRY(v)                                                                                    \
     {#v,                                                                                                    \
      {KERNEL(v, rhs), KERNEL(v, step), KERNEL(v, control), KERNEL(v, outputs), KERNEL(v, step_record),     \
@@ -49,8 +35,6 @@ typedef struct {
 static const variant VARIANTS[] = {AUVSIM_VARIANTS(VARIANT_ENTRY)};
 #define N_VARIANTS ((int)(sizeof(VARIANTS) / sizeof(VARIANTS[0])))
 
-/* Event codes; the Python side names and words them (auvsim.events). */
-enum { EV_NONE = 0, EV_NONFINITE = 1, EV_THETA = 2, EV_DET = 3, EV_DIVERGED = 4 };
 
 static casadi_int sparsity_numel(const casadi_int *sp) { return sp[0] * sp[1]; }
 static Py_ssize_t numel_in(const kernel *k, int i) { return (Py_ssize_t)sparsity_numel(k->sparsity_in(i)); }
@@ -118,28 +102,6 @@ static int workspace_alloc(const variant *v, workspace *ws) {
 
 static int run_kernel(const kernel *k, workspace *ws) { return k->eval(ws->arg, ws->res, ws->iw, ws->w, 0); }
 
-/* One writable or read-only C-contiguous float64 buffer of at least `need` doubles. */
-static int get_doubles(PyObject *obj, Py_buffer *view, int writable, Py_ssize_t need, const char *what) {
-    int flags = PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0);
-    if (PyObject_GetBuffer(obj, view, flags) != 0) {
-        PyErr_Format(PyExc_TypeError, "%s: expected a %sC-contiguous float64 buffer", what,
-                     writable ? "writable " : "");
-        return 0;
-    }
-    if (view->itemsize != sizeof(double) || view->format == NULL || strcmp(view->format, "d") != 0) {
-        PyErr_Format(PyExc_TypeError, "%s: expected float64 items (format 'd')", what);
-        PyBuffer_Release(view);
-        return 0;
-    }
-    if (view->len / (Py_ssize_t)sizeof(double) < need) {
-        PyErr_Format(PyExc_ValueError, "%s: needs at least %zd doubles, got %zd", what, need,
-                     view->len / (Py_ssize_t)sizeof(double));
-        PyBuffer_Release(view);
-        return 0;
-    }
-    return 1;
-}
-
 static const variant *get_variant(int index) {
     if (index < 0 || index >= N_VARIANTS) {
         PyErr_Format(PyExc_IndexError, "variant index %d out of range [0, %d)", index, N_VARIANTS);
@@ -147,18 +109,6 @@ static const variant *get_variant(int index) {
     }
     return &VARIANTS[index];
 }
-
-/* What ends a run, with the positions it looks at (from the manifest). */
-typedef struct {
-    Py_ssize_t theta_index, det_index;
-    double theta_limit, theta_domain, det_threshold;
-    int det_sign_change;
-} checks;
-
-/* Zero-order hold of the applied input (hold_every = 0: none). */
-typedef struct {
-    Py_ssize_t every, flag_index, tau_start, applied_start, ntau;
-} sampling;
 
 /* Sensors: channel c (plant state state_start + c) is sampled every periods[c] steps
  * (0: never) into hold[meas_start + c], with the error exo[noise_start + c] of that step. */
@@ -246,31 +196,12 @@ static rollout_result rollout_loop(const variant *v, const sizes *sz, workspace 
         } else {
             run_kernel(&v->k[K_STEP], ws);
         }
-        double det = aux[ck->det_index];
-        if (isnan(det)) {
-            out.event = EV_NONFINITE;
-            return out;
-        }
-        if (fabs(det) < ck->det_threshold || (ck->det_sign_change && (*det_prev) * det < 0.0)) {
-            *det_prev = det;
-            out.event = EV_DET;
-            return out;
-        }
-        for (Py_ssize_t j = 0; j < sz->nx; j++) {
-            if (!isfinite(x_next[j])) {
-                out.event = EV_NONFINITE;
-                return out;
-            }
-        }
-        if (fabs(x_next[ck->theta_index]) >= ck->theta_domain) {
-            out.event = EV_DIVERGED;
-            return out;
-        }
-        *det_prev = det;
+        out.event = rejected_step(ck, aux[ck->det_index], det_prev, x_next, sz->nx);
+        if (out.event != EV_NONE) return out;
         monitor_add(mon, &segment, global, aux, sz->naux);
         memcpy(x, x_next, sizeof(double) * (size_t)sz->nx);
         out.steps_done = i + 1;
-        if (fabs(x[ck->theta_index]) >= ck->theta_limit) {
+        if (theta_limit_reached(ck, x)) {
             out.event = EV_THETA;
             return out;
         }

@@ -5,7 +5,7 @@
  * sensitivities Sa = d xa / d theta (AUVSIM_SENS_DIRECTIONS directions, column-major) through
  * many RK4 steps in one call with the GIL released, reproducing the discrete logic of
  * auvsim/_core.c's rollout: the zero-order hold of the command at sampling instants (with the
- * sensitivity of the held command), and the same event checks, in the same order.  Several
+ * sensitivity of the held command), and the same event checks (auvsim/_loop_common.h).  Several
  * Python threads may call it at once on different direction groups (each with its own buffers).
  * Every position in a vector is passed in by the caller (from the manifest): this file holds no
  * layout.  evaluate() calls one generated kernel once (the tests hold it against CasADi).
@@ -17,18 +17,7 @@
 #include <string.h>
 
 #include "auvsim_sensitivity_registry.h"
-
-typedef int (*kernel_fn)(const casadi_real **, casadi_real **, casadi_int *, casadi_real *, int);
-typedef int (*work_fn)(casadi_int *, casadi_int *, casadi_int *, casadi_int *);
-typedef const casadi_int *(*sparsity_fn)(casadi_int);
-typedef casadi_int (*count_fn)(void);
-
-typedef struct {
-    kernel_fn eval;
-    work_fn work;
-    sparsity_fn sparsity_in, sparsity_out;
-    count_fn n_in, n_out;
-} kernel;
+#include "_loop_common.h"
 
 /* The generated kinds, in the order of derivation.sensitivity.SENSITIVITY_KINDS. */
 enum { K_SENS_STEP, K_SENS_CONTROL, N_KINDS };
@@ -38,16 +27,11 @@ typedef struct {
     kernel k[N_KINDS];
 } variant;
 
-#define KERNEL(v, kind)                                                              \
-    {auvsim_##v##_##kind, auvsim_##v##_##kind##_work, auvsim_##v##_##kind##_sparsity_in, \
-     auvsim_##v##_##kind##_sparsity_out, auvsim_##v##_##kind##_n_in, auvsim_##v##_##kind##_n_out}
 #define VARIANT_ENTRY(v) {#v, {KERNEL(v, sens_step), KERNEL(v, sens_control)}},
 
 static const variant VARIANTS[] = {AUVSIM_SENSITIVITY_VARIANTS(VARIANT_ENTRY)};
 #define N_VARIANTS ((int)(sizeof(VARIANTS) / sizeof(VARIANTS[0])))
 
-/* Event codes of auvsim.events (the same as auvsim/_core.c's). */
-enum { EV_NONE = 0, EV_NONFINITE = 1, EV_THETA = 2, EV_DET = 3, EV_DIVERGED = 4 };
 
 static Py_ssize_t numel(const casadi_int *sp) { return (Py_ssize_t)(sp[0] * sp[1]); }
 
@@ -124,27 +108,6 @@ static int workspace_alloc(const variant *v, workspace *ws) {
 
 static int run_kernel(const kernel *k, workspace *ws) { return k->eval(ws->arg, ws->res, ws->iw, ws->w, 0); }
 
-static int get_doubles(PyObject *obj, Py_buffer *view, int writable, Py_ssize_t need, const char *what) {
-    int flags = PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0);
-    if (PyObject_GetBuffer(obj, view, flags) != 0) {
-        PyErr_Format(PyExc_TypeError, "%s: expected a %sC-contiguous float64 buffer", what,
-                     writable ? "writable " : "");
-        return 0;
-    }
-    if (view->itemsize != sizeof(double) || view->format == NULL || strcmp(view->format, "d") != 0) {
-        PyErr_Format(PyExc_TypeError, "%s: expected float64 items (format 'd')", what);
-        PyBuffer_Release(view);
-        return 0;
-    }
-    if (view->len / (Py_ssize_t)sizeof(double) < need) {
-        PyErr_Format(PyExc_ValueError, "%s: needs at least %zd doubles, got %zd", what, need,
-                     view->len / (Py_ssize_t)sizeof(double));
-        PyBuffer_Release(view);
-        return 0;
-    }
-    return 1;
-}
-
 static const variant *get_variant(int index) {
     if (index < 0 || index >= N_VARIANTS) {
         PyErr_Format(PyExc_IndexError, "sensitivity variant index %d out of range [0, %d)", index, N_VARIANTS);
@@ -152,16 +115,6 @@ static const variant *get_variant(int index) {
     }
     return &VARIANTS[index];
 }
-
-typedef struct {
-    Py_ssize_t theta_index, det_index;
-    double theta_limit, theta_domain, det_threshold;
-    int det_sign_change;
-} checks;
-
-typedef struct {
-    Py_ssize_t every, flag_index, tau_start, applied_start, ntau;
-} sampling;
 
 typedef struct {
     Py_ssize_t steps_done;
@@ -172,7 +125,7 @@ typedef struct {
  * Step i (global index step0 + i) takes (xa_i, Sa_i) to (xa_{i+1}, Sa_{i+1}) with the exogenous
  * rows 2i, 2i+1, 2i+2.  At a sampling instant (global % every == 0) the command and its
  * sensitivity are held: hold[tau] = y[applied], Shold[tau, :] = Sy[applied, :], the flag set to 1
- * (its sensitivity 0).  The checks are _core.c's rollout_loop's, in its order.
+ * (its sensitivity 0).  The checks are _core.c's rollout_loop's (_loop_common.h).
  */
 static result sens_loop(const variant *v, const sizes *sz, workspace *ws, double *xa, double *Sa, const double *exo,
                         const double *p, double *hold, double *Shold, const double *dp, const double *cp,
@@ -201,31 +154,12 @@ static result sens_loop(const variant *v, const sizes *sz, workspace *ws, double
         ws->arg[5] = p; ws->arg[6] = hold; ws->arg[7] = Shold; ws->arg[8] = &h; ws->arg[9] = dp; ws->arg[10] = cp;
         ws->res[0] = ws->xa_next; ws->res[1] = ws->Sa_next; ws->res[2] = ws->aux;
         run_kernel(&v->k[K_SENS_STEP], ws);
-        double det = ws->aux[ck->det_index];
-        if (isnan(det)) {
-            out.event = EV_NONFINITE;
-            return out;
-        }
-        if (fabs(det) < ck->det_threshold || (ck->det_sign_change && (*det_prev) * det < 0.0)) {
-            *det_prev = det;
-            out.event = EV_DET;
-            return out;
-        }
-        for (Py_ssize_t j = 0; j < nxa; j++) {
-            if (!isfinite(ws->xa_next[j])) {
-                out.event = EV_NONFINITE;
-                return out;
-            }
-        }
-        if (fabs(ws->xa_next[ck->theta_index]) >= ck->theta_domain) {
-            out.event = EV_DIVERGED;
-            return out;
-        }
-        *det_prev = det;
+        out.event = rejected_step(ck, ws->aux[ck->det_index], det_prev, ws->xa_next, nxa);
+        if (out.event != EV_NONE) return out;
         memcpy(xa, ws->xa_next, sizeof(double) * (size_t)nxa);
         memcpy(Sa, ws->Sa_next, sizeof(double) * (size_t)(nxa * nd));
         out.steps_done = i + 1;
-        if (fabs(xa[ck->theta_index]) >= ck->theta_limit) {
+        if (theta_limit_reached(ck, xa)) {
             out.event = EV_THETA;
             return out;
         }
