@@ -36,7 +36,6 @@ static const variant VARIANTS[] = {AUVSIM_VARIANTS(VARIANT_ENTRY)};
 #define N_VARIANTS ((int)(sizeof(VARIANTS) / sizeof(VARIANTS[0])))
 
 
-static casadi_int sparsity_numel(const casadi_int *sp) { return sp[0] * sp[1]; }
 static Py_ssize_t numel_in(const kernel *k, int i) { return (Py_ssize_t)sparsity_numel(k->sparsity_in(i)); }
 static Py_ssize_t numel_out(const kernel *k, int i) { return (Py_ssize_t)sparsity_numel(k->sparsity_out(i)); }
 
@@ -371,50 +370,7 @@ static PyObject *py_evaluate(PyObject *self, PyObject *args) {
         PyErr_Format(PyExc_IndexError, "kind %d out of range [0, %d)", kind, N_KINDS);
         return NULL;
     }
-    const kernel *k = &v->k[kind];
-    PyObject *seq_in = PySequence_Fast(oin, "inputs must be a sequence");
-    if (!seq_in) return NULL;
-    PyObject *seq_out = PySequence_Fast(oout, "outputs must be a sequence");
-    if (!seq_out) {
-        Py_DECREF(seq_in);
-        return NULL;
-    }
-    Py_ssize_t n_in = PySequence_Fast_GET_SIZE(seq_in), n_out = PySequence_Fast_GET_SIZE(seq_out);
-    Py_buffer bufs[16];
-    Py_ssize_t n_got = 0;
-    int ok = 0, have_ws = 0;
-    workspace ws;
-    if (n_in != k->n_in() || n_out != k->n_out() || n_in + n_out > 16) {
-        PyErr_Format(PyExc_ValueError, "%s kind %d takes %d inputs and %d outputs", v->name, kind,
-                     (int)k->n_in(), (int)k->n_out());
-        goto done;
-    }
-    if (!workspace_alloc(v, &ws)) {
-        PyErr_NoMemory();
-        goto done;
-    }
-    have_ws = 1;
-    for (Py_ssize_t i = 0; i < n_in + n_out; i++) {
-        int is_out = i >= n_in;
-        Py_ssize_t j = is_out ? i - n_in : i;
-        PyObject *o = is_out ? PySequence_Fast_GET_ITEM(seq_out, j) : PySequence_Fast_GET_ITEM(seq_in, j);
-        Py_ssize_t need = is_out ? numel_out(k, (int)j) : numel_in(k, (int)j);
-        char what[32];
-        snprintf(what, sizeof what, "%s[%d]", is_out ? "outputs" : "inputs", (int)j);
-        if (!get_doubles(o, &bufs[i], is_out, need, what)) goto done;
-        n_got++;
-        if (is_out) ws.res[j] = bufs[i].buf;
-        else ws.arg[j] = bufs[i].buf;
-    }
-    run_kernel(k, &ws);
-    ok = 1;
-done:
-    for (Py_ssize_t i = 0; i < n_got; i++) PyBuffer_Release(&bufs[i]);
-    if (have_ws) workspace_free(&ws);
-    Py_DECREF(seq_in);
-    Py_DECREF(seq_out);
-    if (!ok) return NULL;
-    Py_RETURN_NONE;
+    return evaluate_kernel(&v->k[kind], v->name, kind, oin, oout);
 }
 
 static PyObject *py_variants(PyObject *self, PyObject *noargs) {

@@ -9,6 +9,8 @@
 #define AUVSIM_LOOP_COMMON_H
 
 #include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 typedef int (*kernel_fn)(const casadi_real **, casadi_real **, casadi_int *, casadi_real *, int);
@@ -87,6 +89,67 @@ static int rejected_step(const checks *ck, double det, double *det_prev, const d
 /* The check of an accepted state: abs(theta) >= theta_limit ends the run with the state kept. */
 static int theta_limit_reached(const checks *ck, const double *x) {
     return fabs(x[ck->theta_index]) >= ck->theta_limit;
+}
+
+static Py_ssize_t sparsity_numel(const casadi_int *sp) { return (Py_ssize_t)(sp[0] * sp[1]); }
+
+/* Call one generated kernel once on Python buffers (the `evaluate` of both extensions): inputs
+ * and outputs are sequences of float64 buffers of the kernel's sizes; None on success. */
+static PyObject *evaluate_kernel(const kernel *k, const char *name, int kind, PyObject *oin, PyObject *oout) {
+    enum { MAX_BUFFERS = 24 };
+    PyObject *seq_in = PySequence_Fast(oin, "inputs must be a sequence");
+    if (!seq_in) return NULL;
+    PyObject *seq_out = PySequence_Fast(oout, "outputs must be a sequence");
+    if (!seq_out) {
+        Py_DECREF(seq_in);
+        return NULL;
+    }
+    Py_ssize_t n_in = PySequence_Fast_GET_SIZE(seq_in), n_out = PySequence_Fast_GET_SIZE(seq_out);
+    Py_buffer bufs[MAX_BUFFERS];
+    Py_ssize_t n_got = 0;
+    int ok = 0;
+    casadi_int sz_arg = 0, sz_res = 0, sz_iw = 0, sz_w = 0;
+    const casadi_real **arg = NULL;
+    casadi_real **res = NULL, *w = NULL;
+    casadi_int *iw = NULL;
+    if (n_in != k->n_in() || n_out != k->n_out() || n_in + n_out > MAX_BUFFERS) {
+        PyErr_Format(PyExc_ValueError, "%s kind %d takes %d inputs and %d outputs", name, kind, (int)k->n_in(),
+                     (int)k->n_out());
+        goto done;
+    }
+    k->work(&sz_arg, &sz_res, &sz_iw, &sz_w);
+    arg = malloc(sizeof(*arg) * (size_t)(sz_arg + 1));
+    res = malloc(sizeof(*res) * (size_t)(sz_res + 1));
+    iw = malloc(sizeof(*iw) * (size_t)(sz_iw + 1));
+    w = malloc(sizeof(*w) * (size_t)(sz_w + 1));
+    if (!arg || !res || !iw || !w) {
+        PyErr_NoMemory();
+        goto done;
+    }
+    for (Py_ssize_t i = 0; i < n_in + n_out; i++) {
+        int is_out = i >= n_in;
+        Py_ssize_t j = is_out ? i - n_in : i;
+        PyObject *o = is_out ? PySequence_Fast_GET_ITEM(seq_out, j) : PySequence_Fast_GET_ITEM(seq_in, j);
+        Py_ssize_t need = sparsity_numel(is_out ? k->sparsity_out((casadi_int)j) : k->sparsity_in((casadi_int)j));
+        char what[32];
+        snprintf(what, sizeof what, "%s[%d]", is_out ? "outputs" : "inputs", (int)j);
+        if (!get_doubles(o, &bufs[i], is_out, need, what)) goto done;
+        n_got++;
+        if (is_out) res[j] = bufs[i].buf;
+        else arg[j] = bufs[i].buf;
+    }
+    k->eval(arg, res, iw, w, 0);
+    ok = 1;
+done:
+    for (Py_ssize_t i = 0; i < n_got; i++) PyBuffer_Release(&bufs[i]);
+    free(arg);
+    free(res);
+    free(iw);
+    free(w);
+    Py_DECREF(seq_in);
+    Py_DECREF(seq_out);
+    if (!ok) return NULL;
+    Py_RETURN_NONE;
 }
 
 #endif
