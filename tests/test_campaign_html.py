@@ -2,19 +2,18 @@
 
 A small real campaign (paper_remedied to 1480 s, just past corner f, a Saltelli design over two
 masses with a paired [compare]; some runs end early at the pitch limit) is run once for the module.
-The browser test drives the system's Chromium exactly as tests/test_report_page.py does (its
-helpers are loaded from that file) and skips, saying why, without it.
+The browser test drives the system's Chromium as tests/test_report_page.py does (tests/headless_browser.py)
+and skips, saying why, without it.
 """
 
 import argparse
-import importlib.util
 import re
 import tomllib
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+import headless_browser as browser
 from auvsim import metrics, report_page
 from auvsim import campaign as campaign_api
 from auvsim.campaign import analysis, design, spec, store
@@ -46,15 +45,6 @@ high = 1.1
 [compare]
 "controller.regulator" = ["bio", "linear"]
 """
-
-
-def _browser_helpers():
-    """chromium_executable, content and coloured of tests/test_report_page.py."""
-    where = Path(__file__).with_name("test_report_page.py")
-    module_spec = importlib.util.spec_from_file_location("_report_page_browser_helpers", where)
-    module = importlib.util.module_from_spec(module_spec)
-    module_spec.loader.exec_module(module)
-    return module
 
 
 @pytest.fixture(scope="module")
@@ -223,59 +213,36 @@ FIGURES = ("outcomes", "distributions", "drivers", "paired-1", "paired-scatter-1
 
 
 def test_page_renders_in_headless_chromium(small):
-    sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed (pip install playwright)")
-    helpers = _browser_helpers()
-    exe = helpers.chromium_executable()
-    if exe is None:
-        pytest.skip("no system Chromium found (apt-get install chromium; .ci/run tries): the page was not rendered")
+    sync_api, exe = browser.require_browser()
     _, ds, _, path, _ = small
-    errors, outside = [], []
-    with sync_api.sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=exe, headless=True,
-                                     args=["--no-sandbox", "--enable-unsafe-swiftshader", "--use-angle=swiftshader"])
-        try:
-            page = browser.new_page(viewport={"width": 1400, "height": 1000})
-            page.on("console", lambda m: errors.append(f"console {m.type}: {m.text}") if m.type == "error" else None)
-            page.on("pageerror", lambda e: errors.append(f"page error: {e}"))
+    with browser.offline_page(sync_api, exe, path) as (page, errors, outside):
+        selector = " && ".join(f"document.querySelector('#{f} .main-svg')" for f in FIGURES)
+        page.wait_for_function(f"() => {selector} && document.querySelector('#drivers canvas')", timeout=60_000)
+        page.wait_for_timeout(1000)  # let WebGL draw the scatter panels
+        sizes = page.evaluate("""(ids) => {
+            const box = s => { const e = document.querySelector(s); if (!e) return null;
+                               const r = e.getBoundingClientRect(); return [r.width, r.height]; };
+            const out = {};
+            ids.forEach(id => { out[id] = box('#' + id + ' .main-svg'); });
+            out.gl = box('#drivers canvas.gl-canvas-context') || box('#drivers canvas');
+            out.points = document.getElementById('drivers')._fullData
+                .reduce((n, t) => n + (t.x ? t.x.filter(v => v !== null).length : 0), 0);
+            out.bars = document.querySelectorAll('#paired-1 .bars .point').length;
+            out.ecdf = document.querySelectorAll('#distributions .scatterlayer .trace').length;
+            return out; }""", list(FIGURES))
+        drivers_png = page.locator("#drivers").screenshot()
+        outcome_png = page.locator("#outcomes").screenshot()
+        page_png = page.screenshot(full_page=False)
 
-            def route(r):  # the page must need no network
-                if r.request.url.startswith(("file:", "data:", "blob:")):
-                    r.continue_()
-                else:
-                    outside.append(r.request.url)
-                    r.abort()
-
-            page.route("**/*", route)
-            page.goto(path.as_uri())
-            selector = " && ".join(f"document.querySelector('#{f} .main-svg')" for f in FIGURES)
-            page.wait_for_function(f"() => {selector} && document.querySelector('#drivers canvas')", timeout=60_000)
-            page.wait_for_timeout(1000)  # let WebGL draw the scatter panels
-            sizes = page.evaluate("""(ids) => {
-                const box = s => { const e = document.querySelector(s); if (!e) return null;
-                                   const r = e.getBoundingClientRect(); return [r.width, r.height]; };
-                const out = {};
-                ids.forEach(id => { out[id] = box('#' + id + ' .main-svg'); });
-                out.gl = box('#drivers canvas.gl-canvas-context') || box('#drivers canvas');
-                out.points = document.getElementById('drivers')._fullData
-                    .reduce((n, t) => n + (t.x ? t.x.filter(v => v !== null).length : 0), 0);
-                out.bars = document.querySelectorAll('#paired-1 .bars .point').length;
-                out.ecdf = document.querySelectorAll('#distributions .scatterlayer .trace').length;
-                return out; }""", list(FIGURES))
-            drivers_png = page.locator("#drivers").screenshot()
-            outcome_png = page.locator("#outcomes").screenshot()
-            page_png = page.screenshot(full_page=False)
-        finally:
-            browser.close()
-
-    drivers_fill, drivers_rgb = helpers.content(drivers_png)
-    page_fill, _ = helpers.content(page_png)
-    _, outcome_rgb = helpers.content(outcome_png)
+    drivers_fill, drivers_rgb = browser.content(drivers_png)
+    page_fill, _ = browser.content(page_png)
+    _, outcome_rgb = browser.content(outcome_png)
     r, g, b = (drivers_rgb[..., k].astype(int) for k in range(3))
     green = int(np.sum((g > 110) & (g - r > 50) & (g - b > 50)))  # runs within 2 m, drawn by WebGL
     red = int(np.sum((r > 170) & (r - g > 90) & (r - b > 90)))     # runs that ended early
     print(f"\nbrowser {exe}: console errors {len(errors)}, requests outside the page {len(outside)}; sizes {sizes}; "
           f"not background: drivers {drivers_fill:.3f}, viewport {page_fill:.3f}; drivers green pixels {green}, "
-          f"red pixels {red}; coloured pixels of the outcome bars {helpers.coloured(outcome_rgb)}")
+          f"red pixels {red}; coloured pixels of the outcome bars {browser.coloured(outcome_rgb)}")
     assert errors == [] and outside == []
     for name in FIGURES:
         w, h = sizes[name]
@@ -285,4 +252,4 @@ def test_page_renders_in_headless_chromium(small):
     assert sizes["bars"] >= 10 * campaign_html.HISTOGRAM_BINS and sizes["ecdf"] == 6 * 2
     assert drivers_fill > 0.01 and page_fill > 0.02  # a blank page: 0
     assert green > 100 and red > 20  # the points themselves, not only the axes
-    assert helpers.coloured(outcome_rgb) > 10_000
+    assert browser.coloured(outcome_rgb) > 10_000

@@ -7,18 +7,14 @@ playwright never downloads a browser here.  Without either, it skips and says wh
 
 import argparse
 import html
-import io
-import os
 import re
-import shutil
 
 import numpy as np
 import pytest
 
 import auvsim
+import headless_browser as browser
 from auvsim import report_page, results
-
-CHROMIUM_NAMES = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")
 
 
 @pytest.fixture(scope="module")
@@ -111,101 +107,51 @@ def test_command_line(tmp_path, capsys):
 # the real browser
 
 
-def chromium_executable():
-    """The system's Chromium (AUVSIM_CHROMIUM overrides), or None."""
-    explicit = os.environ.get("AUVSIM_CHROMIUM")
-    if explicit:
-        return explicit if os.access(explicit, os.X_OK) else None
-    for name in CHROMIUM_NAMES:
-        found = shutil.which(name)
-        if found:
-            return found
-    return None
-
-
-def content(png_bytes):
-    """Fraction of the pixels that differ from the image's background (its commonest colour), and the pixels."""
-    from PIL import Image  # noqa: PLC0415
-
-    rgb = np.asarray(Image.open(io.BytesIO(png_bytes)).convert("RGB")).astype(int)
-    colours, counts = np.unique(rgb.reshape(-1, 3), axis=0, return_counts=True)
-    background = colours[np.argmax(counts)]
-    return float(np.mean(np.any(np.abs(rgb - background) > 30, axis=2))), rgb
-
-
-def coloured(rgb):
-    """Pixels of a saturated colour (curves, the path), not grey (axes, grid, text)."""
-    return int(np.sum(rgb.max(axis=2) - rgb.min(axis=2) > 60))
-
-
 def test_page_renders_in_headless_chromium(full_page):
-    sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed (pip install playwright)")
-    exe = chromium_executable()
-    if exe is None:
-        pytest.skip("no system Chromium found (apt-get install chromium; .ci/run tries): the page was not rendered")
+    sync_api, exe = browser.require_browser()
     path, info = full_page
-    errors, outside = [], []
-    with sync_api.sync_playwright() as pw:
-        # root in CI: no sandbox; WebGL (the 3-D plot) through SwiftShader, as there is no GPU
-        browser = pw.chromium.launch(executable_path=exe, headless=True,
-                                     args=["--no-sandbox", "--enable-unsafe-swiftshader", "--use-angle=swiftshader"])
-        try:
-            page = browser.new_page(viewport={"width": 1400, "height": 1000})
-            page.on("console", lambda m: errors.append(f"console {m.type}: {m.text}") if m.type == "error" else None)
-            page.on("pageerror", lambda e: errors.append(f"page error: {e}"))
+    with browser.offline_page(sync_api, exe, path) as (page, errors, outside):
+        page.wait_for_function("() => document.querySelector('#path3d .gl-container canvas') && "
+                               "document.querySelectorAll('#timeseries .scatterlayer .trace').length > 10 && "
+                               "document.querySelectorAll('#corners .scatterlayer .trace').length > 10",
+                               timeout=60_000)
+        page.wait_for_timeout(1500)  # let WebGL draw the scene
+        sizes = page.evaluate("""() => {
+            const box = s => { const e = document.querySelector(s); if (!e) return null;
+                               const r = e.getBoundingClientRect(); return [r.width, r.height]; };
+            return {scene: box('#path3d .gl-container canvas'), series: box('#timeseries .main-svg'),
+                    corners: box('#corners .main-svg'),
+                    series_traces: document.querySelectorAll('#timeseries .scatterlayer .trace').length,
+                    webgl: !!document.querySelector('#path3d .gl-container canvas').getContext('webgl')
+                           || !!document.querySelector('#path3d .gl-container canvas').getContext('webgl2')};
+        }""")
+        scene_png = page.locator("#path3d").screenshot()
+        series_png = page.locator("#timeseries").screenshot()
+        page_png = page.screenshot(full_page=False)
 
-            def route(r):  # the page must need no network
-                if r.request.url.startswith(("file:", "data:", "blob:")):
-                    r.continue_()
-                else:
-                    outside.append(r.request.url)
-                    r.abort()
+        # the range selector: "corner b" zooms every panel to 1040-1080 s and E's axis fits the corner
+        page.locator("#timeseries .updatemenu-button", has_text="corner b").click()
+        page.wait_for_timeout(1000)
+        zoom = page.evaluate("() => { const l = document.getElementById('timeseries')._fullLayout;"
+                             " const xs = Object.keys(l).filter(k => /^xaxis\\d*$/.test(k));"
+                             " return {x: xs.map(k => l[k].range), E: l.yaxis.range}; }")
+        # the 3-D marker follows the time under the mouse
+        panel = page.locator("#timeseries .nsewdrag").first.bounding_box()
+        page.mouse.move(panel["x"] + 0.25 * panel["width"], panel["y"] + 0.5 * panel["height"])
+        page.wait_for_timeout(800)
+        marker = page.evaluate("() => { const d = document.getElementById('path3d').data;"
+                               " const m = d[d.length - 1]; return [m.x[0], m.y[0], m.z[0]]; }")
 
-            page.route("**/*", route)
-            page.goto(path.as_uri())
-            page.wait_for_function("() => document.querySelector('#path3d .gl-container canvas') && "
-                                   "document.querySelectorAll('#timeseries .scatterlayer .trace').length > 10 && "
-                                   "document.querySelectorAll('#corners .scatterlayer .trace').length > 10",
-                                   timeout=60_000)
-            page.wait_for_timeout(1500)  # let WebGL draw the scene
-            sizes = page.evaluate("""() => {
-                const box = s => { const e = document.querySelector(s); if (!e) return null;
-                                   const r = e.getBoundingClientRect(); return [r.width, r.height]; };
-                return {scene: box('#path3d .gl-container canvas'), series: box('#timeseries .main-svg'),
-                        corners: box('#corners .main-svg'),
-                        series_traces: document.querySelectorAll('#timeseries .scatterlayer .trace').length,
-                        webgl: !!document.querySelector('#path3d .gl-container canvas').getContext('webgl')
-                               || !!document.querySelector('#path3d .gl-container canvas').getContext('webgl2')};
-            }""")
-            scene_png = page.locator("#path3d").screenshot()
-            series_png = page.locator("#timeseries").screenshot()
-            page_png = page.screenshot(full_page=False)
-
-            # the range selector: "corner b" zooms every panel to 1040-1080 s and E's axis fits the corner
-            page.locator("#timeseries .updatemenu-button", has_text="corner b").click()
-            page.wait_for_timeout(1000)
-            zoom = page.evaluate("() => { const l = document.getElementById('timeseries')._fullLayout;"
-                                 " const xs = Object.keys(l).filter(k => /^xaxis\\d*$/.test(k));"
-                                 " return {x: xs.map(k => l[k].range), E: l.yaxis.range}; }")
-            # the 3-D marker follows the time under the mouse
-            panel = page.locator("#timeseries .nsewdrag").first.bounding_box()
-            page.mouse.move(panel["x"] + 0.25 * panel["width"], panel["y"] + 0.5 * panel["height"])
-            page.wait_for_timeout(800)
-            marker = page.evaluate("() => { const d = document.getElementById('path3d').data;"
-                                   " const m = d[d.length - 1]; return [m.x[0], m.y[0], m.z[0]]; }")
-        finally:
-            browser.close()
-
-    scene_fill, scene_rgb = content(scene_png)
-    series_fill, series_rgb = content(series_png)
-    page_fill, _ = content(page_png)
+    scene_fill, scene_rgb = browser.content(scene_png)
+    series_fill, series_rgb = browser.content(series_png)
+    page_fill, _ = browser.content(page_png)
     r, g, b = (scene_rgb[..., k] for k in range(3))
     path_pixels = int(np.sum((b > 120) & (b - r > 40) & (g > r)))  # the AUV path's blue, drawn by WebGL
     print(f"\nbrowser {exe}: console errors {len(errors)}, requests outside the page {len(outside)}; "
           f"3-D canvas {sizes['scene']}, time series {sizes['series']} ({sizes['series_traces']} curves), "
           f"corners {sizes['corners']}; not background: 3-D {scene_fill:.3f}, time series {series_fill:.3f}, "
           f"viewport {page_fill:.3f}; path pixels {path_pixels}, coloured pixels of the time series "
-          f"{coloured(series_rgb)}; corner b zoom {zoom}; marker {marker}")
+          f"{browser.coloured(series_rgb)}; corner b zoom {zoom}; marker {marker}")
     assert errors == [] and outside == []
     assert sizes["webgl"]
     for name in ("scene", "series", "corners"):
@@ -213,7 +159,7 @@ def test_page_renders_in_headless_chromium(full_page):
         assert w > 500 and h > 300, (name, sizes[name])
     assert sizes["series_traces"] >= 15
     assert scene_fill > 0.01 and series_fill > 0.02 and page_fill > 0.02  # a blank page: 0
-    assert coloured(series_rgb) > 10_000  # the curves themselves
+    assert browser.coloured(series_rgb) > 10_000  # the curves themselves
     assert path_pixels > 500  # not only axes: the path itself is on the canvas
     assert len(zoom["x"]) >= 7 and all(x == [1040, 1080] for x in zoom["x"])  # one linked time axis
     assert 1.8 < zoom["E"][1] < 2.2  # E's axis fits the corner (peak 1.84 m), not the whole run
