@@ -43,7 +43,10 @@ from .scenario import load_scenario
 _SOURCE_TREE_MANIFEST = Path(__file__).resolve().parent.parent / "generated" / "sensitivity_manifest.json"
 #: Kind index of each generated kernel in auvsim/_sensitivity.c.
 KIND_INDEX = {"sens_step": 0, "sens_control": 1}
-DEFAULT_CHUNK_STEPS = 2000
+#: Steps per call of the C loop. Longer than the rollout's (2000): the direction groups wait for each
+#: other at every chunk, and fewer chunks leave them less idle (benchmarks/tuning.py). The rows of the
+#: exogenous signal are the same whatever the chunking.
+DEFAULT_CHUNK_STEPS = 20000
 
 #: Parameters that the scenario ties together: D_j = B_j (Eq. 36-38, checked by
 #: ``Controller.check``).  Tuning ``B_j`` moves both; ``D_j`` is not a separate direction.
@@ -340,13 +343,25 @@ def run(scenario, params, cost_params, *, p=None, snapshot_steps=(), threads=1, 
         while s < len(snaps) and snaps[s] == 0:
             keep(s)
             s += 1
+        def chunk_at(step, s):
+            return int(min(chunk_steps, n_total - step, snaps[s] - step))
+
+        n = chunk_at(step, s) if step < n_total else 0
+        exo = rows.rows(step, n) if n else None
         while step < n_total and event is None:
-            n = int(min(chunk_steps, n_total - step, snaps[s] - step))
-            exo = rows.rows(step, n)
             if executor is None or len(groups) == 1:
                 outcomes = [advance(g, exo, step, n) for g in groups]
+                upcoming = None
             else:
-                outcomes = list(executor.map(lambda g: advance(g, exo, step, n), groups))
+                futures = [executor.submit(advance, g, exo, step, n) for g in groups]
+                # While the groups run (GIL released), the rows of the next chunk, if it is reached
+                # as planned, are prepared here; the rows of a step do not depend on the chunking.
+                s_next = s
+                while s_next < len(snaps) and snaps[s_next] <= step + n:
+                    s_next += 1
+                n_next = chunk_at(step + n, s_next) if step + n < n_total and s_next < len(snaps) else 0
+                upcoming = (step + n, n_next, rows.rows(step + n, n_next)) if n_next else None
+                outcomes = [f.result() for f in futures]
             if any(o != outcomes[0] for o in outcomes):
                 raise RuntimeError(f"direction groups disagree on the nominal run: {outcomes}")
             done, code = outcomes[0]
@@ -356,6 +371,9 @@ def run(scenario, params, cost_params, *, p=None, snapshot_steps=(), threads=1, 
             while s < len(snaps) and (snaps[s] <= step or event is not None):
                 keep(s)
                 s += 1
+            if step < n_total and event is None:
+                n = chunk_at(step, s)
+                exo = upcoming[2] if upcoming and upcoming[:2] == (step, n) else rows.rows(step, n)
     finally:
         if own_pool:
             executor.shutdown()

@@ -39,7 +39,7 @@ SETTINGS = {
     "objective": "corner_pnorm=1,input_energy=1,beyond_limits=0.01",
     "rounds": 3,                      # each configuration once per round, the order rotating
     "fd_relative_step": 1e-6,         # forward differences: theta_i (1 + step)
-    "casadi_steps": [250, 500, 1000, 2000],  # horizons of CasADi's in-process AD (fresh processes)
+    "casadi_steps": [2000, 20000, 160000],  # horizons of CasADi's in-process AD (fresh processes; 160000 = all)
     "casadi_memory_limit_gb": 4.0,    # what a process may take on this shared machine
 }
 TARGETS = {
@@ -95,9 +95,10 @@ def fd_gradient(sc, objective, names):
 
 CASADI_CHILD = r"""
 import json, resource, sys, time
+n, names, text, limit = int(sys.argv[1]), sys.argv[2].split(","), sys.argv[3], int(float(sys.argv[4]))
+resource.setrlimit(resource.RLIMIT_AS, (limit, limit))  # what a process may take on this shared machine
 import casadi as ca, numpy as np, auvsim
 from auvsim import exogenous, manifest, objectives, sensitivity
-n, names, text = int(sys.argv[1]), sys.argv[2].split(","), sys.argv[3]
 sc = auvsim.load_scenario("paper_remedied")
 sc = sc.updated({"integrator": {"t_final": n * sc.integrator.h}})
 cp = objectives.cost_parameters(objectives.parse(text), sc)
@@ -125,9 +126,14 @@ print(json.dumps({"steps": n, "build_s": built - started, "evaluate_s": done - b
 
 
 def casadi_ad(n):
-    """CasADi's own reverse AD of an n-step chain of the augmented step, in a fresh process."""
+    """CasADi's own AD of an n-step chain of the augmented step, in a fresh process whose address
+    space is limited to ``casadi_memory_limit_gb``; a horizon that does not fit is recorded as failed."""
+    limit = SETTINGS["casadi_memory_limit_gb"] * 2**30
     out = subprocess.run([sys.executable, "-c", CASADI_CHILD, str(n), ",".join(SETTINGS["params"]),
-                          SETTINGS["objective"]], capture_output=True, text=True, check=True)
+                          SETTINGS["objective"], str(limit)], capture_output=True, text=True)
+    if out.returncode != 0:
+        last = (out.stderr.strip().splitlines() or ["(no message)"])[-1]
+        return {"steps": n, "failed": f"exit status {out.returncode}: {last[:200]}"}
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
@@ -157,7 +163,8 @@ def measure():
     objective = objectives.parse(SETTINGS["objective"])
     names = SETTINGS["params"]
     auvsim.simulate(sc.updated({"integrator": {"t_final": 10.0}}), record_every=10**9)  # warm-up (imports, jet)
-    objectives.value_and_gradient(objective, sc.updated({"integrator": {"t_final": 10.0}}), names)
+    # (10 s hold no corner, so the warm-up gradient is of the tracking term)
+    objectives.value_and_gradient(objectives.parse("tracking"), sc.updated({"integrator": {"t_final": 10.0}}), names)
     configs = [
         ("plain", lambda: auvsim.simulate(sc, record_every=10**9, progress=False)),
         ("bare", lambda: bare_rollout(sc)),
@@ -190,23 +197,20 @@ def summary(R):
     med = lambda k: float(np.median([r[k] for r in R["rounds"]]))  # noqa: E731
     plain, g1, g2 = med("plain"), med("gradient_1_thread"), med("gradient_2_threads")
     exact, fd = np.array(R["gradient"]["exact"]), np.array(R["gradient"]["forward_differences"])
-    ad = R["casadi_ad"]
-    per_step = [a["build_s"] / a["steps"] + a["evaluate_s"] / a["steps"] for a in ad]
-    mem_per_step = (ad[-1]["max_rss_mb"] - ad[0]["max_rss_mb"]) / (ad[-1]["steps"] - ad[0]["steps"])
-    limit_mb = R["settings"]["casadi_memory_limit_gb"] * 1024
-    n_full = 160_000
+    ad = [a for a in R["casadi_ad"] if "failed" not in a]
+    longest = max(ad, key=lambda a: a["steps"]) if ad else None
     compile_sens = sum(v for k, v in R["compile_cpu_s"].items() if k.startswith("auvsim_sensitivity_"))
     return {
         "plain_s": plain, "bare_s": med("bare"), "gradient_1_thread_s": g1, "gradient_2_threads_s": g2,
         "value_1_direction_s": med("value_1_direction"), "plain_x11_s": med("plain_x11"),
+        "per_direction_ratio": (med("value_1_direction") - plain) / (5 * plain),
         "gradient_ratio": g1 / plain, "gradient_ratio_bare": g1 / med("bare"), "gradient_2_ratio": g2 / plain,
         "threads_speedup": g1 / g2, "fd_ratio": med("plain_x11") / g1,
         "fd_relative_difference": float(np.max(np.abs(fd - exact)) / np.max(np.abs(exact))),
         "fd_wall_s": R["gradient"]["fd_wall_s"],
-        "casadi_seconds_per_step": per_step[-1], "casadi_memory_mb_per_step": mem_per_step,
-        "casadi_longest_steps_in_memory": int((limit_mb - ad[0]["max_rss_mb"]) / mem_per_step + ad[0]["steps"]),
-        "casadi_full_horizon_s": per_step[-1] * n_full, "casadi_full_horizon_gb": (ad[0]["max_rss_mb"]
-                                                                                   + mem_per_step * n_full) / 1024,
+        "casadi_longest_steps": longest["steps"] if longest else 0,
+        "casadi_longest_s": longest["build_s"] + longest["evaluate_s"] if longest else float("nan"),
+        "casadi_longest_rss_mb": longest["max_rss_mb"] if longest else float("nan"),
         "compile_sensitivity_cpu_s": compile_sens, "compile_core_cpu_s": R["compile_cpu_s"]["auvsim_generated.c"],
     }
 
@@ -228,29 +232,39 @@ def render(R):
              f"{S['gradient_ratio']:.2f} |",
              f"| the same, directions on 2 threads (2 groups of 5) | {S['gradient_2_threads_s']:.3f} | "
              f"{S['gradient_2_ratio']:.2f} |",
-             f"| the objective alone (one direction) | {S['value_1_direction_s']:.3f} | "
-             f"{S['value_1_direction_s'] / S['plain_s']:.2f} |",
+             f"| objective and gradient for 1 parameter (one pass of the 5-direction kernel) | "
+             f"{S['value_1_direction_s']:.3f} | {S['value_1_direction_s'] / S['plain_s']:.2f} |",
              f"| 11 plain runs (the cost of forward differences) | {S['plain_x11_s']:.3f} | "
              f"{S['plain_x11_s'] / S['plain_s']:.2f} |", "",
-             f"Against the bare rollout the gradient costs {S['gradient_ratio_bare']:.1f}x. Forward differences "
+             f"Against the bare rollout the gradient costs {S['gradient_ratio_bare']:.1f}x. One pass of the kernel "
+             "(the nominal step and its 5 directions, computed whether seeded or not) costs "
+             f"{S['value_1_direction_s'] / S['plain_s']:.1f} plain runs, about {S['per_direction_ratio']:.2f} per "
+             f"direction beyond the nominal: forward mode needs about 2 + 10 x {S['per_direction_ratio']:.2f} = "
+             f"{2 + 10 * S['per_direction_ratio']:.1f} plain runs for 10 parameters in 2 passes, whatever the loop "
+             "does. A cost independent of the number of parameters needs reverse mode (a discrete adjoint over the "
+             "stored trajectory), which auvsim does not have.", "",
+             "Forward differences "
              f"(step {st['fd_relative_step']:g} relative, 11 runs of the objective, {S['fd_wall_s']:.1f} s) "
              "differ from "
              f"the exact gradient by {S['fd_relative_difference']:.2g} of its largest component on this run (the "
              "projection of the estimates and the input limits switch along it: docs/tuning.md §2).", "",
-             "CasADi's own reverse AD of the chain of augmented steps, built and evaluated in-process (MX graph of "
-             "n calls of the step, `ca.jacobian`), fresh process per horizon:", "",
+             "CasADi's own AD of the chain of augmented steps, built and evaluated in-process (an MX graph of "
+             "n calls of the step, `ca.jacobian`), in a fresh process per horizon limited to "
+             f"{st['casadi_memory_limit_gb']:g} GB of address space:", "",
              "| steps | build [s] | evaluate [s] | peak RSS [MB] | max difference to ours (relative) |",
              "|---|---|---|---|---|"]
     for a in R["casadi_ad"]:
-        lines.append(f"| {a['steps']} | {a['build_s']:.2f} | {a['evaluate_s']:.2f} | {a['max_rss_mb']:.0f} | "
-                     f"{a['relative_difference_to_ours']:.1e} |")
-    lines += ["", f"Memory grows by {S['casadi_memory_mb_per_step'] * 1024:.0f} kB per step: within "
-              f"{st['casadi_memory_limit_gb']:g} GB it holds about {S['casadi_longest_steps_in_memory']:,} steps "
-              f"({S['casadi_longest_steps_in_memory'] * 0.01:.0f} s of the run); the whole 160 000-step horizon would "
-              f"need about {S['casadi_full_horizon_gb']:.0f} GB and, at "
-              f"{1e3 * S['casadi_seconds_per_step']:.2f} ms per "
-              f"step, {S['casadi_full_horizon_s'] / 60:.0f} minutes, against {S['gradient_1_thread_s']:.1f} s for the "
-              "compiled forward sensitivities.", "",
+        if "failed" in a:
+            lines.append(f"| {a['steps']} | failed: {a['failed']} | | | |")
+        else:
+            lines.append(f"| {a['steps']} | {a['build_s']:.2f} | {a['evaluate_s']:.2f} | {a['max_rss_mb']:.0f} | "
+                         f"{a['relative_difference_to_ours']:.1e} |")
+    if S["casadi_longest_steps"]:
+        lines += ["", f"The longest horizon that ran, {S['casadi_longest_steps']:,} steps, took "
+                  f"{S['casadi_longest_s']:.1f} s (build and evaluate) and {S['casadi_longest_rss_mb']:.0f} MB, "
+                  f"against {S['gradient_1_thread_s']:.2f} s for the compiled forward sensitivities of the whole "
+                  "160 000-step run on one thread.", ""]
+    lines += [
               f"Compile time (CPU seconds, `cc -O2`, one file at a time): the sensitivity kernels "
               + ", ".join(f"`{k}` {v:.1f} s" for k, v in R["compile_cpu_s"].items() if k.startswith("auvsim_sens"))
               + f" (total {S['compile_sensitivity_cpu_s']:.1f} s), against {S['compile_core_cpu_s']:.1f} s for "

@@ -120,6 +120,25 @@ def test_threads_and_groups_give_the_same_numbers(short):
     assert alone.gradient[0] == one.gradient[7]
 
 
+@pytest.mark.parametrize("chunk_steps", [7, 1000, 20000])
+def test_chunking_and_the_prepared_rows_change_nothing(short, paper_exact, chunk_steps):
+    """Chunks of any length, on 2 threads (where the next chunk's rows are prepared while the groups
+    run) and on 1, give the numbers of the default chunking, at the snapshots and at an event."""
+    cp = objectives.cost_parameters(OBJECTIVE, short)
+    snaps = objectives.snapshot_steps(OBJECTIVE, short)
+    ref = sensitivity.run(short, PARAMS, cp, snapshot_steps=snaps, threads=1)
+    for threads in (1, 2):
+        got = sensitivity.run(short, PARAMS, cp, snapshot_steps=snaps, threads=threads, chunk_steps=chunk_steps)
+        np.testing.assert_array_equal(got.dcosts, ref.dcosts)
+        np.testing.assert_array_equal(got.costs, ref.costs)
+    sc = paper_exact.updated({"integrator": {"t_final": 2.0}})
+    cp = objectives.cost_parameters(objectives.parse("det_margin"), sc)
+    ref = sensitivity.run(sc, PARAMS, cp, threads=1)
+    got = sensitivity.run(sc, PARAMS, cp, threads=2, chunk_steps=chunk_steps)
+    assert got.event == ref.event == "decoupling_singularity" and got.steps_done == ref.steps_done
+    np.testing.assert_array_equal(got.S_final, ref.S_final)
+
+
 def test_sampled_hold_compiled_against_in_process_and_differences(short):
     sc = short.updated({"integrator": {"t_final": 2.0, "sample_period": 0.05}})
     cp = objectives.cost_parameters(OBJECTIVE, sc)
