@@ -12,8 +12,9 @@ cc = meson.get_compiler('c')
 generated_warnings = cc.get_supported_arguments(['-Wno-unused-parameter', '-Wno-unused-variable',
                                                  '-Wno-unused-function', '-Wno-maybe-uninitialized'])
 
+# One C file per variant family (derivation/codegen.py FAMILY_SOURCES).
 py.extension_module('_core',
-  ['auvsim/_core.c', 'generated/auvsim_generated.c'],
+  ['auvsim/_core.c', 'generated/auvsim_generated.c', 'generated/auvsim_remus100.c'],
   include_directories : include_directories('generated'),
   c_args : hidden + generated_warnings,
   dependencies : py.dependency(),

@@ -15,7 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "auvsim_generated.h"
+#include "auvsim_families.h"
 #include "auvsim_registry.h"
 
 typedef int (*kernel_fn)(const casadi_real **, casadi_real **, casadi_int *, casadi_real *, int);

@@ -33,13 +33,14 @@ from .events import EV_DET, EV_DIVERGED, EV_NONE, EV_NONFINITE, EV_THETA
 THETA_DOMAIN = math.pi / 2
 
 
-def loop_settings(theta_limit, det_threshold, det_sign_change, hold_every):
-    """The ``checks`` and ``sampling`` tuples of a rollout, with positions from the manifest."""
-    checks = (manifest.STATE.index("theta"), float(theta_limit), THETA_DOMAIN,
-              manifest.STEP_AUX.index("decoupling_det"), float(det_threshold), bool(det_sign_change))
-    tau = manifest.HOLD.slice("tau")
-    sampling = (int(hold_every), manifest.HOLD.index("hold"), tau.start,
-                manifest.CONTROL.slice("tau_hold").start, tau.stop - tau.start)
+def loop_settings(theta_limit, det_threshold, det_sign_change, hold_every, layouts=manifest.PAPER):
+    """The ``checks`` and ``sampling`` tuples of a rollout, with positions from the manifest's layouts of
+    the variant's family (``layouts``: :class:`~auvsim.manifest.FamilyLayouts`)."""
+    checks = (layouts.state.index("theta"), float(theta_limit), THETA_DOMAIN,
+              layouts.step_aux.index("decoupling_det"), float(det_threshold), bool(det_sign_change))
+    tau = layouts.hold.slice("tau")
+    sampling = (int(hold_every), layouts.hold.index("hold"), tau.start,
+                layouts.control.slice("tau_hold").start, tau.stop - tau.start)
     return checks, sampling
 
 
@@ -104,7 +105,7 @@ class CasadiBackend:
     def rollout(self, variant, x, exo, p, hold, det_prev, n_steps, h, step0, record_every, rec_x, rec_y,
                 checks, sampling, sensors, monitor):
         _, step, control, outputs, _, _ = _casadi_functions(variant)
-        exo = np.asarray(exo).reshape(-1, len(manifest.EXO))
+        exo = np.asarray(exo).reshape(-1, step.numel_in(1))
         theta_index, theta_limit, theta_domain, det_index, det_threshold, det_sign_change = checks
         hold_every, flag, tau_start, applied_start, ntau = sampling
         n_rec, capacity, segment = 0, min(len(rec_x), len(rec_y)), 0

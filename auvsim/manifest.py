@@ -6,6 +6,11 @@ allowed option value: the vector layouts (names and named slices), the
 allowed values of the law options and the generated variants all come from
 it.
 
+Each variant belongs to a family (``LawOptions.plant``: "paper", "remus100"),
+and each family has its own layouts (:func:`family_layouts`,
+:func:`variant_layouts`); the module-level ``STATE``, ``OUTPUT``, ... are
+those of the paper's family.
+
 Working from a clone: the source folder ``auvsim/`` has no ``_generated/``
 (it is made by ``pip install``).  There the manifest is read from the
 repository's ``generated/manifest.json`` instead, and the runtime falls back
@@ -16,6 +21,7 @@ extension is absent.
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
@@ -59,6 +65,46 @@ def _layouts():
     return {name: VectorLayout.from_manifest(entry) for name, entry in load()["layouts"].items()}
 
 
+@dataclass(frozen=True)
+class FamilyLayouts:
+    """The vector layouts of one variant family (attributes as the manifest names them)."""
+
+    family: str
+    state: VectorLayout
+    exo: VectorLayout
+    jet: VectorLayout
+    param: VectorLayout
+    hold: VectorLayout
+    step_aux: VectorLayout
+    control: VectorLayout
+    output: VectorLayout
+
+
+def families():
+    """Names of the variant families (the paper's first)."""
+    return tuple(load()["families"])
+
+
+@lru_cache(maxsize=None)
+def family_layouts(family):
+    """The :class:`FamilyLayouts` of a family ("paper", "remus100")."""
+    entries = load()["families"]
+    if family not in entries:
+        raise KeyError(f"no variant family {family!r}; families: {', '.join(entries)}")
+    return FamilyLayouts(family, **{name: VectorLayout.from_manifest(entry)
+                                    for name, entry in entries[family]["layouts"].items()})
+
+
+def family_of(variant):
+    """The family of a generated variant."""
+    return load()["variants"][variant]["family"]
+
+
+def variant_layouts(variant):
+    """The :class:`FamilyLayouts` of a generated variant's family."""
+    return family_layouts(family_of(variant))
+
+
 def law_option_values():
     """Allowed values of every structural law option (the first is the default)."""
     return {name: tuple(values) for name, values in load()["law_options"].items()}
@@ -75,6 +121,8 @@ def variant_index(name):
     return names.index(name)
 
 
+#: The paper family's layouts.
+PAPER = family_layouts("paper")
 STATE = layout("state")
 EXO = layout("exo")
 JET = layout("jet")

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from . import formatting, manifest, monitor, results
+from . import formatting, monitor, results
 
 
 def corner_windows(corners, t_end):
@@ -32,8 +32,15 @@ def compute(ds, scenario):
       first corner on) and of the regulated outputs (S, or (B/A) e);
     - ``theta_max_deg``, ``decoupling_det_min`` and ``_max``;
     - ``environment``: the time-averaged current speed and the RMS of the
-      measurement error of every plant state (what the controller sees
-      minus the truth; zero without sensors);
+      measurement error of every measured plant state (what the controller
+      sees minus the truth; zero without sensors; none on the REMUS 100,
+      whose controller sees the true state);
+    - ``actuators`` (the REMUS 100 only, docs/remus100_study.md): the peak
+      roll angle, the slowest and fastest speed through the water, and for
+      the shaft speed, the stern planes and the rudder the peak the
+      allocation asks for, the peak the actuator reaches, its limit and the
+      time the allocation asks beyond the limit (in "forces" mode: what the
+      fins and propeller would need);
     - ``event``: what ended the run early, or null.
     """
     mon = monitor.Monitor.from_dataset(ds)
@@ -88,12 +95,34 @@ def compute(ds, scenario):
         }
         for axis in "uqr"
     }
-    states = manifest.STATE.group_names("plant")
+    measured = [c[len("meas_err_"):] for c in mon.aux.names if c.startswith("meas_err_")]
     count = float(np.sum(mon.counts))
     out["environment"] = {
         "current_speed_mean": mon.total("current_speed") / count if count else math.nan,
-        "measurement_error_rms": {n: _or_nan(mon.rms(f"meas_err_{n}")) for n in states},
+        "measurement_error_rms": {n: _or_nan(mon.rms(f"meas_err_{n}")) for n in measured},
     }
+    if mon.has("phi"):
+        out["actuators"] = actuator_metrics(mon, scenario, h)
+    return out
+
+
+#: The REMUS 100's actuators: name, unit, and the factor from the internal unit (rpm, rad).
+ACTUATORS = (("n", "rpm", 1.0), ("delta_s", "deg", 180.0 / math.pi), ("delta_r", "deg", 180.0 / math.pi))
+
+
+def actuator_metrics(mon, scenario, h):
+    """Roll, speed and the actuators of a REMUS 100 run (docs/remus100_study.md), from the monitor."""
+    params = dict(zip(scenario.layouts.param.names, scenario.param_vector()))
+    out = {"roll_max_deg": float(np.degrees(_or_nan(mon.peak("phi")))),
+           "speed_min": _or_nan(mon.minimum("U_r")), "speed_max": _or_nan(mon.maximum("U_r"))}
+    for name, unit, scale in ACTUATORS:
+        out[name] = {
+            "units": unit,
+            "peak_allocated": _or_nan(mon.peak(f"{name}_alloc")) * scale,
+            "peak_output": _or_nan(mon.peak(f"{name}_out")) * scale,
+            "limit": params[f"{name}_max"] * scale,
+            "time_saturated_s": mon.total(f"saturated_{name}") * h,
+        }
     return out
 
 
@@ -124,6 +153,13 @@ METRIC_INFO = {
        for what, label in (("peak", "peak |.|"), ("peak_at_corners", "peak |.| from the first corner on"),
                            ("peak_regulated", "peak |regulated output| (S, or (B/A) e for linear regulation)"))},
     "current_speed_mean": ("m/s", "time-averaged current speed"),
+    "roll_max_deg": ("deg", "largest |phi| (REMUS 100; NaN for the paper's vehicle)"),
+    "speed_min": ("m/s", "slowest speed through the water (REMUS 100)"),
+    **{f"{a}_{what}": (unit, f"{label} of {a} (REMUS 100)")
+       for a, unit, _ in ACTUATORS
+       for what, label in (("peak_allocated", "peak |allocation| (what the demand needs)"),
+                           ("peak_output", "peak |actuator output|"),
+                           ("time_saturated_s", "time the allocation asked beyond the limit"))},
     **{f"measurement_error_rms_{n}": (unit, f"RMS of the measurement error of {n} (zero without sensors)")
        for n, unit in (("x", "m"), ("y", "m"), ("z", "m"), ("theta", "rad"), ("psi", "rad"), ("u", "m/s"),
                        ("v", "m/s"), ("w", "m/s"), ("q", "rad/s"), ("r", "rad/s"))},
@@ -153,6 +189,12 @@ def flatten(m):
         for what in ("peak", "peak_at_corners", "peak_regulated"):
             flat[f"{name}_{what}"] = nan if entry[what] is None else entry[what]
     flat["current_speed_mean"] = m["environment"]["current_speed_mean"]
+    if "actuators" in m:
+        a = m["actuators"]
+        flat["roll_max_deg"], flat["speed_min"] = a["roll_max_deg"], a["speed_min"]
+        for name, _, _ in ACTUATORS:
+            for what in ("peak_allocated", "peak_output", "time_saturated_s"):
+                flat[f"{name}_{what}"] = a[name][what]
     for name, value in m["environment"]["measurement_error_rms"].items():
         flat[f"measurement_error_rms_{name}"] = value
     return flat

@@ -49,7 +49,8 @@ class Monitor:
         times = [t0 + TRANSIENT_S] + [t for _, t in sc.trajectory.corners]
         boundaries = {0} | {first_step_at(sc, t) for t in times if t > t0}
         self.starts = np.array(sorted(boundaries), dtype=float)
-        self.stats = np.zeros((len(self.starts), len(manifest.STEP_AUX), len(STATISTICS)))
+        self.aux = sc.layouts.step_aux
+        self.stats = np.zeros((len(self.starts), len(self.aux), len(STATISTICS)))
         self.counts = np.zeros(len(self.starts))
         self.h, self.t0 = h, t0
 
@@ -80,7 +81,11 @@ class Monitor:
         return (times >= t_start - 1e-9 * self.h) & (upper <= t_stop + 1e-9 * self.h) & (self.counts > 0)
 
     def _channel(self, name):
-        return manifest.STEP_AUX.index(name)
+        return self.aux.index(name)
+
+    def has(self, name):
+        """True when the run's auxiliary output has the channel ``name``."""
+        return name in self.aux.names
 
     def maximum(self, name, **window):
         s = self._select(**window)
@@ -116,7 +121,7 @@ class Monitor:
                                "auxiliary output, per segment of the horizon (auvsim.monitor)"}),
             "monitor_count": (("segment",), self.counts, {"units": "1", "long_name": "states per segment"}),
             "segment_start_step": (("segment",), self.starts, {"units": "1", "long_name": "first step of the segment"}),
-        }, {"channel": np.array(manifest.STEP_AUX.names, dtype=object),
+        }, {"channel": np.array(self.aux.names, dtype=object),
             "statistic": np.array(STATISTICS, dtype=object)}
 
     @classmethod
@@ -130,6 +135,7 @@ class Monitor:
         m.starts = ds["segment_start_step"].values
         m.h, m.t0 = float(ds.attrs["h"]), float(ds.attrs["t_start"])
         names = tuple(str(c) for c in ds["channel"].values)
-        if names != manifest.STEP_AUX.names:
-            raise ValueError(f"the result's monitor channels {names} are not this version's {manifest.STEP_AUX.names}")
+        m.aux = manifest.family_layouts(ds.attrs.get("family", "paper")).step_aux
+        if names != m.aux.names:
+            raise ValueError(f"the result's monitor channels {names} are not this version's {m.aux.names}")
         return m

@@ -91,6 +91,20 @@ VARIABLES = {
     **{f"meas_{n}": (unit, f"{n} as the controller sees it (measured when [sensors] is on)")
        for n, unit in (("x", "m"), ("y", "m"), ("z", "m"), ("theta", "rad"), ("psi", "rad"), ("u", "m/s"),
                        ("v", "m/s"), ("w", "m/s"), ("q", "rad/s"), ("r", "rad/s"))},
+    # the REMUS 100 family (docs/remus100.md)
+    "phi": ("rad", "roll angle (REMUS 100; not controlled)"),
+    "p": ("rad/s", "roll rate (REMUS 100)"),
+    **{f"{a}_{what}": (unit, f"{label} {desc}")
+       for a, unit, desc in (("n", "rpm", "shaft speed"), ("delta_s", "rad", "stern-plane angle (> 0: nose down)"),
+                             ("delta_r", "rad", "rudder angle (> 0: bow to starboard)"))
+       for what, label in (("act", "actuator output (state):"),
+                           ("alloc", "what the allocation asks for (the demand inverted at the current speed, "
+                                     "unlimited):"),
+                           ("cmd", "command within the magnitude limit (what the actuator is driven to):"))},
+    **{f"{f}_act": (unit, f"{label} the actuators produce on the plant (fins mode; the ideal forces otherwise)")
+       for f, unit, label in (("X", "N", "surge force"), ("Y", "N", "sway force"), ("Z", "N", "heave force"),
+                              ("K", "N m", "roll moment"), ("M", "N m", "pitch moment"), ("N", "N m", "yaw moment"))},
+    "U_r": ("m/s", "speed through the water"),
     "x_d": ("m", "reference north position"),
     "y_d": ("m", "reference east position"),
     "z_d": ("m", "reference depth"),

@@ -26,6 +26,8 @@ from typing import ClassVar
 
 import numpy as np
 
+from derivation import remus100_parameters
+
 from . import checks, manifest, references
 from .checks import NONNEGATIVE, POSITIVE, Where, number, setting, vector
 from .exceptions import ScenarioError
@@ -96,6 +98,73 @@ class Vehicle:
     m: float = _mass(185.0, "rigid-body mass (Section 5): the inertia of the water's acceleration in a current")
 
 
+# --- the plant: the paper's vehicle or the REMUS 100 (docs/remus100.md) -------------------------------
+_REMUS_ACTUATORS = remus100_parameters.actuator_values()
+_REMUS_PARAMS = remus100_parameters.values()
+
+
+def _remus100_parameters(value, where):
+    """[plant.parameters]: REMUS 100 parameters that differ from derivation/remus100_parameters.py."""
+    if not isinstance(value, dict):
+        where.fail(f"expected a table of REMUS 100 parameters, got {value!r}")
+    out = {}
+    for key, v in value.items():
+        if key not in _REMUS_PARAMS:
+            where.at(key).fail("is not a REMUS 100 parameter", ", ".join(_REMUS_PARAMS))
+        out[key] = number()(v, where.at(key))
+    return out
+
+
+_remus100_parameters.describe = lambda: "a table of REMUS 100 parameters (derivation/remus100_parameters.py)"
+
+
+def _remus_setting(names, unit, doc, degrees=False, allow_inf=False):
+    """A [plant] actuator setting: default from derivation/remus100_parameters.py ACTUATORS."""
+    values = tuple(_REMUS_ACTUATORS[n] for n in names)
+    check = number(allow_inf=allow_inf, **POSITIVE) if len(names) == 1 else vector(len(names), allow_inf=allow_inf,
+                                                                                   **POSITIVE)
+    source = "; ".join(f"{n}: {remus100_parameters.ACTUATORS[n][2]}" for n in names)
+    return setting(values[0] if len(names) == 1 else values, check, unit, f"{doc} ({source})", params=names,
+                   to_vector=np.deg2rad if degrees else None)
+
+
+@dataclass(frozen=True)
+class Plant:
+    """[plant]: the vehicle the law drives: the paper's ([vehicle]) or the REMUS 100 (docs/remus100.md).
+
+    For ``model = "remus100"`` the controller's model is the paper's 5-DOF model derived from the
+    six-DOF one at ``model_speed`` (docs/remus100.md §6), changed by [controller.model]; the actuator
+    keys are used by ``inputs = "fins"`` (docs/remus100.md §5.3).
+    """
+
+    SECTION: ClassVar[str] = "plant"
+    model: str = setting(_LAW["plant"][0], checks.choice(_LAW["plant"]), "",
+                         "paper: the 5-DOF vehicle of Eq. (3)-(4), [vehicle] | remus100: the REMUS 100 six-DOF plant")
+    inputs: str = setting(_LAW["inputs"][0], checks.choice(_LAW["inputs"]), "",
+                          "forces: ideal generalised forces | fins: propeller, stern planes and rudder (remus100)")
+    model_speed: float = setting(1.0, number(**POSITIVE), "m/s",
+                                 "forward speed U0 of the 5-DOF model derived for the controller (remus100)")
+    parameters: dict = setting(None, checks.optional(_remus100_parameters), "",
+                               "REMUS 100 parameters that differ from derivation/remus100_parameters.py")
+    shaft_speed_max: float = _remus_setting(("n_max",), "rpm", "propeller: largest |n|")
+    fin_angle_max_deg: tuple = _remus_setting(("delta_s_max", "delta_r_max"), "deg",
+                                              "stern planes, rudder: largest |delta|", degrees=True)
+    shaft_rate_max: float = _remus_setting(("n_rate_max",), "rpm/s", "propeller: largest |n'|", allow_inf=True)
+    fin_rate_max_deg: tuple = _remus_setting(("delta_s_rate_max", "delta_r_rate_max"), "deg/s",
+                                             "stern planes, rudder: largest |delta'|", degrees=True, allow_inf=True)
+    shaft_time_constant: float = _remus_setting(("T_n",), "s", "propeller: first-order lag")
+    fin_time_constant: tuple = _remus_setting(("T_delta_s", "T_delta_r"), "s", "stern planes, rudder: first-order lag")
+
+    def check(self, where):
+        if self.model == "paper" and self.inputs != "forces":
+            where.at("inputs").fail(f"is {self.inputs!r}, but the paper's vehicle has generalised forces only",
+                                    "forces (or model = \"remus100\")")
+
+    def remus100_values(self):
+        """The REMUS 100 run-time parameters (name -> float): the documented values with ``parameters``."""
+        return {**_REMUS_PARAMS, **(self.parameters or {})}
+
+
 def _vehicle_overrides(value, where):
     """[controller.model]: some [vehicle] keys, for the controller's internal model only."""
     if not isinstance(value, dict):
@@ -153,7 +222,7 @@ class Controller:
         A finite ``virtual_velocity_max`` needs the structural limit; with inf
         either variant computes the same law (the limit is then the identity).
         """
-        derived = ("virtual_velocity_limit", "environment")
+        derived = ("virtual_velocity_limit", "environment", "plant", "inputs")
         options = {name: getattr(self, name) for name in _LAW if name not in derived}
         options["virtual_velocity_limit"] = "smooth" if math.isfinite(self.virtual_velocity_max) else "none"
         return options
@@ -475,6 +544,12 @@ class Initial:
                             states=("xf_q", "xf_q_dot", "xf_r", "xf_r_dot"))
     actuator: tuple = setting((0.0,) * 3, vector(3), "N, N m, N m", "actuator outputs (when [actuators] is on)",
                               states=("tau_act_u", "tau_act_q", "tau_act_r"))
+    roll: tuple = setting((0.0, 0.0), vector(2), "deg, deg/s", "roll angle phi and rate p (the REMUS 100)",
+                          states=("phi", "p"), to_vector=np.deg2rad)
+    remus100_actuators: tuple = setting((0.0, 0.0, 0.0), vector(3), "rpm, deg, deg",
+                                        "shaft speed, stern planes, rudder (the REMUS 100's actuator states)",
+                                        states=("n_act", "delta_s_act", "delta_r_act"),
+                                        to_vector=lambda v: np.r_[v[0], np.deg2rad(v[1:])])
 
     def check(self, where):
         theta0 = self.attitude_deg[0]
@@ -584,7 +659,7 @@ class Output:
 
 
 #: Every section class in file order; the [reference] section is parsed by type.
-SECTIONS = (ScenarioInfo, Vehicle, Controller, ReferenceSettings, Initial, Disturbance, CurrentSettings, Sensors,
+SECTIONS = (ScenarioInfo, Plant, Vehicle, Controller, ReferenceSettings, Initial, Disturbance, CurrentSettings, Sensors,
             Actuators, Limits, Integrator, Events, Output)
 SECTION_NAMES = tuple(cls.SECTION for cls in SECTIONS)
 
@@ -595,7 +670,7 @@ class Scenario:
 
     Attributes
     ----------
-    scenario, vehicle, controller, reference, initial, disturbance, limits, integrator, events, output
+    scenario, plant, vehicle, controller, reference, initial, disturbance, limits, integrator, events, output
         The sections (``sc.controller.k``, ``sc.reference.type``, ...).
     source : str
         The file (or "<dict>") it came from.
@@ -606,6 +681,7 @@ class Scenario:
     """
 
     scenario: ScenarioInfo
+    plant: Plant
     vehicle: Vehicle
     controller: Controller
     reference: ReferenceSettings
@@ -634,14 +710,23 @@ class Scenario:
     @property
     def law_options(self):
         """The structural options of the generated loop (``derivation.controller.LawOptions`` fields):
-        the controller's, and "ocean" where the scenario has a current, sensors or actuators."""
+        the controller's, the plant and its inputs ([plant]), and "ocean" where the paper's vehicle has a
+        current, sensors or actuators (the REMUS 100 takes the current always: "still")."""
         ocean = self.current.type != "none" or self.sensors.enabled or self.actuators.enabled
-        return dict(self.controller.law_options(), environment="ocean" if ocean else "still")
+        if self.plant.model == "remus100":
+            ocean = self.sensors.enabled or self.actuators.enabled
+        return dict(self.controller.law_options(), environment="ocean" if ocean else "still", plant=self.plant.model,
+                    inputs=self.plant.inputs)
 
     @property
     def variant(self):
         """Name of the generated variant this scenario runs."""
         return variant_for(self.law_options)
+
+    @property
+    def layouts(self):
+        """The vector layouts of the variant's family (:class:`auvsim.manifest.FamilyLayouts`)."""
+        return manifest.family_layouts(self.plant.model)
 
     def departures(self):
         """How this scenario departs from the paper's own law and setting (docs/default_scenario.md §3).
@@ -667,6 +752,9 @@ class Scenario:
         law = (f"Eq. {23 if o['virtual_rates'] == 'eq23' else 47}, {o['cross_terms']} cross terms, "
                f"{o['regulator']} regulator")
         departures = self.departures()
+        if o["plant"] == "remus100":
+            law += (f"; on the REMUS 100 six-DOF plant with {'its fins and propeller' if o['inputs'] == 'fins' else 'ideal forces'}"
+                    f", the controller's model derived at {self.plant.model_speed:g} m/s (docs/remus100.md)")
         if o["environment"] == "ocean":
             water = [w for w, on in (("current", self.current.type != "none"), ("sensors", self.sensors.enabled),
                                      ("actuators", self.actuators.enabled)) if on]
@@ -678,20 +766,34 @@ class Scenario:
 
     @property
     def model_vehicle(self):
-        """The controller's model of the vehicle: [vehicle] with [controller.model] applied."""
+        """The controller's model of the vehicle, with [controller.model] applied: [vehicle] (the paper's
+        plant), or the paper's 5-DOF parameters derived from the REMUS 100 at [plant] model_speed
+        (``derivation.remus100.paper_model_parameters``, docs/remus100.md §6)."""
+        if self.plant.model == "remus100":
+            return {**self._remus100_model, **(self.controller.model or {})}
         return {**dataclasses.asdict(self.vehicle), **(self.controller.model or {})}
 
+    @functools.cached_property
+    def _remus100_model(self):
+        from derivation import remus100  # noqa: PLC0415  (CasADi is imported only for a REMUS 100 scenario)
+
+        return remus100.paper_model_parameters(self.plant.remus100_values(), self.plant.model_speed)
+
     def param_vector(self):
-        """The parameter vector in the order of the manifest's parameter layout."""
-        values = {f"plant_{k}": v for k, v in dataclasses.asdict(self.vehicle).items()}
+        """The parameter vector in the order of the manifest's parameter layout of the variant's family."""
+        if self.plant.model == "remus100":
+            values = {f"plant_{k}": v for k, v in self.plant.remus100_values().items()}
+            values.update(checks.entries(self.plant, "params"))
+        else:
+            values = {f"plant_{k}": v for k, v in dataclasses.asdict(self.vehicle).items()}
         values.update({f"model_{k}": v for k, v in self.model_vehicle.items()})
         for section in (self.controller, self.limits, self.actuators):
             values.update(checks.entries(section, "params"))
-        return _in_layout_order(values, manifest.PARAM, "parameter")
+        return _in_layout_order(values, self.layouts.param, "parameter")
 
     def initial_state(self):
-        """The initial state in the order of the manifest's state layout."""
-        return _in_layout_order(checks.entries(self.initial, "states"), manifest.STATE, "state")
+        """The initial state in the order of the manifest's state layout of the variant's family."""
+        return _in_layout_order(checks.entries(self.initial, "states"), self.layouts.state, "state")
 
     def exo(self, t):
         """The exogenous signal at times ``t``: (len(t), len(EXO)).
@@ -824,11 +926,29 @@ def from_dict(raw, source="<dict>", folder=None):
         else:
             sections[cls.SECTION] = checks.parse_section(cls, given, where)
     sections["sensors"].check(top.at("sensors"), h=sections["integrator"].h)
+    _check_plant(sections, raw, top)
     sc = Scenario(**sections, source=source, raw=copy.deepcopy(raw))
     if sc.variant is None:
         generated = "; ".join(f"{n} ({_describe(v['options'])})" for n, v in manifest.load()["variants"].items())
         top.at("controller").fail(f"no generated variant has {_describe(sc.law_options)}", generated)
     return dataclasses.replace(sc, trajectory=_build_trajectory(sc, top.at("reference")))
+
+
+def _check_plant(sections, raw, top):
+    """What the REMUS 100 plant does not have: the paper's [vehicle], sensors, the first-order force actuators."""
+    if sections["plant"].model != "remus100":
+        if sections["plant"].parameters:
+            top.at("plant.parameters").fail("are REMUS 100 parameters, but model is \"paper\"", "model = \"remus100\"")
+        return
+    if raw.get("vehicle"):
+        top.at("vehicle").fail("is the paper's 5-DOF vehicle; the remus100 plant takes [plant.parameters] and the "
+                               "controller's model from [plant] model_speed and [controller.model]",
+                               "no [vehicle] with model = \"remus100\"")
+    for name in ("sensors", "actuators"):
+        if sections[name].enabled:
+            top.at(f"{name}.enabled").fail(
+                "is true, but the remus100 family has no sensors or first-order force actuators (its actuators are "
+                "[plant] inputs = \"fins\")", "false with model = \"remus100\"")
 
 
 def defaults():

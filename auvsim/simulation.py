@@ -41,8 +41,9 @@ DEFAULT_CHUNK_STEPS = 2000
 
 class RecordTooLarge(AuvsimError):
     """The record of a run would exceed the memory limit (``output.max_record_mb``)."""
-#: Columns of the exogenous rows that hold p_d (recorded as x_d, y_d, z_d).
-_REFERENCE_COLUMNS = manifest.EXO.indices(manifest.JET.group_names("p_d0"))
+def _reference_columns(layouts):
+    """Columns of the exogenous rows that hold p_d (recorded as x_d, y_d, z_d)."""
+    return layouts.exo.indices(layouts.jet.group_names("p_d0"))
 
 
 def _version():
@@ -59,9 +60,9 @@ class Recorder:
     untouched pages cost no memory.
     """
 
-    def __init__(self, n_rows):
-        self.x = np.empty((n_rows, len(manifest.STATE)))
-        self.y = np.empty((n_rows, len(manifest.OUTPUT)))
+    def __init__(self, n_rows, layouts=manifest.PAPER):
+        self.x = np.empty((n_rows, len(layouts.state)))
+        self.y = np.empty((n_rows, len(layouts.output)))
         self.index = np.empty(n_rows, dtype=np.int64)
         self.reference = np.empty((n_rows, 3))  # p_d at the recorded times, from the exo rows
         self.n = 0
@@ -107,16 +108,16 @@ class _DeferredInterrupt:
         return False
 
 
-#: Bytes per recorded row: the state, the outputs, the reference position and the step index.
-def row_bytes():
-    return 8 * (len(manifest.STATE) + len(manifest.OUTPUT) + 3 + 1)
+def row_bytes(layouts=manifest.PAPER):
+    """Bytes per recorded row: the state, the outputs, the reference position and the step index."""
+    return 8 * (len(layouts.state) + len(layouts.output) + 3 + 1)
 
 
 def record_bytes(sc, record_every=None):
     """Memory the record of a run of ``sc`` needs, in bytes (and about the size of its NetCDF file
     before compression)."""
     k = _check_positive_int(sc.output.record_every if record_every is None else record_every, "record_every")
-    return (_step_count(sc) // k + 2) * row_bytes()
+    return (_step_count(sc) // k + 2) * row_bytes(sc.layouts)
 
 
 def check_record_size(sc, record_every=None):
@@ -125,7 +126,7 @@ def check_record_size(sc, record_every=None):
     size = record_bytes(sc, k)
     limit = sc.output.max_record_mb * 1e6
     if size > limit:
-        rows = max(1, int(limit // row_bytes()) - 2)
+        rows = max(1, int(limit // row_bytes(sc.layouts)) - 2)
         proposal = max(k + 1, -(-_step_count(sc) // rows))
         raise RecordTooLarge(
             f"recording every {k} step(s) of {_step_count(sc):,} steps needs {size / 1e6:,.0f} MB of memory "
@@ -156,7 +157,8 @@ def run_loop(sc, be, state, rec, rows, n_total, record_every, hold_every, chunk_
     vi = manifest.variant_index(sc.variant)
     p = sc.param_vector()
     checks, sampling = loop_settings(math.radians(sc.events.theta_limit_deg), sc.events.det_threshold,
-                                     sc.events.det_sign_change, hold_every)
+                                     sc.events.det_sign_change, hold_every, sc.layouts)
+    reference_columns = _reference_columns(sc.layouts)
     sensors = sensor_settings(sc)
     started = _time.perf_counter()
     bar = tqdm(total=n_total, unit="step", unit_scale=True, disable=not progress,
@@ -178,7 +180,7 @@ def run_loop(sc, be, state, rec, rows, n_total, record_every, hold_every, chunk_
                 recorded = (state.step + record_every - 1) // record_every * record_every + record_every * np.arange(
                     n_rec)
                 rec.index[rec.n:rec.n + n_rec] = recorded
-                rec.reference[rec.n:rec.n + n_rec] = exo[2 * (recorded - state.step)][:, _REFERENCE_COLUMNS]
+                rec.reference[rec.n:rec.n + n_rec] = exo[2 * (recorded - state.step)][:, reference_columns]
                 rec.n += n_rec
                 state.x, state.hold, state.det_prev = x, hold, det_prev
                 state.monitor.commit(monitor)
@@ -204,16 +206,17 @@ def sensor_settings(sc):
     if not sc.sensors.enabled:
         return None
     periods = sc.sensors.periods(sc.integrator.h)
-    plant = manifest.STATE.group_names("plant")
-    return (np.array([float(periods.get(n, 0)) for n in plant]), manifest.HOLD.slice("measured").start,
-            manifest.STATE.slice("plant").start, manifest.EXO.slice("noise").start)
+    layouts = sc.layouts
+    plant = layouts.state.group_names("plant")
+    return (np.array([float(periods.get(n, 0)) for n in plant]), layouts.hold.slice("measured").start,
+            layouts.state.slice("plant").start, layouts.exo.slice("noise").start)
 
 
 def final_record(sc, be, state, rec, rows):
     """Make sure the last accepted state is the record's last row, and in the monitor."""
     exo_end = rows.rows(state.step, 0)[0]
     vi, p = manifest.variant_index(sc.variant), sc.param_vector()
-    aux = np.empty(len(manifest.STEP_AUX))
+    aux = np.empty(len(sc.layouts.step_aux))
     be.evaluate(vi, manifest.KIND_INDEX["aux"], [state.x, exo_end, p, state.hold], [aux])
     state.monitor.add(state.step, aux)
     if rec.n and rec.index[rec.n - 1] == state.step:
@@ -221,7 +224,7 @@ def final_record(sc, be, state, rec, rows):
     rec.x[rec.n] = state.x
     be.evaluate(vi, manifest.KIND_INDEX["outputs"], [state.x, exo_end, p, state.hold], [rec.y[rec.n]])
     rec.index[rec.n] = state.step
-    rec.reference[rec.n] = exo_end[_REFERENCE_COLUMNS]
+    rec.reference[rec.n] = exo_end[_reference_columns(sc.layouts)]
     rec.n += 1
 
 
@@ -230,12 +233,13 @@ def event_of_run(sc, state, rec):
     if state.stop is None:
         return None
     t_stop = sc.integrator.t_start + state.step * sc.integrator.h
-    last_output = dict(zip(manifest.OUTPUT_NAMES, rec.y[rec.n - 1].tolist()))
+    layouts = sc.layouts
+    last_output = dict(zip(layouts.output.names, rec.y[rec.n - 1].tolist()))
     detail = events.detail(state.stop, det=float(state.det_prev[0]), det_threshold=sc.events.det_threshold,
-                           theta=float(state.x[manifest.STATE.index("theta")]),
+                           theta=float(state.x[layouts.state.index("theta")]),
                            theta_limit_deg=sc.events.theta_limit_deg, t_step=t_stop,
                            last_det=last_output["decoupling_det"])
-    return events.Event(state.stop, float(t_stop), dict(zip(manifest.STATE_NAMES, state.x.tolist())), detail)
+    return events.Event(state.stop, float(t_stop), dict(zip(layouts.state.names, state.x.tolist())), detail)
 
 
 def attributes(sc, be, state, event, record_every, t_end, n_total):
@@ -246,6 +250,7 @@ def attributes(sc, be, state, event, record_every, t_end, n_total):
         "scenario_source": sc.source,
         "scenario_json": json.dumps(sc.raw, default=str),
         "variant": sc.variant,
+        "family": sc.layouts.family,
         "law": sc.law_description(),
         "backend": be.name,
         "auvsim_version": _version(),
@@ -301,18 +306,20 @@ def simulate(scenario, *, t_final=None, record_every=None, progress=None, backen
     n_total = _step_count(sc)
     hold_every = 0 if sc.integrator.sample_period is None else int(round(sc.integrator.sample_period / h))
 
-    hold = np.zeros(len(manifest.HOLD))
-    hold[manifest.HOLD.index("measuring")] = 1.0 if sc.sensors.enabled else 0.0
+    layouts = sc.layouts
+    hold = np.zeros(len(layouts.hold))
+    if "measuring" in layouts.hold.names:
+        hold[layouts.hold.index("measuring")] = 1.0 if sc.sensors.enabled else 0.0
     state = LoopState(x=sc.initial_state(), hold=hold, monitor=Monitor(sc))
-    rec = Recorder(n_total // k + 2)
+    rec = Recorder(n_total // k + 2, layouts)
     rows = ExoRows(sc, n_total)
     run_loop(sc, be, state, rec, rows, n_total, k, hold_every, chunk_steps,
              sys.stderr.isatty() if progress is None else progress)
     final_record(sc, be, state, rec, rows)
     event = event_of_run(sc, state, rec)
     n = rec.n
-    return results.make_dataset(t0 + rec.index[:n] * h, rec.x[:n], rec.y[:n], manifest.STATE_NAMES,
-                                manifest.OUTPUT_NAMES, rec.reference[:n],
+    return results.make_dataset(t0 + rec.index[:n] * h, rec.x[:n], rec.y[:n], layouts.state.names,
+                                layouts.output.names, rec.reference[:n],
                                 attributes(sc, be, state, event, k, t_end, n_total), monitor=state.monitor)
 
 
@@ -323,9 +330,10 @@ def evaluate(scenario, t, state, *, hold=None, backend="auto"):
     ----------
     scenario : Scenario or str
     t : float
-    state : array_like (len(STATE_NAMES),) or dict
-        In the order of ``auvsim.STATE_NAMES``, or a mapping by name (every
-        name, and no other).
+    state : array_like or dict
+        In the order of the state layout of the scenario's family
+        (``sc.layouts.state``; ``auvsim.STATE_NAMES`` for the paper's
+        vehicle), or a mapping by name (every name, and no other).
     hold : array_like (4,), optional
         Zero-order-hold input (flag, tau_u, tau_q, tau_r); default: no hold.
 
@@ -333,33 +341,35 @@ def evaluate(scenario, t, state, *, hold=None, backend="auto"):
     -------
     dict
         ``tau`` (the law before limits, (3,)), ``tau_applied`` (3,),
-        ``decoupling_det``, every output of ``manifest.OUTPUT_NAMES`` by
-        name, and ``xdot``, the closed-loop right-hand side (by
-        ``auvsim.STATE_NAMES``), as an array.
+        ``decoupling_det``, every output of the family's output layout by
+        name, and ``xdot``, the closed-loop right-hand side (in state
+        order), as an array.
     """
     sc = load_scenario(scenario)
     be = get_backend(backend) if isinstance(backend, str) else backend
+    L = sc.layouts
+    names = L.state.names
     if isinstance(state, dict):
-        missing = [n for n in manifest.STATE_NAMES if n not in state]
-        unknown = sorted(set(state) - set(manifest.STATE_NAMES))
+        missing = [n for n in names if n not in state]
+        unknown = sorted(set(state) - set(names))
         if missing or unknown:
             raise ArgumentError(f"state lacks {missing} and has unknown names {unknown}; "
-                                f"expected: {', '.join(manifest.STATE_NAMES)}")
-        state = [state[n] for n in manifest.STATE_NAMES]
+                                f"expected: {', '.join(names)}")
+        state = [state[n] for n in names]
     x = np.asarray(state, dtype=float).ravel()
-    if x.size != len(manifest.STATE):
-        raise ArgumentError(f"state has {x.size} entries; expected {len(manifest.STATE)}: {manifest.STATE_NAMES}")
-    hold = np.zeros(len(manifest.HOLD)) if hold is None else np.asarray(hold, dtype=float)
+    if x.size != len(L.state):
+        raise ArgumentError(f"state has {x.size} entries; expected {len(L.state)}: {names}")
+    hold = np.zeros(len(L.hold)) if hold is None else np.asarray(hold, dtype=float)
     exo = sc.exo([t])[0]
     p = sc.param_vector()
     vi = manifest.variant_index(sc.variant)
-    y = np.empty(len(manifest.OUTPUT))
-    xdot = np.empty(len(manifest.STATE))
+    y = np.empty(len(L.output))
+    xdot = np.empty(len(L.state))
     be.evaluate(vi, manifest.KIND_INDEX["outputs"], [x, exo, p, hold], [y])
     be.evaluate(vi, manifest.KIND_INDEX["rhs"], [x, exo, p, hold], [xdot])
-    out = dict(zip(manifest.OUTPUT_NAMES, y.tolist()))
-    out["tau"] = y[manifest.OUTPUT.slice("tau_cmd")]
-    out["tau_applied"] = y[manifest.OUTPUT.slice("tau_applied")]
+    out = dict(zip(L.output.names, y.tolist()))
+    out["tau"] = y[L.output.slice("tau_cmd")]
+    out["tau_applied"] = y[L.output.slice("tau_applied")]
     out["xdot"] = xdot
     return out
 

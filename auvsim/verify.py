@@ -275,10 +275,12 @@ def _crosscheck_table(results):
     names = [r.name.removeprefix("CasADi vs SymPy, ").removesuffix(" (not generated)") for r in results]
     lines = ["", "### CasADi vs SymPy, per quantity", "",
              "Worst relative difference max |a - b| / max(1, |a|, |b|) over the random points: every recorded "
-             "output (by name), the full G and the right-hand side by group of states.", "",
+             "output (by name), the full G and the right-hand side by group of states (blank: the variant's "
+             "family does not have the quantity).", "",
              "| quantity | " + " | ".join(names) + " |",
              "|---|" + "---|" * len(names)]
-    for key in results[0].details:
+    keys = list(dict.fromkeys(k for r in results for k in r.details))  # every family's quantities, in order
+    for key in keys:
         lines.append(f"| {key} | " + " | ".join(str(r.details.get(key, "")) for r in results) + " |")
     return lines
 

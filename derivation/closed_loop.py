@@ -5,6 +5,11 @@ the exogenous signal (``layout.EXO_NAMES``) as inputs, so that changing a
 number, a reference or a disturbance never needs regeneration.  The same
 Functions are code-generated to C (``derivation.codegen``) and evaluated
 in-process by the runtime's fallback backend and by the tests.
+
+One builder for every plant (``LawOptions.plant``): the paper's 5-DOF
+vehicle (Eq. 3-4) or the REMUS 100 six-DOF plant (docs/remus100.md), each a
+variant family with its own vectors (``layout.FAMILY_LAYOUTS``); the
+controller is ``build_controller``'s in both.
 """
 
 from __future__ import annotations
@@ -13,7 +18,7 @@ from dataclasses import dataclass
 
 import casadi as ca
 
-from . import layout, model
+from . import layout, model, remus100
 from .controller import LawOptions, build_controller
 
 #: Names of the generated functions of one variant, in generation order (and the order of
@@ -33,6 +38,8 @@ class ClosedLoop:
         Closed-loop right-hand side.
     quantities : dict of SX
         Everything returned by :func:`build_controller`, plus tau_applied, V5, E.
+    layouts : dict of layout.VectorLayout
+        The vectors of the variant's family (``layout.FAMILY_LAYOUTS``).
     """
 
     x: ca.SX
@@ -41,6 +48,7 @@ class ClosedLoop:
     hold: ca.SX
     x_dot: ca.SX
     quantities: dict
+    layouts: dict = None
 
 
 def _named(symbols, names):
@@ -58,7 +66,11 @@ def build_closed_loop(options=LawOptions()):
     current, no measurement and no actuators every added term is an exact zero
     or an exact selection, so the trajectories are those of the plain loop bit
     for bit.
+
+    ``options.plant = "remus100"``: :func:`remus100_closed_loop`.
     """
+    if options.plant == "remus100":
+        return remus100_closed_loop(options)
     x = ca.SX.sym("x", len(layout.STATE))
     exo = ca.SX.sym("exo", len(layout.EXO))
     p = ca.SX.sym("p", len(layout.PARAM))
@@ -94,9 +106,7 @@ def build_closed_loop(options=LawOptions()):
         rows, cols = shapes[k]
         q[k] = ca.reshape(flat[offset:offset + rows * cols], rows, cols)
         offset += rows * cols
-    for k in ("e_x", "e_y", "e_z", "e_theta", "e_psi", "e", "e_u", "e_q", "e_r", "e_alpha", "e_beta", "u_d",
-              "alpha_d", "beta_d", "q_d", "r_d", "theta_d", "psi_d", "v_t", "v_p", "decoupling_det"):
-        q[k] = q[k][0]
+    _scalars(q)
 
     # Zero-order hold of the command (within its limits), the actuators, then the limits.
     tau_max = ca.vertcat(*(params[n] for n in layout.LIMIT_PARAMS))
@@ -133,16 +143,7 @@ def build_closed_loop(options=LawOptions()):
     R = model.rotation(theta, psi)
     e_true = ca.mtimes(R.T, x[layout.STATE.slice("position")] - jet[layout.JET.slice("p_d0")])
 
-    # Lyapunov function V5 (Eq. 14, 20, 26, 32, 39 with the weights c_i/(2 m_ii)
-    # of docs/law.md §7), in the controller's errors; the S term only where S is the regulator.
-    V = 0.5 * (q["e_x"] ** 2 + q["e_y"] ** 2 + q["e_z"] ** 2)
-    V += 0.5 * (q["e_alpha"] ** 2 + q["e_beta"] ** 2)
-    V += 0.5 * (q["e_u"] ** 2 + q["e_q"] ** 2 + q["e_r"] ** 2)
-    if options.regulator == "bio":
-        V += 0.5 * sum(state[f"S_{i}"] ** 2 / gains[f"B_{i}"] for i in "uqr")
-    truth = {i: disturbance[f"omega_{i}"] for i in "uqr"}
-    mass = {"u": plant["m11"], "q": plant["m55"], "r": plant["m66"]}
-    V += sum(gains[f"c_{i}"] / (2 * mass[i]) * (truth[i] - state[f"what_{i}"]) ** 2 for i in "uqr")
+    V = _lyapunov(q, state, gains, disturbance, {"u": plant["m11"], "q": plant["m55"], "r": plant["m66"]}, options)
 
     q.update(
         tau_cmd=q["tau"],
@@ -159,15 +160,148 @@ def build_closed_loop(options=LawOptions()):
         current_speed=ca.sqrt(ca.sumsqr(current)),
         measured=x_seen, measurement_error=x_seen - x[layout.STATE.slice("plant")],
     )
-    return ClosedLoop(x=x, exo=exo, p=p, hold=hold, x_dot=x_dot, quantities=q)
+    return ClosedLoop(x=x, exo=exo, p=p, hold=hold, x_dot=x_dot, quantities=q, layouts=layout.LAYOUTS)
 
 
-def output_vector(cl, vector=layout.OUTPUT):
-    """The named quantities of ``vector`` (a :class:`layout.VectorLayout`) in its order.
+#: Controller quantities that are 1x1 and are used as scalars.
+_SCALARS = ("e_x", "e_y", "e_z", "e_theta", "e_psi", "e", "e_u", "e_q", "e_r", "e_alpha", "e_beta", "u_d",
+            "alpha_d", "beta_d", "q_d", "r_d", "theta_d", "psi_d", "v_t", "v_p", "decoupling_det")
+
+
+def _scalars(q):
+    for k in _SCALARS:
+        q[k] = q[k][0]
+
+
+def _lyapunov(q, state, gains, disturbance, mass, options):
+    """V5 (Eq. 14, 20, 26, 32, 39 with the weights c_i/(2 m_ii) of docs/law.md §7), in the controller's
+    errors; the S term only where S is the regulator. ``mass``: the plant's m_11, m_55, m_66 by axis."""
+    V = 0.5 * (q["e_x"] ** 2 + q["e_y"] ** 2 + q["e_z"] ** 2)
+    V += 0.5 * (q["e_alpha"] ** 2 + q["e_beta"] ** 2)
+    V += 0.5 * (q["e_u"] ** 2 + q["e_q"] ** 2 + q["e_r"] ** 2)
+    if options.regulator == "bio":
+        V += 0.5 * sum(state[f"S_{i}"] ** 2 / gains[f"B_{i}"] for i in "uqr")
+    truth = {i: disturbance[f"omega_{i}"] for i in "uqr"}
+    V += sum(gains[f"c_{i}"] / (2 * mass[i]) * (truth[i] - state[f"what_{i}"]) ** 2 for i in "uqr")
+    return V
+
+
+def _clip(value, bound):
+    return ca.fmin(ca.fmax(value, -bound), bound)
+
+
+def remus100_closed_loop(options):
+    """The paper's law on the REMUS 100 six-DOF plant (docs/remus100.md, docs/remus100_study.md §1).
+
+    The law (:func:`build_controller`, the options of ``options``) reads the
+    5-DOF part ``x, y, z, theta, psi, u, v, w, q, r`` of the plant's state
+    (roll ``phi`` and its rate ``p`` are not controlled) and takes the
+    controller's model from the ``model_*`` parameters (the paper's 5-DOF
+    parameters derived from the six-DOF model, docs/remus100.md §6). Its
+    command passes the zero-order hold and the limits of Assumption 1 as in
+    the paper's loop, then:
+
+    * ``inputs="forces"``: applied as the generalised forces ``(X, M, N) =
+      (tau_u, tau_q, tau_r)``; the actuator states stay where they start;
+    * ``inputs="fins"``: allocated to ``(n, delta_s, delta_r)`` by inverting
+      the actuator maps at the current relative velocity
+      (``remus100.allocation``), limited to ``|n| <= n_max``, ``|delta| <=
+      delta_max``, and followed by the actuators ``a' = clip((c - a) / T,
+      +-rate)``; the plant receives the six forces those actuators produce
+      (``remus100.actuator_forces``: thrust, propeller roll torque, fin lift
+      with its side forces, fin drag).
+
+    The disturbance ``omega`` (u, v, w, q, r) acts as the forces ``(X, Y, Z,
+    M, N)``; the current of the exogenous signal acts on the plant through its
+    relative velocity (docs/remus100.md §3.1). The allocation is computed in
+    both modes (in "forces" it is what the fins would need) and recorded.
+    """
+    vectors = layout.FAMILY_LAYOUTS["remus100"]
+    X, EXO, P, HOLD = vectors["state"], vectors["exo"], vectors["param"], vectors["hold"]
+    x = ca.SX.sym("x", len(X))
+    exo = ca.SX.sym("exo", len(EXO))
+    p = ca.SX.sym("p", len(P))
+    hold = ca.SX.sym("hold", len(HOLD))
+    state = _named(x, X.names)
+    params = _named(p, P.names)
+    plant = {n: params[f"plant_{n}"] for n in layout.REMUS100_PARAMS}
+    vehicle_model = {n: params[f"model_{n}"] for n in layout.VEHICLE_PARAMS}
+    gains = {n: params[n] for n in layout.CONTROLLER_PARAMS}
+    jet = exo[EXO.slice("jet")]
+    omega = exo[EXO.slice("disturbance")]
+    disturbance = _named(omega, layout.DISTURBANCE_NAMES)
+    current = exo[EXO.slice("current")]
+    current_rate = exo[EXO.slice("current_rate")]
+
+    # The law on the 5-DOF part of the state (the builder reads its entries by name).
+    q = build_controller(state, jet, vehicle_model, gains, options)
+    _scalars(q)
+
+    # Zero-order hold of the command, the limits of Assumption 1, then the actuators.
+    tau_max = ca.vertcat(*(params[n] for n in layout.LIMIT_PARAMS))
+    tau_hold = _clip(q["tau"], tau_max)
+    demand = ca.if_else(hold[HOLD.index("hold")] > 0.5, hold[HOLD.slice("tau")], q["tau"])
+    limited = _clip(demand, tau_max)
+    x_plant = x[X.slice("plant")]
+    nu_r = remus100.relative_velocity(x_plant, current)
+    allocation = ca.vertcat(*remus100.allocation(limited[0], limited[1], limited[2], nu_r, plant))
+    magnitude = ca.vertcat(params["n_max"], params["delta_s_max"], params["delta_r_max"])
+    command = _clip(allocation, magnitude)
+    act = x[X.slice("actuator")]
+    if options.inputs == "fins":
+        T = ca.vertcat(params["T_n"], params["T_delta_s"], params["T_delta_r"])
+        rate = ca.vertcat(params["n_rate_max"], params["delta_s_rate_max"], params["delta_r_rate_max"])
+        act_dot = _clip((command - act) / T, rate)
+        produced = remus100.actuator_forces(act[0], act[2], act[1], nu_r, plant)
+    else:  # ideal generalised forces: the actuator states stay where they start
+        act_dot = ca.DM.zeros(3)
+        produced = remus100.ideal_forces(limited[0], limited[1], limited[2])
+    loads = ca.vertcat(omega[0], omega[1], omega[2], 0, omega[3], omega[4])
+    plant_dot = remus100.rhs(x_plant, current, current_rate, produced + loads, plant)
+    x_dot = ca.vertcat(*X.tile({
+        "pose": plant_dot[0:6],
+        "velocity": plant_dot[6:12],
+        "regulator": q["S_dot"],
+        "estimate": q["what_dot"],
+        "filter": q["filter_dot"],
+        "actuator": act_dot,
+    }, size=lambda e: e.numel()))
+
+    # The true tracking errors in the frame of Eq. (6) (heading and pitch; the paper has no roll).
+    theta, psi = state["theta"], state["psi"]
+    e_true = ca.mtimes(model.rotation(theta, psi).T, x[X.slice("position")] - jet[layout.JET.slice("p_d0")])
+    M = remus100.mass_matrix(plant)
+    V = _lyapunov(q, state, gains, disturbance, {"u": M[0, 0], "q": M[4, 4], "r": M[5, 5]}, options)
+    nu_c, _ = remus100.current_body(x_plant, current, current_rate)
+    q.update(
+        tau_cmd=q["tau"],
+        tau_hold=tau_hold,
+        tau_demand=demand,
+        tau_applied=ca.vertcat(produced[0], produced[4], produced[5]),
+        tau_max=tau_max,
+        theta=theta,
+        phi=state["phi"],
+        V5=V,
+        E=ca.sqrt(e_true[0] ** 2 + e_true[1] ** 2 + e_true[2] ** 2),
+        e_x=e_true[0], e_y=e_true[1], e_z=e_true[2],
+        e_theta=theta - q["theta_d"], e_psi=psi - q["psi_d"],
+        current=current, current_body=nu_c, relative_velocity=nu_r[0:3], disturbance=omega,
+        current_speed=ca.sqrt(ca.sumsqr(current)),
+        allocation=allocation, actuator_command=command, actuator_output=act, produced=produced,
+        saturated=ca.vertcat(*(ca.if_else(ca.fabs(allocation[j]) > magnitude[j], 1, 0) for j in range(3))),
+        U_r=remus100.speed(nu_r),
+    )
+    return ClosedLoop(x=x, exo=exo, p=p, hold=hold, x_dot=x_dot, quantities=q, layouts=vectors)
+
+
+def output_vector(cl, vector=None):
+    """The named quantities of ``vector`` (a :class:`layout.VectorLayout`; default: the family's
+    outputs) in its order.
 
     Every entry of the output, control and step-auxiliary layouts is found by
     name, so their order is the layout's alone.
     """
+    vector = cl.layouts["output"] if vector is None else vector
     q = cl.quantities
     G = q["G"]
     values = dict(
@@ -185,13 +319,20 @@ def output_vector(cl, vector=layout.OUTPUT):
     for quantity, names in (("disturbance", layout.DISTURBANCE_NAMES), ("current", layout.CURRENT_NAMES),
                             ("current_body", ("current_u", "current_v", "current_w")),
                             ("relative_velocity", ("u_r", "v_r", "w_r")), ("measured", layout.MEASURED),
-                            ("measurement_error", layout.STEP_AUX.group_names("measurement_error"))):
-        values.update({n: q[quantity][j] for j, n in enumerate(names)})
+                            ("measurement_error", layout.STEP_AUX.group_names("measurement_error")),
+                            ("allocation", layout.ALLOCATION_NAMES),
+                            ("actuator_command", layout.ACTUATOR_COMMAND_NAMES),
+                            ("actuator_output", layout.REMUS100_STEP_AUX.group_names("actuator_output")),
+                            ("produced", layout.PRODUCED_NAMES), ("saturated", layout.SATURATION_NAMES)):
+        if quantity in q:  # the quantities of the variant's family
+            values.update({n: q[quantity][j] for j, n in enumerate(names)})
     return ca.vertcat(*(values[n] if n in values else q[n] for n in vector.names))
 
 
 def build_functions(name, options, cse=True):
     """CasADi Functions of one variant, named ``auvsim_<name>_<kind>``.
+
+    The vectors are those of the variant's family (``layout.FAMILY_LAYOUTS[options.plant]``).
 
     - ``rhs(x, exo, p, hold) -> x_dot``
     - ``step(x, exo0, exo_half, exo1, p, hold, h) -> (x_next, aux)``: one
@@ -225,14 +366,15 @@ def build_functions(name, options, cse=True):
     k4 = rhs(x0 + h * k3, e2, cl.p, cl.hold)
     x_next = x0 + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
     aux_of = ca.Function(f"{prefix}_aux", [cl.x, cl.exo, cl.p, cl.hold],
-                         [ca.densify(output_vector(cl, layout.STEP_AUX))], ["x", "exo", "p", "hold"], ["aux"], opts)
+                         [ca.densify(output_vector(cl, cl.layouts["step_aux"]))], ["x", "exo", "p", "hold"], ["aux"],
+                         opts)
     aux = aux_of(x0, e0, cl.p, cl.hold)
     step = ca.Function(f"{prefix}_step", [x0, e0, e1, e2, cl.p, cl.hold, h], [x_next, aux],
                        ["x", "exo0", "exo_half", "exo1", "p", "hold", "h"], ["x_next", "aux"], opts)
 
     # the control at a sampling instant: the command hold off, the measurement hold as it is
-    hold_flag = cl.hold[layout.HOLD.index("hold")]
-    control_y = ca.densify(ca.substitute(output_vector(cl, layout.CONTROL), hold_flag, ca.DM(0)))
+    hold_flag = cl.hold[cl.layouts["hold"].index("hold")]
+    control_y = ca.densify(ca.substitute(output_vector(cl, cl.layouts["control"]), hold_flag, ca.DM(0)))
     control = ca.Function(f"{prefix}_control", [cl.x, cl.exo, cl.p, cl.hold], [control_y],
                           ["x", "exo", "p", "hold"], ["y"], opts)
     outputs = ca.Function(f"{prefix}_outputs", [cl.x, cl.exo, cl.p, cl.hold], [ca.densify(output_vector(cl))],

@@ -33,6 +33,8 @@ LAW_OPTION_VALUES = {
     "velocity_feedforward": ("sway_heave", "none"),
     "virtual_velocity_limit": ("none", "smooth"),
     "environment": ("still", "ocean"),
+    "plant": ("paper", "remus100"),
+    "inputs": ("forces", "fins"),
 }
 
 
@@ -78,6 +80,22 @@ class LawOptions:
         controller sees and the first-order actuators (docs/environment.md).
         Structural because the ocean terms cost 15-30 % of a step even when
         they are all zero.
+    plant : {"paper", "remus100"}
+        An option of the closed loop: the vehicle the law drives. "paper": the
+        5-DOF vehicle of Eq. (3)-(4); "remus100": the REMUS 100 six-DOF plant
+        (docs/remus100.md), of which the law reads the 5-DOF part
+        (x, y, z, theta, psi, u, v, w, q, r; roll is not controlled), with the
+        derived 5-DOF parameters as its model. Each plant is a variant family
+        with its own layouts (``derivation.layout.FAMILY_LAYOUTS``). The
+        REMUS plant always takes the current (zero current: exactly the
+        still-water plant), so it has ``environment="still"`` only (no sensors,
+        no first-order force actuators).
+    inputs : {"forces", "fins"}
+        How the law's (tau_u, tau_q, tau_r) reach the REMUS 100: "forces" as
+        ideal generalised forces X, M, N; "fins": allocated to shaft speed,
+        stern planes and rudder at the current speed, through the actuators'
+        magnitude limits, rate limits and lags (docs/remus100.md §5). The
+        paper's vehicle has "forces" only.
     """
 
     virtual_rates: str = LAW_OPTION_VALUES["virtual_rates"][0]
@@ -89,11 +107,19 @@ class LawOptions:
     velocity_feedforward: str = LAW_OPTION_VALUES["velocity_feedforward"][0]
     virtual_velocity_limit: str = LAW_OPTION_VALUES["virtual_velocity_limit"][0]
     environment: str = LAW_OPTION_VALUES["environment"][0]
+    plant: str = LAW_OPTION_VALUES["plant"][0]
+    inputs: str = LAW_OPTION_VALUES["inputs"][0]
 
     def __post_init__(self):
         for name, allowed in LAW_OPTION_VALUES.items():
             if getattr(self, name) not in allowed:
                 raise ValueError(f"LawOptions.{name}={getattr(self, name)!r}; allowed: {allowed}")
+        if self.plant == "paper" and self.inputs != "forces":
+            raise ValueError(f"LawOptions.inputs={self.inputs!r} needs plant='remus100' (the paper's vehicle has "
+                             "generalised forces only)")
+        if self.plant == "remus100" and self.environment != "still":
+            raise ValueError("LawOptions.environment='ocean' is the paper's vehicle's loop; the remus100 plant takes "
+                             "the current always (environment='still')")
 
 
 class TimeDerivative:

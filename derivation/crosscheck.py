@@ -12,10 +12,17 @@ regulator, estimator and filter state; reference jets with v_t > 0; plant
 and model parameters drawn separately, B != D; finite and infinite
 projection bounds, virtual-velocity limits and input limits; the hold on
 and off), the CasADi quantities that the simulation uses
-(``closed_loop.build_closed_loop``: every recorded output of
-``layout.OUTPUT``, the full G and the right-hand side over every state of
-``layout.STATE``) are compared with the SymPy ones, relative to
+(``closed_loop.build_closed_loop``: every recorded output of the family's
+output layout, the full G and the right-hand side over every state of its
+state layout) are compared with the SymPy ones, relative to
 max(1, |a|, |b|).
+
+The REMUS 100 variants (``LawOptions.plant = "remus100"``) have the twin
+:class:`derivation.symbolic.remus100_closed_loop.Remus100Design`: the same
+SymPy law on the 5-DOF part of the state, the SymPy six-DOF plant, the
+allocation and the actuators; their points add roll, the plant's six-DOF
+parameters (the documented ones scaled by 0.7-1.3, CG and CB offsets in
+every axis, ``munk_factor`` in [0, 1]), actuator states and limits.
 """
 
 from __future__ import annotations
@@ -27,11 +34,12 @@ import casadi as ca
 import numpy as np
 import sympy as sp
 
-from . import layout
+from . import layout, remus100_parameters
 from . import symbolic as sym
 from .closed_loop import build_closed_loop, output_vector
 from .controller import LawOptions
 from .symbolic import numeric
+from .symbolic import remus100_closed_loop as remus_twin
 
 #: (virtual_rates, cross_terms) -> SymPy law family (``symbolic.LAW_FAMILIES``):
 #: Eq. (23) or Appendix Eq. (47); cross terms of docs/law.md §3 or Eq. (29)/(52).
@@ -61,7 +69,9 @@ EXTRA_OPTIONS = {
     "xu_printed_remedy_linear": dict(layout.GENERATED_VARIANTS["xu_remedy_bio"], cross_terms="printed",
                                      regulator="linear"),
 }
-#: The groups of ``layout.STATE`` whose right-hand sides are reported separately.
+#: The plant options of the builder and the twin each has (``plant`` -> the twin's class).
+PLANT_TWINS = {"paper": "Design", "remus100": "Remus100Design"}
+#: The groups of the state layouts whose right-hand sides are reported separately.
 STATE_GROUPS = ("position", "attitude", "velocity", "regulator", "estimate", "filter", "actuator")
 #: Points where |det(I - G)| is below this are skipped: the solve amplifies rounding there.
 DET_FLOOR = 1e-2
@@ -92,9 +102,14 @@ def sympy_design(options):
         If a field of ``options`` or one of its values has no SymPy twin.
     """
     fields = {f.name for f in dataclasses.fields(options)}
-    unknown = fields - {"virtual_rates", "cross_terms"} - set(OPTION_TWINS)
+    unknown = fields - {"virtual_rates", "cross_terms", "plant", "inputs"} - set(OPTION_TWINS)
     if unknown:
         raise NoTwin(f"builder options without a SymPy twin: {sorted(unknown)}")
+    if options.plant not in PLANT_TWINS:
+        raise NoTwin(f"LawOptions.plant={options.plant!r} has no SymPy twin")
+    if options.plant == "remus100":
+        law = sympy_design(dataclasses.replace(options, plant="paper", inputs="forces"))
+        return remus_twin.Remus100Design(law=law, inputs=options.inputs)
     pair = (options.virtual_rates, options.cross_terms)
     if pair not in FAMILY_TWINS:
         raise NoTwin(f"no SymPy law family for (virtual_rates, cross_terms) = {pair}")
@@ -122,12 +137,48 @@ def sample(options, n, seed):
     """Random points for ``options`` (``symbolic.numeric.random_points``, pitch to 80 deg).
 
     The input symbols are removed: tau is the unknown of the law, not an input.
+    REMUS 100 variants: :func:`remus100_sample` adds what its family has.
     """
     angle = XU_ANGLE_ERROR_MAX if options.virtual_rates == "eq47" else None
     point = numeric.random_points(n=n, seed=seed, angle_error_max=angle, pitch_max=PITCH_MAX)
     for name in sym.symbols().tau:
         point.pop(name.name)
+    if options.plant == "remus100":
+        point = remus100_sample(point, seed)
     return point
+
+
+def remus100_sample(point, seed):
+    """``point`` with roll, the REMUS 100's parameters, its actuator states and limits.
+
+    The plant's parameters are the documented ones scaled by factors in [0.7, 1.3], with the CG
+    and the CB offset in every axis, buoyancy off neutral by up to 3 % and ``munk_factor`` in
+    [0, 1]; shaft speeds of both signs, fin angles to 0.4 rad, limits that bind at some points,
+    rate limits sometimes infinite.
+    """
+    n = numeric._size(point)
+    rng = np.random.default_rng(np.random.SeedSequence(entropy=seed, spawn_key=(1200,)))
+    U = lambda a, b: rng.uniform(a, b, n)  # noqa: E731
+    out = dict(point)
+    out["phi"], out["p"] = U(-0.6, 0.6), U(-0.5, 0.5)
+    values = remus100_parameters.values()
+    params = {k: v * U(0.7, 1.3) for k, v in values.items()}
+    for k in ("x_g", "y_g", "x_b", "y_b", "z_b"):
+        params[k] = U(-0.02, 0.02)
+    params["munk_factor"] = U(0, 1)
+    params["buoyancy"] = params["m"] * params["g"] * U(0.97, 1.03)
+    out.update({f"plant_{k}": v for k, v in params.items()})
+    out["n_act"], out["delta_s_act"], out["delta_r_act"] = U(-1600, 1600), U(-0.4, 0.4), U(-0.4, 0.4)
+    out["n_max"] = U(300, 2000)
+    out["delta_s_max"], out["delta_r_max"] = U(0.05, 0.4), U(0.05, 0.4)
+    for name, (a, b) in (("n_rate_max", (100, 3000)), ("delta_s_rate_max", (0.2, 2)), ("delta_r_rate_max", (0.2, 2))):
+        out[name] = np.where(U(0, 1) < 0.25, np.inf, U(a, b))
+    out["T_n"], out["T_delta_s"], out["T_delta_r"] = U(0.2, 2), U(0.02, 0.5), U(0.02, 0.5)
+    # demands of the size of the REMUS's forces (the hold's, and the limits of Assumption 1)
+    for c, scale in zip("uqr", (60.0, 5.0, 5.0)):
+        out[f"tau_hold_{c}"] = U(-scale, scale)
+        out[f"tau_max_{c}"] = np.where(U(0, 1) < 0.25, np.inf, U(0.1, 1.5) * scale)
+    return out
 
 
 def _column(point, name):
@@ -137,34 +188,34 @@ def _column(point, name):
         raise KeyError(f"layout entry {name!r} has no value in the SymPy points") from None
 
 
-def casadi_inputs(point):
+def casadi_inputs(point, vectors=layout.LAYOUTS):
     """``(x, exo, p, hold)`` arrays (one column per point) from a SymPy point.
 
-    Every entry of the layouts is looked up by its name; the controller's model
-    is the SymPy vehicle ``m11 ..`` and the plant ``plant_m11 ..``.
+    Every entry of the layouts (``vectors``: a family's, ``layout.FAMILY_LAYOUTS``) is looked up by
+    its name; the controller's model is the SymPy vehicle ``m11 ..`` and the plant ``plant_m11 ..``.
     """
     def param(name):
         if name.startswith("model_"):
             return _column(point, name[len("model_"):])
         return _column(point, name)
 
-    x = np.array([_column(point, n) for n in layout.STATE_NAMES])
-    exo = np.array([_column(point, n) for n in layout.EXO_NAMES])
-    p = np.array([param(n) for n in layout.PARAM_NAMES])
-    hold = np.array([_column(point, n) for n in layout.HOLD_NAMES])
+    x = np.array([_column(point, n) for n in vectors["state"].names])
+    exo = np.array([_column(point, n) for n in vectors["exo"].names])
+    p = np.array([param(n) for n in vectors["param"].names])
+    hold = np.array([_column(point, n) for n in vectors["hold"].names])
     return x, exo, p, hold
 
 
 @lru_cache(maxsize=None)
 def _casadi_function(options):
     cl = build_closed_loop(options)
-    y = ca.vertcat(output_vector(cl, layout.OUTPUT), ca.reshape(cl.quantities["G"].T, 9, 1), cl.x_dot)
+    y = ca.vertcat(output_vector(cl), ca.reshape(cl.quantities["G"].T, 9, 1), cl.x_dot)
     return ca.Function("crosscheck", [cl.x, cl.exo, cl.p, cl.hold], [ca.densify(y)])
 
 
-def _split(values):
-    n_out = len(layout.OUTPUT)
-    out = dict(zip(layout.OUTPUT_NAMES, values[:n_out]))
+def _split(values, vectors=layout.LAYOUTS):
+    n_out = len(vectors["output"])
+    out = dict(zip(vectors["output"].names, values[:n_out]))
     out["G"] = values[n_out:n_out + 9].reshape(3, 3, -1)
     out["x_dot"] = values[n_out + 9:]
     return out
@@ -172,13 +223,14 @@ def _split(values):
 
 def casadi_values(options, point):
     """The recorded outputs (by name), ``G`` (3, 3, n) and ``x_dot`` (states, n) from CasADi."""
-    x, exo, p, hold = casadi_inputs(point)
+    vectors = layout.FAMILY_LAYOUTS[options.plant]
+    x, exo, p, hold = casadi_inputs(point, vectors)
     f = _casadi_function(options)
-    return _split(np.array(f.map(x.shape[1])(x, exo, p, hold)))
+    return _split(np.array(f.map(x.shape[1])(x, exo, p, hold)), vectors)
 
 
-def _sympy_output(name, q):
-    """The SymPy twin of the recorded output ``name`` (``layout.OUTPUT``)."""
+def _sympy_output(name, q, output=layout.OUTPUT):
+    """The SymPy twin of the recorded output ``name`` (of the family's ``output`` layout)."""
     axes = "uqr"
     if name.endswith("_cmd") and name.startswith("tau_"):
         return q["tau"][axes.index(name[4])]
@@ -186,11 +238,11 @@ def _sympy_output(name, q):
         return q["tau_demand"][axes.index(name[4])]
     if name in ("tau_u", "tau_q", "tau_r"):
         return q["tau_applied"][axes.index(name[4])]
-    for group, quantity in (("disturbance", "disturbance"), ("current", "current"), ("current_body", "current_body"),
-                            ("relative_velocity", "relative_velocity"), ("measured", "measured")):
-        names = layout.OUTPUT.group_names(group)
+    for group in ("disturbance", "current", "current_body", "relative_velocity", "measured", "allocation",
+                  "actuator_command", "produced"):
+        names = output.group_names(group) if group in output.groups else ()
         if name in names:
-            return q[quantity][names.index(name)]
+            return q[group][names.index(name)]
     if name.startswith("G_"):
         return q["G"][axes.index(name[2]), axes.index(name[3])]
     twins = {"e_psi": "e_psi_wrapped", "decoupling_det": "det"}
@@ -230,6 +282,37 @@ def sympy_values(design, point):
     return _split(values_of(solved)[:, 0, :])
 
 
+@lru_cache(maxsize=None)
+def _remus100_functions(design):
+    """The law's tau (paper symbols) and, at the solved tau, the outputs, G, the kinematics, ``b`` and ``M``
+    (``M nu' = b``), the controller states' and the actuators' rates of the REMUS 100 twin."""
+    s = sym.symbols()
+    q = remus_twin.quantities(design)
+    output = layout.FAMILY_LAYOUTS["remus100"]["output"]
+    exprs = [_sympy_output(name, q, output) for name in output.names]
+    exprs += list(q["G"]) + list(q["kinematics"]) + list(q["b"]) + list(q["M"])
+    exprs += [q["controller_rhs"][v] for v in s.S + s.what + s.filter] + list(q["actuator_rhs"])
+    return numeric.compile_expr(sym.recorded_quantities(design.law)["tau"]), remus_twin.compile_exprs(exprs)
+
+
+def remus100_sympy_values(design, point):
+    """The outputs, ``G`` and ``x_dot`` of a REMUS 100 variant from its SymPy twin, at the solved tau
+    (``M nu' = b`` solved pointwise)."""
+    vectors = layout.FAMILY_LAYOUTS["remus100"]
+    tau_of, values_of = _remus100_functions(design)
+    tau = tau_of(point)[:, 0, :]
+    values = values_of(dict(point, tau_u=tau[0], tau_q=tau[1], tau_r=tau[2]))
+    n_out = len(vectors["output"])
+    out = dict(zip(vectors["output"].names, values[:n_out]))
+    out["G"] = values[n_out:n_out + 9].reshape(3, 3, -1)
+    rest = values[n_out + 9:]
+    kinematics, b, M, others = rest[:6], rest[6:12], rest[12:48], rest[48:]
+    M = np.moveaxis(M.reshape(6, 6, -1), -1, 0)
+    nu_dot = np.moveaxis(np.linalg.solve(M, np.moveaxis(b, -1, 0)[..., None])[..., 0], 0, -1)
+    out["x_dot"] = np.vstack([kinematics, nu_dot, others])  # the order of layout.REMUS100_STATE
+    return out
+
+
 def coverage(point, values):
     """How much of the state and of the switching the sample reaches."""
     n = numeric._size(point)
@@ -238,7 +321,7 @@ def coverage(point, values):
     held = point["hold"] > 0.5
     what = np.array([point[f"what_{a}"] for a in "uqr"])
     what_max = np.array([point[f"what_max_{a}"] for a in "uqr"])
-    i_what = layout.STATE.slice("estimate")
+    i_what = layout.FAMILY_LAYOUTS["remus100" if "phi" in point else "paper"]["state"].slice("estimate")
     return {
         "points": n,
         "negative v, w, q, r": min(int(np.sum(point[c] < 0)) for c in "vwqr"),
@@ -249,6 +332,18 @@ def coverage(point, values):
         "projected estimates": int(np.sum((np.abs(what) >= what_max) & (values["x_dot"][i_what] == 0))),
         "finite / infinite vmax": (int(np.sum(np.isfinite(point["virtual_velocity_max"]))),
                                    int(np.sum(~np.isfinite(point["virtual_velocity_max"])))),
+    } | (_remus100_coverage(point, values) if "phi" in point else {})
+
+
+def _remus100_coverage(point, values):
+    """The REMUS 100's switches: actuator saturation, the reversing propeller, the allocation's speed floor."""
+    alloc = np.array([values[n] for n in layout.ALLOCATION_NAMES])
+    limit = np.array([point[f"{a}_max"] for a in layout.REMUS100_ACTUATOR_NAMES])
+    return {
+        "saturated actuators": int(np.sum(np.abs(alloc) > limit)),
+        "unsaturated actuators": int(np.sum(np.abs(alloc) < limit)),
+        "reversing shaft": int(np.sum(values["n_alloc"] < 0)),
+        "below the speed floor": int(np.sum(values["U_r"] < point["plant_U_alloc_min"])),
     }
 
 
@@ -267,23 +362,25 @@ def compare(variant, n=200, seed=0):
     dict
         ``errors`` (quantity -> max |a - b| / max(1, |a|, |b|)): every
         recorded output by name, ``G`` (all nine entries) and ``x_dot[group]``
-        for each group of ``layout.STATE`` (position, attitude, velocity,
-        regulator, estimate, filter); ``worst``; ``points`` used; ``skipped``
+        for each group of the family's state layout (position, attitude,
+        velocity, regulator, estimate, filter, actuator); ``worst``; ``points`` used; ``skipped``
         (near-singular det); ``coverage`` (:func:`coverage`).
     """
     options = variant_options(variant)
     design = sympy_design(options)
+    vectors = layout.FAMILY_LAYOUTS[options.plant]
     point = sample(options, n, seed)
     a = casadi_values(options, point)
     keep = np.abs(a["decoupling_det"]) > DET_FLOOR
-    b = sympy_values(design, point)
+    b = (remus100_sympy_values if options.plant == "remus100" else sympy_values)(design, point)
     errors = {}
-    for name in layout.OUTPUT_NAMES + ("G",):
+    for name in vectors["output"].names + ("G",):
         errors[name] = numeric.max_rel_error(a[name][..., keep], b[name][..., keep])
     # the groups must tile the state: a new group cannot go unreported
-    layout.STATE.tile({g: range(*layout.STATE.groups[g]) for g in STATE_GROUPS})
+    state = vectors["state"]
+    state.tile({g: range(*state.groups[g]) for g in STATE_GROUPS})
     for group in STATE_GROUPS:
-        rows = layout.STATE.slice(group)
+        rows = state.slice(group)
         errors[f"x_dot[{group}]"] = numeric.max_rel_error(a["x_dot"][rows][:, keep], b["x_dot"][rows][:, keep])
     return {"errors": errors, "worst": max(errors.values()), "points": int(keep.sum()),
             "skipped": int((~keep).sum()), "coverage": coverage(point, a)}

@@ -11,6 +11,13 @@ layout (``STATE.index("theta")``), so that adding an entry shifts nothing
 silently.  The runtime (``auvsim``) builds the same objects from the
 manifest, never from this module's tuples, so an installed package and its
 generated code cannot disagree.
+
+Each variant family (``LawOptions.plant``) has its own layouts
+(:data:`FAMILY_LAYOUTS`): the paper's 5-DOF vehicle (the module-level
+``STATE``, ``PARAM``, ``OUTPUT``, ... as before there were families) and the
+REMUS 100 six-DOF plant (``REMUS100_STATE``, ...: roll and its rate, the
+six-DOF parameters, the actuator states, the allocation and the produced
+forces; the same exogenous signal and control vectors).
 """
 
 from __future__ import annotations
@@ -262,6 +269,94 @@ OUTPUT_NAMES = OUTPUT.names
 LAYOUTS = {"state": STATE, "jet": JET, "exo": EXO, "param": PARAM, "hold": HOLD, "step_aux": STEP_AUX,
            "control": CONTROL, "output": OUTPUT}
 
+# --- the REMUS 100 family (docs/remus100.md, docs/remus100_study.md) -----------------------------
+#: The REMUS 100 plant state (docs/remus100.md §1): NED position, zyx Euler angles (roll phi too),
+#: body velocity over the ground and body angular rate.
+REMUS100_PLANT_STATES = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
+#: Generalised force and moment components in body axes about the CO.
+REMUS100_FORCE_NAMES = ("X", "Y", "Z", "K", "M", "N")
+#: The actuator commands: shaft speed (rpm), stern planes and rudder (rad), in the order the
+#: allocation returns them (``derivation.remus100.allocation``).
+REMUS100_ACTUATOR_NAMES = ("n", "delta_s", "delta_r")
+#: The run-time parameters of the six-DOF plant, in the order of its parameter vector. Values,
+#: units and sources: ``derivation.remus100_parameters.PARAMETERS`` (docs/remus100.md §4).
+REMUS100_PARAMS = (
+    # environment
+    "rho", "g",
+    # rigid body: mass, principal inertia about the CG, CG and CB w.r.t. the CO, buoyancy
+    "m", "I_x", "I_y", "I_z", "x_g", "y_g", "z_g", "x_b", "y_b", "z_b", "buoyancy",
+    # added mass (SNAME derivatives, negative) and the factor on the Munk couplings of C_A
+    "X_udot", "Y_vdot", "Z_wdot", "K_pdot", "M_qdot", "N_rdot", "munk_factor",
+    # linear damping (diagonal of D, positive) and the decay of its surge entry with speed
+    "D11", "D22", "D33", "D44", "D55", "D66", "D11_decay",
+    # hull lift and drag (forceLiftDrag.m)
+    "S_hull", "CD_0", "CL_alpha", "CD_induced",
+    # cross-flow drag (crossFlowDrag.m)
+    "L_hull", "D_hull", "Cd_crossflow",
+    # propeller
+    "D_prop", "t_prop", "wake_factor", "KT_0", "KT_max", "KQ_0", "KQ_max", "J_max", "K_prop_scale",
+    # rudder and stern planes
+    "A_rudder", "CL_rudder", "x_rudder", "A_stern", "CL_stern", "x_stern",
+    # allocation: the speed floor of the fin inversion
+    "U_alloc_min",
+)
+#: Magnitude limits, rate limits and time constants of the three actuators, in rpm, rad and s
+#: (values and sources: ``derivation.remus100_parameters.ACTUATORS``, there in degrees).
+REMUS100_ACTUATOR_PARAMS = (
+    "n_max", "delta_r_max", "delta_s_max",
+    "n_rate_max", "delta_r_rate_max", "delta_s_rate_max",
+    "T_n", "T_delta_r", "T_delta_s",
+)
+#: The actuators' outputs as states (lag and rate limit), integrated in every REMUS variant; they
+#: drive the plant where ``inputs="fins"`` and stay where they start where ``inputs="forces"``.
+REMUS100_ACTUATOR_STATES = ("n_act", "delta_s_act", "delta_r_act")
+REMUS100_STATE = VectorLayout.from_groups(
+    ("position", POSITION), ("attitude", REMUS100_PLANT_STATES[3:6]), ("velocity", REMUS100_PLANT_STATES[6:12]),
+    ("regulator", REGULATOR_STATES), ("estimate", ESTIMATE_STATES), ("filter", FILTER_STATES),
+    ("actuator", REMUS100_ACTUATOR_STATES),
+    spans={"plant": ("position", "velocity"), "pose": ("position", "attitude")},
+)
+#: The plant's six-DOF parameters, the controller's 5-DOF model (the paper's, derived from the
+#: six-DOF model: docs/remus100.md §6), the gains, the limits of Assumption 1 and the actuators.
+REMUS100_PARAM = VectorLayout.from_groups(
+    ("plant", tuple(f"plant_{n}" for n in REMUS100_PARAMS)),
+    ("model", tuple(f"model_{n}" for n in VEHICLE_PARAMS)),
+    ("controller", CONTROLLER_PARAMS),
+    ("limits", LIMIT_PARAMS),
+    ("actuators", REMUS100_ACTUATOR_PARAMS),
+)
+#: The zero-order hold of the demanded generalised forces (no measurement: the REMUS loop has no sensors).
+REMUS100_HOLD = VectorLayout.from_groups(("flag", ("hold",)), ("tau", ("tau_hold_u", "tau_hold_q", "tau_hold_r")))
+#: What the allocation asks of each actuator (unlimited), what it is driven to (within the magnitude
+#: limits), and the generalised forces the actuators produce on the plant.
+ALLOCATION_NAMES = tuple(f"{a}_alloc" for a in REMUS100_ACTUATOR_NAMES)
+ACTUATOR_COMMAND_NAMES = tuple(f"{a}_cmd" for a in REMUS100_ACTUATOR_NAMES)
+PRODUCED_NAMES = tuple(f"{f}_act" for f in REMUS100_FORCE_NAMES)
+SATURATION_NAMES = tuple(f"saturated_{a}" for a in REMUS100_ACTUATOR_NAMES)
+REMUS100_STEP_AUX = VectorLayout.from_groups(
+    *((g, STEP_AUX.group_names(g)) for g in ("decoupling_det", "tau_applied", "tau_cmd", "tracking", "velocity_errors",
+                                             "regulated", "attitude", "beyond_limit", "current_speed")),
+    ("roll", ("phi",)),
+    ("allocation", ALLOCATION_NAMES),
+    ("actuator_output", tuple(f"{a}_out" for a in REMUS100_ACTUATOR_NAMES)),  # the actuator states
+    ("saturated", SATURATION_NAMES),  # 1 where the allocation asks beyond an actuator's magnitude limit
+    ("speed", ("U_r",)),
+)
+REMUS100_OUTPUT = VectorLayout.from_groups(
+    *((g, OUTPUT.group_names(g)) for g in OUTPUT.groups if g != "measured"),
+    ("allocation", ALLOCATION_NAMES),
+    ("actuator_command", ACTUATOR_COMMAND_NAMES),
+    ("produced", PRODUCED_NAMES),
+    ("speed", ("U_r",)),
+)
+
+#: Every layout of every variant family (``LawOptions.plant``), by the name the manifest gives it.
+FAMILY_LAYOUTS = {
+    "paper": LAYOUTS,
+    "remus100": {"state": REMUS100_STATE, "jet": JET, "exo": EXO, "param": REMUS100_PARAM, "hold": REMUS100_HOLD,
+                 "step_aux": REMUS100_STEP_AUX, "control": CONTROL, "output": REMUS100_OUTPUT},
+}
+
 #: Controller variants generated into C: name -> builder options
 #: (``derivation.controller.LawOptions``; unnamed options take their defaults).
 #: Each has a SymPy twin in ``derivation.crosscheck``.
@@ -280,4 +375,10 @@ GENERATED_VARIANTS = {
     "exact_bio_ocean": dict(virtual_rates="eq23", cross_terms="corrected", regulator="bio", environment="ocean"),
     "remedy_bio_ocean": dict(regulator="bio", environment="ocean", **_REMEDY),
     "remedy_linear_ocean": dict(regulator="linear", environment="ocean", **_REMEDY),
+    # the paper's laws on the REMUS 100 (docs/remus100_study.md): ideal forces, and its fins and propeller
+    "remus100_exact_bio": dict(virtual_rates="eq23", cross_terms="corrected", regulator="bio", plant="remus100"),
+    "remus100_remedy_bio": dict(regulator="bio", plant="remus100", **_REMEDY),
+    "remus100_fins_exact_bio": dict(virtual_rates="eq23", cross_terms="corrected", regulator="bio", plant="remus100",
+                                    inputs="fins"),
+    "remus100_fins_remedy_bio": dict(regulator="bio", plant="remus100", inputs="fins", **_REMEDY),
 }

@@ -40,46 +40,19 @@ import math
 
 import casadi as ca
 
-#: The plant state, in order.
-STATE_NAMES = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
-#: Generalised force and moment components in body axes about the CO.
-FORCE_NAMES = ("X", "Y", "Z", "K", "M", "N")
-#: The actuator commands, in the order :func:`allocation` returns them.
-ACTUATOR_NAMES = ("n", "delta_s", "delta_r")
+from .layout import (REMUS100_ACTUATOR_NAMES, REMUS100_ACTUATOR_PARAMS, REMUS100_FORCE_NAMES,  # noqa: F401 (re-exported)
+                     REMUS100_PARAMS, REMUS100_PLANT_STATES)
+
+#: The plant state, the force components, the actuator commands (in the order :func:`allocation`
+#: returns them), the run-time parameters and the actuator limits and dynamics: the names live in
+#: ``derivation.layout`` (the REMUS 100 family's layouts are built from them); values, units and
+#: sources in ``derivation.remus100_parameters``.
+STATE_NAMES = REMUS100_PLANT_STATES
+FORCE_NAMES = REMUS100_FORCE_NAMES
+ACTUATOR_NAMES = REMUS100_ACTUATOR_NAMES
 #: Strips of the cross-flow drag integral: Fossen's crossFlowDrag.m sums ``STRIPS + 1`` nodes
 #: ``x = -L/2 + k L / STRIPS``, each with the weight ``L / STRIPS`` (docs/remus100.md §3.6).
 CROSSFLOW_STRIPS = 20
-
-#: The run-time parameters of the plant, in the order of its parameter vector. Values, units and
-#: sources: ``derivation.remus100_parameters.PARAMETERS``.
-REMUS100_PARAMS = (
-    # environment
-    "rho", "g",
-    # rigid body: mass, principal inertia about the CG, CG and CB w.r.t. the CO, buoyancy
-    "m", "I_x", "I_y", "I_z", "x_g", "y_g", "z_g", "x_b", "y_b", "z_b", "buoyancy",
-    # added mass (SNAME derivatives, negative) and the factor on the Munk couplings of C_A
-    "X_udot", "Y_vdot", "Z_wdot", "K_pdot", "M_qdot", "N_rdot", "munk_factor",
-    # linear damping (diagonal of D, positive) and the decay of its surge entry with speed
-    "D11", "D22", "D33", "D44", "D55", "D66", "D11_decay",
-    # hull lift and drag (forceLiftDrag.m)
-    "S_hull", "CD_0", "CL_alpha", "CD_induced",
-    # cross-flow drag (crossFlowDrag.m)
-    "L_hull", "D_hull", "Cd_crossflow",
-    # propeller
-    "D_prop", "t_prop", "wake_factor", "KT_0", "KT_max", "KQ_0", "KQ_max", "J_max", "K_prop_scale",
-    # rudder and stern planes
-    "A_rudder", "CL_rudder", "x_rudder", "A_stern", "CL_stern", "x_stern",
-    # allocation: the speed floor of the fin inversion
-    "U_alloc_min",
-)
-
-#: Limits and dynamics of the actuators (applied by the closed loop, not by these functions).
-#: Values and sources: ``derivation.remus100_parameters.ACTUATORS``.
-REMUS100_ACTUATOR_PARAMS = (
-    "n_max", "delta_r_max", "delta_s_max",
-    "n_rate_max", "delta_r_rate_max", "delta_s_rate_max",
-    "T_n", "T_delta_r", "T_delta_s",
-)
 
 
 def named(vector, names=REMUS100_PARAMS):

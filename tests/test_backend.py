@@ -74,7 +74,7 @@ def test_compiled_matches_manifest():
     for i, name in enumerate(core.variants()):
         sizes = core.sizes(i)
         for vector in ("state", "exo", "param", "hold", "step_aux", "output", "control"):
-            assert sizes[vector] == len(manifest.layout(vector)), (name, vector)
+            assert sizes[vector] == len(getattr(manifest.variant_layouts(name), vector)), (name, vector)
 
 
 def _rollout_args(paper_exact, n=1, **changes):

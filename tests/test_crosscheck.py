@@ -4,7 +4,8 @@
 process from ``derivation/`` (no regeneration) and compares every recorded
 output, the full G and the right-hand side over all states with the
 independent SymPy derivation of the same options (docs/law.md §9,
-docs/default_scenario.md §3), relative 1e-10.
+docs/default_scenario.md §3; the REMUS 100 family: docs/remus100.md,
+``derivation/symbolic/remus100_closed_loop.py``), relative 1e-10.
 """
 import dataclasses
 import zlib
@@ -15,6 +16,7 @@ import pytest
 from derivation import crosscheck, layout
 from derivation import symbolic as sym
 from derivation.controller import LAW_OPTION_VALUES, LawOptions
+from derivation.symbolic.remus100_closed_loop import Remus100Design
 
 RTOL = 1e-10
 POINTS = 100
@@ -23,14 +25,17 @@ CHECKED = tuple(layout.GENERATED_VARIANTS) + tuple(crosscheck.EXTRA_OPTIONS)
 
 def test_every_generated_variant_has_a_sympy_twin():
     twins = {name: crosscheck.twin(name) for name in layout.GENERATED_VARIANTS}
-    assert all(isinstance(d, sym.Design) for d in twins.values())
+    for name, d in twins.items():
+        plant = crosscheck.variant_options(name).plant
+        assert isinstance(d, Remus100Design if plant == "remus100" else sym.Design), name
     # distinct options, distinct twins: the mapping loses nothing
     assert len(set(twins.values())) == len(twins)
 
 
 def test_every_option_value_has_a_twin():
     for name, values in LAW_OPTION_VALUES.items():
-        designs = {crosscheck.sympy_design(LawOptions(**{name: v})) for v in values}
+        plant = {"plant": "remus100"} if name == "inputs" else {}  # the paper's vehicle has forces only
+        designs = {crosscheck.sympy_design(LawOptions(**{name: v, **plant})) for v in values}
         assert len(designs) == len(values), name
     assert crosscheck.sympy_design(LawOptions()) == sym.Design()  # the paper's, corrected
 
@@ -55,6 +60,9 @@ def test_twins_of_the_remedy():
         family="corrected", regulator="bio", derivatives="filtered", rate_error="virtual",
         position_lyapunov="sqrt", feedforward=False, velocity_limit=True)
     assert crosscheck.twin("xu_remedy_bio").family == "xu"
+    # the REMUS 100 variants: the same laws on the six-DOF plant
+    assert crosscheck.twin("remus100_remedy_bio") == Remus100Design(law=crosscheck.twin("remedy_bio"), inputs="forces")
+    assert crosscheck.twin("remus100_fins_exact_bio") == Remus100Design(law=crosscheck.twin("exact_bio"), inputs="fins")
 
 
 @pytest.mark.parametrize("variant", CHECKED)
@@ -64,7 +72,8 @@ def test_casadi_matches_sympy(variant):
     assert not bad, f"{variant}: CasADi and SymPy differ (relative, worst per quantity): {bad}"
     assert r["points"] >= 0.9 * POINTS, r
     # every recorded output and every state's derivative was compared
-    assert set(layout.OUTPUT_NAMES) <= set(r["errors"])
+    vectors = layout.FAMILY_LAYOUTS[crosscheck.variant_options(variant).plant]
+    assert set(vectors["output"].names) <= set(r["errors"])
     assert {f"x_dot[{g}]" for g in crosscheck.STATE_GROUPS} <= set(r["errors"])
     c = r["coverage"]
     assert c["negative v, w, q, r"] >= 0.3 * POINTS
@@ -73,6 +82,9 @@ def test_casadi_matches_sympy(variant):
     assert c["saturated inputs (not held)"] > 0 and c["held points"] > 0
     assert c["projected estimates"] > 0
     assert min(c["finite / infinite vmax"]) > 0
+    if "saturated actuators" in c:  # the REMUS 100: every branch of the allocation and the actuators
+        assert min(c["saturated actuators"], c["unsaturated actuators"], c["reversing shaft"],
+                   c["below the speed floor"]) > 0, c
 
 
 def test_sample_spans_the_state():

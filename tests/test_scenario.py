@@ -118,9 +118,9 @@ def test_defaults_are_paper_exact_toml():
     for cls in module.SECTIONS:
         section = getattr(defaults, cls.SECTION)
         for f in dataclasses.fields(section):
-            if f.name in ("model", "base") or not f.init:
+            if f.default is None or not f.init:  # absent keys: [controller.model], base, sample_period, ...
                 continue
-            if cls.SECTION == "scenario" or (cls.SECTION == "integrator" and f.name == "sample_period"):
+            if cls.SECTION == "scenario":
                 continue
             listed.add(f"{cls.SECTION}.{f.name}")
             value = raw[cls.SECTION][f.name]

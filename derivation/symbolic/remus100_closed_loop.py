@@ -1,0 +1,189 @@
+"""SymPy twin of the paper's law on the REMUS 100 (``derivation.closed_loop.remus100_closed_loop``).
+
+Assembled from the two independent SymPy derivations, never from the CasADi builder:
+
+* the law, its regulator, estimator and command filters on the 5-DOF state
+  ``x, y, z, theta, psi, u, v, w, q, r`` (:func:`.closed_loop.recorded_quantities`
+  of the design: the controller's model is the ``m11 ..`` symbols);
+* the six-DOF plant of :mod:`.remus100` (``M nu' = b`` and the kinematics), its
+  parameters renamed ``plant_<name>``, its current the exogenous ``current_n ..``;
+* the inputs (docs/remus100.md §5, docs/remus100_study.md §1): the demand of
+  :func:`.closed_loop.demanded_inputs` within the limits of Assumption 1
+  (:func:`.closed_loop.applied_inputs`), then either ideal forces ``(X, M, N)``
+  or the allocation of :func:`.remus100.allocation` (solved there with
+  ``sympy.solve``) at the relative velocity, limited to ``+-n_max``,
+  ``+-delta_max``, driving the actuator states ``a' = Min(Max((c - a) / T,
+  -rate), rate)``, whose forces :func:`.remus100.actuator_forces` are applied;
+  the disturbance ``omega`` as the forces ``(X, Y, Z, M, N)``.
+
+The mass matrix is solved numerically at each point (NumPy), as in
+tests/test_remus100.py; every other quantity is a SymPy expression, evaluated by
+:func:`evaluate`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+import sympy as sp
+
+from ..layout import REMUS100_ACTUATOR_PARAMS, REMUS100_ACTUATOR_STATES, REMUS100_PARAMS
+from . import remus100 as SR
+from .closed_loop import applied_inputs, demanded_inputs, recorded_lyapunov, recorded_quantities
+from .controller import Design, as_design
+from .numeric import ARG_NAMES as PAPER_ARG_NAMES
+from .symbols import symbols
+
+__all__ = ["Remus100Design", "INPUTS", "ARG_NAMES", "quantities", "evaluate"]
+
+#: How the law's demand reaches the plant.
+INPUTS = ("forces", "fins")
+#: The REMUS 100 closed loop's symbols that the paper's derivation does not have.
+EXTRA_NAMES = ("phi", "p") + tuple(f"plant_{n}" for n in REMUS100_PARAMS) + REMUS100_ACTUATOR_STATES \
+    + REMUS100_ACTUATOR_PARAMS
+#: Argument order of :func:`evaluate`'s compiled functions.
+ARG_NAMES = tuple(PAPER_ARG_NAMES) + tuple(n for n in EXTRA_NAMES if n not in PAPER_ARG_NAMES)
+_SYMS = {**symbols().all, **{n: sp.Symbol(n, real=True) for n in EXTRA_NAMES}}
+_ARGS = tuple(_SYMS[n] for n in ARG_NAMES)
+#: State symbols of the plant part, in ``derivation.layout.REMUS100_PLANT_STATES`` order.
+PLANT_STATES = SR.STATE_NAMES
+
+
+@dataclass(frozen=True)
+class Remus100Design:
+    """The paper's law (a :class:`.controller.Design`) on the REMUS 100 with ``inputs`` "forces" or "fins"."""
+
+    law: Design = Design()
+    inputs: str = "forces"
+
+    def __post_init__(self):
+        if self.inputs not in INPUTS:
+            raise ValueError(f"inputs={self.inputs!r}; allowed: {INPUTS}")
+        if as_design(self.law).environment != "still":
+            raise ValueError("the REMUS 100 loop has no sensors or force actuators: environment='still'")
+
+
+def _renaming():
+    """REMUS 100 parameter and current symbols -> the closed loop's (``plant_<name>``, ``current_n`` ..)."""
+    s = symbols()
+    out = {SR.P[n]: _SYMS[f"plant_{n}"] for n in REMUS100_PARAMS}
+    out.update(zip(SR.S.current, s.current))
+    out.update(zip(SR.S.current_rate, s.current_rate))
+    return out
+
+
+def _min_max(value, bound):
+    return sp.Min(sp.Max(value, -bound), bound)
+
+
+@lru_cache(maxsize=None)
+def quantities(design):
+    """Every recorded quantity and the right-hand side of the REMUS 100 closed loop.
+
+    Returns
+    -------
+    dict
+        The controller's quantities of :func:`.closed_loop.recorded_quantities`
+        (errors, virtual controls, their rates, G, det, tau, V5 with the plant's
+        masses ``M_11, M_55, M_66``), and ``tau_demand``, ``tau_applied``
+        (X, M, N of the forces applied), ``allocation``, ``actuator_command``,
+        ``produced`` (6), ``U_r``, ``current_body``, ``relative_velocity``,
+        ``M`` (6x6) and ``b`` (6) with ``M nu' = b``, ``kinematics`` (6),
+        ``controller_rhs`` (state symbol -> rate: regulator, estimates,
+        filters), ``actuator_rhs`` (3). Expressions containing ``tau_u ..``
+        are evaluated at the solved law.
+    """
+    s = symbols()
+    law = as_design(design.law)
+    q = dict(recorded_quantities(law))
+    rename = _renaming()
+    nu_r = SR.relative_velocity()  # in SR's current symbols: renamed below
+    lim = applied_inputs(environment="still")  # the demand within +-tau_max
+    # the allocation at the relative velocity, of the limited demand
+    alloc = [e.xreplace({SR.S.u: nu_r[0], SR.S.v: nu_r[1], SR.S.w: nu_r[2],
+                         SR.S.tau_u: lim[0], SR.S.tau_q: lim[1], SR.S.tau_r: lim[2]})
+             for e in SR.allocation()]
+    bounds = [_SYMS[n] for n in ("n_max", "delta_s_max", "delta_r_max")]
+    command = [_min_max(a, b) for a, b in zip(alloc, bounds)]
+    act = [_SYMS[n] for n in REMUS100_ACTUATOR_STATES]
+    if design.inputs == "fins":
+        produced = SR.actuator_forces(n=act[0], delta_r=act[2], delta_s=act[1], nu_r=nu_r)
+        T = [_SYMS[n] for n in ("T_n", "T_delta_s", "T_delta_r")]
+        rate = [_SYMS[n] for n in ("n_rate_max", "delta_s_rate_max", "delta_r_rate_max")]
+        act_rhs = [_min_max((c - a) / t, r) for c, a, t, r in zip(command, act, T, rate)]
+    else:
+        produced = sp.Matrix([lim[0], 0, 0, 0, lim[1], lim[2]])
+        act_rhs = [sp.Integer(0)] * 3
+    loads = sp.Matrix([s.omega_u, s.omega_v, s.omega_w, 0, s.omega_q, s.omega_r])
+    M, b, kin = SR.dynamics()
+    forces = produced + loads
+    b = b.xreplace(dict(zip(SR.S.tau, forces)))
+    nu_c, _ = SR.current()
+
+    def plant(e):
+        return e.xreplace(rename)
+
+    M = plant(M)
+    masses = {s.plant_m11: M[0, 0], s.plant_m55: M[4, 4], s.plant_m66: M[5, 5]}
+    out = {k: q[k] for k in q if k not in ("rhs", "tau_applied", "current_body", "relative_velocity", "measured")}
+    out["V5"] = recorded_lyapunov(law).xreplace(masses)
+    out["tau_demand"] = sp.Matrix(demanded_inputs())
+    out["tau_applied"] = plant(sp.Matrix([produced[0], produced[4], produced[5]]))
+    out["allocation"] = plant(sp.Matrix(alloc))
+    out["actuator_command"] = plant(sp.Matrix(command))
+    out["produced"] = plant(produced)
+    out["U_r"] = plant(sp.sqrt(nu_r[0] ** 2 + nu_r[1] ** 2 + nu_r[2] ** 2))
+    out["current_body"] = plant(nu_c)
+    out["relative_velocity"] = plant(nu_r[0:3, 0])
+    out["M"], out["b"], out["kinematics"] = M, plant(b), kin
+    out["controller_rhs"] = {k: v for k, v in q["rhs"].items() if k in s.S + s.what + s.filter}
+    out["actuator_rhs"] = plant(sp.Matrix(act_rhs))
+    return out
+
+
+@lru_cache(maxsize=None)
+def _compiled(design, names):
+    """One lambdified function of the named quantities (each flattened), and their sizes."""
+    q = quantities(design)
+    exprs, sizes = [], []
+    for name in names:
+        value = q[name]
+        if isinstance(value, dict):
+            value = list(value.values())
+        flat = list(value) if isinstance(value, (sp.MatrixBase, list, tuple)) else [value]
+        exprs += flat
+        sizes.append(len(flat))
+    return sp.lambdify(_ARGS, exprs, modules="numpy", cse=True), tuple(sizes)
+
+
+def evaluate(design, names, point):
+    """The quantities ``names`` of :func:`quantities` at ``point`` (name -> array (n,)), each an array
+    ``(size, n)``; ``"nu_dot"`` is ``M^-1 b`` solved pointwise."""
+    wanted = tuple(n for n in names if n != "nu_dot") + (("M", "b") if "nu_dot" in names else ())
+    fn, sizes = _compiled(design, wanted)
+    n = max(np.size(v) for v in point.values())
+    args = [np.broadcast_to(np.asarray(point.get(a, 0.0), dtype=float), (n,)) for a in ARG_NAMES]
+    with np.errstate(all="ignore"):
+        flat = [np.broadcast_to(np.asarray(v, dtype=float), (n,)) for v in fn(*args)]
+    out, start = {}, 0
+    for name, size in zip(wanted, sizes):
+        out[name] = np.array(flat[start:start + size])
+        start += size
+    if "nu_dot" in names:
+        M = np.moveaxis(out["M"].reshape(6, 6, n), -1, 0)
+        b = np.moveaxis(out["b"], -1, 0)[..., None]
+        out["nu_dot"] = np.moveaxis(np.linalg.solve(M, b)[..., 0], 0, -1)
+    return out
+
+
+def compile_exprs(exprs):
+    """A NumPy function ``f(point) -> array (len(exprs), n)`` of SymPy expressions over :data:`ARG_NAMES`."""
+    fn = sp.lambdify(_ARGS, list(exprs), modules="numpy", cse=True)
+
+    def call(point):
+        n = max(np.size(v) for v in point.values())
+        args = [np.broadcast_to(np.asarray(point.get(a, 0.0), dtype=float), (n,)) for a in ARG_NAMES]
+        with np.errstate(all="ignore"):
+            return np.array([np.broadcast_to(np.asarray(v, dtype=float), (n,)) for v in fn(*args)])
+    return call
