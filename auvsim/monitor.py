@@ -75,10 +75,16 @@ class Monitor:
         self.counts[segment] += 1
 
     # -- queries over a window [t_start, t_stop) (whole segments) -------------------------------
+    def _step_at(self, t):
+        """The first step at or after ``t`` (the segments start there: :func:`first_step_at`)."""
+        if math.isinf(t):
+            return t
+        return max(0, int(math.ceil((t - self.t0) / self.h - 1e-9)))
+
     def _select(self, t_start=-math.inf, t_stop=math.inf):
-        times = self.t0 + self.starts * self.h
-        upper = np.r_[times[1:], math.inf]
-        return (times >= t_start - 1e-9 * self.h) & (upper <= t_stop + 1e-9 * self.h) & (self.counts > 0)
+        # in steps, so that a window between times off the step grid (a rounded corner) is whole segments
+        upper = np.r_[self.starts[1:], math.inf]
+        return ((self.starts >= self._step_at(t_start)) & (upper <= self._step_at(t_stop)) & (self.counts > 0))
 
     def _channel(self, name):
         return self.aux.index(name)

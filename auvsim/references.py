@@ -100,12 +100,23 @@ class Waypoints(Reference):
     Each interior point is a corner.  Before the first and after the last
     point the first and last segments are extended at the same speed, so
     the speed never drops to zero.
+
+    ``corner_radius`` > 0 rounds every interior corner into the circular arc
+    of that radius tangent to both segments (docs/reference.md §4): the
+    reference leaves the straight line ``R tan(phi / 2)`` before the point
+    (``phi`` the turn angle), turns at ``speed / R`` and joins the next
+    segment as far after it, at the same constant speed; the jet on an arc
+    is that of uniform circular motion.  The corner's time is then the start
+    of its arc (where p_d'' jumps; it jumps back at the arc's end), and the
+    path, shorter than the polyline, reaches the later points earlier.  A
+    radius whose arcs do not fit the segments is refused.
     """
 
     points: tuple = ()
     speed: float = 1.0
     t_start: float = 0.0
     labels: tuple = ()
+    corner_radius: float = 0.0
     corners: tuple = field(init=False, default=())
 
     def __post_init__(self):
@@ -115,47 +126,156 @@ class Waypoints(Reference):
         lengths = np.linalg.norm(np.diff(pts, axis=0), axis=1)
         if np.any(lengths <= 0):
             raise ValueError("consecutive waypoints must differ")
-        times = self.t_start + np.concatenate([[0.0], np.cumsum(lengths) / self.speed])
+        if not (np.isfinite(self.corner_radius) and self.corner_radius >= 0):
+            raise ValueError(f"corner_radius must be finite and >= 0, got {self.corner_radius}")
+        dirs = np.diff(pts, axis=0) / lengths[:, None]
         labels = self.labels or tuple(f"p{i}" for i in range(len(pts)))
+        pieces = _rounded_pieces(pts, dirs, lengths, self.corner_radius, labels)
+        # piece k: (kind, start point or centre, a, b, path length); its start time from the lengths
+        starts = self.t_start + np.concatenate([[0.0], np.cumsum([piece[4] for piece in pieces[:-1]])]) / self.speed
+        times = self.t_start + np.concatenate([[0.0], np.cumsum(lengths) / self.speed])
         object.__setattr__(self, "_pts", pts)
         object.__setattr__(self, "_times", times)
-        object.__setattr__(self, "_dirs", np.diff(pts, axis=0) / lengths[:, None])
-        object.__setattr__(self, "corners", tuple((labels[i], float(times[i])) for i in range(1, len(pts) - 1)))
+        object.__setattr__(self, "_dirs", dirs)
+        object.__setattr__(self, "_pieces", pieces)
+        object.__setattr__(self, "_starts", starts)
+        if self.corner_radius > 0:
+            corners = tuple((piece[5], float(t)) for piece, t in zip(pieces, starts) if piece[0] == "arc")
+        else:
+            corners = tuple((labels[i], float(times[i])) for i in range(1, len(pts) - 1))
+        object.__setattr__(self, "corners", corners)
 
     @property
     def times(self):
-        """Times at which the points are reached."""
+        """Times at which the points are reached (of the polyline; the rounded path passes beside the
+        interior points)."""
         return self._times
 
     def jet(self, t, out=None):
         t = np.asarray(t, dtype=float)
         out = jet_output(t.size, out)
-        seg = np.clip(np.searchsorted(self._times, t, side="right") - 1, 0, len(self._dirs) - 1)
-        vel = self.speed * self._dirs[seg]
-        out[:, LEVEL[0]] = self._pts[seg] + vel * (t - self._times[seg])[:, None]
-        out[:, LEVEL[1]] = vel
+        if self.corner_radius == 0:
+            seg = np.clip(np.searchsorted(self._times, t, side="right") - 1, 0, len(self._dirs) - 1)
+            vel = self.speed * self._dirs[seg]
+            out[:, LEVEL[0]] = self._pts[seg] + vel * (t - self._times[seg])[:, None]
+            out[:, LEVEL[1]] = vel
+            return out
+        which = np.clip(np.searchsorted(self._starts, t, side="right") - 1, 0, len(self._pieces) - 1)
+        v = self.speed
+        for k in np.unique(which):
+            mask = which == k
+            kind, origin, a, b, _, _ = self._pieces[k]
+            tau = (t[mask] - self._starts[k])[:, None]
+            if kind == "line":  # origin + v tau a
+                out[mask, LEVEL[0]] = origin + v * tau * a
+                out[mask, LEVEL[1]] = v * a
+            else:  # centre + R (cos w tau a + sin w tau b), w = v / R (a: centre to start, b: the direction there)
+                R = self.corner_radius
+                w = v / R
+                c, s_ = np.cos(w * tau), np.sin(w * tau)
+                out[mask, LEVEL[0]] = origin + R * (c * a + s_ * b)
+                out[mask, LEVEL[1]] = v * (-s_ * a + c * b)
+                out[mask, LEVEL[2]] = -v * w * (c * a + s_ * b)
+                out[mask, LEVEL[3]] = -v * w * w * (-s_ * a + c * b)
         return out
+
+
+def _rounded_pieces(pts, dirs, lengths, radius, labels):
+    """Lines and arcs of a polyline whose interior corners are rounded to ``radius`` (0: lines only).
+
+    Each piece is ``(kind, origin, a, b, length, label)``: a line from ``origin`` along the unit
+    vector ``a``; an arc about the centre ``origin`` from ``origin + R a`` with the unit tangent ``b``
+    there. Raises ValueError when the arcs do not fit between the points.
+    """
+    n = len(pts)
+    cut = np.zeros(n)  # distance from each point at which its arc starts and ends
+    turn = np.zeros(n)
+    for i in range(1, n - 1):
+        cosine = float(np.clip(np.dot(dirs[i - 1], dirs[i]), -1.0, 1.0))
+        turn[i] = np.arccos(cosine)
+        if radius > 0 and turn[i] > 1e-12:
+            if np.pi - turn[i] < 1e-9:
+                raise ValueError(f"corner_radius: the path turns back on itself at {labels[i]}")
+            cut[i] = radius * np.tan(turn[i] / 2)
+    for i in range(n - 1):
+        if cut[i] + cut[i + 1] > lengths[i] * (1 + 1e-12):
+            raise ValueError(f"corner_radius {radius:g} m: the arcs at {labels[i]} and {labels[i + 1]} need "
+                             f"{cut[i] + cut[i + 1]:.3g} m of the {lengths[i]:.3g} m between them")
+    pieces = []
+    for i in range(n - 1):
+        start = pts[i] + cut[i] * dirs[i]
+        length = lengths[i] - cut[i] - cut[i + 1]
+        pieces.append(("line", start, dirs[i], None, max(length, 0.0), labels[i]))
+        j = i + 1
+        if j < n - 1 and cut[j] > 0:
+            tangent_in, tangent_out = dirs[i], dirs[j]
+            toward = tangent_out - np.dot(tangent_out, tangent_in) * tangent_in  # in the plane, normal to a
+            toward /= np.linalg.norm(toward)
+            begin = pts[j] - cut[j] * tangent_in
+            centre = begin + radius * toward
+            pieces.append(("arc", centre, -toward, tangent_in, radius * turn[j], labels[j]))
+    return pieces
 
 
 @dataclass(frozen=True)
 class Sequence(Reference):
-    """Pieces switched at given start times: piece i holds on [starts[i], starts[i+1])."""
+    """Pieces switched at given start times: piece i holds on [starts[i], starts[i+1]).
+
+    ``blends`` (one duration per switch, default none): the switch at ``starts[i]`` becomes a
+    smooth transition over ``[starts[i] - T/2, starts[i] + T/2]``, ``p = p_prev + g(x) (p_next -
+    p_prev)`` with the C3 step ``g = 35 x^4 - 84 x^5 + 70 x^6 - 20 x^7`` of :class:`ShapedStart`
+    (each piece evaluated beyond its own interval), the jet by Leibniz's rule: the jet stays
+    continuous through the switch.
+    """
 
     starts: tuple = ()
     pieces: tuple = ()
     corners: tuple = ()
+    blends: tuple = ()
 
     def jet(self, t, out=None):
         t = np.asarray(t, dtype=float)
         which = np.clip(np.searchsorted(np.asarray(self.starts), t, side="right") - 1, 0, len(self.pieces) - 1)
-        if t.size and which.min() == which.max():  # one piece (the usual chunk): no masks, no copies
+        blending = self._blend_windows(t)
+        if t.size and which.min() == which.max() and not blending:  # one piece (the usual chunk): no masks
             return self.pieces[which[0]].jet(t, out)
         out = jet_output(t.size, out)
         for i, piece in enumerate(self.pieces):
             mask = which == i
             if np.any(mask):
                 out[mask] = piece.jet(t[mask])
+        for i, mask in blending:
+            out[mask] = _blended(self.pieces[i - 1], self.pieces[i], t[mask], self.starts[i], self.blends[i - 1])
         return out
+
+    def _blend_windows(self, t):
+        windows = []
+        for i, duration in enumerate(self.blends, start=1):
+            if duration > 0:
+                mask = np.abs(t - self.starts[i]) < duration / 2
+                if np.any(mask):
+                    windows.append((i, mask))
+        return windows
+
+
+def _smooth_step(x, T):
+    """g(x) = 35 x^4 - 84 x^5 + 70 x^6 - 20 x^7 and its first three time derivatives (x = (t - t0) / T)."""
+    return (35 * x**4 - 84 * x**5 + 70 * x**6 - 20 * x**7,
+            (140 * x**3 - 420 * x**4 + 420 * x**5 - 140 * x**6) / T,
+            (420 * x**2 - 1680 * x**3 + 2100 * x**4 - 840 * x**5) / T**2,
+            (840 * x - 5040 * x**2 + 8400 * x**3 - 4200 * x**4) / T**3)
+
+
+def _blended(before, after, t, switch, T):
+    """The jet of ``before + g (after - before)`` over the window of length T centred on ``switch``."""
+    a, b = before.jet(t), after.jet(t)
+    g = _smooth_step((t - switch + T / 2) / T, T)
+    out = a.copy()
+    binomial = ((1,), (1, 1), (1, 2, 1), (1, 3, 3, 1))
+    for k in range(4):  # d^k/dt^k (g d) = sum_j C(k, j) g^(j) d^(k - j), d = after - before
+        for j in range(k + 1):
+            out[:, LEVEL[k]] += binomial[k][j] * g[j][:, None] * (b[:, LEVEL[k - j]] - a[:, LEVEL[k - j]])
+    return out
 
 
 #: Switching points a-f of Section 5 (corrected coordinates, docs/reference.md §1).
@@ -170,17 +290,31 @@ SECTION5_POINTS = (
 )
 
 
-def section5_reference():
+def section5_reference(corner_radius=0.0):
     """The corrected Section 5 reference (docs/reference.md §1): spiral dive, then the polyline a-f.
 
     The spiral ends 0.093 m from a (rounding in the paper): a harmless step at
-    t = 1000 s, kept as the paper has it.
+    t = 1000 s, kept as the paper has it.  ``corner_radius`` > 0 rounds the
+    right-angle corners b-f into arcs (:class:`Waypoints`; a departure from the
+    paper for a vehicle that cannot turn on the spot, docs/remus100_study.md);
+    a, where the spiral ends 33 deg off the first leg, becomes a smooth blend of
+    the two (:class:`Sequence`) centred on t = 1000 s, long enough that its
+    peak turn rate is the arcs' v / R: ``T = 35/16 R phi / v`` (31.5 s for
+    R = 25 m; corner a's time is the blend's start).
     """
     spiral = Helix(center=(0.0, 0.0), radius=100.0, omega=0.01, climb=0.1)
     labels = tuple(label for label, _ in SECTION5_POINTS)
-    line = Waypoints(points=tuple(p for _, p in SECTION5_POINTS), speed=1.0, t_start=1000.0, labels=labels)
-    corners = (("a", 1000.0),) + line.corners
-    return Sequence(starts=(-np.inf, 1000.0), pieces=(spiral, line), corners=corners)
+    line = Waypoints(points=tuple(p for _, p in SECTION5_POINTS), speed=1.0, t_start=1000.0, labels=labels,
+                     corner_radius=corner_radius)
+    if corner_radius == 0:
+        return Sequence(starts=(-np.inf, 1000.0), pieces=(spiral, line), corners=(("a", 1000.0),) + line.corners)
+    # a: the spiral's end turns 33 deg onto the first leg; blended so that the blend's peak turn rate,
+    # max g' = 35/16 per T times the turn, is the arcs' v / R
+    v_spiral, v_line = spiral.jet([1000.0])[0, LEVEL[1]], line.jet([1000.0])[0, LEVEL[1]]
+    turn = np.arccos(np.dot(v_spiral, v_line) / (np.linalg.norm(v_spiral) * np.linalg.norm(v_line)))
+    blend = float(35 / 16 * corner_radius * turn / line.speed)
+    corners = (("a", 1000.0 - blend / 2),) + line.corners
+    return Sequence(starts=(-np.inf, 1000.0), pieces=(spiral, line), corners=corners, blends=(blend,))
 
 
 class Expression(Reference):

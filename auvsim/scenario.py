@@ -237,10 +237,18 @@ class ReferenceSettings:
     type: str = setting("section5", checks.STRING, doc="section5 | helix | waypoints | expression")
     initial_blend_time: float = setting(0.0, number(**NONNEGATIVE), "s",
                                         "> 0: start at the vehicle and blend onto the reference")
+    corner_radius: float = setting(0.0, number(**NONNEGATIVE), "m",
+                                   "> 0: the corners of section5 and waypoints rounded into arcs of this radius "
+                                   "(docs/reference.md §4)")
 
     def build(self, where):
         """The :class:`~auvsim.references.Reference` these settings describe."""
         raise NotImplementedError
+
+    def check(self, where):
+        if self.corner_radius > 0 and self.type not in ("section5", "waypoints"):
+            where.at("corner_radius").fail(f"is {self.corner_radius:g} m, but a {self.type} reference has no corners "
+                                           "to round", "0 (or type section5 or waypoints)")
 
 
 @dataclass(frozen=True)
@@ -248,7 +256,10 @@ class Section5Reference(ReferenceSettings):
     """type = "section5": the paper's spiral dive and five corners, corrected (docs/reference.md §1)."""
 
     def build(self, where):
-        return references.section5_reference()
+        try:
+            return references.section5_reference(self.corner_radius)
+        except ValueError as exc:
+            where.at("corner_radius").fail(str(exc), "at most 25 m (the shortest legs are 50 m)")
 
 
 @dataclass(frozen=True)
@@ -287,9 +298,9 @@ class WaypointsReference(ReferenceSettings):
     def build(self, where):
         try:
             return references.Waypoints(points=self.points, speed=self.speed, t_start=self.t_start,
-                                        labels=tuple(self.labels or ()))
+                                        labels=tuple(self.labels or ()), corner_radius=self.corner_radius)
         except ValueError as exc:
-            where.at("points").fail(str(exc))
+            where.at("corner_radius" if str(exc).startswith("corner_radius") else "points").fail(str(exc))
 
 
 def _expression_of_t(value, where):
@@ -319,6 +330,7 @@ class ExpressionReference(ReferenceSettings):
     corner_times: tuple = setting(None, checks.optional(checks.numbers_list), "s", "times to treat as corners")
 
     def check(self, where):
+        super().check(where)
         missing = [k for k in "xyz" if getattr(self, k) is None]
         if missing:
             where.at(missing[0]).fail("missing: an expression of t is needed for each of x, y, z")
@@ -926,7 +938,7 @@ def from_dict(raw, source="<dict>", folder=None):
         else:
             sections[cls.SECTION] = checks.parse_section(cls, given, where)
     sections["sensors"].check(top.at("sensors"), h=sections["integrator"].h)
-    _check_plant(sections, raw, top)
+    _check_plant(sections, top)
     sc = Scenario(**sections, source=source, raw=copy.deepcopy(raw))
     if sc.variant is None:
         generated = "; ".join(f"{n} ({_describe(v['options'])})" for n, v in manifest.load()["variants"].items())
@@ -934,16 +946,19 @@ def from_dict(raw, source="<dict>", folder=None):
     return dataclasses.replace(sc, trajectory=_build_trajectory(sc, top.at("reference")))
 
 
-def _check_plant(sections, raw, top):
+def _check_plant(sections, top):
     """What the REMUS 100 plant does not have: the paper's [vehicle], sensors, the first-order force actuators."""
     if sections["plant"].model != "remus100":
         if sections["plant"].parameters:
             top.at("plant.parameters").fail("are REMUS 100 parameters, but model is \"paper\"", "model = \"remus100\"")
         return
-    if raw.get("vehicle"):
-        top.at("vehicle").fail("is the paper's 5-DOF vehicle; the remus100 plant takes [plant.parameters] and the "
-                               "controller's model from [plant] model_speed and [controller.model]",
-                               "no [vehicle] with model = \"remus100\"")
+    changed = [f.name for f in dataclasses.fields(Vehicle)
+               if getattr(sections["vehicle"], f.name) != getattr(Vehicle(), f.name)]
+    if changed:
+        top.at(f"vehicle.{changed[0]}").fail(
+            "changes the paper's 5-DOF vehicle, which the remus100 plant does not use (it takes [plant.parameters], "
+            "and the controller's model from [plant] model_speed and [controller.model])",
+            "the defaults of [vehicle] with model = \"remus100\"")
     for name in ("sensors", "actuators"):
         if sections[name].enabled:
             top.at(f"{name}.enabled").fail(

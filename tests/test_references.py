@@ -82,3 +82,46 @@ def test_expression_constant_component_broadcasts():
     j = ref.jet(np.array([0.0, 1.0, 2.0]))
     np.testing.assert_array_equal(j[:, 1], 2.0)
     np.testing.assert_array_equal(j[:, 3], 1.0)
+
+
+def test_rounded_corners_are_tangent_arcs_at_constant_speed():
+    """corner_radius (docs/reference.md §4): an arc of radius R tangent to both segments, R tan(phi/2)
+    before and after the point, flown at the same speed; the jet is that of circular motion."""
+    R, v = 5.0, 2.0
+    pts = ((0, 0, 0), (10, 0, 0), (10, 20, 0), (30, 20, 10))
+    ref = references.Waypoints(points=pts, speed=v, t_start=3.0, corner_radius=R)
+    (l1, t1), (l2, t2) = ref.corners
+    assert (l1, l2) == ("p1", "p2")
+    assert t1 == pytest.approx(3.0 + (10 - R) / v)        # 90 deg turn: the arc starts R before p1
+    assert ref.position([t1])[0] == pytest.approx([10 - R, 0, 0])
+    t = np.linspace(0.0, 40.0, 4001)
+    j = ref.jet(t)
+    np.testing.assert_allclose(np.linalg.norm(j[:, 3:6], axis=1), v, rtol=1e-12)  # constant speed
+    on_arc = (t > t1 + 1e-6) & (t < t1 + R * np.pi / 2 / v - 1e-6)
+    centre = np.array([10 - R, R, 0])
+    np.testing.assert_allclose(np.linalg.norm(j[on_arc, 0:3] - centre, axis=1), R, rtol=1e-12)
+    np.testing.assert_allclose(np.linalg.norm(j[on_arc, 6:9], axis=1), v ** 2 / R, rtol=1e-12)
+    # continuous position and velocity everywhere (no corner left), the arcs join the segments
+    dt = t[1] - t[0]
+    assert np.max(np.linalg.norm(np.diff(j[:, 0:3], axis=0), axis=1)) <= v * dt * (1 + 1e-9)
+    assert np.max(np.linalg.norm(np.diff(j[:, 3:6], axis=0), axis=1)) <= v ** 2 / R * dt * (1 + 1e-6)
+    # the second arc (a turn out of the horizontal plane) ends on the last segment's line
+    d = np.subtract(pts[3], pts[2]) / np.linalg.norm(np.subtract(pts[3], pts[2]))
+    late = ref.position([40.0])[0] - np.asarray(pts[2])
+    np.testing.assert_allclose(np.cross(late, d), 0.0, atol=1e-9)
+    _fd_check(ref, [t1 + 0.3, t1 + 2.0, t2 + 1.0, 1.0, 39.0], 1e-6)
+
+
+def test_rounded_section5_and_radii_that_do_not_fit():
+    ref = references.section5_reference(corner_radius=25.0)
+    labels = [label for label, _ in ref.corners]
+    assert labels == list("abcdef")
+    # b's arc starts 25 m before b; the 50 m legs c-d, e-f are then two arcs with no straight between
+    assert dict(ref.corners)["b"] == pytest.approx(1025.0)
+    assert dict(ref.corners)["c"] - dict(ref.corners)["b"] == pytest.approx((25 * np.pi / 2 + 100.0) / 1.0)
+    assert dict(ref.corners)["d"] - dict(ref.corners)["c"] == pytest.approx(25 * np.pi / 2)
+    with pytest.raises(ValueError, match="corner_radius 26"):
+        references.section5_reference(corner_radius=26.0)
+    with pytest.raises(ValueError, match="turns back"):
+        references.Waypoints(points=((0, 0, 0), (10, 0, 0), (0, 0, 0)), corner_radius=1.0)
+    assert references.section5_reference(0.0).corners == references.section5_reference().corners

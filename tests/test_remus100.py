@@ -497,6 +497,55 @@ def test_pitch_response_to_a_stern_plane_step(cas):
     assert math.degrees(out[-4.0][4, -1]) == pytest.approx(5.52, abs=0.02)
 
 
+# --- against Prestero's REMUS: the model disagrees, and the tests say so ---------------------------
+# Prestero2001's numbers as transcribed in docs/remus100.md §4.3 and §8 (read off his Chapter 8
+# figures of field data and of his model). Tolerance 20 %: the reading of a figure and his own model's
+# fit to the field data are of that order. Fossen's coefficients are not Prestero's (docs/remus100.md
+# §4.3: drag 3.8 times, fins half as effective, no Munk moments), so these checks FAIL, and are marked
+# as expected failures (strict: should the model ever agree, the mark must go and the docs change).
+
+PRESTERO_TOLERANCE = 0.20
+
+
+@pytest.fixture(scope="module")
+def cruise_139(cas):
+    """Straight run at 835 rpm: the REMUS settles at Prestero's 1.39 m/s of his turning trial."""
+    x0 = np.r_[np.zeros(6), 1.0, np.zeros(5)]
+    X = simulate(cas["rk4_act"], x0, [835.0, 0.0, 0.0], P0, 0.05, 150.0)
+    assert abs(X[6, -1] - 1.39) < 0.01
+    return X[:, -1]
+
+
+def _steady_turn(cas, x0, rudder_deg):
+    X = simulate(cas["rk4_act"], x0, [835.0, math.radians(rudder_deg), 0.0], P0, 0.05, 150.0)
+    tail = X[:, -400:]
+    return float(np.mean(tail[11])), float(np.mean(np.hypot(tail[6], tail[7])) / np.mean(tail[11]))
+
+
+@pytest.mark.xfail(strict=True, reason="Fossen's REMUS 100 turns 6.4 times slower than Prestero's "
+                   "(docs/remus100.md §8): half the fin lift, linear yaw damping M66/1 s, no Munk moment")
+def test_turn_at_4_deg_of_rudder_against_prestero(cas, cruise_139):
+    """Prestero2001 Figs. 8-1 to 8-3: rudder 4 deg at 1.39 m/s, steady yaw rate 9.0 deg/s (radius 8.8 m)."""
+    r, radius = _steady_turn(cas, cruise_139, 4.0)
+    assert r > 0                                                   # starboard for delta_r > 0 (Fossen's sign)
+    assert math.degrees(r) == pytest.approx(9.0, rel=PRESTERO_TOLERANCE)   # measured: 1.40 deg/s
+
+
+def test_turn_at_4_deg_of_rudder_is_what_docs_report(cas, cruise_139):
+    """The measured side of the row above, as docs/remus100.md §8 reports it (MARKED: model-internal)."""
+    r, radius = _steady_turn(cas, cruise_139, 4.0)
+    assert math.degrees(r) == pytest.approx(1.40, abs=0.01) and radius == pytest.approx(56.9, abs=0.5)
+
+
+@pytest.mark.xfail(strict=True, reason="Prestero's REMUS pitches up without bound through his Munk moment; "
+                   "Fossen's zeroes it and settles at 5.5 deg on the restoring moment (docs/remus100.md §8)")
+def test_pitch_response_to_a_stern_plane_step_against_prestero(cas):
+    """Prestero2001 Figs. 8-6 to 8-10: stern planes -4 deg at 1.50 m/s: pitch 15.5 deg after 3 s."""
+    x0 = simulate(cas["rk4_act"], np.r_[np.zeros(6), 1.0, np.zeros(5)], [900.0, 0.0, 0.0], P0, 0.05, 150.0)[:, -1]
+    X = simulate(cas["rk4_act"], x0, [900.0, 0.0, math.radians(-4.0)], P0, 0.01, 3.0)
+    assert math.degrees(X[4, -1]) == pytest.approx(15.5, rel=PRESTERO_TOLERANCE)   # measured: 4.24 deg
+
+
 # --- optional: against Fossen's own remus100.m --------------------------------------------------
 
 MSS = os.environ.get("AUVSIM_MSS_DIR")
