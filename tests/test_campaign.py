@@ -216,6 +216,8 @@ BAD = {
                   'high = 230.0\n[compare]\n"vehicle.m11" = [200.0]\n', "", "more than one"),
     "non_numeric_vary": ('[campaign]\nsamples = 2\n[vary."controller.regulator"]\ndistribution = "uniform"\n'
                          'low = 0.0\nhigh = 1.0\n', 'vary."controller.regulator"', "not numeric"),
+    "unknown_plant_parameter": ('[grid]\n"plant.parameters.m11" = [1.0]\n', 'grid."plant.parameters.m11"',
+                                "takes a REMUS 100 parameter"),
     "expression_injection": ('[grid]\n"reference.type" = ["expression"]\n"reference.x" = ["__import__(\'os\')"]\n',
                              'grid."reference', "invalid scenario"),
 }

@@ -167,7 +167,8 @@ class Campaign:
 
 # --- dotted keys --------------------------------------------------------------------------
 def split_key(key, where, elements=False):
-    """``"vehicle.m11"`` -> ("vehicle", "m11"), ``"controller.model.m11"`` -> ("controller", "model", "m11").
+    """``"vehicle.m11"`` -> ("vehicle", "m11"), ``"controller.model.m11"`` -> ("controller", "model", "m11"),
+    ``"plant.parameters.munk_factor"`` -> ("plant", "parameters", "munk_factor") (a REMUS 100 parameter).
 
     With ``elements``, ``"initial.position[1]"`` names one element of a vector
     key: ("initial", "position", 1).
@@ -197,6 +198,10 @@ def split_key(key, where, elements=False):
         vehicle = {f.name for f in dataclasses.fields(scenario.Vehicle)}
         if len(parts) != 3 or parts[2] not in vehicle:
             where.fail(f"{key!r}: controller.model takes a vehicle key", ", ".join(sorted(vehicle)))
+    elif parts[0] == "plant" and parts[1] == "parameters":
+        remus = scenario.Plant().remus100_values()
+        if len(parts) != 3 or parts[2] not in remus:
+            where.fail(f"{key!r}: plant.parameters takes a REMUS 100 parameter", ", ".join(remus))
     elif len(parts) != 2:
         where.fail(f"{key!r} is nested too deep")
     return tuple(parts) if index is None else (*parts, index)
@@ -211,6 +216,8 @@ def get_value(sc, parts):
         return vector[parts[-1]]
     if parts[:2] == ("controller", "model"):
         return sc.model_vehicle[parts[2]]
+    if parts[:2] == ("plant", "parameters"):
+        return sc.plant.remus100_values()[parts[2]]
     return getattr(getattr(sc, parts[0]), parts[1])
 
 
