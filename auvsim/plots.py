@@ -212,6 +212,27 @@ def time_figures(ds, scenario):
     }
 
 
+def actuator_figure(ds, scenario):
+    """The REMUS 100's actuators (docs/remus100.md §5): what the allocation asks, the command within the
+    limit, the actuator's output; and the roll angle, which the law does not control."""
+    deg = 180.0 / math.pi
+    p = dict(zip(scenario.layouts.param.names, scenario.param_vector()))
+    fins = scenario.plant.inputs == "fins"
+    note = "" if fins else " (ideal forces: what the propeller and fins would need; they are not simulated)"
+    panels = []
+    for name, label, unit, scale in (("n", "shaft speed", "rpm", 1.0), ("delta_s", "stern planes", "deg", deg),
+                                     ("delta_r", "rudder", "deg", deg)):
+        curves = [(f"{name}_alloc", "allocation", scale, ":"), (f"{name}_cmd", "command (limited)", scale, "-")]
+        if fins:
+            curves.append((f"{name}_act", "actuator output", scale, "--"))
+        panels.append((f"{label} [{unit}]", curves, p[f"{name}_max"] * scale))
+    panels.append(("roll phi [deg]", [("phi", "phi", deg, "-")], None))
+    fig = series(ds, scenario, panels, _title(ds, "REMUS 100 actuators and roll" + note))
+    for ax, (_, curves, limit) in zip(fig.axes, panels[:3]):
+        ax.set_ylim(-2.5 * limit, 2.5 * limit)  # the allocation can ask for far more than the limit
+    return fig
+
+
 def write_figures(ds, scenario, outdir):
     """Write every figure as PNG; return the paths.
 
@@ -225,7 +246,10 @@ def write_figures(ds, scenario, outdir):
         folder.mkdir(parents=True, exist_ok=True)
         path_for = folder.joinpath
     paths = []
-    for name, fig in {**path_figures(ds, scenario), **time_figures(ds, scenario)}.items():
+    figures = {**path_figures(ds, scenario), **time_figures(ds, scenario)}
+    if "phi" in ds:  # the REMUS 100 family
+        figures["actuators"] = actuator_figure(ds, scenario)
+    for name, fig in figures.items():
         path = path_for(f"{name}.png")
         fig.savefig(path, dpi=DPI)
         plt.close(fig)

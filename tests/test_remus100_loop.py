@@ -194,3 +194,16 @@ def test_a_current_acts_through_the_relative_velocity():
     ds = auvsim.simulate(sc, record_every=100)
     assert float(np.max(np.abs(ds["u_r"].values - ds["u"].values))) > 0.01
     np.testing.assert_allclose(np.hypot(ds["current_n"].values, ds["current_e"].values), 0.3)
+
+
+def test_auvsim_run_remus100_writes_the_actuator_figure(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert cli.main(["run", "remus100_fins", "--t-final", "30", "--record-every", "10", "--out", str(out),
+                     "--no-progress"]) == 0
+    printed = capsys.readouterr().out
+    assert "REMUS 100 six-DOF plant with its fins and propeller" in printed
+    for name in ("result.nc", "metrics.json", "actuators.png", "inputs.png", "path_xy.png"):
+        assert (out / name).stat().st_size > 1000, name
+    saved = auvsim.results.load(out / "result.nc")
+    assert saved.attrs["family"] == "remus100" and "delta_r_act" in saved
+    assert metrics.compute(saved, auvsim.load_scenario("remus100_fins"))["actuators"]["n"]["limit"] == 1525.0
