@@ -475,6 +475,21 @@ def test_turning_circle_at_fixed_rudder(cas, cruise):
     assert 15.0 < R_turn < 25.0                            # 18.3 m (docs/remus100.md §8)
 
 
+def test_tightest_turn_at_the_reference_speed(cas):
+    """The REMUS's tightest steady turn at the Section 5 reference's 1 m/s: 602.5 rpm (1 m/s straight
+    ahead), then the rudder at its 20 deg limit. Radius U / r = 18.9 m, which is why the right-angle
+    corners cannot be flown within 2 m and the rounded reference uses 25 m (docs/remus100_study.md
+    §1; MARKED: model-internal regression, no published value at this speed)."""
+    x0 = simulate(cas["rk4_act"], np.r_[np.zeros(6), 1.0, np.zeros(5)], [602.5, 0.0, 0.0], P0, 0.05, 150.0)[:, -1]
+    assert abs(x0[6] - 1.0) < 1e-3
+    X = simulate(cas["rk4_act"], x0, [602.5, math.radians(20), 0.0], P0, 0.05, 200.0)
+    tail = X[:, -400:]
+    U, r = np.hypot(tail[6], tail[7]), tail[11]
+    assert np.ptp(r) < 1e-3 * np.mean(r) and np.mean(r) > 0
+    assert np.mean(U) / np.mean(r) == pytest.approx(18.9, abs=0.05)
+    assert math.degrees(np.mean(r)) == pytest.approx(2.95, abs=0.01)
+
+
 def test_pitch_response_to_a_stern_plane_step(cas):
     """MSS remus100.m revision 2024-06-23: 'A positive delta_s will result in a negative pitch'.
     Stern planes -4 deg at 900 rpm (1.50 m/s): the bow rises and settles where the fins' moment
