@@ -15,7 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "auvsim_generated.h"
+#include "auvsim_families.h"
 #include "auvsim_registry.h"
 #include "_loop_common.h"
 
