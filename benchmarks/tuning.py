@@ -140,8 +140,7 @@ def casadi_ad(n):
 def compile_seconds():
     """CPU seconds to compile each generated file with the extension's flags (-O2, hidden symbols)."""
     include = sysconfig.get_paths()["include"]
-    files = sorted(p.name for p in (REPO / "generated").glob("auvsim_sensitivity_*.c"))
-    files = ["auvsim_generated.c", *files]
+    files = sorted(p.name for p in (REPO / "generated").glob("*.c"))  # every family's and the tuning's
     out = {}
     with tempfile.TemporaryDirectory() as tmp:
         for name in files:
@@ -267,8 +266,10 @@ def render(R):
     lines += [
               f"Compile time (CPU seconds, `cc -O2`, one file at a time): the sensitivity kernels "
               + ", ".join(f"`{k}` {v:.1f} s" for k, v in R["compile_cpu_s"].items() if k.startswith("auvsim_sens"))
-              + f" (total {S['compile_sensitivity_cpu_s']:.1f} s), against {S['compile_core_cpu_s']:.1f} s for "
-              "`auvsim_generated.c` (all eleven variants' plain kernels); meson compiles the files in parallel.", "",
+              + f" (total {S['compile_sensitivity_cpu_s']:.1f} s), against "
+              + ", ".join(f"{v:.1f} s for `{k}`" for k, v in R["compile_cpu_s"].items() if not k.startswith("auvsim_sens"))
+              + " (the plain kernels of the paper's vehicle, 11 variants, and of the REMUS 100, 4 variants); meson "
+              "compiles the files in parallel.", "",
               *common.targets_table(R["targets"], S)]
     return "\n".join(lines) + "\n"
 
