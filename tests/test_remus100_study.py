@@ -1,6 +1,6 @@
 """examples/remus100_study.py: the table of docs/remus100_study.md against its reviewed reference.
 
-The study's twelve runs (about 15 s) against tests/reference/remus100_study.json. Tolerances:
+The study's twelve runs (about 5 s) against tests/reference/remus100_study.json. Tolerances:
 corner and spiral errors 1 % (+1 mm), event times 0.02 s, peak demands 2 %, roll 0.1 deg, time at
 the actuator limits 1 s; the outcome exactly. And the claims the docs make of the table.
 """

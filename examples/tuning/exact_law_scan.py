@@ -1,5 +1,5 @@
 #!/usr/bin/env python
-"""Random scan of the exact law's gains (docs/tuning.md §4): does any k1..k5, c_u, c_q, c_r within the
+"""Random scan of the exact law's gains (docs/tuning.md §5): does any k1..k5, c_u, c_q, c_r within the
 tuning bounds (1/4 to 4 times the paper's, log-uniform) take paper_exact with the limits of
 examples/tuning/paper_exact_limited.toml through the scenario, with the events on (the faithful run)
 and with the decoupling events off (det(I - G) allowed through zero)? Plain compiled runs.
@@ -19,6 +19,9 @@ from auvsim import formatting, metrics, tune
 
 HERE = Path(__file__).resolve().parent
 NAMES = ("k1", "k2", "k3", "k4", "k5", "c_u", "c_q", "c_r")
+#: What else each run keeps: how close the law came to its singularity, and what it asked for.
+DETAILS = ("decoupling_det_min", "decoupling_det_max", "tau_q_peak_commanded", "tau_r_peak_commanded",
+           "tau_q_time_beyond_limit_s", "tau_r_time_beyond_limit_s", "theta_max_deg")
 
 
 def main(argv=None):
@@ -43,7 +46,8 @@ def main(argv=None):
             ds = auvsim.simulate(tuned, record_every=10**9, progress=False)
             flat = metrics.flatten(metrics.compute(ds, tuned))
             return {"theta": theta.tolist(), "t_end": flat["t_end"], "event": flat["event"],
-                    "completed": flat["completed"], "worst_corner_b_f": tune._worst_right_angle(flat)}
+                    "completed": flat["completed"], "worst_corner_b_f": tune._worst_right_angle(flat),
+                    **{key: flat[key] for key in DETAILS}}
 
         with ThreadPoolExecutor(2) as pool:
             rows = list(pool.map(one, thetas))
