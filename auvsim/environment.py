@@ -187,10 +187,10 @@ class Environment:
                            self.noise.deterministic(t, jet))
 
     def _write(self, out, disturbance, current, noise):
-        out[:, self.columns["disturbance"]] = disturbance
-        out[:, self.columns["current"]] = current[0]
-        out[:, self.columns["current_rate"]] = current[1]
-        out[:, self.columns["noise"]] = noise
+        # None: a signal that is zero (still water, no sensors), written as the scalar without an array
+        for group, value in (("disturbance", disturbance), ("current", current[0]),
+                             ("current_rate", current[1]), ("noise", noise)):
+            out[:, self.columns[group]] = 0.0 if value is None else value
         return out
 
 
@@ -207,12 +207,13 @@ class _Signal:
 
 
 class _Zero(_Signal):
+    """A signal that is zero: None for each of its ``count`` parts (:meth:`Environment._write` writes 0)."""
+
     def __init__(self, columns, count=1):
         self.columns, self.count = columns, count
 
     def deterministic(self, t, jet):
-        zero = np.zeros((len(t), self.columns))
-        return zero if self.count == 1 else (zero, zero.copy())
+        return None if self.count == 1 else (None, None)
 
 
 def _reference_depth_and_rate(jet):

@@ -17,6 +17,7 @@ the dataset says about the run.
 from __future__ import annotations
 
 import contextlib
+import functools
 import json
 import math
 import signal
@@ -46,6 +47,7 @@ def _reference_columns(layouts):
     return layouts.exo.indices(layouts.jet.group_names("p_d0"))
 
 
+@functools.lru_cache(maxsize=1)
 def _version():
     try:
         return metadata.version("auvsim")

@@ -168,7 +168,8 @@ class NumpyClosedLoop:
 
     #: states this implementation knows (any order)
     KNOWN_STATES = ("x", "y", "z", "theta", "psi", "u", "v", "w", "q", "r", "S_u", "S_q", "S_r",
-                    "what_u", "what_q", "what_r", "xf_q", "xf_q_dot", "xf_r", "xf_r_dot")
+                    "what_u", "what_q", "what_r", "xf_q", "xf_q_dot", "xf_r", "xf_r_dot",
+                    "tau_act_u", "tau_act_q", "tau_act_r")
 
     def __init__(self, plant, model, gains, tau_max, omega, helix, state_names):
         self.plant, self.model, self.g = dict(plant), dict(model), dict(gains)
@@ -329,6 +330,8 @@ class NumpyClosedLoop:
                 xf, xf_dot = float(x[ix[f"xf_{a}"]]), float(x[ix[f"xf_{a}_dot"]])
                 d[f"xf_{a}"] = xf_dot
                 d[f"xf_{a}_dot"] = wf * wf * (info[f"{a}_d"] - xf) - 2.0 * zf * wf * xf_dot
+        for a in "uqr":  # ideal actuators (the still variants): their states stay where they start
+            d[f"tau_act_{a}"] = 0.0
         return np.array([d[n] for n in self.names])
 
 

@@ -164,7 +164,7 @@ def test_interrupted_then_resumed_equals_uninterrupted(tmp_path, monkeypatch):
         campaign.run(c, tmp_path / "part", workers=1, progress=False)
     monkeypatch.undo()
     done = sorted(p.name for p in (tmp_path / "part" / "tasks").iterdir())
-    assert done == ["task-00000.nc"]  # the finished task is kept, nothing half-written
+    assert done == ["task-00000.json"]  # the finished task is kept, nothing half-written
     ran = []
     real_task = execute.run_task
 

@@ -192,5 +192,5 @@ def run(campaign, out, executor="threads", workers=None, scheduler=None, progres
                         f" of {len(tasks)} tasks are saved in {folder.folder}; the same command resumes") from None
     finally:
         bar.close()
-    return folder.consolidate(len(tasks), plan, campaign)
+    return folder.consolidate(len(tasks), plan, campaign, corners)
 

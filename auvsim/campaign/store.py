@@ -1,4 +1,4 @@
-"""The campaign's folder: one NetCDF file per finished task, consolidated at the end.
+"""The campaign's folder: one small file per finished task, consolidated into NetCDF at the end.
 
 Results are written as they arrive, by the coordinating process only (never
 several processes writing one HDF5 file), each through a temporary file and
@@ -12,7 +12,8 @@ version), and refuses to mix two.
 Layout of ``DIR``::
 
     campaign.json        the fingerprint, the campaign as given, the plan's size
-    tasks/task-00012.nc  metrics of the runs of task 12 (and trajectories/ for keep = "trajectories")
+    tasks/task-00012.json  flat metrics of the runs of task 12, as JSON (floats round-trip exactly;
+                         trajectories/task-00012.nc for keep = "trajectories")
     campaign.nc          all runs, consolidated (dimension ``run``)
     timings.nc           wall time of every run (kept apart: it is not a result)
 """
@@ -72,12 +73,21 @@ class Store:
              "tasks": n_tasks, "runs": n_runs, "campaign": campaign.raw}, indent=1, default=str) + "\n")
 
     def task_path(self, index, kind="tasks"):
-        return getattr(self, kind) / f"task-{index:05d}.nc"
+        return getattr(self, kind) / f"task-{index:05d}.{'json' if kind == 'tasks' else 'nc'}"
+
+    def read_task(self, index):
+        """The records of a written task (without trajectories), or None if it is missing or unreadable."""
+        try:
+            return json.loads(self.task_path(index).read_text())["records"]
+        except (OSError, ValueError, KeyError, TypeError):
+            return None
 
     def done(self, index, with_trajectories):
         """True if task ``index`` is written (and readable)."""
-        paths = [self.task_path(index)] + ([self.task_path(index, "trajectories")] if with_trajectories else [])
-        for path in paths:
+        if self.read_task(index) is None:
+            return False
+        if with_trajectories:
+            path = self.task_path(index, "trajectories")
             if not path.is_file():
                 return False
             try:
@@ -88,10 +98,13 @@ class Store:
         return True
 
     def write_task(self, index, records, corners):
-        """Write the metrics (and trajectories) of one task's runs."""
-        table = metrics_dataset(records, corners)
-        with outputs.atomic_path(self.task_path(index)) as tmp:
-            table.to_netcdf(tmp, engine="h5netcdf")
+        """Write the metrics (and trajectories) of one task's runs.
+
+        The metrics go to a JSON file (a NetCDF file per task cost about 40 ms per run to write:
+        benchmarks/campaigns.py); ``campaign.nc`` is built from all of them at the end.
+        """
+        kept = [{k: v for k, v in r.items() if k != "trajectory"} for r in records]
+        outputs.write_text_atomic(self.task_path(index), json.dumps({"records": kept}, default=_plain) + "\n")
         if any(r.get("trajectory") is not None for r in records) or self.trajectories.is_dir():
             traj = trajectory_dataset(records)
             if traj is not None:
@@ -99,15 +112,16 @@ class Store:
                     traj.to_netcdf(tmp, engine="h5netcdf",
                                    encoding={v: dict(results.COMPRESSION) for v in traj.data_vars})
 
-    def consolidate(self, n_tasks, plan, campaign):
+    def consolidate(self, n_tasks, plan, campaign, corners):
         """All tasks in run order, with the design's coordinates; written to campaign.nc and returned."""
-        parts = []
+        records = []
         for index in range(n_tasks):
-            with xr.open_dataset(self.task_path(index), engine="h5netcdf") as ds:
-                parts.append(ds.load())
-        ds = xr.concat(parts, dim="run", data_vars="all", join="outer") if len(parts) > 1 else parts[0]
-        # the string widths of the first task file must not cut the others' events and statuses
-        ds = ds.sortby("run").drop_encoding()
+            part = self.read_task(index)
+            if part is None:
+                raise CampaignFolderError(f"{self.task_path(index)}: missing or unreadable; run the campaign again "
+                                          "into this folder to redo that task")
+            records.extend(part)
+        ds = metrics_dataset(sorted(records, key=lambda r: r["run"]), corners).drop_encoding()
         timings = ds[["wall_time_s"]]
         ds = ds.drop_vars("wall_time_s")
         add_design_coordinates(ds, plan)
@@ -124,6 +138,13 @@ class Store:
                 joined.to_netcdf(tmp, engine="h5netcdf",
                                  encoding={v: dict(results.COMPRESSION) for v in joined.data_vars})
         return ds
+
+
+def _plain(value):
+    """NumPy scalars as the Python numbers JSON writes (json.dumps' ``default``)."""
+    if isinstance(value, np.generic):
+        return value.item()
+    raise TypeError(f"not JSON serialisable: {type(value).__name__}")
 
 
 def metrics_dataset(records, corners):
