@@ -119,6 +119,16 @@ def bare_rollouts(n):
     return (time.perf_counter() - started) / n
 
 
+def bare_on_threads(n, threads):
+    """Wall time of n bare rollouts shared among ``threads`` threads."""
+    from concurrent.futures import ThreadPoolExecutor  # noqa: PLC0415
+
+    started = time.perf_counter()
+    with ThreadPoolExecutor(threads) as pool:
+        list(pool.map(lambda _: bare_rollouts(1), range(n)))
+    return time.perf_counter() - started
+
+
 def peak_memory(path):
     """Peak RSS (MB) of a fresh process running the campaign with one thread."""
     code = ("import sys, tempfile, resource\nfrom auvsim import campaign\n"
@@ -139,7 +149,10 @@ def measure():
                    ("threads", lambda: timed_campaign(path, "threads", SETTINGS["workers"])),
                    ("processes", lambda: timed_campaign(path, "processes", SETTINGS["workers"])),
                    ("dask", lambda: timed_dask(path, SETTINGS["workers"])),
-                   ("bare", lambda: bare_rollouts(SETTINGS["bare_runs"]))]
+                   ("bare", lambda: bare_rollouts(SETTINGS["bare_runs"])),
+                   # the machine's ceiling: bare rollouts (no GIL, nothing shared) on 1 and on 2 threads
+                   ("bare_1_thread", lambda: bare_on_threads(2 * SETTINGS["bare_runs"], 1)),
+                   ("bare_2_threads", lambda: bare_on_threads(2 * SETTINGS["bare_runs"], 2))]
         for r in range(SETTINGS["rounds"]):
             row = {}
             for name, task in configs[r % len(configs):] + configs[:r % len(configs)]:
@@ -183,6 +196,7 @@ def summary(R):
             str(R["settings"]["memory_runs"][0])],
         "projection_s": proj["runs"] * per_run / (proj["workers"] * efficiency),
         "efficiency": efficiency,
+        "machine_ceiling": med("bare_1_thread") / med("bare_2_threads"),
     }
 
 
@@ -201,7 +215,11 @@ def render(R):
              f"| 2 processes | {S['processes_s']:.2f} | {S['processes_speedup']:.2f} |",
              f"| Dask LocalCluster, 2 worker processes (with its start) | {S['dask_s']:.2f} | {S['dask_speedup']:.2f} |",
              f"| the same, after the cluster is up | {S['dask_after_start_s']:.2f} | "
-             f"{S['dask_speedup_after_start']:.2f} |", "",
+             f"{S['dask_speedup_after_start']:.2f} |",
+             f"| the machine: bare compiled rollouts (no GIL, nothing shared) on 2 threads against 1 | | "
+             f"{S['machine_ceiling']:.2f} |", "",
+             "The last row is the ceiling this shared machine offered two workers in the same rounds: a speed-up "
+             "target above it cannot be met here whatever the campaign code does.", "",
              f"Per run: the campaign takes {1e3 * S['campaign_per_run_s']:.1f} ms on one worker (building the "
              "scenario, the jet, the rollout, the metrics from the monitor, the store), the bare rollout of the same "
              f"run with prepared inputs {1e3 * S['bare_per_run_s']:.1f} ms: ratio {S['overhead']:.3f}.", "",
