@@ -77,6 +77,16 @@ def bare_rollout(sc):
     return time.perf_counter() - started
 
 
+def bare_pair(sc, threads):
+    """Two bare rollouts on ``threads`` threads (seconds): what the machine gives two GIL-free loops."""
+    from concurrent.futures import ThreadPoolExecutor  # noqa: PLC0415
+
+    started = time.perf_counter()
+    with ThreadPoolExecutor(threads) as pool:
+        list(pool.map(lambda _: bare_rollout(sc), range(2)))
+    return time.perf_counter() - started
+
+
 def fd_gradient(sc, objective, names):
     """Forward differences of the objective (11 runs of the objective), and their wall time."""
     p0 = sc.param_vector()
@@ -171,6 +181,9 @@ def measure():
         ("gradient_2_threads", lambda: objectives.value_and_gradient(objective, sc, names, threads=2)),
         ("value_1_direction", lambda: objectives.value_and_gradient(objective, sc, names[:1])),
         ("plain_x11", lambda: [auvsim.simulate(sc, record_every=10**9, progress=False) for _ in range(11)]),
+        # the machine's ceiling: two bare rollouts (no GIL) one after the other, and on two threads
+        ("bare_pair_1_thread", lambda: bare_pair(sc, 1)),
+        ("bare_pair_2_threads", lambda: bare_pair(sc, 2)),
     ]
     for r in range(SETTINGS["rounds"]):
         row = {}
@@ -203,6 +216,8 @@ def summary(R):
         "plain_s": plain, "bare_s": med("bare"), "gradient_1_thread_s": g1, "gradient_2_threads_s": g2,
         "value_1_direction_s": med("value_1_direction"), "plain_x11_s": med("plain_x11"),
         "per_direction_ratio": (med("value_1_direction") - plain) / (5 * plain),
+        "machine_ceiling": med("bare_pair_1_thread") / med("bare_pair_2_threads"),
+        "threads_over_ceiling": (g1 / g2) / (med("bare_pair_1_thread") / med("bare_pair_2_threads")),
         "gradient_ratio": g1 / plain, "gradient_ratio_bare": g1 / med("bare"), "gradient_2_ratio": g2 / plain,
         "threads_speedup": g1 / g2, "fd_ratio": med("plain_x11") / g1,
         "fd_relative_difference": float(np.max(np.abs(fd - exact)) / np.max(np.abs(exact))),
@@ -235,6 +250,9 @@ def render(R):
              f"{S['value_1_direction_s']:.3f} | {S['value_1_direction_s'] / S['plain_s']:.2f} |",
              f"| 11 plain runs (the cost of forward differences) | {S['plain_x11_s']:.3f} | "
              f"{S['plain_x11_s'] / S['plain_s']:.2f} |", "",
+             f"The 2-thread speed-up of the gradient, {S['threads_speedup']:.2f}x, is "
+             f"{100 * S['threads_over_ceiling']:.0f} % of what this machine gave two bare compiled rollouts (no "
+             f"GIL, nothing shared) in the same rounds: {S['machine_ceiling']:.2f}x.", "",
              f"Against the bare rollout the gradient costs {S['gradient_ratio_bare']:.1f}x. One pass of the kernel "
              "(the nominal step and its 5 directions, computed whether seeded or not) costs "
              f"{S['value_1_direction_s'] / S['plain_s']:.1f} plain runs, about {S['per_direction_ratio']:.2f} per "
