@@ -17,12 +17,11 @@ import dataclasses
 import hashlib
 import json
 import sys
-import tempfile
 from pathlib import Path
 
 import casadi as ca
 
-from . import layout, sensitivity
+from . import c_source, layout, sensitivity
 from .closed_loop import FUNCTION_KINDS, build_functions
 from .controller import LAW_OPTION_VALUES, LawOptions
 
@@ -95,15 +94,7 @@ def _manifest(functions, source_hashes):
             name: {
                 "family": LawOptions(**layout.GENERATED_VARIANTS[name]).plant,
                 "options": dataclasses.asdict(LawOptions(**layout.GENERATED_VARIANTS[name])),
-                "functions": {
-                    kind: {
-                        "name": f.name(),
-                        "inputs": [[f.name_in(i), f.numel_in(i)] for i in range(f.n_in())],
-                        "outputs": [[f.name_out(i), f.numel_out(i)] for i in range(f.n_out())],
-                        "instructions": f.n_instructions(),
-                    }
-                    for kind, f in fs.items()
-                },
+                "functions": {kind: c_source.describe(f) for kind, f in fs.items()},
             }
             for name, fs in functions.items()
         },
@@ -124,16 +115,9 @@ def generate(outdir=DEFAULT_OUTDIR):
                  for name in sorted(layout.GENERATED_VARIANTS)}
     files, hashes = {}, {}
     for family, source in FAMILY_SOURCES.items():
-        cg = ca.CodeGenerator(f"{source}.c", {"with_header": True})
-        for name, fs in functions.items():
-            if LawOptions(**layout.GENERATED_VARIANTS[name]).plant == family:
-                for kind in FUNCTION_KINDS:
-                    cg.add(fs[kind])
-        # CasADi writes relative to a directory given with a trailing separator.
-        with tempfile.TemporaryDirectory() as tmp:
-            cg.generate(str(Path(tmp)) + "/")
-            files[f"{source}.c"] = (Path(tmp) / f"{source}.c").read_bytes()
-            files[f"{source}.h"] = (Path(tmp) / f"{source}.h").read_bytes()
+        members = [fs[kind] for name, fs in functions.items()
+                   if LawOptions(**layout.GENERATED_VARIANTS[name]).plant == family for kind in FUNCTION_KINDS]
+        files[f"{source}.c"], files[f"{source}.h"] = c_source.generate(source, members)
         hashes[family] = hashlib.sha256(files[f"{source}.c"]).hexdigest()
     files[FAMILIES_HEADER] = _families_header().encode()
     files[REGISTRY_NAME] = _registry(functions).encode()

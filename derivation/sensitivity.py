@@ -38,12 +38,10 @@ from __future__ import annotations
 
 import hashlib
 import json
-import tempfile
-from pathlib import Path
 
 import casadi as ca
 
-from . import layout
+from . import c_source, layout
 from .closed_loop import build_closed_loop, build_functions
 from .controller import LawOptions
 
@@ -244,15 +242,7 @@ def _manifest(functions, source_hashes):
             name: {
                 "source": f"{source_name(name)}.c",
                 "source_sha256": source_hashes[name],
-                "functions": {
-                    kind: {
-                        "name": fs[kind].name(),
-                        "inputs": [[fs[kind].name_in(i), fs[kind].numel_in(i)] for i in range(fs[kind].n_in())],
-                        "outputs": [[fs[kind].name_out(i), fs[kind].numel_out(i)] for i in range(fs[kind].n_out())],
-                        "instructions": fs[kind].n_instructions(),
-                    }
-                    for kind in SENSITIVITY_KINDS
-                },
+                "functions": {kind: c_source.describe(fs[kind]) for kind in SENSITIVITY_KINDS},
             }
             for name, fs in functions.items()
         },
@@ -266,14 +256,7 @@ def generate_files():
     files, hashes = {}, {}
     for name, fs in functions.items():
         base = source_name(name)
-        cg = ca.CodeGenerator(f"{base}.c", {"with_header": True})
-        for kind in SENSITIVITY_KINDS:
-            cg.add(fs[kind])
-        # CasADi writes relative to a directory given with a trailing separator.
-        with tempfile.TemporaryDirectory() as tmp:
-            cg.generate(str(Path(tmp)) + "/")
-            files[f"{base}.c"] = (Path(tmp) / f"{base}.c").read_bytes()
-            files[f"{base}.h"] = (Path(tmp) / f"{base}.h").read_bytes()
+        files[f"{base}.c"], files[f"{base}.h"] = c_source.generate(base, [fs[kind] for kind in SENSITIVITY_KINDS])
         hashes[name] = hashlib.sha256(files[f"{base}.c"]).hexdigest()
     files[REGISTRY_NAME] = _registry(functions).encode()
     files[MANIFEST_NAME] = (json.dumps(_manifest(functions, hashes), indent=1, sort_keys=True) + "\n").encode()
