@@ -338,29 +338,33 @@ def run(scenario, params, cost_params, *, p=None, snapshot_steps=(), threads=1, 
     own_pool = pool is None and threads > 1 and len(groups) > 1
     executor = ThreadPoolExecutor(min(threads, len(groups))) if own_pool else pool
     rows = ExoRows(sc, n_total)
+    def first_after(step, s):
+        """Index of the first snapshot after ``step``, searching from ``s`` (snaps ends with n_total)."""
+        while s < len(snaps) and snaps[s] <= step:
+            s += 1
+        return s
+
+    def chunk_at(step, s):
+        return int(min(chunk_steps, n_total - step, snaps[s] - step))
+
     step, event, s = 0, None, 0
     try:
         while s < len(snaps) and snaps[s] == 0:
             keep(s)
             s += 1
-        def chunk_at(step, s):
-            return int(min(chunk_steps, n_total - step, snaps[s] - step))
-
         n = chunk_at(step, s) if step < n_total else 0
         exo = rows.rows(step, n) if n else None
         while step < n_total and event is None:
+            upcoming = None
             if executor is None or len(groups) == 1:
                 outcomes = [advance(g, exo, step, n) for g in groups]
-                upcoming = None
             else:
                 futures = [executor.submit(advance, g, exo, step, n) for g in groups]
                 # While the groups run (GIL released), the rows of the next chunk, if it is reached
                 # as planned, are prepared here; the rows of a step do not depend on the chunking.
-                s_next = s
-                while s_next < len(snaps) and snaps[s_next] <= step + n:
-                    s_next += 1
-                n_next = chunk_at(step + n, s_next) if step + n < n_total and s_next < len(snaps) else 0
-                upcoming = (step + n, n_next, rows.rows(step + n, n_next)) if n_next else None
+                if step + n < n_total:
+                    n_next = chunk_at(step + n, first_after(step + n, s))
+                    upcoming = (step + n, n_next, rows.rows(step + n, n_next))
                 outcomes = [f.result() for f in futures]
             if any(o != outcomes[0] for o in outcomes):
                 raise RuntimeError(f"direction groups disagree on the nominal run: {outcomes}")
