@@ -121,7 +121,7 @@ class Store:
                 raise CampaignFolderError(f"{self.task_path(index)}: missing or unreadable; run the campaign again "
                                           "into this folder to redo that task")
             records.extend(part)
-        ds = metrics_dataset(sorted(records, key=lambda r: r["run"]), corners).drop_encoding()
+        ds = metrics_dataset(sorted(records, key=lambda r: r["run"]), corners)
         timings = ds[["wall_time_s"]]
         ds = ds.drop_vars("wall_time_s")
         add_design_coordinates(ds, plan)
