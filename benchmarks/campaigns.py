@@ -26,8 +26,7 @@ sys.path.insert(0, str(HERE))
 import numpy as np  # noqa: E402
 
 import auvsim  # noqa: E402
-from auvsim import _core, campaign, manifest  # noqa: E402
-from auvsim.backend import loop_settings  # noqa: E402
+from auvsim import campaign  # noqa: E402
 
 import common  # noqa: E402
 
@@ -100,35 +99,6 @@ def timed_dask(path, workers):
     return done - started, done - ready
 
 
-def bare_rollouts(n):
-    """n bare rollouts of the 1600-s paper_remedied run: inputs prepared beforehand, nothing recorded."""
-    sc = auvsim.load_scenario("paper_remedied")
-    h, steps = sc.integrator.h, int(round(sc.integrator.t_final / sc.integrator.h))
-    exo = sc.exo(np.arange(2 * steps + 1) * (h / 2))
-    p = sc.param_vector()
-    checks, sampling = loop_settings(np.radians(sc.events.theta_limit_deg), sc.events.det_threshold,
-                                     sc.events.det_sign_change, 0)
-    vi = manifest.variant_index(sc.variant)
-    started = time.perf_counter()
-    for _ in range(n):
-        x = sc.initial_state()
-        done, code, _ = _core.rollout(vi, x, exo, p, np.zeros(len(manifest.HOLD)), np.zeros(1), steps, h, 0,
-                                      2**62, np.empty((0, len(manifest.STATE))), np.empty((0, len(manifest.OUTPUT))),
-                                      checks, sampling, None, None)
-        assert done == steps and code == 0
-    return (time.perf_counter() - started) / n
-
-
-def bare_on_threads(n, threads):
-    """Wall time of n bare rollouts shared among ``threads`` threads."""
-    from concurrent.futures import ThreadPoolExecutor  # noqa: PLC0415
-
-    started = time.perf_counter()
-    with ThreadPoolExecutor(threads) as pool:
-        list(pool.map(lambda _: bare_rollouts(1), range(n)))
-    return time.perf_counter() - started
-
-
 def peak_memory(path):
     """Peak RSS (MB) of a fresh process running the campaign with one thread."""
     code = ("import sys, tempfile, resource\nfrom auvsim import campaign\n"
@@ -145,14 +115,17 @@ def measure():
     with tempfile.TemporaryDirectory() as tmp:
         path = campaign_file(tmp, SETTINGS["runs"])
         timed_campaign(campaign_file(tmp, 4, seed=2), "threads", 1)  # warm-up (imports, first builds)
+        base = auvsim.load_scenario("paper_remedied")
+        bare = common.prepared_rollout(base)
+        ceiling = common.machine_ceiling_tasks(base, 2 * SETTINGS["bare_runs"])
         configs = [("serial", lambda: timed_campaign(path, "threads", 1)),
                    ("threads", lambda: timed_campaign(path, "threads", SETTINGS["workers"])),
                    ("processes", lambda: timed_campaign(path, "processes", SETTINGS["workers"])),
                    ("dask", lambda: timed_dask(path, SETTINGS["workers"])),
-                   ("bare", lambda: bare_rollouts(SETTINGS["bare_runs"])),
+                   ("bare", lambda: sum(bare() for _ in range(SETTINGS["bare_runs"])) / SETTINGS["bare_runs"]),
                    # the machine's ceiling: bare rollouts (no GIL, nothing shared) on 1 and on 2 threads
-                   ("bare_1_thread", lambda: bare_on_threads(2 * SETTINGS["bare_runs"], 1)),
-                   ("bare_2_threads", lambda: bare_on_threads(2 * SETTINGS["bare_runs"], 2))]
+                   ("bare_1_thread", lambda: common.on_threads(ceiling, 1)),
+                   ("bare_2_threads", lambda: common.on_threads(ceiling, 2))]
         for r in range(SETTINGS["rounds"]):
             row = {}
             for name, task in configs[r % len(configs):] + configs[:r % len(configs)]:
@@ -183,20 +156,24 @@ def summary(R):
     dask_after = float(np.median([r["dask"][1] for r in R["rounds"]]))
     bare = med("bare")
     per_run = serial / n
-    efficiency = serial / threads / R["settings"]["workers"]
+    # speed-ups and the overhead: medians of the per-round ratios (both sides timed in the same round)
+    per_round = lambda f: float(np.median([f(r) for r in R["rounds"]]))  # noqa: E731
+    efficiency = per_round(lambda r: r["serial"] / r["threads"]) / R["settings"]["workers"]
     proj = R["settings"]["projection"]
     return {
         "serial_s": serial, "threads_s": threads, "processes_s": processes, "dask_s": dask_total,
         "dask_after_start_s": dask_after, "bare_per_run_s": bare, "campaign_per_run_s": per_run,
-        "threads_speedup": serial / threads, "processes_speedup": serial / processes,
-        "dask_speedup": serial / dask_total, "dask_speedup_after_start": serial / dask_after,
-        "overhead": per_run / bare,
+        "threads_speedup": per_round(lambda r: r["serial"] / r["threads"]),
+        "processes_speedup": per_round(lambda r: r["serial"] / r["processes"]),
+        "dask_speedup": per_round(lambda r: r["serial"] / r["dask"][0]),
+        "dask_speedup_after_start": per_round(lambda r: r["serial"] / r["dask"][1]),
+        "overhead": per_round(lambda r: r["serial"] / n / r["bare"]),
         "large_campaign_s": R["large_campaign"]["seconds"],
         "memory_growth": R["memory_mb"][str(R["settings"]["memory_runs"][1])] / R["memory_mb"][
             str(R["settings"]["memory_runs"][0])],
         "projection_s": proj["runs"] * per_run / (proj["workers"] * efficiency),
         "efficiency": efficiency,
-        "machine_ceiling": med("bare_1_thread") / med("bare_2_threads"),
+        "machine_ceiling": per_round(lambda r: r["bare_1_thread"] / r["bare_2_threads"]),
     }
 
 
@@ -218,8 +195,9 @@ def render(R):
              f"{S['dask_speedup_after_start']:.2f} |",
              f"| the machine: bare compiled rollouts (no GIL, nothing shared) on 2 threads against 1 | | "
              f"{S['machine_ceiling']:.2f} |", "",
-             "The last row is the ceiling this shared machine offered two workers in the same rounds: a speed-up "
-             "target above it cannot be met here whatever the campaign code does.", "",
+             "The last row is what two bare compiled rollouts (separate inputs, no Python) gained on 2 threads in "
+             "the same rounds: context for the speed-ups, not a bound. On this shared machine it is itself noisy "
+             "(1.4x to 2.2x in the runs of 2026-12-16, above 2 where the one-thread runs were slowed).", "",
              f"Per run: the campaign takes {1e3 * S['campaign_per_run_s']:.1f} ms on one worker (building the "
              "scenario, the jet, the rollout, the metrics from the monitor, the store), the bare rollout of the same "
              f"run with prepared inputs {1e3 * S['bare_per_run_s']:.1f} ms: ratio {S['overhead']:.3f}.", "",

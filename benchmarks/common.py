@@ -123,3 +123,55 @@ def standalone_main(argv, doc, out_default, stem, measure, render):
     (out / f"{stem}.md").write_text(text)
     print(text)
     return 0
+
+
+def prepared_rollout(sc):
+    """A function that runs one bare compiled rollout of ``sc``'s whole horizon and returns its seconds.
+
+    The inputs (exogenous rows, parameters, checks) are prepared here, once; the timed call is the
+    C loop alone, recording nothing (the reference of the stand-alone benchmarks' overhead and
+    thread ratios)."""
+    import numpy as np  # noqa: PLC0415
+
+    from auvsim import _core, manifest  # noqa: PLC0415
+    from auvsim.backend import loop_settings  # noqa: PLC0415
+
+    h, steps = sc.integrator.h, int(round(sc.integrator.t_final / sc.integrator.h))
+    exo = sc.exo(np.arange(2 * steps + 1) * (h / 2))
+    p = sc.param_vector()
+    checks, sampling = loop_settings(np.radians(sc.events.theta_limit_deg), sc.events.det_threshold,
+                                     sc.events.det_sign_change, 0)
+    vi = manifest.variant_index(sc.variant)
+    no_rows = np.empty((0, len(manifest.STATE))), np.empty((0, len(manifest.OUTPUT)))
+
+    def run():
+        x, hold, det_prev = sc.initial_state(), np.zeros(len(manifest.HOLD)), np.zeros(1)
+        started = time.perf_counter()
+        done, code, _ = _core.rollout(vi, x, exo, p, hold, det_prev, steps, h, 0, 2**62, *no_rows, checks, sampling,
+                                      None, None)
+        elapsed = time.perf_counter() - started
+        if done != steps or code != 0:
+            raise RuntimeError(f"the bare rollout of {sc.name} stopped at step {done} (event code {code})")
+        return elapsed
+
+    return run
+
+
+def on_threads(tasks, threads):
+    """Wall time of one call of each of ``tasks`` (functions), shared among ``threads`` threads."""
+    from concurrent.futures import ThreadPoolExecutor  # noqa: PLC0415
+
+    started = time.perf_counter()
+    with ThreadPoolExecutor(threads) as pool:
+        list(pool.map(lambda task: task(), tasks))
+    return time.perf_counter() - started
+
+
+def machine_ceiling_tasks(sc, n):
+    """``n`` bare rollouts of ``sc`` for :func:`on_threads`, alternating between two independently
+    prepared copies of the inputs: two threads then stream their own inputs, as two runs of a campaign
+    do (one shared input array would be read once for both from memory, a speed-up above 2)."""
+    copies = (prepared_rollout(sc), prepared_rollout(sc))
+    for run in copies:  # the first touch of a fresh copy's memory is not the machine's speed
+        run()
+    return [copies[i % 2] for i in range(n)]

@@ -28,8 +28,7 @@ REPO = HERE.parent
 import numpy as np  # noqa: E402
 
 import auvsim  # noqa: E402
-from auvsim import _core, manifest, objectives, sensitivity  # noqa: E402
-from auvsim.backend import loop_settings  # noqa: E402
+from auvsim import manifest, objectives, sensitivity  # noqa: E402
 
 import common  # noqa: E402
 
@@ -38,6 +37,7 @@ SETTINGS = {
     "params": ["k1", "k2", "k3", "k4", "k5", "c_u", "A_u", "A_q", "A_r", "filter_omega"],
     "objective": "corner_pnorm=1,input_energy=1,beyond_limits=0.01",
     "rounds": 3,                      # each configuration once per round, the order rotating
+    "single_runs": 5,                 # plain and bare runs timed in a row, their mean per round
     "fd_relative_step": 1e-6,         # forward differences: theta_i (1 + step)
     "casadi_steps": [2000, 20000, 160000],  # horizons of CasADi's in-process AD (fresh processes; 160000 = all)
     "casadi_memory_limit_gb": 4.0,    # what a process may take on this shared machine
@@ -57,33 +57,6 @@ def log(*a):
 def timed(fn):
     started = time.perf_counter()
     fn()
-    return time.perf_counter() - started
-
-
-def bare_rollout(sc):
-    """One bare compiled rollout of the whole horizon: inputs prepared, nothing recorded (seconds)."""
-    h, steps = sc.integrator.h, int(round(sc.integrator.t_final / sc.integrator.h))
-    exo = sc.exo(np.arange(2 * steps + 1) * (h / 2))
-    p = sc.param_vector()
-    checks, sampling = loop_settings(np.radians(sc.events.theta_limit_deg), sc.events.det_threshold,
-                                     sc.events.det_sign_change, 0)
-    vi = manifest.variant_index(sc.variant)
-    started = time.perf_counter()
-    x = sc.initial_state()
-    done, code, _ = _core.rollout(vi, x, exo, p, np.zeros(len(manifest.HOLD)), np.zeros(1), steps, h, 0, 2**62,
-                                  np.empty((0, len(manifest.STATE))), np.empty((0, len(manifest.OUTPUT))),
-                                  checks, sampling, None, None)
-    assert done == steps and code == 0
-    return time.perf_counter() - started
-
-
-def bare_pair(sc, threads):
-    """Two bare rollouts on ``threads`` threads (seconds): what the machine gives two GIL-free loops."""
-    from concurrent.futures import ThreadPoolExecutor  # noqa: PLC0415
-
-    started = time.perf_counter()
-    with ThreadPoolExecutor(threads) as pool:
-        list(pool.map(lambda _: bare_rollout(sc), range(2)))
     return time.perf_counter() - started
 
 
@@ -174,21 +147,25 @@ def measure():
     auvsim.simulate(sc.updated({"integrator": {"t_final": 10.0}}), record_every=10**9)  # warm-up (imports, jet)
     # (10 s hold no corner, so the warm-up gradient is of the tracking term)
     objectives.value_and_gradient(objectives.parse("tracking"), sc.updated({"integrator": {"t_final": 10.0}}), names)
+    bare = common.prepared_rollout(sc)
+    pair = common.machine_ceiling_tasks(sc, 2)
     configs = [
-        ("plain", lambda: auvsim.simulate(sc, record_every=10**9, progress=False)),
-        ("bare", lambda: bare_rollout(sc)),
+        # one run of 0.15 s timed once is at the mercy of the shared machine: the mean of a few in a row
+        ("plain", lambda: timed(lambda: [auvsim.simulate(sc, record_every=10**9, progress=False)
+                                         for _ in range(SETTINGS["single_runs"])]) / SETTINGS["single_runs"]),
+        ("bare", lambda: sum(bare() for _ in range(SETTINGS["single_runs"])) / SETTINGS["single_runs"]),
         ("gradient_1_thread", lambda: objectives.value_and_gradient(objective, sc, names, threads=1)),
         ("gradient_2_threads", lambda: objectives.value_and_gradient(objective, sc, names, threads=2)),
         ("value_1_direction", lambda: objectives.value_and_gradient(objective, sc, names[:1])),
         ("plain_x11", lambda: [auvsim.simulate(sc, record_every=10**9, progress=False) for _ in range(11)]),
         # the machine's ceiling: two bare rollouts (no GIL) one after the other, and on two threads
-        ("bare_pair_1_thread", lambda: bare_pair(sc, 1)),
-        ("bare_pair_2_threads", lambda: bare_pair(sc, 2)),
+        ("bare_pair_1_thread", lambda: common.on_threads(pair, 1)),
+        ("bare_pair_2_threads", lambda: common.on_threads(pair, 2)),
     ]
     for r in range(SETTINGS["rounds"]):
         row = {}
         for name, task in configs[r % len(configs):] + configs[:r % len(configs)]:
-            row[name] = bare_rollout(sc) if name == "bare" else timed(task)
+            row[name] = task() if name in ("plain", "bare") else timed(task)
             log(f"round {r}: {name} {row[name]:.3f} s")
         R["rounds"].append(row)
     exact = objectives.value_and_gradient(objective, sc, names)
@@ -206,20 +183,27 @@ def measure():
 
 
 def summary(R):
-    med = lambda k: float(np.median([r[k] for r in R["rounds"]]))  # noqa: E731
+    rounds = R["rounds"]
+    med = lambda k: float(np.median([r[k] for r in rounds]))  # noqa: E731
+    # Ratios are medians of the per-round ratios (both sides timed in the same round).
+    per_round = lambda f: float(np.median([f(r) for r in rounds]))  # noqa: E731
+    plain_of = lambda r: r["plain"]  # noqa: E731
     plain, g1, g2 = med("plain"), med("gradient_1_thread"), med("gradient_2_threads")
+    threads = per_round(lambda r: r["gradient_1_thread"] / r["gradient_2_threads"])
+    ceiling = per_round(lambda r: r["bare_pair_1_thread"] / r["bare_pair_2_threads"])
     exact, fd = np.array(R["gradient"]["exact"]), np.array(R["gradient"]["forward_differences"])
     ad = [a for a in R["casadi_ad"] if "failed" not in a]
     longest = max(ad, key=lambda a: a["steps"]) if ad else None
     compile_sens = sum(v for k, v in R["compile_cpu_s"].items() if k.startswith("auvsim_sensitivity_"))
     return {
-        "plain_s": plain, "bare_s": med("bare"), "gradient_1_thread_s": g1, "gradient_2_threads_s": g2,
-        "value_1_direction_s": med("value_1_direction"), "plain_x11_s": med("plain_x11"),
-        "per_direction_ratio": (med("value_1_direction") - plain) / (5 * plain),
-        "machine_ceiling": med("bare_pair_1_thread") / med("bare_pair_2_threads"),
-        "threads_over_ceiling": (g1 / g2) / (med("bare_pair_1_thread") / med("bare_pair_2_threads")),
-        "gradient_ratio": g1 / plain, "gradient_ratio_bare": g1 / med("bare"), "gradient_2_ratio": g2 / plain,
-        "threads_speedup": g1 / g2, "fd_ratio": med("plain_x11") / g1,
+        "plain_s": plain, "bare_s": med("bare"), "gradient_1_thread_s": g1,
+        "gradient_2_threads_s": g2, "value_1_direction_s": med("value_1_direction"), "plain_x11_s": med("plain_x11"),
+        "per_direction_ratio": (per_round(lambda r: r["value_1_direction"] / plain_of(r)) - 1) / 5,
+        "machine_ceiling": ceiling, "threads_over_ceiling": threads / ceiling,
+        "gradient_ratio": per_round(lambda r: r["gradient_1_thread"] / plain_of(r)),
+        "gradient_ratio_bare": per_round(lambda r: r["gradient_1_thread"] / r["bare"]),
+        "gradient_2_ratio": per_round(lambda r: r["gradient_2_threads"] / plain_of(r)),
+        "threads_speedup": threads, "fd_ratio": per_round(lambda r: r["plain_x11"] / r["gradient_1_thread"]),
         "fd_relative_difference": float(np.max(np.abs(fd - exact)) / np.max(np.abs(exact))),
         "fd_wall_s": R["gradient"]["fd_wall_s"],
         "casadi_longest_steps": longest["steps"] if longest else 0,
@@ -240,8 +224,10 @@ def render(R):
              f"{R['machine']['cpus']} cores, load average {R['machine']['load_average_start'][0]:.2f} at the start and "
              f"{R['machine']['load_average_end'][0]:.2f} at the end (a shared machine: other work ran beside it).", "",
              "| what | wall time [s] | / one plain run |", "|---|---|---|",
-             f"| one plain run (`auvsim.simulate`, nothing recorded) | {S['plain_s']:.3f} | 1 |",
-             f"| the bare compiled rollout (inputs prepared) | {S['bare_s']:.3f} | {S['bare_s'] / S['plain_s']:.2f} |",
+             f"| one plain run (`auvsim.simulate`, nothing recorded; the mean of {st['single_runs']} in a row) | "
+             f"{S['plain_s']:.3f} | 1 |",
+             f"| the bare compiled rollout (inputs prepared; the mean of {st['single_runs']}) | {S['bare_s']:.3f} | "
+             f"{S['bare_s'] / S['plain_s']:.2f} |",
              f"| objective and gradient, 10 directions, 1 thread | {S['gradient_1_thread_s']:.3f} | "
              f"{S['gradient_ratio']:.2f} |",
              f"| the same, directions on 2 threads (2 groups of 5) | {S['gradient_2_threads_s']:.3f} | "
@@ -250,9 +236,9 @@ def render(R):
              f"{S['value_1_direction_s']:.3f} | {S['value_1_direction_s'] / S['plain_s']:.2f} |",
              f"| 11 plain runs (the cost of forward differences) | {S['plain_x11_s']:.3f} | "
              f"{S['plain_x11_s'] / S['plain_s']:.2f} |", "",
-             f"The 2-thread speed-up of the gradient, {S['threads_speedup']:.2f}x, is "
-             f"{100 * S['threads_over_ceiling']:.0f} % of what this machine gave two bare compiled rollouts (no "
-             f"GIL, nothing shared) in the same rounds: {S['machine_ceiling']:.2f}x.", "",
+             f"The 2-thread speed-up of the gradient is {S['threads_speedup']:.2f}x; two bare compiled rollouts "
+             f"(separate inputs, no GIL) gained {S['machine_ceiling']:.2f}x in the same rounds, a noisy reference on "
+             "this shared machine (1.4x to 2.2x in the runs of 2026-12-16).", "",
              f"Against the bare rollout the gradient costs {S['gradient_ratio_bare']:.1f}x. One pass of the kernel "
              "(the nominal step and its 5 directions, computed whether seeded or not) costs "
              f"{S['value_1_direction_s'] / S['plain_s']:.1f} plain runs, about {S['per_direction_ratio']:.2f} per "
