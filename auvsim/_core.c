@@ -117,12 +117,17 @@ typedef struct {
 } sensors;
 
 /* Online metrics: per segment of the horizon (segments start at the given global step
- * indices), per auxiliary channel: max, min, sum, sum of squares; and the count of steps. */
+ * indices), per auxiliary channel: max, min, sum, sum of squares; and the count of steps.
+ * The caller's stats are laid out segment x channel x statistic; the loop accumulates the segment
+ * it is in as four rows of channels (`acc`: max, min, sum, sum of squares), which the compiler
+ * vectorises, and writes them back when the segment changes and when the call ends. */
 typedef struct {
     double *stats;        /* n_segments * naux * 4 */
     double *counts;       /* n_segments */
     const double *starts; /* n_segments, increasing, starts[0] <= step0 */
-    Py_ssize_t n_segments;
+    Py_ssize_t n_segments, naux;
+    Py_ssize_t loaded;    /* the segment held in acc (-1: none) */
+    double *acc;          /* 4 * naux */
 } monitor;
 
 typedef struct {
@@ -130,18 +135,43 @@ typedef struct {
     int event;
 } rollout_result;
 
-static void monitor_add(monitor *m, Py_ssize_t *segment, Py_ssize_t global, const double *aux, Py_ssize_t naux) {
+static void monitor_store(monitor *m) {
+    if (m->loaded < 0) return;
+    double *st = m->stats + (size_t)m->loaded * (size_t)m->naux * 4;
+    for (Py_ssize_t c = 0; c < m->naux; c++)
+        for (int k = 0; k < 4; k++) st[4 * c + k] = m->acc[(size_t)k * (size_t)m->naux + (size_t)c];
+    m->loaded = -1;
+}
+
+static void monitor_load(monitor *m, Py_ssize_t segment) {
+    const double *st = m->stats + (size_t)segment * (size_t)m->naux * 4;
+    for (Py_ssize_t c = 0; c < m->naux; c++)
+        for (int k = 0; k < 4; k++) m->acc[(size_t)k * (size_t)m->naux + (size_t)c] = st[4 * c + k];
+    m->loaded = segment;
+}
+
+static void monitor_add(monitor *m, Py_ssize_t *segment, Py_ssize_t global, const double *restrict aux) {
     if (m->n_segments == 0) return;
     while (*segment + 1 < m->n_segments && (double)global >= m->starts[*segment + 1]) (*segment)++;
-    double *st = m->stats + (size_t)(*segment) * (size_t)naux * 4;
-    int first = m->counts[*segment] == 0.0;
-    for (Py_ssize_t c = 0; c < naux; c++) {
-        double a = aux[c];
-        double *s = st + 4 * c;
-        if (first || a > s[0]) s[0] = a;
-        if (first || a < s[1]) s[1] = a;
-        s[2] += a;
-        s[3] += a * a;
+    if (m->loaded != *segment) {
+        monitor_store(m);
+        monitor_load(m, *segment);
+    }
+    const Py_ssize_t n = m->naux;
+    double *restrict mx = m->acc, *restrict mn = mx + n, *restrict sum = mn + n, *restrict sq = sum + n;
+    if (m->counts[*segment] == 0.0) {
+        for (Py_ssize_t c = 0; c < n; c++) {
+            mx[c] = aux[c];
+            mn[c] = aux[c];
+        }
+    } else {
+        /* (a > m ? a : m keeps m when either is NaN, as before the layout change) */
+        for (Py_ssize_t c = 0; c < n; c++) mx[c] = aux[c] > mx[c] ? aux[c] : mx[c];
+        for (Py_ssize_t c = 0; c < n; c++) mn[c] = aux[c] < mn[c] ? aux[c] : mn[c];
+    }
+    for (Py_ssize_t c = 0; c < n; c++) {
+        sum[c] += aux[c];
+        sq[c] += aux[c] * aux[c];
     }
     m->counts[*segment] += 1.0;
 }
@@ -159,7 +189,7 @@ static void monitor_add(monitor *m, Py_ssize_t *segment, Py_ssize_t global, cons
  * or abs(theta) >= theta_limit (accepted: the limit was reached).  The
  * auxiliary outputs at the start of every accepted step go into the monitor.
  */
-static rollout_result rollout_loop(const variant *v, const sizes *sz, workspace *ws, double *x, const double *exo,
+static rollout_result rollout_loop(const variant *v, const sizes *sz, workspace *ws, double *x, exo_rows *exo,
                                    const double *p, double *hold, double *det_prev, Py_ssize_t n_steps, double h,
                                    Py_ssize_t step0, Py_ssize_t record_every, double *rec_x, double *rec_y,
                                    Py_ssize_t rec_capacity, const checks *ck, const sampling *sm, const sensors *se,
@@ -168,7 +198,9 @@ static rollout_result rollout_loop(const variant *v, const sizes *sz, workspace 
     Py_ssize_t segment = 0;
     double *x_next = ws->x_next, *aux = ws->aux, *control = ws->control;
     for (Py_ssize_t i = 0; i < n_steps; i++) {
-        const double *e0 = exo + (size_t)(2 * i) * (size_t)sz->nexo;
+        const double *e[3];
+        exo_stage(exo, i, e);
+        const double *e0 = e[0];
         Py_ssize_t global = step0 + i;
         for (Py_ssize_t c = 0; c < se->n_channels; c++) {
             Py_ssize_t period = (Py_ssize_t)se->periods[c];
@@ -182,7 +214,7 @@ static rollout_result rollout_loop(const variant *v, const sizes *sz, workspace 
             hold[sm->flag_index] = 1.0;
             for (Py_ssize_t j = 0; j < sm->ntau; j++) hold[sm->tau_start + j] = control[sm->applied_start + j];
         }
-        ws->arg[0] = x; ws->arg[1] = e0; ws->arg[2] = e0 + sz->nexo; ws->arg[3] = e0 + 2 * sz->nexo;
+        ws->arg[0] = x; ws->arg[1] = e[0]; ws->arg[2] = e[1]; ws->arg[3] = e[2];
         ws->arg[4] = p; ws->arg[5] = hold; ws->arg[6] = &h;
         ws->res[0] = x_next; ws->res[1] = aux;
         int recorded = global % record_every == 0 && out.n_recorded < rec_capacity;
@@ -197,7 +229,7 @@ static rollout_result rollout_loop(const variant *v, const sizes *sz, workspace 
         }
         out.event = rejected_step(ck, aux[ck->det_index], det_prev, x_next, sz->nx);
         if (out.event != EV_NONE) return out;
-        monitor_add(mon, &segment, global, aux, sz->naux);
+        monitor_add(mon, &segment, global, aux);
         memcpy(x, x_next, sizeof(double) * (size_t)sz->nx);
         out.steps_done = i + 1;
         if (theta_limit_reached(ck, x)) {
@@ -214,7 +246,9 @@ PyDoc_STRVAR(rollout_doc,
 "--\n\n"
 "Advance up to n_steps RK4 steps in C with the GIL released.\n\n"
 "x (nx,), hold (nhold,) and det_prev (1,) are updated in place. exo holds\n"
-"2*n_steps+1 rows of the exogenous signal at the half-step grid. rec_x, rec_y\n"
+"2*n_steps+1 rows of the exogenous signal at the half-step grid, or is the split\n"
+"form (jet, njet, env, env_constant): the first njet columns of every row from jet,\n"
+"the others from env (one row for all times if env_constant). rec_x, rec_y\n"
 "receive the recorded rows.\n"
 "checks = (theta_index, theta_limit, theta_domain, det_index, det_threshold,\n"
 "det_sign_change); sampling = (hold_every, flag_index, tau_start,\n"
@@ -250,9 +284,10 @@ static PyObject *py_rollout(PyObject *self, PyObject *args) {
         PyErr_SetString(PyExc_IndexError, "a position in checks or sampling is outside its vector");
         return NULL;
     }
-    Py_buffer bx, bexo, bp, bhold, bdet, brx, bry, bstats = {0}, bcounts = {0}, bstarts = {0}, bperiods = {0};
+    exo_rows ex;
+    Py_buffer bx, bp, bhold, bdet, brx, bry, bstats = {0}, bcounts = {0}, bstarts = {0}, bperiods = {0};
     int ok = 0, have_monitor = 0, have_sensors = 0;
-    monitor mon = {NULL, NULL, NULL, 0};
+    monitor mon = {NULL, NULL, NULL, 0, 0, -1, NULL};
     sensors se = {NULL, 0, 0, 0, 0};
     if (osen != Py_None) {
         PyObject *oper;
@@ -269,7 +304,7 @@ static PyObject *py_rollout(PyObject *self, PyObject *args) {
         }
     }
     if (!get_doubles(ox, &bx, 1, sz.nx, "x")) goto r_sen;
-    if (!get_doubles(oexo, &bexo, 0, (2 * n_steps + 1) * sz.nexo, "exo")) goto r_x;
+    if (!exo_open(oexo, n_steps, sz.nexo, &ex)) goto r_x;
     if (!get_doubles(op, &bp, 0, sz.np, "p")) goto r_exo;
     if (!get_doubles(ohold, &bhold, 1, sz.nhold, "hold")) goto r_p;
     if (!get_doubles(odet, &bdet, 1, 1, "det_prev")) goto r_hold;
@@ -293,6 +328,7 @@ static PyObject *py_rollout(PyObject *self, PyObject *args) {
         mon.counts = bcounts.buf;
         mon.starts = bstarts.buf;
         mon.n_segments = nseg;
+        mon.naux = sz.naux;
         have_monitor = 1;
     }
     {
@@ -304,11 +340,19 @@ static PyObject *py_rollout(PyObject *self, PyObject *args) {
             PyErr_NoMemory();
             goto r_mon;
         }
+        mon.acc = malloc(sizeof(double) * (size_t)(4 * sz.naux + 1));
+        if (!mon.acc) {
+            workspace_free(&ws);
+            PyErr_NoMemory();
+            goto r_mon;
+        }
         rollout_result res;
         Py_BEGIN_ALLOW_THREADS
-        res = rollout_loop(v, &sz, &ws, bx.buf, bexo.buf, bp.buf, bhold.buf, bdet.buf, n_steps, h, step0,
+        res = rollout_loop(v, &sz, &ws, bx.buf, &ex, bp.buf, bhold.buf, bdet.buf, n_steps, h, step0,
                            record_every, brx.buf, bry.buf, capacity, &ck, &sm, &se, &mon);
+        monitor_store(&mon);
         Py_END_ALLOW_THREADS
+        free(mon.acc);
         workspace_free(&ws);
         ok = 1;
         if (have_monitor) {
@@ -322,7 +366,7 @@ static PyObject *py_rollout(PyObject *self, PyObject *args) {
         PyBuffer_Release(&bdet);
         PyBuffer_Release(&bhold);
         PyBuffer_Release(&bp);
-        PyBuffer_Release(&bexo);
+        exo_close(&ex);
         PyBuffer_Release(&bx);
         if (have_sensors) PyBuffer_Release(&bperiods);
         return Py_BuildValue("nin", res.steps_done, res.event, res.n_recorded);
@@ -344,7 +388,7 @@ r_hold:
 r_p:
     PyBuffer_Release(&bp);
 r_exo:
-    PyBuffer_Release(&bexo);
+    exo_close(&ex);
 r_x:
     PyBuffer_Release(&bx);
 r_sen:

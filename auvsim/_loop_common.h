@@ -68,6 +68,99 @@ static int get_doubles(PyObject *obj, Py_buffer *view, int writable, Py_ssize_t 
 }
 
 /*
+ * The exogenous rows of a chunk of n steps (rows 0 .. 2n at the half steps), in one of two forms:
+ *  - one array of 2n+1 full rows of nexo doubles;
+ *  - split, the tuple (jet, njet, env, env_constant): the first njet columns of every row from
+ *    `jet` ((2n+1) x njet: a reference jet that many runs share, read in place), the other
+ *    nexo - njet columns from `env` (2n+1 rows, or a single row for every time if env_constant).
+ * exo_stage() gives the three stage rows of step i; split rows are assembled into three scratch
+ * rows, and a step that follows the previous one reuses its last row as its first.
+ */
+typedef struct {
+    Py_buffer full, jet, env;
+    int split, env_constant, have_full, have_jet, have_env;
+    Py_ssize_t nexo, njet;
+    Py_ssize_t staged; /* the step whose rows the scratch holds (-2: none) */
+    double *scratch;   /* 3 * nexo */
+    double *rows[3];
+} exo_rows;
+
+static void exo_close(exo_rows *ex) {
+    if (ex->have_full) PyBuffer_Release(&ex->full);
+    if (ex->have_jet) PyBuffer_Release(&ex->jet);
+    if (ex->have_env) PyBuffer_Release(&ex->env);
+    ex->have_full = ex->have_jet = ex->have_env = 0;
+    free(ex->scratch);
+    ex->scratch = NULL;
+}
+
+static int exo_open(PyObject *obj, Py_ssize_t n_steps, Py_ssize_t nexo, exo_rows *ex) {
+    Py_ssize_t n_rows = 2 * n_steps + 1;
+    memset(ex, 0, sizeof(*ex));
+    ex->nexo = nexo;
+    ex->staged = -2;
+    if (!PyTuple_Check(obj)) {
+        if (!get_doubles(obj, &ex->full, 0, n_rows * nexo, "exo")) return 0;
+        ex->have_full = 1;
+        return 1;
+    }
+    PyObject *ojet, *oenv;
+    if (!PyArg_ParseTuple(obj, "OnOp", &ojet, &ex->njet, &oenv, &ex->env_constant)) return 0;
+    if (ex->njet < 1 || ex->njet > nexo) {
+        PyErr_Format(PyExc_ValueError, "exo: njet must be from 1 to %zd, got %zd", nexo, ex->njet);
+        return 0;
+    }
+    Py_ssize_t nenv = nexo - ex->njet;
+    ex->split = 1;
+    if (!get_doubles(ojet, &ex->jet, 0, n_rows * ex->njet, "exo jet")) return 0;
+    ex->have_jet = 1;
+    if (!get_doubles(oenv, &ex->env, 0, (ex->env_constant ? 1 : n_rows) * nenv, "exo env")) {
+        exo_close(ex);
+        return 0;
+    }
+    ex->have_env = 1;
+    ex->scratch = malloc(sizeof(double) * (size_t)(3 * nexo + 1));
+    if (!ex->scratch) {
+        exo_close(ex);
+        PyErr_NoMemory();
+        return 0;
+    }
+    for (int k = 0; k < 3; k++) {
+        ex->rows[k] = ex->scratch + (size_t)k * (size_t)nexo;
+        if (ex->env_constant) memcpy(ex->rows[k] + ex->njet, ex->env.buf, sizeof(double) * (size_t)nenv);
+    }
+    return 1;
+}
+
+static void exo_fill(const exo_rows *ex, Py_ssize_t row, double *dst) {
+    Py_ssize_t nenv = ex->nexo - ex->njet;
+    memcpy(dst, (const double *)ex->jet.buf + (size_t)row * (size_t)ex->njet, sizeof(double) * (size_t)ex->njet);
+    if (!ex->env_constant)
+        memcpy(dst + ex->njet, (const double *)ex->env.buf + (size_t)row * (size_t)nenv,
+               sizeof(double) * (size_t)nenv);
+}
+
+/* The rows of step i at t_i, t_i + h/2, t_i + h. */
+static void exo_stage(exo_rows *ex, Py_ssize_t i, const double *e[3]) {
+    if (!ex->split) {
+        const double *base = (const double *)ex->full.buf + (size_t)(2 * i) * (size_t)ex->nexo;
+        for (int k = 0; k < 3; k++) e[k] = base + (size_t)k * (size_t)ex->nexo;
+        return;
+    }
+    if (i == ex->staged + 1) {
+        double *last = ex->rows[2];
+        ex->rows[2] = ex->rows[0];
+        ex->rows[0] = last;
+        exo_fill(ex, 2 * i + 1, ex->rows[1]);
+        exo_fill(ex, 2 * i + 2, ex->rows[2]);
+    } else {
+        for (int k = 0; k < 3; k++) exo_fill(ex, 2 * i + k, ex->rows[k]);
+    }
+    ex->staged = i;
+    for (int k = 0; k < 3; k++) e[k] = ex->rows[k];
+}
+
+/*
  * The checks that reject a computed step (x_next of n entries, det = det(I - G) of the step), in
  * their order: a non-finite det(I - G); abs(det) < det_threshold or (if det_sign_change) a sign
  * change from *det_prev (*det_prev then takes det); a non-finite state; abs(theta) >= theta_domain

@@ -4,7 +4,8 @@ Both expose the same two calls:
 
 ``rollout(variant, x, exo, p, hold, det_prev, n_steps, h, step0, record_every, rec_x, rec_y,
 checks, sampling, sensors, monitor)``
-    advance up to ``n_steps`` RK4 steps, updating ``x``, ``hold`` and
+    advance up to ``n_steps`` RK4 steps (``exo``: the whole rows, or the
+    split form of :class:`auvsim.exogenous.ExoChunk`), updating ``x``, ``hold`` and
     ``det_prev`` in place, writing recorded rows into ``rec_x``, ``rec_y``
     and accumulating the online metrics into ``monitor`` (or None); returns
     ``(steps_done, event_code, n_recorded)``.  ``checks`` and ``sampling``
@@ -91,6 +92,18 @@ def _monitor_add(monitor, segment, global_step, aux):
     return segment
 
 
+def _whole_rows(exo, n_rows, n_exo):
+    """The rollout's ``exo`` as whole rows (the split form ``(jet, n_jet, env, env_is_one_row)`` joined)."""
+    if not isinstance(exo, tuple):
+        return np.asarray(exo).reshape(-1, n_exo)
+    jet, n_jet, env, one_row = exo
+    out = np.empty((n_rows, n_exo))
+    out[:, :n_jet] = np.asarray(jet).reshape(-1, n_jet)[:n_rows]
+    env = np.asarray(env).reshape(-1, n_exo - n_jet)
+    out[:, n_jet:] = env[0] if one_row else env[:n_rows]
+    return out
+
+
 class CasadiBackend:
     """The same CasADi Functions, evaluated in-process once per step (slow)."""
 
@@ -105,7 +118,7 @@ class CasadiBackend:
     def rollout(self, variant, x, exo, p, hold, det_prev, n_steps, h, step0, record_every, rec_x, rec_y,
                 checks, sampling, sensors, monitor):
         _, step, control, outputs, _, _ = _casadi_functions(variant)
-        exo = np.asarray(exo).reshape(-1, step.numel_in(1))
+        exo = _whole_rows(exo, 2 * n_steps + 1, step.numel_in(1))
         theta_index, theta_limit, theta_domain, det_index, det_threshold, det_sign_change = checks
         hold_every, flag, tau_start, applied_start, ntau = sampling
         n_rec, capacity, segment = 0, min(len(rec_x), len(rec_y)), 0

@@ -175,22 +175,29 @@ class Environment:
         self.noise = sc.sensors.process(seed, dt_row)
         self.columns = {group: manifest.EXO.slice(group) for group in ("disturbance", "current", "current_rate",
                                                                        "noise")}
+        #: True when every column is the same at all times (no random process, no time dependence)
+        self.time_invariant = all(s.time_invariant for s in (self.current, self.disturbance, self.noise))
 
-    def fill(self, out, first_row, t, jet):
-        """Write the rows first_row .. (times ``t``, reference jet ``jet``) into ``out``, in time order."""
-        return self._write(out, self.disturbance.rows(first_row, t, jet), self.current.rows(first_row, t, jet),
-                           self.noise.rows(first_row, t, jet))
+    def fill(self, out, first_row, t, jet, offset=0):
+        """Write the rows first_row .. (times ``t``, reference jet ``jet``) into ``out``, in time order.
 
-    def fill_deterministic(self, out, t, jet):
+        ``offset``: the exogenous column of ``out``'s first column (``out`` may
+        hold only the columns after the jet).
+        """
+        return self._write(out, offset, self.disturbance.rows(first_row, t, jet),
+                           self.current.rows(first_row, t, jet), self.noise.rows(first_row, t, jet))
+
+    def fill_deterministic(self, out, t, jet, offset=0):
         """The same columns at any times, with the random processes at their mean."""
-        return self._write(out, self.disturbance.deterministic(t, jet), self.current.deterministic(t, jet),
+        return self._write(out, offset, self.disturbance.deterministic(t, jet), self.current.deterministic(t, jet),
                            self.noise.deterministic(t, jet))
 
-    def _write(self, out, disturbance, current, noise):
+    def _write(self, out, offset, disturbance, current, noise):
         # None: a signal that is zero (still water, no sensors), written as the scalar without an array
         for group, value in (("disturbance", disturbance), ("current", current[0]),
                              ("current_rate", current[1]), ("noise", noise)):
-            out[:, self.columns[group]] = 0.0 if value is None else value
+            columns = self.columns[group]
+            out[:, columns.start - offset:columns.stop - offset] = 0.0 if value is None else value
         return out
 
 
@@ -198,6 +205,9 @@ class Environment:
 class _Signal:
     """A signal of the rows: ``rows(first_row, t, jet)`` in time order (random parts advance), and
     ``deterministic(t, jet)`` at any times (random parts at their mean)."""
+
+    #: the same value at all times (then one row stands for every row)
+    time_invariant = False
 
     def rows(self, first_row, t, jet):
         return self.deterministic(t, jet)
@@ -208,6 +218,8 @@ class _Signal:
 
 class _Zero(_Signal):
     """A signal that is zero: None for each of its ``count`` parts (:meth:`Environment._write` writes 0)."""
+
+    time_invariant = True
 
     def __init__(self, columns, count=1):
         self.columns, self.count = columns, count
@@ -223,6 +235,8 @@ def _reference_depth_and_rate(jet):
 
 
 class _ConstantCurrent(_Signal):
+    time_invariant = True
+
     def __init__(self, section):
         self.v = direction_vector(section.speed, section.direction_deg, section.vertical_deg)
 
@@ -333,6 +347,7 @@ class _Disturbance(_Signal):
             self.waves = WaveField(rng(seed, "waves"), section.waves, section.significant_height,
                                    section.peak_period, section.wave_direction_deg, section.wave_components,
                                    section.jonswap_gamma)
+        self.time_invariant = not self.sinusoids and self.gm is None and self.waves is None
 
     def deterministic(self, t, jet):
         out = np.broadcast_to(self.constant, (len(t), 5)).copy()

@@ -11,11 +11,19 @@ threads), adds the shaped start where it acts (its first seconds), and
 fills in the water (:mod:`auvsim.environment`: disturbances, current, sensor
 errors).  The jet is the one a direct evaluation at the same times gives,
 bit for bit, and the random processes advance in time order only.
+
+:meth:`ExoRows.chunk` hands the compiled loop the rows of a chunk without
+copying the jet: where the shaped start does not act, the loop reads the jet
+columns straight from the cached jet and the other columns from rows of the
+water alone (a single row when the water is the same at all times), and
+assembles each stage row itself (``_loop_common.h``, ``exo_stage``).  The
+values are those of :meth:`ExoRows.rows`, bit for bit.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 import threading
 from collections import OrderedDict
 
@@ -33,18 +41,19 @@ _cache = OrderedDict()
 _lock = threading.Lock()
 
 
-def _base_jet(key, base, times):
+def _cached(key, compute):
+    """The cached array of ``key``, or ``compute()`` kept under it (read-only)."""
     with _lock:
         if key in _cache:
             _cache.move_to_end(key)
             return _cache[key]
-    jet = base.jet(times)
-    jet.setflags(write=False)
+    value = compute()
+    value.setflags(write=False)
     with _lock:
-        _cache[key] = jet
+        _cache[key] = value
         while len(_cache) > CACHE_ENTRIES:
             _cache.popitem(last=False)
-    return jet
+    return value
 
 
 def clear_cache():
@@ -75,7 +84,29 @@ class ExoRows:
         if self.n_rows * references.JET_SIZE * 8 <= CACHE_ENTRY_BYTES:
             settings = dataclasses.replace(sc.reference, initial_blend_time=0.0)
             key = (settings, self.t0, self.h, self.n_rows)
-            self.cached = _base_jet(key, self.base, self.times(0, self.n_rows))
+            self.cached = _cached(key, lambda: self.base.jet(self.times(0, self.n_rows)))
+        #: chunks that start before this step hold the shaped start: they come whole, and the
+        #: simulation loop ends a chunk here so that the next ones can be split
+        self.whole_until_step = 0
+        self.blend_weights = None
+        if self.shaped is not None:
+            self.whole_until_step = min(n_steps, -(-self._blended_rows() // 2))
+            count = 2 * self.whole_until_step + 1
+            key = ("blend", self.shaped.t0, self.shaped.duration, self.t0, self.h, count)
+            self.blend_weights = _cached(key, lambda: self.shaped.blend_weights(self.times(0, count)))
+
+    def _blended_rows(self):
+        """The number of leading rows that the shaped start changes."""
+        end = self.shaped.t0 + self.shaped.duration
+        k = min(self.n_rows, max(0, int(math.ceil((end - self.t0) / (self.h / 2)))))
+        while k > 0 and not self._blends_row(k - 1):
+            k -= 1
+        while k < self.n_rows and self._blends_row(k):
+            k += 1
+        return k
+
+    def _blends_row(self, row):
+        return bool(self.shaped.blends_at(self.times(row, 1))[0])
 
     def times(self, first_row, n_rows):
         """Times of the rows ``first_row`` ..: t0 + row h / 2."""
@@ -84,17 +115,50 @@ class ExoRows:
     def rows(self, step, n):
         """The 2 n + 1 rows of steps ``step`` .. ``step + n`` (stage times t_k, t_k + h/2, t_k + h).
 
-        Rows come in time order; rows within the last block returned (the
+        Rows come in time order; rows within the last chunk returned (the
         final state of a run that stopped inside a chunk) are served from it,
         so that the random processes are never drawn twice.
         """
         first, count = 2 * step, 2 * n + 1
+        last = self._served(first, count)
+        if last is not None:
+            return last.full_rows(first - last.first, count)
+        chunk = ExoChunk(first, full=self._compute(first, count))
+        self._last = chunk
+        return chunk.full
+
+    def chunk(self, step, n):
+        """The rows of steps ``step`` .. ``step + n`` as an :class:`ExoChunk` for the compiled loop.
+
+        The jet is read in place from the cache where the shaped start does
+        not act; otherwise (and for a jet too long to cache) the rows are
+        whole, as :meth:`rows` gives them.
+        """
+        first, count = 2 * step, 2 * n + 1
+        last = self._served(first, count)
+        if last is not None:
+            return ExoChunk(first, full=last.full_rows(first - last.first, count))
+        blended = self.shaped is not None and self._blends_row(first)
+        if self.cached is None or blended or self.jet_columns.start != 0:
+            chunk = ExoChunk(first, full=self._compute(first, count))
+        else:
+            jet = self.cached[first:first + count]
+            offset, width = self.jet_columns.stop, len(manifest.EXO) - self.jet_columns.stop
+            if self.environment.time_invariant:
+                env = self.environment.fill_deterministic(np.empty((1, width)), self.times(first, 1), jet[:1],
+                                                          offset)[0]
+            else:
+                env = self.environment.fill(np.empty((count, width)), first, self.times(first, count), jet,
+                                            offset)
+            chunk = ExoChunk(first, jet=jet, env=env)
+        self._last = chunk
+        return chunk
+
+    def _served(self, first, count):
         last = getattr(self, "_last", None)
-        if last is not None and last[0] <= first and first + count <= last[0] + len(last[1]):
-            return last[1][first - last[0]:first - last[0] + count].copy()
-        out = self._compute(first, count)
-        self._last = (first, out)
-        return out
+        if last is not None and last.first <= first and first + count <= last.first + last.n_rows:
+            return last
+        return None
 
     def _compute(self, first, count):
         t = self.times(first, count)
@@ -103,7 +167,48 @@ class ExoRows:
             out[:, self.jet_columns] = self.cached[first:first + count]
         else:
             out[:, self.jet_columns] = self.base.jet(t)
-        if self.shaped is not None and t[0] < self.shaped.t0 + self.shaped.duration:
+        if self.shaped is not None and self.shaped.blends_at(t[0]):
             jet = out[:, self.jet_columns]
-            out[:, self.jet_columns] = self.shaped.add_blend(t, np.ascontiguousarray(jet))
+            weights = None
+            if first + count <= self.blend_weights.shape[1]:
+                weights = self.blend_weights[:, first:first + count]
+            out[:, self.jet_columns] = self.shaped.add_blend(t, np.ascontiguousarray(jet), weights)
         return self.environment.fill(out, first, t, out[:, self.jet_columns])
+
+
+class ExoChunk:
+    """The exogenous rows ``first`` .. of a chunk, whole or split (jet and water apart).
+
+    Attributes
+    ----------
+    first : int
+        The row index of the chunk's first row.
+    argument : ndarray or tuple
+        What the rollout takes as ``exo``: the whole rows, or the split form
+        ``(jet, n_jet_columns, env, env_is_one_row)``.
+    """
+
+    def __init__(self, first, full=None, jet=None, env=None):
+        self.first, self.full, self.jet, self.env = first, full, jet, env
+        if full is not None:
+            self.n_rows, self.argument = len(full), full
+        else:
+            self.n_rows = len(jet)
+            self.argument = (jet, jet.shape[1], env, env.ndim == 1)
+
+    def full_rows(self, start, count):
+        """Whole rows ``start`` .. ``start + count`` of the chunk (a new array)."""
+        if self.full is not None:
+            return self.full[start:start + count].copy()
+        out = np.empty((count, len(manifest.EXO)))
+        width = self.jet.shape[1]
+        out[:, :width] = self.jet[start:start + count]
+        out[:, width:] = self.env if self.env.ndim == 1 else self.env[start:start + count]
+        return out
+
+    def jet_columns(self, rows, columns):
+        """``rows`` x ``columns`` of the chunk (columns within the jet, e.g. the reference position)."""
+        source = self.full if self.full is not None else self.jet
+        if len(columns) and max(columns) >= source.shape[1]:
+            raise ValueError(f"columns {list(columns)} are not all within the jet's {source.shape[1]}")
+        return source[np.ix_(rows, columns)] if len(rows) else np.empty((0, len(columns)))

@@ -46,22 +46,27 @@ def compute(ds, scenario):
     mon = monitor.Monitor.from_dataset(ds)
     if mon is None:
         raise ValueError("this result has no online monitor (written by an older auvsim); rerun the scenario")
-    t = ds["time"].values
-    h = float(ds.attrs["h"])
-    t0 = float(ds.attrs["t_start"])
-    t_end = float(t[-1])
+    return from_monitor(mon, ds.attrs, float(ds["time"].values[-1]), float(ds["E"].values[-1]), scenario)
+
+
+def from_monitor(mon, attrs, t_end, E_final, scenario):
+    """The metrics of :func:`compute` from a run's monitor, its attributes (those of
+    :func:`auvsim.simulation.attributes`), its last time and its last E, without a result dataset."""
+    h = float(attrs["h"])
+    t0 = float(attrs["t_start"])
+    units = {name: entry[0] for name, entry in results.VARIABLES.items()}
     out = {
-        "scenario": ds.attrs["scenario"],
-        "variant": ds.attrs["variant"],
-        "completed": bool(ds.attrs["completed"]),
+        "scenario": attrs["scenario"],
+        "variant": attrs["variant"],
+        "completed": bool(attrs["completed"]),
         "t_end": t_end,
-        "steps_done": int(ds.attrs["steps_done"]),
-        "wall_time_s": float(ds.attrs["wall_time_s"]),
-        "event": results.event_of(ds),
+        "steps_done": int(attrs["steps_done"]),
+        "wall_time_s": float(attrs["wall_time_s"]),
+        "event": results.event_of_attributes(attrs),
         "tracking": {
             "E_max": _or_nan(mon.maximum("E")),
             "E_rms": _or_nan(mon.rms("E")),
-            "E_final": float(ds["E"].values[-1]),
+            "E_final": E_final,
             "E_max_after_100s": mon.maximum("E", t_start=t0 + monitor.TRANSIENT_S),
         },
         "corners": {},
@@ -79,7 +84,7 @@ def compute(ds, scenario):
                                  "window_s": [start, min(stop, t_end)] if reached else None}
     for axis, limit in zip("uqr", scenario.limits.tau_max):
         out["inputs"][f"tau_{axis}"] = {
-            "units": ds[f"tau_{axis}"].attrs["units"],
+            "units": units[f"tau_{axis}"],
             "peak_commanded": _or_nan(mon.peak(f"tau_{axis}_cmd")),
             "peak_applied": _or_nan(mon.peak(f"tau_{axis}")),
             "limit": limit if math.isfinite(limit) else None,
@@ -88,7 +93,7 @@ def compute(ds, scenario):
     first_corner = scenario.trajectory.corners[0][1] if scenario.trajectory.corners else math.inf
     out["velocity_errors"] = {
         f"e_{axis}": {
-            "units": ds[f"e_{axis}"].attrs["units"],
+            "units": units[f"e_{axis}"],
             "peak": _or_nan(mon.peak(f"e_{axis}")),
             "peak_at_corners": mon.peak(f"e_{axis}", t_start=first_corner),
             "peak_regulated": _or_nan(mon.peak(f"regulated_{axis}")),

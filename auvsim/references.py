@@ -57,11 +57,15 @@ class Reference:
         Returns (v_t_min, t_at_min).  The control law divides by v_t (Eq. 23).
         """
         t = self.check_grid(t0, t1, n)
-        j = self.jet(t)
-        rate = j[:, LEVEL[1]]
-        v_t = np.hypot(rate[:, 0], rate[:, 1])
-        i = int(np.argmin(v_t))
-        return float(v_t[i]), float(t[i])
+        return slowest_horizontal_speed(t, self.jet(t))
+
+
+def slowest_horizontal_speed(t, jet):
+    """(v_t_min, t_at_min) of a jet at the times ``t`` (:meth:`Reference.min_horizontal_speed`)."""
+    rate = jet[:, LEVEL[1]]
+    v_t = np.hypot(rate[:, 0], rate[:, 1])
+    i = int(np.argmin(v_t))
+    return float(v_t[i]), float(t[i])
 
 
 @dataclass(frozen=True)
@@ -381,11 +385,14 @@ class ShapedStart(Reference):
         t = np.asarray(t, dtype=float)
         return self.add_blend(t, self.base.jet(t, out))
 
-    def add_blend(self, t, out):
-        """Add the blend to ``out``, the base reference's jet at the times ``t``; return ``out``."""
-        if t.size and t.min() >= self.t0 + self.duration:
-            return out  # after the blend: the base reference itself
-        offset = np.asarray(self.start, dtype=float) - self.base.jet([self.t0])[0, LEVEL[0]]
+    def blends_at(self, t):
+        """True at the times that the blend changes (the others are the base reference's)."""
+        return (np.asarray(t, dtype=float) - self.t0) < self.duration
+
+    def blend_weights(self, t):
+        """The weights 1 - s and -s', -s'', -s^(3) at the times ``t``, shape (4, len(t)): they do not
+        depend on the start, so that runs from different starts can share them."""
+        t = np.asarray(t, dtype=float)
         T = self.duration
         x = np.clip((t - self.t0) / T, 0.0, 1.0)
         inside = ((t - self.t0) < T).astype(float)
@@ -393,6 +400,22 @@ class ShapedStart(Reference):
         g1 = (140 * x**3 - 420 * x**4 + 420 * x**5 - 140 * x**6) / T * inside
         g2 = (420 * x**2 - 1680 * x**3 + 2100 * x**4 - 840 * x**5) / T**2 * inside
         g3 = (840 * x - 5040 * x**2 + 8400 * x**3 - 4200 * x**4) / T**3 * inside
-        for k, weight in enumerate((1 - g0, -g1, -g2, -g3)):
-            out[:, LEVEL[k]] += np.outer(weight, offset)
+        return np.array([1 - g0, -g1, -g2, -g3])
+
+    def add_blend(self, t, out, weights=None):
+        """Add the blend to ``out``, the base reference's jet at the times ``t``; return ``out``.
+
+        Rows at or after the blend's end are the base reference itself and are
+        left as they are.  ``weights``: :meth:`blend_weights` at ``t``, when the
+        caller has them.
+        """
+        inside = np.flatnonzero(self.blends_at(t))
+        if not inside.size:
+            return out  # after the blend: the base reference itself
+        offset = np.asarray(self.start, dtype=float) - self.base.jet([self.t0])[0, LEVEL[0]]
+        if inside[-1] - inside[0] + 1 == inside.size:  # a run of rows (times in order): slice, not gather
+            inside = slice(inside[0], inside[-1] + 1)
+        weights = self.blend_weights(t[inside]) if weights is None else np.asarray(weights)[:, inside]
+        for k, weight in enumerate(weights):
+            out[inside, LEVEL[k]] += np.outer(weight, offset)
         return out

@@ -173,5 +173,10 @@ def to_csv(ds, path):
 
 def event_of(ds):
     """The event dict stored in a result's attributes, or None for a completed run."""
-    text = ds.attrs.get("event_json", "")
+    return event_of_attributes(ds.attrs)
+
+
+def event_of_attributes(attrs):
+    """The event dict of a run's attributes (:func:`event_of` without the dataset)."""
+    text = attrs.get("event_json", "")
     return json.loads(text) if text else None

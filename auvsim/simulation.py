@@ -37,7 +37,9 @@ from .exogenous import ExoRows
 from .monitor import Monitor
 from .scenario import load_scenario
 
-DEFAULT_CHUNK_STEPS = 2000
+DEFAULT_CHUNK_STEPS = 10000
+#: A recording interval beyond any run: only the first and the last state are recorded.
+MAX_RECORD_EVERY = 2**62
 
 
 class RecordTooLarge(AuvsimError):
@@ -169,12 +171,14 @@ def run_loop(sc, be, state, rec, rows, n_total, record_every, hold_every, chunk_
         with _DeferredInterrupt() as interrupt:
             while state.step < n_total:
                 n = min(chunk_steps, n_total - state.step)
-                exo = rows.rows(state.step, n)
+                if state.step < rows.whole_until_step:  # the shaped start's rows come whole: end the chunk there
+                    n = min(n, rows.whole_until_step - state.step)
+                exo = rows.chunk(state.step, n)
                 x, hold, det_prev = state.x.copy(), state.hold.copy(), state.det_prev.copy()
                 monitor = state.monitor.buffers()
                 try:
                     done, code, n_rec = be.rollout(
-                        vi, x, exo, p, hold, det_prev, n, h, state.step, record_every,
+                        vi, x, exo.argument, p, hold, det_prev, n, h, state.step, record_every,
                         rec.x[rec.n:], rec.y[rec.n:], checks, sampling, sensors, monitor)
                 except KeyboardInterrupt:  # raised by a backend before it changed anything
                     state.stop = events.INTERRUPTED
@@ -182,7 +186,7 @@ def run_loop(sc, be, state, rec, rows, n_total, record_every, hold_every, chunk_
                 recorded = (state.step + record_every - 1) // record_every * record_every + record_every * np.arange(
                     n_rec)
                 rec.index[rec.n:rec.n + n_rec] = recorded
-                rec.reference[rec.n:rec.n + n_rec] = exo[2 * (recorded - state.step)][:, reference_columns]
+                rec.reference[rec.n:rec.n + n_rec] = exo.jet_columns(2 * (recorded - state.step), reference_columns)
                 rec.n += n_rec
                 state.x, state.hold, state.det_prev = x, hold, det_prev
                 state.monitor.commit(monitor)
@@ -297,6 +301,25 @@ def simulate(scenario, *, t_final=None, record_every=None, progress=None, backen
         attributes say whether the run completed (``completed``) and, if not,
         which event ended it (``event``, ``event_message``, ``event_json``).
     """
+    run = _execute(scenario, t_final, record_every, progress, backend, chunk_steps)
+    sc, rec, n = run.scenario, run.record, run.record.n
+    layouts = sc.layouts
+    return results.make_dataset(sc.integrator.t_start + rec.index[:n] * sc.integrator.h, rec.x[:n], rec.y[:n],
+                                layouts.state.names, layouts.output.names, rec.reference[:n], run.attributes,
+                                monitor=run.state.monitor)
+
+
+@dataclass
+class _Run:
+    """A finished run: its scenario, loop state, record and attributes."""
+
+    scenario: object
+    state: LoopState
+    record: Recorder
+    attributes: dict
+
+
+def _execute(scenario, t_final, record_every, progress, backend, chunk_steps):
     sc = load_scenario(scenario)
     if t_final is not None:
         sc = sc.updated({"integrator": {"t_final": t_final}})
@@ -304,7 +327,7 @@ def simulate(scenario, *, t_final=None, record_every=None, progress=None, backen
     k = _check_positive_int(sc.output.record_every if record_every is None else record_every, "record_every")
     chunk_steps = _check_positive_int(chunk_steps, "chunk_steps")
     check_record_size(sc, k)
-    h, t0, t_end = sc.integrator.h, sc.integrator.t_start, sc.integrator.t_final
+    h, t_end = sc.integrator.h, sc.integrator.t_final
     n_total = _step_count(sc)
     hold_every = 0 if sc.integrator.sample_period is None else int(round(sc.integrator.sample_period / h))
 
@@ -319,10 +342,24 @@ def simulate(scenario, *, t_final=None, record_every=None, progress=None, backen
              sys.stderr.isatty() if progress is None else progress)
     final_record(sc, be, state, rec, rows)
     event = event_of_run(sc, state, rec)
-    n = rec.n
-    return results.make_dataset(t0 + rec.index[:n] * h, rec.x[:n], rec.y[:n], layouts.state.names,
-                                layouts.output.names, rec.reference[:n],
-                                attributes(sc, be, state, event, k, t_end, n_total), monitor=state.monitor)
+    return _Run(sc, state, rec, attributes(sc, be, state, event, k, t_end, n_total))
+
+
+def simulate_metrics(scenario, *, progress=False, backend="auto", chunk_steps=DEFAULT_CHUNK_STEPS):
+    """Run a scenario and return only its metrics (:func:`auvsim.metrics.compute`), without a dataset.
+
+    The online monitor gives the metrics of every step, so nothing but the
+    first and the last state is recorded: what a campaign that keeps metrics
+    only needs.  The metrics equal those of :func:`simulate_with_metrics`.
+    """
+    from . import metrics  # noqa: PLC0415
+
+    run = _execute(scenario, None, MAX_RECORD_EVERY, progress, backend, chunk_steps)
+    sc, rec = run.scenario, run.record
+    last = rec.n - 1
+    t_end = sc.integrator.t_start + rec.index[last] * sc.integrator.h
+    e_final = float(rec.y[last, sc.layouts.output.index("E")])
+    return metrics.from_monitor(run.state.monitor, run.attributes, float(t_end), e_final, sc)
 
 
 def evaluate(scenario, t, state, *, hold=None, backend="auto"):

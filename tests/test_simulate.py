@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 import auvsim
+from auvsim import metrics, simulation
 from auvsim.manifest import STATE
 
 
@@ -98,3 +99,16 @@ def test_evaluate_reports_named_quantities(paper_exact):
         assert np.isfinite(out[key])
     with pytest.raises(ValueError, match="entries"):
         auvsim.evaluate(paper_exact, 0.0, [0.0, 1.0])
+
+
+@pytest.mark.parametrize("name, changes", [
+    ("paper_remedied", {"integrator": {"t_final": 120.0}}),  # completes; the shaped start, then split rows
+    ("paper_exact", {}),  # ends with an event
+    ("paper_remedied", {"sensors": {"enabled": True}, "integrator": {"t_final": 50.0}}),
+])
+def test_metrics_without_a_dataset_equal_the_metrics_of_the_dataset(name, changes):
+    sc = auvsim.load_scenario(name).updated(changes)
+    want = metrics.compute(auvsim.simulate(sc), sc)
+    got = simulation.simulate_metrics(sc)
+    assert want["completed"] == (name != "paper_exact")
+    assert got == want | {"wall_time_s": got["wall_time_s"]}

@@ -53,9 +53,10 @@ def run_one(table, source, keep, record_every):
 
     try:
         sc = scenario.from_dict(table, source=source)
-        # metrics only: the monitor gives them for every step, so record just the first and last states
-        ds, summary = simulation.simulate_with_metrics(
-            sc, record_every=record_every if keep == "trajectories" else scenario.MAX_STEPS, progress=False)
+        if keep == "trajectories":
+            ds, summary = simulation.simulate_with_metrics(sc, record_every=record_every, progress=False)
+        else:  # the monitor gives the metrics of every step: no dataset, nothing recorded between the ends
+            ds, summary = None, simulation.simulate_metrics(sc)
     except AuvsimError as exc:
         return None, f"error: {exc}", None
     except Exception as exc:  # noqa: BLE001  (a run that raises is an outcome of the campaign, recorded)

@@ -1,0 +1,104 @@
+"""The exogenous rows of a run: whole, or split into the cached jet and the water (auvsim.exogenous)."""
+
+import numpy as np
+import pytest
+
+import auvsim
+from auvsim import exogenous, manifest, references
+from auvsim.backend import CompiledBackend, _whole_rows, loop_settings
+
+STILL = ("paper_remedied", {"integrator": {"t_final": 100.0}})
+CONSTANT_CURRENT = ("on_spiral", {"current": {"type": "constant", "speed": 0.3, "direction_deg": 40.0},
+                                  "integrator": {"t_final": 100.0}})
+ROUGH = ("paper_remedied", {"sensors": {"enabled": True}, "current": {"type": "gauss_markov", "speed": 0.3},
+                            "disturbance": {"gauss_markov_std": [2.0, 1.0, 1.0, 0.2, 0.2], "waves": "jonswap"},
+                            "integrator": {"t_final": 100.0}})
+
+
+def _scenario(case):
+    base, changes = case
+    return auvsim.load_scenario(base).updated(changes)
+
+
+def _chunks(sc, n_total, chunk_steps, split):
+    rows = exogenous.ExoRows(sc, n_total)
+    out = []
+    for step in range(0, n_total, chunk_steps):
+        n = min(chunk_steps, n_total - step)
+        out.append(rows.chunk(step, n) if split else rows.rows(step, n))
+    return rows, out
+
+
+@pytest.mark.parametrize("case, water", [(STILL, "one row"), (CONSTANT_CURRENT, "one row"), (ROUGH, "rows")])
+def test_split_chunks_hold_the_whole_rows_bit_for_bit(case, water):
+    sc = _scenario(case)
+    n_total = 10000
+    _, whole = _chunks(sc, n_total, 1000, split=False)
+    rows, split = _chunks(sc, n_total, 1000, split=True)
+    forms = {"whole" if c.full is not None else ("one row" if c.env.ndim == 1 else "rows") for c in split}
+    assert water in forms  # the split form is what the loop gets where the shaped start does not act
+    if isinstance(sc.trajectory, references.ShapedStart):
+        assert split[0].full is not None  # the blended start comes whole
+    for w, c in zip(whole, split):
+        np.testing.assert_array_equal(c.full_rows(0, c.n_rows), w)
+        np.testing.assert_array_equal(_whole_rows(c.argument, c.n_rows, len(manifest.EXO)), w)
+    # the final state's row comes from the last chunk (no random process drawn twice)
+    np.testing.assert_array_equal(rows.rows(n_total, 0)[0], whole[-1][-1])
+
+
+def _rollout(sc, exo, n):
+    core = CompiledBackend()._core
+    x, hold = sc.initial_state(), np.zeros(len(sc.layouts.hold))
+    hold[sc.layouts.hold.index("measuring")] = float(sc.sensors.enabled)  # as simulate sets it
+    checks, sampling = loop_settings(1.5, 0.0, False, 0, sc.layouts)
+    mon = auvsim.monitor.Monitor(sc).buffers()
+    no_rows = np.empty((0, len(sc.layouts.state))), np.empty((0, len(sc.layouts.output)))
+    sensors = auvsim.simulation.sensor_settings(sc)
+    done, code, _ = core.rollout(manifest.variant_index(sc.variant), x, exo, sc.param_vector(), hold, np.zeros(1),
+                                 n, sc.integrator.h, 0, 2**62, *no_rows, checks, sampling, sensors, mon)
+    assert (done, code) == (n, 0)
+    return x, mon[0]
+
+
+#: sensors, a Gauss-Markov current and disturbance: water rows that change at every row (the default
+#: scenario's law, started on the spiral)
+NOISY = ("on_spiral", {"controller": auvsim.load_scenario("paper_remedied").raw["controller"], "sensors": {"enabled": True}, "current": {"type": "gauss_markov", "speed": 0.3},
+                       "disturbance": {"gauss_markov_std": [0.2, 0.1, 0.1, 0.02, 0.02]},
+                       "integrator": {"t_final": 100.0}})
+
+
+@pytest.mark.parametrize("case", [CONSTANT_CURRENT, NOISY], ids=["one env row", "env rows"])
+def test_the_compiled_loop_gives_the_same_run_from_split_rows(case):
+    sc = _scenario(case).updated({"reference": {"initial_blend_time": 0.0}})
+    n = 1000
+    rows = exogenous.ExoRows(sc, n)
+    chunk = rows.chunk(0, n)
+    assert chunk.full is None
+    whole = chunk.full_rows(0, chunk.n_rows)
+    x_split, stats_split = _rollout(sc, chunk.argument, n)
+    x_whole, stats_whole = _rollout(sc, whole, n)
+    np.testing.assert_array_equal(x_split, x_whole)
+    np.testing.assert_array_equal(stats_split, stats_whole)
+
+
+def test_split_rows_that_do_not_fit_are_refused():
+    sc = _scenario(STILL).updated({"reference": {"initial_blend_time": 0.0}})
+    n = 10
+    chunk = exogenous.ExoRows(sc, n).chunk(0, n)
+    jet, n_jet, env, one_row = chunk.argument
+    with pytest.raises(ValueError, match="njet"):
+        _rollout(sc, (jet, 0, env, one_row), n)
+    with pytest.raises(ValueError, match="exo jet"):
+        _rollout(sc, (jet[:-1], n_jet, env, one_row), n)
+    with pytest.raises(ValueError, match="exo env"):
+        _rollout(sc, (jet, n_jet, env, False), n)  # one row where 2 n + 1 are needed
+    with pytest.raises(TypeError):
+        _rollout(sc, (jet, n_jet, env), n)
+
+
+def test_reference_columns_must_be_within_the_jet():
+    sc = _scenario(STILL).updated({"reference": {"initial_blend_time": 0.0}})
+    chunk = exogenous.ExoRows(sc, 10).chunk(0, 10)
+    np.testing.assert_array_equal(chunk.jet_columns([0, 2], [0, 1, 2]), chunk.full_rows(0, 3)[[0, 2]][:, :3])
+    with pytest.raises(ValueError, match="within the jet"):
+        chunk.jet_columns([0], [len(manifest.EXO) - 1])
