@@ -85,13 +85,13 @@ class ExoRows:
             settings = dataclasses.replace(sc.reference, initial_blend_time=0.0)
             key = (settings, self.t0, self.h, self.n_rows)
             self.cached = _cached(key, lambda: self.base.jet(self.times(0, self.n_rows)))
-        #: chunks that start before this step hold the shaped start: they come whole, and the
-        #: simulation loop ends a chunk here so that the next ones can be split
-        self.whole_until_step = 0
+        #: chunks that start before this step hold the shaped start (a blended copy of the jet); the
+        #: simulation loop ends a chunk here, so that the later ones read the cached jet in place
+        self.blend_until_step = 0
         self.blend_weights = None
         if self.shaped is not None:
-            self.whole_until_step = min(n_steps, -(-self._blended_rows() // 2))
-            count = 2 * self.whole_until_step + 1
+            self.blend_until_step = min(n_steps, -(-self._blended_rows() // 2))
+            count = 2 * self.blend_until_step + 1
             key = ("blend", self.shaped.t0, self.shaped.duration, self.t0, self.h, count)
             self.blend_weights = _cached(key, lambda: self.shaped.blend_weights(self.times(0, count)))
 
@@ -131,18 +131,19 @@ class ExoRows:
         """The rows of steps ``step`` .. ``step + n`` as an :class:`ExoChunk` for the compiled loop.
 
         The jet is read in place from the cache where the shaped start does
-        not act; otherwise (and for a jet too long to cache) the rows are
-        whole, as :meth:`rows` gives them.
+        not act, and is a blended copy of it where it does; for a jet too
+        long to cache the rows are whole, as :meth:`rows` gives them.
         """
         first, count = 2 * step, 2 * n + 1
         last = self._served(first, count)
         if last is not None:
             return ExoChunk(first, full=last.full_rows(first - last.first, count))
-        blended = self.shaped is not None and self._blends_row(first)
-        if self.cached is None or blended or self.jet_columns.start != 0:
+        if self.cached is None or self.jet_columns.start != 0:
             chunk = ExoChunk(first, full=self._compute(first, count))
         else:
             jet = self.cached[first:first + count]
+            if self.shaped is not None and self._blends_row(first):
+                jet = self._blend(first, count, jet.copy())
             offset, width = self.jet_columns.stop, len(manifest.EXO) - self.jet_columns.stop
             if self.environment.time_invariant:
                 env = self.environment.fill_deterministic(np.empty((1, width)), self.times(first, 1), jet[:1],
@@ -153,6 +154,13 @@ class ExoRows:
             chunk = ExoChunk(first, jet=jet, env=env)
         self._last = chunk
         return chunk
+
+    def _blend(self, first, count, jet):
+        """The shaped start added to ``jet``, the base reference's rows ``first`` .. (C-contiguous)."""
+        weights = None
+        if first + count <= self.blend_weights.shape[1]:
+            weights = self.blend_weights[:, first:first + count]
+        return self.shaped.add_blend(self.times(first, count), jet, weights)
 
     def _served(self, first, count):
         last = getattr(self, "_last", None)
@@ -168,11 +176,7 @@ class ExoRows:
         else:
             out[:, self.jet_columns] = self.base.jet(t)
         if self.shaped is not None and self.shaped.blends_at(t[0]):
-            jet = out[:, self.jet_columns]
-            weights = None
-            if first + count <= self.blend_weights.shape[1]:
-                weights = self.blend_weights[:, first:first + count]
-            out[:, self.jet_columns] = self.shaped.add_blend(t, np.ascontiguousarray(jet), weights)
+            out[:, self.jet_columns] = self._blend(first, count, np.ascontiguousarray(out[:, self.jet_columns]))
         return self.environment.fill(out, first, t, out[:, self.jet_columns])
 
 

@@ -171,8 +171,8 @@ def run_loop(sc, be, state, rec, rows, n_total, record_every, hold_every, chunk_
         with _DeferredInterrupt() as interrupt:
             while state.step < n_total:
                 n = min(chunk_steps, n_total - state.step)
-                if state.step < rows.whole_until_step:  # the shaped start's rows come whole: end the chunk there
-                    n = min(n, rows.whole_until_step - state.step)
+                if state.step < rows.blend_until_step:  # the shaped start's rows are a copy: end the chunk there
+                    n = min(n, rows.blend_until_step - state.step)
                 exo = rows.chunk(state.step, n)
                 x, hold, det_prev = state.x.copy(), state.hold.copy(), state.det_prev.copy()
                 monitor = state.monitor.buffers()

@@ -35,10 +35,14 @@ def test_split_chunks_hold_the_whole_rows_bit_for_bit(case, water):
     n_total = 10000
     _, whole = _chunks(sc, n_total, 1000, split=False)
     rows, split = _chunks(sc, n_total, 1000, split=True)
-    forms = {"whole" if c.full is not None else ("one row" if c.env.ndim == 1 else "rows") for c in split}
-    assert water in forms  # the split form is what the loop gets where the shaped start does not act
+    assert all(c.full is None for c in split)  # the jet is cached: every chunk is split
+    assert {"one row" if c.env.ndim == 1 else "rows" for c in split} == {water}
+    # read in place from the cache, except where the shaped start acts (a blended copy)
+    blended = [not np.shares_memory(c.jet, rows.cached) for c in split]
     if isinstance(sc.trajectory, references.ShapedStart):
-        assert split[0].full is not None  # the blended start comes whole
+        assert blended[0] and not blended[-1]
+    else:
+        assert not any(blended)
     for w, c in zip(whole, split):
         np.testing.assert_array_equal(c.full_rows(0, c.n_rows), w)
         np.testing.assert_array_equal(_whole_rows(c.argument, c.n_rows, len(manifest.EXO)), w)
