@@ -20,14 +20,16 @@
 #include "_loop_common.h"
 
 /* The generated kinds, in the order of derivation.sensitivity.SENSITIVITY_KINDS. */
-enum { K_SENS_STEP, K_SENS_CONTROL, N_KINDS };
+enum { K_SENS_STEP, K_SENS_CONTROL, K_AUG_STEP, K_ADJ_STEP, K_ADJ_CONTROL, N_KINDS };
 
 typedef struct {
     const char *name;
     kernel k[N_KINDS];
 } variant;
 
-#define VARIANT_ENTRY(v) {#v, {KERNEL(v, sens_step), KERNEL(v, sens_control)}},
+#define VARIANT_ENTRY(v)                                                                                    \
+    {#v, {KERNEL(v, sens_step), KERNEL(v, sens_control), KERNEL(v, aug_step), KERNEL(v, adj_step),            \
+          KERNEL(v, adj_control)}},
 
 static const variant VARIANTS[] = {AUVSIM_SENSITIVITY_VARIANTS(VARIANT_ENTRY)};
 #define N_VARIANTS ((int)(sizeof(VARIANTS) / sizeof(VARIANTS[0])))
@@ -60,6 +62,7 @@ typedef struct {
     casadi_int *iw;
     casadi_real *w;
     double *xa_next, *Sa_next, *aux, *Sx, *y, *Sy;
+    double *lam_xa, *lam_hold, *lam_p, *mu, *lam_x; /* the adjoint sweep's */
 } workspace;
 
 static void workspace_free(workspace *ws) {
@@ -73,6 +76,11 @@ static void workspace_free(workspace *ws) {
     free(ws->Sx);
     free(ws->y);
     free(ws->Sy);
+    free(ws->lam_xa);
+    free(ws->lam_hold);
+    free(ws->lam_p);
+    free(ws->mu);
+    free(ws->lam_x);
 }
 
 static double *doubles(Py_ssize_t n) { return malloc(sizeof(double) * (size_t)(n + 1)); }
@@ -99,7 +107,13 @@ static int workspace_alloc(const variant *v, workspace *ws) {
     ws->Sx = doubles(s.nx * s.nd);
     ws->y = doubles(s.ncontrol);
     ws->Sy = doubles(s.ncontrol * s.nd);
-    if (ws->arg && ws->res && ws->iw && ws->w && ws->xa_next && ws->Sa_next && ws->aux && ws->Sx && ws->y && ws->Sy)
+    ws->lam_xa = doubles(s.nxa);
+    ws->lam_hold = doubles(s.nhold);
+    ws->lam_p = doubles(s.np);
+    ws->mu = doubles(s.ncontrol);
+    ws->lam_x = doubles(s.nx);
+    if (ws->arg && ws->res && ws->iw && ws->w && ws->xa_next && ws->Sa_next && ws->aux && ws->Sx && ws->y && ws->Sy &&
+        ws->lam_xa && ws->lam_hold && ws->lam_p && ws->mu && ws->lam_x)
         return 1;
     workspace_free(ws);
     return 0;
@@ -126,14 +140,16 @@ typedef struct {
  * sensitivity are held: hold[tau] = y[applied], Shold[tau, :] = Sy[applied, :], the flag set to 1
  * (its sensitivity 0).  The checks are _core.c's rollout_loop's (_loop_common.h).
  */
-static result sens_loop(const variant *v, const sizes *sz, workspace *ws, double *xa, double *Sa, const double *exo,
+static result sens_loop(const variant *v, const sizes *sz, workspace *ws, double *xa, double *Sa, exo_rows *exo,
                         const double *p, double *hold, double *Shold, const double *dp, const double *cp,
                         double *det_prev, Py_ssize_t n_steps, double h, Py_ssize_t step0, const checks *ck,
                         const sampling *sm) {
     result out = {0, EV_NONE};
     const Py_ssize_t nxa = sz->nxa, nx = sz->nx, nd = sz->nd;
     for (Py_ssize_t i = 0; i < n_steps; i++) {
-        const double *e0 = exo + (size_t)(2 * i) * (size_t)sz->nexo;
+        const double *e[3];
+        exo_stage(exo, i, e);
+        const double *e0 = e[0];
         Py_ssize_t global = step0 + i;
         if (sm->every > 0 && global % sm->every == 0) {
             for (Py_ssize_t d = 0; d < nd; d++) memcpy(ws->Sx + d * nx, Sa + d * nxa, sizeof(double) * (size_t)nx);
@@ -149,7 +165,7 @@ static result sens_loop(const variant *v, const sizes *sz, workspace *ws, double
                     Shold[sm->tau_start + j + d * sz->nhold] = ws->Sy[sm->applied_start + j + d * sz->ncontrol];
             }
         }
-        ws->arg[0] = xa; ws->arg[1] = Sa; ws->arg[2] = e0; ws->arg[3] = e0 + sz->nexo; ws->arg[4] = e0 + 2 * sz->nexo;
+        ws->arg[0] = xa; ws->arg[1] = Sa; ws->arg[2] = e[0]; ws->arg[3] = e[1]; ws->arg[4] = e[2];
         ws->arg[5] = p; ws->arg[6] = hold; ws->arg[7] = Shold; ws->arg[8] = &h; ws->arg[9] = dp; ws->arg[10] = cp;
         ws->res[0] = ws->xa_next; ws->res[1] = ws->Sa_next; ws->res[2] = ws->aux;
         run_kernel(&v->k[K_SENS_STEP], ws);
@@ -165,6 +181,9 @@ static result sens_loop(const variant *v, const sizes *sz, workspace *ws, double
     }
     return out;
 }
+
+static int check_settings(const sizes *sz, Py_ssize_t n_steps, Py_ssize_t step0, const checks *ck,
+                          const sampling *sm);
 
 PyDoc_STRVAR(sens_rollout_doc,
 "sens_rollout(variant, xa, Sa, exo, p, hold, Shold, dp, cp, det_prev, n_steps, h, step0, checks, sampling)\n"
@@ -190,26 +209,19 @@ static PyObject *py_sens_rollout(PyObject *self, PyObject *args) {
     const variant *v = get_variant(vi);
     if (!v) return NULL;
     sizes sz = variant_sizes(v);
-    if (n_steps < 0 || sm.every < 0 || step0 < 0) {
-        PyErr_SetString(PyExc_ValueError, "n_steps, step0 and hold_every must be >= 0");
-        return NULL;
-    }
-    if (ck.theta_index < 0 || ck.theta_index >= sz.nx || ck.det_index < 0 || ck.det_index >= sz.naux ||
-        sm.flag_index < 0 || sm.flag_index >= sz.nhold || sm.ntau < 0 || sm.tau_start < 0 ||
-        sm.tau_start + sm.ntau > sz.nhold || sm.applied_start < 0 || sm.applied_start + sm.ntau > sz.ncontrol) {
-        PyErr_SetString(PyExc_IndexError, "a position in checks or sampling is outside its vector");
-        return NULL;
-    }
-    PyObject *objs[10] = {oxa, oSa, oexo, op, ohold, oShold, odp, ocp, odet, NULL};
-    const int writable[9] = {1, 1, 0, 0, 1, 1, 0, 0, 1};
-    const Py_ssize_t need[9] = {sz.nxa, sz.nxa * sz.nd, (2 * n_steps + 1) * sz.nexo, sz.np, sz.nhold,
-                                sz.nhold * sz.nd, sz.np * sz.nd, sz.ncp, 1};
-    const char *what[9] = {"xa", "Sa", "exo", "p", "hold", "Shold", "dp", "cp", "det_prev"};
-    Py_buffer b[9];
-    int got = 0;
+    if (!check_settings(&sz, n_steps, step0, &ck, &sm)) return NULL;
+    PyObject *objs[8] = {oxa, oSa, op, ohold, oShold, odp, ocp, odet};
+    const int writable[8] = {1, 1, 0, 1, 1, 0, 0, 1};
+    const Py_ssize_t need[8] = {sz.nxa, sz.nxa * sz.nd, sz.np, sz.nhold, sz.nhold * sz.nd, sz.np * sz.nd, sz.ncp, 1};
+    const char *what[8] = {"xa", "Sa", "p", "hold", "Shold", "dp", "cp", "det_prev"};
+    Py_buffer b[8];
+    exo_rows ex;
+    int got = 0, have_exo = 0;
     PyObject *ret = NULL;
-    for (; got < 9; got++)
+    for (; got < 8; got++)
         if (!get_doubles(objs[got], &b[got], writable[got], need[got], what[got])) goto done;
+    if (!exo_open(oexo, n_steps, sz.nexo, &ex)) goto done;
+    have_exo = 1;
     {
         workspace ws;
         if (!workspace_alloc(v, &ws)) {
@@ -218,13 +230,248 @@ static PyObject *py_sens_rollout(PyObject *self, PyObject *args) {
         }
         result res;
         Py_BEGIN_ALLOW_THREADS
-        res = sens_loop(v, &sz, &ws, b[0].buf, b[1].buf, b[2].buf, b[3].buf, b[4].buf, b[5].buf, b[6].buf, b[7].buf,
-                        b[8].buf, n_steps, h, step0, &ck, &sm);
+        res = sens_loop(v, &sz, &ws, b[0].buf, b[1].buf, &ex, b[2].buf, b[3].buf, b[4].buf, b[5].buf, b[6].buf,
+                        b[7].buf, n_steps, h, step0, &ck, &sm);
         Py_END_ALLOW_THREADS
         workspace_free(&ws);
         ret = Py_BuildValue("ni", res.steps_done, res.event);
     }
 done:
+    if (have_exo) exo_close(&ex);
+    for (int i = 0; i < got; i++) PyBuffer_Release(&b[i]);
+    return ret;
+}
+
+/*
+ * The adjoint (reverse-mode) gradient of a function of the running costs (docs/tuning.md §8), in two
+ * passes over the same chunks of steps:
+ *
+ * aug_loop: the forward pass, the augmented state alone (no sensitivities), with the hold and the
+ * events of sens_loop; it keeps, for every step i, the state xa_i it starts from (traj row i), the
+ * hold it uses (held row i) and the hold before the sampling at its start (prior row i).
+ *
+ * adj_loop: the backward pass over the kept steps, last to first.  lam_xa enters as dJ/d xa_{n}
+ * (of the chunk's last state) and leaves as dJ/d xa_0; lam_hold is dJ/d(hold after the chunk);
+ * grad_p accumulates dJ/dp.  Step i:  lam_xa, lam_hold += (d xa_{i+1}/d(xa_i, hold_i))^T lam_xa,
+ * grad_p += (d xa_{i+1}/dp)^T lam_xa; then, at a sampling instant, the held entries (flag and
+ * command) were set from the control: their adjoint moves through it to (x_i, the prior hold, p)
+ * and they are zeroed (they do not depend on the prior hold otherwise).
+ */
+static result aug_loop(const variant *v, const sizes *sz, workspace *ws, double *xa, exo_rows *exo, const double *p,
+                       double *hold, const double *cp, double *det_prev, Py_ssize_t n_steps, double h,
+                       Py_ssize_t step0, const checks *ck, const sampling *sm, double *traj, double *held,
+                       double *prior) {
+    result out = {0, EV_NONE};
+    const Py_ssize_t nxa = sz->nxa, nhold = sz->nhold;
+    for (Py_ssize_t i = 0; i < n_steps; i++) {
+        const double *e[3];
+        exo_stage(exo, i, e);
+        Py_ssize_t global = step0 + i;
+        memcpy(prior + (size_t)i * (size_t)nhold, hold, sizeof(double) * (size_t)nhold);
+        if (sm->every > 0 && global % sm->every == 0) {
+            ws->arg[0] = xa; ws->arg[1] = e[0]; ws->arg[2] = p; ws->arg[3] = hold; ws->arg[4] = ws->mu;
+            memset(ws->mu, 0, sizeof(double) * (size_t)sz->ncontrol);
+            ws->res[0] = ws->y; ws->res[1] = NULL; ws->res[2] = NULL; ws->res[3] = NULL;
+            run_kernel(&v->k[K_ADJ_CONTROL], ws);
+            hold[sm->flag_index] = 1.0;
+            for (Py_ssize_t j = 0; j < sm->ntau; j++) hold[sm->tau_start + j] = ws->y[sm->applied_start + j];
+        }
+        memcpy(traj + (size_t)i * (size_t)nxa, xa, sizeof(double) * (size_t)nxa);
+        memcpy(held + (size_t)i * (size_t)nhold, hold, sizeof(double) * (size_t)nhold);
+        ws->arg[0] = xa; ws->arg[1] = e[0]; ws->arg[2] = e[1]; ws->arg[3] = e[2]; ws->arg[4] = p;
+        ws->arg[5] = hold; ws->arg[6] = &h; ws->arg[7] = cp;
+        ws->res[0] = ws->xa_next; ws->res[1] = ws->aux;
+        run_kernel(&v->k[K_AUG_STEP], ws);
+        out.event = rejected_step(ck, ws->aux[ck->det_index], det_prev, ws->xa_next, nxa);
+        if (out.event != EV_NONE) return out;
+        memcpy(xa, ws->xa_next, sizeof(double) * (size_t)nxa);
+        out.steps_done = i + 1;
+        if (theta_limit_reached(ck, xa)) {
+            out.event = EV_THETA;
+            return out;
+        }
+    }
+    return out;
+}
+
+static void adj_loop(const variant *v, const sizes *sz, workspace *ws, double *lam_xa, double *lam_hold,
+                     double *grad_p, exo_rows *exo, const double *p, const double *cp, Py_ssize_t n_steps, double h,
+                     Py_ssize_t step0, const sampling *sm, const double *traj, const double *held,
+                     const double *prior) {
+    const Py_ssize_t nxa = sz->nxa, nx = sz->nx, nhold = sz->nhold, np = sz->np;
+    for (Py_ssize_t i = n_steps - 1; i >= 0; i--) {
+        const double *e[3];
+        exo_stage(exo, i, e);
+        const double *xa = traj + (size_t)i * (size_t)nxa;
+        ws->arg[0] = xa; ws->arg[1] = e[0]; ws->arg[2] = e[1]; ws->arg[3] = e[2]; ws->arg[4] = p;
+        ws->arg[5] = held + (size_t)i * (size_t)nhold; ws->arg[6] = &h; ws->arg[7] = cp; ws->arg[8] = lam_xa;
+        ws->res[0] = ws->lam_xa; ws->res[1] = ws->lam_hold; ws->res[2] = ws->lam_p;
+        run_kernel(&v->k[K_ADJ_STEP], ws);
+        memcpy(lam_xa, ws->lam_xa, sizeof(double) * (size_t)nxa);
+        for (Py_ssize_t j = 0; j < nhold; j++) lam_hold[j] += ws->lam_hold[j];
+        for (Py_ssize_t j = 0; j < np; j++) grad_p[j] += ws->lam_p[j];
+        if (sm->every > 0 && (step0 + i) % sm->every == 0) {
+            memset(ws->mu, 0, sizeof(double) * (size_t)sz->ncontrol);
+            for (Py_ssize_t j = 0; j < sm->ntau; j++) {
+                ws->mu[sm->applied_start + j] = lam_hold[sm->tau_start + j];
+                lam_hold[sm->tau_start + j] = 0.0;
+            }
+            lam_hold[sm->flag_index] = 0.0;
+            ws->arg[0] = xa; ws->arg[1] = e[0]; ws->arg[2] = p; ws->arg[3] = prior + (size_t)i * (size_t)nhold;
+            ws->arg[4] = ws->mu;
+            ws->res[0] = NULL; ws->res[1] = ws->lam_x; ws->res[2] = ws->lam_hold; ws->res[3] = ws->lam_p;
+            run_kernel(&v->k[K_ADJ_CONTROL], ws);
+            for (Py_ssize_t j = 0; j < nx; j++) lam_xa[j] += ws->lam_x[j];
+            for (Py_ssize_t j = 0; j < nhold; j++) lam_hold[j] += ws->lam_hold[j];
+            for (Py_ssize_t j = 0; j < np; j++) grad_p[j] += ws->lam_p[j];
+        }
+    }
+}
+
+/* The kept steps of a chunk: traj (n x nxa), held and prior (n x nhold), C-contiguous float64. */
+static int get_kept(PyObject *otraj, PyObject *oheld, PyObject *oprior, const sizes *sz, Py_ssize_t n_steps,
+                    int writable, Py_buffer b[3]) {
+    if (!get_doubles(otraj, &b[0], writable, n_steps * sz->nxa, "traj")) return 0;
+    if (!get_doubles(oheld, &b[1], writable, n_steps * sz->nhold, "held")) {
+        PyBuffer_Release(&b[0]);
+        return 0;
+    }
+    if (!get_doubles(oprior, &b[2], writable, n_steps * sz->nhold, "prior")) {
+        PyBuffer_Release(&b[1]);
+        PyBuffer_Release(&b[0]);
+        return 0;
+    }
+    return 1;
+}
+
+static int check_settings(const sizes *sz, Py_ssize_t n_steps, Py_ssize_t step0, const checks *ck,
+                          const sampling *sm) {
+    if (n_steps < 0 || sm->every < 0 || step0 < 0) {
+        PyErr_SetString(PyExc_ValueError, "n_steps, step0 and hold_every must be >= 0");
+        return 0;
+    }
+    if ((ck && (ck->theta_index < 0 || ck->theta_index >= sz->nx || ck->det_index < 0 || ck->det_index >= sz->naux)) ||
+        sm->flag_index < 0 || sm->flag_index >= sz->nhold || sm->ntau < 0 || sm->tau_start < 0 ||
+        sm->tau_start + sm->ntau > sz->nhold || sm->applied_start < 0 || sm->applied_start + sm->ntau > sz->ncontrol) {
+        PyErr_SetString(PyExc_IndexError, "a position in checks or sampling is outside its vector");
+        return 0;
+    }
+    return 1;
+}
+
+PyDoc_STRVAR(aug_rollout_doc,
+"aug_rollout(variant, xa, exo, p, hold, cp, det_prev, n_steps, h, step0, checks, sampling, traj, held, prior)\n"
+"--\n\n"
+"The adjoint's forward pass: advance the augmented state xa (no sensitivities) up to n_steps\n"
+"steps, GIL released, keeping for each step i the state it starts from (traj[i], nxa), the hold\n"
+"it uses (held[i]) and the hold before its sampling (prior[i]). xa, hold, det_prev are updated\n"
+"in place; exo as for sens_rollout. Returns (steps_done, event_code).");
+
+static PyObject *py_aug_rollout(PyObject *self, PyObject *args) {
+    int vi;
+    PyObject *oxa, *oexo, *op, *ohold, *ocp, *odet, *otraj, *oheld, *oprior;
+    Py_ssize_t n_steps, step0;
+    double h;
+    checks ck;
+    sampling sm;
+    if (!PyArg_ParseTuple(args, "iOOOOOOndn(nddndp)(nnnnn)OOO", &vi, &oxa, &oexo, &op, &ohold, &ocp, &odet, &n_steps,
+                          &h, &step0, &ck.theta_index, &ck.theta_limit, &ck.theta_domain, &ck.det_index,
+                          &ck.det_threshold, &ck.det_sign_change, &sm.every, &sm.flag_index, &sm.tau_start,
+                          &sm.applied_start, &sm.ntau, &otraj, &oheld, &oprior))
+        return NULL;
+    const variant *v = get_variant(vi);
+    if (!v) return NULL;
+    sizes sz = variant_sizes(v);
+    if (!check_settings(&sz, n_steps, step0, &ck, &sm)) return NULL;
+    PyObject *objs[5] = {oxa, op, ohold, ocp, odet};
+    const int writable[5] = {1, 0, 1, 0, 1};
+    const Py_ssize_t need[5] = {sz.nxa, sz.np, sz.nhold, sz.ncp, 1};
+    const char *what[5] = {"xa", "p", "hold", "cp", "det_prev"};
+    Py_buffer b[5], kept[3];
+    exo_rows ex;
+    int got = 0, have_exo = 0, have_kept = 0;
+    PyObject *ret = NULL;
+    for (; got < 5; got++)
+        if (!get_doubles(objs[got], &b[got], writable[got], need[got], what[got])) goto done;
+    if (!exo_open(oexo, n_steps, sz.nexo, &ex)) goto done;
+    have_exo = 1;
+    if (!get_kept(otraj, oheld, oprior, &sz, n_steps, 1, kept)) goto done;
+    have_kept = 1;
+    {
+        workspace ws;
+        if (!workspace_alloc(v, &ws)) {
+            PyErr_NoMemory();
+            goto done;
+        }
+        result res;
+        Py_BEGIN_ALLOW_THREADS
+        res = aug_loop(v, &sz, &ws, b[0].buf, &ex, b[1].buf, b[2].buf, b[3].buf, b[4].buf, n_steps, h, step0, &ck, &sm,
+                       kept[0].buf, kept[1].buf, kept[2].buf);
+        Py_END_ALLOW_THREADS
+        workspace_free(&ws);
+        ret = Py_BuildValue("ni", res.steps_done, res.event);
+    }
+done:
+    if (have_kept)
+        for (int i = 0; i < 3; i++) PyBuffer_Release(&kept[i]);
+    if (have_exo) exo_close(&ex);
+    for (int i = 0; i < got; i++) PyBuffer_Release(&b[i]);
+    return ret;
+}
+
+PyDoc_STRVAR(adj_sweep_doc,
+"adj_sweep(variant, lam_xa, lam_hold, grad_p, exo, p, cp, n_steps, h, step0, sampling, traj, held, prior)\n"
+"--\n\n"
+"The adjoint's backward pass over n_steps kept steps (aug_rollout's traj, held, prior), last to\n"
+"first, GIL released. lam_xa (nxa) enters as dJ/dxa after the last step and leaves as dJ/dxa\n"
+"before the first; lam_hold (nhold) likewise for the hold; grad_p (np) accumulates dJ/dp.");
+
+static PyObject *py_adj_sweep(PyObject *self, PyObject *args) {
+    int vi;
+    PyObject *olam, *olamh, *ograd, *oexo, *op, *ocp, *otraj, *oheld, *oprior;
+    Py_ssize_t n_steps, step0;
+    double h;
+    sampling sm;
+    if (!PyArg_ParseTuple(args, "iOOOOOOndn(nnnnn)OOO", &vi, &olam, &olamh, &ograd, &oexo, &op, &ocp, &n_steps, &h,
+                          &step0, &sm.every, &sm.flag_index, &sm.tau_start, &sm.applied_start, &sm.ntau, &otraj,
+                          &oheld, &oprior))
+        return NULL;
+    const variant *v = get_variant(vi);
+    if (!v) return NULL;
+    sizes sz = variant_sizes(v);
+    if (!check_settings(&sz, n_steps, step0, NULL, &sm)) return NULL;
+    PyObject *objs[5] = {olam, olamh, ograd, op, ocp};
+    const int writable[5] = {1, 1, 1, 0, 0};
+    const Py_ssize_t need[5] = {sz.nxa, sz.nhold, sz.np, sz.np, sz.ncp};
+    const char *what[5] = {"lam_xa", "lam_hold", "grad_p", "p", "cp"};
+    Py_buffer b[5], kept[3];
+    exo_rows ex;
+    int got = 0, have_exo = 0, have_kept = 0;
+    PyObject *ret = NULL;
+    for (; got < 5; got++)
+        if (!get_doubles(objs[got], &b[got], writable[got], need[got], what[got])) goto done;
+    if (!exo_open(oexo, n_steps, sz.nexo, &ex)) goto done;
+    have_exo = 1;
+    if (!get_kept(otraj, oheld, oprior, &sz, n_steps, 0, kept)) goto done;
+    have_kept = 1;
+    {
+        workspace ws;
+        if (!workspace_alloc(v, &ws)) {
+            PyErr_NoMemory();
+            goto done;
+        }
+        Py_BEGIN_ALLOW_THREADS
+        adj_loop(v, &sz, &ws, b[0].buf, b[1].buf, b[2].buf, &ex, b[3].buf, b[4].buf, n_steps, h, step0, &sm,
+                 kept[0].buf, kept[1].buf, kept[2].buf);
+        Py_END_ALLOW_THREADS
+        workspace_free(&ws);
+        Py_INCREF(Py_None);
+        ret = Py_None;
+    }
+done:
+    if (have_kept)
+        for (int i = 0; i < 3; i++) PyBuffer_Release(&kept[i]);
+    if (have_exo) exo_close(&ex);
     for (int i = 0; i < got; i++) PyBuffer_Release(&b[i]);
     return ret;
 }
@@ -232,7 +479,8 @@ done:
 PyDoc_STRVAR(evaluate_doc,
 "evaluate(variant, kind, inputs, outputs)\n"
 "--\n\n"
-"Call one generated sensitivity kernel once. kind: 0 sens_step, 1 sens_control.\n"
+"Call one generated sensitivity kernel once. kind: 0 sens_step, 1 sens_control, 2 aug_step,\n"
+"3 adj_step, 4 adj_control.\n"
 "inputs and outputs are sequences of float64 buffers of the sensitivity manifest's sizes.");
 
 static PyObject *py_evaluate(PyObject *self, PyObject *args) {
@@ -261,6 +509,8 @@ static PyObject *py_directions(PyObject *self, PyObject *noargs) {
 
 static PyMethodDef methods[] = {
     {"sens_rollout", py_sens_rollout, METH_VARARGS, sens_rollout_doc},
+    {"aug_rollout", py_aug_rollout, METH_VARARGS, aug_rollout_doc},
+    {"adj_sweep", py_adj_sweep, METH_VARARGS, adj_sweep_doc},
     {"evaluate", py_evaluate, METH_VARARGS, evaluate_doc},
     {"variants", py_variants, METH_NOARGS, "Names of the variants with sensitivity kernels, in index order."},
     {"directions", py_directions, METH_NOARGS, "Directions per kernel call."},

@@ -29,6 +29,7 @@ import numpy as np
 
 from . import manifest
 from .events import EV_DET, EV_DIVERGED, EV_NONE, EV_NONFINITE, EV_THETA
+from .exogenous import whole_rows
 
 #: |theta| at which a step has left the model's domain (psi' = r / cos(theta)): the step is rejected.
 THETA_DOMAIN = math.pi / 2
@@ -92,18 +93,6 @@ def _monitor_add(monitor, segment, global_step, aux):
     return segment
 
 
-def _whole_rows(exo, n_rows, n_exo):
-    """The rollout's ``exo`` as whole rows (the split form ``(jet, n_jet, env, env_is_one_row)`` joined)."""
-    if not isinstance(exo, tuple):
-        return np.asarray(exo).reshape(-1, n_exo)
-    jet, n_jet, env, one_row = exo
-    out = np.empty((n_rows, n_exo))
-    out[:, :n_jet] = np.asarray(jet).reshape(-1, n_jet)[:n_rows]
-    env = np.asarray(env).reshape(-1, n_exo - n_jet)
-    out[:, n_jet:] = env[0] if one_row else env[:n_rows]
-    return out
-
-
 class CasadiBackend:
     """The same CasADi Functions, evaluated in-process once per step (slow)."""
 
@@ -118,7 +107,7 @@ class CasadiBackend:
     def rollout(self, variant, x, exo, p, hold, det_prev, n_steps, h, step0, record_every, rec_x, rec_y,
                 checks, sampling, sensors, monitor):
         _, step, control, outputs, _, _ = _casadi_functions(variant)
-        exo = _whole_rows(exo, 2 * n_steps + 1, step.numel_in(1))
+        exo = whole_rows(exo, 2 * n_steps + 1)
         theta_index, theta_limit, theta_domain, det_index, det_threshold, det_sign_change = checks
         hold_every, flag, tau_start, applied_start, ntau = sampling
         n_rec, capacity, segment = 0, min(len(rec_x), len(rec_y)), 0

@@ -216,3 +216,17 @@ class ExoChunk:
         if len(columns) and max(columns) >= source.shape[1]:
             raise ValueError(f"columns {list(columns)} are not all within the jet's {source.shape[1]}")
         return source[np.ix_(rows, columns)] if len(rows) else np.empty((0, len(columns)))
+
+
+def whole_rows(argument, n_rows):
+    """A rollout's ``exo`` argument (:attr:`ExoChunk.argument`) as ``n_rows`` whole rows (for in-process
+    backends: the split form joined)."""
+    n_exo = len(manifest.EXO)
+    if not isinstance(argument, tuple):
+        return np.asarray(argument).reshape(-1, n_exo)
+    jet, n_jet, env, one_row = argument
+    out = np.empty((n_rows, n_exo))
+    out[:, :n_jet] = np.asarray(jet).reshape(-1, n_jet)[:n_rows]
+    env = np.asarray(env).reshape(-1, n_exo - n_jet)
+    out[:, n_jet:] = env[0] if one_row else env[:n_rows]
+    return out

@@ -31,6 +31,7 @@ derivative (docs/tuning.md §2).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 from dataclasses import dataclass, field
@@ -236,15 +237,48 @@ def evaluate(objective, sc, result):
     return Value(value=float(total), gradient=grad, terms=terms, completed=result.completed, t_end=result.t_end)
 
 
-def value_and_gradient(objective, sc, params, *, p=None, threads=1, backend="compiled", pool=None):
+def value_and_gradient(objective, sc, params, *, p=None, threads=1, backend="compiled", pool=None, mode="forward"):
     """Run ``sc`` (with the parameter vector ``p``, default its own) with sensitivities to ``params`` and
     return the objective's :class:`Value` (the run's :class:`~auvsim.sensitivity.SensitivityResult` is
-    its attribute ``result``)."""
+    its attribute ``result``).
+
+    ``mode``: "forward" (:func:`auvsim.sensitivity.run`: the sensitivities of every cost, in groups of
+    directions that ``threads`` can share) or "adjoint" (:func:`auvsim.sensitivity.adjoint`: the
+    gradient of this objective only, at a cost that does not grow with the number of parameters;
+    the result then has no ``dcosts``).
+    """
     from . import sensitivity  # noqa: PLC0415
 
-    result = sensitivity.run(sc, params, cost_parameters(objective, sc), p=p,
-                             snapshot_steps=snapshot_steps(objective, sc), threads=threads, backend=backend,
-                             pool=pool)
-    value = evaluate(objective, sc, result)
+    if mode not in GRADIENT_MODES:
+        raise ArgumentError(f"gradient mode {mode!r}; allowed: {', '.join(GRADIENT_MODES)}")
+    cp, snaps = cost_parameters(objective, sc), snapshot_steps(objective, sc)
+    if mode == "adjoint":
+        result, value, gradient = sensitivity.adjoint(sc, params, cp, lambda r: cost_weights(objective, sc, r),
+                                                      p=p, snapshot_steps=snaps, backend=backend)
+        value.gradient = gradient
+    else:
+        result = sensitivity.run(sc, params, cp, p=p, snapshot_steps=snaps, threads=threads, backend=backend,
+                                 pool=pool)
+        value = evaluate(objective, sc, result)
     value.result = result
     return value
+
+
+#: How :func:`value_and_gradient` differentiates.
+GRADIENT_MODES = ("forward", "adjoint")
+
+
+def cost_weights(objective, sc, result):
+    """The objective of a forward pass and its derivative with respect to every cumulative cost at every
+    snapshot: ``(Value, weights)`` with ``weights`` of shape ``result.costs.shape`` (the seeds of the
+    adjoint sweep).
+
+    :func:`evaluate` combines the cost sensitivities linearly, with coefficients from the costs
+    alone; evaluated on unit sensitivities (one "parameter" per snapshot and cost) its gradient is
+    therefore those coefficients.
+    """
+    n_snap, nc = result.costs.shape
+    unit = dataclasses.replace(result, params=tuple(range(n_snap * nc)),
+                               dcosts=np.eye(n_snap * nc).reshape(n_snap, nc, n_snap * nc))
+    value = evaluate(objective, sc, unit)
+    return value, value.gradient.reshape(n_snap, nc)

@@ -37,12 +37,12 @@ from derivation.layout import VectorLayout
 from . import events, manifest
 from .backend import loop_settings
 from .exceptions import ArgumentError, AuvsimError
-from .exogenous import ExoRows
+from .exogenous import ExoRows, whole_rows
 from .scenario import load_scenario
 
 _SOURCE_TREE_MANIFEST = Path(__file__).resolve().parent.parent / "generated" / "sensitivity_manifest.json"
 #: Kind index of each generated kernel in auvsim/_sensitivity.c.
-KIND_INDEX = {"sens_step": 0, "sens_control": 1}
+KIND_INDEX = {"sens_step": 0, "sens_control": 1, "aug_step": 2, "adj_step": 3, "adj_control": 4}
 #: Steps per call of the C loop. Longer than the rollout's (2000): the direction groups wait for each
 #: other at every chunk, and fewer chunks leave them less idle (benchmarks/tuning.py). The rows of the
 #: exogenous signal are the same whatever the chunking.
@@ -134,6 +134,8 @@ class CompiledKernels:
             raise ImportError(f"compiled sensitivity kernels {_sensitivity.variants()} differ from the manifest's "
                               f"{variant_names()}: reinstall auvsim")
         self.sens_rollout = _sensitivity.sens_rollout
+        self.aug_rollout = _sensitivity.aug_rollout
+        self.adj_sweep = _sensitivity.adj_sweep
         self.evaluate = _sensitivity.evaluate
 
 
@@ -164,7 +166,7 @@ class CasadiKernels:
         fs = casadi_functions(variant_names()[variant])
         step, control = fs["sens_step"], fs["sens_control"]
         nxa, nx, nhold = len(xa), len(manifest.STATE), len(hold)
-        exo = np.asarray(exo).reshape(-1, len(manifest.EXO))
+        exo = whole_rows(exo, 2 * n_steps + 1)
         theta_index, theta_limit, theta_domain, det_index, det_threshold, det_sign_change = checks
         hold_every, flag, tau_start, applied_start, ntau = sampling
         S = Sa.reshape(DIRECTIONS, nxa)
@@ -266,6 +268,46 @@ def _step_count(sc):
     return max(0, int(round((sc.integrator.t_final - sc.integrator.t_start) / sc.integrator.h)))
 
 
+class _Setup:
+    """What :func:`run` and :func:`adjoint` check and prepare from their arguments."""
+
+    def __init__(self, scenario, params, cost_params, p, snapshot_steps):
+        self.sc = sc = load_scenario(scenario)
+        check_supported(sc)
+        self.params = tuple(params)
+        if not self.params:
+            raise ArgumentError("no parameters to differentiate with respect to")
+        if len(set(self.params)) != len(self.params):
+            raise ArgumentError(f"a parameter is named twice in {list(self.params)}")
+        self.cp = np.ascontiguousarray(cost_params, dtype=float)
+        if self.cp.shape != (len(COST_PARAMS),):
+            raise ArgumentError(f"cost_params needs {len(COST_PARAMS)} values ({', '.join(COST_PARAMS.names)})")
+        self.p = np.ascontiguousarray(sc.param_vector() if p is None else p, dtype=float)
+        self.seeds = seed_matrix(self.params)
+        self.h = h = sc.integrator.h
+        self.n_total = _step_count(sc)
+        self.snaps = np.unique(np.r_[np.asarray(snapshot_steps, dtype=np.int64), self.n_total])
+        if self.snaps[0] < 0 or self.snaps[-1] > self.n_total:
+            raise ArgumentError(f"snapshot steps must lie in 0..{self.n_total}")
+        hold_every = 0 if sc.integrator.sample_period is None else int(round(sc.integrator.sample_period / h))
+        self.checks, self.sampling = loop_settings(math.radians(sc.events.theta_limit_deg), sc.events.det_threshold,
+                                                   sc.events.det_sign_change, hold_every)
+        self.vi = variant_names().index(sc.variant)
+        self.nx, self.nc = len(manifest.STATE), len(COST)
+        self.nxa = self.nx + self.nc
+        self.x0 = np.r_[sc.initial_state(), np.zeros(self.nc)]
+
+    def first_after(self, step, s):
+        """Index of the first snapshot after ``step``, searching from ``s`` (snaps ends with n_total)."""
+        while s < len(self.snaps) and self.snaps[s] <= step:
+            s += 1
+        return s
+
+    def chunk_at(self, step, s, chunk_steps):
+        """Steps of the chunk from ``step``: at most ``chunk_steps``, ending at the next snapshot (index ``s``)."""
+        return int(min(chunk_steps, self.n_total - step, self.snaps[s] - step))
+
+
 def run(scenario, params, cost_params, *, p=None, snapshot_steps=(), threads=1, backend="compiled",
         chunk_steps=DEFAULT_CHUNK_STEPS, pool=None):
     """Integrate a scenario with the running costs and their sensitivities to ``params``.
@@ -291,31 +333,10 @@ def run(scenario, params, cost_params, *, p=None, snapshot_steps=(), threads=1, 
     -------
     SensitivityResult
     """
-    sc = load_scenario(scenario)
-    check_supported(sc)
-    params = tuple(params)
-    if not params:
-        raise ArgumentError("no parameters to differentiate with respect to")
-    if len(set(params)) != len(params):
-        raise ArgumentError(f"a parameter is named twice in {list(params)}")
-    kernels = get_kernels(backend) if isinstance(backend, str) else backend
-    cp = np.ascontiguousarray(cost_params, dtype=float)
-    if cp.shape != (len(COST_PARAMS),):
-        raise ArgumentError(f"cost_params needs {len(COST_PARAMS)} values ({', '.join(COST_PARAMS.names)})")
-    p = np.ascontiguousarray(sc.param_vector() if p is None else p, dtype=float)
-    seeds = seed_matrix(params)
-    h = sc.integrator.h
-    n_total = _step_count(sc)
-    snaps = np.unique(np.r_[np.asarray(snapshot_steps, dtype=np.int64), n_total])
-    if snaps[0] < 0 or snaps[-1] > n_total:
-        raise ArgumentError(f"snapshot steps must lie in 0..{n_total}")
-    hold_every = 0 if sc.integrator.sample_period is None else int(round(sc.integrator.sample_period / h))
-    checks, sampling = loop_settings(math.radians(sc.events.theta_limit_deg), sc.events.det_threshold,
-                                     sc.events.det_sign_change, hold_every)
-    vi = variant_names().index(sc.variant)
-    nx, nc = len(manifest.STATE), len(COST)
-    nxa = nx + nc
-    x0 = np.r_[sc.initial_state(), np.zeros(nc)]
+    u = _Setup(scenario, params, cost_params, p, snapshot_steps)
+    sc, params, kernels, cp, p, seeds, h, n_total, snaps, checks, sampling, vi, nx, nc, nxa, x0 = (
+        u.sc, u.params, get_kernels(backend) if isinstance(backend, str) else backend, u.cp, u.p, u.seeds, u.h,
+        u.n_total, u.snaps, u.checks, u.sampling, u.vi, u.nx, u.nc, u.nxa, u.x0)
     groups = []
     for start in range(0, len(params), DIRECTIONS):
         cols = list(range(start, min(start + DIRECTIONS, len(params))))
@@ -338,14 +359,10 @@ def run(scenario, params, cost_params, *, p=None, snapshot_steps=(), threads=1, 
     own_pool = pool is None and threads > 1 and len(groups) > 1
     executor = ThreadPoolExecutor(min(threads, len(groups))) if own_pool else pool
     rows = ExoRows(sc, n_total)
-    def first_after(step, s):
-        """Index of the first snapshot after ``step``, searching from ``s`` (snaps ends with n_total)."""
-        while s < len(snaps) and snaps[s] <= step:
-            s += 1
-        return s
+    first_after = u.first_after
 
     def chunk_at(step, s):
-        return int(min(chunk_steps, n_total - step, snaps[s] - step))
+        return u.chunk_at(step, s, chunk_steps)
 
     step, event, s = 0, None, 0
     try:
@@ -353,7 +370,7 @@ def run(scenario, params, cost_params, *, p=None, snapshot_steps=(), threads=1, 
             keep(s)
             s += 1
         n = chunk_at(step, s) if step < n_total else 0
-        exo = rows.rows(step, n) if n else None
+        exo = rows.chunk(step, n).argument if n else None
         while step < n_total and event is None:
             upcoming = None
             if executor is None or len(groups) == 1:
@@ -364,7 +381,7 @@ def run(scenario, params, cost_params, *, p=None, snapshot_steps=(), threads=1, 
                 # as planned, are prepared here; the rows of a step do not depend on the chunking.
                 if step + n < n_total:
                     n_next = chunk_at(step + n, first_after(step + n, s))
-                    upcoming = (step + n, n_next, rows.rows(step + n, n_next))
+                    upcoming = (step + n, n_next, rows.chunk(step + n, n_next).argument)
                 outcomes = [f.result() for f in futures]
             if any(o != outcomes[0] for o in outcomes):
                 raise RuntimeError(f"direction groups disagree on the nominal run: {outcomes}")
@@ -377,7 +394,7 @@ def run(scenario, params, cost_params, *, p=None, snapshot_steps=(), threads=1, 
                 s += 1
             if step < n_total and event is None:
                 n = chunk_at(step, s)
-                exo = upcoming[2] if upcoming and upcoming[:2] == (step, n) else rows.rows(step, n)
+                exo = upcoming[2] if upcoming and upcoming[:2] == (step, n) else rows.chunk(step, n).argument
     finally:
         if own_pool:
             executor.shutdown()
@@ -387,3 +404,91 @@ def run(scenario, params, cost_params, *, p=None, snapshot_steps=(), threads=1, 
     return SensitivityResult(params=params, p=p, snapshot_steps=snaps, costs=costs, dcosts=dcosts,
                              x_final=groups[0].xa[:nx].copy(), S_final=S_final, steps_done=step, n_total=n_total,
                              event=event, t_end=sc.integrator.t_start + step * h)
+
+
+# --- reverse mode --------------------------------------------------------------------------------
+def adjoint(scenario, params, cost_params, weights_of, *, p=None, snapshot_steps=(), backend="compiled",
+            chunk_steps=DEFAULT_CHUNK_STEPS):
+    """The gradient of a function of the running costs by the adjoint (reverse-mode) sweep.
+
+    A forward pass integrates the augmented state alone and keeps every step's
+    state and hold; ``weights_of(result)`` then gives dJ/d(cumulative costs)
+    at the snapshot steps; a backward pass over the kept steps, last to first,
+    carries lambda = dJ/d xa through the transposed Jacobians of the very
+    discrete steps (generated ``adj_step``, ``adj_control``) and accumulates
+    dJ/dp for every parameter at once.  Its cost does not grow with the number
+    of parameters (docs/tuning.md §8); :func:`run` gives the same gradient
+    (and the full sensitivities) in forward mode.
+
+    Parameters
+    ----------
+    scenario, params, cost_params, p, snapshot_steps, chunk_steps
+        As for :func:`run`.
+    weights_of : callable
+        ``weights_of(result) -> (value, weights)``, with ``result`` the
+        :class:`SensitivityResult` of the forward pass (``dcosts`` and
+        ``S_final`` None) and ``weights`` of shape ``result.costs.shape``: the
+        derivative of the objective with respect to every cumulative cost at
+        every snapshot.
+    backend : {"compiled"}
+        The C loop (the adjoint has no in-process twin; it is checked against
+        the forward mode).
+
+    Returns
+    -------
+    (SensitivityResult, value, ndarray (len(params),))
+        The forward pass, the objective and its gradient with respect to ``params``.
+    """
+    if backend != "compiled":
+        raise ArgumentError(f"the adjoint runs on the compiled kernels only, not {backend!r}")
+    u = _Setup(scenario, params, cost_params, p, snapshot_steps)
+    kernels = get_kernels("compiled")
+    sc, snaps, nx = u.sc, u.snaps, u.nx
+    nhold = len(manifest.HOLD)
+    traj = np.empty((u.n_total, u.nxa))
+    held = np.empty((u.n_total, nhold))
+    prior = np.empty((u.n_total, nhold))
+    xa, hold, det_prev = u.x0.copy(), np.zeros(nhold), np.zeros(1)
+    rows = ExoRows(sc, u.n_total)
+    costs = np.empty((len(snaps), u.nc))
+    chunks = []  # (first step, steps done, exo argument) of every chunk, for the backward pass
+    step, event, s = 0, None, 0
+    while s < len(snaps) and snaps[s] == 0:
+        costs[s] = xa[nx:]
+        s += 1
+    while step < u.n_total and event is None:
+        n = u.chunk_at(step, s, chunk_steps)
+        exo = rows.chunk(step, n).argument
+        done, code = kernels.aug_rollout(u.vi, xa, exo, u.p, hold, u.cp, det_prev, n, u.h, step, u.checks,
+                                         u.sampling, traj[step:step + n], held[step:step + n],
+                                         prior[step:step + n])
+        chunks.append((step, done, exo))
+        step += done
+        if code:
+            event = events.CODE_NAMES[code]
+        while s < len(snaps) and (snaps[s] <= step or event is not None):
+            costs[s] = xa[nx:]
+            s += 1
+    result = SensitivityResult(params=u.params, p=u.p, snapshot_steps=snaps, costs=costs, dcosts=None,
+                               x_final=xa[:nx].copy(), S_final=None, steps_done=step, n_total=u.n_total,
+                               event=event, t_end=sc.integrator.t_start + step * u.h)
+    value, weights = weights_of(result)
+    weights = np.asarray(weights, dtype=float)
+    if weights.shape != costs.shape:
+        raise ArgumentError(f"weights_of gave weights of shape {weights.shape}; expected {costs.shape}")
+    lam_xa, lam_hold, grad_p = np.zeros(u.nxa), np.zeros(nhold), np.zeros(len(manifest.PARAM))
+
+    def seed(at):
+        # snapshots after an event hold the costs of the last accepted state (xa after `step` steps)
+        for i, k in enumerate(snaps):
+            if min(int(k), step) == at:
+                lam_xa[nx:] += weights[i]
+
+    seed(step)
+    for first, done, exo in reversed(chunks):
+        if done:
+            kernels.adj_sweep(u.vi, lam_xa, lam_hold, grad_p, exo, u.p, u.cp, done, u.h, first, u.sampling,
+                              traj[first:first + done], held[first:first + done], prior[first:first + done])
+        if first < step:
+            seed(first)
+    return result, value, u.seeds @ grad_p

@@ -151,9 +151,12 @@ class Evaluation:
 class Problem:
     """The mean objective over conditions, as a function of the tuned parameters (with its gradient)."""
 
-    def __init__(self, scenarios, names, objective, threads=1):
+    def __init__(self, scenarios, names, objective, threads=1, gradient="forward"):
         self.scenarios, self.names, self.objective = list(scenarios), tuple(names), objective
         self.threads = max(1, int(threads))
+        if gradient not in objectives.GRADIENT_MODES:
+            raise ArgumentError(f"gradient {gradient!r}; allowed: {', '.join(objectives.GRADIENT_MODES)}")
+        self.gradient = gradient
         for sc in self.scenarios:
             sensitivity.check_supported(sc)
         self.base_p = [sc.param_vector() for sc in self.scenarios]
@@ -164,7 +167,8 @@ class Problem:
         def one(i):
             p = sensitivity.apply_parameters(self.base_p[i], self.names, theta)
             threads = self.threads if len(self.scenarios) == 1 else 1
-            return objectives.value_and_gradient(self.objective, self.scenarios[i], self.names, p=p, threads=threads)
+            return objectives.value_and_gradient(self.objective, self.scenarios[i], self.names, p=p, threads=threads,
+                                                 mode=self.gradient)
 
         if pool is not None and len(self.scenarios) > 1:
             values = list(pool.map(one, range(len(self.scenarios))))
@@ -210,7 +214,8 @@ class TuneResult:
     extra: dict = field(default_factory=dict)
 
 
-def tune(sc, names, objective, *, bounds=None, scenarios=None, maxiter=30, ftol=1e-6, threads=2, log=None):
+def tune(sc, names, objective, *, bounds=None, scenarios=None, maxiter=30, ftol=1e-6, threads=2, log=None,
+         gradient="forward"):
     """Minimise ``objective`` over the parameters ``names`` of ``sc`` (or the mean over ``scenarios``).
 
     Parameters
@@ -231,6 +236,9 @@ def tune(sc, names, objective, *, bounds=None, scenarios=None, maxiter=30, ftol=
         Threads over conditions (or over the direction groups of a single scenario).
     log : callable, optional
         Called with one line per iteration.
+    gradient : {"forward", "adjoint"}
+        How the gradient is computed (:func:`auvsim.objectives.value_and_gradient`): the same numbers
+        to rounding; the adjoint's cost does not grow with the number of parameters (docs/tuning.md §8).
     """
     from scipy.optimize import minimize  # noqa: PLC0415
 
@@ -239,7 +247,7 @@ def tune(sc, names, objective, *, bounds=None, scenarios=None, maxiter=30, ftol=
     theta0 = np.array([p0[manifest.PARAM.index(n)] for n in names])
     if bounds is None:
         bounds = parse_bounds("", names, theta0)
-    problem = Problem(scenarios or [sc], names, objective, threads=threads)
+    problem = Problem(scenarios or [sc], names, objective, threads=threads, gradient=gradient)
     history, cache = [], {}
     pool = ThreadPoolExecutor(problem.threads) if problem.threads > 1 and len(problem.scenarios) > 1 else None
 

@@ -41,6 +41,9 @@ def add_parser(subparsers):
     p.add_argument("--ftol", type=float, default=1e-6,
                    help="stop when an iteration lowers the objective by less than this, relatively (default 1e-6)")
     p.add_argument("--threads", type=int, default=2, help="threads over conditions or direction groups (default 2)")
+    p.add_argument("--gradient", choices=("forward", "adjoint"), default="forward",
+                   help="forward sensitivities, or the adjoint sweep: the same gradient, at a cost that does not "
+                        "grow with the number of parameters (default forward; docs/tuning.md)")
     p.add_argument("--t-final", type=float, default=None, help="override the end time [s]")
     p.add_argument("--p-norm", type=float, default=8.0, help="exponent of corner_pnorm (default 8)")
     p.add_argument("--lse-beta", type=float, default=4.0, help="beta of corner_lse, 1/m (default 4)")
@@ -84,7 +87,7 @@ def main(args):
     print(f"{sc.name}: {sc.law_description()}")
     print(f"tuning {', '.join(names)} for {objective.describe()} over {len(training)} condition(s)")
     result = tune.tune(sc, names, objective, bounds=bounds, scenarios=training, maxiter=args.maxiter,
-                       ftol=args.ftol, threads=args.threads, log=print)
+                       ftol=args.ftol, threads=args.threads, log=print, gradient=args.gradient)
     report = evaluate_report(result, sc, training, validation, args.threads)
     write(result, sc, report, out)
     print(f"{result.message}; objective {result.start.value:.6g} -> {result.best.value:.6g} "

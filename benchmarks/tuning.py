@@ -46,6 +46,8 @@ TARGETS = {
     "gradient_ratio": {"at_most": 12.0,
                        "text": "gradient wrt 10 parameters (forward mode, 1 thread) <= 12x one plain run"},
     "threads_speedup": {"at_least": 1.8, "text": "directions on 2 threads >= 1.8x faster than on 1"},
+    "adjoint_ratio": {"at_most": 12.0,
+                      "text": "the same gradient by the adjoint sweep (reverse mode, 1 thread) <= 12x one plain run"},
 }
 OUT = REPO / "docs"
 
@@ -156,6 +158,7 @@ def measure():
         ("bare", lambda: sum(bare() for _ in range(SETTINGS["single_runs"])) / SETTINGS["single_runs"]),
         ("gradient_1_thread", lambda: objectives.value_and_gradient(objective, sc, names, threads=1)),
         ("gradient_2_threads", lambda: objectives.value_and_gradient(objective, sc, names, threads=2)),
+        ("gradient_adjoint", lambda: objectives.value_and_gradient(objective, sc, names, mode="adjoint")),
         ("value_1_direction", lambda: objectives.value_and_gradient(objective, sc, names[:1])),
         ("plain_x11", lambda: [auvsim.simulate(sc, record_every=10**9, progress=False) for _ in range(11)]),
         # the machine's ceiling: two bare rollouts (no GIL) one after the other, and on two threads
@@ -169,9 +172,10 @@ def measure():
             log(f"round {r}: {name} {row[name]:.3f} s")
         R["rounds"].append(row)
     exact = objectives.value_and_gradient(objective, sc, names)
+    adjoint = objectives.value_and_gradient(objective, sc, names, mode="adjoint")
     fd, fd_s = fd_gradient(sc, objective, names)
-    R["gradient"] = {"exact": exact.gradient.tolist(), "forward_differences": fd.tolist(), "fd_wall_s": fd_s,
-                     "value": exact.value}
+    R["gradient"] = {"exact": exact.gradient.tolist(), "adjoint": adjoint.gradient.tolist(),
+                     "forward_differences": fd.tolist(), "fd_wall_s": fd_s, "value": exact.value}
     log("fd done", fd_s)
     R["casadi_ad"] = []
     for n in SETTINGS["casadi_steps"]:
@@ -203,6 +207,10 @@ def summary(R):
         "gradient_ratio": per_round(lambda r: r["gradient_1_thread"] / plain_of(r)),
         "gradient_ratio_bare": per_round(lambda r: r["gradient_1_thread"] / r["bare"]),
         "gradient_2_ratio": per_round(lambda r: r["gradient_2_threads"] / plain_of(r)),
+        "gradient_adjoint_s": med("gradient_adjoint"),
+        "adjoint_ratio": per_round(lambda r: r["gradient_adjoint"] / plain_of(r)),
+        "adjoint_relative_difference": float(np.max(np.abs(np.array(R["gradient"]["adjoint"]) - exact))
+                                             / np.max(np.abs(exact))),
         "threads_speedup": threads, "fd_ratio": per_round(lambda r: r["plain_x11"] / r["gradient_1_thread"]),
         "fd_relative_difference": float(np.max(np.abs(fd - exact)) / np.max(np.abs(exact))),
         "fd_wall_s": R["gradient"]["fd_wall_s"],
@@ -232,6 +240,8 @@ def render(R):
              f"{S['gradient_ratio']:.2f} |",
              f"| the same, directions on 2 threads (2 groups of 5) | {S['gradient_2_threads_s']:.3f} | "
              f"{S['gradient_2_ratio']:.2f} |",
+             f"| the same gradient by the adjoint sweep (reverse mode, 1 thread) | {S['gradient_adjoint_s']:.3f} | "
+             f"{S['adjoint_ratio']:.2f} |",
              f"| objective and gradient for 1 parameter (one pass of the 5-direction kernel) | "
              f"{S['value_1_direction_s']:.3f} | {S['value_1_direction_s'] / S['plain_s']:.2f} |",
              f"| 11 plain runs (the cost of forward differences) | {S['plain_x11_s']:.3f} | "
@@ -244,8 +254,10 @@ def render(R):
              f"{S['value_1_direction_s'] / S['plain_s']:.1f} plain runs, about {S['per_direction_ratio']:.2f} per "
              f"direction beyond the nominal: forward mode needs about 2 + 10 x {S['per_direction_ratio']:.2f} = "
              f"{2 + 10 * S['per_direction_ratio']:.1f} plain runs for 10 parameters in 2 passes, whatever the loop "
-             "does. A cost independent of the number of parameters needs reverse mode (a discrete adjoint over the "
-             "stored trajectory), which auvsim does not have.", "",
+             "does. The adjoint sweep (docs/tuning.md §8: a forward pass that keeps every step's state, then the "
+             "transposed Jacobians of the same steps, last to first) gives the gradient with respect to every "
+             f"parameter at once in {S['adjoint_ratio']:.1f} plain runs; it differs from the forward-mode gradient "
+             f"by {S['adjoint_relative_difference']:.1e} of its largest component.", "",
              "Forward differences "
              f"(step {st['fd_relative_step']:g} relative, 11 runs of the objective, {S['fd_wall_s']:.1f} s) "
              "differ from "

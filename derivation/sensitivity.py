@@ -22,6 +22,13 @@ The generated functions of a variant (``auvsim_<variant>_<kind>``):
 - ``sens_control(x, Sx, exo, p, hold, Shold, dp) -> (y, Sy)``: the ``control``
   function at a sampling instant and its directional derivative, so that the
   zero-order hold carries the sensitivity of the held command.
+- ``aug_step(xa, exo0, exo_half, exo1, p, hold, h, cp) -> (xa_next, aux)``: the
+  augmented step alone (the forward pass of the adjoint).
+- ``adj_step(xa, exo0, exo_half, exo1, p, hold, h, cp, lam) -> (lam_xa, lam_hold, lam_p)``:
+  lam^T d xa_next / d(xa, hold, p), by CasADi's reverse AD (``ca.jtimes`` transposed):
+  one backward step of the adjoint sweep, for every parameter at once.
+- ``adj_control(x, exo, p, hold, mu) -> (y, lam_x, lam_hold, lam_p)``: the control
+  and mu^T d y / d(x, hold, p), for the zero-order hold in the backward sweep.
 
 Columns of the seeds are directions; matrices are stored column-major
 (CasADi's order): entry (i, j) at ``i + j * rows``.
@@ -54,7 +61,7 @@ DIRECTIONS = 5
 SENSITIVITY_VARIANTS = ("exact_bio", "remedy_bio", "remedy_linear")
 
 #: Kinds of the generated sensitivity functions, in generation order (auvsim/_sensitivity.c).
-SENSITIVITY_KINDS = ("sens_step", "sens_control")
+SENSITIVITY_KINDS = ("sens_step", "sens_control", "aug_step", "adj_step", "adj_control")
 
 #: Running costs carried as extra states (their rates: :func:`cost_rates`).
 COST = layout.VectorLayout.from_groups(
@@ -194,7 +201,26 @@ def build_sensitivity_functions(name, options, directions=DIRECTIONS, cse=True):
     sens_control = ca.Function(
         f"{prefix}_sens_control", [x, Sx, exo, p, hold, Shold, dp], [ca.densify(y), ca.densify(Sy)],
         ["x", "Sx", "exo", "p", "hold", "Shold", "dp"], ["y", "Sy"], opts)
-    return {"sens_step": sens_step, "sens_control": sens_control, "cost_step": cost_step, "cost_rate": cost_rate}
+
+    # reverse mode, for the adjoint sweep (docs/tuning.md §8): the augmented step alone, and the
+    # transposed Jacobian of the step and of the control times a vector (CasADi's reverse AD)
+    nxa, nhold = nx + nc, len(layout.HOLD)
+    aug_step = ca.Function(f"{prefix}_aug_step", [xa, e0, e1, e2, p, hold, h, cp], [xa_next, ca.densify(aux)],
+                           ["xa", "exo0", "exo_half", "exo1", "p", "hold", "h", "cp"], ["xa_next", "aux"], opts)
+    lam = ca.SX.sym("lam", nxa)
+    adjoint = ca.densify(ca.jtimes(xa_next, ca.vertcat(xa, hold, p), lam, True))
+    adj_step = ca.Function(
+        f"{prefix}_adj_step", [xa, e0, e1, e2, p, hold, h, cp, lam],
+        [adjoint[:nxa], adjoint[nxa:nxa + nhold], adjoint[nxa + nhold:]],
+        ["xa", "exo0", "exo_half", "exo1", "p", "hold", "h", "cp", "lam"], ["lam_xa", "lam_hold", "lam_p"], opts)
+    mu = ca.SX.sym("mu", y.numel())
+    adjoint_y = ca.densify(ca.jtimes(y, ca.vertcat(x, hold, p), mu, True))
+    adj_control = ca.Function(
+        f"{prefix}_adj_control", [x, exo, p, hold, mu],
+        [ca.densify(y), adjoint_y[:nx], adjoint_y[nx:nx + nhold], adjoint_y[nx + nhold:]],
+        ["x", "exo", "p", "hold", "mu"], ["y", "lam_x", "lam_hold", "lam_p"], opts)
+    return {"sens_step": sens_step, "sens_control": sens_control, "aug_step": aug_step, "adj_step": adj_step,
+            "adj_control": adj_control, "cost_step": cost_step, "cost_rate": cost_rate}
 
 
 def build_all(variants=SENSITIVITY_VARIANTS):

@@ -53,6 +53,60 @@ int auvsim_exact_bio_sens_control_work_bytes(casadi_int *sz_arg, casadi_int* sz_
 #define auvsim_exact_bio_sens_control_SZ_RES 2
 #define auvsim_exact_bio_sens_control_SZ_IW 0
 #define auvsim_exact_bio_sens_control_SZ_W 0
+int auvsim_exact_bio_aug_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_exact_bio_aug_step_checkout(void);
+void auvsim_exact_bio_aug_step_release(int mem);
+void auvsim_exact_bio_aug_step_incref(void);
+void auvsim_exact_bio_aug_step_decref(void);
+casadi_int auvsim_exact_bio_aug_step_n_in(void);
+casadi_int auvsim_exact_bio_aug_step_n_out(void);
+casadi_real auvsim_exact_bio_aug_step_default_in(casadi_int i);
+const char* auvsim_exact_bio_aug_step_name_in(casadi_int i);
+const char* auvsim_exact_bio_aug_step_name_out(casadi_int i);
+const casadi_int* auvsim_exact_bio_aug_step_sparsity_in(casadi_int i);
+const casadi_int* auvsim_exact_bio_aug_step_sparsity_out(casadi_int i);
+int auvsim_exact_bio_aug_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_exact_bio_aug_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_exact_bio_aug_step_SZ_ARG 8
+#define auvsim_exact_bio_aug_step_SZ_RES 2
+#define auvsim_exact_bio_aug_step_SZ_IW 0
+#define auvsim_exact_bio_aug_step_SZ_W 0
+int auvsim_exact_bio_adj_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_exact_bio_adj_step_checkout(void);
+void auvsim_exact_bio_adj_step_release(int mem);
+void auvsim_exact_bio_adj_step_incref(void);
+void auvsim_exact_bio_adj_step_decref(void);
+casadi_int auvsim_exact_bio_adj_step_n_in(void);
+casadi_int auvsim_exact_bio_adj_step_n_out(void);
+casadi_real auvsim_exact_bio_adj_step_default_in(casadi_int i);
+const char* auvsim_exact_bio_adj_step_name_in(casadi_int i);
+const char* auvsim_exact_bio_adj_step_name_out(casadi_int i);
+const casadi_int* auvsim_exact_bio_adj_step_sparsity_in(casadi_int i);
+const casadi_int* auvsim_exact_bio_adj_step_sparsity_out(casadi_int i);
+int auvsim_exact_bio_adj_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_exact_bio_adj_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_exact_bio_adj_step_SZ_ARG 9
+#define auvsim_exact_bio_adj_step_SZ_RES 3
+#define auvsim_exact_bio_adj_step_SZ_IW 0
+#define auvsim_exact_bio_adj_step_SZ_W 0
+int auvsim_exact_bio_adj_control(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_exact_bio_adj_control_checkout(void);
+void auvsim_exact_bio_adj_control_release(int mem);
+void auvsim_exact_bio_adj_control_incref(void);
+void auvsim_exact_bio_adj_control_decref(void);
+casadi_int auvsim_exact_bio_adj_control_n_in(void);
+casadi_int auvsim_exact_bio_adj_control_n_out(void);
+casadi_real auvsim_exact_bio_adj_control_default_in(casadi_int i);
+const char* auvsim_exact_bio_adj_control_name_in(casadi_int i);
+const char* auvsim_exact_bio_adj_control_name_out(casadi_int i);
+const casadi_int* auvsim_exact_bio_adj_control_sparsity_in(casadi_int i);
+const casadi_int* auvsim_exact_bio_adj_control_sparsity_out(casadi_int i);
+int auvsim_exact_bio_adj_control_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_exact_bio_adj_control_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_exact_bio_adj_control_SZ_ARG 5
+#define auvsim_exact_bio_adj_control_SZ_RES 4
+#define auvsim_exact_bio_adj_control_SZ_IW 0
+#define auvsim_exact_bio_adj_control_SZ_W 0
 void auvsim_sensitivity_exact_bio_casadi_version(int* major, int* minor, int* patch);
 int auvsim_sensitivity_exact_bio_casadi_int_size(void);
 int auvsim_sensitivity_exact_bio_casadi_real_size(void);

@@ -5,7 +5,7 @@ import pytest
 
 import auvsim
 from auvsim import exogenous, manifest, references
-from auvsim.backend import CompiledBackend, _whole_rows, loop_settings
+from auvsim.backend import CompiledBackend, loop_settings
 
 STILL = ("paper_remedied", {"integrator": {"t_final": 100.0}})
 CONSTANT_CURRENT = ("on_spiral", {"current": {"type": "constant", "speed": 0.3, "direction_deg": 40.0},
@@ -45,7 +45,7 @@ def test_split_chunks_hold_the_whole_rows_bit_for_bit(case, water):
         assert not any(blended)
     for w, c in zip(whole, split):
         np.testing.assert_array_equal(c.full_rows(0, c.n_rows), w)
-        np.testing.assert_array_equal(_whole_rows(c.argument, c.n_rows, len(manifest.EXO)), w)
+        np.testing.assert_array_equal(exogenous.whole_rows(c.argument, c.n_rows), w)
     # the final state's row comes from the last chunk (no random process drawn twice)
     np.testing.assert_array_equal(rows.rows(n_total, 0)[0], whole[-1][-1])
 

@@ -203,3 +203,103 @@ def test_generated_kernels_are_built_and_described():
         assert hashlib.sha256(source.read_bytes()).hexdigest() == entry["source_sha256"]
         assert f"generated/{entry['source']}" in meson, f"meson.build does not compile {entry['source']}"
     assert sensitivity.get_kernels("compiled").evaluate is not None
+
+
+# --- the adjoint (reverse mode, docs/tuning.md §8) ------------------------------------------------
+def _both(objective, sc, names, **kw):
+    forward = objectives.value_and_gradient(objective, sc, names, **kw)
+    adjoint = objectives.value_and_gradient(objective, sc, names, mode="adjoint", **kw)
+    assert adjoint.value == forward.value and adjoint.terms == forward.terms  # the same forward run
+    return forward, adjoint
+
+
+def _assert_same_gradient(forward, adjoint, rtol=1e-9):
+    g, a = forward.gradient, adjoint.gradient
+    scale = np.max(np.abs(g))
+    assert scale > 0
+    assert np.all(np.abs(a - g) <= rtol * np.maximum(np.abs(g), 1e-6 * scale)), (a, g)
+
+
+@pytest.mark.parametrize("point", [0, 1])
+def test_adjoint_gradient_equals_the_forward_one(short, point):
+    rng = np.random.default_rng(np.random.SeedSequence(1400 + point))
+    base = np.array([short.param_vector()[manifest.PARAM.index(n)] for n in PARAMS])
+    theta = base * (1 if point == 0 else rng.uniform(0.8, 1.25, size=base.size))
+    forward, adjoint = _both(OBJECTIVE, short, PARAMS, p=_at(short, PARAMS, theta))
+    assert forward.completed and adjoint.result.dcosts is None
+    np.testing.assert_array_equal(adjoint.result.x_final, forward.result.x_final)
+    _assert_same_gradient(forward, adjoint)
+
+
+def test_adjoint_through_the_zero_order_hold(short):
+    sc = short.updated({"integrator": {"t_final": 6.0, "sample_period": 0.05}})
+    forward, adjoint = _both(objectives.parse("tracking=1,input_energy=0.5"), sc, PARAMS)
+    _assert_same_gradient(forward, adjoint)
+
+
+def test_adjoint_of_a_run_an_event_ended(paper_exact):
+    sc = paper_exact.updated({"integrator": {"t_final": 2.0}})
+    forward, adjoint = _both(objectives.parse("tracking=1,det_margin=1"), sc, ("k1", "k2", "B_q", "c_u"))
+    assert adjoint.result.event == forward.result.event == "decoupling_singularity"
+    _assert_same_gradient(forward, adjoint)
+
+
+def test_adjoint_chunks_and_weights(short):
+    cp = objectives.cost_parameters(OBJECTIVE, short)
+    snaps = objectives.snapshot_steps(OBJECTIVE, short)
+
+    def weights_of(result):
+        return objectives.cost_weights(OBJECTIVE, short, result)
+
+    _, _, ref = sensitivity.adjoint(short, PARAMS, cp, weights_of, snapshot_steps=snaps)
+    _, _, chunked = sensitivity.adjoint(short, PARAMS, cp, weights_of, snapshot_steps=snaps, chunk_steps=7)
+    np.testing.assert_allclose(chunked, ref, rtol=1e-13, atol=0)
+    # the weights are the objective's derivative wrt the snapshot costs: the forward gradient through them
+    result = sensitivity.run(short, PARAMS, cp, snapshot_steps=snaps)
+    value, weights = objectives.cost_weights(OBJECTIVE, short, result)
+    want = objectives.evaluate(OBJECTIVE, short, result).gradient
+    # (the same terms summed in another order: rounding of the differences of cumulative costs)
+    np.testing.assert_allclose(np.einsum("sc,scp->p", weights, result.dcosts), want, rtol=1e-10,
+                               atol=1e-12 * np.max(np.abs(want)))
+    with pytest.raises(ArgumentError, match="weights"):
+        sensitivity.adjoint(short, PARAMS, cp, lambda r: (None, np.zeros(3)), snapshot_steps=snaps)
+    with pytest.raises(ArgumentError, match="compiled"):
+        sensitivity.adjoint(short, PARAMS, cp, weights_of, backend="casadi")
+    with pytest.raises(ArgumentError, match="gradient mode"):
+        objectives.value_and_gradient(OBJECTIVE, short, PARAMS, mode="backward")
+
+
+@pytest.mark.parametrize("kind", ["aug_step", "adj_step", "adj_control"])
+def test_reverse_kernels_compiled_against_casadi(short, kind):
+    """The generated C of the reverse-mode kernels against the same CasADi functions, at seeded random
+    points (state, hold, parameters and adjoint seeds)."""
+    rng = np.random.default_rng(np.random.SeedSequence(1500))
+    vi = sensitivity.variant_names().index(short.variant)
+    f = sensitivity.casadi_functions(short.variant)[kind]
+    compiled, in_process = sensitivity.get_kernels("compiled"), sensitivity.get_kernels("casadi")
+    exo = short.exo([0.0, 0.005, 0.01, 5.0])
+    for trial in range(5):
+        inputs = []
+        for i in range(f.n_in()):
+            name = f.name_in(i)
+            if name.startswith("exo"):
+                inputs.append(np.ascontiguousarray(exo[{"exo0": 0, "exo_half": 1, "exo1": 2, "exo": 3}[name]]))
+            elif name == "p":
+                inputs.append(short.param_vector() * rng.uniform(0.8, 1.2, len(manifest.PARAM)))
+            elif name == "h":
+                inputs.append(np.array([0.01]))
+            elif name == "cp":
+                inputs.append(objectives.cost_parameters(OBJECTIVE, short))
+            elif name in ("xa", "x"):
+                x = short.initial_state() + rng.normal(0, 0.2, len(manifest.STATE))
+                inputs.append(np.r_[x, rng.uniform(0, 1, len(sensitivity.COST))] if name == "xa" else x)
+            elif name == "hold":
+                inputs.append(np.r_[1.0, rng.normal(0, 50, f.size1_in(i) - 1)])
+            else:  # the adjoint seeds lam, mu
+                inputs.append(rng.normal(0, 1, f.size1_in(i)))
+        out_c = [np.empty(f.size1_out(j)) for j in range(f.n_out())]
+        out_p = [np.empty(f.size1_out(j)) for j in range(f.n_out())]
+        compiled.evaluate(vi, sensitivity.KIND_INDEX[kind], inputs, out_c)
+        in_process.evaluate(vi, sensitivity.KIND_INDEX[kind], inputs, out_p)
+        for a, b in zip(out_c, out_p):
+            np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12 * max(1.0, np.max(np.abs(b))))

@@ -55,6 +55,18 @@ def test_optimiser_lowers_the_objective(short_file):
     assert all(result.bounds[n][0] <= t <= result.bounds[n][1] for n, t in zip(result.names, result.theta))
 
 
+def test_the_adjoint_gradient_takes_the_same_steps(short_file):
+    """Tuning with the adjoint gradient follows the forward-mode path (the same gradient to rounding)."""
+    sc = auvsim.load_scenario(str(short_file))
+    objective = objectives.parse("corner_pnorm")
+    forward = tune.tune(sc, ("k1", "k2", "c_u"), objective, maxiter=2, threads=1)
+    adjoint = tune.tune(sc, ("k1", "k2", "c_u"), objective, maxiter=2, threads=1, gradient="adjoint")
+    np.testing.assert_allclose(adjoint.theta, forward.theta, rtol=1e-8)
+    assert adjoint.best.value == pytest.approx(forward.best.value, rel=1e-10)
+    with pytest.raises(ArgumentError, match="gradient"):
+        tune.tune(sc, ("k1",), objective, maxiter=1, gradient="reverse")
+
+
 def test_command_writes_a_scenario_that_runs(short_file, tmp_path, capsys):
     campaign = tmp_path / "conditions.toml"
     campaign.write_text('[campaign]\nsamples = 2\nseed = 3\n[vary."vehicle.m11"]\ndistribution = "uniform"\n'
@@ -63,7 +75,7 @@ def test_command_writes_a_scenario_that_runs(short_file, tmp_path, capsys):
     code = cli.main([
         "tune", str(short_file), "--params", "k1,A_u", "--objective", "corner_pnorm=1,input_energy=0.1",
         "--bounds", "k1=1:4", "--maxiter", "2", "--conditions", str(campaign), "--validation-samples", "3",
-        "--out", str(out)])
+        "--gradient", "adjoint", "--out", str(out)])
     assert code == 0
     assert {p.name for p in out.iterdir() if not p.name.startswith(".")} == {
         "tuned.toml", "history.json", "metrics.json", "metrics.md", "convergence.png"}
