@@ -34,8 +34,9 @@ from .environment import Environment
 
 #: Largest jet kept in the cache, bytes (1600 s at h = 0.01 s is 31 MB).
 CACHE_ENTRY_BYTES = 64e6
-#: Number of jets kept (a campaign over a few references reuses them all).
-CACHE_ENTRIES = 4
+#: What the cache may hold in all, bytes: the jets of several references and horizons (a campaign
+#: over a few references, a benchmark over several horizons) and their small blend weights.
+CACHE_BYTES = 256e6
 
 _cache = OrderedDict()
 _lock = threading.Lock()
@@ -51,7 +52,7 @@ def _cached(key, compute):
     value.setflags(write=False)
     with _lock:
         _cache[key] = value
-        while len(_cache) > CACHE_ENTRIES:
+        while len(_cache) > 1 and sum(v.nbytes for v in _cache.values()) > CACHE_BYTES:
             _cache.popitem(last=False)
     return value
 

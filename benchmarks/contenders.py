@@ -26,7 +26,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 import auvsim
-from auvsim import _core, manifest, results
+from auvsim import _core, exogenous, manifest, results
 from auvsim.backend import loop_settings
 from auvsim.monitor import Monitor
 from derivation.closed_loop import build_functions
@@ -85,9 +85,10 @@ class Context:
 # --------------------------------------------------------------------------------------
 def c1_rollout(ctx, n, k=1, chunk=settings.CHUNK_STEPS):
     """Contender 1: _core.rollout driven exactly as auvsim.simulate drives it, minus the dataset:
-    the uninitialised recorder (np.empty, as simulate's Recorder), the jet of every chunk, one
-    _core.rollout call per chunk (which runs the fused step_record kernel on recorded steps), the
-    recorded indices and the reference positions taken from the chunk's exo rows."""
+    the uninitialised recorder (np.empty, as simulate's Recorder), the exogenous chunks of
+    ``auvsim.exogenous.ExoRows`` (the cached jet read in place, chunks ending where the shaped start
+    ends), one _core.rollout call per chunk (which runs the fused step_record kernel on recorded
+    steps), the recorded indices and the reference positions taken from the chunk's jet."""
     sc, h = ctx.sc, ctx.h
     t0 = perf()
     x = ctx.x0.copy()
@@ -100,15 +101,19 @@ def c1_rollout(ctx, n, k=1, chunk=settings.CHUNK_STEPS):
     index = np.empty(rows, dtype=np.int64)
     reference = np.empty((rows, 3))
     n_rec, step = 0, 0
+    exo_rows = exogenous.ExoRows(sc, n)
     while step < n:
         m = min(chunk, n - step)
-        exo = sc.exo(sc.integrator.t_start + (2 * step + np.arange(2 * m + 1)) * (h / 2))
+        if step < exo_rows.blend_until_step:
+            m = min(m, exo_rows.blend_until_step - step)
+        exo = exo_rows.chunk(step, m)
         buffers = monitor.buffers()
-        done, code, got = ctx.rollout(x, exo, m, step, k, rec_x[n_rec:], rec_y[n_rec:], hold, det_prev, buffers)
+        done, code, got = ctx.rollout(x, exo.argument, m, step, k, rec_x[n_rec:], rec_y[n_rec:], hold, det_prev,
+                                      buffers)
         monitor.commit(buffers)
         recorded = (step + k - 1) // k * k + k * np.arange(got)
         index[n_rec:n_rec + got] = recorded
-        reference[n_rec:n_rec + got] = exo[2 * (recorded - step)][:, REFERENCE_COLUMNS]
+        reference[n_rec:n_rec + got] = exo.jet_columns(2 * (recorded - step), REFERENCE_COLUMNS)
         n_rec += got
         step += done
         if code:
@@ -129,12 +134,18 @@ def dataset_cost(ctx, n):
 
 
 def exo_cost(ctx, n, chunk=settings.CHUNK_STEPS):
-    """Time of the reference jet alone, chunk by chunk as simulate computes it."""
-    sc, h = ctx.sc, ctx.h
+    """Time of the exogenous chunks alone, as simulate prepares them (``ExoRows``: the jet from the
+    process-wide cache, which an earlier run of the same reference has filled)."""
+    sc = ctx.sc
     t0 = perf()
-    for step in range(0, n, chunk):
+    rows = exogenous.ExoRows(sc, n)
+    step = 0
+    while step < n:
         m = min(chunk, n - step)
-        sc.exo(sc.integrator.t_start + (2 * step + np.arange(2 * m + 1)) * (h / 2))
+        if step < rows.blend_until_step:
+            m = min(m, rows.blend_until_step - step)
+        rows.chunk(step, m)
+        step += m
     return perf() - t0
 
 

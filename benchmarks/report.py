@@ -426,8 +426,8 @@ def section_missed(R):
     label, v = target(R, "overhead")
     pieces = ""
     if P:
-        pieces = (f"first touch of the record's pages inside the C loop {P['first_touch']:.3f} s, the jet of every "
-                  f"chunk {P['exo']:.3f} s, the rest of the Python chunk loop {P['chunk_loop_rest']:.3f} s, and "
+        pieces = (f"first touch of the record's pages inside the C loop {P['first_touch']:.3f} s, the exogenous "
+                  f"chunks {P['exo']:.3f} s, the rest of the Python chunk loop {P['chunk_loop_rest']:.3f} s, and "
                   f"after the loop (dataset {P['dataset']:.3f} s, progress bar, final outputs) "
                   f"{P['simulate_minus_c1']:.3f} s, against a bare rollout of {P['bare']:.3f} s")
     if not v["pass"]:
@@ -477,7 +477,7 @@ def section_missed(R):
                    "the shortfall is auvsim's. ")
         lines.append(
             f"- **Batch ({v['measured']:.2f}x, target {v['target']:g}x).** " + machine +
-            "What auvsim holds the GIL for, per run, is the Python around the C loop (the jet of every chunk, the "
+            "What auvsim holds the GIL for, per run, is the Python around the C loop (the exogenous chunks, the "
             f"chunk loop, the dataset: the overhead above, about {(med(d['overhead_per_round']) - 1) * 100:.0f}% of "
             f"a run). Recording every {K}th step the ratio was {med(d['batch_speedup_sparse_per_round']):.2f}x; "
             f"divided by the machine's ratio in the same round, the every-step batch reached "
@@ -769,8 +769,8 @@ def section_overhead(R):
         "",
         f"Bare rollout = one `_core.rollout` call over all {_steps(N)} steps with the exogenous rows computed "
         "beforehand and the record arrays allocated and filled beforehand (`np.full`, so no page is first touched "
-        f"inside the timed call), recording the same rows. `simulate` adds: chunks of {chunk} steps, the reference "
-        "jet of every chunk in NumPy, the event and wall-clock checks, the progress bar, the uninitialised recorder "
+        f"inside the timed call), recording the same rows. `simulate` adds: chunks of {chunk} steps, their "
+        "exogenous rows (`auvsim.exogenous.ExoRows`: the cached jet read in place, the shaped start blended), the event and wall-clock checks, the progress bar, the uninitialised recorder "
         "(`np.empty`: its pages are first touched by the C loop), the final outputs, and the xarray dataset (views "
         "of the record, no copies).",
         "",
@@ -793,8 +793,8 @@ def section_overhead(R):
         for key, how, label in (
                 ("first_touch", "bare rollout into fresh `np.empty` arrays minus into filled ones",
                  "first touch of the record's pages inside the C loop"),
-                ("exo", "`Scenario.exo` of every chunk, alone", "reference jet of every chunk"),
-                ("chunk_loop_rest", "contender 1 minus the fresh bare rollout minus the jet",
+                ("exo", "`ExoRows.chunk` of every chunk, alone", "the exogenous chunks"),
+                ("chunk_loop_rest", "contender 1 minus the fresh bare rollout minus the exogenous chunks",
                  f"the rest of the Python chunk loop ({N // chunk} calls, index and reference rows)"),
                 ("simulate_minus_c1", "simulate (progress on) minus contender 1",
                  "dataset, progress bar, final outputs, attributes"),

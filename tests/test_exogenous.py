@@ -106,3 +106,20 @@ def test_reference_columns_must_be_within_the_jet():
     np.testing.assert_array_equal(chunk.jet_columns([0, 2], [0, 1, 2]), chunk.full_rows(0, 3)[[0, 2]][:, :3])
     with pytest.raises(ValueError, match="within the jet"):
         chunk.jet_columns([0], [len(manifest.EXO) - 1])
+
+
+def test_the_cache_keeps_the_jets_of_several_horizons_and_their_blends():
+    """Runs of several horizons of one reference (a benchmark, a campaign over t_final) share the
+    cache without evicting each other's jets: the cache is bounded in bytes, not in entries."""
+    exogenous.clear_cache()
+    base = auvsim.load_scenario("paper_remedied")
+    horizons = (100.0, 200.0, 400.0, 800.0, 1600.0)
+    first = {}
+    for t in horizons:
+        sc = base.updated({"integrator": {"t_final": t}})
+        rows = exogenous.ExoRows(sc, round(t / sc.integrator.h))
+        first[t] = (rows.cached, rows.blend_weights)
+    for t in horizons:
+        sc = base.updated({"integrator": {"t_final": t}})
+        rows = exogenous.ExoRows(sc, round(t / sc.integrator.h))
+        assert rows.cached is first[t][0] and rows.blend_weights is first[t][1], t
