@@ -126,8 +126,9 @@ typedef struct {
     double *counts;       /* n_segments */
     const double *starts; /* n_segments, increasing, starts[0] <= step0 */
     Py_ssize_t n_segments, naux;
-    Py_ssize_t loaded;    /* the segment held in acc (-1: none) */
+    Py_ssize_t loaded;    /* the segment held in acc and count (-1: none) */
     double *acc;          /* 4 * naux */
+    double count;         /* the loaded segment's count */
 } monitor;
 
 typedef struct {
@@ -140,6 +141,7 @@ static void monitor_store(monitor *m) {
     double *st = m->stats + (size_t)m->loaded * (size_t)m->naux * 4;
     for (Py_ssize_t c = 0; c < m->naux; c++)
         for (int k = 0; k < 4; k++) st[4 * c + k] = m->acc[(size_t)k * (size_t)m->naux + (size_t)c];
+    m->counts[m->loaded] = m->count;
     m->loaded = -1;
 }
 
@@ -147,6 +149,7 @@ static void monitor_load(monitor *m, Py_ssize_t segment) {
     const double *st = m->stats + (size_t)segment * (size_t)m->naux * 4;
     for (Py_ssize_t c = 0; c < m->naux; c++)
         for (int k = 0; k < 4; k++) m->acc[(size_t)k * (size_t)m->naux + (size_t)c] = st[4 * c + k];
+    m->count = m->counts[segment];
     m->loaded = segment;
 }
 
@@ -159,7 +162,7 @@ static void monitor_add(monitor *m, Py_ssize_t *segment, Py_ssize_t global, cons
     }
     const Py_ssize_t n = m->naux;
     double *restrict mx = m->acc, *restrict mn = mx + n, *restrict sum = mn + n, *restrict sq = sum + n;
-    if (m->counts[*segment] == 0.0) {
+    if (m->count == 0.0) {
         for (Py_ssize_t c = 0; c < n; c++) {
             mx[c] = aux[c];
             mn[c] = aux[c];
@@ -173,7 +176,7 @@ static void monitor_add(monitor *m, Py_ssize_t *segment, Py_ssize_t global, cons
         sum[c] += aux[c];
         sq[c] += aux[c] * aux[c];
     }
-    m->counts[*segment] += 1.0;
+    m->count += 1.0;
 }
 
 /*
@@ -287,7 +290,7 @@ static PyObject *py_rollout(PyObject *self, PyObject *args) {
     exo_rows ex;
     Py_buffer bx, bp, bhold, bdet, brx, bry, bstats = {0}, bcounts = {0}, bstarts = {0}, bperiods = {0};
     int ok = 0, have_monitor = 0, have_sensors = 0;
-    monitor mon = {NULL, NULL, NULL, 0, 0, -1, NULL};
+    monitor mon = {NULL, NULL, NULL, 0, 0, -1, NULL, 0.0};
     sensors se = {NULL, 0, 0, 0, 0};
     if (osen != Py_None) {
         PyObject *oper;
@@ -347,10 +350,21 @@ static PyObject *py_rollout(PyObject *self, PyObject *args) {
             goto r_mon;
         }
         rollout_result res;
+        private_copy pc[3] = {{0}};
+        double *x = private_open(&pc[0], bx.buf, sz.nx), *hold = private_open(&pc[1], bhold.buf, sz.nhold);
+        double *det = private_open(&pc[2], bdet.buf, 1);
+        if (!x || !hold || !det) {
+            for (int i = 0; i < 3; i++) free(pc[i].block);
+            free(mon.acc);
+            workspace_free(&ws);
+            PyErr_NoMemory();
+            goto r_mon;
+        }
         Py_BEGIN_ALLOW_THREADS
-        res = rollout_loop(v, &sz, &ws, bx.buf, &ex, bp.buf, bhold.buf, bdet.buf, n_steps, h, step0,
-                           record_every, brx.buf, bry.buf, capacity, &ck, &sm, &se, &mon);
+        res = rollout_loop(v, &sz, &ws, x, &ex, bp.buf, hold, det, n_steps, h, step0, record_every, brx.buf,
+                           bry.buf, capacity, &ck, &sm, &se, &mon);
         monitor_store(&mon);
+        for (int i = 0; i < 3; i++) private_close(&pc[i]);
         Py_END_ALLOW_THREADS
         free(mon.acc);
         workspace_free(&ws);

@@ -9,6 +9,7 @@
 #define AUVSIM_LOOP_COMMON_H
 
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -44,6 +45,36 @@ typedef struct {
 typedef struct {
     Py_ssize_t every, flag_index, tau_start, applied_start, ntau;
 } sampling;
+
+/*
+ * A private, cache-line aligned copy of a small buffer that a loop writes at every step (the
+ * state, the hold, det_prev).  Python may allocate the buffers of several callers side by side
+ * (the direction groups of a sensitivity run); written at every step from two threads, a shared
+ * cache line would bounce between the cores.  private_open copies in, private_close copies back
+ * and frees.
+ */
+typedef struct {
+    double *caller, *local;
+    void *block;
+    Py_ssize_t n;
+} private_copy;
+
+static double *private_open(private_copy *pc, double *caller, Py_ssize_t n) {
+    pc->caller = caller;
+    pc->n = n;
+    pc->block = malloc(sizeof(double) * (size_t)(n + 16));
+    if (!pc->block) return NULL;
+    pc->local = (double *)(((uintptr_t)pc->block + 63) & ~(uintptr_t)63);
+    memcpy(pc->local, caller, sizeof(double) * (size_t)n);
+    return pc->local;
+}
+
+static void private_close(private_copy *pc) {
+    if (!pc->block) return;
+    memcpy(pc->caller, pc->local, sizeof(double) * (size_t)pc->n);
+    free(pc->block);
+    pc->block = NULL;
+}
 
 /* One writable or read-only C-contiguous float64 buffer of at least `need` doubles. */
 static int get_doubles(PyObject *obj, Py_buffer *view, int writable, Py_ssize_t need, const char *what) {

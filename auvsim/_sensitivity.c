@@ -229,9 +229,21 @@ static PyObject *py_sens_rollout(PyObject *self, PyObject *args) {
             goto done;
         }
         result res;
+        private_copy pc[5] = {{0}};
+        double *xa = private_open(&pc[0], b[0].buf, sz.nxa), *Sa = private_open(&pc[1], b[1].buf, sz.nxa * sz.nd);
+        double *hold = private_open(&pc[2], b[3].buf, sz.nhold), *Shold = private_open(&pc[3], b[4].buf,
+                                                                                        sz.nhold * sz.nd);
+        double *det = private_open(&pc[4], b[7].buf, 1);
+        if (!xa || !Sa || !hold || !Shold || !det) {
+            for (int i = 0; i < 5; i++) free(pc[i].block);
+            workspace_free(&ws);
+            PyErr_NoMemory();
+            goto done;
+        }
         Py_BEGIN_ALLOW_THREADS
-        res = sens_loop(v, &sz, &ws, b[0].buf, b[1].buf, &ex, b[2].buf, b[3].buf, b[4].buf, b[5].buf, b[6].buf,
-                        b[7].buf, n_steps, h, step0, &ck, &sm);
+        res = sens_loop(v, &sz, &ws, xa, Sa, &ex, b[2].buf, hold, Shold, b[5].buf, b[6].buf, det, n_steps, h, step0,
+                        &ck, &sm);
+        for (int i = 0; i < 5; i++) private_close(&pc[i]);
         Py_END_ALLOW_THREADS
         workspace_free(&ws);
         ret = Py_BuildValue("ni", res.steps_done, res.event);

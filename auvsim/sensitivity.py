@@ -43,9 +43,8 @@ from .scenario import load_scenario
 _SOURCE_TREE_MANIFEST = Path(__file__).resolve().parent.parent / "generated" / "sensitivity_manifest.json"
 #: Kind index of each generated kernel in auvsim/_sensitivity.c.
 KIND_INDEX = {"sens_step": 0, "sens_control": 1, "aug_step": 2, "adj_step": 3, "adj_control": 4}
-#: Steps per call of the C loop. Longer than the rollout's (2000): the direction groups wait for each
-#: other at every chunk, and fewer chunks leave them less idle (benchmarks/tuning.py). The rows of the
-#: exogenous signal are the same whatever the chunking.
+#: Steps per call of the C loop (a chunk ends at every snapshot too). The rows of the exogenous
+#: signal are the same whatever the chunking.
 DEFAULT_CHUNK_STEPS = 20000
 
 #: Parameters that the scenario ties together: D_j = B_j (Eq. 36-38, checked by
@@ -347,57 +346,55 @@ def run(scenario, params, cost_params, *, p=None, snapshot_steps=(), threads=1, 
     costs = np.empty((len(snaps), nc))
     dcosts = np.empty((len(snaps), nc, len(params)))
 
-    def keep(index):
-        costs[index] = groups[0].xa[nx:]
-        for g in groups:
+    # The chunks of the whole horizon, in time order (their rows do not depend on the chunking, and
+    # the random processes advance in time order): each direction group then runs all of them on
+    # its own, without waiting for the others at every chunk.
+    rows = ExoRows(sc, n_total)
+    plan, step, s = [], 0, u.first_after(0, 0)
+    while step < n_total:
+        n = u.chunk_at(step, s, chunk_steps)
+        plan.append((step, n, rows.chunk(step, n).argument))
+        step += n
+        s = u.first_after(step, s)
+
+    def advance_all(g, first):
+        """Run group ``g`` over the plan; keep its columns (and, for the first group, the costs) at
+        the snapshots; return (steps done, event code)."""
+        def keep(index):
+            if first:
+                costs[index] = g.xa[nx:]
             dcosts[index][:, g.columns] = g.Sa[:len(g.columns), nx:].T
 
-    def advance(g, exo, step, n):
-        return kernels.sens_rollout(vi, g.xa, g.Sa, exo, p, g.hold, g.Shold, g.dp, cp, g.det_prev, n, h, step,
-                                    checks, sampling)
+        done_steps, code, i = 0, 0, 0
+        while i < len(snaps) and snaps[i] == 0:
+            keep(i)
+            i += 1
+        for start, n, exo in plan:
+            done, code = kernels.sens_rollout(vi, g.xa, g.Sa, exo, p, g.hold, g.Shold, g.dp, cp, g.det_prev, n, h,
+                                              start, checks, sampling)
+            done_steps += done
+            while i < len(snaps) and (snaps[i] <= done_steps or code):
+                keep(i)
+                i += 1
+            if code:
+                break
+        return done_steps, code
 
     own_pool = pool is None and threads > 1 and len(groups) > 1
     executor = ThreadPoolExecutor(min(threads, len(groups))) if own_pool else pool
-    rows = ExoRows(sc, n_total)
-    first_after = u.first_after
-
-    def chunk_at(step, s):
-        return u.chunk_at(step, s, chunk_steps)
-
-    step, event, s = 0, None, 0
     try:
-        while s < len(snaps) and snaps[s] == 0:
-            keep(s)
-            s += 1
-        n = chunk_at(step, s) if step < n_total else 0
-        exo = rows.chunk(step, n).argument if n else None
-        while step < n_total and event is None:
-            upcoming = None
-            if executor is None or len(groups) == 1:
-                outcomes = [advance(g, exo, step, n) for g in groups]
-            else:
-                futures = [executor.submit(advance, g, exo, step, n) for g in groups]
-                # While the groups run (GIL released), the rows of the next chunk, if it is reached
-                # as planned, are prepared here; the rows of a step do not depend on the chunking.
-                if step + n < n_total:
-                    n_next = chunk_at(step + n, first_after(step + n, s))
-                    upcoming = (step + n, n_next, rows.chunk(step + n, n_next).argument)
-                outcomes = [f.result() for f in futures]
-            if any(o != outcomes[0] for o in outcomes):
-                raise RuntimeError(f"direction groups disagree on the nominal run: {outcomes}")
-            done, code = outcomes[0]
-            step += done
-            if code:
-                event = events.CODE_NAMES[code]
-            while s < len(snaps) and (snaps[s] <= step or event is not None):
-                keep(s)
-                s += 1
-            if step < n_total and event is None:
-                n = chunk_at(step, s)
-                exo = upcoming[2] if upcoming and upcoming[:2] == (step, n) else rows.chunk(step, n).argument
+        if executor is None or len(groups) == 1:
+            outcomes = [advance_all(g, i == 0) for i, g in enumerate(groups)]
+        else:
+            futures = [executor.submit(advance_all, g, i == 0) for i, g in enumerate(groups)]
+            outcomes = [f.result() for f in futures]
     finally:
         if own_pool:
             executor.shutdown()
+    if any(o != outcomes[0] for o in outcomes):
+        raise RuntimeError(f"direction groups disagree on the nominal run: {outcomes}")
+    step, code = outcomes[0]
+    event = events.CODE_NAMES[code] if code else None
     S_final = np.zeros((nx, len(params)))
     for g in groups:
         S_final[:, g.columns] = g.Sa[:len(g.columns), :nx].T

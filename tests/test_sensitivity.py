@@ -122,8 +122,8 @@ def test_threads_and_groups_give_the_same_numbers(short):
 
 @pytest.mark.parametrize("chunk_steps", [7, 1000, 20000])
 def test_chunking_and_the_prepared_rows_change_nothing(short, paper_exact, chunk_steps):
-    """Chunks of any length, on 2 threads (where the next chunk's rows are prepared while the groups
-    run) and on 1, give the numbers of the default chunking, at the snapshots and at an event."""
+    """Chunks of any length, on 2 threads (each direction group running all chunks on its own) and
+    on 1, give the numbers of the default chunking, at the snapshots and at an event."""
     cp = objectives.cost_parameters(OBJECTIVE, short)
     snaps = objectives.snapshot_steps(OBJECTIVE, short)
     ref = sensitivity.run(short, PARAMS, cp, snapshot_steps=snaps, threads=1)
