@@ -356,6 +356,34 @@ static int get_kept(PyObject *otraj, PyObject *oheld, PyObject *oprior, const si
     return 1;
 }
 
+/* The buffers of an adjoint call: five vectors, the chunk's exogenous rows and its kept steps. */
+typedef struct {
+    Py_buffer b[5], kept[3];
+    exo_rows ex;
+    int got, have_exo, have_kept;
+} adj_buffers;
+
+static int adj_buffers_open(adj_buffers *ab, PyObject *const objs[5], const int writable[5],
+                            const Py_ssize_t need[5], const char *const what[5], PyObject *oexo, PyObject *otraj,
+                            PyObject *oheld, PyObject *oprior, const sizes *sz, Py_ssize_t n_steps,
+                            int kept_writable) {
+    memset(ab, 0, sizeof(*ab));
+    for (; ab->got < 5; ab->got++)
+        if (!get_doubles(objs[ab->got], &ab->b[ab->got], writable[ab->got], need[ab->got], what[ab->got])) return 0;
+    if (!exo_open(oexo, n_steps, sz->nexo, &ab->ex)) return 0;
+    ab->have_exo = 1;
+    if (!get_kept(otraj, oheld, oprior, sz, n_steps, kept_writable, ab->kept)) return 0;
+    ab->have_kept = 1;
+    return 1;
+}
+
+static void adj_buffers_close(adj_buffers *ab) {
+    if (ab->have_kept)
+        for (int i = 0; i < 3; i++) PyBuffer_Release(&ab->kept[i]);
+    if (ab->have_exo) exo_close(&ab->ex);
+    for (int i = 0; i < ab->got; i++) PyBuffer_Release(&ab->b[i]);
+}
+
 static int check_settings(const sizes *sz, Py_ssize_t n_steps, Py_ssize_t step0, const checks *ck,
                           const sampling *sm) {
     if (n_steps < 0 || sm->every < 0 || step0 < 0) {
@@ -395,21 +423,15 @@ static PyObject *py_aug_rollout(PyObject *self, PyObject *args) {
     if (!v) return NULL;
     sizes sz = variant_sizes(v);
     if (!check_settings(&sz, n_steps, step0, &ck, &sm)) return NULL;
-    PyObject *objs[5] = {oxa, op, ohold, ocp, odet};
+    PyObject *const objs[5] = {oxa, op, ohold, ocp, odet};
     const int writable[5] = {1, 0, 1, 0, 1};
     const Py_ssize_t need[5] = {sz.nxa, sz.np, sz.nhold, sz.ncp, 1};
-    const char *what[5] = {"xa", "p", "hold", "cp", "det_prev"};
-    Py_buffer b[5], kept[3];
-    exo_rows ex;
-    int got = 0, have_exo = 0, have_kept = 0;
+    const char *const what[5] = {"xa", "p", "hold", "cp", "det_prev"};
+    adj_buffers ab;
     PyObject *ret = NULL;
-    for (; got < 5; got++)
-        if (!get_doubles(objs[got], &b[got], writable[got], need[got], what[got])) goto done;
-    if (!exo_open(oexo, n_steps, sz.nexo, &ex)) goto done;
-    have_exo = 1;
-    if (!get_kept(otraj, oheld, oprior, &sz, n_steps, 1, kept)) goto done;
-    have_kept = 1;
+    if (!adj_buffers_open(&ab, objs, writable, need, what, oexo, otraj, oheld, oprior, &sz, n_steps, 1)) goto done;
     {
+        Py_buffer *b = ab.b, *kept = ab.kept;
         workspace ws;
         if (!workspace_alloc(v, &ws)) {
             PyErr_NoMemory();
@@ -417,17 +439,15 @@ static PyObject *py_aug_rollout(PyObject *self, PyObject *args) {
         }
         result res;
         Py_BEGIN_ALLOW_THREADS
-        res = aug_loop(v, &sz, &ws, b[0].buf, &ex, b[1].buf, b[2].buf, b[3].buf, b[4].buf, n_steps, h, step0, &ck, &sm,
+        res = aug_loop(v, &sz, &ws, b[0].buf, &ab.ex, b[1].buf, b[2].buf, b[3].buf, b[4].buf, n_steps, h, step0, &ck,
+                       &sm,
                        kept[0].buf, kept[1].buf, kept[2].buf);
         Py_END_ALLOW_THREADS
         workspace_free(&ws);
         ret = Py_BuildValue("ni", res.steps_done, res.event);
     }
 done:
-    if (have_kept)
-        for (int i = 0; i < 3; i++) PyBuffer_Release(&kept[i]);
-    if (have_exo) exo_close(&ex);
-    for (int i = 0; i < got; i++) PyBuffer_Release(&b[i]);
+    adj_buffers_close(&ab);
     return ret;
 }
 
@@ -452,28 +472,22 @@ static PyObject *py_adj_sweep(PyObject *self, PyObject *args) {
     if (!v) return NULL;
     sizes sz = variant_sizes(v);
     if (!check_settings(&sz, n_steps, step0, NULL, &sm)) return NULL;
-    PyObject *objs[5] = {olam, olamh, ograd, op, ocp};
+    PyObject *const objs[5] = {olam, olamh, ograd, op, ocp};
     const int writable[5] = {1, 1, 1, 0, 0};
     const Py_ssize_t need[5] = {sz.nxa, sz.nhold, sz.np, sz.np, sz.ncp};
-    const char *what[5] = {"lam_xa", "lam_hold", "grad_p", "p", "cp"};
-    Py_buffer b[5], kept[3];
-    exo_rows ex;
-    int got = 0, have_exo = 0, have_kept = 0;
+    const char *const what[5] = {"lam_xa", "lam_hold", "grad_p", "p", "cp"};
+    adj_buffers ab;
     PyObject *ret = NULL;
-    for (; got < 5; got++)
-        if (!get_doubles(objs[got], &b[got], writable[got], need[got], what[got])) goto done;
-    if (!exo_open(oexo, n_steps, sz.nexo, &ex)) goto done;
-    have_exo = 1;
-    if (!get_kept(otraj, oheld, oprior, &sz, n_steps, 0, kept)) goto done;
-    have_kept = 1;
+    if (!adj_buffers_open(&ab, objs, writable, need, what, oexo, otraj, oheld, oprior, &sz, n_steps, 0)) goto done;
     {
+        Py_buffer *b = ab.b, *kept = ab.kept;
         workspace ws;
         if (!workspace_alloc(v, &ws)) {
             PyErr_NoMemory();
             goto done;
         }
         Py_BEGIN_ALLOW_THREADS
-        adj_loop(v, &sz, &ws, b[0].buf, b[1].buf, b[2].buf, &ex, b[3].buf, b[4].buf, n_steps, h, step0, &sm,
+        adj_loop(v, &sz, &ws, b[0].buf, b[1].buf, b[2].buf, &ab.ex, b[3].buf, b[4].buf, n_steps, h, step0, &sm,
                  kept[0].buf, kept[1].buf, kept[2].buf);
         Py_END_ALLOW_THREADS
         workspace_free(&ws);
@@ -481,10 +495,7 @@ static PyObject *py_adj_sweep(PyObject *self, PyObject *args) {
         ret = Py_None;
     }
 done:
-    if (have_kept)
-        for (int i = 0; i < 3; i++) PyBuffer_Release(&kept[i]);
-    if (have_exo) exo_close(&ex);
-    for (int i = 0; i < got; i++) PyBuffer_Release(&b[i]);
+    adj_buffers_close(&ab);
     return ret;
 }
 
