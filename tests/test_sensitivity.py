@@ -231,6 +231,20 @@ def test_adjoint_gradient_equals_the_forward_one(short, point):
     _assert_same_gradient(forward, adjoint)
 
 
+def test_adjoint_and_threads_under_a_disturbance_that_changes_every_row(short):
+    """A Gauss-Markov and sinusoidal disturbance: the water's rows differ at every row (the split
+    chunks carry them), in forward mode on 1 and 2 threads and in the adjoint."""
+    sc = short.updated({"disturbance": {"gauss_markov_std": [5.0, 2.0, 2.0, 0.5, 0.5],
+                                        "sinusoid_amplitude": [5.0, 0.0, 0.0, 0.0, 1.0]}})
+    assert auvsim.exogenous.ExoRows(sc, 100).chunk(10, 50).env.ndim == 2
+    objective = objectives.parse("tracking=1,corner_pnorm=1,input_energy=0.2")
+    names = ("k1", "k2", "c_u", "A_u", "B_q", "k3")
+    forward, adjoint = _both(objective, sc, names)
+    _assert_same_gradient(forward, adjoint)
+    two = objectives.value_and_gradient(objective, sc, names, threads=2)
+    np.testing.assert_array_equal(two.gradient, forward.gradient)
+
+
 def test_adjoint_through_the_zero_order_hold(short):
     sc = short.updated({"integrator": {"t_final": 6.0, "sample_period": 0.05}})
     forward, adjoint = _both(objectives.parse("tracking=1,input_energy=0.5"), sc, PARAMS)
