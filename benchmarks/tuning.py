@@ -203,6 +203,9 @@ def summary(R):
         "plain_s": plain, "bare_s": med("bare"), "gradient_1_thread_s": g1,
         "gradient_2_threads_s": g2, "value_1_direction_s": med("value_1_direction"), "plain_x11_s": med("plain_x11"),
         "per_direction_ratio": (per_round(lambda r: r["value_1_direction"] / plain_of(r)) - 1) / 5,
+        "value_1_direction_ratio": per_round(lambda r: r["value_1_direction"] / plain_of(r)),
+        "plain_x11_ratio": per_round(lambda r: r["plain_x11"] / plain_of(r)),
+        "bare_ratio": per_round(lambda r: r["bare"] / plain_of(r)),
         "machine_ceiling": ceiling, "threads_over_ceiling": threads / ceiling,
         "gradient_ratio": per_round(lambda r: r["gradient_1_thread"] / plain_of(r)),
         "gradient_ratio_bare": per_round(lambda r: r["gradient_1_thread"] / r["bare"]),
@@ -235,7 +238,7 @@ def render(R):
              f"| one plain run (`auvsim.simulate`, nothing recorded; the mean of {st['single_runs']} in a row) | "
              f"{S['plain_s']:.3f} | 1 |",
              f"| the bare compiled rollout (inputs prepared; the mean of {st['single_runs']}) | {S['bare_s']:.3f} | "
-             f"{S['bare_s'] / S['plain_s']:.2f} |",
+             f"{S['bare_ratio']:.2f} |",
              f"| objective and gradient, 10 directions, 1 thread | {S['gradient_1_thread_s']:.3f} | "
              f"{S['gradient_ratio']:.2f} |",
              f"| the same, directions on 2 threads (2 groups of 5) | {S['gradient_2_threads_s']:.3f} | "
@@ -243,15 +246,15 @@ def render(R):
              f"| the same gradient by the adjoint sweep (reverse mode, 1 thread) | {S['gradient_adjoint_s']:.3f} | "
              f"{S['adjoint_ratio']:.2f} |",
              f"| objective and gradient for 1 parameter (one pass of the 5-direction kernel) | "
-             f"{S['value_1_direction_s']:.3f} | {S['value_1_direction_s'] / S['plain_s']:.2f} |",
+             f"{S['value_1_direction_s']:.3f} | {S['value_1_direction_ratio']:.2f} |",
              f"| 11 plain runs (the cost of forward differences) | {S['plain_x11_s']:.3f} | "
-             f"{S['plain_x11_s'] / S['plain_s']:.2f} |", "",
+             f"{S['plain_x11_ratio']:.2f} |", "",
              f"The 2-thread speed-up of the gradient is {S['threads_speedup']:.2f}x; two bare compiled rollouts "
              f"(separate inputs, no GIL) gained {S['machine_ceiling']:.2f}x in the same rounds, a noisy reference on "
              "this shared machine (1.4x to 2.2x in the runs of 2026-12-16).", "",
              f"Against the bare rollout the gradient costs {S['gradient_ratio_bare']:.1f}x. One pass of the kernel "
              "(the nominal step and its 5 directions, computed whether seeded or not) costs "
-             f"{S['value_1_direction_s'] / S['plain_s']:.1f} plain runs, about {S['per_direction_ratio']:.2f} per "
+             f"{S['value_1_direction_ratio']:.1f} plain runs, about {S['per_direction_ratio']:.2f} per "
              f"direction beyond the nominal: forward mode needs about 2 + 10 x {S['per_direction_ratio']:.2f} = "
              f"{2 + 10 * S['per_direction_ratio']:.1f} plain runs for 10 parameters in 2 passes, whatever the loop "
              "does. The adjoint sweep (docs/tuning.md §8: a forward pass that keeps every step's state, then the "
