@@ -306,6 +306,42 @@ class _Setup:
         """Steps of the chunk from ``step``: at most ``chunk_steps``, ending at the next snapshot (index ``s``)."""
         return int(min(chunk_steps, self.n_total - step, self.snaps[s] - step))
 
+    def plan(self, chunk_steps):
+        """The chunks of the whole horizon, ``(first step, steps, exo argument)``, in time order.
+
+        Every snapshot is a chunk boundary.  The rows do not depend on the chunking, and the
+        random processes advance in time order, so the rows are prepared here, once, for every
+        pass over the run (the direction groups, the adjoint's backward sweep).
+        """
+        rows = ExoRows(self.sc, self.n_total)
+        plan, step, s = [], 0, self.first_after(0, 0)
+        while step < self.n_total:
+            n = self.chunk_at(step, s, chunk_steps)
+            plan.append((step, n, rows.chunk(step, n).argument))
+            step += n
+            s = self.first_after(step, s)
+        return plan
+
+    def walk(self, plan, advance, keep):
+        """Run ``advance(first, n, exo) -> (steps done, event code)`` over the chunks of ``plan`` in
+        order, calling ``keep(i)`` at every snapshot ``i`` reached (after an event, at all the
+        remaining ones: they hold the last accepted state).  Returns (steps done, event code, the
+        chunks run as ``(first step, steps done, exo argument)``)."""
+        done_steps, code, i, run = 0, 0, 0, []
+        while i < len(self.snaps) and self.snaps[i] == 0:
+            keep(i)
+            i += 1
+        for first, n, exo in plan:
+            done, code = advance(first, n, exo)
+            run.append((first, done, exo))
+            done_steps += done
+            while i < len(self.snaps) and (self.snaps[i] <= done_steps or code):
+                keep(i)
+                i += 1
+            if code:
+                break
+        return done_steps, code, run
+
 
 def run(scenario, params, cost_params, *, p=None, snapshot_steps=(), threads=1, backend="compiled",
         chunk_steps=DEFAULT_CHUNK_STEPS, pool=None):
@@ -346,16 +382,8 @@ def run(scenario, params, cost_params, *, p=None, snapshot_steps=(), threads=1, 
     costs = np.empty((len(snaps), nc))
     dcosts = np.empty((len(snaps), nc, len(params)))
 
-    # The chunks of the whole horizon, in time order (their rows do not depend on the chunking, and
-    # the random processes advance in time order): each direction group then runs all of them on
-    # its own, without waiting for the others at every chunk.
-    rows = ExoRows(sc, n_total)
-    plan, step, s = [], 0, u.first_after(0, 0)
-    while step < n_total:
-        n = u.chunk_at(step, s, chunk_steps)
-        plan.append((step, n, rows.chunk(step, n).argument))
-        step += n
-        s = u.first_after(step, s)
+    # each direction group runs all chunks on its own, without waiting for the others at every chunk
+    plan = u.plan(chunk_steps)
 
     def advance_all(g, first):
         """Run group ``g`` over the plan; keep its columns (and, for the first group, the costs) at
@@ -365,20 +393,11 @@ def run(scenario, params, cost_params, *, p=None, snapshot_steps=(), threads=1, 
                 costs[index] = g.xa[nx:]
             dcosts[index][:, g.columns] = g.Sa[:len(g.columns), nx:].T
 
-        done_steps, code, i = 0, 0, 0
-        while i < len(snaps) and snaps[i] == 0:
-            keep(i)
-            i += 1
-        for start, n, exo in plan:
-            done, code = kernels.sens_rollout(vi, g.xa, g.Sa, exo, p, g.hold, g.Shold, g.dp, cp, g.det_prev, n, h,
-                                              start, checks, sampling)
-            done_steps += done
-            while i < len(snaps) and (snaps[i] <= done_steps or code):
-                keep(i)
-                i += 1
-            if code:
-                break
-        return done_steps, code
+        def advance(start, n, exo):
+            return kernels.sens_rollout(vi, g.xa, g.Sa, exo, p, g.hold, g.Shold, g.dp, cp, g.det_prev, n, h, start,
+                                        checks, sampling)
+
+        return u.walk(plan, advance, keep)[:2]
 
     own_pool = pool is None and threads > 1 and len(groups) > 1
     executor = ThreadPoolExecutor(min(threads, len(groups))) if own_pool else pool
@@ -446,26 +465,18 @@ def adjoint(scenario, params, cost_params, weights_of, *, p=None, snapshot_steps
     held = np.empty((u.n_total, nhold))
     prior = np.empty((u.n_total, nhold))
     xa, hold, det_prev = u.x0.copy(), np.zeros(nhold), np.zeros(1)
-    rows = ExoRows(sc, u.n_total)
     costs = np.empty((len(snaps), u.nc))
-    chunks = []  # (first step, steps done, exo argument) of every chunk, for the backward pass
-    step, event, s = 0, None, 0
-    while s < len(snaps) and snaps[s] == 0:
-        costs[s] = xa[nx:]
-        s += 1
-    while step < u.n_total and event is None:
-        n = u.chunk_at(step, s, chunk_steps)
-        exo = rows.chunk(step, n).argument
-        done, code = kernels.aug_rollout(u.vi, xa, exo, u.p, hold, u.cp, det_prev, n, u.h, step, u.checks,
-                                         u.sampling, traj[step:step + n], held[step:step + n],
-                                         prior[step:step + n])
-        chunks.append((step, done, exo))
-        step += done
-        if code:
-            event = events.CODE_NAMES[code]
-        while s < len(snaps) and (snaps[s] <= step or event is not None):
-            costs[s] = xa[nx:]
-            s += 1
+
+    def keep(index):
+        costs[index] = xa[nx:]
+
+    def advance(first, n, exo):
+        return kernels.aug_rollout(u.vi, xa, exo, u.p, hold, u.cp, det_prev, n, u.h, first, u.checks, u.sampling,
+                                   traj[first:first + n], held[first:first + n], prior[first:first + n])
+
+    # the chunks run, (first step, steps done, exo argument), are those of the backward pass
+    step, code, chunks = u.walk(u.plan(chunk_steps), advance, keep)
+    event = events.CODE_NAMES[code] if code else None
     result = SensitivityResult(params=u.params, p=u.p, snapshot_steps=snaps, costs=costs, dcosts=None,
                                x_final=xa[:nx].copy(), S_final=None, steps_done=step, n_total=u.n_total,
                                event=event, t_end=sc.integrator.t_start + step * u.h)
