@@ -86,8 +86,8 @@ class ExoRows:
             settings = dataclasses.replace(sc.reference, initial_blend_time=0.0)
             key = (settings, self.t0, self.h, self.n_rows)
             self.cached = _cached(key, lambda: self.base.jet(self.times(0, self.n_rows)))
-        #: chunks that start before this step hold the shaped start (a blended copy of the jet); the
-        #: simulation loop ends a chunk here, so that the later ones read the cached jet in place
+        #: chunks that start before this step hold the shaped start (a blended copy of the jet);
+        #: :meth:`chunk_length` ends a chunk here
         self.blend_until_step = 0
         self.blend_weights = None
         if self.shaped is not None:
@@ -108,6 +108,13 @@ class ExoRows:
 
     def _blends_row(self, row):
         return bool(self.shaped.blends_at(self.times(row, 1))[0])
+
+    def chunk_length(self, step, n):
+        """The steps of a chunk from ``step``: ``n``, but ending where the shaped start ends, so that
+        the chunks after it read the cached jet in place (the rows do not depend on the chunking)."""
+        if step < self.blend_until_step:
+            return min(n, self.blend_until_step - step)
+        return n
 
     def times(self, first_row, n_rows):
         """Times of the rows ``first_row`` ..: t0 + row h / 2."""
@@ -205,11 +212,8 @@ class ExoChunk:
         """Whole rows ``start`` .. ``start + count`` of the chunk (a new array)."""
         if self.full is not None:
             return self.full[start:start + count].copy()
-        out = np.empty((count, len(manifest.EXO)))
-        width = self.jet.shape[1]
-        out[:, :width] = self.jet[start:start + count]
-        out[:, width:] = self.env if self.env.ndim == 1 else self.env[start:start + count]
-        return out
+        env = self.env if self.env.ndim == 1 else self.env[start:start + count]
+        return whole_rows((self.jet[start:start + count], self.jet.shape[1], env, self.env.ndim == 1), count)
 
     def jet_columns(self, rows, columns):
         """``rows`` x ``columns`` of the chunk (columns within the jet, e.g. the reference position)."""

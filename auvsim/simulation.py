@@ -170,9 +170,7 @@ def run_loop(sc, be, state, rec, rows, n_total, record_every, hold_every, chunk_
     try:
         with _DeferredInterrupt() as interrupt:
             while state.step < n_total:
-                n = min(chunk_steps, n_total - state.step)
-                if state.step < rows.blend_until_step:  # the shaped start's rows are a copy: end the chunk there
-                    n = min(n, rows.blend_until_step - state.step)
+                n = rows.chunk_length(state.step, min(chunk_steps, n_total - state.step))
                 exo = rows.chunk(state.step, n)
                 x, hold, det_prev = state.x.copy(), state.hold.copy(), state.det_prev.copy()
                 monitor = state.monitor.buffers()

@@ -103,9 +103,7 @@ def c1_rollout(ctx, n, k=1, chunk=settings.CHUNK_STEPS):
     n_rec, step = 0, 0
     exo_rows = exogenous.ExoRows(sc, n)
     while step < n:
-        m = min(chunk, n - step)
-        if step < exo_rows.blend_until_step:
-            m = min(m, exo_rows.blend_until_step - step)
+        m = exo_rows.chunk_length(step, min(chunk, n - step))
         exo = exo_rows.chunk(step, m)
         buffers = monitor.buffers()
         done, code, got = ctx.rollout(x, exo.argument, m, step, k, rec_x[n_rec:], rec_y[n_rec:], hold, det_prev,
@@ -141,9 +139,7 @@ def exo_cost(ctx, n, chunk=settings.CHUNK_STEPS):
     rows = exogenous.ExoRows(sc, n)
     step = 0
     while step < n:
-        m = min(chunk, n - step)
-        if step < rows.blend_until_step:
-            m = min(m, rows.blend_until_step - step)
+        m = rows.chunk_length(step, min(chunk, n - step))
         rows.chunk(step, m)
         step += m
     return perf() - t0
