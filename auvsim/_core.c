@@ -350,21 +350,19 @@ static PyObject *py_rollout(PyObject *self, PyObject *args) {
             goto r_mon;
         }
         rollout_result res;
-        private_copy pc[3] = {{0}};
-        double *x = private_open(&pc[0], bx.buf, sz.nx), *hold = private_open(&pc[1], bhold.buf, sz.nhold);
-        double *det = private_open(&pc[2], bdet.buf, 1);
-        if (!x || !hold || !det) {
-            for (int i = 0; i < 3; i++) free(pc[i].block);
+        private_copy pc[3];
+        double *const callers[3] = {bx.buf, bhold.buf, bdet.buf};
+        const Py_ssize_t lengths[3] = {sz.nx, sz.nhold, 1};
+        if (!private_open(pc, 3, callers, lengths)) {
             free(mon.acc);
             workspace_free(&ws);
-            PyErr_NoMemory();
             goto r_mon;
         }
         Py_BEGIN_ALLOW_THREADS
-        res = rollout_loop(v, &sz, &ws, x, &ex, bp.buf, hold, det, n_steps, h, step0, record_every, brx.buf,
-                           bry.buf, capacity, &ck, &sm, &se, &mon);
+        res = rollout_loop(v, &sz, &ws, pc[0].local, &ex, bp.buf, pc[1].local, pc[2].local, n_steps, h, step0,
+                           record_every, brx.buf, bry.buf, capacity, &ck, &sm, &se, &mon);
         monitor_store(&mon);
-        for (int i = 0; i < 3; i++) private_close(&pc[i]);
+        private_close(pc, 3);
         Py_END_ALLOW_THREADS
         free(mon.acc);
         workspace_free(&ws);

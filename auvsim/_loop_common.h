@@ -59,21 +59,30 @@ typedef struct {
     Py_ssize_t n;
 } private_copy;
 
-static double *private_open(private_copy *pc, double *caller, Py_ssize_t n) {
-    pc->caller = caller;
-    pc->n = n;
-    pc->block = malloc(sizeof(double) * (size_t)(n + 16));
-    if (!pc->block) return NULL;
-    pc->local = (double *)(((uintptr_t)pc->block + 63) & ~(uintptr_t)63);
-    memcpy(pc->local, caller, sizeof(double) * (size_t)n);
-    return pc->local;
+/* Private copies of the n buffers callers[i] of sizes[i] doubles (pc[i].local); 0 (all freed,
+ * MemoryError set) when memory runs out. */
+static int private_open(private_copy *pc, int n, double *const callers[], const Py_ssize_t sizes[]) {
+    for (int i = 0; i < n; i++) {
+        pc[i].caller = callers[i];
+        pc[i].n = sizes[i];
+        pc[i].block = malloc(sizeof(double) * (size_t)(sizes[i] + 16));
+        if (!pc[i].block) {
+            while (i-- > 0) free(pc[i].block);
+            PyErr_NoMemory();
+            return 0;
+        }
+        pc[i].local = (double *)(((uintptr_t)pc[i].block + 63) & ~(uintptr_t)63);
+        memcpy(pc[i].local, callers[i], sizeof(double) * (size_t)sizes[i]);
+    }
+    return 1;
 }
 
-static void private_close(private_copy *pc) {
-    if (!pc->block) return;
-    memcpy(pc->caller, pc->local, sizeof(double) * (size_t)pc->n);
-    free(pc->block);
-    pc->block = NULL;
+/* Copy the n private copies back to their callers and free them (no Python call: GIL not needed). */
+static void private_close(private_copy *pc, int n) {
+    for (int i = 0; i < n; i++) {
+        memcpy(pc[i].caller, pc[i].local, sizeof(double) * (size_t)pc[i].n);
+        free(pc[i].block);
+    }
 }
 
 /* One writable or read-only C-contiguous float64 buffer of at least `need` doubles. */

@@ -182,8 +182,69 @@ static result sens_loop(const variant *v, const sizes *sz, workspace *ws, double
     return out;
 }
 
+/* The kept steps of a chunk: traj (n x nxa), held and prior (n x nhold), C-contiguous float64. */
+static int get_kept(PyObject *otraj, PyObject *oheld, PyObject *oprior, const sizes *sz, Py_ssize_t n_steps,
+                    int writable, Py_buffer b[3]) {
+    if (!get_doubles(otraj, &b[0], writable, n_steps * sz->nxa, "traj")) return 0;
+    if (!get_doubles(oheld, &b[1], writable, n_steps * sz->nhold, "held")) {
+        PyBuffer_Release(&b[0]);
+        return 0;
+    }
+    if (!get_doubles(oprior, &b[2], writable, n_steps * sz->nhold, "prior")) {
+        PyBuffer_Release(&b[1]);
+        PyBuffer_Release(&b[0]);
+        return 0;
+    }
+    return 1;
+}
+
+/* The buffers of one call of a loop: up to 8 vectors, the chunk's exogenous rows and, for the
+ * adjoint's passes, the kept steps. */
+typedef struct {
+    Py_buffer b[8], kept[3];
+    exo_rows ex;
+    int got, have_exo, have_kept;
+} call_buffers;
+
+/* Open n vectors, the exogenous rows and (otraj not NULL) the kept steps; on failure the caller
+ * still calls call_buffers_close. */
+static int call_buffers_open(call_buffers *cb, int n, PyObject *const objs[], const int writable[],
+                             const Py_ssize_t need[], const char *const what[], PyObject *oexo, const sizes *sz,
+                             Py_ssize_t n_steps, PyObject *otraj, PyObject *oheld, PyObject *oprior,
+                             int kept_writable) {
+    memset(cb, 0, sizeof(*cb));
+    for (; cb->got < n; cb->got++)
+        if (!get_doubles(objs[cb->got], &cb->b[cb->got], writable[cb->got], need[cb->got], what[cb->got])) return 0;
+    if (!exo_open(oexo, n_steps, sz->nexo, &cb->ex)) return 0;
+    cb->have_exo = 1;
+    if (otraj) {
+        if (!get_kept(otraj, oheld, oprior, sz, n_steps, kept_writable, cb->kept)) return 0;
+        cb->have_kept = 1;
+    }
+    return 1;
+}
+
+static void call_buffers_close(call_buffers *cb) {
+    if (cb->have_kept)
+        for (int i = 0; i < 3; i++) PyBuffer_Release(&cb->kept[i]);
+    if (cb->have_exo) exo_close(&cb->ex);
+    for (int i = 0; i < cb->got; i++) PyBuffer_Release(&cb->b[i]);
+}
+
 static int check_settings(const sizes *sz, Py_ssize_t n_steps, Py_ssize_t step0, const checks *ck,
-                          const sampling *sm);
+                          const sampling *sm) {
+    if (n_steps < 0 || sm->every < 0 || step0 < 0) {
+        PyErr_SetString(PyExc_ValueError, "n_steps, step0 and hold_every must be >= 0");
+        return 0;
+    }
+    if ((ck && (ck->theta_index < 0 || ck->theta_index >= sz->nx || ck->det_index < 0 || ck->det_index >= sz->naux)) ||
+        sm->flag_index < 0 || sm->flag_index >= sz->nhold || sm->ntau < 0 || sm->tau_start < 0 ||
+        sm->tau_start + sm->ntau > sz->nhold || sm->applied_start < 0 || sm->applied_start + sm->ntau > sz->ncontrol) {
+        PyErr_SetString(PyExc_IndexError, "a position in checks or sampling is outside its vector");
+        return 0;
+    }
+    return 1;
+}
 
 PyDoc_STRVAR(sens_rollout_doc,
 "sens_rollout(variant, xa, Sa, exo, p, hold, Shold, dp, cp, det_prev, n_steps, h, step0, checks, sampling)\n"
@@ -210,47 +271,39 @@ static PyObject *py_sens_rollout(PyObject *self, PyObject *args) {
     if (!v) return NULL;
     sizes sz = variant_sizes(v);
     if (!check_settings(&sz, n_steps, step0, &ck, &sm)) return NULL;
-    PyObject *objs[8] = {oxa, oSa, op, ohold, oShold, odp, ocp, odet};
+    PyObject *const objs[8] = {oxa, oSa, op, ohold, oShold, odp, ocp, odet};
     const int writable[8] = {1, 1, 0, 1, 1, 0, 0, 1};
     const Py_ssize_t need[8] = {sz.nxa, sz.nxa * sz.nd, sz.np, sz.nhold, sz.nhold * sz.nd, sz.np * sz.nd, sz.ncp, 1};
-    const char *what[8] = {"xa", "Sa", "p", "hold", "Shold", "dp", "cp", "det_prev"};
-    Py_buffer b[8];
-    exo_rows ex;
-    int got = 0, have_exo = 0;
+    const char *const what[8] = {"xa", "Sa", "p", "hold", "Shold", "dp", "cp", "det_prev"};
+    call_buffers cb;
     PyObject *ret = NULL;
-    for (; got < 8; got++)
-        if (!get_doubles(objs[got], &b[got], writable[got], need[got], what[got])) goto done;
-    if (!exo_open(oexo, n_steps, sz.nexo, &ex)) goto done;
-    have_exo = 1;
+    if (!call_buffers_open(&cb, 8, objs, writable, need, what, oexo, &sz, n_steps, NULL, NULL, NULL, 0)) goto done;
     {
+        Py_buffer *b = cb.b;
         workspace ws;
         if (!workspace_alloc(v, &ws)) {
             PyErr_NoMemory();
             goto done;
         }
         result res;
-        private_copy pc[5] = {{0}};
-        double *xa = private_open(&pc[0], b[0].buf, sz.nxa), *Sa = private_open(&pc[1], b[1].buf, sz.nxa * sz.nd);
-        double *hold = private_open(&pc[2], b[3].buf, sz.nhold), *Shold = private_open(&pc[3], b[4].buf,
-                                                                                        sz.nhold * sz.nd);
-        double *det = private_open(&pc[4], b[7].buf, 1);
-        if (!xa || !Sa || !hold || !Shold || !det) {
-            for (int i = 0; i < 5; i++) free(pc[i].block);
+        /* the buffers the loop writes at every step: xa, Sa, hold, Shold, det_prev */
+        private_copy pc[5];
+        double *const callers[5] = {b[0].buf, b[1].buf, b[3].buf, b[4].buf, b[7].buf};
+        const Py_ssize_t lengths[5] = {need[0], need[1], need[3], need[4], need[7]};
+        if (!private_open(pc, 5, callers, lengths)) {
             workspace_free(&ws);
-            PyErr_NoMemory();
             goto done;
         }
         Py_BEGIN_ALLOW_THREADS
-        res = sens_loop(v, &sz, &ws, xa, Sa, &ex, b[2].buf, hold, Shold, b[5].buf, b[6].buf, det, n_steps, h, step0,
-                        &ck, &sm);
-        for (int i = 0; i < 5; i++) private_close(&pc[i]);
+        res = sens_loop(v, &sz, &ws, pc[0].local, pc[1].local, &cb.ex, b[2].buf, pc[2].local, pc[3].local, b[5].buf,
+                        b[6].buf, pc[4].local, n_steps, h, step0, &ck, &sm);
+        private_close(pc, 5);
         Py_END_ALLOW_THREADS
         workspace_free(&ws);
         ret = Py_BuildValue("ni", res.steps_done, res.event);
     }
 done:
-    if (have_exo) exo_close(&ex);
-    for (int i = 0; i < got; i++) PyBuffer_Release(&b[i]);
+    call_buffers_close(&cb);
     return ret;
 }
 
@@ -340,64 +393,6 @@ static void adj_loop(const variant *v, const sizes *sz, workspace *ws, double *l
     }
 }
 
-/* The kept steps of a chunk: traj (n x nxa), held and prior (n x nhold), C-contiguous float64. */
-static int get_kept(PyObject *otraj, PyObject *oheld, PyObject *oprior, const sizes *sz, Py_ssize_t n_steps,
-                    int writable, Py_buffer b[3]) {
-    if (!get_doubles(otraj, &b[0], writable, n_steps * sz->nxa, "traj")) return 0;
-    if (!get_doubles(oheld, &b[1], writable, n_steps * sz->nhold, "held")) {
-        PyBuffer_Release(&b[0]);
-        return 0;
-    }
-    if (!get_doubles(oprior, &b[2], writable, n_steps * sz->nhold, "prior")) {
-        PyBuffer_Release(&b[1]);
-        PyBuffer_Release(&b[0]);
-        return 0;
-    }
-    return 1;
-}
-
-/* The buffers of an adjoint call: five vectors, the chunk's exogenous rows and its kept steps. */
-typedef struct {
-    Py_buffer b[5], kept[3];
-    exo_rows ex;
-    int got, have_exo, have_kept;
-} adj_buffers;
-
-static int adj_buffers_open(adj_buffers *ab, PyObject *const objs[5], const int writable[5],
-                            const Py_ssize_t need[5], const char *const what[5], PyObject *oexo, PyObject *otraj,
-                            PyObject *oheld, PyObject *oprior, const sizes *sz, Py_ssize_t n_steps,
-                            int kept_writable) {
-    memset(ab, 0, sizeof(*ab));
-    for (; ab->got < 5; ab->got++)
-        if (!get_doubles(objs[ab->got], &ab->b[ab->got], writable[ab->got], need[ab->got], what[ab->got])) return 0;
-    if (!exo_open(oexo, n_steps, sz->nexo, &ab->ex)) return 0;
-    ab->have_exo = 1;
-    if (!get_kept(otraj, oheld, oprior, sz, n_steps, kept_writable, ab->kept)) return 0;
-    ab->have_kept = 1;
-    return 1;
-}
-
-static void adj_buffers_close(adj_buffers *ab) {
-    if (ab->have_kept)
-        for (int i = 0; i < 3; i++) PyBuffer_Release(&ab->kept[i]);
-    if (ab->have_exo) exo_close(&ab->ex);
-    for (int i = 0; i < ab->got; i++) PyBuffer_Release(&ab->b[i]);
-}
-
-static int check_settings(const sizes *sz, Py_ssize_t n_steps, Py_ssize_t step0, const checks *ck,
-                          const sampling *sm) {
-    if (n_steps < 0 || sm->every < 0 || step0 < 0) {
-        PyErr_SetString(PyExc_ValueError, "n_steps, step0 and hold_every must be >= 0");
-        return 0;
-    }
-    if ((ck && (ck->theta_index < 0 || ck->theta_index >= sz->nx || ck->det_index < 0 || ck->det_index >= sz->naux)) ||
-        sm->flag_index < 0 || sm->flag_index >= sz->nhold || sm->ntau < 0 || sm->tau_start < 0 ||
-        sm->tau_start + sm->ntau > sz->nhold || sm->applied_start < 0 || sm->applied_start + sm->ntau > sz->ncontrol) {
-        PyErr_SetString(PyExc_IndexError, "a position in checks or sampling is outside its vector");
-        return 0;
-    }
-    return 1;
-}
 
 PyDoc_STRVAR(aug_rollout_doc,
 "aug_rollout(variant, xa, exo, p, hold, cp, det_prev, n_steps, h, step0, checks, sampling, traj, held, prior)\n"
@@ -427,11 +422,12 @@ static PyObject *py_aug_rollout(PyObject *self, PyObject *args) {
     const int writable[5] = {1, 0, 1, 0, 1};
     const Py_ssize_t need[5] = {sz.nxa, sz.np, sz.nhold, sz.ncp, 1};
     const char *const what[5] = {"xa", "p", "hold", "cp", "det_prev"};
-    adj_buffers ab;
+    call_buffers cb;
     PyObject *ret = NULL;
-    if (!adj_buffers_open(&ab, objs, writable, need, what, oexo, otraj, oheld, oprior, &sz, n_steps, 1)) goto done;
+    if (!call_buffers_open(&cb, 5, objs, writable, need, what, oexo, &sz, n_steps, otraj, oheld, oprior, 1))
+        goto done;
     {
-        Py_buffer *b = ab.b, *kept = ab.kept;
+        Py_buffer *b = cb.b, *kept = cb.kept;
         workspace ws;
         if (!workspace_alloc(v, &ws)) {
             PyErr_NoMemory();
@@ -439,7 +435,7 @@ static PyObject *py_aug_rollout(PyObject *self, PyObject *args) {
         }
         result res;
         Py_BEGIN_ALLOW_THREADS
-        res = aug_loop(v, &sz, &ws, b[0].buf, &ab.ex, b[1].buf, b[2].buf, b[3].buf, b[4].buf, n_steps, h, step0, &ck,
+        res = aug_loop(v, &sz, &ws, b[0].buf, &cb.ex, b[1].buf, b[2].buf, b[3].buf, b[4].buf, n_steps, h, step0, &ck,
                        &sm,
                        kept[0].buf, kept[1].buf, kept[2].buf);
         Py_END_ALLOW_THREADS
@@ -447,7 +443,7 @@ static PyObject *py_aug_rollout(PyObject *self, PyObject *args) {
         ret = Py_BuildValue("ni", res.steps_done, res.event);
     }
 done:
-    adj_buffers_close(&ab);
+    call_buffers_close(&cb);
     return ret;
 }
 
@@ -476,18 +472,19 @@ static PyObject *py_adj_sweep(PyObject *self, PyObject *args) {
     const int writable[5] = {1, 1, 1, 0, 0};
     const Py_ssize_t need[5] = {sz.nxa, sz.nhold, sz.np, sz.np, sz.ncp};
     const char *const what[5] = {"lam_xa", "lam_hold", "grad_p", "p", "cp"};
-    adj_buffers ab;
+    call_buffers cb;
     PyObject *ret = NULL;
-    if (!adj_buffers_open(&ab, objs, writable, need, what, oexo, otraj, oheld, oprior, &sz, n_steps, 0)) goto done;
+    if (!call_buffers_open(&cb, 5, objs, writable, need, what, oexo, &sz, n_steps, otraj, oheld, oprior, 0))
+        goto done;
     {
-        Py_buffer *b = ab.b, *kept = ab.kept;
+        Py_buffer *b = cb.b, *kept = cb.kept;
         workspace ws;
         if (!workspace_alloc(v, &ws)) {
             PyErr_NoMemory();
             goto done;
         }
         Py_BEGIN_ALLOW_THREADS
-        adj_loop(v, &sz, &ws, b[0].buf, b[1].buf, b[2].buf, &ab.ex, b[3].buf, b[4].buf, n_steps, h, step0, &sm,
+        adj_loop(v, &sz, &ws, b[0].buf, b[1].buf, b[2].buf, &cb.ex, b[3].buf, b[4].buf, n_steps, h, step0, &sm,
                  kept[0].buf, kept[1].buf, kept[2].buf);
         Py_END_ALLOW_THREADS
         workspace_free(&ws);
@@ -495,7 +492,7 @@ static PyObject *py_adj_sweep(PyObject *self, PyObject *args) {
         ret = Py_None;
     }
 done:
-    adj_buffers_close(&ab);
+    call_buffers_close(&cb);
     return ret;
 }
 
