@@ -119,8 +119,8 @@ typedef struct {
 /* Online metrics: per segment of the horizon (segments start at the given global step
  * indices), per auxiliary channel: max, min, sum, sum of squares; and the count of steps.
  * The caller's stats are laid out segment x channel x statistic; the loop accumulates the segment
- * it is in as four rows of channels (`acc`: max, min, sum, sum of squares), which the compiler
- * vectorises, and writes them back when the segment changes and when the call ends. */
+ * it is in as four rows of channels (`acc`: max, min, sum, sum of squares), updated in blocks that
+ * the compiler vectorises (monitor_add), and writes them back when the segment changes and when the call ends. */
 typedef struct {
     double *stats;        /* n_segments * naux * 4 */
     double *counts;       /* n_segments */
@@ -153,6 +153,41 @@ static void monitor_load(monitor *m, Py_ssize_t segment) {
     m->loaded = segment;
 }
 
+/* One step's channels into the loaded segment's rows: the first value of the segment sets max and
+ * min; after it, blocks of MONITOR_BLOCK channels with a fixed inner trip count, which gcc
+ * vectorises at -O2 (maxpd, minpd, addpd, mulpd: elementwise, so bit for bit the scalar loop's
+ * results). a > m ? a : m keeps m when either is NaN. */
+#define MONITOR_BLOCK 4
+/* Not inlined: inlined into monitor_add, whose four rows share one buffer, it loses restrict. */
+#if defined(__GNUC__)
+#define MONITOR_NOINLINE __attribute__((noinline))
+#else
+#define MONITOR_NOINLINE
+#endif
+
+static inline void monitor_update(const double *restrict aux, double *restrict mx, double *restrict mn,
+                                  double *restrict sum, double *restrict sq, Py_ssize_t c) {
+    double a = aux[c];
+    mx[c] = a > mx[c] ? a : mx[c];
+    mn[c] = a < mn[c] ? a : mn[c];
+    sum[c] += a;
+    sq[c] += a * a;
+}
+
+MONITOR_NOINLINE static void monitor_accumulate(Py_ssize_t n, int first, const double *restrict aux, double *restrict mx,
+                               double *restrict mn, double *restrict sum, double *restrict sq) {
+    if (first) {
+        for (Py_ssize_t c = 0; c < n; c++) {
+            mx[c] = aux[c];
+            mn[c] = aux[c];
+        }
+    }
+    Py_ssize_t blocked = n - n % MONITOR_BLOCK;
+    for (Py_ssize_t c = 0; c < blocked; c += MONITOR_BLOCK)
+        for (int j = 0; j < MONITOR_BLOCK; j++) monitor_update(aux, mx, mn, sum, sq, c + j);
+    for (Py_ssize_t c = blocked; c < n; c++) monitor_update(aux, mx, mn, sum, sq, c);
+}
+
 static void monitor_add(monitor *m, Py_ssize_t *segment, Py_ssize_t global, const double *restrict aux) {
     if (m->n_segments == 0) return;
     while (*segment + 1 < m->n_segments && (double)global >= m->starts[*segment + 1]) (*segment)++;
@@ -161,21 +196,7 @@ static void monitor_add(monitor *m, Py_ssize_t *segment, Py_ssize_t global, cons
         monitor_load(m, *segment);
     }
     const Py_ssize_t n = m->naux;
-    double *restrict mx = m->acc, *restrict mn = mx + n, *restrict sum = mn + n, *restrict sq = sum + n;
-    if (m->count == 0.0) {
-        for (Py_ssize_t c = 0; c < n; c++) {
-            mx[c] = aux[c];
-            mn[c] = aux[c];
-        }
-    } else {
-        /* (a > m ? a : m keeps m when either is NaN, as before the layout change) */
-        for (Py_ssize_t c = 0; c < n; c++) mx[c] = aux[c] > mx[c] ? aux[c] : mx[c];
-        for (Py_ssize_t c = 0; c < n; c++) mn[c] = aux[c] < mn[c] ? aux[c] : mn[c];
-    }
-    for (Py_ssize_t c = 0; c < n; c++) {
-        sum[c] += aux[c];
-        sq[c] += aux[c] * aux[c];
-    }
+    monitor_accumulate(n, m->count == 0.0, aux, m->acc, m->acc + n, m->acc + 2 * n, m->acc + 3 * n);
     m->count += 1.0;
 }
 
