@@ -112,14 +112,18 @@ static int get_doubles(PyObject *obj, Py_buffer *view, int writable, Py_ssize_t 
  *  - one array of 2n+1 full rows of nexo doubles;
  *  - split, the tuple (jet, njet, env, env_constant): the first njet columns of every row from
  *    `jet` ((2n+1) x njet: a reference jet that many runs share, read in place), the other
- *    nexo - njet columns from `env` (2n+1 rows, or a single row for every time if env_constant).
+ *    nexo - njet columns from `env` (2n+1 rows, or a single row for every time if env_constant);
+ *    the tuple (jet, njet, env, env_constant, weights, offset) adds the shaped start to the jet of
+ *    the first nb rows: weights is nb x L, offset has m entries, and column k m + j of row r gets
+ *    weights[r][k] * offset[j] (auvsim.references.add_blend_rows, the same products and sums).
  * exo_stage() gives the three stage rows of step i; split rows are assembled into three scratch
  * rows, and a step that follows the previous one reuses its last row as its first.
  */
 typedef struct {
-    Py_buffer full, jet, env;
-    int split, env_constant, have_full, have_jet, have_env;
+    Py_buffer full, jet, env, weights, offset;
+    int split, env_constant, have_full, have_jet, have_env, have_blend;
     Py_ssize_t nexo, njet;
+    Py_ssize_t blend_rows, blend_levels, blend_width; /* nb, L, m (blend_rows 0: no blend) */
     Py_ssize_t staged; /* the step whose rows the scratch holds (-2: none) */
     double *scratch;   /* 3 * nexo */
     double *rows[3];
@@ -129,9 +133,36 @@ static void exo_close(exo_rows *ex) {
     if (ex->have_full) PyBuffer_Release(&ex->full);
     if (ex->have_jet) PyBuffer_Release(&ex->jet);
     if (ex->have_env) PyBuffer_Release(&ex->env);
-    ex->have_full = ex->have_jet = ex->have_env = 0;
+    if (ex->have_blend) {
+        PyBuffer_Release(&ex->weights);
+        PyBuffer_Release(&ex->offset);
+    }
+    ex->have_full = ex->have_jet = ex->have_env = ex->have_blend = 0;
     free(ex->scratch);
     ex->scratch = NULL;
+}
+
+/* The blend of a split chunk: weights (nb x L, nb <= n_rows) and offset (m), with L m <= njet. */
+static int exo_open_blend(exo_rows *ex, PyObject *oweights, PyObject *ooffset, Py_ssize_t n_rows) {
+    if (!get_doubles(ooffset, &ex->offset, 0, 1, "exo blend offset")) return 0;
+    if (!get_doubles(oweights, &ex->weights, 0, 0, "exo blend weights")) {
+        PyBuffer_Release(&ex->offset);
+        return 0;
+    }
+    ex->have_blend = 1;
+    if (ex->weights.ndim != 2) {
+        PyErr_SetString(PyExc_ValueError, "exo blend weights: expected rows x levels (2 dimensions)");
+        return 0;
+    }
+    ex->blend_rows = ex->weights.shape[0];
+    ex->blend_levels = ex->weights.shape[1];
+    ex->blend_width = ex->offset.len / (Py_ssize_t)sizeof(double);
+    if (ex->blend_rows > n_rows || ex->blend_levels * ex->blend_width > ex->njet) {
+        PyErr_Format(PyExc_ValueError, "exo blend: %zd rows of %zd levels x %zd do not fit %zd rows of %zd jet columns",
+                     ex->blend_rows, ex->blend_levels, ex->blend_width, n_rows, ex->njet);
+        return 0;
+    }
+    return 1;
 }
 
 static int exo_open(PyObject *obj, Py_ssize_t n_steps, Py_ssize_t nexo, exo_rows *ex) {
@@ -144,8 +175,13 @@ static int exo_open(PyObject *obj, Py_ssize_t n_steps, Py_ssize_t nexo, exo_rows
         ex->have_full = 1;
         return 1;
     }
-    PyObject *ojet, *oenv;
-    if (!PyArg_ParseTuple(obj, "OnOp", &ojet, &ex->njet, &oenv, &ex->env_constant)) return 0;
+    PyObject *ojet, *oenv, *oweights = NULL, *ooffset = NULL;
+    if (!PyArg_ParseTuple(obj, "OnOp|OO", &ojet, &ex->njet, &oenv, &ex->env_constant, &oweights, &ooffset))
+        return 0;
+    if (oweights != NULL && ooffset == NULL) {
+        PyErr_SetString(PyExc_TypeError, "exo: the blend needs both weights and offset");
+        return 0;
+    }
     if (ex->njet < 1 || ex->njet > nexo) {
         PyErr_Format(PyExc_ValueError, "exo: njet must be from 1 to %zd, got %zd", nexo, ex->njet);
         return 0;
@@ -159,6 +195,10 @@ static int exo_open(PyObject *obj, Py_ssize_t n_steps, Py_ssize_t nexo, exo_rows
         return 0;
     }
     ex->have_env = 1;
+    if (oweights != NULL && !exo_open_blend(ex, oweights, ooffset, n_rows)) {
+        exo_close(ex);
+        return 0;
+    }
     ex->scratch = malloc(sizeof(double) * (size_t)(3 * nexo + 1));
     if (!ex->scratch) {
         exo_close(ex);
@@ -175,6 +215,15 @@ static int exo_open(PyObject *obj, Py_ssize_t n_steps, Py_ssize_t nexo, exo_rows
 static void exo_fill(const exo_rows *ex, Py_ssize_t row, double *dst) {
     Py_ssize_t nenv = ex->nexo - ex->njet;
     memcpy(dst, (const double *)ex->jet.buf + (size_t)row * (size_t)ex->njet, sizeof(double) * (size_t)ex->njet);
+    if (row < ex->blend_rows) {
+        const double *w = (const double *)ex->weights.buf + (size_t)row * (size_t)ex->blend_levels;
+        const double *offset = (const double *)ex->offset.buf;
+        for (Py_ssize_t k = 0; k < ex->blend_levels; k++)
+            for (Py_ssize_t j = 0; j < ex->blend_width; j++) {
+                double product = w[k] * offset[j];
+                dst[k * ex->blend_width + j] += product;
+            }
+    }
     if (!ex->env_constant)
         memcpy(dst + ex->njet, (const double *)ex->env.buf + (size_t)row * (size_t)nenv,
                sizeof(double) * (size_t)nenv);

@@ -13,11 +13,14 @@ errors).  The jet is the one a direct evaluation at the same times gives,
 bit for bit, and the random processes advance in time order only.
 
 :meth:`ExoRows.chunk` hands the compiled loop the rows of a chunk without
-copying the jet: where the shaped start does not act, the loop reads the jet
-columns straight from the cached jet and the other columns from rows of the
-water alone (a single row when the water is the same at all times), and
-assembles each stage row itself (``_loop_common.h``, ``exo_stage``).  The
-values are those of :meth:`ExoRows.rows`, bit for bit.
+copying the jet: the loop reads the jet columns straight from the cached jet
+and the other columns from rows of the water alone (a single row when the
+water is the same at all times), and assembles each stage row itself
+(``_loop_common.h``, ``exo_stage``).  Where the shaped start acts, the loop
+adds it to the rows it reads (from the cached blend weights and the run's
+offset) when the water does not change in time; otherwise the chunk holds a
+blended copy of the jet, from which the water is computed.  The values are
+those of :meth:`ExoRows.rows`, bit for bit.
 """
 
 from __future__ import annotations
@@ -86,12 +89,15 @@ class ExoRows:
             settings = dataclasses.replace(sc.reference, initial_blend_time=0.0)
             key = (settings, self.t0, self.h, self.n_rows)
             self.cached = _cached(key, lambda: self.base.jet(self.times(0, self.n_rows)))
-        #: chunks that start before this step hold the shaped start (a blended copy of the jet);
-        #: :meth:`chunk_length` ends a chunk here
+        #: chunks that start before this step hold the shaped start; where the water changes in time
+        #: they are a blended copy of the jet, and :meth:`chunk_length` ends a chunk here
         self.blend_until_step = 0
+        #: the leading rows that the shaped start changes
+        self.blended_rows = 0
         self.blend_weights = None
         if self.shaped is not None:
-            self.blend_until_step = min(n_steps, -(-self._blended_rows() // 2))
+            self.blended_rows = self._blended_rows()
+            self.blend_until_step = min(n_steps, -(-self.blended_rows // 2))
             count = 2 * self.blend_until_step + 1
             key = ("blend", self.shaped.t0, self.shaped.duration, self.t0, self.h, count)
             self.blend_weights = _cached(key, lambda: self.shaped.blend_weights(self.times(0, count)))
@@ -110,9 +116,10 @@ class ExoRows:
         return bool(self.shaped.blends_at(self.times(row, 1))[0])
 
     def chunk_length(self, step, n):
-        """The steps of a chunk from ``step``: ``n``, but ending where the shaped start ends, so that
-        the chunks after it read the cached jet in place (the rows do not depend on the chunking)."""
-        if step < self.blend_until_step:
+        """The steps of a chunk from ``step``: ``n``, but, where the shaped start is a blended copy
+        (:meth:`chunk`), ending where it ends, so that the chunks after it read the cached jet in place
+        (the rows do not depend on the chunking)."""
+        if step < self.blend_until_step and not self._loop_blends:
             return min(n, self.blend_until_step - step)
         return n
 
@@ -150,24 +157,36 @@ class ExoRows:
             chunk = ExoChunk(first, full=self._compute(first, count))
         else:
             jet = self.cached[first:first + count]
-            if self.shaped is not None and self._blends_row(first):
-                jet = self._blend(first, count, jet.copy())
+            blend = None
             offset, width = self.jet_columns.stop, len(manifest.EXO) - self.jet_columns.stop
+            if first < self.blended_rows:
+                if self._loop_blends:  # the compiled loop adds the blend to the rows it reads
+                    inside = min(count, self.blended_rows - first)
+                    blend = (self.blend_weights[first:first + inside], self.shaped.blend_offset())
+                else:  # the water depends on the blended reference: a blended copy
+                    jet = self._blend(first, count, jet.copy())
             if self.environment.time_invariant:
-                env = self.environment.fill_deterministic(np.empty((1, width)), self.times(first, 1), jet[:1],
+                head = jet[:1] if blend is None else references.add_blend_rows(jet[:1].copy(), blend[0][:1], blend[1])
+                env = self.environment.fill_deterministic(np.empty((1, width)), self.times(first, 1), head,
                                                           offset)[0]
             else:
                 env = self.environment.fill(np.empty((count, width)), first, self.times(first, count), jet,
                                             offset)
-            chunk = ExoChunk(first, jet=jet, env=env)
+            chunk = ExoChunk(first, jet=jet, env=env, blend=blend)
         self._last = chunk
         return chunk
+
+    @property
+    def _loop_blends(self):
+        """True when the compiled loop adds the shaped start itself (still or steady water: the water's
+        columns do not depend on the blended reference, and the jet is read in place)."""
+        return self.cached is not None and self.environment.time_invariant
 
     def _blend(self, first, count, jet):
         """The shaped start added to ``jet``, the base reference's rows ``first`` .. (C-contiguous)."""
         weights = None
-        if first + count <= self.blend_weights.shape[1]:
-            weights = self.blend_weights[:, first:first + count]
+        if first + count <= len(self.blend_weights):
+            weights = self.blend_weights[first:first + count]
         return self.shaped.add_blend(self.times(first, count), jet, weights)
 
     def _served(self, first, count):
@@ -197,41 +216,61 @@ class ExoChunk:
         The row index of the chunk's first row.
     argument : ndarray or tuple
         What the rollout takes as ``exo``: the whole rows, or the split form
-        ``(jet, n_jet_columns, env, env_is_one_row)``.
+        ``(jet, n_jet_columns, env, env_is_one_row)``, to which a chunk of the
+        shaped start adds ``(weights, offset)``: the first ``len(weights)`` rows
+        of the jet get the blend (:func:`auvsim.references.add_blend_rows`).
     """
 
-    def __init__(self, first, full=None, jet=None, env=None):
-        self.first, self.full, self.jet, self.env = first, full, jet, env
+    def __init__(self, first, full=None, jet=None, env=None, blend=None):
+        self.first, self.full, self.jet, self.env, self.blend = first, full, jet, env, blend
         if full is not None:
             self.n_rows, self.argument = len(full), full
         else:
             self.n_rows = len(jet)
-            self.argument = (jet, jet.shape[1], env, env.ndim == 1)
+            self.argument = (jet, jet.shape[1], env, env.ndim == 1) + (() if blend is None else tuple(blend))
 
     def full_rows(self, start, count):
         """Whole rows ``start`` .. ``start + count`` of the chunk (a new array)."""
         if self.full is not None:
             return self.full[start:start + count].copy()
         env = self.env if self.env.ndim == 1 else self.env[start:start + count]
-        return whole_rows((self.jet[start:start + count], self.jet.shape[1], env, self.env.ndim == 1), count)
+        blend = ()
+        if self.blend is not None:
+            weights, offset = self.blend
+            blend = (weights[start:start + count], offset)
+        return whole_rows((self.jet[start:start + count], self.jet.shape[1], env, self.env.ndim == 1, *blend), count)
 
     def jet_columns(self, rows, columns):
         """``rows`` x ``columns`` of the chunk (columns within the jet, e.g. the reference position)."""
         source = self.full if self.full is not None else self.jet
         if len(columns) and max(columns) >= source.shape[1]:
             raise ValueError(f"columns {list(columns)} are not all within the jet's {source.shape[1]}")
-        return source[np.ix_(rows, columns)] if len(rows) else np.empty((0, len(columns)))
+        if not len(rows):
+            return np.empty((0, len(columns)))
+        out = source[np.ix_(rows, columns)]
+        if self.blend is not None:
+            weights, offset = self.blend
+            rows = np.asarray(rows)
+            inside = rows < len(weights)
+            if inside.any():
+                blended = references.add_blend_rows(source[rows[inside]], weights[rows[inside]], offset)
+                out[inside] = blended[:, columns]
+        return out
 
 
 def whole_rows(argument, n_rows):
     """A rollout's ``exo`` argument (:attr:`ExoChunk.argument`) as ``n_rows`` whole rows (for in-process
-    backends: the split form joined)."""
+    backends: the split form joined, its blend added)."""
     n_exo = len(manifest.EXO)
     if not isinstance(argument, tuple):
         return np.asarray(argument).reshape(-1, n_exo)
-    jet, n_jet, env, one_row = argument
+    jet, n_jet, env, one_row = argument[:4]
     out = np.empty((n_rows, n_exo))
     out[:, :n_jet] = np.asarray(jet).reshape(-1, n_jet)[:n_rows]
     env = np.asarray(env).reshape(-1, n_exo - n_jet)
     out[:, n_jet:] = env[0] if one_row else env[:n_rows]
+    if len(argument) > 4:
+        weights, offset = argument[4:]
+        inside = min(len(weights), n_rows)
+        out[:inside, :n_jet] = references.add_blend_rows(out[:inside, :n_jet].copy(), weights[:inside], offset)
     return out

@@ -60,10 +60,15 @@ class Reference:
         return slowest_horizontal_speed(t, self.jet(t))
 
 
+def horizontal_speed(jet):
+    """v_t = sqrt(xd'^2 + yd'^2) at every row of a jet."""
+    rate = jet[:, LEVEL[1]]
+    return np.hypot(rate[:, 0], rate[:, 1])
+
+
 def slowest_horizontal_speed(t, jet):
     """(v_t_min, t_at_min) of a jet at the times ``t`` (:meth:`Reference.min_horizontal_speed`)."""
-    rate = jet[:, LEVEL[1]]
-    v_t = np.hypot(rate[:, 0], rate[:, 1])
+    v_t = horizontal_speed(jet)
     i = int(np.argmin(v_t))
     return float(v_t[i]), float(t[i])
 
@@ -390,8 +395,9 @@ class ShapedStart(Reference):
         return (np.asarray(t, dtype=float) - self.t0) < self.duration
 
     def blend_weights(self, t):
-        """The weights 1 - s and -s', -s'', -s^(3) at the times ``t``, shape (4, len(t)): they do not
-        depend on the start, so that runs from different starts can share them."""
+        """The weights 1 - s and -s', -s'', -s^(3) at the times ``t``, shape (len(t), 4), C-contiguous
+        (one row per time, as the compiled loop reads them): they do not depend on the start, so
+        that runs from different starts can share them."""
         t = np.asarray(t, dtype=float)
         T = self.duration
         x = np.clip((t - self.t0) / T, 0.0, 1.0)
@@ -400,7 +406,11 @@ class ShapedStart(Reference):
         g1 = (140 * x**3 - 420 * x**4 + 420 * x**5 - 140 * x**6) / T * inside
         g2 = (420 * x**2 - 1680 * x**3 + 2100 * x**4 - 840 * x**5) / T**2 * inside
         g3 = (840 * x - 5040 * x**2 + 8400 * x**3 - 4200 * x**4) / T**3 * inside
-        return np.array([1 - g0, -g1, -g2, -g3])
+        return np.ascontiguousarray(np.stack([1 - g0, -g1, -g2, -g3], axis=1))
+
+    def blend_offset(self):
+        """p0 - p_d(t0): the start's offset from the base reference, which the blend carries off."""
+        return np.asarray(self.start, dtype=float) - self.base.jet([self.t0])[0, LEVEL[0]]
 
     def add_blend(self, t, out, weights=None):
         """Add the blend to ``out``, the base reference's jet at the times ``t``; return ``out``.
@@ -412,10 +422,18 @@ class ShapedStart(Reference):
         inside = np.flatnonzero(self.blends_at(t))
         if not inside.size:
             return out  # after the blend: the base reference itself
-        offset = np.asarray(self.start, dtype=float) - self.base.jet([self.t0])[0, LEVEL[0]]
-        if inside[-1] - inside[0] + 1 == inside.size:  # a run of rows (times in order): slice, not gather
-            inside = slice(inside[0], inside[-1] + 1)
-        weights = self.blend_weights(t[inside]) if weights is None else np.asarray(weights)[:, inside]
-        for k, weight in enumerate(weights):
-            out[inside, LEVEL[k]] += np.outer(weight, offset)
+        weights = self.blend_weights(t[inside]) if weights is None else np.asarray(weights)[inside]
+        if inside[-1] - inside[0] + 1 == inside.size:  # a run of rows (times in order): a view, in place
+            add_blend_rows(out[inside[0]:inside[-1] + 1], weights, self.blend_offset())
+        else:
+            out[inside] = add_blend_rows(out[inside], weights, self.blend_offset())
         return out
+
+
+def add_blend_rows(jet, weights, offset):
+    """Add the shaped start to the rows of ``jet`` in place: level k gets ``weights[:, k]`` times
+    ``offset`` (:meth:`ShapedStart.add_blend`).  The compiled loop adds a split chunk's blend with the
+    same products and sums (``exo_fill`` in ``_loop_common.h``), so the rows agree bit for bit."""
+    for k in range(weights.shape[1]):
+        jet[:, LEVEL[k]] += np.outer(weights[:, k], offset)
+    return jet

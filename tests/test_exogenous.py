@@ -37,12 +37,15 @@ def test_split_chunks_hold_the_whole_rows_bit_for_bit(case, water):
     rows, split = _chunks(sc, n_total, 1000, split=True)
     assert all(c.full is None for c in split)  # the jet is cached: every chunk is split
     assert {"one row" if c.env.ndim == 1 else "rows" for c in split} == {water}
-    # read in place from the cache, except where the shaped start acts (a blended copy)
-    blended = [not np.shares_memory(c.jet, rows.cached) for c in split]
+    # read in place from the cache; where the shaped start acts, the loop adds the blend to what it
+    # reads when the water is the same at all times, and reads a blended copy when it is not
+    copied = [not np.shares_memory(c.jet, rows.cached) for c in split]
+    carried = [c.blend is not None for c in split]
     if isinstance(sc.trajectory, references.ShapedStart):
-        assert blended[0] and not blended[-1]
+        assert (copied[0], carried[0]) == ((False, True) if water == "one row" else (True, False))
+        assert not copied[-1] and not carried[-1]
     else:
-        assert not any(blended)
+        assert not any(copied) and not any(carried)
     for w, c in zip(whole, split):
         np.testing.assert_array_equal(c.full_rows(0, c.n_rows), w)
         np.testing.assert_array_equal(exogenous.whole_rows(c.argument, c.n_rows), w)
@@ -83,6 +86,33 @@ def test_the_compiled_loop_gives_the_same_run_from_split_rows(case):
     x_whole, stats_whole = _rollout(sc, whole, n)
     np.testing.assert_array_equal(x_split, x_whole)
     np.testing.assert_array_equal(stats_split, stats_whole)
+
+
+def test_the_compiled_loop_adds_the_shaped_start_as_the_whole_rows_hold_it():
+    """In still water the loop reads the cached jet and adds the shaped start itself: the same run, bit
+    for bit, as from the blended whole rows, over the blend and across its end."""
+    sc = _scenario(STILL)
+    rows = exogenous.ExoRows(sc, 10000)
+    n = rows.blend_until_step
+    chunk = rows.chunk(0, n)
+    assert chunk.blend is not None and np.shares_memory(chunk.jet, rows.cached)
+    assert 0 < len(chunk.blend[0]) <= chunk.n_rows and np.any(chunk.blend[1] != 0.0)
+    whole = rows.rows(0, n)
+    np.testing.assert_array_equal(chunk.full_rows(0, chunk.n_rows), whole)
+    x_split, stats_split = _rollout(sc, chunk.argument, n)
+    x_whole, stats_whole = _rollout(sc, whole, n)
+    np.testing.assert_array_equal(x_split, x_whole)
+    np.testing.assert_array_equal(stats_split, stats_whole)
+    # the reference position recorded from the chunk is the blended one
+    picked = [0, 1, 7, chunk.n_rows - 1]
+    np.testing.assert_array_equal(chunk.jet_columns(picked, [0, 1, 2]), whole[picked][:, :3])
+    jet, n_jet, env, one_row, weights, offset = chunk.argument
+    with pytest.raises(ValueError, match="blend"):
+        _rollout(sc, (jet, n_jet, env, one_row, np.ones((chunk.n_rows + 1, 4)), offset), n)
+    with pytest.raises(ValueError, match="blend"):
+        _rollout(sc, (jet, n_jet, env, one_row, np.ones(4), offset), n)
+    with pytest.raises(TypeError, match="blend"):
+        _rollout(sc, (jet, n_jet, env, one_row, weights), n)
 
 
 def test_split_rows_that_do_not_fit_are_refused():
