@@ -53,6 +53,7 @@ class Monitor:
         self.stats = np.zeros((len(self.starts), len(self.aux), len(STATISTICS)))
         self.counts = np.zeros(len(self.starts))
         self.h, self.t0 = h, t0
+        self._masks = {}
 
     def buffers(self):
         """Copies for one rollout call (committed with :meth:`commit` when the chunk is accepted)."""
@@ -60,6 +61,7 @@ class Monitor:
 
     def commit(self, buffers):
         self.stats, self.counts = buffers[0], buffers[1]
+        self._masks = {}
 
     def add(self, step, aux):
         """Add the auxiliary output ``aux`` of the state at ``step`` (non-finite channels are left out)."""
@@ -73,6 +75,7 @@ class Monitor:
         with np.errstate(over="ignore"):  # a huge final value (a diverging run) may overflow its square
             block[finite, 3] += aux[finite] ** 2
         self.counts[segment] += 1
+        self._masks = {}
 
     # -- queries over a window [t_start, t_stop) (whole segments) -------------------------------
     def _step_at(self, t):
@@ -82,9 +85,16 @@ class Monitor:
         return max(0, int(math.ceil((t - self.t0) / self.h - 1e-9)))
 
     def _select(self, t_start=-math.inf, t_stop=math.inf):
-        # in steps, so that a window between times off the step grid (a rounded corner) is whole segments
-        upper = np.r_[self.starts[1:], math.inf]
-        return ((self.starts >= self._step_at(t_start)) & (upper <= self._step_at(t_stop)) & (self.counts > 0))
+        """The segments of the window that hold states (kept until the statistics change: the metrics
+        ask for the same few windows many times)."""
+        key = (t_start, t_stop)
+        mask = self._masks.get(key)
+        if mask is None:
+            # in steps, so that a window between times off the step grid (a rounded corner) is whole segments
+            upper = np.append(self.starts[1:], math.inf)
+            mask = (self.starts >= self._step_at(t_start)) & (upper <= self._step_at(t_stop)) & (self.counts > 0)
+            self._masks[key] = mask
+        return mask
 
     def _channel(self, name):
         return self.aux.index(name)
@@ -140,6 +150,7 @@ class Monitor:
         m.counts = ds["monitor_count"].values
         m.starts = ds["segment_start_step"].values
         m.h, m.t0 = float(ds.attrs["h"]), float(ds.attrs["t_start"])
+        m._masks = {}
         names = tuple(str(c) for c in ds["channel"].values)
         m.aux = manifest.family_layouts(ds.attrs.get("family", "paper")).step_aux
         if names != m.aux.names:

@@ -18,6 +18,7 @@ import copy
 import dataclasses
 import functools
 import math
+import threading
 import tomllib
 from dataclasses import dataclass
 from importlib import resources
@@ -792,7 +793,12 @@ class Scenario:
         return remus100.paper_model_parameters(self.plant.remus100_values(), self.plant.model_speed)
 
     def param_vector(self):
-        """The parameter vector in the order of the manifest's parameter layout of the variant's family."""
+        """The parameter vector in the order of the manifest's parameter layout of the variant's family
+        (a new array; the scenario is immutable, so it is assembled once)."""
+        return self._param_vector.copy()
+
+    @functools.cached_property
+    def _param_vector(self):
         if self.plant.model == "remus100":
             values = {f"plant_{k}": v for k, v in self.plant.remus100_values().items()}
             values.update(checks.entries(self.plant, "params"))
@@ -877,19 +883,67 @@ def _describe(options):
     return ", ".join(f"{k}={v}" for k, v in options.items())
 
 
+#: Built base references (without the shaped start) and their checks on the check grid, by settings
+#: and horizon: the runs of a campaign share them whatever their vehicle, gains or start.  References
+#: are immutable; a few entries (a campaign over a few references) are kept.
+_BASE_CACHE_ENTRIES = 16
+_base_cache = {}
+_base_lock = threading.Lock()
+
+
+@dataclass(frozen=True)
+class _CheckedBase:
+    """A base reference, its check grid, whether each grid row of its jet is finite, and v_t there."""
+
+    reference: references.Reference
+    grid: np.ndarray
+    finite: np.ndarray
+    v_t: np.ndarray
+    jet: np.ndarray
+
+
+def _checked_base(settings, t0, t1, where):
+    key = (dataclasses.replace(settings, initial_blend_time=0.0), t0, t1)
+    with _base_lock:
+        hit = _base_cache.get(key)
+    if hit is not None:
+        return hit
+    reference = settings.build(where)  # a bad setting raises here, naming this scenario: nothing is kept
+    grid = reference.check_grid(t0, t1)
+    jet = reference.jet(grid)
+    hit = _CheckedBase(reference, grid, np.all(np.isfinite(jet), axis=1), references.horizontal_speed(jet), jet)
+    for array in (hit.grid, hit.finite, hit.v_t, hit.jet):
+        array.setflags(write=False)
+    with _base_lock:
+        if len(_base_cache) >= _BASE_CACHE_ENTRIES:
+            _base_cache.pop(next(iter(_base_cache)))
+        _base_cache[key] = hit
+    return hit
+
+
 def _build_trajectory(sc, where):
-    reference = sc.reference.build(where)
+    """The reference of ``sc`` (with its shaped start), checked on its grid: finite with its first three
+    derivatives, and v_t > 0 (Eq. 23 divides by it).  The base reference's checks are shared (cached);
+    the grid rows that the shaped start changes are checked per scenario."""
+    base = _checked_base(sc.reference, sc.integrator.t_start, sc.integrator.t_final, where)
+    reference, grid, finite, v_t = base.reference, base.grid, base.finite, base.v_t
     if sc.reference.initial_blend_time > 0:
         reference = references.ShapedStart(base=reference, start=tuple(sc.initial.position),
                                            duration=sc.reference.initial_blend_time, t0=sc.integrator.t_start)
-    grid = reference.check_grid(sc.integrator.t_start, sc.integrator.t_final)
-    jet = reference.jet(grid)
-    bad = ~np.all(np.isfinite(jet), axis=1)
+        # the blend is added row by row, so the blended rows are those the whole blended jet holds
+        inside = np.flatnonzero(reference.blends_at(grid))
+        if inside.size:
+            blended = reference.add_blend(grid[inside], base.jet[inside].copy())
+            finite, v_t = finite.copy(), v_t.copy()
+            finite[inside] = np.all(np.isfinite(blended), axis=1)
+            v_t[inside] = references.horizontal_speed(blended)
+    bad = ~finite
     if bad.any():
         where.at("type").fail(f"the reference or one of its first three derivatives is not finite at "
                               f"t = {grid[bad][0]:g} s (overflow, a pole or the root of a negative number)",
                               "a reference that is finite over the whole horizon")
-    v_min, t_min = references.slowest_horizontal_speed(grid, jet)  # on the same grid
+    i = int(np.argmin(v_t))  # as references.slowest_horizontal_speed, on the same grid
+    v_min, t_min = float(v_t[i]), float(grid[i])
     if not np.isfinite(v_min) or v_min < 1e-6:
         where.at("type").fail(
             f"horizontal reference speed v_t = sqrt(xd'^2 + yd'^2) is {v_min:.3g} m/s at t = {t_min:g} s; "

@@ -38,6 +38,12 @@ from .monitor import Monitor
 from .scenario import load_scenario
 
 DEFAULT_CHUNK_STEPS = 10000
+#: Steps per call when only the metrics are kept (:func:`simulate_metrics`, a campaign's runs).  Such
+#: calls record nothing and mostly read the cached jet in place; each return to Python finds its
+#: caches cold (the call streamed the jet through them), which costs about 0.2 ms.  About 60 ms
+#: between checks of Ctrl-C and the wall-clock limit; whole rows (water that changes in time) take
+#: 42 MB a chunk.
+METRICS_CHUNK_STEPS = 80000
 #: A recording interval beyond any run: only the first and the last state are recorded.
 MAX_RECORD_EVERY = 2**62
 
@@ -343,7 +349,7 @@ def _execute(scenario, t_final, record_every, progress, backend, chunk_steps):
     return _Run(sc, state, rec, attributes(sc, be, state, event, k, t_end, n_total))
 
 
-def simulate_metrics(scenario, *, progress=False, backend="auto", chunk_steps=DEFAULT_CHUNK_STEPS):
+def simulate_metrics(scenario, *, progress=False, backend="auto", chunk_steps=METRICS_CHUNK_STEPS):
     """Run a scenario and return only its metrics (:func:`auvsim.metrics.compute`), without a dataset.
 
     The online monitor gives the metrics of every step, so nothing but the
