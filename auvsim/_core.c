@@ -129,6 +129,7 @@ typedef struct {
     Py_ssize_t loaded;    /* the segment held in acc and count (-1: none) */
     double *acc;          /* 4 * naux */
     double count;         /* the loaded segment's count */
+    Py_ssize_t lo[4], hi[4]; /* statistic k is accumulated for the channels lo[k] .. hi[k] - 1 */
 } monitor;
 
 typedef struct {
@@ -153,10 +154,11 @@ static void monitor_load(monitor *m, Py_ssize_t segment) {
     m->loaded = segment;
 }
 
-/* One step's channels into the loaded segment's rows: the first value of the segment sets max and
- * min; after it, blocks of MONITOR_BLOCK channels with a fixed inner trip count, which gcc
- * vectorises at -O2 (maxpd, minpd, addpd, mulpd: elementwise, so bit for bit the scalar loop's
- * results). a > m ? a : m keeps m when either is NaN. */
+/* One step's channels into the loaded segment's rows, each statistic over its range of channels
+ * (all of them, or those the metrics need): the first value of the segment sets max and min;
+ * after it, blocks of MONITOR_BLOCK channels with a fixed inner trip count, which gcc vectorises
+ * at -O2 (maxpd, minpd, addpd, mulpd: elementwise, so bit for bit the scalar loop's results).
+ * a > m ? a : m keeps m when either is NaN. */
 #define MONITOR_BLOCK 4
 /* Not inlined: inlined into monitor_add, whose four rows share one buffer, it loses restrict. */
 #if defined(__GNUC__)
@@ -164,28 +166,30 @@ static void monitor_load(monitor *m, Py_ssize_t segment) {
 #else
 #define MONITOR_NOINLINE
 #endif
+#define MONITOR_OVER(lo, hi, c, body)                                                 \
+    do {                                                                              \
+        Py_ssize_t c, block_end_ = (lo) + ((hi) - (lo)) / MONITOR_BLOCK * MONITOR_BLOCK; \
+        for (Py_ssize_t b_ = (lo); b_ < block_end_; b_ += MONITOR_BLOCK)               \
+            for (int j_ = 0; j_ < MONITOR_BLOCK; j_++) {                              \
+                c = b_ + j_;                                                          \
+                body;                                                                 \
+            }                                                                         \
+        for (c = block_end_; c < (hi); c++) {                                         \
+            body;                                                                     \
+        }                                                                             \
+    } while (0)
 
-static inline void monitor_update(const double *restrict aux, double *restrict mx, double *restrict mn,
-                                  double *restrict sum, double *restrict sq, Py_ssize_t c) {
-    double a = aux[c];
-    mx[c] = a > mx[c] ? a : mx[c];
-    mn[c] = a < mn[c] ? a : mn[c];
-    sum[c] += a;
-    sq[c] += a * a;
-}
-
-MONITOR_NOINLINE static void monitor_accumulate(Py_ssize_t n, int first, const double *restrict aux, double *restrict mx,
-                               double *restrict mn, double *restrict sum, double *restrict sq) {
+MONITOR_NOINLINE static void monitor_accumulate(const Py_ssize_t *lo, const Py_ssize_t *hi, int first,
+                                                const double *restrict aux, double *restrict mx,
+                                                double *restrict mn, double *restrict sum, double *restrict sq) {
     if (first) {
-        for (Py_ssize_t c = 0; c < n; c++) {
-            mx[c] = aux[c];
-            mn[c] = aux[c];
-        }
+        for (Py_ssize_t c = lo[0]; c < hi[0]; c++) mx[c] = aux[c];
+        for (Py_ssize_t c = lo[1]; c < hi[1]; c++) mn[c] = aux[c];
     }
-    Py_ssize_t blocked = n - n % MONITOR_BLOCK;
-    for (Py_ssize_t c = 0; c < blocked; c += MONITOR_BLOCK)
-        for (int j = 0; j < MONITOR_BLOCK; j++) monitor_update(aux, mx, mn, sum, sq, c + j);
-    for (Py_ssize_t c = blocked; c < n; c++) monitor_update(aux, mx, mn, sum, sq, c);
+    MONITOR_OVER(lo[0], hi[0], c, mx[c] = aux[c] > mx[c] ? aux[c] : mx[c]);
+    MONITOR_OVER(lo[1], hi[1], c, mn[c] = aux[c] < mn[c] ? aux[c] : mn[c]);
+    MONITOR_OVER(lo[2], hi[2], c, sum[c] += aux[c]);
+    MONITOR_OVER(lo[3], hi[3], c, sq[c] += aux[c] * aux[c]);
 }
 
 static void monitor_add(monitor *m, Py_ssize_t *segment, Py_ssize_t global, const double *restrict aux) {
@@ -196,8 +200,32 @@ static void monitor_add(monitor *m, Py_ssize_t *segment, Py_ssize_t global, cons
         monitor_load(m, *segment);
     }
     const Py_ssize_t n = m->naux;
-    monitor_accumulate(n, m->count == 0.0, aux, m->acc, m->acc + n, m->acc + 2 * n, m->acc + 3 * n);
+    monitor_accumulate(m->lo, m->hi, m->count == 0.0, aux, m->acc, m->acc + n, m->acc + 2 * n, m->acc + 3 * n);
     m->count += 1.0;
+}
+
+/* The channel range of every statistic: (lo_0, hi_0, .., lo_3, hi_3) as 8 doubles, or NULL: all. */
+static int monitor_ranges(PyObject *obj, Py_ssize_t naux, monitor *m) {
+    for (int k = 0; k < 4; k++) {
+        m->lo[k] = 0;
+        m->hi[k] = naux;
+    }
+    if (obj == NULL || obj == Py_None) return 1;
+    Py_buffer view;
+    if (!get_doubles(obj, &view, 0, 8, "monitor ranges")) return 0;
+    const double *r = view.buf;
+    int ok = 1;
+    for (int k = 0; k < 4; k++) {
+        double lo = r[2 * k], hi = r[2 * k + 1];
+        if (!(lo >= 0 && lo <= hi && hi <= (double)naux) || lo != floor(lo) || hi != floor(hi)) ok = 0;
+        else {
+            m->lo[k] = (Py_ssize_t)lo;
+            m->hi[k] = (Py_ssize_t)hi;
+        }
+    }
+    PyBuffer_Release(&view);
+    if (!ok) PyErr_Format(PyExc_ValueError, "monitor ranges: whole numbers 0 <= lo <= hi <= %zd required", naux);
+    return ok;
 }
 
 /*
@@ -278,9 +306,10 @@ PyDoc_STRVAR(rollout_doc,
 "det_sign_change); sampling = (hold_every, flag_index, tau_start,\n"
 "applied_start, ntau); sensors = None or (periods, meas_start, state_start,\n"
 "noise_start): channel c sampled every periods[c] steps into hold; monitor =\n"
-"None or (stats, counts, starts): per segment\n"
+"None or (stats, counts, starts[, ranges]): per segment\n"
 "(starting at the global steps `starts`) and auxiliary channel max, min, sum,\n"
-"sum of squares, and the count of accepted steps, accumulated in place.\n"
+"sum of squares, and the count of accepted steps, accumulated in place;\n"
+"ranges (lo, hi) x 4: statistic k only for the channels lo .. hi - 1.\n"
 "Returns (steps_done, event_code, n_recorded).");
 
 static PyObject *py_rollout(PyObject *self, PyObject *args) {
@@ -311,7 +340,7 @@ static PyObject *py_rollout(PyObject *self, PyObject *args) {
     exo_rows ex;
     Py_buffer bx, bp, bhold, bdet, brx, bry, bstats = {0}, bcounts = {0}, bstarts = {0}, bperiods = {0};
     int ok = 0, have_monitor = 0, have_sensors = 0;
-    monitor mon = {NULL, NULL, NULL, 0, 0, -1, NULL, 0.0};
+    monitor mon = {NULL, NULL, NULL, 0, 0, -1, NULL, 0.0, {0, 0, 0, 0}, {0, 0, 0, 0}};
     sensors se = {NULL, 0, 0, 0, 0};
     if (osen != Py_None) {
         PyObject *oper;
@@ -335,8 +364,9 @@ static PyObject *py_rollout(PyObject *self, PyObject *args) {
     if (!get_doubles(orx, &brx, 1, 0, "rec_x")) goto r_det;
     if (!get_doubles(ory, &bry, 1, 0, "rec_y")) goto r_rx;
     if (omon != Py_None) {
-        PyObject *os, *oc, *ost;
-        if (!PyArg_ParseTuple(omon, "OOO", &os, &oc, &ost)) goto r_ry;
+        PyObject *os, *oc, *ost, *oranges = NULL;
+        if (!PyArg_ParseTuple(omon, "OOO|O", &os, &oc, &ost, &oranges)) goto r_ry;
+        if (!monitor_ranges(oranges, sz.naux, &mon)) goto r_ry;
         if (!get_doubles(ost, &bstarts, 0, 1, "monitor starts")) goto r_ry;
         Py_ssize_t nseg = bstarts.len / (Py_ssize_t)sizeof(double);
         if (!get_doubles(os, &bstats, 1, nseg * sz.naux * 4, "monitor stats")) {

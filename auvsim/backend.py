@@ -76,19 +76,24 @@ def _casadi_functions(variant_index):
 
 
 def _monitor_add(monitor, segment, global_step, aux):
-    """The C loop's monitor_add: the step's aux into its segment's max, min, sum, sum of squares."""
-    stats, counts, starts = monitor
+    """The C loop's monitor_add: the step's aux into its segment's max, min, sum, sum of squares, each
+    over its range of channels (all, or the optional fourth entry's (lo, hi) per statistic)."""
+    stats, counts, starts = monitor[:3]
     while segment + 1 < len(starts) and global_step >= starts[segment + 1]:
         segment += 1
     block = np.asarray(stats).reshape(len(starts), -1, 4)[segment]
+    n = block.shape[0]
+    ranges = [(0, n)] * 4 if len(monitor) < 4 or monitor[3] is None else \
+        np.asarray(monitor[3], dtype=float).reshape(4, 2).astype(int)
+    (lo0, hi0), (lo1, hi1), (lo2, hi2), (lo3, hi3) = ranges
     if counts[segment] == 0:
-        block[:, 0] = aux
-        block[:, 1] = aux
+        block[lo0:hi0, 0] = aux[lo0:hi0]
+        block[lo1:hi1, 1] = aux[lo1:hi1]
     else:
-        block[:, 0] = np.maximum(block[:, 0], aux)
-        block[:, 1] = np.minimum(block[:, 1], aux)
-    block[:, 2] += aux
-    block[:, 3] += aux * aux
+        block[lo0:hi0, 0] = np.maximum(block[lo0:hi0, 0], aux[lo0:hi0])
+        block[lo1:hi1, 1] = np.minimum(block[lo1:hi1, 1], aux[lo1:hi1])
+    block[lo2:hi2, 2] += aux[lo2:hi2]
+    block[lo3:hi3, 3] += aux[lo3:hi3] * aux[lo3:hi3]
     counts[segment] += 1.0
     return segment
 

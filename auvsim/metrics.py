@@ -115,6 +115,19 @@ def from_monitor(mon, attrs, t_end, E_final, scenario):
 ACTUATORS = (("n", "rpm", 1.0), ("delta_s", "deg", 180.0 / math.pi), ("delta_r", "deg", 180.0 / math.pi))
 
 
+#: What :func:`from_monitor` asks of a run's monitor, by statistic: a metrics-only run accumulates
+#: only these (:func:`auvsim.monitor.statistic_ranges`); asking a monitor for anything else raises.
+_PEAKS = ("theta", *(f"tau_{a}{kind}" for a in "uqr" for kind in ("", "_cmd")),
+          *(f"{group}_{a}" for group in ("e", "regulated") for a in "uqr"),
+          "phi", *(f"{name}_{kind}" for name, _, _ in ACTUATORS for kind in ("alloc", "out")))
+MONITOR_STATISTICS = {
+    "max": ("E", "decoupling_det", "U_r", *_PEAKS),
+    "min": ("decoupling_det", "U_r", *_PEAKS),
+    "sum": ("beyond_*", "current_speed", "saturated_*"),
+    "sumsq": ("E", "meas_err_*"),
+}
+
+
 def actuator_metrics(mon, scenario, h):
     """Roll, speed and the actuators of a REMUS 100 run (docs/remus100_study.md), from the monitor."""
     params = dict(zip(scenario.layouts.param.names, scenario.param_vector()))

@@ -44,20 +44,29 @@ class Monitor:
     counts : ndarray (n_segments,)
     """
 
-    def __init__(self, sc):
+    def __init__(self, sc, statistics=None):
         h, t0 = sc.integrator.h, sc.integrator.t_start
         times = [t0 + TRANSIENT_S] + [t for _, t in sc.trajectory.corners]
         boundaries = {0} | {first_step_at(sc, t) for t in times if t > t0}
         self.starts = np.array(sorted(boundaries), dtype=float)
         self.aux = sc.layouts.step_aux
-        self.stats = np.zeros((len(self.starts), len(self.aux), len(STATISTICS)))
+        self._set_ranges(statistic_ranges(self.aux.names, statistics))
+        self.stats = np.where(self.accumulated, 0.0, np.nan)[None].repeat(len(self.starts), axis=0)
         self.counts = np.zeros(len(self.starts))
         self.h, self.t0 = h, t0
         self._masks = {}
 
+    def _set_ranges(self, ranges):
+        #: (4, 2): statistic k is accumulated for the channels ranges[k, 0] .. ranges[k, 1] - 1
+        self.ranges = np.asarray(ranges, dtype=np.int64).reshape(len(STATISTICS), 2)
+        channel = np.arange(len(self.aux))[:, None]
+        #: (n_channels, 4): True where a statistic is accumulated (the others hold NaN)
+        self.accumulated = (channel >= self.ranges[:, 0]) & (channel < self.ranges[:, 1])
+        self._range_argument = self.ranges.ravel().astype(float)
+
     def buffers(self):
         """Copies for one rollout call (committed with :meth:`commit` when the chunk is accepted)."""
-        return (self.stats.copy(), self.counts.copy(), self.starts)
+        return (self.stats.copy(), self.counts.copy(), self.starts, self._range_argument)
 
     def commit(self, buffers):
         self.stats, self.counts = buffers[0], buffers[1]
@@ -67,13 +76,17 @@ class Monitor:
         """Add the auxiliary output ``aux`` of the state at ``step`` (non-finite channels are left out)."""
         segment = int(np.searchsorted(self.starts, step, side="right") - 1)
         block = self.stats[segment]
-        finite = np.isfinite(aux)
+        finite = np.isfinite(aux)[:, None] & self.accumulated
         first = self.counts[segment] == 0
-        block[finite, 0] = aux[finite] if first else np.maximum(block[finite, 0], aux[finite])
-        block[finite, 1] = aux[finite] if first else np.minimum(block[finite, 1], aux[finite])
-        block[finite, 2] += aux[finite]
+        f = finite[:, 0]
+        block[f, 0] = aux[f] if first else np.maximum(block[f, 0], aux[f])
+        f = finite[:, 1]
+        block[f, 1] = aux[f] if first else np.minimum(block[f, 1], aux[f])
+        f = finite[:, 2]
+        block[f, 2] += aux[f]
+        f = finite[:, 3]
         with np.errstate(over="ignore"):  # a huge final value (a diverging run) may overflow its square
-            block[finite, 3] += aux[finite] ** 2
+            block[f, 3] += aux[f] ** 2
         self.counts[segment] += 1
         self._masks = {}
 
@@ -96,37 +109,46 @@ class Monitor:
             self._masks[key] = mask
         return mask
 
-    def _channel(self, name):
-        return self.aux.index(name)
+    def _channel(self, name, *statistics):
+        c = self.aux.index(name)
+        for statistic in statistics:
+            if not self.accumulated[c, STATISTICS.index(statistic)]:
+                raise ValueError(f"this run's monitor did not accumulate the {statistic} of {name} (it keeps only "
+                                 "what the metrics need: auvsim.metrics.MONITOR_STATISTICS)")
+        return c
 
     def has(self, name):
         """True when the run's auxiliary output has the channel ``name``."""
         return name in self.aux.names
 
     def maximum(self, name, **window):
+        c = self._channel(name, "max")
         s = self._select(**window)
-        return float(np.max(self.stats[s, self._channel(name), 0])) if s.any() else None
+        return float(np.max(self.stats[s, c, 0])) if s.any() else None
 
     def minimum(self, name, **window):
+        c = self._channel(name, "min")
         s = self._select(**window)
-        return float(np.min(self.stats[s, self._channel(name), 1])) if s.any() else None
+        return float(np.min(self.stats[s, c, 1])) if s.any() else None
 
     def peak(self, name, **window):
         """max |value| over the window."""
+        c = self._channel(name, "max", "min")
         s = self._select(**window)
         if not s.any():
             return None
-        c = self._channel(name)
         return float(max(np.max(self.stats[s, c, 0]), -np.min(self.stats[s, c, 1])))
 
     def total(self, name, **window):
+        c = self._channel(name, "sum")
         s = self._select(**window)
-        return float(np.sum(self.stats[s, self._channel(name), 2]))
+        return float(np.sum(self.stats[s, c, 2]))
 
     def rms(self, name, **window):
+        c = self._channel(name, "sumsq")
         s = self._select(**window)
         n = float(np.sum(self.counts[s]))
-        return math.sqrt(float(np.sum(self.stats[s, self._channel(name), 3])) / n) if n else None
+        return math.sqrt(float(np.sum(self.stats[s, c, 3])) / n) if n else None
 
     # -- storage in a result dataset -------------------------------------------------------------
     def as_variables(self):
@@ -155,4 +177,31 @@ class Monitor:
         m.aux = manifest.family_layouts(ds.attrs.get("family", "paper")).step_aux
         if names != m.aux.names:
             raise ValueError(f"the result's monitor channels {names} are not this version's {m.aux.names}")
+        m._set_ranges(statistic_ranges(names, None))  # a result's monitor holds every statistic
         return m
+
+
+def statistic_ranges(channels, statistics=None):
+    """The channel range (lo, hi) of every statistic, shape (4, 2).
+
+    ``statistics``: None (every statistic of every channel), or a mapping from
+    a statistic of :data:`STATISTICS` to the channel names it is needed for (a
+    name ending in ``*`` stands for every channel it begins); each statistic is
+    accumulated over the smallest range of channels that holds its names
+    (none: an empty range), so that the compiled loop updates contiguous,
+    vectorisable rows.  Names a layout does not have are left out.
+    """
+    n = len(channels)
+    if statistics is None:
+        return np.array([[0, n]] * len(STATISTICS))
+    unknown = set(statistics) - set(STATISTICS)
+    if unknown:
+        raise ValueError(f"unknown monitor statistics {sorted(unknown)}; allowed: {', '.join(STATISTICS)}")
+    out = np.zeros((len(STATISTICS), 2), dtype=np.int64)
+    for k, statistic in enumerate(STATISTICS):
+        wanted = statistics.get(statistic, ())
+        hits = [c for c, name in enumerate(channels)
+                if any(name.startswith(w[:-1]) if w.endswith("*") else name == w for w in wanted)]
+        if hits:
+            out[k] = (min(hits), max(hits) + 1)
+    return out

@@ -323,7 +323,7 @@ class _Run:
     attributes: dict
 
 
-def _execute(scenario, t_final, record_every, progress, backend, chunk_steps):
+def _execute(scenario, t_final, record_every, progress, backend, chunk_steps, statistics=None):
     sc = load_scenario(scenario)
     if t_final is not None:
         sc = sc.updated({"integrator": {"t_final": t_final}})
@@ -339,7 +339,7 @@ def _execute(scenario, t_final, record_every, progress, backend, chunk_steps):
     hold = np.zeros(len(layouts.hold))
     if "measuring" in layouts.hold.names:
         hold[layouts.hold.index("measuring")] = 1.0 if sc.sensors.enabled else 0.0
-    state = LoopState(x=sc.initial_state(), hold=hold, monitor=Monitor(sc))
+    state = LoopState(x=sc.initial_state(), hold=hold, monitor=Monitor(sc, statistics))
     rec = Recorder(n_total // k + 2, layouts)
     rows = ExoRows(sc, n_total)
     run_loop(sc, be, state, rec, rows, n_total, k, hold_every, chunk_steps,
@@ -354,11 +354,14 @@ def simulate_metrics(scenario, *, progress=False, backend="auto", chunk_steps=ME
 
     The online monitor gives the metrics of every step, so nothing but the
     first and the last state is recorded: what a campaign that keeps metrics
-    only needs.  The metrics equal those of :func:`simulate_with_metrics`.
+    only needs.  The monitor accumulates only the statistics the metrics ask
+    for (:data:`auvsim.metrics.MONITOR_STATISTICS`).  The metrics equal those
+    of :func:`simulate_with_metrics`.
     """
     from . import metrics  # noqa: PLC0415
 
-    run = _execute(scenario, None, MAX_RECORD_EVERY, progress, backend, chunk_steps)
+    run = _execute(scenario, None, MAX_RECORD_EVERY, progress, backend, chunk_steps,
+                   statistics=metrics.MONITOR_STATISTICS)
     sc, rec = run.scenario, run.record
     last = rec.n - 1
     t_end = sc.integrator.t_start + rec.index[last] * sc.integrator.h

@@ -105,6 +105,12 @@ def test_rollout_rejects_bad_buffers_and_positions(paper_exact):
         core.rollout(*_rollout_args(paper_exact, checks=bad_checks)[1])
     with pytest.raises(ValueError, match="monitor stats"):
         core.rollout(*_rollout_args(paper_exact, monitor=(np.zeros(3), np.zeros(1), np.zeros(1)))[1])
+    naux = len(manifest.STEP_AUX)
+    stats = np.zeros(naux * 4)
+    for ranges in ([0, naux + 1] + [0, naux] * 3, [0.5, 2] + [0, naux] * 3, [3, 2] + [0, naux] * 3, [0, naux] * 3):
+        with pytest.raises(ValueError, match="monitor ranges"):
+            core.rollout(*_rollout_args(paper_exact, monitor=(stats.copy(), np.zeros(1), np.zeros(1),
+                                                              np.array(ranges, dtype=float)))[1])
 
 
 def test_monitor_equals_the_full_record(paper_exact):

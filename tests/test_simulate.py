@@ -105,6 +105,7 @@ def test_evaluate_reports_named_quantities(paper_exact):
     ("paper_remedied", {"integrator": {"t_final": 120.0}}),  # completes; the shaped start, then split rows
     ("paper_exact", {}),  # ends with an event
     ("paper_remedied", {"sensors": {"enabled": True}, "integrator": {"t_final": 50.0}}),
+    ("remus100", {"integrator": {"t_final": 150.0}}),  # the REMUS 100's channels: roll, speed, actuators
 ])
 def test_metrics_without_a_dataset_equal_the_metrics_of_the_dataset(name, changes):
     sc = auvsim.load_scenario(name).updated(changes)
@@ -112,3 +113,26 @@ def test_metrics_without_a_dataset_equal_the_metrics_of_the_dataset(name, change
     got = simulation.simulate_metrics(sc)
     assert want["completed"] == (name != "paper_exact")
     assert got == want | {"wall_time_s": got["wall_time_s"]}
+
+
+def test_a_metrics_only_monitor_keeps_what_the_metrics_need_and_refuses_the_rest():
+    from auvsim import monitor  # noqa: PLC0415
+
+    sc = auvsim.load_scenario("paper_remedied").updated({"integrator": {"t_final": 20.0}})
+    full = monitor.Monitor(sc)
+    part = monitor.Monitor(sc, metrics.MONITOR_STATISTICS)
+    assert part.accumulated.sum() < full.accumulated.sum() == full.accumulated.size
+    run = simulation._execute(sc, None, simulation.MAX_RECORD_EVERY, False, "auto", 1000,
+                              statistics=metrics.MONITOR_STATISTICS)
+    mon, ds = run.state.monitor, auvsim.simulate(sc)
+    dense = monitor.Monitor.from_dataset(ds)
+    # where both accumulate, the statistics are the full monitor's; elsewhere they are NaN
+    np.testing.assert_array_equal(mon.stats[:, mon.accumulated], dense.stats[:, mon.accumulated])
+    assert np.isnan(mon.stats[:, ~mon.accumulated]).all()
+    assert mon.maximum("E") == dense.maximum("E")
+    with pytest.raises(ValueError, match="did not accumulate the sum of E"):
+        mon.total("E")
+    with pytest.raises(ValueError, match="unknown monitor statistics"):
+        monitor.statistic_ranges(mon.aux.names, {"median": ("E",)})
+    np.testing.assert_array_equal(monitor.statistic_ranges(("a", "b_1", "c", "b_2"), {"max": ("b_*",), "sum": ("c",)}),
+                                  [[1, 4], [0, 0], [2, 3], [0, 0]])
