@@ -17,6 +17,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from concurrent.futures import Executor, Future
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -35,7 +36,7 @@ SETTINGS = {
     "rounds": 3,                 # each configuration timed once per round, the order rotating
     "workers": 2,
     "runs_per_task": 10,
-    "bare_runs": 10,             # bare rollouts timed per round
+    "bare_runs": 10,             # bare rollouts per thread count for the machine's ceiling, per round
     "large_campaign": "examples/campaigns/robustness.toml",
     "memory_runs": (100, 1000),
     "projection": {"runs": 100_000, "workers": 100},
@@ -84,6 +85,37 @@ def timed_campaign(path, executor, workers):
         return time.perf_counter() - started
 
 
+class _TasksThenBareRollouts(Executor):
+    """Runs each campaign task when it is submitted, in the calling thread, then as many bare rollouts of
+    the base scenario as the task had runs: the campaign and the bare rollouts alternate task by task,
+    so that a machine whose speed drifts slows both alike (a shared VM's speed drifts by tens of percent
+    within a minute)."""
+
+    def __init__(self, bare):
+        self.bare, self.bare_s, self.bare_runs = bare, 0.0, 0
+
+    def submit(self, fn, /, *args, **kwargs):
+        future = Future()
+        future.set_result(fn(*args, **kwargs))
+        self.bare_s += sum(self.bare() for _ in future.result())
+        self.bare_runs += len(future.result())
+        return future
+
+
+def timed_overhead(path, bare):
+    """(campaign seconds, bare rollout seconds, runs, seconds of the same command again into the finished
+    folder): one worker, the campaign's tasks alternating with bare rollouts of as many runs."""
+    with tempfile.TemporaryDirectory() as out:
+        executor = _TasksThenBareRollouts(bare)
+        started = time.perf_counter()
+        campaign.run(campaign.load(path), out, executor=executor, progress=False)
+        wall = time.perf_counter() - started
+        started = time.perf_counter()
+        campaign.run(campaign.load(path), out, executor="threads", workers=1, progress=False)  # nothing left to run
+        fixed = time.perf_counter() - started
+    return wall - executor.bare_s, executor.bare_s, executor.bare_runs, fixed
+
+
 def timed_dask(path, workers):
     """Dask LocalCluster of ``workers`` processes: (total seconds, seconds after the cluster is up)."""
     from distributed import Client, LocalCluster  # noqa: PLC0415
@@ -122,7 +154,7 @@ def measure():
                    ("threads", lambda: timed_campaign(path, "threads", SETTINGS["workers"])),
                    ("processes", lambda: timed_campaign(path, "processes", SETTINGS["workers"])),
                    ("dask", lambda: timed_dask(path, SETTINGS["workers"])),
-                   ("bare", lambda: sum(bare() for _ in range(SETTINGS["bare_runs"])) / SETTINGS["bare_runs"]),
+                   ("overhead", lambda: timed_overhead(path, bare)),
                    # the machine's ceiling: bare rollouts (no GIL, nothing shared) on 1 and on 2 threads
                    ("bare_1_thread", lambda: common.on_threads(ceiling, 1)),
                    ("bare_2_threads", lambda: common.on_threads(ceiling, 2))]
@@ -154,8 +186,9 @@ def summary(R):
     serial, threads, processes = med("serial"), med("threads"), med("processes")
     dask_total = float(np.median([r["dask"][0] for r in R["rounds"]]))
     dask_after = float(np.median([r["dask"][1] for r in R["rounds"]]))
-    bare = med("bare")
-    per_run = serial / n
+    overhead = [r["overhead"] for r in R["rounds"]]
+    per_run = float(np.median([o[0] / o[2] for o in overhead]))
+    bare = float(np.median([o[1] / o[2] for o in overhead]))
     # speed-ups and the overhead: medians of the per-round ratios (both sides timed in the same round)
     per_round = lambda f: float(np.median([f(r) for r in R["rounds"]]))  # noqa: E731
     efficiency = per_round(lambda r: r["serial"] / r["threads"]) / R["settings"]["workers"]
@@ -167,11 +200,14 @@ def summary(R):
         "processes_speedup": per_round(lambda r: r["serial"] / r["processes"]),
         "dask_speedup": per_round(lambda r: r["serial"] / r["dask"][0]),
         "dask_speedup_after_start": per_round(lambda r: r["serial"] / r["dask"][1]),
-        "overhead": per_round(lambda r: r["serial"] / n / r["bare"]),
+        # the campaign's seconds over the bare rollouts' seconds of as many runs, alternating task by task
+        "overhead": float(np.median([o[0] / o[1] for o in overhead])),
+        "fixed_s": float(np.median([o[3] for o in overhead])),
+        "overhead_per_run": float(np.median([(o[0] - o[3]) / o[1] for o in overhead])),
         "large_campaign_s": R["large_campaign"]["seconds"],
         "memory_growth": R["memory_mb"][str(R["settings"]["memory_runs"][1])] / R["memory_mb"][
             str(R["settings"]["memory_runs"][0])],
-        "projection_s": proj["runs"] * per_run / (proj["workers"] * efficiency),
+        "projection_s": proj["runs"] * serial / n / (proj["workers"] * efficiency),
         "efficiency": efficiency,
         "machine_ceiling": per_round(lambda r: r["bare_1_thread"] / r["bare_2_threads"]),
     }
@@ -199,8 +235,13 @@ def render(R):
              "the same rounds: context for the speed-ups, not a bound. On this shared machine it is itself noisy "
              "(1.4x to 2.2x in the runs of 2026-12-16, above 2 where the one-thread runs were slowed).", "",
              f"Per run: the campaign takes {1e3 * S['campaign_per_run_s']:.1f} ms on one worker (building the "
-             "scenario, the jet, the rollout, the metrics from the monitor, the store), the bare rollout of the same "
-             f"run with prepared inputs {1e3 * S['bare_per_run_s']:.1f} ms: ratio {S['overhead']:.3f}.", "",
+             "scenario, the jet, the rollout, the metrics from the monitor, the store, and its share of the "
+             "consolidation), the bare rollout of the base scenario with prepared inputs "
+             f"{1e3 * S['bare_per_run_s']:.1f} ms: ratio {S['overhead']:.3f}. Each task of the campaign is followed "
+             "by as many bare rollouts, in the same thread, so that the two are timed over the same minutes (medians "
+             f"over rounds). Of the campaign's time, {S['fixed_s']:.2f} s do not grow with the runs (the same command "
+             "again into the finished folder: it runs nothing and consolidates the store into campaign.nc); without "
+             f"them the ratio per run is {S['overhead_per_run']:.3f}.", "",
              f"A 1000-run robustness campaign (`{R['settings']['large_campaign']}`) took "
              f"{R['large_campaign']['seconds']:.1f} s on 2 threads ({100 * R['large_campaign']['completed']:.1f} % "
              "of its runs complete).", "",
