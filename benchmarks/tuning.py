@@ -38,6 +38,7 @@ SETTINGS = {
     "objective": "corner_pnorm=1,input_energy=1,beyond_limits=0.01",
     "rounds": 3,                      # each configuration once per round, the order rotating
     "single_runs": 5,                 # plain and bare runs timed in a row, their mean per round
+    "thread_pairs": 3,                # per round: the gradient on 1 and on 2 threads, alternating, this many times
     "fd_relative_step": 1e-6,         # forward differences: theta_i (1 + step)
     "casadi_steps": [2000, 20000, 160000],  # horizons of CasADi's in-process AD (fresh processes; 160000 = all)
     "casadi_memory_limit_gb": 4.0,    # what a process may take on this shared machine
@@ -161,6 +162,9 @@ def measure():
         ("gradient_adjoint", lambda: objectives.value_and_gradient(objective, sc, names, mode="adjoint")),
         ("value_1_direction", lambda: objectives.value_and_gradient(objective, sc, names[:1])),
         ("plain_x11", lambda: [auvsim.simulate(sc, record_every=10**9, progress=False) for _ in range(11)]),
+        # the thread speed-up from pairs a few seconds apart: the machine's speed drifts within a round
+        ("thread_pairs", lambda: [[timed(lambda: objectives.value_and_gradient(objective, sc, names, threads=k))
+                                   for k in (1, 2)] for _ in range(SETTINGS["thread_pairs"])]),
         # the machine's ceiling: two bare rollouts (no GIL) one after the other, and on two threads
         ("bare_pair_1_thread", lambda: common.on_threads(pair, 1)),
         ("bare_pair_2_threads", lambda: common.on_threads(pair, 2)),
@@ -168,8 +172,8 @@ def measure():
     for r in range(SETTINGS["rounds"]):
         row = {}
         for name, task in configs[r % len(configs):] + configs[:r % len(configs)]:
-            row[name] = task() if name in ("plain", "bare") else timed(task)
-            log(f"round {r}: {name} {row[name]:.3f} s")
+            row[name] = task() if name in ("plain", "bare", "thread_pairs") else timed(task)
+            log(f"round {r}: {name} {row[name]}")
         R["rounds"].append(row)
     exact = objectives.value_and_gradient(objective, sc, names)
     adjoint = objectives.value_and_gradient(objective, sc, names, mode="adjoint")
@@ -193,7 +197,10 @@ def summary(R):
     per_round = lambda f: float(np.median([f(r) for r in rounds]))  # noqa: E731
     plain_of = lambda r: r["plain"]  # noqa: E731
     plain, g1, g2 = med("plain"), med("gradient_1_thread"), med("gradient_2_threads")
-    threads = per_round(lambda r: r["gradient_1_thread"] / r["gradient_2_threads"])
+    # the median over every alternating pair of all rounds (earlier records: the per-round ratio)
+    pairs = [a / b for r in rounds for a, b in r.get("thread_pairs", [])]
+    threads = float(np.median(pairs)) if pairs else per_round(
+        lambda r: r["gradient_1_thread"] / r["gradient_2_threads"])
     ceiling = per_round(lambda r: r["bare_pair_1_thread"] / r["bare_pair_2_threads"])
     exact, fd = np.array(R["gradient"]["exact"]), np.array(R["gradient"]["forward_differences"])
     ad = [a for a in R["casadi_ad"] if "failed" not in a]
@@ -214,7 +221,7 @@ def summary(R):
         "adjoint_ratio": per_round(lambda r: r["gradient_adjoint"] / plain_of(r)),
         "adjoint_relative_difference": float(np.max(np.abs(np.array(R["gradient"]["adjoint"]) - exact))
                                              / np.max(np.abs(exact))),
-        "threads_speedup": threads, "fd_ratio": per_round(lambda r: r["plain_x11"] / r["gradient_1_thread"]),
+        "thread_pairs": len(pairs) or len(rounds), "threads_speedup": threads, "fd_ratio": per_round(lambda r: r["plain_x11"] / r["gradient_1_thread"]),
         "fd_relative_difference": float(np.max(np.abs(fd - exact)) / np.max(np.abs(exact))),
         "fd_wall_s": R["gradient"]["fd_wall_s"],
         "casadi_longest_steps": longest["steps"] if longest else 0,
@@ -249,7 +256,8 @@ def render(R):
              f"{S['value_1_direction_s']:.3f} | {S['value_1_direction_ratio']:.2f} |",
              f"| 11 plain runs (the cost of forward differences) | {S['plain_x11_s']:.3f} | "
              f"{S['plain_x11_ratio']:.2f} |", "",
-             f"The 2-thread speed-up of the gradient is {S['threads_speedup']:.2f}x; two bare compiled rollouts "
+             f"The 2-thread speed-up of the gradient is {S['threads_speedup']:.2f}x (the median over "
+             f"{S['thread_pairs']} pairs of runs on 1 and on 2 threads, a few seconds apart); two bare compiled rollouts "
              f"(separate inputs, no GIL) gained {S['machine_ceiling']:.2f}x in the same rounds, a noisy reference on "
              "this shared machine (1.4x to 2.2x in the runs of 2026-12-16).", "",
              f"Against the bare rollout the gradient costs {S['gradient_ratio_bare']:.1f}x. One pass of the kernel "

@@ -115,6 +115,12 @@ def test_the_compiled_loop_adds_the_shaped_start_as_the_whole_rows_hold_it():
         _rollout(sc, (jet, n_jet, env, one_row, weights), n)
 
 
+def test_the_blend_levels_are_the_jet_columns_the_loop_adds_to():
+    """exo_fill adds weights[r][k] * offset[j] to jet column k * len(offset) + j: the levels p_d to its
+    third derivative must be the jet's first columns, three to a level, in order (add_blend_rows)."""
+    assert [(s.start, s.stop) for s in references.LEVEL] == [(3 * k, 3 * k + 3) for k in range(4)]
+
+
 def test_split_rows_that_do_not_fit_are_refused():
     sc = _scenario(STILL).updated({"reference": {"initial_blend_time": 0.0}})
     n = 10
