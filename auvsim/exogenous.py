@@ -119,7 +119,7 @@ class ExoRows:
         """The steps of a chunk from ``step``: ``n``, but, where the shaped start is a blended copy
         (:meth:`chunk`), ending where it ends, so that the chunks after it read the cached jet in place
         (the rows do not depend on the chunking)."""
-        if step < self.blend_until_step and not self._loop_blends:
+        if step < self.blend_until_step and not self.reads_in_place:
             return min(n, self.blend_until_step - step)
         return n
 
@@ -160,7 +160,7 @@ class ExoRows:
             blend = None
             offset, width = self.jet_columns.stop, len(manifest.EXO) - self.jet_columns.stop
             if first < self.blended_rows:
-                if self._loop_blends:  # the compiled loop adds the blend to the rows it reads
+                if self.reads_in_place:  # the compiled loop adds the blend to the rows it reads
                     inside = min(count, self.blended_rows - first)
                     blend = (self.blend_weights[first:first + inside], self.shaped.blend_offset())
                 else:  # the water depends on the blended reference: a blended copy
@@ -177,9 +177,10 @@ class ExoRows:
         return chunk
 
     @property
-    def _loop_blends(self):
-        """True when the compiled loop adds the shaped start itself (still or steady water: the water's
-        columns do not depend on the blended reference, and the jet is read in place)."""
+    def reads_in_place(self):
+        """True when every chunk reads the cached jet in place and the water as one row (still or steady
+        water): the compiled loop adds the shaped start itself, and a chunk costs no memory whatever
+        its length."""
         return self.cached is not None and self.environment.time_invariant
 
     def _blend(self, first, count, jet):

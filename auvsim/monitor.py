@@ -15,6 +15,7 @@ the statistics then cover exactly the states a record of every step holds.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -191,17 +192,21 @@ def statistic_ranges(channels, statistics=None):
     (none: an empty range), so that the compiled loop updates contiguous,
     vectorisable rows.  Names a layout does not have are left out.
     """
-    n = len(channels)
     if statistics is None:
-        return np.array([[0, n]] * len(STATISTICS))
+        return np.array([[0, len(channels)]] * len(STATISTICS))
     unknown = set(statistics) - set(STATISTICS)
     if unknown:
         raise ValueError(f"unknown monitor statistics {sorted(unknown)}; allowed: {', '.join(STATISTICS)}")
-    out = np.zeros((len(STATISTICS), 2), dtype=np.int64)
-    for k, statistic in enumerate(STATISTICS):
-        wanted = statistics.get(statistic, ())
+    wanted = tuple(tuple(statistics.get(statistic, ())) for statistic in STATISTICS)
+    return np.array(_ranges(tuple(channels), wanted))
+
+
+@functools.lru_cache(maxsize=32)
+def _ranges(channels, wanted):
+    """:func:`statistic_ranges` of hashable arguments (every run of a campaign asks the same)."""
+    out = []
+    for names in wanted:
         hits = [c for c, name in enumerate(channels)
-                if any(name.startswith(w[:-1]) if w.endswith("*") else name == w for w in wanted)]
-        if hits:
-            out[k] = (min(hits), max(hits) + 1)
-    return out
+                if any(name.startswith(w[:-1]) if w.endswith("*") else name == w for w in names)]
+        out.append((min(hits), max(hits) + 1) if hits else (0, 0))
+    return tuple(out)

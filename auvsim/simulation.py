@@ -38,12 +38,12 @@ from .monitor import Monitor
 from .scenario import load_scenario
 
 DEFAULT_CHUNK_STEPS = 10000
-#: Steps per call when only the metrics are kept (:func:`simulate_metrics`, a campaign's runs).  Such
-#: calls record nothing and mostly read the cached jet in place; each return to Python finds its
-#: caches cold (the call streamed the jet through them), which costs about 0.2 ms.  About 60 ms
-#: between checks of Ctrl-C and the wall-clock limit; whole rows (water that changes in time) take
-#: 42 MB a chunk.
-METRICS_CHUNK_STEPS = 80000
+#: Steps per call when only the metrics are kept (:func:`simulate_metrics`, a campaign's runs) and the
+#: chunks read the cached jet in place (:attr:`auvsim.exogenous.ExoRows.reads_in_place`: no memory per
+#: step).  Each return to Python finds its caches cold (the call streamed the jet through them), about
+#: 0.2 ms; 2**18 steps are about 0.2 s between checks of Ctrl-C and the wall-clock limit.  Other
+#: chunks (water that changes in time: whole rows, 5 MB per 10 000 steps) keep DEFAULT_CHUNK_STEPS.
+METRICS_CHUNK_STEPS = 2**18
 #: A recording interval beyond any run: only the first and the last state are recorded.
 MAX_RECORD_EVERY = 2**62
 
@@ -329,10 +329,14 @@ def _execute(scenario, t_final, record_every, progress, backend, chunk_steps, st
         sc = sc.updated({"integrator": {"t_final": t_final}})
     be = get_backend(backend) if isinstance(backend, str) else backend
     k = _check_positive_int(sc.output.record_every if record_every is None else record_every, "record_every")
-    chunk_steps = _check_positive_int(chunk_steps, "chunk_steps")
+    if chunk_steps is not None:
+        chunk_steps = _check_positive_int(chunk_steps, "chunk_steps")
     check_record_size(sc, k)
     h, t_end = sc.integrator.h, sc.integrator.t_final
     n_total = _step_count(sc)
+    rows = ExoRows(sc, n_total)
+    if chunk_steps is None:  # metrics only: one call where the chunks cost no memory
+        chunk_steps = METRICS_CHUNK_STEPS if rows.reads_in_place else DEFAULT_CHUNK_STEPS
     hold_every = 0 if sc.integrator.sample_period is None else int(round(sc.integrator.sample_period / h))
 
     layouts = sc.layouts
@@ -341,7 +345,6 @@ def _execute(scenario, t_final, record_every, progress, backend, chunk_steps, st
         hold[layouts.hold.index("measuring")] = 1.0 if sc.sensors.enabled else 0.0
     state = LoopState(x=sc.initial_state(), hold=hold, monitor=Monitor(sc, statistics))
     rec = Recorder(n_total // k + 2, layouts)
-    rows = ExoRows(sc, n_total)
     run_loop(sc, be, state, rec, rows, n_total, k, hold_every, chunk_steps,
              sys.stderr.isatty() if progress is None else progress)
     final_record(sc, be, state, rec, rows)
@@ -349,14 +352,16 @@ def _execute(scenario, t_final, record_every, progress, backend, chunk_steps, st
     return _Run(sc, state, rec, attributes(sc, be, state, event, k, t_end, n_total))
 
 
-def simulate_metrics(scenario, *, progress=False, backend="auto", chunk_steps=METRICS_CHUNK_STEPS):
+def simulate_metrics(scenario, *, progress=False, backend="auto", chunk_steps=None):
     """Run a scenario and return only its metrics (:func:`auvsim.metrics.compute`), without a dataset.
 
     The online monitor gives the metrics of every step, so nothing but the
     first and the last state is recorded: what a campaign that keeps metrics
     only needs.  The monitor accumulates only the statistics the metrics ask
     for (:data:`auvsim.metrics.MONITOR_STATISTICS`).  The metrics equal those
-    of :func:`simulate_with_metrics`.
+    of :func:`simulate_with_metrics`.  ``chunk_steps`` (steps per call into the
+    loop) defaults to :data:`METRICS_CHUNK_STEPS` where the chunks read the
+    cached jet in place, and to :data:`DEFAULT_CHUNK_STEPS` otherwise.
     """
     from . import metrics  # noqa: PLC0415
 
