@@ -9,6 +9,9 @@ py = import('python').find_installation(pure : false)
 # that names like `step` cannot clash with the C library or other extensions.
 hidden = ['-fvisibility=hidden']
 cc = meson.get_compiler('c')
+# No fused multiply-adds: the loop's shaped start (exo_fill) and the monitor repeat NumPy's products and
+# sums bit for bit, and the kernels' results must not depend on whether the target has FMA.
+hidden += cc.get_supported_arguments(['-ffp-contract=off'])
 generated_warnings = cc.get_supported_arguments(['-Wno-unused-parameter', '-Wno-unused-variable',
                                                  '-Wno-unused-function', '-Wno-maybe-uninitialized'])
 

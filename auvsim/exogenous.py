@@ -145,9 +145,11 @@ class ExoRows:
     def chunk(self, step, n):
         """The rows of steps ``step`` .. ``step + n`` as an :class:`ExoChunk` for the compiled loop.
 
-        The jet is read in place from the cache where the shaped start does
-        not act, and is a blended copy of it where it does; for a jet too
-        long to cache the rows are whole, as :meth:`rows` gives them.
+        The jet is read in place from the cache.  Where the shaped start acts,
+        the chunk carries its blend for the compiled loop to add when the water
+        does not change in time (:attr:`reads_in_place`), and is a blended copy
+        of the jet otherwise; for a jet too long to cache the rows are whole, as
+        :meth:`rows` gives them.
         """
         first, count = 2 * step, 2 * n + 1
         last = self._served(first, count)

@@ -116,7 +116,8 @@ ACTUATORS = (("n", "rpm", 1.0), ("delta_s", "deg", 180.0 / math.pi), ("delta_r",
 
 
 #: What :func:`from_monitor` asks of a run's monitor, by statistic: a metrics-only run accumulates
-#: only these (:func:`auvsim.monitor.statistic_ranges`); asking a monitor for anything else raises.
+#: each statistic over the smallest range of channels that holds these (:func:`auvsim.monitor.statistic_ranges`);
+#: asking its monitor for a statistic outside that range raises.
 _PEAKS = ("theta", *(f"tau_{a}{kind}" for a in "uqr" for kind in ("", "_cmd")),
           *(f"{group}_{a}" for group in ("e", "regulated") for a in "uqr"),
           "phi", *(f"{name}_{kind}" for name, _, _ in ACTUATORS for kind in ("alloc", "out")))

@@ -153,7 +153,13 @@ class Monitor:
 
     # -- storage in a result dataset -------------------------------------------------------------
     def as_variables(self):
-        """Variables for the result dataset (dimensions segment, channel, statistic)."""
+        """Variables for the result dataset (dimensions segment, channel, statistic).
+
+        Only a monitor of every statistic is stored: a result's monitor is read back as one
+        (:meth:`from_dataset`)."""
+        if not self.accumulated.all():
+            raise ValueError("this monitor accumulates only some statistics (a metrics-only run); a result "
+                             "dataset stores the full monitor")
         return {
             "monitor_stats": (("segment", "channel", "statistic"), self.stats,
                               {"units": "mixed", "long_name": "max, min, sum and sum of squares of every step's "

@@ -143,6 +143,8 @@ class Waypoints(Reference):
         # piece k: (kind, start point or centre, a, b, path length); its start time from the lengths
         starts = self.t_start + np.concatenate([[0.0], np.cumsum([piece[4] for piece in pieces[:-1]])]) / self.speed
         times = self.t_start + np.concatenate([[0.0], np.cumsum(lengths) / self.speed])
+        for array in (pts, times, dirs, starts):  # a built reference is shared (scenario._checked_base)
+            array.setflags(write=False)
         object.__setattr__(self, "_pts", pts)
         object.__setattr__(self, "_times", times)
         object.__setattr__(self, "_dirs", dirs)

@@ -305,7 +305,7 @@ def simulate(scenario, *, t_final=None, record_every=None, progress=None, backen
         attributes say whether the run completed (``completed``) and, if not,
         which event ended it (``event``, ``event_message``, ``event_json``).
     """
-    run = _execute(scenario, t_final, record_every, progress, backend, chunk_steps)
+    run = _execute(scenario, t_final, record_every, progress, backend, _check_positive_int(chunk_steps, "chunk_steps"))
     sc, rec, n = run.scenario, run.record, run.record.n
     layouts = sc.layouts
     return results.make_dataset(sc.integrator.t_start + rec.index[:n] * sc.integrator.h, rec.x[:n], rec.y[:n],

@@ -137,3 +137,20 @@ def test_monitor_equals_the_full_record(paper_exact):
     b = auvsim.simulate(short, backend=CasadiBackend())
     np.testing.assert_allclose(a["monitor_stats"].values, b["monitor_stats"].values, rtol=1e-11, atol=1e-12)
     np.testing.assert_array_equal(a["monitor_count"].values, b["monitor_count"].values)
+
+
+def test_a_partial_monitor_is_the_same_in_c_and_in_process():
+    """The ranges of a metrics-only monitor (metrics.MONITOR_STATISTICS) in the C loop and in the
+    in-process fallback: the same statistics accumulated, NaN elsewhere."""
+    from auvsim import metrics, simulation  # noqa: PLC0415
+
+    sc = auvsim.load_scenario("paper_remedied").updated({"integrator": {"t_final": 3.0}})
+    runs = [simulation._execute(sc, None, simulation.MAX_RECORD_EVERY, False, backend, 100,
+                                statistics=metrics.MONITOR_STATISTICS).state.monitor
+            for backend in ("compiled", CasadiBackend())]
+    (a, b) = runs
+    assert not a.accumulated.all() and (a.accumulated == b.accumulated).all()
+    np.testing.assert_allclose(a.stats[:, a.accumulated], b.stats[:, b.accumulated], rtol=1e-11, atol=1e-12)
+    assert np.isnan(a.stats[:, ~a.accumulated]).all() and np.isnan(b.stats[:, ~b.accumulated]).all()
+    with pytest.raises(ValueError, match="full monitor"):
+        a.as_variables()

@@ -93,11 +93,13 @@ def test_the_compiled_loop_adds_the_shaped_start_as_the_whole_rows_hold_it():
     for bit, as from the blended whole rows, over the blend and across its end."""
     sc = _scenario(STILL)
     rows = exogenous.ExoRows(sc, 10000)
-    n = rows.blend_until_step
+    n = rows.blend_until_step + 50  # the chunk runs on past the blend (it need not end there any more)
     chunk = rows.chunk(0, n)
     assert chunk.blend is not None and np.shares_memory(chunk.jet, rows.cached)
-    assert 0 < len(chunk.blend[0]) <= chunk.n_rows and np.any(chunk.blend[1] != 0.0)
-    whole = rows.rows(0, n)
+    assert 0 < len(chunk.blend[0]) < chunk.n_rows and np.any(chunk.blend[1] != 0.0)
+    # the rows of the Python path (a blended copy, ShapedStart.add_blend), from rows of their own
+    whole = exogenous.ExoRows(sc, 10000).rows(0, n)
+    np.testing.assert_array_equal(whole[:, :12], sc.trajectory.jet(rows.times(0, chunk.n_rows)))
     np.testing.assert_array_equal(chunk.full_rows(0, chunk.n_rows), whole)
     x_split, stats_split = _rollout(sc, chunk.argument, n)
     x_whole, stats_whole = _rollout(sc, whole, n)
