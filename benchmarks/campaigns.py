@@ -33,7 +33,8 @@ import common  # noqa: E402
 
 SETTINGS = {
     "runs": 200,                 # runs of the 1600-s paper_remedied scenario per throughput measurement
-    "rounds": 3,                 # each configuration timed once per round, the order rotating
+    "rounds": 3,                 # each configuration once per round, the order rotating, each parallel one
+                                 # next to a serial campaign of its own
     "workers": 2,
     "runs_per_task": 10,
     "bare_runs": 10,             # bare rollouts per thread count for the machine's ceiling, per round
@@ -44,7 +45,9 @@ SETTINGS = {
 TARGETS = {
     "threads_speedup": {"at_least": 1.85, "text": "2 local workers (threads) >= 1.85x one worker"},
     "dask_speedup": {"at_least": 1.7, "text": "Dask LocalCluster, 2 worker processes >= 1.7x one serial process"},
-    "overhead": {"at_most": 1.05, "text": "campaign time per run <= 1.05x the bare rollout of the same run"},
+    "overhead": {"at_most": 1.05, "text": "campaign time per run <= 1.05x the bare rollout of the base scenario"},
+    "overhead_per_run": {"at_most": 1.05, "text": "the same, less what the campaign costs once (the plan, reading "
+                                                  "the tasks back, the consolidation into campaign.nc)"},
     "large_campaign_s": {"at_most": 120.0, "text": "1000-run robustness campaign, metrics only, 2 cores < 2 minutes"},
     "memory_growth": {"at_most": 1.2, "text": "peak memory of 1000 runs <= 1.2x that of 100 runs (metrics only)"},
 }
@@ -150,19 +153,25 @@ def measure():
         base = auvsim.load_scenario("paper_remedied")
         bare = common.prepared_rollout(base)
         ceiling = common.machine_ceiling_tasks(base, 2 * SETTINGS["bare_runs"])
-        configs = [("serial", lambda: timed_campaign(path, "threads", 1)),
-                   ("threads", lambda: timed_campaign(path, "threads", SETTINGS["workers"])),
-                   ("processes", lambda: timed_campaign(path, "processes", SETTINGS["workers"])),
-                   ("dask", lambda: timed_dask(path, SETTINGS["workers"])),
-                   ("overhead", lambda: timed_overhead(path, bare)),
-                   # the machine's ceiling: bare rollouts (no GIL, nothing shared) on 1 and on 2 threads
-                   ("bare_1_thread", lambda: common.on_threads(ceiling, 1)),
-                   ("bare_2_threads", lambda: common.on_threads(ceiling, 2))]
+        serial = lambda: timed_campaign(path, "threads", 1)  # noqa: E731
+        # every parallel configuration is timed next to a serial campaign of its own (the machine's speed
+        # drifts within a round), the serial one first in even rounds and second in odd ones
+        parallel = [("threads", lambda: timed_campaign(path, "threads", SETTINGS["workers"])),
+                    ("processes", lambda: timed_campaign(path, "processes", SETTINGS["workers"])),
+                    ("dask", lambda: timed_dask(path, SETTINGS["workers"]))]
         for r in range(SETTINGS["rounds"]):
             row = {}
-            for name, task in configs[r % len(configs):] + configs[:r % len(configs)]:
-                row[name] = task()
-                log(f"round {r}: {name} {row[name]}")
+            for name, task in parallel[r % len(parallel):] + parallel[:r % len(parallel)]:
+                first, second = (serial, task) if r % 2 == 0 else (task, serial)
+                a, b = first(), second()
+                row[f"serial_for_{name}"], row[name] = (a, b) if r % 2 == 0 else (b, a)
+                log(f"round {r}: {name} {row[name]}, serial beside it {row[f'serial_for_{name}']}")
+            row["overhead"] = timed_overhead(path, bare)
+            log(f"round {r}: overhead {row['overhead']}")
+            # the machine's ceiling: bare rollouts (no GIL, nothing shared) on 1 and on 2 threads
+            row["bare_1_thread"] = common.on_threads(ceiling, 1)
+            row["bare_2_threads"] = common.on_threads(ceiling, 2)
+            log(f"round {r}: bare rollouts {row['bare_1_thread']} on 1 thread, {row['bare_2_threads']} on 2")
             R["rounds"].append(row)
         R["memory_mb"] = {str(n): peak_memory(campaign_file(tmp, n, seed=3)) for n in SETTINGS["memory_runs"]}
         log("memory", R["memory_mb"])
@@ -183,7 +192,10 @@ def summary(R):
     med = lambda name: float(np.median([r[name] if not isinstance(r[name], list) else r[name][0]  # noqa: E731
                                         for r in R["rounds"]]))
     n = R["settings"]["runs"]
-    serial, threads, processes = med("serial"), med("threads"), med("processes")
+    # the serial campaign timed next to each parallel configuration (records before 2026-12-16 16:10 hold one)
+    beside = lambda r, name: r.get(f"serial_for_{name}", r.get("serial"))  # noqa: E731
+    serial = float(np.median([beside(r, name) for r in R["rounds"] for name in ("threads", "processes", "dask")]))
+    threads, processes = med("threads"), med("processes")
     dask_total = float(np.median([r["dask"][0] for r in R["rounds"]]))
     dask_after = float(np.median([r["dask"][1] for r in R["rounds"]]))
     overhead = [r["overhead"] for r in R["rounds"]]
@@ -191,15 +203,15 @@ def summary(R):
     bare = float(np.median([o[1] / o[2] for o in overhead]))
     # speed-ups and the overhead: medians of the per-round ratios (both sides timed in the same round)
     per_round = lambda f: float(np.median([f(r) for r in R["rounds"]]))  # noqa: E731
-    efficiency = per_round(lambda r: r["serial"] / r["threads"]) / R["settings"]["workers"]
+    efficiency = per_round(lambda r: beside(r, "threads") / r["threads"]) / R["settings"]["workers"]
     proj = R["settings"]["projection"]
     return {
         "serial_s": serial, "threads_s": threads, "processes_s": processes, "dask_s": dask_total,
         "dask_after_start_s": dask_after, "bare_per_run_s": bare, "campaign_per_run_s": per_run,
-        "threads_speedup": per_round(lambda r: r["serial"] / r["threads"]),
-        "processes_speedup": per_round(lambda r: r["serial"] / r["processes"]),
-        "dask_speedup": per_round(lambda r: r["serial"] / r["dask"][0]),
-        "dask_speedup_after_start": per_round(lambda r: r["serial"] / r["dask"][1]),
+        "threads_speedup": per_round(lambda r: beside(r, "threads") / r["threads"]),
+        "processes_speedup": per_round(lambda r: beside(r, "processes") / r["processes"]),
+        "dask_speedup": per_round(lambda r: beside(r, "dask") / r["dask"][0]),
+        "dask_speedup_after_start": per_round(lambda r: beside(r, "dask") / r["dask"][1]),
         # the campaign's seconds over the bare rollouts' seconds of as many runs, alternating task by task
         "overhead": float(np.median([o[0] / o[1] for o in overhead])),
         "fixed_s": float(np.median([o[3] for o in overhead])),
@@ -219,7 +231,9 @@ def render(R):
              "# Campaign performance", "",
              f"{R['settings']['runs']} runs of the 1600-s `paper_remedied` scenario (metrics only, "
              f"{R['settings']['runs_per_task']} runs per task), each configuration timed once per round in "
-             f"{R['settings']['rounds']} rounds (order rotating), medians; {R['machine']['cpus']} cores, load average "
+             f"{R['settings']['rounds']} rounds (order rotating), every parallel one next to a serial campaign of its "
+             "own (speed-ups are medians of those pairs' ratios), medians; "
+             f"{R['machine']['cpus']} cores, load average "
              f"{R['machine']['load_average_start'][0]:.2f} at the start and {R['machine']['load_average_end'][0]:.2f} "
              "at the end (a shared machine).", "",
              "| configuration | wall time [s] | speed-up over one worker |", "|---|---|---|",
@@ -237,11 +251,13 @@ def render(R):
              f"Per run: the campaign takes {1e3 * S['campaign_per_run_s']:.1f} ms on one worker (building the "
              "scenario, the jet, the rollout, the metrics from the monitor, the store, and its share of the "
              "consolidation), the bare rollout of the base scenario with prepared inputs "
-             f"{1e3 * S['bare_per_run_s']:.1f} ms: ratio {S['overhead']:.3f}. Each task of the campaign is followed "
-             "by as many bare rollouts, in the same thread, so that the two are timed over the same minutes (medians "
-             f"over rounds). Of the campaign's time, {S['fixed_s']:.2f} s do not grow with the runs (the same command "
-             "again into the finished folder: it runs nothing and consolidates the store into campaign.nc); without "
-             f"them the ratio per run is {S['overhead_per_run']:.3f}.", "",
+             f"{1e3 * S['bare_per_run_s']:.1f} ms (medians over rounds); the median of the per-round ratios is "
+             f"{S['overhead']:.3f}. Each task of the campaign is followed by as many bare rollouts, in the same "
+             "thread, so that the two are timed over the same minutes. Of the campaign's time, "
+             f"{S['fixed_s']:.2f} s are what it costs once: the same command again into the finished folder runs "
+             "nothing, and plans the design, reads the tasks back and consolidates them into campaign.nc (reading and "
+             "writing the runs grows with them, the rest does not). Without them the ratio per run "
+             f"is {S['overhead_per_run']:.3f}.", "",
              f"A 1000-run robustness campaign (`{R['settings']['large_campaign']}`) took "
              f"{R['large_campaign']['seconds']:.1f} s on 2 threads ({100 * R['large_campaign']['completed']:.1f} % "
              "of its runs complete).", "",
@@ -251,7 +267,9 @@ def render(R):
              f"about {S['projection_s'] / 60:.1f} minutes, if the scheduler keeps up (about "
              f"{R['settings']['projection']['runs'] / R['settings']['runs_per_task']:,.0f} tasks; Dask's per-task "
              "overhead is of the order of a millisecond, against tasks of seconds here).", "",
-             *common.targets_table(R["targets"], S)]
+             # targets added after a record was measured are evaluated on it too
+             *common.targets_table({**R["targets"], **{k: v for k, v in TARGETS.items() if k not in R["targets"]}},
+                                   S)]
     return "\n".join(lines) + "\n"
 
 

@@ -98,7 +98,12 @@ def targets_table(targets, summary):
     lines = ["| target | measured | met |", "|---|---|---|"]
     for key, target in targets.items():
         value = summary[key]
-        lines.append(f"| {target['text']} | {value:.3g} | {'yes' if verdict(target, value) else '**no**'} |")
+        met = verdict(target, value)
+        shown = f"{value:.4g}"
+        limit = target.get("at_most", target.get("at_least"))
+        if float(shown) == limit and not met:  # a ratio of 1.0504 must not read as the limit 1.05
+            shown = f"{value:.6g}"
+        lines.append(f"| {target['text']} | {shown} | {'yes' if met else '**no**'} |")
     return lines
 
 

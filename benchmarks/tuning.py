@@ -162,9 +162,11 @@ def measure():
         ("gradient_adjoint", lambda: objectives.value_and_gradient(objective, sc, names, mode="adjoint")),
         ("value_1_direction", lambda: objectives.value_and_gradient(objective, sc, names[:1])),
         ("plain_x11", lambda: [auvsim.simulate(sc, record_every=10**9, progress=False) for _ in range(11)]),
-        # the thread speed-up from pairs a few seconds apart: the machine's speed drifts within a round
+        # the thread speed-up from pairs a few seconds apart (the machine's speed drifts within a round),
+        # 1 thread first in even pairs and second in odd ones; each pair is stored as (1 thread, 2 threads)
         ("thread_pairs", lambda: [[timed(lambda: objectives.value_and_gradient(objective, sc, names, threads=k))
-                                   for k in (1, 2)] for _ in range(SETTINGS["thread_pairs"])]),
+                                   for k in ((1, 2) if i % 2 == 0 else (2, 1))][::1 if i % 2 == 0 else -1]
+                                  for i in range(SETTINGS["thread_pairs"])]),
         # the machine's ceiling: two bare rollouts (no GIL) one after the other, and on two threads
         ("bare_pair_1_thread", lambda: common.on_threads(pair, 1)),
         ("bare_pair_2_threads", lambda: common.on_threads(pair, 2)),
