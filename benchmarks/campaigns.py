@@ -198,7 +198,9 @@ def summary(R):
     threads, processes = med("threads"), med("processes")
     dask_total = float(np.median([r["dask"][0] for r in R["rounds"]]))
     dask_after = float(np.median([r["dask"][1] for r in R["rounds"]]))
-    overhead = [r["overhead"] for r in R["rounds"]]
+    # (campaign s, bare s, runs, once s) per round; records before 2026-12-16 15:38 timed 10 bare rollouts
+    # apart from the serial campaign, and had nothing that the campaign costs once
+    overhead = [r["overhead"] if "overhead" in r else (r["serial"], r["bare"] * n, n, 0.0) for r in R["rounds"]]
     per_run = float(np.median([o[0] / o[2] for o in overhead]))
     bare = float(np.median([o[1] / o[2] for o in overhead]))
     # speed-ups and the overhead: medians of the per-round ratios (both sides timed in the same round)
