@@ -120,7 +120,7 @@ typedef struct {
  * indices), per auxiliary channel: max, min, sum, sum of squares; and the count of steps.
  * The caller's stats are laid out segment x channel x statistic; the loop accumulates the segment
  * it is in as four rows of channels (`acc`: max, min, sum, sum of squares), updated in blocks that
- * the compiler vectorises (monitor_add), and writes them back when the segment changes and when the call ends. */
+ * the compiler vectorises (monitor_accumulate), and writes them back when the segment changes and when the call ends. */
 typedef struct {
     double *stats;        /* n_segments * naux * 4 */
     double *counts;       /* n_segments */

@@ -75,16 +75,21 @@ def _casadi_functions(variant_index):
     return tuple(functions[k] for k in FUNCTION_KINDS)
 
 
-def _monitor_add(monitor, segment, global_step, aux):
+def _monitor_ranges(monitor, n_channels):
+    """The (lo, hi) channel range of every statistic of a rollout's ``monitor``: all channels, or its
+    optional fourth entry (the C loop's ``monitor_ranges``)."""
+    if len(monitor) < 4 or monitor[3] is None:
+        return [(0, n_channels)] * 4
+    return [tuple(r) for r in np.asarray(monitor[3], dtype=float).reshape(4, 2).astype(int)]
+
+
+def _monitor_add(monitor, ranges, segment, global_step, aux):
     """The C loop's monitor_add: the step's aux into its segment's max, min, sum, sum of squares, each
-    over its range of channels (all, or the optional fourth entry's (lo, hi) per statistic)."""
+    over its range of channels (:func:`_monitor_ranges`)."""
     stats, counts, starts = monitor[:3]
     while segment + 1 < len(starts) and global_step >= starts[segment + 1]:
         segment += 1
     block = np.asarray(stats).reshape(len(starts), -1, 4)[segment]
-    n = block.shape[0]
-    ranges = [(0, n)] * 4 if len(monitor) < 4 or monitor[3] is None else \
-        np.asarray(monitor[3], dtype=float).reshape(4, 2).astype(int)
     (lo0, hi0), (lo1, hi1), (lo2, hi2), (lo3, hi3) = ranges
     if counts[segment] == 0:
         block[lo0:hi0, 0] = aux[lo0:hi0]
@@ -116,6 +121,8 @@ class CasadiBackend:
         theta_index, theta_limit, theta_domain, det_index, det_threshold, det_sign_change = checks
         hold_every, flag, tau_start, applied_start, ntau = sampling
         n_rec, capacity, segment = 0, min(len(rec_x), len(rec_y)), 0
+        if monitor is not None:
+            ranges = _monitor_ranges(monitor, np.asarray(monitor[0]).size // (4 * len(monitor[2])))
         for i in range(n_steps):
             e0, e1, e2 = exo[2 * i], exo[2 * i + 1], exo[2 * i + 2]
             k = step0 + i
@@ -146,7 +153,7 @@ class CasadiBackend:
                 return i, EV_DIVERGED, n_rec
             det_prev[0] = det
             if monitor is not None:
-                segment = _monitor_add(monitor, segment, k, aux)
+                segment = _monitor_add(monitor, ranges, segment, k, aux)
             x[:] = x_next
             if abs(x[theta_index]) >= theta_limit:
                 return i + 1, EV_THETA, n_rec
