@@ -2,13 +2,15 @@
  * auvsim._sensitivity: the C loop over the generated sensitivity kernels (derivation/sensitivity.py).
  *
  * sens_rollout() advances the augmented state xa = (x, running costs) and its forward
- * sensitivities Sa = d xa / d theta (AUVSIM_SENS_DIRECTIONS directions, column-major) through
- * many RK4 steps in one call with the GIL released, reproducing the discrete logic of
+ * sensitivities Sa = d xa / d theta (any number of directions, column-major) through many RK4
+ * steps in one call with the GIL released: at each step one nominal kernel, then one tangent
+ * kernel per AUVSIM_SENS_LANES directions (derivation/tangent_c.py), reproducing the discrete logic of
  * auvsim/_core.c's rollout: the zero-order hold of the command at sampling instants (with the
  * sensitivity of the held command), and the same event checks (auvsim/_loop_common.h).  Several
  * Python threads may call it at once on different direction groups (each with its own buffers).
  * Every position in a vector is passed in by the caller (from the manifest): this file holds no
- * layout.  evaluate() calls one generated kernel once (the tests hold it against CasADi).
+ * layout.  evaluate() and evaluate_tangent() call one generated kernel once (the tests hold them
+ * against CasADi).
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
@@ -19,41 +21,112 @@
 #include "auvsim_sensitivity_registry.h"
 #include "_loop_common.h"
 
-/* The generated kinds, in the order of derivation.sensitivity.SENSITIVITY_KINDS. */
-enum { K_SENS_STEP, K_SENS_CONTROL, K_AUG_STEP, K_ADJ_STEP, K_ADJ_CONTROL, N_KINDS };
+/* The CasADi kinds, in the order of derivation.sensitivity.SENSITIVITY_KINDS, and the tangent kinds,
+ * in the order of TANGENT_KINDS. */
+enum { K_SENS_NOMINAL, K_CONTROL_NOMINAL, K_AUG_STEP, K_ADJ_STEP, K_ADJ_CONTROL, N_KINDS };
+enum { T_SENS, T_CONTROL, N_TANGENTS };
+
+#define LANES AUVSIM_SENS_LANES
+typedef auvsim_lanes lanes;
+typedef void (*tangent_fn)(const double *restrict, const lanes *const *restrict, lanes *const *restrict);
+
+/* One tangent kernel: its builds (avx2 NULL where not compiled) and the partials it reads. */
+typedef struct {
+    tangent_fn generic, avx2;
+    Py_ssize_t partials;
+} tangent;
+
+#if AUVSIM_HAVE_AVX2
+#define TANGENT(v, kind) {auvsim_##v##_##kind##_generic, auvsim_##v##_##kind##_avx2, auvsim_##v##_##kind##_partials}
+#else
+#define TANGENT(v, kind) {auvsim_##v##_##kind##_generic, NULL, auvsim_##v##_##kind##_partials}
+#endif
 
 typedef struct {
     const char *name;
     kernel k[N_KINDS];
+    tangent t[N_TANGENTS];
 } variant;
 
 #define VARIANT_ENTRY(v)                                                                                    \
-    {#v, {KERNEL(v, sens_step), KERNEL(v, sens_control), KERNEL(v, aug_step), KERNEL(v, adj_step),            \
-          KERNEL(v, adj_control)}},
+    {#v,                                                                                                    \
+     {KERNEL(v, sens_nominal), KERNEL(v, control_nominal), KERNEL(v, aug_step), KERNEL(v, adj_step),         \
+      KERNEL(v, adj_control)},                                                                              \
+     {TANGENT(v, sens_tangent), TANGENT(v, control_tangent)}},
 
 static const variant VARIANTS[] = {AUVSIM_SENSITIVITY_VARIANTS(VARIANT_ENTRY)};
 #define N_VARIANTS ((int)(sizeof(VARIANTS) / sizeof(VARIANTS[0])))
 
+/* The build of the tangent kernels the loops call: 1 AVX2, 0 the baseline (-1: not chosen yet). */
+static int use_avx2 = -1;
 
+static int avx2_available(void) {
+#if AUVSIM_HAVE_AVX2
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2") ? 1 : 0;
+#else
+    return 0;
+#endif
+}
 
-/* Sizes of one variant, from its kernels' sparsities. */
+static tangent_fn tangent_build(const tangent *t) {
+    if (use_avx2 < 0) use_avx2 = avx2_available();
+    return use_avx2 && t->avx2 ? t->avx2 : t->generic;
+}
+
+/* Sizes of one variant, from its kernels' sparsities; nd (directions) and nb (vectors of lanes)
+ * are the call's. */
 typedef struct {
-    Py_ssize_t nxa, nx, nexo, np, nhold, naux, ncontrol, ncp, nd;
+    Py_ssize_t nxa, nx, nexo, np, nhold, naux, ncontrol, ncp, nd, nb;
 } sizes;
 
 static sizes variant_sizes(const variant *v) {
-    const kernel *st = &v->k[K_SENS_STEP], *ct = &v->k[K_SENS_CONTROL];
+    const kernel *st = &v->k[K_AUG_STEP], *ct = &v->k[K_CONTROL_NOMINAL];
     sizes s;
     s.nxa = sparsity_numel(st->sparsity_in(0));
-    s.nexo = sparsity_numel(st->sparsity_in(2));
-    s.np = sparsity_numel(st->sparsity_in(5));
-    s.nhold = sparsity_numel(st->sparsity_in(6));
-    s.ncp = sparsity_numel(st->sparsity_in(10));
-    s.naux = sparsity_numel(st->sparsity_out(2));
+    s.nexo = sparsity_numel(st->sparsity_in(1));
+    s.np = sparsity_numel(st->sparsity_in(4));
+    s.nhold = sparsity_numel(st->sparsity_in(5));
+    s.ncp = sparsity_numel(st->sparsity_in(7));
+    s.naux = sparsity_numel(st->sparsity_out(1));
     s.nx = sparsity_numel(ct->sparsity_in(0));
     s.ncontrol = sparsity_numel(ct->sparsity_out(0));
-    s.nd = AUVSIM_SENS_DIRECTIONS;
+    s.nd = 0;
+    s.nb = 0;
     return s;
+}
+
+/* Vectors of lanes, aligned for them (malloc guarantees less than 32 bytes). */
+typedef struct {
+    void *raw;
+    lanes *v;
+} lanes_buffer;
+
+static int lanes_alloc(lanes_buffer *b, Py_ssize_t n) {
+    size_t align = sizeof(lanes);
+    b->raw = malloc(sizeof(lanes) * (size_t)(n + 1) + align);
+    if (!b->raw) return 0;
+    b->v = (lanes *)(((uintptr_t)b->raw + align - 1) / align * align);
+    memset(b->v, 0, sizeof(lanes) * (size_t)(n + 1));
+    return 1;
+}
+
+/* Column-major (rows x nd) doubles to nb blocks of rows vectors (lane l of block b: direction
+ * b * LANES + l; the lanes past nd hold 0), and back. */
+static void to_lanes(lanes *dst, const double *src, Py_ssize_t rows, Py_ssize_t nd, Py_ssize_t nb) {
+    double *out = (double *)dst;
+    for (Py_ssize_t b = 0; b < nb; b++)
+        for (Py_ssize_t i = 0; i < rows; i++)
+            for (Py_ssize_t l = 0; l < LANES; l++) {
+                Py_ssize_t d = b * LANES + l;
+                out[(b * rows + i) * LANES + l] = d < nd ? src[d * rows + i] : 0.0;
+            }
+}
+
+static void from_lanes(double *dst, const lanes *src, Py_ssize_t rows, Py_ssize_t nd) {
+    const double *in = (const double *)src;
+    for (Py_ssize_t d = 0; d < nd; d++)
+        for (Py_ssize_t i = 0; i < rows; i++) dst[d * rows + i] = in[((d / LANES) * rows + i) * LANES + d % LANES];
 }
 
 typedef struct {
@@ -61,7 +134,8 @@ typedef struct {
     casadi_real **res;
     casadi_int *iw;
     casadi_real *w;
-    double *xa_next, *Sa_next, *aux, *Sx, *y, *Sy;
+    double *xa_next, *aux, *y, *partials;
+    lanes_buffer Sa_next, Sy; /* the forward loop's, nb blocks */
     double *lam_xa, *lam_hold, *lam_p, *mu, *lam_x; /* the adjoint sweep's */
 } workspace;
 
@@ -71,11 +145,11 @@ static void workspace_free(workspace *ws) {
     free(ws->iw);
     free(ws->w);
     free(ws->xa_next);
-    free(ws->Sa_next);
     free(ws->aux);
-    free(ws->Sx);
     free(ws->y);
-    free(ws->Sy);
+    free(ws->partials);
+    free(ws->Sa_next.raw);
+    free(ws->Sy.raw);
     free(ws->lam_xa);
     free(ws->lam_hold);
     free(ws->lam_p);
@@ -85,7 +159,8 @@ static void workspace_free(workspace *ws) {
 
 static double *doubles(Py_ssize_t n) { return malloc(sizeof(double) * (size_t)(n + 1)); }
 
-static int workspace_alloc(const variant *v, workspace *ws) {
+/* The buffers of every kernel of v, and the tangent blocks of nb vectors of lanes. */
+static int workspace_alloc(const variant *v, workspace *ws, Py_ssize_t nb) {
     casadi_int n_arg = 0, n_res = 0, n_iw = 0, n_w = 0;
     for (int k = 0; k < N_KINDS; k++) {
         casadi_int a, r, i, w;
@@ -96,23 +171,24 @@ static int workspace_alloc(const variant *v, workspace *ws) {
         if (w > n_w) n_w = w;
     }
     sizes s = variant_sizes(v);
+    Py_ssize_t n_partials = v->t[T_SENS].partials > v->t[T_CONTROL].partials ? v->t[T_SENS].partials
+                                                                               : v->t[T_CONTROL].partials;
     memset(ws, 0, sizeof(*ws));
     ws->arg = malloc(sizeof(*ws->arg) * (size_t)(n_arg + 1));
     ws->res = malloc(sizeof(*ws->res) * (size_t)(n_res + 1));
     ws->iw = malloc(sizeof(*ws->iw) * (size_t)(n_iw + 1));
     ws->w = malloc(sizeof(*ws->w) * (size_t)(n_w + 1));
     ws->xa_next = doubles(s.nxa);
-    ws->Sa_next = doubles(s.nxa * s.nd);
     ws->aux = doubles(s.naux);
-    ws->Sx = doubles(s.nx * s.nd);
     ws->y = doubles(s.ncontrol);
-    ws->Sy = doubles(s.ncontrol * s.nd);
+    ws->partials = doubles(n_partials);
+    int lanes_ok = lanes_alloc(&ws->Sa_next, s.nxa * nb) && lanes_alloc(&ws->Sy, s.ncontrol * nb);
     ws->lam_xa = doubles(s.nxa);
     ws->lam_hold = doubles(s.nhold);
     ws->lam_p = doubles(s.np);
     ws->mu = doubles(s.ncontrol);
     ws->lam_x = doubles(s.nx);
-    if (ws->arg && ws->res && ws->iw && ws->w && ws->xa_next && ws->Sa_next && ws->aux && ws->Sx && ws->y && ws->Sy &&
+    if (ws->arg && ws->res && ws->iw && ws->w && ws->xa_next && ws->aux && ws->y && ws->partials && lanes_ok &&
         ws->lam_xa && ws->lam_hold && ws->lam_p && ws->mu && ws->lam_x)
         return 1;
     workspace_free(ws);
@@ -138,41 +214,53 @@ typedef struct {
  * Step i (global index step0 + i) takes (xa_i, Sa_i) to (xa_{i+1}, Sa_{i+1}) with the exogenous
  * rows 2i, 2i+1, 2i+2.  At a sampling instant (global % every == 0) the command and its
  * sensitivity are held: hold[tau] = y[applied], Shold[tau, :] = Sy[applied, :], the flag set to 1
- * (its sensitivity 0).  The checks are _core.c's rollout_loop's (_loop_common.h).
+ * (its sensitivity 0).  The checks are _core.c's rollout_loop's (_loop_common.h).  Sa, Shold and
+ * dp are nb blocks of vectors of lanes (to_lanes); Sx, the control's seed, is the first nx
+ * vectors of each block of Sa.
  */
-static result sens_loop(const variant *v, const sizes *sz, workspace *ws, double *xa, double *Sa, exo_rows *exo,
-                        const double *p, double *hold, double *Shold, const double *dp, const double *cp,
+static result sens_loop(const variant *v, const sizes *sz, workspace *ws, double *xa, lanes *Sa, exo_rows *exo,
+                        const double *p, double *hold, lanes *Shold, const lanes *dp, const double *cp,
                         double *det_prev, Py_ssize_t n_steps, double h, Py_ssize_t step0, const checks *ck,
                         const sampling *sm) {
     result out = {0, EV_NONE};
-    const Py_ssize_t nxa = sz->nxa, nx = sz->nx, nd = sz->nd;
+    const Py_ssize_t nxa = sz->nxa, nb = sz->nb, nhold = sz->nhold, np = sz->np, ncontrol = sz->ncontrol;
+    const tangent_fn step_tangent = tangent_build(&v->t[T_SENS]), control_tangent = tangent_build(&v->t[T_CONTROL]);
+    const lanes zero = {0};
+    lanes *Sa_next = ws->Sa_next.v, *Sy = ws->Sy.v;
     for (Py_ssize_t i = 0; i < n_steps; i++) {
         const double *e[3];
         exo_stage(exo, i, e);
-        const double *e0 = e[0];
         Py_ssize_t global = step0 + i;
         if (sm->every > 0 && global % sm->every == 0) {
-            for (Py_ssize_t d = 0; d < nd; d++) memcpy(ws->Sx + d * nx, Sa + d * nxa, sizeof(double) * (size_t)nx);
-            ws->arg[0] = xa; ws->arg[1] = ws->Sx; ws->arg[2] = e0; ws->arg[3] = p; ws->arg[4] = hold;
-            ws->arg[5] = Shold; ws->arg[6] = dp;
-            ws->res[0] = ws->y; ws->res[1] = ws->Sy;
-            run_kernel(&v->k[K_SENS_CONTROL], ws);
+            ws->arg[0] = xa; ws->arg[1] = e[0]; ws->arg[2] = p; ws->arg[3] = hold;
+            ws->res[0] = ws->y; ws->res[1] = ws->partials;
+            run_kernel(&v->k[K_CONTROL_NOMINAL], ws);
+            for (Py_ssize_t b = 0; b < nb; b++) {
+                const lanes *const seeds[3] = {Sa + b * nxa, Shold + b * nhold, dp + b * np};
+                lanes *const outs[1] = {Sy + b * ncontrol};
+                control_tangent(ws->partials, seeds, outs);
+            }
             hold[sm->flag_index] = 1.0;
-            for (Py_ssize_t d = 0; d < nd; d++) Shold[sm->flag_index + d * sz->nhold] = 0.0;
+            for (Py_ssize_t b = 0; b < nb; b++) Shold[b * nhold + sm->flag_index] = zero;
             for (Py_ssize_t j = 0; j < sm->ntau; j++) {
                 hold[sm->tau_start + j] = ws->y[sm->applied_start + j];
-                for (Py_ssize_t d = 0; d < nd; d++)
-                    Shold[sm->tau_start + j + d * sz->nhold] = ws->Sy[sm->applied_start + j + d * sz->ncontrol];
+                for (Py_ssize_t b = 0; b < nb; b++)
+                    Shold[b * nhold + sm->tau_start + j] = Sy[b * ncontrol + sm->applied_start + j];
             }
         }
-        ws->arg[0] = xa; ws->arg[1] = Sa; ws->arg[2] = e[0]; ws->arg[3] = e[1]; ws->arg[4] = e[2];
-        ws->arg[5] = p; ws->arg[6] = hold; ws->arg[7] = Shold; ws->arg[8] = &h; ws->arg[9] = dp; ws->arg[10] = cp;
-        ws->res[0] = ws->xa_next; ws->res[1] = ws->Sa_next; ws->res[2] = ws->aux;
-        run_kernel(&v->k[K_SENS_STEP], ws);
+        ws->arg[0] = xa; ws->arg[1] = e[0]; ws->arg[2] = e[1]; ws->arg[3] = e[2]; ws->arg[4] = p;
+        ws->arg[5] = hold; ws->arg[6] = &h; ws->arg[7] = cp;
+        ws->res[0] = ws->xa_next; ws->res[1] = ws->aux; ws->res[2] = ws->partials;
+        run_kernel(&v->k[K_SENS_NOMINAL], ws);
         out.event = rejected_step(ck, ws->aux[ck->det_index], det_prev, ws->xa_next, nxa);
         if (out.event != EV_NONE) return out;
+        for (Py_ssize_t b = 0; b < nb; b++) {
+            const lanes *const seeds[3] = {Sa + b * nxa, Shold + b * nhold, dp + b * np};
+            lanes *const outs[1] = {Sa_next + b * nxa};
+            step_tangent(ws->partials, seeds, outs);
+        }
         memcpy(xa, ws->xa_next, sizeof(double) * (size_t)nxa);
-        memcpy(Sa, ws->Sa_next, sizeof(double) * (size_t)(nxa * nd));
+        memcpy(Sa, Sa_next, sizeof(lanes) * (size_t)(nxa * nb));
         out.steps_done = i + 1;
         if (theta_limit_reached(ck, xa)) {
             out.event = EV_THETA;
@@ -247,33 +335,40 @@ static int check_settings(const sizes *sz, Py_ssize_t n_steps, Py_ssize_t step0,
 }
 
 PyDoc_STRVAR(sens_rollout_doc,
-"sens_rollout(variant, xa, Sa, exo, p, hold, Shold, dp, cp, det_prev, n_steps, h, step0, checks, sampling)\n"
+"sens_rollout(variant, directions, xa, Sa, exo, p, hold, Shold, dp, cp, det_prev, n_steps, h, step0, checks,\n"
+"             sampling)\n"
 "--\n\n"
 "Advance up to n_steps RK4 steps of the augmented state and its sensitivities, GIL released.\n\n"
-"xa (nxa,), Sa (nxa*D, column-major), hold (nhold,), Shold (nhold*D) and det_prev (1,) are\n"
-"updated in place; dp (np*D) holds the parameter seeds, cp the cost parameters; exo holds\n"
-"2*n_steps+1 rows of the exogenous signal on the half-step grid. checks and sampling are\n"
-"auvsim._core.rollout's tuples (auvsim.backend.loop_settings). Returns (steps_done, event_code).");
+"xa (nxa,), Sa (nxa*D, column-major, D = directions), hold (nhold,), Shold (nhold*D) and\n"
+"det_prev (1,) are updated in place; dp (np*D) holds the parameter seeds, cp the cost parameters;\n"
+"exo holds 2*n_steps+1 rows of the exogenous signal on the half-step grid. checks and sampling\n"
+"are auvsim._core.rollout's tuples (auvsim.backend.loop_settings). Returns (steps_done, event_code).");
 
 static PyObject *py_sens_rollout(PyObject *self, PyObject *args) {
     int vi;
     PyObject *oxa, *oSa, *oexo, *op, *ohold, *oShold, *odp, *ocp, *odet;
-    Py_ssize_t n_steps, step0;
+    Py_ssize_t nd, n_steps, step0;
     double h;
     checks ck;
     sampling sm;
-    if (!PyArg_ParseTuple(args, "iOOOOOOOOOndn(nddndp)(nnnnn)", &vi, &oxa, &oSa, &oexo, &op, &ohold, &oShold, &odp,
-                          &ocp, &odet, &n_steps, &h, &step0, &ck.theta_index, &ck.theta_limit, &ck.theta_domain,
-                          &ck.det_index, &ck.det_threshold, &ck.det_sign_change, &sm.every, &sm.flag_index,
-                          &sm.tau_start, &sm.applied_start, &sm.ntau))
+    if (!PyArg_ParseTuple(args, "inOOOOOOOOOndn(nddndp)(nnnnn)", &vi, &nd, &oxa, &oSa, &oexo, &op, &ohold, &oShold,
+                          &odp, &ocp, &odet, &n_steps, &h, &step0, &ck.theta_index, &ck.theta_limit,
+                          &ck.theta_domain, &ck.det_index, &ck.det_threshold, &ck.det_sign_change, &sm.every,
+                          &sm.flag_index, &sm.tau_start, &sm.applied_start, &sm.ntau))
         return NULL;
     const variant *v = get_variant(vi);
     if (!v) return NULL;
+    if (nd < 1) {
+        PyErr_SetString(PyExc_ValueError, "directions must be >= 1");
+        return NULL;
+    }
     sizes sz = variant_sizes(v);
+    sz.nd = nd;
+    sz.nb = (nd + LANES - 1) / LANES;
     if (!check_settings(&sz, n_steps, step0, &ck, &sm)) return NULL;
     PyObject *const objs[8] = {oxa, oSa, op, ohold, oShold, odp, ocp, odet};
     const int writable[8] = {1, 1, 0, 1, 1, 0, 0, 1};
-    const Py_ssize_t need[8] = {sz.nxa, sz.nxa * sz.nd, sz.np, sz.nhold, sz.nhold * sz.nd, sz.np * sz.nd, sz.ncp, 1};
+    const Py_ssize_t need[8] = {sz.nxa, sz.nxa * nd, sz.np, sz.nhold, sz.nhold * nd, sz.np * nd, sz.ncp, 1};
     const char *const what[8] = {"xa", "Sa", "p", "hold", "Shold", "dp", "cp", "det_prev"};
     call_buffers cb;
     PyObject *ret = NULL;
@@ -281,24 +376,47 @@ static PyObject *py_sens_rollout(PyObject *self, PyObject *args) {
     {
         Py_buffer *b = cb.b;
         workspace ws;
-        if (!workspace_alloc(v, &ws)) {
+        lanes_buffer Sa, Shold, dp;
+        memset(&Sa, 0, sizeof Sa);
+        memset(&Shold, 0, sizeof Shold);
+        memset(&dp, 0, sizeof dp);
+        if (!workspace_alloc(v, &ws, sz.nb)) {
             PyErr_NoMemory();
             goto done;
         }
+        if (!lanes_alloc(&Sa, sz.nxa * sz.nb) || !lanes_alloc(&Shold, sz.nhold * sz.nb) ||
+            !lanes_alloc(&dp, sz.np * sz.nb)) {
+            free(Sa.raw);
+            free(Shold.raw);
+            workspace_free(&ws);
+            PyErr_NoMemory();
+            goto done;
+        }
+        to_lanes(Sa.v, b[1].buf, sz.nxa, nd, sz.nb);
+        to_lanes(Shold.v, b[4].buf, sz.nhold, nd, sz.nb);
+        to_lanes(dp.v, b[5].buf, sz.np, nd, sz.nb);
         result res;
-        /* the buffers the loop writes at every step: xa, Sa, hold, Shold, det_prev */
-        private_copy pc[5];
-        double *const callers[5] = {b[0].buf, b[1].buf, b[3].buf, b[4].buf, b[7].buf};
-        const Py_ssize_t lengths[5] = {need[0], need[1], need[3], need[4], need[7]};
-        if (!private_open(pc, 5, callers, lengths)) {
+        /* the small buffers the loop writes at every step: xa, hold, det_prev */
+        private_copy pc[3];
+        double *const callers[3] = {b[0].buf, b[3].buf, b[7].buf};
+        const Py_ssize_t lengths[3] = {need[0], need[3], need[7]};
+        if (!private_open(pc, 3, callers, lengths)) {
+            free(Sa.raw);
+            free(Shold.raw);
+            free(dp.raw);
             workspace_free(&ws);
             goto done;
         }
         Py_BEGIN_ALLOW_THREADS
-        res = sens_loop(v, &sz, &ws, pc[0].local, pc[1].local, &cb.ex, b[2].buf, pc[2].local, pc[3].local, b[5].buf,
-                        b[6].buf, pc[4].local, n_steps, h, step0, &ck, &sm);
-        private_close(pc, 5);
+        res = sens_loop(v, &sz, &ws, pc[0].local, Sa.v, &cb.ex, b[2].buf, pc[1].local, Shold.v, dp.v, b[6].buf,
+                        pc[2].local, n_steps, h, step0, &ck, &sm);
+        private_close(pc, 3);
+        from_lanes(b[1].buf, Sa.v, sz.nxa, nd);
+        from_lanes(b[4].buf, Shold.v, sz.nhold, nd);
         Py_END_ALLOW_THREADS
+        free(Sa.raw);
+        free(Shold.raw);
+        free(dp.raw);
         workspace_free(&ws);
         ret = Py_BuildValue("ni", res.steps_done, res.event);
     }
@@ -429,7 +547,7 @@ static PyObject *py_aug_rollout(PyObject *self, PyObject *args) {
     {
         Py_buffer *b = cb.b, *kept = cb.kept;
         workspace ws;
-        if (!workspace_alloc(v, &ws)) {
+        if (!workspace_alloc(v, &ws, 0)) {
             PyErr_NoMemory();
             goto done;
         }
@@ -479,7 +597,7 @@ static PyObject *py_adj_sweep(PyObject *self, PyObject *args) {
     {
         Py_buffer *b = cb.b, *kept = cb.kept;
         workspace ws;
-        if (!workspace_alloc(v, &ws)) {
+        if (!workspace_alloc(v, &ws, 0)) {
             PyErr_NoMemory();
             goto done;
         }
@@ -499,7 +617,7 @@ done:
 PyDoc_STRVAR(evaluate_doc,
 "evaluate(variant, kind, inputs, outputs)\n"
 "--\n\n"
-"Call one generated sensitivity kernel once. kind: 0 sens_step, 1 sens_control, 2 aug_step,\n"
+"Call one generated CasADi kernel once. kind: 0 sens_nominal, 1 control_nominal, 2 aug_step,\n"
 "3 adj_step, 4 adj_control.\n"
 "inputs and outputs are sequences of float64 buffers of the sensitivity manifest's sizes.");
 
@@ -516,6 +634,112 @@ static PyObject *py_evaluate(PyObject *self, PyObject *args) {
     return evaluate_kernel(&v->k[kind], v->name, kind, oin, oout);
 }
 
+PyDoc_STRVAR(evaluate_tangent_doc,
+"evaluate_tangent(variant, kind, partials, seeds, outputs, build)\n"
+"--\n\n"
+"Call one tangent kernel once (kind: 0 sens_tangent, 1 control_tangent) in one build (\"generic\"\n"
+"or \"avx2\"). partials: float64 (the nominal kernel's partials); seeds and outputs: sequences of\n"
+"C-contiguous float64 buffers of (rows, LANES), lane l holding direction l.");
+
+static PyObject *py_evaluate_tangent(PyObject *self, PyObject *args) {
+    enum { MAX_SEEDS = 3, MAX_OUTS = 1 };
+    int vi, kind;
+    const char *build;
+    PyObject *opart, *oseeds, *oouts;
+    if (!PyArg_ParseTuple(args, "iiOOOs", &vi, &kind, &opart, &oseeds, &oouts, &build)) return NULL;
+    const variant *v = get_variant(vi);
+    if (!v) return NULL;
+    if (kind < 0 || kind >= N_TANGENTS) {
+        PyErr_Format(PyExc_IndexError, "tangent kind %d out of range [0, %d)", kind, N_TANGENTS);
+        return NULL;
+    }
+    const tangent *t = &v->t[kind];
+    tangent_fn fn = strcmp(build, "generic") == 0 ? t->generic : strcmp(build, "avx2") == 0 ? t->avx2 : NULL;
+    if (!fn || (fn == t->avx2 && !avx2_available())) {
+        PyErr_Format(PyExc_ValueError, "tangent build %s is not available here", build);
+        return NULL;
+    }
+    sizes sz = variant_sizes(v);
+    const Py_ssize_t seed_rows[2][MAX_SEEDS] = {{sz.nxa, sz.nhold, sz.np}, {sz.nx, sz.nhold, sz.np}};
+    const Py_ssize_t out_rows[2] = {sz.nxa, sz.ncontrol};
+    Py_buffer part, bs[MAX_SEEDS], bo[MAX_OUTS];
+    int got_seeds = 0, got_outs = 0, got_part = 0;
+    lanes_buffer ls[MAX_SEEDS], lo[MAX_OUTS];
+    memset(ls, 0, sizeof ls);
+    memset(lo, 0, sizeof lo);
+    PyObject *ret = NULL;
+    if (!PySequence_Check(oseeds) || PySequence_Size(oseeds) != MAX_SEEDS || !PySequence_Check(oouts) ||
+        PySequence_Size(oouts) != MAX_OUTS) {
+        PyErr_SetString(PyExc_ValueError, "seeds takes 3 buffers and outputs 1");
+        return NULL;
+    }
+    if (!get_doubles(opart, &part, 0, t->partials, "partials")) goto done;
+    got_part = 1;
+    for (; got_seeds < MAX_SEEDS; got_seeds++) {
+        PyObject *o = PySequence_GetItem(oseeds, got_seeds);
+        int ok = o && get_doubles(o, &bs[got_seeds], 0, seed_rows[kind][got_seeds] * LANES, "seeds");
+        Py_XDECREF(o);
+        if (!ok) goto done;
+    }
+    for (; got_outs < MAX_OUTS; got_outs++) {
+        PyObject *o = PySequence_GetItem(oouts, got_outs);
+        int ok = o && get_doubles(o, &bo[got_outs], 1, out_rows[kind] * LANES, "outputs");
+        Py_XDECREF(o);
+        if (!ok) goto done;
+    }
+    {
+        const lanes *seeds[MAX_SEEDS];
+        lanes *outs[MAX_OUTS];
+        for (int j = 0; j < MAX_SEEDS; j++) {
+            if (!lanes_alloc(&ls[j], seed_rows[kind][j])) goto nomem;
+            memcpy(ls[j].v, bs[j].buf, sizeof(lanes) * (size_t)seed_rows[kind][j]);
+            seeds[j] = ls[j].v;
+        }
+        for (int j = 0; j < MAX_OUTS; j++) {
+            if (!lanes_alloc(&lo[j], out_rows[kind])) goto nomem;
+            outs[j] = lo[j].v;
+        }
+        fn(part.buf, seeds, outs);
+        for (int j = 0; j < MAX_OUTS; j++) memcpy(bo[j].buf, lo[j].v, sizeof(lanes) * (size_t)out_rows[kind]);
+        Py_INCREF(Py_None);
+        ret = Py_None;
+        goto done;
+    }
+nomem:
+    PyErr_NoMemory();
+done:
+    for (int j = 0; j < MAX_SEEDS; j++) free(ls[j].raw);
+    for (int j = 0; j < MAX_OUTS; j++) free(lo[j].raw);
+    for (int j = 0; j < got_outs; j++) PyBuffer_Release(&bo[j]);
+    for (int j = 0; j < got_seeds; j++) PyBuffer_Release(&bs[j]);
+    if (got_part) PyBuffer_Release(&part);
+    return ret;
+}
+
+PyDoc_STRVAR(tangent_build_doc,
+"tangent_build(build=None)\n"
+"--\n\n"
+"The build of the tangent kernels that sens_rollout calls (\"avx2\" where the CPU has it, else\n"
+"\"generic\"); with an argument, choose it (for tests; both give the same numbers) and return\n"
+"the previous one.");
+
+static PyObject *py_tangent_build(PyObject *self, PyObject *args) {
+    const char *build = NULL;
+    if (!PyArg_ParseTuple(args, "|z", &build)) return NULL;
+    if (use_avx2 < 0) use_avx2 = avx2_available();
+    PyObject *previous = PyUnicode_FromString(use_avx2 ? "avx2" : "generic");
+    if (!previous || !build) return previous;
+    if (strcmp(build, "generic") == 0) use_avx2 = 0;
+    else if (strcmp(build, "avx2") == 0 && avx2_available()) use_avx2 = 1;
+    else {
+        Py_DECREF(previous);
+        PyErr_Format(PyExc_ValueError, "tangent build %s is not available here (generic%s)", build,
+                     avx2_available() ? ", avx2" : "");
+        return NULL;
+    }
+    return previous;
+}
+
 static PyObject *py_variants(PyObject *self, PyObject *noargs) {
     PyObject *names = PyTuple_New(N_VARIANTS);
     if (!names) return NULL;
@@ -523,8 +747,8 @@ static PyObject *py_variants(PyObject *self, PyObject *noargs) {
     return names;
 }
 
-static PyObject *py_directions(PyObject *self, PyObject *noargs) {
-    return PyLong_FromLong(AUVSIM_SENS_DIRECTIONS);
+static PyObject *py_lanes(PyObject *self, PyObject *noargs) {
+    return PyLong_FromLong(LANES);
 }
 
 static PyMethodDef methods[] = {
@@ -532,8 +756,10 @@ static PyMethodDef methods[] = {
     {"aug_rollout", py_aug_rollout, METH_VARARGS, aug_rollout_doc},
     {"adj_sweep", py_adj_sweep, METH_VARARGS, adj_sweep_doc},
     {"evaluate", py_evaluate, METH_VARARGS, evaluate_doc},
+    {"evaluate_tangent", py_evaluate_tangent, METH_VARARGS, evaluate_tangent_doc},
+    {"tangent_build", py_tangent_build, METH_VARARGS, tangent_build_doc},
     {"variants", py_variants, METH_NOARGS, "Names of the variants with sensitivity kernels, in index order."},
-    {"directions", py_directions, METH_NOARGS, "Directions per kernel call."},
+    {"lanes", py_lanes, METH_NOARGS, "Directions per call of a tangent kernel (one vector of lanes)."},
     {NULL, NULL, 0, NULL},
 };
 

@@ -8,9 +8,11 @@ horizon in chunks, like :func:`auvsim.simulation.run_loop` drives the plain
 rollout: the same exogenous rows (:class:`auvsim.exogenous.ExoRows`), the
 same zero-order hold and the same events.  The tuned parameters theta are
 seeds: ``dp`` (d p / d theta) has a column per parameter, so any subset of
-the parameter layout (``manifest.PARAM``) is chosen at run time.  Parameters
-are taken in groups of ``DIRECTIONS`` per kernel call; the groups advance the
-same nominal trajectory independently, so they can run on separate threads
+the parameter layout (``manifest.PARAM``) is chosen at run time.  At each step the
+C loop computes the nominal step once and the tangents of ``LANES`` directions per
+call of a vectorised kernel (docs/tuning.md §9).  With several threads the
+parameters are split into groups of whole vectors of lanes; the groups advance
+the same nominal trajectory independently, so they can run on separate threads
 (the C loop releases the GIL).
 
 The result holds the cumulative running costs and their sensitivities at the
@@ -41,8 +43,9 @@ from .exogenous import ExoRows, whole_rows
 from .scenario import load_scenario
 
 _SOURCE_TREE_MANIFEST = Path(__file__).resolve().parent.parent / "generated" / "sensitivity_manifest.json"
-#: Kind index of each generated kernel in auvsim/_sensitivity.c.
-KIND_INDEX = {"sens_step": 0, "sens_control": 1, "aug_step": 2, "adj_step": 3, "adj_control": 4}
+#: Kind index of each CasADi-generated kernel in auvsim/_sensitivity.c, and of each tangent kernel.
+KIND_INDEX = {"sens_nominal": 0, "control_nominal": 1, "aug_step": 2, "adj_step": 3, "adj_control": 4}
+TANGENT_INDEX = {"sens_tangent": 0, "control_tangent": 1}
 #: Steps per call of the C loop (a chunk ends at every snapshot too). The rows of the exogenous
 #: signal are the same whatever the chunking.
 DEFAULT_CHUNK_STEPS = 20000
@@ -71,7 +74,8 @@ def _layout(name):
 
 COST = _layout("cost")
 COST_PARAMS = _layout("cost_params")
-DIRECTIONS = int(load_manifest()["directions"])
+#: Directions per call of a tangent kernel (derivation/tangent_c.py).
+LANES = int(load_manifest()["lanes"])
 
 
 def variant_names():
@@ -129,23 +133,28 @@ class CompiledKernels:
     def __init__(self):
         from . import _sensitivity  # noqa: PLC0415
 
-        if tuple(_sensitivity.variants()) != variant_names() or _sensitivity.directions() != DIRECTIONS:
+        if tuple(_sensitivity.variants()) != variant_names() or _sensitivity.lanes() != LANES:
             raise ImportError(f"compiled sensitivity kernels {_sensitivity.variants()} differ from the manifest's "
                               f"{variant_names()}: reinstall auvsim")
         self.sens_rollout = _sensitivity.sens_rollout
         self.aug_rollout = _sensitivity.aug_rollout
         self.adj_sweep = _sensitivity.adj_sweep
         self.evaluate = _sensitivity.evaluate
+        self.evaluate_tangent = _sensitivity.evaluate_tangent
+        self.tangent_build = _sensitivity.tangent_build
 
 
 @lru_cache(maxsize=None)
-def casadi_functions(variant):
-    """The CasADi functions the kernels of ``variant`` were generated from (built in-process)."""
+def casadi_functions(variant, directions=1):
+    """The CasADi functions the kernels of ``variant`` were generated from (built in-process), with
+    ``sens_step`` and ``sens_control`` in ``directions`` directions; with one direction, also the
+    forward kernels split from them (``sens_nominal``, ``control_nominal`` and the tangents' C)."""
     from derivation.controller import LawOptions  # noqa: PLC0415
-    from derivation.sensitivity import build_sensitivity_functions  # noqa: PLC0415
+    from derivation.sensitivity import build_sensitivity_functions, forward_kernels  # noqa: PLC0415
 
     options = manifest.load()["variants"][variant]["options"]
-    return build_sensitivity_functions(variant, LawOptions(**options), directions=DIRECTIONS)
+    fs = build_sensitivity_functions(variant, LawOptions(**options), directions=directions)
+    return {**fs, **forward_kernels(variant, fs)} if directions == 1 else fs
 
 
 class CasadiKernels:
@@ -160,17 +169,17 @@ class CasadiKernels:
         for out, res in zip(outputs, results):
             np.asarray(out).reshape(-1)[:] = np.asarray(res, dtype=float).ravel(order="F")
 
-    def sens_rollout(self, variant, xa, Sa, exo, p, hold, Shold, dp, cp, det_prev, n_steps, h, step0, checks,
-                     sampling):
-        fs = casadi_functions(variant_names()[variant])
+    def sens_rollout(self, variant, directions, xa, Sa, exo, p, hold, Shold, dp, cp, det_prev, n_steps, h, step0,
+                     checks, sampling):
+        fs = casadi_functions(variant_names()[variant], directions)
         step, control = fs["sens_step"], fs["sens_control"]
         nxa, nx, nhold = len(xa), len(manifest.STATE), len(hold)
         exo = whole_rows(exo, 2 * n_steps + 1)
         theta_index, theta_limit, theta_domain, det_index, det_threshold, det_sign_change = checks
         hold_every, flag, tau_start, applied_start, ntau = sampling
-        S = Sa.reshape(DIRECTIONS, nxa)
-        SH = Shold.reshape(DIRECTIONS, nhold)
-        D = dp.reshape(DIRECTIONS, -1)
+        S = Sa.reshape(directions, nxa)
+        SH = Shold.reshape(directions, nhold)
+        D = dp.reshape(directions, -1)
         for i in range(n_steps):
             e0, e1, e2 = exo[2 * i], exo[2 * i + 1], exo[2 * i + 2]
             k = step0 + i
@@ -261,6 +270,21 @@ class _Group:
     Shold: np.ndarray
     dp: np.ndarray
     det_prev: np.ndarray
+
+
+def direction_groups(n_params, threads):
+    """The columns of each direction group: up to ``threads`` groups of whole vectors of ``LANES``
+    directions (the last vector may be partly empty), as even as the vectors allow."""
+    if threads < 1:
+        raise ArgumentError(f"threads must be >= 1, not {threads}")
+    vectors = math.ceil(n_params / LANES)
+    n_groups = min(threads, vectors)
+    groups, start = [], 0
+    for g in range(n_groups):
+        size = (vectors // n_groups + (1 if g < vectors % n_groups else 0)) * LANES
+        groups.append(list(range(start, min(start + size, n_params))))
+        start += size
+    return groups
 
 
 def _step_count(sc):
@@ -359,7 +383,8 @@ def run(scenario, params, cost_params, *, p=None, snapshot_steps=(), threads=1, 
     snapshot_steps : sequence of int
         Steps at which the cumulative costs and their sensitivities are kept (the last step is always kept).
     threads : int
-        Threads over the direction groups (ceil(len(params) / DIRECTIONS) groups).
+        Threads over the direction groups: the parameters are split into up to ``threads``
+        groups of whole vectors of ``LANES`` directions.
     backend : {"compiled", "casadi"}
     pool : concurrent.futures.Executor, optional
         Where the groups run (default: a pool of ``threads`` made for this call).
@@ -373,12 +398,10 @@ def run(scenario, params, cost_params, *, p=None, snapshot_steps=(), threads=1, 
         u.sc, u.params, get_kernels(backend) if isinstance(backend, str) else backend, u.cp, u.p, u.seeds, u.h,
         u.n_total, u.snaps, u.checks, u.sampling, u.vi, u.nx, u.nc, u.nxa, u.x0)
     groups = []
-    for start in range(0, len(params), DIRECTIONS):
-        cols = list(range(start, min(start + DIRECTIONS, len(params))))
-        dp = np.zeros((DIRECTIONS, len(manifest.PARAM)))
-        dp[:len(cols)] = seeds[cols]
-        groups.append(_Group(cols, x0.copy(), np.zeros((DIRECTIONS, nxa)), np.zeros(len(manifest.HOLD)),
-                             np.zeros((DIRECTIONS, len(manifest.HOLD))), dp, np.zeros(1)))
+    for cols in direction_groups(len(params), threads):
+        nd = len(cols)
+        groups.append(_Group(cols, x0.copy(), np.zeros((nd, nxa)), np.zeros(len(manifest.HOLD)),
+                             np.zeros((nd, len(manifest.HOLD))), np.ascontiguousarray(seeds[cols]), np.zeros(1)))
     costs = np.empty((len(snaps), nc))
     dcosts = np.empty((len(snaps), nc, len(params)))
 
@@ -394,8 +417,8 @@ def run(scenario, params, cost_params, *, p=None, snapshot_steps=(), threads=1, 
             dcosts[index][:, g.columns] = g.Sa[:len(g.columns), nx:].T
 
         def advance(start, n, exo):
-            return kernels.sens_rollout(vi, g.xa, g.Sa, exo, p, g.hold, g.Shold, g.dp, cp, g.det_prev, n, h, start,
-                                        checks, sampling)
+            return kernels.sens_rollout(vi, len(g.columns), g.xa, g.Sa, exo, p, g.hold, g.Shold, g.dp, cp,
+                                        g.det_prev, n, h, start, checks, sampling)
 
         return u.walk(plan, advance, keep)[:2]
 

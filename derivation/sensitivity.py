@@ -9,14 +9,14 @@ expression graph), and the costs are integrated with the same weights, so the
 cost of a run is the RK4 quadrature of its integrand along the computed
 trajectory.
 
-The generated functions of a variant (``auvsim_<variant>_<kind>``):
+The functions of a variant (``auvsim_<variant>_<kind>``):
 
 - ``sens_step(xa, Sa, exo0, exo_half, exo1, p, hold, Shold, h, dp, cp) -> (xa_next, Sa_next, aux)``:
   the augmented step and the directional derivative of the discrete step
-  in ``DIRECTIONS`` directions at once (forward AD, ``ca.jtimes``):
-  Sa_next = d xa_next/d(xa, hold, p) [Sa; Shold; dp].  Sa (len(xa) x DIRECTIONS)
+  in ``directions`` directions at once (forward AD, ``ca.jtimes``):
+  Sa_next = d xa_next/d(xa, hold, p) [Sa; Shold; dp].  Sa (len(xa) x directions)
   holds d xa / d theta and Shold d hold / d theta for the tuned parameters
-  theta; dp (len(PARAM) x DIRECTIONS) is d p / d theta, so *which* parameters
+  theta; dp (len(PARAM) x directions) is d p / d theta, so *which* parameters
   are tuned is a choice of seeds at run time, never a regeneration.
   ``aux`` is the plain step's auxiliary output (the loop's event checks).
 - ``sens_control(x, Sx, exo, p, hold, Shold, dp) -> (y, Sy)``: the ``control``
@@ -29,6 +29,15 @@ The generated functions of a variant (``auvsim_<variant>_<kind>``):
   one backward step of the adjoint sweep, for every parameter at once.
 - ``adj_control(x, exo, p, hold, mu) -> (y, lam_x, lam_hold, lam_p)``: the control
   and mu^T d y / d(x, hold, p), for the zero-order hold in the backward sweep.
+
+Forward mode is generated from the one-direction ``sens_step`` and ``sens_control``, split by
+:func:`derivation.tangent_c.split` (docs/tuning.md §9) into:
+
+- ``sens_nominal(xa, exo0, exo_half, exo1, p, hold, h, cp) -> (xa_next, aux, partials)`` and
+  ``control_nominal(x, exo, p, hold) -> (y, partials)`` (CasADi's C), the nominal outputs and
+  the seed-free values the tangents read;
+- ``sens_tangent`` and ``control_tangent`` (C of derivation/tangent_c.py): Sa_next and Sy for
+  ``LANES`` directions per call, on vectors, from the partials and the seeds.
 
 Columns of the seeds are directions; matrices are stored column-major
 (CasADi's order): entry (i, j) at ``i + j * rows``.
@@ -48,20 +57,25 @@ import json
 
 import casadi as ca
 
-from . import c_source, layout
+from . import c_source, layout, tangent_c
 from .closed_loop import build_closed_loop, build_functions
 from .controller import LawOptions
 
-#: Directions per generated kernel: d xa / d theta for up to this many parameters per call
-#: (more parameters are taken in groups, which can run on separate threads).
-DIRECTIONS = 5
+#: Directions per call of a tangent kernel (one vector of lanes); a group of directions takes
+#: ceil(directions / LANES) calls per step after one nominal step, and groups can run on threads.
+LANES = tangent_c.LANES
 
 #: Variants with sensitivity kernels: the default scenario's law (remedy_bio), its linear twin
 #: (the regulator comparison of docs/tuning.md §5) and the faithful exact law (paper_exact).
 SENSITIVITY_VARIANTS = ("exact_bio", "remedy_bio", "remedy_linear")
 
-#: Kinds of the generated sensitivity functions, in generation order (auvsim/_sensitivity.c).
-SENSITIVITY_KINDS = ("sens_step", "sens_control", "aug_step", "adj_step", "adj_control")
+#: Kinds of the CasADi-generated sensitivity functions, in generation order (auvsim/_sensitivity.c).
+SENSITIVITY_KINDS = ("sens_nominal", "control_nominal", "aug_step", "adj_step", "adj_control")
+#: Kinds of the tangent functions (derivation/tangent_c.py), in generation order.
+TANGENT_KINDS = ("sens_tangent", "control_tangent")
+#: Seed inputs and derivative outputs of the one-direction sens_step and sens_control.
+_SPLITS = {"sens_step": ("sens_nominal", "sens_tangent", (1, 7, 9), (1,)),
+           "sens_control": ("control_nominal", "control_tangent", (1, 5, 6), (1,))}
 
 #: Running costs carried as extra states (their rates: :func:`cost_rates`).
 COST = layout.VectorLayout.from_groups(
@@ -140,13 +154,15 @@ def cost_rates(cl, cp):
     return ca.vertcat(*(rates[n] for n in COST.names))
 
 
-def build_sensitivity_functions(name, options, directions=DIRECTIONS, cse=True):
+def build_sensitivity_functions(name, options, directions=1, cse=True):
     """The sensitivity functions of one variant (see the module docstring), and two in-process helpers.
 
     Returns
     -------
     dict
-        ``sens_step``, ``sens_control`` (generated), and, for checks only:
+        ``sens_step``, ``sens_control`` (with ``directions`` directions; the forward kernels are
+        split from the one-direction ones, :func:`forward_kernels`), ``aug_step``, ``adj_step``,
+        ``adj_control`` (generated), and, for checks only:
         ``cost_step(xa, exo0, exo_half, exo1, p, hold, h, cp) -> xa_next`` (the
         augmented step without sensitivities, for CasADi's own AD of a chain of
         steps) and ``cost_rate(x, exo, p, hold, cp) -> c'``.
@@ -223,10 +239,29 @@ def build_sensitivity_functions(name, options, directions=DIRECTIONS, cse=True):
             "adj_control": adj_control, "cost_step": cost_step, "cost_rate": cost_rate}
 
 
+def forward_kernels(name, fs):
+    """The forward-mode kernels of variant ``name`` from its one-direction functions ``fs``
+    (:func:`build_sensitivity_functions` with ``directions=1``): ``sens_nominal`` and
+    ``control_nominal`` (CasADi functions) and ``sens_tangent`` and ``control_tangent``
+    (:func:`derivation.tangent_c.split`'s C)."""
+    prefix = f"{layout.PROJECT_PREFIX}_{name}"
+    out = {}
+    for source, (nominal, tangent, seeds, derivatives) in _SPLITS.items():
+        if fs[source].size2_in(seeds[0]) != 1:
+            raise ValueError(f"{source} must have one direction to be split")
+        out[nominal], out[tangent] = tangent_c.split(fs[source], seeds, derivatives, f"{prefix}_{nominal}",
+                                                     f"{prefix}_{tangent}")
+    return out
+
+
 def build_all(variants=SENSITIVITY_VARIANTS):
-    """The sensitivity functions of every variant in ``variants`` (sorted by name, as generated)."""
-    return {name: build_sensitivity_functions(name, LawOptions(**layout.GENERATED_VARIANTS[name]))
-            for name in sorted(variants)}
+    """The sensitivity functions of every variant in ``variants`` (sorted by name, as generated),
+    with their forward kernels (:func:`forward_kernels`)."""
+    out = {}
+    for name in sorted(variants):
+        fs = build_sensitivity_functions(name, LawOptions(**layout.GENERATED_VARIANTS[name]))
+        out[name] = {**fs, **forward_kernels(name, fs)}
+    return out
 
 
 # --- code generation (called by derivation.codegen.generate) -----------------------------------
@@ -237,8 +272,13 @@ MANIFEST_NAME = "sensitivity_manifest.json"
 
 
 def source_name(variant):
-    """The generated C file (without suffix) of one variant's sensitivity kernels."""
+    """The generated C file (without suffix) of one variant's sensitivity kernels (CasADi's C)."""
     return f"{SOURCE_PREFIX}_{variant}"
+
+
+def tangent_source_name(variant):
+    """The generated C file (without suffix) of one variant's tangent kernels (derivation/tangent_c.py)."""
+    return f"{SOURCE_PREFIX}_{variant}_tangent"
 
 
 def _registry(functions):
@@ -246,8 +286,8 @@ def _registry(functions):
         "/* Generated by derivation/sensitivity.py (through derivation/codegen.py): do not edit. */",
         "#ifndef AUVSIM_SENSITIVITY_REGISTRY_H",
         "#define AUVSIM_SENSITIVITY_REGISTRY_H",
-        *(f'#include "{source_name(name)}.h"' for name in functions),
-        f"#define AUVSIM_SENS_DIRECTIONS {DIRECTIONS}",
+        *(f'#include "{base(name)}.h"' for name in functions for base in (source_name, tangent_source_name)),
+        f"#define AUVSIM_SENS_LANES {LANES}",
         f"#define AUVSIM_SENS_NCOST {len(COST)}",
         f"#define AUVSIM_SENS_NCOST_PARAMS {len(COST_PARAMS)}",
         "/* X-macro over the variants with sensitivity kernels, in manifest order. */",
@@ -262,13 +302,18 @@ def _manifest(functions, source_hashes):
     return {
         "generator": "derivation.sensitivity",
         "casadi_version": ca.__version__,
-        "directions": DIRECTIONS,
+        "lanes": LANES,
         "layouts": {name: vector.as_manifest() for name, vector in LAYOUTS.items()},
         "variants": {
             name: {
                 "source": f"{source_name(name)}.c",
                 "source_sha256": source_hashes[name],
+                "tangent_source": f"{tangent_source_name(name)}.c",
+                "tangent_source_sha256": source_hashes[tangent_source_name(name)],
                 "functions": {kind: c_source.describe(fs[kind]) for kind in SENSITIVITY_KINDS},
+                "tangents": {kind: {key: fs[kind][key] for key in ("name", "seeds", "outputs", "partials",
+                                                                   "operations")}
+                             for kind in TANGENT_KINDS},
             }
             for name, fs in functions.items()
         },
@@ -284,6 +329,10 @@ def generate_files():
         base = source_name(name)
         files[f"{base}.c"], files[f"{base}.h"] = c_source.generate(base, [fs[kind] for kind in SENSITIVITY_KINDS])
         hashes[name] = hashlib.sha256(files[f"{base}.c"]).hexdigest()
+        base = tangent_source_name(name)
+        source, header = tangent_c.c_source([fs[kind] for kind in TANGENT_KINDS], base)
+        files[f"{base}.c"], files[f"{base}.h"] = source.encode(), header.encode()
+        hashes[base] = hashlib.sha256(files[f"{base}.c"]).hexdigest()
     files[REGISTRY_NAME] = _registry(functions).encode()
     files[MANIFEST_NAME] = (json.dumps(_manifest(functions, hashes), indent=1, sort_keys=True) + "\n").encode()
     return files

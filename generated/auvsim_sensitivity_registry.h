@@ -2,9 +2,12 @@
 #ifndef AUVSIM_SENSITIVITY_REGISTRY_H
 #define AUVSIM_SENSITIVITY_REGISTRY_H
 #include "auvsim_sensitivity_exact_bio.h"
+#include "auvsim_sensitivity_exact_bio_tangent.h"
 #include "auvsim_sensitivity_remedy_bio.h"
+#include "auvsim_sensitivity_remedy_bio_tangent.h"
 #include "auvsim_sensitivity_remedy_linear.h"
-#define AUVSIM_SENS_DIRECTIONS 5
+#include "auvsim_sensitivity_remedy_linear_tangent.h"
+#define AUVSIM_SENS_LANES 4
 #define AUVSIM_SENS_NCOST 6
 #define AUVSIM_SENS_NCOST_PARAMS 8
 /* X-macro over the variants with sensitivity kernels, in manifest order. */

@@ -17,42 +17,42 @@ extern "C" {
 #define casadi_int long long int
 #endif
 
-int auvsim_remedy_linear_sens_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int auvsim_remedy_linear_sens_step_checkout(void);
-void auvsim_remedy_linear_sens_step_release(int mem);
-void auvsim_remedy_linear_sens_step_incref(void);
-void auvsim_remedy_linear_sens_step_decref(void);
-casadi_int auvsim_remedy_linear_sens_step_n_in(void);
-casadi_int auvsim_remedy_linear_sens_step_n_out(void);
-casadi_real auvsim_remedy_linear_sens_step_default_in(casadi_int i);
-const char* auvsim_remedy_linear_sens_step_name_in(casadi_int i);
-const char* auvsim_remedy_linear_sens_step_name_out(casadi_int i);
-const casadi_int* auvsim_remedy_linear_sens_step_sparsity_in(casadi_int i);
-const casadi_int* auvsim_remedy_linear_sens_step_sparsity_out(casadi_int i);
-int auvsim_remedy_linear_sens_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int auvsim_remedy_linear_sens_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define auvsim_remedy_linear_sens_step_SZ_ARG 11
-#define auvsim_remedy_linear_sens_step_SZ_RES 3
-#define auvsim_remedy_linear_sens_step_SZ_IW 0
-#define auvsim_remedy_linear_sens_step_SZ_W 0
-int auvsim_remedy_linear_sens_control(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int auvsim_remedy_linear_sens_control_checkout(void);
-void auvsim_remedy_linear_sens_control_release(int mem);
-void auvsim_remedy_linear_sens_control_incref(void);
-void auvsim_remedy_linear_sens_control_decref(void);
-casadi_int auvsim_remedy_linear_sens_control_n_in(void);
-casadi_int auvsim_remedy_linear_sens_control_n_out(void);
-casadi_real auvsim_remedy_linear_sens_control_default_in(casadi_int i);
-const char* auvsim_remedy_linear_sens_control_name_in(casadi_int i);
-const char* auvsim_remedy_linear_sens_control_name_out(casadi_int i);
-const casadi_int* auvsim_remedy_linear_sens_control_sparsity_in(casadi_int i);
-const casadi_int* auvsim_remedy_linear_sens_control_sparsity_out(casadi_int i);
-int auvsim_remedy_linear_sens_control_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int auvsim_remedy_linear_sens_control_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define auvsim_remedy_linear_sens_control_SZ_ARG 7
-#define auvsim_remedy_linear_sens_control_SZ_RES 2
-#define auvsim_remedy_linear_sens_control_SZ_IW 0
-#define auvsim_remedy_linear_sens_control_SZ_W 0
+int auvsim_remedy_linear_sens_nominal(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_remedy_linear_sens_nominal_checkout(void);
+void auvsim_remedy_linear_sens_nominal_release(int mem);
+void auvsim_remedy_linear_sens_nominal_incref(void);
+void auvsim_remedy_linear_sens_nominal_decref(void);
+casadi_int auvsim_remedy_linear_sens_nominal_n_in(void);
+casadi_int auvsim_remedy_linear_sens_nominal_n_out(void);
+casadi_real auvsim_remedy_linear_sens_nominal_default_in(casadi_int i);
+const char* auvsim_remedy_linear_sens_nominal_name_in(casadi_int i);
+const char* auvsim_remedy_linear_sens_nominal_name_out(casadi_int i);
+const casadi_int* auvsim_remedy_linear_sens_nominal_sparsity_in(casadi_int i);
+const casadi_int* auvsim_remedy_linear_sens_nominal_sparsity_out(casadi_int i);
+int auvsim_remedy_linear_sens_nominal_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_remedy_linear_sens_nominal_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_remedy_linear_sens_nominal_SZ_ARG 8
+#define auvsim_remedy_linear_sens_nominal_SZ_RES 3
+#define auvsim_remedy_linear_sens_nominal_SZ_IW 0
+#define auvsim_remedy_linear_sens_nominal_SZ_W 0
+int auvsim_remedy_linear_control_nominal(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_remedy_linear_control_nominal_checkout(void);
+void auvsim_remedy_linear_control_nominal_release(int mem);
+void auvsim_remedy_linear_control_nominal_incref(void);
+void auvsim_remedy_linear_control_nominal_decref(void);
+casadi_int auvsim_remedy_linear_control_nominal_n_in(void);
+casadi_int auvsim_remedy_linear_control_nominal_n_out(void);
+casadi_real auvsim_remedy_linear_control_nominal_default_in(casadi_int i);
+const char* auvsim_remedy_linear_control_nominal_name_in(casadi_int i);
+const char* auvsim_remedy_linear_control_nominal_name_out(casadi_int i);
+const casadi_int* auvsim_remedy_linear_control_nominal_sparsity_in(casadi_int i);
+const casadi_int* auvsim_remedy_linear_control_nominal_sparsity_out(casadi_int i);
+int auvsim_remedy_linear_control_nominal_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_remedy_linear_control_nominal_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_remedy_linear_control_nominal_SZ_ARG 4
+#define auvsim_remedy_linear_control_nominal_SZ_RES 2
+#define auvsim_remedy_linear_control_nominal_SZ_IW 0
+#define auvsim_remedy_linear_control_nominal_SZ_W 0
 int auvsim_remedy_linear_aug_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int auvsim_remedy_linear_aug_step_checkout(void);
 void auvsim_remedy_linear_aug_step_release(int mem);

@@ -202,7 +202,96 @@ def test_generated_kernels_are_built_and_described():
         source = repo / "generated" / entry["source"]
         assert hashlib.sha256(source.read_bytes()).hexdigest() == entry["source_sha256"]
         assert f"generated/{entry['source']}" in meson, f"meson.build does not compile {entry['source']}"
+        tangent = repo / "generated" / entry["tangent_source"]
+        assert hashlib.sha256(tangent.read_bytes()).hexdigest() == entry["tangent_source_sha256"]
+        assert f"generated/{entry['tangent_source']}" in meson, f"meson.build does not compile {tangent.name}"
     assert sensitivity.get_kernels("compiled").evaluate is not None
+
+
+def test_direction_groups():
+    lanes = sensitivity.LANES
+    assert sensitivity.direction_groups(10, 1) == [list(range(10))]
+    groups = sensitivity.direction_groups(10, 2)
+    assert [c for g in groups for c in g] == list(range(10)) and len(groups) == 2
+    assert all(len(g) % lanes == 0 for g in groups[:-1])  # whole vectors of lanes, the last one may be partial
+    assert sensitivity.direction_groups(3, 4) == [[0, 1, 2]]  # one vector: one group, whatever the threads
+    with pytest.raises(ArgumentError, match="threads"):
+        sensitivity.direction_groups(3, 0)
+
+
+def _builds():
+    """The tangent builds this machine runs (the baseline always; AVX2 where the CPU has it)."""
+    compiled = sensitivity.get_kernels("compiled")
+    current = compiled.tangent_build()
+    builds = ["generic"]
+    try:
+        compiled.tangent_build("avx2")
+        builds.append("avx2")
+    except ValueError:
+        pass
+    finally:
+        compiled.tangent_build(current)
+    return builds
+
+
+@pytest.mark.parametrize("kind", ["sens_tangent", "control_tangent"])
+def test_tangent_kernels_compiled_against_casadi(short, kind):
+    """Each lane of a compiled tangent kernel, fed the compiled nominal kernel's partials, gives the
+    one-direction CasADi JVP it was split from (derivation/tangent_c.py) at seeded random points,
+    bit for bit, and both builds give the same bits."""
+    rng = np.random.default_rng(np.random.SeedSequence(1600))
+    vi = sensitivity.variant_names().index(short.variant)
+    fs = sensitivity.casadi_functions(short.variant)
+    source, nominal_kind, seed_index = {"sens_tangent": ("sens_step", "sens_nominal", (1, 7, 9)),
+                                        "control_tangent": ("sens_control", "control_nominal", (1, 5, 6))}[kind]
+    jvp, nominal = fs[source], fs[nominal_kind]
+    compiled = sensitivity.get_kernels("compiled")
+    exo = short.exo([0.0, 0.005, 0.01])
+    lanes = sensitivity.LANES
+    for trial in range(3):
+        x = short.initial_state() + rng.normal(0, 0.2, len(manifest.STATE))
+        values = {"xa": np.r_[x, rng.uniform(0, 1, len(sensitivity.COST))], "x": x, "exo0": exo[0], "exo": exo[0],
+                  "exo_half": exo[1], "exo1": exo[2], "p": short.param_vector() * rng.uniform(0.8, 1.2, len(manifest.PARAM)),
+                  "hold": np.r_[1.0, rng.normal(0, 50, len(manifest.HOLD) - 1)], "h": np.array([0.01]),
+                  "cp": objectives.cost_parameters(OBJECTIVE, short)}
+        inputs = [np.ascontiguousarray(values[nominal.name_in(i)]) for i in range(nominal.n_in())]
+        outputs = [np.empty(nominal.numel_out(j)) for j in range(nominal.n_out())]
+        compiled.evaluate(vi, sensitivity.KIND_INDEX[nominal_kind], inputs, outputs)
+        for got, want in zip(outputs, nominal.call(inputs)):
+            np.testing.assert_array_equal(got, np.asarray(want).ravel())
+        seeds = [rng.normal(0, 1, (jvp.numel_in(i), lanes)) for i in seed_index]
+        results = {}
+        for build in _builds():
+            out = np.empty((jvp.numel_out(1), lanes))
+            compiled.evaluate_tangent(vi, sensitivity.TANGENT_INDEX[kind], outputs[-1], seeds, [out], build)
+            results[build] = out
+        for lane in range(lanes):
+            args = []
+            for i in range(jvp.n_in()):
+                args.append(seeds[seed_index.index(i)][:, lane] if i in seed_index else values[jvp.name_in(i)])
+            want = np.asarray(jvp.call(args)[1]).ravel()
+            for build, out in results.items():
+                np.testing.assert_array_equal(out[:, lane], want, err_msg=f"{build} lane {lane}")
+
+
+def test_both_tangent_builds_give_the_same_run(short):
+    builds = _builds()
+    if len(builds) < 2:
+        pytest.skip("this CPU has no AVX2: only the baseline build runs")
+    compiled = sensitivity.get_kernels("compiled")
+    cp = objectives.cost_parameters(OBJECTIVE, short)
+    current = compiled.tangent_build()
+    runs = {}
+    try:
+        for build in builds:
+            compiled.tangent_build(build)
+            runs[build] = sensitivity.run(short, PARAMS, cp, threads=2)
+    finally:
+        compiled.tangent_build(current)
+    np.testing.assert_array_equal(runs["generic"].dcosts, runs["avx2"].dcosts)
+    np.testing.assert_array_equal(runs["generic"].S_final, runs["avx2"].S_final)
+    with pytest.raises(ValueError, match="not available"):
+        compiled.tangent_build("sse9")
 
 
 # --- the adjoint (reverse mode, docs/tuning.md §8) ------------------------------------------------
@@ -283,10 +372,10 @@ def test_adjoint_chunks_and_weights(short):
         objectives.value_and_gradient(OBJECTIVE, short, PARAMS, mode="backward")
 
 
-@pytest.mark.parametrize("kind", ["aug_step", "adj_step", "adj_control"])
+@pytest.mark.parametrize("kind", ["sens_nominal", "control_nominal", "aug_step", "adj_step", "adj_control"])
 def test_reverse_kernels_compiled_against_casadi(short, kind):
-    """The generated C of the reverse-mode kernels against the same CasADi functions, at seeded random
-    points (state, hold, parameters and adjoint seeds)."""
+    """The generated C of the reverse-mode kernels and of the forward mode's nominal kernels against
+    the same CasADi functions, at seeded random points (state, hold, parameters and adjoint seeds)."""
     rng = np.random.default_rng(np.random.SeedSequence(1500))
     vi = sensitivity.variant_names().index(short.variant)
     f = sensitivity.casadi_functions(short.variant)[kind]
