@@ -140,9 +140,20 @@ def compile_seconds():
     return out
 
 
+def generic_gradient(objective, sc, names):
+    """The 1-thread gradient with the baseline build of the tangent kernels (docs/tuning.md §9)."""
+    kernels = sensitivity.get_kernels("compiled")
+    previous = kernels.tangent_build("generic")
+    try:
+        return objectives.value_and_gradient(objective, sc, names, threads=1)
+    finally:
+        kernels.tangent_build(previous)
+
+
 def measure():
     R = {"settings": SETTINGS, "targets": TARGETS,
-         "machine": {"cpus": os.cpu_count(), "python": sys.version.split()[0], "load_average_start": os.getloadavg()},
+         "machine": {"cpus": os.cpu_count(), "python": sys.version.split()[0], "load_average_start": os.getloadavg(),
+                     "tangent_build": sensitivity.get_kernels("compiled").tangent_build()},
          "rounds": []}
     sc = auvsim.load_scenario(SETTINGS["scenario"])
     objective = objectives.parse(SETTINGS["objective"])
@@ -160,6 +171,7 @@ def measure():
         ("gradient_1_thread", lambda: objectives.value_and_gradient(objective, sc, names, threads=1)),
         ("gradient_2_threads", lambda: objectives.value_and_gradient(objective, sc, names, threads=2)),
         ("gradient_adjoint", lambda: objectives.value_and_gradient(objective, sc, names, mode="adjoint")),
+        ("gradient_generic", lambda: generic_gradient(objective, sc, names)),
         ("value_1_direction", lambda: objectives.value_and_gradient(objective, sc, names[:1])),
         ("plain_x11", lambda: [auvsim.simulate(sc, record_every=10**9, progress=False) for _ in range(11)]),
         # the thread speed-up from pairs a few seconds apart (the machine's speed drifts within a round),
@@ -208,10 +220,18 @@ def summary(R):
     ad = [a for a in R["casadi_ad"] if "failed" not in a]
     longest = max(ad, key=lambda a: a["steps"]) if ad else None
     compile_sens = sum(v for k, v in R["compile_cpu_s"].items() if k.startswith("auvsim_sensitivity_"))
+    # 10 directions are 3 vectors of 4 lanes, 1 direction one vector: a tangent call costs half the
+    # difference, the nominal step (with its partials) what remains of the 1-direction run
+    tangent = per_round(lambda r: (r["gradient_1_thread"] - r["value_1_direction"]) / 2 / plain_of(r))
+    nominal = per_round(lambda r: r["value_1_direction"] / plain_of(r)) - tangent
     return {
+        "tangent_call_ratio": tangent, "nominal_ratio": nominal,
+        "threads_bound": (nominal + 3 * tangent) / (nominal + 2 * tangent),
+        "gradient_generic_s": med("gradient_generic") if "gradient_generic" in rounds[0] else float("nan"),
+        "gradient_generic_ratio": per_round(lambda r: r["gradient_generic"] / plain_of(r))
+        if "gradient_generic" in rounds[0] else float("nan"),
         "plain_s": plain, "bare_s": med("bare"), "gradient_1_thread_s": g1,
         "gradient_2_threads_s": g2, "value_1_direction_s": med("value_1_direction"), "plain_x11_s": med("plain_x11"),
-        "per_direction_ratio": (per_round(lambda r: r["value_1_direction"] / plain_of(r)) - 1) / 5,
         "value_1_direction_ratio": per_round(lambda r: r["value_1_direction"] / plain_of(r)),
         "plain_x11_ratio": per_round(lambda r: r["plain_x11"] / plain_of(r)),
         "bare_ratio": per_round(lambda r: r["bare"] / plain_of(r)),
@@ -248,13 +268,16 @@ def render(R):
              f"{S['plain_s']:.3f} | 1 |",
              f"| the bare compiled rollout (inputs prepared; the mean of {st['single_runs']}) | {S['bare_s']:.3f} | "
              f"{S['bare_ratio']:.2f} |",
-             f"| objective and gradient, 10 directions, 1 thread | {S['gradient_1_thread_s']:.3f} | "
+             f"| objective and gradient, 10 directions, 1 thread (tangent build: "
+             f"{R['machine'].get('tangent_build', '?')}) | {S['gradient_1_thread_s']:.3f} | "
              f"{S['gradient_ratio']:.2f} |",
-             f"| the same, directions on 2 threads (2 groups of 5) | {S['gradient_2_threads_s']:.3f} | "
+             f"| the same with the baseline tangent build (2-lane halves) | {S['gradient_generic_s']:.3f} | "
+             f"{S['gradient_generic_ratio']:.2f} |",
+             f"| the same, directions on 2 threads (groups of 8 and 2) | {S['gradient_2_threads_s']:.3f} | "
              f"{S['gradient_2_ratio']:.2f} |",
              f"| the same gradient by the adjoint sweep (reverse mode, 1 thread) | {S['gradient_adjoint_s']:.3f} | "
              f"{S['adjoint_ratio']:.2f} |",
-             f"| objective and gradient for 1 parameter (one pass of the 5-direction kernel) | "
+             f"| objective and gradient for 1 parameter (the nominal step and one tangent call) | "
              f"{S['value_1_direction_s']:.3f} | {S['value_1_direction_ratio']:.2f} |",
              f"| 11 plain runs (the cost of forward differences) | {S['plain_x11_s']:.3f} | "
              f"{S['plain_x11_ratio']:.2f} |", "",
@@ -262,12 +285,13 @@ def render(R):
              f"{S['thread_pairs']} pairs of runs on 1 and on 2 threads, a few seconds apart); two bare compiled rollouts "
              f"(separate inputs, no GIL) gained {S['machine_ceiling']:.2f}x in the same rounds, a noisy reference on "
              "this shared machine (1.4x to 2.2x in the runs of 2026-12-16).", "",
-             f"Against the bare rollout the gradient costs {S['gradient_ratio_bare']:.1f}x. One pass of the kernel "
-             "(the nominal step and its 5 directions, computed whether seeded or not) costs "
-             f"{S['value_1_direction_ratio']:.1f} plain runs, about {S['per_direction_ratio']:.2f} per "
-             f"direction beyond the nominal: forward mode needs about 2 + 10 x {S['per_direction_ratio']:.2f} = "
-             f"{2 + 10 * S['per_direction_ratio']:.1f} plain runs for 10 parameters in 2 passes, whatever the loop "
-             "does. The adjoint sweep (docs/tuning.md §8: a forward pass that keeps every step's state, then the "
+             f"Against the bare rollout the gradient costs {S['gradient_ratio_bare']:.1f}x. At each step the loop "
+             "computes the nominal step with the partials the tangents read once, then one tangent call per 4 "
+             f"directions (docs/tuning.md §9): over the run these cost about {S['nominal_ratio']:.2f} and "
+             f"{S['tangent_call_ratio']:.2f} plain runs (from the 1- and 10-parameter gradients; 10 directions are "
+             "3 calls). Split over 2 threads, the 3 calls go 2 and 1 and each thread computes the nominal step: "
+             f"at most ({S['nominal_ratio']:.2f} + 3 x {S['tangent_call_ratio']:.2f}) / ({S['nominal_ratio']:.2f} "
+             f"+ 2 x {S['tangent_call_ratio']:.2f}) = {S['threads_bound']:.2f}x. The adjoint sweep (docs/tuning.md §8: a forward pass that keeps every step's state, then the "
              "transposed Jacobians of the same steps, last to first) gives the gradient with respect to every "
              f"parameter at once in {S['adjoint_ratio']:.1f} plain runs; it differs from the forward-mode gradient "
              f"by {S['adjoint_relative_difference']:.1e} of its largest component.", "",
