@@ -120,12 +120,12 @@ def timed_overhead(path, bare):
 
 
 def timed_dask(path, workers):
-    """Dask LocalCluster of ``workers`` processes: (total seconds, seconds after the cluster is up)."""
-    from distributed import Client, LocalCluster  # noqa: PLC0415
+    """Dask LocalCluster of ``workers`` processes, as ``auvsim campaign --executor dask`` starts it
+    (auvsim.campaign.execute.local_cluster): (total seconds, seconds after the cluster is up)."""
+    from auvsim.campaign import execute  # noqa: PLC0415
 
     started = time.perf_counter()
-    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                      dashboard_address=None) as cluster, Client(cluster) as client:
+    with execute.local_cluster(workers) as client:
         client.run(lambda: __import__("auvsim"))  # workers import the package (as a long campaign amortises)
         ready = time.perf_counter()
         with tempfile.TemporaryDirectory() as out:

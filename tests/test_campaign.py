@@ -147,6 +147,22 @@ def test_each_run_equals_simulate_of_its_scenario(tmp_path, executor):
     assert set(ds["status"].values) == {"ok"}
 
 
+def test_local_cluster_workers_run_quiet():
+    """The LocalCluster that `--executor dask` starts hands its settings to the worker processes (no
+    profiler thread), binds 127.0.0.1 only, and gives the caller its own configuration back."""
+    import dask
+
+    from auvsim.campaign import execute
+
+    before = dask.config.get("distributed.worker.profile.enabled")
+    with execute.local_cluster(1) as client:
+        seen = client.run(lambda: __import__("dask").config.get("distributed.worker.profile.enabled"))
+        addresses = list(client.scheduler_info()["workers"]) + [client.scheduler.address]
+    assert list(seen.values()) == [False]
+    assert all(a.startswith("tcp://127.0.0.1:") for a in addresses), addresses
+    assert dask.config.get("distributed.worker.profile.enabled") == before
+
+
 def test_interrupted_then_resumed_equals_uninterrupted(tmp_path, monkeypatch):
     c = _campaign(tmp_path, samples=4)
     whole = campaign.run(c, tmp_path / "whole", workers=1, progress=False)

@@ -17,7 +17,7 @@ Executors (:func:`run`):
     Dask distributed: ``scheduler="tcp://host:port"`` connects to a running
     cluster (on SLURM or Kubernetes, start it with dask-jobqueue or
     dask-kubernetes; the campaign file does not change); without an address a
-    ``LocalCluster`` of ``workers`` processes on 127.0.0.1.
+    ``LocalCluster`` of ``workers`` processes on 127.0.0.1 (:func:`local_cluster`).
 an ``concurrent.futures.Executor``
     anything with ``submit`` returning futures.
 """
@@ -37,6 +37,19 @@ from . import design as campaign_design
 from . import store as campaign_store
 
 EXECUTORS = ("threads", "processes", "dask")
+
+#: Dask settings of the LocalCluster that :func:`local_cluster` starts.  By default every worker runs a
+#: statistical profiler (a thread that takes the GIL every 10 ms to sample the task's stack), and the
+#: workers, nannies and scheduler wake every 20 ms to time their event loops and every 100-500 ms to
+#: sample memory and CPU.  On 2 cores that work is taken from the runs: a 200-run campaign ran 4-8 %
+#: faster without it, in 3 alternating pairs (docs/campaigns.md §2).  Workers keep a memory check,
+#: once a second.
+QUIET_DASK = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.worker.memory.monitor-interval": "1s",
+}
 #: Recorded variables kept per run when a campaign keeps trajectories.
 TRAJECTORY_VARIABLES = ("x", "y", "z", "theta", "psi", "u", "v", "w", "q", "r", "x_d", "y_d", "z_d", "E",
                         "tau_u", "tau_q", "tau_r", "tau_u_cmd", "tau_q_cmd", "tau_r_cmd", "e_u", "e_q", "e_r",
@@ -109,15 +122,28 @@ def _pool(executor, workers, scheduler):
         with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
             yield pool
     else:
-        from distributed import Client, LocalCluster  # noqa: PLC0415
+        from distributed import Client  # noqa: PLC0415
 
         if scheduler is not None:
             with Client(scheduler, timeout="30s") as client:
                 yield client.get_executor(pure=False)
         else:
-            with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                              dashboard_address=None) as cluster, Client(cluster) as client:
+            with local_cluster(workers) as client:
                 yield client.get_executor(pure=False)
+
+
+@contextlib.contextmanager
+def local_cluster(workers):
+    """A Dask ``LocalCluster`` of ``workers`` single-threaded worker processes on 127.0.0.1 (no
+    dashboard, :data:`QUIET_DASK`), and a client of it; both closed on exit."""
+    import dask  # noqa: PLC0415
+    from distributed import Client, LocalCluster  # noqa: PLC0415
+
+    # the nannies hand the configuration of their start to their workers
+    with dask.config.set(QUIET_DASK), LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                                   host="127.0.0.1", dashboard_address=None) as cluster, \
+            Client(cluster) as client:
+        yield client
 
 
 def default_workers():
