@@ -15,6 +15,11 @@ the function's SX algorithm once and separates it:
   in passes over halves); the nominal part is computed once per step whatever the number of
   directions.
 
+The nominal values are rebuilt with ``SX.unary``/``SX.binary``, which apply CasADi's
+simplifications (x - x -> 0, x / x -> 1) again; give :func:`split` a function built with
+``cse=True``, in which CSE has made them already, so that the rebuilt values are the function's own
+(the tests compare the nominal kernels' outputs with the JVP's).
+
 Each lane performs the operations of the one-direction function, in its order, on its operands,
 so a lane's result is what the scalar JVP computes (with ``-ffp-contract=off``, nothing is fused).
 Any other operation on a seed-dependent value (which a JVP cannot contain) stops the generation.
@@ -40,7 +45,7 @@ _LINEAR = {
     ca.OP_MUL: "{0} * {1}",
     ca.OP_DIV: "{0} / {1}",
     ca.OP_NEG: "-{0}",
-    ca.OP_TWICE: "2. * {0}",
+    ca.OP_TWICE: "AUVSIM_B(2.) * {0}",
 }
 
 
@@ -77,6 +82,12 @@ def split(f, seed_inputs, tangent_outputs, nominal_name, tangent_name):
         ``outputs`` (name, length), ``partials`` (count) and ``operations`` (vector operations).
     """
     seed_inputs, tangent_outputs = tuple(seed_inputs), tuple(tangent_outputs)
+    for i in range(f.n_in()):
+        if not f.sparsity_in(i).is_dense():
+            raise TangentError(f"{f.name()}: input {f.name_in(i)} is not dense")
+    for o in range(f.n_out()):
+        if not f.sparsity_out(o).is_dense():
+            raise TangentError(f"{f.name()}: output {f.name_out(o)} is not dense")
     nominal_inputs = [i for i in range(f.n_in()) if i not in seed_inputs]
     symbols = {i: ca.SX.sym(f.name_in(i), f.numel_in(i)) for i in nominal_inputs}
     work = {}                # slot -> ("n", SX, key) or ("t", C operand)
@@ -84,9 +95,8 @@ def split(f, seed_inputs, tangent_outputs, nominal_name, tangent_name):
     outputs = {o: [None] * f.numel_out(o) for o in range(f.n_out())}
     lines, used_slots, operations = [], set(), 0
 
-    def operand(entry):
-        if entry[0] == "t":
-            return entry[1]
+    def scalar(entry):
+        """A seed-free value as a C scalar: a literal or a partial."""
         expr = entry[1]
         if expr.is_constant():
             return _literal(float(expr))
@@ -95,6 +105,14 @@ def split(f, seed_inputs, tangent_outputs, nominal_name, tangent_name):
             partial_of[key] = len(partials)
             partials.append(expr)
         return f"n[{partial_of[key]}]"
+
+    def operand(entry):
+        """An operand of a vector operation: a tangent, or a seed-free value broadcast to the lanes
+        (explicitly: where double arithmetic is evaluated in long double, C refuses the implicit one)."""
+        return entry[1] if entry[0] == "t" else f"AUVSIM_B({scalar(entry)})"
+
+    def is_zero(entry):
+        return entry[0] == "n" and entry[1].is_zero()
 
     for k in range(f.n_instructions()):
         op, ins, outs = f.instruction_id(k), f.instruction_input(k), f.instruction_output(k)
@@ -106,11 +124,16 @@ def split(f, seed_inputs, tangent_outputs, nominal_name, tangent_name):
             o, el = outs
             entry = outputs[o][el] = work[ins[0]]
             if o in tangent_outputs:  # now: the slot may be reused by a later operation
-                value = entry[1] if entry[0] == "t" else f"AUVSIM_ZERO + {operand(entry)}"
+                if entry[0] == "n" and not is_zero(entry):
+                    raise TangentError(f"{f.name()}: output {f.name_out(o)}[{el}] is a seed-free nonzero value, "
+                                       "which a derivative cannot be")
+                value = entry[1] if entry[0] == "t" else "AUVSIM_ZERO"
                 lines.append(f"  r{tangent_outputs.index(o)}[AUVSIM_AT({el})] = {value};")
         elif op == ca.OP_CONST:
             work[outs[0]] = ("n", ca.SX(f.instruction_constant(k)), ("const", k))
         else:
+            if len(ins) not in (1, 2):
+                raise TangentError(f"{f.name()}: operation {op} at instruction {k} has {len(ins)} operands")
             args = [work[i] for i in ins]
             kinds = [a[0] for a in args]
             if "t" not in kinds:
@@ -118,10 +141,13 @@ def split(f, seed_inputs, tangent_outputs, nominal_name, tangent_name):
                 expr = ca.SX.unary(op, sx[0]) if len(sx) == 1 else ca.SX.binary(op, sx[0], sx[1])
                 work[outs[0]] = ("n", expr, ("op", k))
                 continue
+            # linear in the seeds: sums and differences of tangents (a seed-free term would make the
+            # operation affine), products with or quotients by a seed-free value, a seed-free condition
+            additive = op in (ca.OP_ADD, ca.OP_SUB) and all(kind == "t" or is_zero(a) for kind, a in zip(kinds, args))
+            scaled = (op == ca.OP_MUL and kinds != ["t", "t"]) or (op == ca.OP_DIV and kinds == ["t", "n"])
             if op == ca.OP_IF_ELSE_ZERO and kinds == ["n", "t"]:
-                text = f"{operand(args[0])} != 0 ? {args[1][1]} : AUVSIM_ZERO"
-            elif op in _LINEAR and not (op == ca.OP_MUL and kinds == ["t", "t"]) and \
-                    not (op == ca.OP_DIV and kinds[1] == "t"):
+                text = f"{scalar(args[0])} != 0 ? {args[1][1]} : AUVSIM_ZERO"
+            elif additive or scaled or op in (ca.OP_NEG, ca.OP_TWICE, ca.OP_ASSIGN):
                 text = _LINEAR[op].format(*(operand(a) for a in args))
             else:
                 raise TangentError(f"{f.name()}: operation {op} at instruction {k} is not linear in the seeds")
@@ -204,7 +230,9 @@ def c_source(tangents, base):
     for build, (vector, passes) in BUILDS.items():
         if build == "avx2":
             source.append("#if AUVSIM_HAVE_AVX2")
+        lanes = ", ".join(["(x)"] * (LANES // passes))
         source += [f"#define AUVSIM_V {vector}", f"#define AUVSIM_AT(i) ({passes} * (i))",
+                   f"#define AUVSIM_B(x) (({vector}){{{lanes}}})",
                    f"#define AUVSIM_ZERO {vector}_zero", f"static const {vector} {vector}_zero = {{0}};", ""]
         for t in tangents:
             if build == "avx2":
@@ -223,7 +251,7 @@ def c_source(tangents, base):
             if passes > 1:
                 source.append("  }")
             source += ["}", ""]
-        source += ["#undef AUVSIM_V", "#undef AUVSIM_AT", "#undef AUVSIM_ZERO"]
+        source += ["#undef AUVSIM_V", "#undef AUVSIM_AT", "#undef AUVSIM_B", "#undef AUVSIM_ZERO"]
         if build == "avx2":
             source.append("#endif")
         source.append("")

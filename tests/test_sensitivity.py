@@ -269,9 +269,17 @@ def test_tangent_kernels_compiled_against_casadi(short, kind):
             args = []
             for i in range(jvp.n_in()):
                 args.append(seeds[seed_index.index(i)][:, lane] if i in seed_index else values[jvp.name_in(i)])
-            want = np.asarray(jvp.call(args)[1]).ravel()
+            called = [np.asarray(r).ravel() for r in jvp.call(args)]
             for build, out in results.items():
-                np.testing.assert_array_equal(out[:, lane], want, err_msg=f"{build} lane {lane}")
+                np.testing.assert_array_equal(out[:, lane], called[1], err_msg=f"{build} lane {lane}")
+            # the nominal kernel's outputs are the JVP's own (the split rebuilt them from its algorithm)
+            for got, want in zip(outputs[:-1], [c for j, c in enumerate(called) if j != 1]):
+                np.testing.assert_array_equal(got, want)
+        if kind == "sens_tangent":  # and the plain augmented step's, which the adjoint's forward pass takes
+            plain = [np.empty(jvp.numel_out(0)), np.empty(jvp.numel_out(2))]
+            compiled.evaluate(vi, sensitivity.KIND_INDEX["aug_step"], inputs, plain)
+            for got, want in zip(outputs[:-1], plain):
+                np.testing.assert_array_equal(got, want)
 
 
 def test_both_tangent_builds_give_the_same_run(short):

@@ -28,7 +28,7 @@ def test_split_gives_the_nominal_outputs_and_linear_tangent_operations():
     # every tangent output is written; the structurally zero one (of the constant) as a broadcast 0
     for el in range(4):
         assert f"r0[AUVSIM_AT({el})] = " in body
-    assert "r0[AUVSIM_AT(3)] = AUVSIM_ZERO + 0." in body
+    assert "r0[AUVSIM_AT(3)] = AUVSIM_ZERO;" in body
     # only linear operations reach the lanes: no call of a math function
     for name in ("sin", "cos", "exp", "fmax", "sqrt"):
         assert f"{name}(" not in body
@@ -43,12 +43,22 @@ def test_split_refuses_what_is_not_a_forward_derivative():
     nonlinear = ca.Function("g", [x, s], [x, ca.sin(s)])
     with pytest.raises(tangent_c.TangentError, match="not linear in the seeds"):
         tangent_c.split(nonlinear, (1,), (1,), "n", "t")
-    leaking = ca.Function("h", [x, s], [x + s, 2 * s])
+    leaking = ca.Function("h", [x, s], [x * s, 2 * s])
     with pytest.raises(tangent_c.TangentError, match="depends on the seeds"):
         tangent_c.split(leaking, (1,), (1,), "n", "t")
     infinite = ca.Function("i", [x, s], [x, s * np.inf])
     with pytest.raises(tangent_c.TangentError, match="cannot spell"):
         tangent_c.split(infinite, (1,), (1,), "n", "t")
+    affine = ca.Function("a", [x, s], [x, s + x])  # a seed-free term added to a tangent
+    with pytest.raises(tangent_c.TangentError, match="not linear in the seeds"):
+        tangent_c.split(affine, (1,), (1,), "n", "t")
+    offset = ca.Function("o", [x, s], [x, x * x])  # a "derivative" that is a seed-free nonzero value
+    with pytest.raises(tangent_c.TangentError, match="seed-free nonzero"):
+        tangent_c.split(offset, (1,), (1,), "n", "t")
+    y = ca.SX.sym("y", ca.Sparsity.diag(2))
+    sparse = ca.Function("p", [y, s], [y[0, 0], s * y[1, 1]])
+    with pytest.raises(tangent_c.TangentError, match="not dense"):
+        tangent_c.split(sparse, (1,), (1,), "n", "t")
 
 
 def test_c_source_declares_both_builds():
@@ -60,3 +70,6 @@ def test_c_source_declares_both_builds():
     assert f"#define f_tangent_partials {tangent['partials']}" in header
     assert "vector_size(32)" in header and "vector_size(16)" in header and tangent_c.LANES == 4
     assert "for (int pass = 0; pass < 2; pass++)" in source  # the baseline build: two passes over halves
+    # seed-free operands are broadcast explicitly (C refuses the implicit one where double is long double)
+    assert "#define AUVSIM_B(x) ((auvsim_lanes){(x), (x), (x), (x)})" in source
+    assert "#define AUVSIM_B(x) ((auvsim_lanes_half){(x), (x)})" in source
