@@ -237,6 +237,15 @@ def test_a_run_that_raises_is_recorded(tmp_path):
     records = execute.run_task(payload)
     assert records[0]["status"] == "ok" and records[1]["status"].startswith("error:")
     assert "vehicle.m11" in records[1]["status"] and records[1]["metrics"] is None
+    # the task builds its scenarios first: a refused one ahead of a good one changes neither
+    payload["runs"].reverse()
+    swapped = execute.run_task(payload)
+    assert [r["run"] for r in swapped] == [r["run"] for r in reversed(records)]
+    assert swapped[0]["status"] == records[1]["status"] and swapped[1]["status"] == "ok"
+    assert swapped[1]["metrics"] == records[0]["metrics"]
+    alone = execute.run_one(payload["runs"][1]["scenario"], payload["source"], payload["keep"],
+                            payload["record_every"])
+    assert alone == (records[0]["metrics"], "ok", None)
 
 
 BAD = {

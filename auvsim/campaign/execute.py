@@ -60,20 +60,38 @@ class CampaignInterrupted(AuvsimError):
     """The campaign was interrupted; what finished is saved and a rerun resumes it."""
 
 
-def run_one(table, source, keep, record_every):
-    """Run one scenario table; return (flat metrics or None, status, trajectory or None)."""
-    from .. import metrics, scenario, simulation  # noqa: PLC0415
+def _failure(exc):
+    """The recorded status of a run that raised: a user error by its message, anything else with its type."""
+    return f"error: {exc}" if isinstance(exc, AuvsimError) else f"error: {type(exc).__name__}: {exc}"
+
+
+def build_scenario(table, source):
+    """(the scenario of one run's table, None), or (None, the status of the error that refused it)."""
+    from .. import scenario  # noqa: PLC0415
 
     try:
-        sc = scenario.from_dict(table, source=source)
+        return scenario.from_dict(table, source=source), None
+    except Exception as exc:  # noqa: BLE001  (a run that raises is an outcome of the campaign, recorded)
+        return None, _failure(exc)
+
+
+def run_one(table, source, keep, record_every, built=None):
+    """Run one scenario table; return (flat metrics or None, status, trajectory or None).
+
+    ``built`` is :func:`build_scenario`'s result for the table, when the caller built it already.
+    """
+    from .. import metrics, simulation  # noqa: PLC0415
+
+    sc, error = build_scenario(table, source) if built is None else built
+    if error is not None:
+        return None, error, None
+    try:
         if keep == "trajectories":
             ds, summary = simulation.simulate_with_metrics(sc, record_every=record_every, progress=False)
         else:  # the monitor gives the metrics of every step: no dataset, nothing recorded between the ends
             ds, summary = None, simulation.simulate_metrics(sc)
-    except AuvsimError as exc:
-        return None, f"error: {exc}", None
     except Exception as exc:  # noqa: BLE001  (a run that raises is an outcome of the campaign, recorded)
-        return None, f"error: {type(exc).__name__}: {exc}", None
+        return None, _failure(exc), None
     trajectory = None
     if keep == "trajectories":
         trajectory = {"time": ds["time"].values.tolist(),
@@ -82,14 +100,25 @@ def run_one(table, source, keep, record_every):
 
 
 def run_task(payload):
-    """Run the runs of one task (a top-level function: it is pickled to workers)."""
-    records = []
+    """Run the runs of one task (a top-level function: it is pickled to workers).
+
+    The task's scenarios are built first, one after the other, then run: Python code that follows
+    a long rollout finds the caches cold (the rollout streams the reference jet through them), and
+    building the scenarios together saves about 0.5 ms a run (docs/campaigns.md §2).  A run's
+    ``wall`` is its build and its run.
+    """
+    source = payload["source"]
+    built = []
     for item in payload["runs"]:
         started = time.perf_counter()
-        flat, status, trajectory = run_one(item["scenario"], payload["source"], payload["keep"],
-                                           payload["record_every"])
+        built.append((build_scenario(item["scenario"], source), time.perf_counter() - started))
+    records = []
+    for item, (scenario_or_failure, build_s) in zip(payload["runs"], built):
+        started = time.perf_counter()
+        flat, status, trajectory = run_one(item["scenario"], source, payload["keep"], payload["record_every"],
+                                           built=scenario_or_failure)
         records.append({"run": item["run"], "metrics": flat, "status": status, "trajectory": trajectory,
-                        "wall": time.perf_counter() - started})
+                        "wall": build_s + time.perf_counter() - started})
     return records
 
 
