@@ -234,14 +234,16 @@ def _builds():
     return builds
 
 
+@pytest.mark.parametrize("variant", sensitivity.variant_names())
 @pytest.mark.parametrize("kind", ["sens_tangent", "control_tangent"])
-def test_tangent_kernels_compiled_against_casadi(short, kind):
+def test_tangent_kernels_compiled_against_casadi(short, kind, variant):
     """Each lane of a compiled tangent kernel, fed the compiled nominal kernel's partials, gives the
     one-direction CasADi JVP it was split from (derivation/tangent_c.py) at seeded random points,
-    bit for bit, and both builds give the same bits."""
+    bit for bit, and both builds give the same bits; for every variant with kernels (the layouts
+    are the family's, so the default scenario's values serve all)."""
     rng = np.random.default_rng(np.random.SeedSequence(1600))
-    vi = sensitivity.variant_names().index(short.variant)
-    fs = sensitivity.casadi_functions(short.variant)
+    vi = sensitivity.variant_names().index(variant)
+    fs = sensitivity.casadi_functions(variant)
     source, nominal_kind, seed_index = {"sens_tangent": ("sens_step", "sens_nominal", (1, 7, 9)),
                                         "control_tangent": ("sens_control", "control_nominal", (1, 5, 6))}[kind]
     jvp, nominal = fs[source], fs[nominal_kind]
