@@ -183,6 +183,10 @@ def convergence_figure(result, path):
     b.set_title("parameters")
     b.grid(True, alpha=0.3)
     b.legend(fontsize=8, ncol=2)
+    from matplotlib.ticker import MaxNLocator  # noqa: PLC0415
+
+    for axes in (a, b):  # iterations are whole numbers
+        axes.xaxis.set_major_locator(MaxNLocator(integer=True))
     fig.tight_layout()
     with outputs.atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=110, format="png")
