@@ -133,7 +133,7 @@ typedef struct {
     casadi_int *iw;
     casadi_real *w;
     double *xa_next, *aux, *y, *partials;
-    lanes_buffer Sa_next, Sy; /* the forward loop's, nb blocks */
+    lanes_buffer Sa, Shold, dp, Sa_next, Sy; /* the forward loop's, nb blocks */
     double *lam_xa, *lam_hold, *lam_p, *mu, *lam_x; /* the adjoint sweep's */
 } workspace;
 
@@ -146,6 +146,9 @@ static void workspace_free(workspace *ws) {
     free(ws->aux);
     free(ws->y);
     free(ws->partials);
+    free(ws->Sa.raw);
+    free(ws->Shold.raw);
+    free(ws->dp.raw);
     free(ws->Sa_next.raw);
     free(ws->Sy.raw);
     free(ws->lam_xa);
@@ -180,7 +183,9 @@ static int workspace_alloc(const variant *v, workspace *ws, Py_ssize_t nb) {
     ws->aux = doubles(s.naux);
     ws->y = doubles(s.ncontrol);
     ws->partials = doubles(n_partials);
-    int lanes_ok = lanes_alloc(&ws->Sa_next, s.nxa * nb) && lanes_alloc(&ws->Sy, s.ncontrol * nb);
+    int lanes_ok = lanes_alloc(&ws->Sa, s.nxa * nb) && lanes_alloc(&ws->Shold, s.nhold * nb) &&
+                   lanes_alloc(&ws->dp, s.np * nb) && lanes_alloc(&ws->Sa_next, s.nxa * nb) &&
+                   lanes_alloc(&ws->Sy, s.ncontrol * nb);
     ws->lam_xa = doubles(s.nxa);
     ws->lam_hold = doubles(s.nhold);
     ws->lam_p = doubles(s.np);
@@ -213,17 +218,18 @@ typedef struct {
  * rows 2i, 2i+1, 2i+2.  At a sampling instant (global % every == 0) the command and its
  * sensitivity are held: hold[tau] = y[applied], Shold[tau, :] = Sy[applied, :], the flag set to 1
  * (its sensitivity 0).  The checks are _core.c's rollout_loop's (_loop_common.h).  Sa, Shold and
- * dp are nb blocks of vectors of lanes (to_lanes); Sx, the control's seed, is the first nx
- * vectors of each block of Sa.
+ * dp are the workspace's nb blocks of vectors of lanes (to_lanes); Sx, the control's seed, is the
+ * first nx vectors of each block of Sa.
  */
-static result sens_loop(const variant *v, const sizes *sz, workspace *ws, double *xa, lanes *Sa, exo_rows *exo,
-                        const double *p, double *hold, lanes *Shold, const lanes *dp, const double *cp,
-                        double *det_prev, Py_ssize_t n_steps, double h, Py_ssize_t step0, const checks *ck,
-                        const sampling *sm, tangent_fn step_tangent, tangent_fn control_tangent) {
+static result sens_loop(const variant *v, const sizes *sz, workspace *ws, double *xa, exo_rows *exo, const double *p,
+                        double *hold, const double *cp, double *det_prev, Py_ssize_t n_steps, double h,
+                        Py_ssize_t step0, const checks *ck, const sampling *sm, tangent_fn step_tangent,
+                        tangent_fn control_tangent) {
     result out = {0, EV_NONE};
     const Py_ssize_t nxa = sz->nxa, nb = sz->nb, nhold = sz->nhold, np = sz->np, ncontrol = sz->ncontrol;
     const lanes zero = {0};
-    lanes *Sa_next = ws->Sa_next.v, *Sy = ws->Sy.v;
+    lanes *Sa = ws->Sa.v, *Shold = ws->Shold.v, *Sa_next = ws->Sa_next.v, *Sy = ws->Sy.v;
+    const lanes *dp = ws->dp.v;
     for (Py_ssize_t i = 0; i < n_steps; i++) {
         const double *e[3];
         exo_stage(exo, i, e);
@@ -373,49 +379,31 @@ static PyObject *py_sens_rollout(PyObject *self, PyObject *args) {
     {
         Py_buffer *b = cb.b;
         workspace ws;
-        lanes_buffer Sa, Shold, dp;
-        memset(&Sa, 0, sizeof Sa);
-        memset(&Shold, 0, sizeof Shold);
-        memset(&dp, 0, sizeof dp);
         if (!workspace_alloc(v, &ws, sz.nb)) {
             PyErr_NoMemory();
             goto done;
         }
-        if (!lanes_alloc(&Sa, sz.nxa * sz.nb) || !lanes_alloc(&Shold, sz.nhold * sz.nb) ||
-            !lanes_alloc(&dp, sz.np * sz.nb)) {
-            free(Sa.raw);
-            free(Shold.raw);
-            workspace_free(&ws);
-            PyErr_NoMemory();
-            goto done;
-        }
-        to_lanes(Sa.v, b[1].buf, sz.nxa, nd, sz.nb);
-        to_lanes(Shold.v, b[4].buf, sz.nhold, nd, sz.nb);
-        to_lanes(dp.v, b[5].buf, sz.np, nd, sz.nb);
+        to_lanes(ws.Sa.v, b[1].buf, sz.nxa, nd, sz.nb);
+        to_lanes(ws.Shold.v, b[4].buf, sz.nhold, nd, sz.nb);
+        to_lanes(ws.dp.v, b[5].buf, sz.np, nd, sz.nb);
         result res;
         /* the small buffers the loop writes at every step: xa, hold, det_prev */
         private_copy pc[3];
         double *const callers[3] = {b[0].buf, b[3].buf, b[7].buf};
         const Py_ssize_t lengths[3] = {need[0], need[3], need[7]};
         if (!private_open(pc, 3, callers, lengths)) {
-            free(Sa.raw);
-            free(Shold.raw);
-            free(dp.raw);
             workspace_free(&ws);
             goto done;
         }
         const tangent_fn step_tangent = tangent_build(&v->t[T_SENS]);
         const tangent_fn control_tangent = tangent_build(&v->t[T_CONTROL]);
         Py_BEGIN_ALLOW_THREADS
-        res = sens_loop(v, &sz, &ws, pc[0].local, Sa.v, &cb.ex, b[2].buf, pc[1].local, Shold.v, dp.v, b[6].buf,
-                        pc[2].local, n_steps, h, step0, &ck, &sm, step_tangent, control_tangent);
+        res = sens_loop(v, &sz, &ws, pc[0].local, &cb.ex, b[2].buf, pc[1].local, b[6].buf, pc[2].local, n_steps, h,
+                        step0, &ck, &sm, step_tangent, control_tangent);
         private_close(pc, 3);
-        from_lanes(b[1].buf, Sa.v, sz.nxa, nd);
-        from_lanes(b[4].buf, Shold.v, sz.nhold, nd);
+        from_lanes(b[1].buf, ws.Sa.v, sz.nxa, nd);
+        from_lanes(b[4].buf, ws.Shold.v, sz.nhold, nd);
         Py_END_ALLOW_THREADS
-        free(Sa.raw);
-        free(Shold.raw);
-        free(dp.raw);
         workspace_free(&ws);
         ret = Py_BuildValue("ni", res.steps_done, res.event);
     }

@@ -414,7 +414,7 @@ def run(scenario, params, cost_params, *, p=None, snapshot_steps=(), threads=1, 
         def keep(index):
             if first:
                 costs[index] = g.xa[nx:]
-            dcosts[index][:, g.columns] = g.Sa[:len(g.columns), nx:].T
+            dcosts[index][:, g.columns] = g.Sa[:, nx:].T
 
         def advance(start, n, exo):
             return kernels.sens_rollout(vi, len(g.columns), g.xa, g.Sa, exo, p, g.hold, g.Shold, g.dp, cp,
@@ -439,7 +439,7 @@ def run(scenario, params, cost_params, *, p=None, snapshot_steps=(), threads=1, 
     event = events.CODE_NAMES[code] if code else None
     S_final = np.zeros((nx, len(params)))
     for g in groups:
-        S_final[:, g.columns] = g.Sa[:len(g.columns), :nx].T
+        S_final[:, g.columns] = g.Sa[:, :nx].T
     return SensitivityResult(params=params, p=p, snapshot_steps=snaps, costs=costs, dcosts=dcosts,
                              x_final=groups[0].xa[:nx].copy(), S_final=S_final, steps_done=step, n_total=n_total,
                              event=event, t_end=sc.integrator.t_start + step * h)

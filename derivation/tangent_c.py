@@ -78,7 +78,7 @@ def split(f, seed_inputs, tangent_outputs, nominal_name, tangent_name):
     nominal : casadi.Function
         The nominal inputs (in ``f``'s order) -> the other outputs, then ``partials``.
     tangent : dict
-        ``name``, ``body`` (C statements; see :func:`c_function`), ``seeds`` (name, length),
+        ``name``, ``body`` (C statements; see :func:`c_source`), ``seeds`` (name, length),
         ``outputs`` (name, length), ``partials`` (count) and ``operations`` (vector operations).
     """
     seed_inputs, tangent_outputs = tuple(seed_inputs), tuple(tangent_outputs)
@@ -157,9 +157,6 @@ def split(f, seed_inputs, tangent_outputs, nominal_name, tangent_name):
             work[slot] = ("t", f"t{slot}")
             operations += 1
 
-    for o in tangent_outputs:
-        if any(entry is None for entry in outputs[o]):
-            raise TangentError(f"{f.name()}: output {f.name_out(o)} is not dense")
     nominal_out = []
     for o in range(f.n_out()):
         if o in tangent_outputs:
