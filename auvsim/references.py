@@ -68,7 +68,11 @@ def horizontal_speed(jet):
 
 def slowest_horizontal_speed(t, jet):
     """(v_t_min, t_at_min) of a jet at the times ``t`` (:meth:`Reference.min_horizontal_speed`)."""
-    v_t = horizontal_speed(jet)
+    return slowest_speed(t, horizontal_speed(jet))
+
+
+def slowest_speed(t, v_t):
+    """(v_t_min, t_at_min) of the horizontal speeds ``v_t`` at the times ``t``."""
     i = int(np.argmin(v_t))
     return float(v_t[i]), float(t[i])
 

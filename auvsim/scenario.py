@@ -942,8 +942,7 @@ def _build_trajectory(sc, where):
         where.at("type").fail(f"the reference or one of its first three derivatives is not finite at "
                               f"t = {grid[bad][0]:g} s (overflow, a pole or the root of a negative number)",
                               "a reference that is finite over the whole horizon")
-    i = int(np.argmin(v_t))  # as references.slowest_horizontal_speed, on the same grid
-    v_min, t_min = float(v_t[i]), float(grid[i])
+    v_min, t_min = references.slowest_speed(grid, v_t)  # on the same grid
     if not np.isfinite(v_min) or v_min < 1e-6:
         where.at("type").fail(
             f"horizontal reference speed v_t = sqrt(xd'^2 + yd'^2) is {v_min:.3g} m/s at t = {t_min:g} s; "
