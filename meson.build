@@ -24,6 +24,14 @@ py.extension_module('_core',
   install : true,
   subdir : 'auvsim')
 
+# The C library's elementary functions on arrays (auvsim/libm.py): numbers that enter the loop take
+# them from libm, as the loop does, not from NumPy's SIMD-dispatched implementations.
+py.extension_module('_libm', ['auvsim/_libm.c'],
+  c_args : hidden,
+  dependencies : py.dependency(),
+  install : true,
+  subdir : 'auvsim')
+
 # The forward-sensitivity kernels of the tuning (derivation/sensitivity.py; docs/tuning.md), one
 # generated file per variant so that they compile in parallel.
 py.extension_module('_sensitivity',
@@ -41,7 +49,7 @@ py.extension_module('_sensitivity',
 # and `auvsim generate` build the CasADi functions from it).
 install_dir = py.get_install_dir()
 install_subdir('auvsim', install_dir : install_dir,
-  exclude_files : ['_core.c', '_sensitivity.c', '_loop_common.h'], exclude_directories : ['__pycache__', 'scenarios/__pycache__'])
+  exclude_files : ['_core.c', '_sensitivity.c', '_libm.c', '_loop_common.h'], exclude_directories : ['__pycache__', 'scenarios/__pycache__'])
 install_subdir('derivation', install_dir : install_dir,
   exclude_directories : ['__pycache__', 'symbolic/__pycache__'])
 install_data('generated/manifest.json', 'generated/sensitivity_manifest.json',

@@ -35,7 +35,7 @@ import math
 
 import numpy as np
 
-from . import manifest
+from . import libm, manifest
 
 G = 9.81  # m/s^2
 
@@ -76,7 +76,7 @@ class GaussMarkov:
         self.mean = np.atleast_1d(np.asarray(mean, dtype=float))
         self.std = np.asarray(std, dtype=float) * np.ones_like(self.mean)
         tau = np.asarray(time_constant, dtype=float) * np.ones_like(self.mean)
-        self.a = np.exp(-dt / tau)
+        self.a = libm.exp(-dt / tau)
         self.b = self.std * np.sqrt(1.0 - self.a**2)
         self.low, self.high = low, high
         start = self.mean if initial is None else np.asarray(initial, dtype=float) * np.ones_like(self.mean)
@@ -106,21 +106,22 @@ def direction_vector(speed, direction_deg, vertical_deg):
     """NED velocity of a current of ``speed`` flowing towards ``direction_deg`` (clockwise from north),
     ``vertical_deg`` below the horizontal."""
     d, v = np.radians(direction_deg), np.radians(vertical_deg)
-    return np.stack([speed * np.cos(v) * np.cos(d), speed * np.cos(v) * np.sin(d), speed * np.sin(v)], axis=-1)
+    return np.stack([speed * libm.cos(v) * libm.cos(d), speed * libm.cos(v) * libm.sin(d), speed * libm.sin(v)],
+                    axis=-1)
 
 
 def pierson_moskowitz(omega, hs, tp):
     """Modified Pierson-Moskowitz (ITTC) spectrum S(omega) [m^2 s / rad]; its zeroth moment is Hs^2 / 16."""
     wp = 2 * math.pi / tp
-    return 5.0 / 16.0 * hs**2 * wp**4 * omega**-5.0 * np.exp(-1.25 * (wp / omega) ** 4)
+    return 5.0 / 16.0 * hs**2 * wp**4 * libm.power(omega, -5.0) * libm.exp(-1.25 * libm.power(wp / omega, 4.0))
 
 
 def jonswap(omega, hs, tp, gamma=3.3):
     """JONSWAP spectrum (DNV-RP-C205 Sec. 3.5.5): PM x normalising factor x peak enhancement gamma^r."""
     wp = 2 * math.pi / tp
     sigma = np.where(omega <= wp, 0.07, 0.09)
-    r = np.exp(-((omega - wp) ** 2) / (2 * sigma**2 * wp**2))
-    return (1 - 0.287 * math.log(gamma)) * pierson_moskowitz(omega, hs, tp) * gamma**r
+    r = libm.exp(-((omega - wp) ** 2) / (2 * sigma**2 * wp**2))
+    return (1 - 0.287 * math.log(gamma)) * pierson_moskowitz(omega, hs, tp) * libm.power(gamma, r)
 
 
 class WaveField:
@@ -150,18 +151,19 @@ class WaveField:
     def elevation(self, t, x=0.0, y=0.0):
         xi = x * math.cos(self.beta) + y * math.sin(self.beta)
         arg = np.multiply.outer(np.atleast_1d(xi), self.k) - np.multiply.outer(np.atleast_1d(t), self.omega)
-        return np.sum(self.amplitude * np.cos(arg + self.phase), axis=-1)
+        return np.sum(self.amplitude * libm.cos(arg + self.phase), axis=-1)
 
     def orbital_acceleration(self, t, x, y, z):
         """Water particle accelerations (along the wave direction, down) and the down acceleration's
         gradient along the wave direction, at points (x, y, z) (z down) and times t (arrays, one point per t)."""
         xi = x * math.cos(self.beta) + y * math.sin(self.beta)
         arg = np.multiply.outer(xi, self.k) - np.multiply.outer(t, self.omega) + self.phase
-        depth = np.exp(-np.multiply.outer(np.maximum(z, 0.0), self.k))
+        depth = libm.exp(-np.multiply.outer(np.maximum(z, 0.0), self.k))
         a = self.amplitude * self.omega**2 * depth
-        horizontal = np.sum(a * np.sin(arg), axis=-1)
-        down = -np.sum(a * np.cos(arg), axis=-1)
-        down_gradient = np.sum(a * self.k * np.sin(arg), axis=-1)
+        sin, cos = libm.sin(arg), libm.cos(arg)
+        horizontal = np.sum(a * sin, axis=-1)
+        down = -np.sum(a * cos, axis=-1)
+        down_gradient = np.sum(a * self.k * sin, axis=-1)
         return horizontal, down, down_gradient
 
 
@@ -259,9 +261,9 @@ class _ProfileCurrent(_Signal):
             speed = self.s.surface_speed * fraction
             slope = np.where((z > 0) & (z < d), -self.s.surface_speed / d, 0.0)
         else:  # 1/7 power law (Soulsby 1997, Dynamics of Marine Sands, Sec. 3.2)
-            speed = self.s.surface_speed * fraction ** (1 / 7)
+            speed = self.s.surface_speed * libm.power(fraction, 1 / 7)
             with np.errstate(divide="ignore"):
-                slope = np.where((z > 0) & (z < d), -self.s.surface_speed / (7 * d) * fraction ** (-6 / 7), 0.0)
+                slope = np.where((z > 0) & (z < d), -self.s.surface_speed / (7 * d) * libm.power(fraction, -6 / 7), 0.0)
         return np.outer(speed, self.unit), np.outer(slope * z_dot, self.unit)
 
 
@@ -269,12 +271,12 @@ class _ExpressionCurrent(_Signal):
     def __init__(self, section):
         import sympy as sp  # noqa: PLC0415
 
-        from .expressions import parse  # noqa: PLC0415
+        from .expressions import parse, to_numpy  # noqa: PLC0415
 
         t = sp.Symbol("t", real=True)
         exprs = [parse(text) for text in (section.n, section.e, section.d)]
-        self.value = [sp.lambdify(t, e, modules="numpy") for e in exprs]
-        self.rate = [sp.lambdify(t, e.diff(t), modules="numpy") for e in exprs]
+        self.value = [to_numpy(e) for e in exprs]
+        self.rate = [to_numpy(e.diff(t)) for e in exprs]
 
     def deterministic(self, t, jet):
         def evaluate(fs):
@@ -299,7 +301,7 @@ class _GaussMarkovCurrent(_Signal):
 
     def _velocity(self, speed, direction):
         v = math.radians(self.s.vertical_deg)
-        return np.column_stack([speed * math.cos(v) * np.cos(direction), speed * math.cos(v) * np.sin(direction),
+        return np.column_stack([speed * math.cos(v) * libm.cos(direction), speed * math.cos(v) * libm.sin(direction),
                                 speed * math.sin(v) * np.ones_like(direction)])
 
     def rows(self, first_row, t, jet):
@@ -353,8 +355,8 @@ class _Disturbance(_Signal):
         out = np.broadcast_to(self.constant, (len(t), 5)).copy()
         if self.sinusoids:
             s = self.s
-            out += np.asarray(s.sinusoid_amplitude) * np.sin(np.multiply.outer(t, s.sinusoid_frequency)
-                                                             + np.asarray(s.sinusoid_phase))
+            out += np.asarray(s.sinusoid_amplitude) * libm.sin(np.multiply.outer(t, s.sinusoid_frequency)
+                                                               + np.asarray(s.sinusoid_phase))
         if self.waves is not None:
             out += self.wave_loads(t, jet)
         return out
@@ -377,14 +379,15 @@ class _Disturbance(_Signal):
         x, y, z = (jet[:, COLUMN[0][a]] for a in range(3))
         horizontal, down, gradient = self.waves.orbital_acceleration(t, x, y, z)
         vx, vy, vz = (jet[:, COLUMN[1][a]] for a in range(3))
-        psi = np.arctan2(vy, vx)
-        theta = -np.arctan(vz / np.maximum(np.hypot(vx, vy), 1e-9))
+        psi = libm.arctan2(vy, vx)
+        theta = -libm.arctan(vz / np.maximum(np.hypot(vx, vy), 1e-9))
         relative = self.waves.beta - psi  # wave direction in the vehicle's horizontal frame
-        a_forward = horizontal * np.cos(relative)  # along the horizontal heading
-        a_body_x = a_forward * np.cos(theta) - down * np.sin(theta)
-        a_body_z = a_forward * np.sin(theta) + down * np.cos(theta)
+        cos_relative, cos_theta, sin_theta = libm.cos(relative), libm.cos(theta), libm.sin(theta)
+        a_forward = horizontal * cos_relative  # along the horizontal heading
+        a_body_x = a_forward * cos_theta - down * sin_theta
+        a_body_z = a_forward * sin_theta + down * cos_theta
         m, L = self.s.wave_inertia_mass, self.s.wave_body_length
-        along_body = gradient * np.cos(relative) * np.cos(theta)
+        along_body = gradient * cos_relative * cos_theta
         out = np.zeros((len(t), 5))
         out[:, 0] = m * a_body_x
         out[:, 2] = m * a_body_z

@@ -22,7 +22,11 @@ from __future__ import annotations
 import ast
 import math
 
+import numpy as np
 import sympy as sp
+from sympy.printing.numpy import NumPyPrinter
+
+from . import libm
 
 #: Function name -> (SymPy function, number of arguments).
 FUNCTIONS = {
@@ -89,6 +93,42 @@ def parse(text, variables=("t",)):
     expr = _Builder(symbols, variables).build(tree.body, 0)
     check_finite(expr)
     return expr
+
+
+#: What a compiled expression calls: the C library's functions (:mod:`auvsim.libm`), whatever the CPU.
+_NAMESPACE = {"sin": libm.sin, "cos": libm.cos, "tan": libm.tan, "arcsin": libm.arcsin, "arccos": libm.arccos,
+              "arctan": libm.arctan, "arctan2": libm.arctan2, "sinh": libm.sinh, "cosh": libm.cosh,
+              "tanh": libm.tanh, "exp": libm.exp, "log": libm.log, "power": libm.power, "sqrt": np.sqrt}
+
+
+class _LibmPrinter(NumPyPrinter):
+    """NumPy code in which every power is the C library's ``pow``, except the exactly rounded ones that
+    NumPy's ``**`` also computes exactly (squares, reciprocals, square roots)."""
+
+    def _print_Pow(self, expr, rational=False):
+        base, exponent = expr.as_base_exp()
+        b = self._print(base)
+        value = float(exponent) if exponent.is_number else None
+        if value == 2.0:
+            return f"({b})*({b})"
+        if value == -1.0:
+            return f"1.0/({b})"
+        if value == 0.5:
+            return f"sqrt({b})"
+        return f"power({b}, {self._print(sp.Float(exponent))})"
+
+
+def to_numpy(expr, variables=("t",)):
+    """A function of arrays computing ``expr`` (of the real symbols ``variables``) with the C library's
+    elementary functions (:mod:`auvsim.libm`), so that its values do not depend on the CPU's SIMD level.
+
+    >>> f = to_numpy(parse("exp(-t) * t**3"))
+    >>> float(f(np.array([2.0]))[0]) == math.exp(-2.0) * math.pow(2.0, 3.0)
+    True
+    """
+    symbols = [sp.Symbol(name, real=True) for name in variables]
+    printer = _LibmPrinter({"fully_qualified_modules": False, "inline": True, "allow_unknown_functions": False})
+    return sp.lambdify(symbols, expr, modules=[_NAMESPACE], printer=printer)
 
 
 def check_finite(expr):

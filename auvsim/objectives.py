@@ -215,6 +215,7 @@ def evaluate(objective, sc, result):
                         vs.append(0.0)
                         gs.append(np.zeros_like(dm))
                         continue
+                    m = float(m)  # Python's ** is the C library's pow (NumPy's may not be: auvsim.libm)
                     vs.append(m ** (1 / P))
                     gs.append(m ** (1 / P - 1) / P * dm)
                 else:
@@ -225,7 +226,7 @@ def evaluate(objective, sc, result):
                         vs.append(0.0)
                         gs.append(np.zeros_like(dm))
                         continue
-                    vs.append(shift + math.log(m) / beta)
+                    vs.append(shift + math.log(float(m)) / beta)
                     gs.append(dm / (beta * m))
             v, g = float(np.mean(vs)), np.mean(gs, axis=0)
         terms[name] = float(v)

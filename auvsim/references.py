@@ -8,10 +8,12 @@ At a corner the jet is the one-sided jet of the piece that starts there.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import libm
 from .manifest import JET
 
 JET_SIZE = len(JET)
@@ -71,6 +73,11 @@ def slowest_horizontal_speed(t, jet):
     return slowest_speed(t, horizontal_speed(jet))
 
 
+def _dot(a, b):
+    """The dot product of two 3-vectors, summed in order (np.dot hands it to a BLAS kernel chosen by the CPU)."""
+    return float(a[0]) * float(b[0]) + float(a[1]) * float(b[1]) + float(a[2]) * float(b[2])
+
+
 def slowest_speed(t, v_t):
     """(v_t_min, t_at_min) of the horizontal speeds ``v_t`` at the times ``t``."""
     i = int(np.argmin(v_t))
@@ -96,7 +103,7 @@ class Helix(Reference):
         t = np.asarray(t, dtype=float)
         out = jet_output(t.size, out)
         a = self.omega * t + self.phase
-        s, c = np.sin(a), np.cos(a)
+        s, c = libm.sin(a), libm.cos(a)
         R, w = self.radius, self.omega
         (x0, y0, z0), (x1, y1, z1), (x2, y2, _), (x3, y3, _) = COLUMN
         out[:, x0], out[:, y0], out[:, z0] = self.center[0] + R * s, self.center[1] + R * c, self.z0 + self.climb * t
@@ -187,7 +194,7 @@ class Waypoints(Reference):
             else:  # centre + R (cos w tau a + sin w tau b), w = v / R (a: centre to start, b: the direction there)
                 R = self.corner_radius
                 w = v / R
-                c, s_ = np.cos(w * tau), np.sin(w * tau)
+                c, s_ = libm.cos(w * tau), libm.sin(w * tau)
                 out[mask, LEVEL[0]] = origin + R * (c * a + s_ * b)
                 out[mask, LEVEL[1]] = v * (-s_ * a + c * b)
                 out[mask, LEVEL[2]] = -v * w * (c * a + s_ * b)
@@ -206,12 +213,12 @@ def _rounded_pieces(pts, dirs, lengths, radius, labels):
     cut = np.zeros(n)  # distance from each point at which its arc starts and ends
     turn = np.zeros(n)
     for i in range(1, n - 1):
-        cosine = float(np.clip(np.dot(dirs[i - 1], dirs[i]), -1.0, 1.0))
-        turn[i] = np.arccos(cosine)
+        cosine = min(1.0, max(-1.0, _dot(dirs[i - 1], dirs[i])))
+        turn[i] = math.acos(cosine)
         if radius > 0 and turn[i] > 1e-12:
             if np.pi - turn[i] < 1e-9:
                 raise ValueError(f"corner_radius: the path turns back on itself at {labels[i]}")
-            cut[i] = radius * np.tan(turn[i] / 2)
+            cut[i] = radius * math.tan(turn[i] / 2)
     for i in range(n - 1):
         if cut[i] + cut[i + 1] > lengths[i] * (1 + 1e-12):
             raise ValueError(f"corner_radius {radius:g} m: the arcs at {labels[i]} and {labels[i + 1]} need "
@@ -224,8 +231,8 @@ def _rounded_pieces(pts, dirs, lengths, radius, labels):
         j = i + 1
         if j < n - 1 and cut[j] > 0:
             tangent_in, tangent_out = dirs[i], dirs[j]
-            toward = tangent_out - np.dot(tangent_out, tangent_in) * tangent_in  # in the plane, normal to a
-            toward /= np.linalg.norm(toward)
+            toward = tangent_out - _dot(tangent_out, tangent_in) * tangent_in  # in the plane, normal to a
+            toward /= math.sqrt(_dot(toward, toward))
             begin = pts[j] - cut[j] * tangent_in
             centre = begin + radius * toward
             pieces.append(("arc", centre, -toward, tangent_in, radius * turn[j], labels[j]))
@@ -273,18 +280,25 @@ class Sequence(Reference):
         return windows
 
 
-def _smooth_step(x, T):
-    """g(x) = 35 x^4 - 84 x^5 + 70 x^6 - 20 x^7 and its first three time derivatives (x = (t - t0) / T)."""
-    return (35 * x**4 - 84 * x**5 + 70 * x**6 - 20 * x**7,
-            (140 * x**3 - 420 * x**4 + 420 * x**5 - 140 * x**6) / T,
-            (420 * x**2 - 1680 * x**3 + 2100 * x**4 - 840 * x**5) / T**2,
-            (840 * x - 5040 * x**2 + 8400 * x**3 - 4200 * x**4) / T**3)
+def smooth_step(x, T):
+    """g(x) = 35 x^4 - 84 x^5 + 70 x^6 - 20 x^7 and its first three time derivatives (x = (t - t0) / T).
+
+    The C3 step of the shaped start (:class:`ShapedStart`) and of the blended switches of
+    :class:`Sequence`.  The powers from the third on are the C library's (:mod:`auvsim.libm`), as
+    NumPy's ``x**k`` would compute them without SIMD; ``x**2`` is NumPy's exactly rounded square.
+    """
+    x = np.asarray(x, dtype=float)
+    p = {k: libm.power(x, float(k)) for k in range(3, 8)}
+    return (35 * p[4] - 84 * p[5] + 70 * p[6] - 20 * p[7],
+            (140 * p[3] - 420 * p[4] + 420 * p[5] - 140 * p[6]) / T,
+            (420 * x**2 - 1680 * p[3] + 2100 * p[4] - 840 * p[5]) / T**2,
+            (840 * x - 5040 * x**2 + 8400 * p[3] - 4200 * p[4]) / T**3)
 
 
 def _blended(before, after, t, switch, T):
     """The jet of ``before + g (after - before)`` over the window of length T centred on ``switch``."""
     a, b = before.jet(t), after.jet(t)
-    g = _smooth_step((t - switch + T / 2) / T, T)
+    g = smooth_step((t - switch + T / 2) / T, T)
     out = a.copy()
     binomial = ((1,), (1, 1), (1, 2, 1), (1, 3, 3, 1))
     for k in range(4):  # d^k/dt^k (g d) = sum_j C(k, j) g^(j) d^(k - j), d = after - before
@@ -326,7 +340,8 @@ def section5_reference(corner_radius=0.0):
     # a: the spiral's end turns 33 deg onto the first leg; blended so that the blend's peak turn rate,
     # max g' = 35/16 per T times the turn, is the arcs' v / R
     v_spiral, v_line = spiral.jet([1000.0])[0, LEVEL[1]], line.jet([1000.0])[0, LEVEL[1]]
-    turn = np.arccos(np.dot(v_spiral, v_line) / (np.linalg.norm(v_spiral) * np.linalg.norm(v_line)))
+    norms = math.sqrt(_dot(v_spiral, v_spiral)) * math.sqrt(_dot(v_line, v_line))
+    turn = math.acos(_dot(v_spiral, v_line) / norms)
     blend = float(35 / 16 * corner_radius * turn / line.speed)
     corners = (("a", 1000.0 - blend / 2),) + line.corners
     return Sequence(starts=(-np.inf, 1000.0), pieces=(spiral, line), corners=corners, blends=(blend,))
@@ -343,7 +358,7 @@ class Expression(Reference):
     def __init__(self, x, y, z, corners=()):
         import sympy as sp  # noqa: PLC0415  (only this reference needs SymPy at run time)
 
-        from .expressions import check_finite, parse  # noqa: PLC0415
+        from .expressions import check_finite, parse, to_numpy  # noqa: PLC0415
 
         t = sp.Symbol("t", real=True)
         self.source = (x, y, z)
@@ -352,7 +367,7 @@ class Expression(Reference):
         for level in levels:
             for e in level:
                 check_finite(e)
-        self._funcs = [[sp.lambdify(t, e, modules="numpy") for e in level] for level in levels]
+        self._funcs = [[to_numpy(e) for e in level] for level in levels]
 
     def jet(self, t, out=None):
         t = np.asarray(t, dtype=float)
@@ -408,10 +423,8 @@ class ShapedStart(Reference):
         T = self.duration
         x = np.clip((t - self.t0) / T, 0.0, 1.0)
         inside = ((t - self.t0) < T).astype(float)
-        g0 = 35 * x**4 - 84 * x**5 + 70 * x**6 - 20 * x**7
-        g1 = (140 * x**3 - 420 * x**4 + 420 * x**5 - 140 * x**6) / T * inside
-        g2 = (420 * x**2 - 1680 * x**3 + 2100 * x**4 - 840 * x**5) / T**2 * inside
-        g3 = (840 * x - 5040 * x**2 + 8400 * x**3 - 4200 * x**4) / T**3 * inside
+        g0, g1, g2, g3 = smooth_step(x, T)
+        g1, g2, g3 = g1 * inside, g2 * inside, g3 * inside
         return np.ascontiguousarray(np.stack([1 - g0, -g1, -g2, -g3], axis=1))
 
     def blend_offset(self):

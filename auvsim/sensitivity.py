@@ -522,4 +522,6 @@ def adjoint(scenario, params, cost_params, weights_of, *, p=None, snapshot_steps
                               traj[first:first + done], held[first:first + done], prior[first:first + done])
         if first < step:
             seed(first)
-    return result, value, u.seeds @ grad_p
+    # d J / d theta_j: the sum of dJ/dp over the entries theta_j sets (in order, not by a BLAS kernel)
+    gradient = np.array([sum(float(grad_p[e]) for e in np.flatnonzero(row)) for row in u.seeds])
+    return result, value, gradient

@@ -43,7 +43,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import checks, scenario
+from .. import checks, libm, scenario
 from ..checks import Where, number
 from ..exceptions import ScenarioError
 
@@ -58,6 +58,26 @@ DISTRIBUTIONS = {
     "truncnormal": ("mean", "std", "low", "high"),
 }
 SECTIONS = ("campaign", "vary", "grid", "compare")
+
+
+def truncated_normal_quantile(u, a, b):
+    """The quantile at ``u`` of the standard normal truncated to [a, b] (arrays, broadcast).
+
+    Phi(x) = (1 - u) Phi(a) + u Phi(b), a sum of two positive terms, solved in logarithms so that
+    the far tails keep their precision (``log_ndtr``, ``ndtri_exp``); where a > 0 by the symmetry
+    x -> -x, on the upper tail.  Agrees with ``scipy.stats.truncnorm.ppf`` to a few units in the
+    last place (tests/test_campaign.py), with the C library's log and exp (:mod:`auvsim.libm`).
+    """
+    from scipy import special  # noqa: PLC0415
+
+    u, a, b = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (u, a, b)))
+    upper = a > 0
+    lo, hi = np.where(upper, -b, a), np.where(upper, -a, b)
+    w_lo, w_hi = np.where(upper, u, 1.0 - u), np.where(upper, 1.0 - u, u)
+    with np.errstate(divide="ignore"):
+        log_phi = libm.logaddexp(libm.log(w_lo) + special.log_ndtr(lo), libm.log(w_hi) + special.log_ndtr(hi))
+    x = special.ndtri_exp(log_phi)
+    return np.where(upper, -x, x)
 
 
 @dataclass(frozen=True)
@@ -88,18 +108,23 @@ class Distribution:
     size: int
 
     def ppf(self, u):
-        """Draws from uniform numbers ``u`` of shape (n, size) by the inverse CDF."""
-        from scipy import stats  # noqa: PLC0415
+        """Draws from uniform numbers ``u`` of shape (n, size) by the inverse CDF.
+
+        The normal quantiles are SciPy's (``scipy.special.ndtri``, ``ndtri_exp``, ``log_ndtr``:
+        compiled scalar code); every other elementary function is the C library's
+        (:mod:`auvsim.libm`), so that the draws do not depend on the CPU's SIMD level.
+        """
+        from scipy import special  # noqa: PLC0415
 
         p = {k: np.asarray(v, dtype=float) for k, v in self.params.items()}
         if self.kind == "uniform":
             return p["low"] + (p["high"] - p["low"]) * u
         if self.kind == "normal":
-            return stats.norm.ppf(u, loc=p["mean"], scale=p["std"])
+            return special.ndtri(u) * p["std"] + p["mean"]
         if self.kind == "lognormal":
-            return np.exp(stats.norm.ppf(u, loc=p["mu"], scale=p["sigma"]))
+            return libm.exp(special.ndtri(u) * p["sigma"] + p["mu"])
         a, b = (p["low"] - p["mean"]) / p["std"], (p["high"] - p["mean"]) / p["std"]
-        return stats.truncnorm.ppf(u, a, b, loc=p["mean"], scale=p["std"])
+        return truncated_normal_quantile(u, a, b) * p["std"] + p["mean"]
 
     def coordinate_names(self):
         """One name per varied element: the key, or ``key[i]``."""
