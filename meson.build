@@ -17,12 +17,12 @@ generated_warnings = cc.get_supported_arguments(['-Wno-unused-parameter', '-Wno-
 
 # One C file per variant family (derivation/codegen.py FAMILY_SOURCES).
 py.extension_module('_core',
-  ['auvsim/_core.c', 'generated/auvsim_generated.c', 'generated/auvsim_remus100.c'],
-  include_directories : include_directories('generated'),
+  ['auvsim/core/_core.c', 'generated/auvsim_generated.c', 'generated/auvsim_remus100.c'],
+  include_directories : include_directories('generated', 'auvsim/core'),
   c_args : hidden + generated_warnings,
   dependencies : py.dependency(),
   install : true,
-  subdir : 'auvsim')
+  subdir : 'auvsim/core')
 
 # The C library's elementary functions on arrays (auvsim/libm.py): numbers that enter the loop take
 # them from libm, as the loop does, not from NumPy's SIMD-dispatched implementations.
@@ -35,21 +35,23 @@ py.extension_module('_libm', ['auvsim/_libm.c'],
 # The forward-sensitivity kernels of the tuning (derivation/sensitivity.py; docs/tuning.md), one
 # generated file per variant so that they compile in parallel.
 py.extension_module('_sensitivity',
-  ['auvsim/_sensitivity.c', 'generated/auvsim_sensitivity_exact_bio.c',
+  ['auvsim/tune/_sensitivity.c', 'generated/auvsim_sensitivity_exact_bio.c',
    'generated/auvsim_sensitivity_remedy_bio.c', 'generated/auvsim_sensitivity_remedy_linear.c',
    'generated/auvsim_sensitivity_exact_bio_tangent.c', 'generated/auvsim_sensitivity_remedy_bio_tangent.c',
    'generated/auvsim_sensitivity_remedy_linear_tangent.c'],
-  include_directories : include_directories('generated'),
+  include_directories : include_directories('generated', 'auvsim/core'),
   c_args : hidden + generated_warnings,
   dependencies : py.dependency(),
   install : true,
-  subdir : 'auvsim')
+  subdir : 'auvsim/tune')
 
 # Pure-Python packages: the runtime and the derivation (the fallback backend
 # and `auvsim generate` build the CasADi functions from it).
 install_dir = py.get_install_dir()
 install_subdir('auvsim', install_dir : install_dir,
-  exclude_files : ['_core.c', '_sensitivity.c', '_libm.c', '_loop_common.h'], exclude_directories : ['__pycache__', 'scenarios/__pycache__'])
+  exclude_files : ['core/_core.c', 'core/_loop_common.h', 'tune/_sensitivity.c', '_libm.c'],
+  exclude_directories : ['__pycache__', 'campaign/__pycache__', 'commands/__pycache__', 'core/__pycache__',
+                         'outputs/__pycache__', 'scenario/__pycache__', 'signals/__pycache__', 'tune/__pycache__'])
 install_subdir('derivation', install_dir : install_dir,
   exclude_directories : ['__pycache__', 'symbolic/__pycache__'])
 install_data('generated/manifest.json', 'generated/sensitivity_manifest.json',

@@ -7,10 +7,10 @@ and :data:`STATE_NAMES`, the order of the closed-loop state vector.  The
 modules are listed in ``auvsim/README.md``.
 """
 
+from .core.simulation import evaluate, simulate
 from .exceptions import ArgumentError, AuvsimError, ScenarioError
 from .manifest import OUTPUT_NAMES, PARAM_NAMES, STATE_NAMES
 from .scenario import Scenario, load_scenario
-from .simulation import evaluate, simulate
 
 __all__ = [
     "ArgumentError",

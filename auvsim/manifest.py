@@ -30,24 +30,30 @@ from derivation.layout import VectorLayout
 
 from .exceptions import AuvsimError
 
-#: Index of each generated function kind in the C registry (auvsim/_core.c).
+#: Index of each generated function kind in the C registry (auvsim/core/_core.c).
 KIND_INDEX = {"rhs": 0, "step": 1, "control": 2, "outputs": 3, "step_record": 4, "aux": 5}
 
-_SOURCE_TREE_MANIFEST = Path(__file__).resolve().parent.parent / "generated" / "manifest.json"
+_SOURCE_TREE = Path(__file__).resolve().parent.parent / "generated"
+
+
+def read(name):
+    """The JSON file ``name`` that the generator wrote beside the C (``manifest.json``,
+    ``sensitivity_manifest.json``): the installed copy, or a clone's ``generated/``."""
+    installed = resources.files("auvsim").joinpath("_generated", name)
+    if installed.is_file():
+        return json.loads(installed.read_text())
+    if (_SOURCE_TREE / name).is_file():
+        return json.loads((_SOURCE_TREE / name).read_text())
+    raise AuvsimError(
+        f"auvsim's generated {name} is missing (looked for {installed} and {_SOURCE_TREE / name}). "
+        "Install the package (`pip install .` in the repository) and run it from outside the source folder, "
+        "or regenerate with `python -m derivation.codegen`.")
 
 
 @lru_cache(maxsize=1)
 def load():
     """Return the manifest as a dict."""
-    installed = resources.files("auvsim").joinpath("_generated", "manifest.json")
-    if installed.is_file():
-        return json.loads(installed.read_text())
-    if _SOURCE_TREE_MANIFEST.is_file():
-        return json.loads(_SOURCE_TREE_MANIFEST.read_text())
-    raise AuvsimError(
-        f"auvsim's generated manifest is missing (looked for {installed} and {_SOURCE_TREE_MANIFEST}). "
-        "Install the package (`pip install .` in the repository) and run it from outside the source folder, "
-        "or regenerate with `python -m derivation.codegen`.")
+    return read("manifest.json")
 
 
 def from_source_tree():

@@ -7,7 +7,7 @@ no auvsim package import: only the standard library's array buffers), reads
 the inputs written by run.py (int64 variant, int64 n, double h, x0, p, exo),
 and runs one rollout of N_STEPS steps (N_STEPS = 0 gives the fixed cost to
 subtract) with the rollout's ``checks`` and ``sampling`` tuples given as Python
-literals (auvsim.backend.loop_settings, read with ast.literal_eval), no
+literals (auvsim.core.backend.loop_settings, read with ast.literal_eval), no
 monitor.  Prints the final state.
 """
 

@@ -24,12 +24,11 @@ HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
 sys.path.insert(0, str(HERE))
 
+import common  # noqa: E402
 import numpy as np  # noqa: E402
 
 import auvsim  # noqa: E402
 from auvsim import campaign  # noqa: E402
-
-import common  # noqa: E402
 
 SETTINGS = {
     "runs": 200,                 # runs of the 1600-s paper_remedied scenario per throughput measurement

@@ -10,7 +10,7 @@ import time
 import auvsim
 
 #: The built-in scenario the workload starts from: the paper's exact law started on the spiral at
-#: its design speed (auvsim/scenarios/on_spiral.toml, the one definition of that start).
+#: its design speed (auvsim/scenario/builtin/on_spiral.toml, the one definition of that start).
 BASE = "on_spiral"
 
 #: Singularity events off: this start passes close to det(I - G) = 0 without ending the run.
@@ -138,8 +138,9 @@ def prepared_rollout(sc):
     thread ratios)."""
     import numpy as np  # noqa: PLC0415
 
-    from auvsim import _core, manifest  # noqa: PLC0415
-    from auvsim.backend import loop_settings  # noqa: PLC0415
+    from auvsim import manifest  # noqa: PLC0415
+    from auvsim.core import _core  # noqa: PLC0415
+    from auvsim.core.backend import loop_settings  # noqa: PLC0415
 
     h, steps = sc.integrator.h, int(round(sc.integrator.t_final / sc.integrator.h))
     exo = sc.exo(np.arange(2 * steps + 1) * (h / 2))

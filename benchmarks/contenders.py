@@ -3,7 +3,7 @@
 Every function returns ``(seconds, final state[, extra])`` (the costs of a piece alone return
 the seconds). The workload is the exact law's closed loop (see common.py), classical RK4:
 
-  1  auvsim's compiled rollout (auvsim._core.rollout, which runs the fused step_record kernel on
+  1  auvsim's compiled rollout (auvsim.core._core.rollout, which runs the fused step_record kernel on
      recorded steps), called as auvsim.simulate calls it (np.empty recorder, chunks, reference
      rows from the exo rows), and auvsim.simulate itself
   2  the same CasADi "step" Function, evaluated in-process once per step from Python
@@ -23,17 +23,17 @@ import time
 
 import casadi as ca
 import numpy as np
+import numpy_closed_loop
+import settings
 from scipy.integrate import solve_ivp
 
 import auvsim
-from auvsim import _core, exogenous, manifest, results
-from auvsim.backend import loop_settings
-from auvsim.monitor import Monitor
+from auvsim import manifest
+from auvsim.core import _core, exogenous, results
+from auvsim.core.backend import loop_settings
+from auvsim.core.monitor import Monitor
 from derivation.closed_loop import build_functions
 from derivation.controller import LawOptions
-
-import numpy_closed_loop
-import settings
 
 perf = time.perf_counter
 NX, NY, NHOLD, NEXO = len(manifest.STATE), len(manifest.OUTPUT), len(manifest.HOLD), len(manifest.EXO)
@@ -86,7 +86,7 @@ class Context:
 def c1_rollout(ctx, n, k=1, chunk=settings.CHUNK_STEPS):
     """Contender 1: _core.rollout driven exactly as auvsim.simulate drives it, minus the dataset:
     the uninitialised recorder (np.empty, as simulate's Recorder), the exogenous chunks of
-    ``auvsim.exogenous.ExoRows`` (the cached jet read in place, chunks ending where the shaped start
+    ``auvsim.core.exogenous.ExoRows`` (the cached jet read in place, chunks ending where the shaped start
     ends), one _core.rollout call per chunk (which runs the fused step_record kernel on recorded
     steps), the recorded indices and the reference positions taken from the chunk's jet."""
     sc, h = ctx.sc, ctx.h
@@ -121,7 +121,7 @@ def c1_rollout(ctx, n, k=1, chunk=settings.CHUNK_STEPS):
 
 
 def dataset_cost(ctx, n):
-    """auvsim.results.make_dataset alone on a record of n + 1 rows (as simulate calls it: views)."""
+    """auvsim.core.results.make_dataset alone on a record of n + 1 rows (as simulate calls it: views)."""
     rows = n + 1
     rec_x, rec_y = np.random.default_rng(0).normal(size=(rows + 1, NX)), np.ones((rows + 1, NY))
     ref = np.zeros((rows + 1, 3))
@@ -223,7 +223,7 @@ def buffer_loop(ctx, n, fn=None):
 
 
 def c2_naive(ctx, n):
-    """Contender 2 called as auvsim.backend.CasadiBackend does: NumPy in, NumPy out, checks."""
+    """Contender 2 called as auvsim.core.backend.CasadiBackend does: NumPy in, NumPy out, checks."""
     step, exo = ctx.step, ctx.exo_full
     p, hold, h = ctx.p, np.zeros(NHOLD), ctx.h
     t0 = perf()

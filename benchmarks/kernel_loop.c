@@ -4,7 +4,7 @@
  * Compiled by benchmarks/run.py together with generated/auvsim_generated.c
  * under several compiler flag sets, to measure what the flags alone would
  * change in the extension's hot loop.  It runs the same loop as
- * rollout_loop() in auvsim/_core.c (the step kernel, or on a recorded step
+ * rollout_loop() in auvsim/core/_core.c (the step kernel, or on a recorded step
  * the fused step_record kernel, and the event checks), without the GIL or
  * any Python.
  *

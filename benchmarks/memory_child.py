@@ -18,14 +18,13 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+import common  # noqa: E402
 import numpy as np  # noqa: E402
 import tqdm  # noqa: E402,F401
 import xarray  # noqa: E402,F401
 
 import auvsim  # noqa: E402
-from auvsim.backend import get_backend  # noqa: E402
-
-import common  # noqa: E402
+from auvsim.core.backend import get_backend  # noqa: E402
 
 mode = sys.argv[1]
 get_backend("compiled")

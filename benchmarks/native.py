@@ -11,10 +11,9 @@ from pathlib import Path
 
 import casadi as ca
 import numpy as np
+import settings
 
 from derivation.closed_loop import build_functions
-
-import settings
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent

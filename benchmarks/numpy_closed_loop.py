@@ -185,7 +185,7 @@ class NumpyClosedLoop:
         self.index = {n: i for i, n in enumerate(self.names)}
         self.nfev = 0
 
-    # reference jet of the helix (hand-written; auvsim.references.Helix is not used)
+    # reference jet of the helix (hand-written; auvsim.signals.references.Helix is not used)
     def jet(self, t):
         hx = self.helix
         R, w = hx["radius"], hx["omega"]

@@ -374,7 +374,7 @@ def section_targets(R):
             "",
         ]
     out += [
-        "Against the naive per-step loop (NumPy in and out, as `auvsim.backend.CasadiBackend` calls it) contender 1 "
+        "Against the naive per-step loop (NumPy in and out, as `auvsim.core.backend.CasadiBackend` calls it) contender 1 "
         f"is {t['2 (naive)']['ratio_vs_1_median_of_rounds']:.3g}x faster; against casadi.external of the same "
         f"compiled code called per step (5) {t['5']['ratio_vs_1_median_of_rounds']:.3g}x.",
         "",
@@ -770,7 +770,7 @@ def section_overhead(R):
         f"Bare rollout = one `_core.rollout` call over all {_steps(N)} steps with the exogenous rows computed "
         "beforehand and the record arrays allocated and filled beforehand (`np.full`, so no page is first touched "
         f"inside the timed call), recording the same rows. `simulate` adds: chunks of {chunk} steps, their "
-        "exogenous rows (`auvsim.exogenous.ExoRows`: the cached jet read in place, the shaped start blended), the event and wall-clock checks, the progress bar, the uninitialised recorder "
+        "exogenous rows (`auvsim.core.exogenous.ExoRows`: the cached jet read in place, the shaped start blended), the event and wall-clock checks, the progress bar, the uninitialised recorder "
         "(`np.empty`: its pages are first touched by the C loop), the final outputs, and the xarray dataset (views "
         "of the record, no copies).",
         "",

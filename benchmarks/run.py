@@ -42,15 +42,11 @@ REPO = HERE.parent
 sys.path.insert(0, str(HERE))
 
 import casadi as ca  # noqa: E402
-import numpy as np  # noqa: E402
-import scipy  # noqa: E402
-
-from auvsim import _core  # noqa: E402
-from auvsim.formatting import to_json  # noqa: E402
-
 import common  # noqa: E402
 import native  # noqa: E402
+import numpy as np  # noqa: E402
 import report  # noqa: E402
+import scipy  # noqa: E402
 import settings  # noqa: E402
 import suite_accuracy  # noqa: E402
 import suite_batch  # noqa: E402
@@ -62,6 +58,9 @@ import suite_record  # noqa: E402
 import suite_scenario  # noqa: E402
 from contenders import NX, NY, Context  # noqa: E402
 from summary import summarize  # noqa: E402
+
+from auvsim.core import _core  # noqa: E402
+from auvsim.formatting import to_json  # noqa: E402
 
 perf = time.perf_counter
 #: The previous run's numbers, copied into every record for the report's before/after table.

@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import os
 
-from auvsim import simulation
-
 import common
+
+from auvsim.core import simulation
 
 SMOKE = os.environ.get("AUVSIM_BENCH_SMOKE") == "1"
 

@@ -5,16 +5,15 @@ from __future__ import annotations
 
 import time
 
+import common
 import numpy as np
+import numpy_closed_loop
+import settings
+from contenders import NX, c4_numpy, compiled_rhs_callback
 from scipy.integrate import solve_ivp
 
 import auvsim
 from auvsim import manifest
-
-import common
-import numpy_closed_loop
-import settings
-from contenders import NX, c4_numpy, compiled_rhs_callback
 
 perf = time.perf_counter
 

@@ -7,11 +7,11 @@ import time
 from collections import defaultdict
 from concurrent.futures import ThreadPoolExecutor
 
-import auvsim
-
 import common
 import settings
 from contenders import bare_rollout
+
+import auvsim
 
 perf = time.perf_counter
 

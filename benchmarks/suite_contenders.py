@@ -6,17 +6,33 @@ from __future__ import annotations
 import time
 from collections import defaultdict
 
-import numpy as np
-
-from auvsim import _core
-from auvsim.backend import loop_settings
-
 import common
+import numpy as np
 import settings
 import suite_scenario
-from contenders import (NHOLD, NX, NY, bare_rollout, buffer_loop, build_mapaccum, c1_rollout, c2_naive, c2_tuned,
-                        c3_mapaccum, c4_compiled_rhs, c4_task, c5_buffer, c5_external, dataset_cost, exo_cost, sim)
+from contenders import (
+    NHOLD,
+    NX,
+    NY,
+    bare_rollout,
+    buffer_loop,
+    build_mapaccum,
+    c1_rollout,
+    c2_naive,
+    c2_tuned,
+    c3_mapaccum,
+    c4_compiled_rhs,
+    c4_task,
+    c5_buffer,
+    c5_external,
+    dataset_cost,
+    exo_cost,
+    sim,
+)
 from native import run_harness
+
+from auvsim.core import _core
+from auvsim.core.backend import loop_settings
 
 perf = time.perf_counter
 

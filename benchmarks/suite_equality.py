@@ -2,16 +2,24 @@
 
 from __future__ import annotations
 
+import common
 import numpy as np
+import settings
+from contenders import (
+    bare_rollout,
+    buffer_loop,
+    c1_rollout,
+    c2_naive,
+    c2_tuned,
+    c3_mapaccum,
+    c5_buffer,
+    c5_external,
+    sim,
+)
+from native import run_harness
 
 import auvsim
 from auvsim import manifest
-
-import common
-import settings
-from contenders import (bare_rollout, buffer_loop, c1_rollout, c2_naive, c2_tuned, c3_mapaccum, c5_buffer,
-                        c5_external, sim)
-from native import run_harness
 
 
 def run(ctx, jobs, harness_inputs):

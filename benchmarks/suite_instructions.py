@@ -11,15 +11,14 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-
-from auvsim import _core
-from derivation.closed_loop import build_functions
-
 import common
+import numpy as np
 import settings
 from contenders import bare_rollout
 from native import write_inputs
+
+from auvsim.core import _core
+from derivation.closed_loop import build_functions
 
 HERE = Path(__file__).resolve().parent
 KINDS = ("rhs", "step", "outputs", "step_record", "control")

@@ -5,14 +5,13 @@ from __future__ import annotations
 
 import dataclasses
 
+import common
 import numpy as np
+import settings
+from contenders import Context, build_mapaccum, c1_rollout, c2_tuned, c3_mapaccum, sim
 
 import auvsim
 from auvsim import manifest
-
-import common
-import settings
-from contenders import Context, build_mapaccum, c1_rollout, c2_tuned, c3_mapaccum, sim
 
 
 def describe(ctx):

@@ -24,7 +24,7 @@ def summarize(R):
         "1 simulate, progress on": ("auvsim.simulate, progress bar on", per_round(f"simprogress@{N}"), N),
         "bare C rollout": ("one _core.rollout call over all steps (record every step)", per_round(f"bare@{N}"), N),
         "2": ("CasADi step Function per step from Python (DM state, constants converted once)", *scaled("c2")),
-        "2 (naive)": ("CasADi step per step, NumPy in/out (as auvsim.backend.CasadiBackend)", *scaled("c2naive")),
+        "2 (naive)": ("CasADi step per step, NumPy in/out (as auvsim.core.backend.CasadiBackend)", *scaled("c2naive")),
         "3": ("step.mapaccum(N), one in-process evaluation", *scaled("c3")),
         "4": ("NumPy rhs + scipy solve_ivp RK45, matched accuracy",
               [run["seconds"] / run["nfev"] * nfev_full for run in R["c4_runs"][f"c4@{T4}"]], T4),

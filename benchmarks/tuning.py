@@ -25,12 +25,12 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
 
+import common  # noqa: E402
 import numpy as np  # noqa: E402
 
 import auvsim  # noqa: E402
-from auvsim import manifest, objectives, sensitivity  # noqa: E402
-
-import common  # noqa: E402
+from auvsim import manifest  # noqa: E402
+from auvsim.tune import objectives, sensitivity  # noqa: E402
 
 SETTINGS = {
     "scenario": "paper_remedied",     # the default scenario, 1600 s at h = 0.01 s
@@ -317,7 +317,7 @@ def render(R):
                   f"against {S['gradient_1_thread_s']:.2f} s for the compiled forward sensitivities of the whole "
                   "160 000-step run on one thread.", ""]
     lines += [
-              f"Compile time (CPU seconds, `cc -O2`, one file at a time): the sensitivity kernels "
+              "Compile time (CPU seconds, `cc -O2`, one file at a time): the sensitivity kernels "
               + ", ".join(f"`{k}` {v:.1f} s" for k, v in R["compile_cpu_s"].items() if k.startswith("auvsim_sens"))
               + f" (total {S['compile_sensitivity_cpu_s']:.1f} s), against "
               + ", ".join(f"{v:.1f} s for `{k}`" for k, v in R["compile_cpu_s"].items() if not k.startswith("auvsim_sens"))

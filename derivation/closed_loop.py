@@ -22,7 +22,7 @@ from . import layout, model, remus100
 from .controller import LawOptions, build_controller
 
 #: Names of the generated functions of one variant, in generation order (and the order of
-#: ``auvsim.manifest.KIND_INDEX`` and of the kinds in ``auvsim/_core.c``).
+#: ``auvsim.manifest.KIND_INDEX`` and of the kinds in ``auvsim/core/_core.c``).
 FUNCTION_KINDS = ("rhs", "step", "control", "outputs", "step_record", "aux")
 
 

@@ -221,7 +221,7 @@ HOLD_NAMES = HOLD.names
 
 #: Auxiliary output of one RK4 step, evaluated at the step's start (stage 1): what the loop
 #: checks (det(I - G)), and the channels of the online metrics (the "monitor" of
-#: ``auvsim/_core.c``): inputs, errors, regulated outputs, pitch and the limit flags.
+#: ``auvsim/core/_core.c``): inputs, errors, regulated outputs, pitch and the limit flags.
 STEP_AUX = VectorLayout.from_groups(
     ("decoupling_det", ("decoupling_det",)),
     ("tau_applied", ("tau_u", "tau_q", "tau_r")),

@@ -40,8 +40,13 @@ import math
 
 import casadi as ca
 
-from .layout import (REMUS100_ACTUATOR_NAMES, REMUS100_ACTUATOR_PARAMS, REMUS100_FORCE_NAMES,  # noqa: F401 (re-exported)
-                     REMUS100_PARAMS, REMUS100_PLANT_STATES)
+from .layout import (  # noqa: F401 (re-exported)
+    REMUS100_ACTUATOR_NAMES,
+    REMUS100_ACTUATOR_PARAMS,
+    REMUS100_FORCE_NAMES,
+    REMUS100_PARAMS,
+    REMUS100_PLANT_STATES,
+)
 
 #: The plant state, the force components, the actuator commands (in the order :func:`allocation`
 #: returns them), the run-time parameters and the actuator limits and dynamics: the names live in

@@ -69,7 +69,7 @@ LANES = tangent_c.LANES
 #: (the regulator comparison of docs/tuning.md §5) and the faithful exact law (paper_exact).
 SENSITIVITY_VARIANTS = ("exact_bio", "remedy_bio", "remedy_linear")
 
-#: Kinds of the CasADi-generated sensitivity functions, in generation order (auvsim/_sensitivity.c).
+#: Kinds of the CasADi-generated sensitivity functions, in generation order (auvsim/tune/_sensitivity.c).
 SENSITIVITY_KINDS = ("sens_nominal", "control_nominal", "aug_step", "adj_step", "adj_control")
 #: Kinds of the tangent functions (derivation/tangent_c.py), in generation order.
 TANGENT_KINDS = ("sens_tangent", "control_tangent")

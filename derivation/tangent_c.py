@@ -189,7 +189,7 @@ def signature(tangent, suffix):
 
 #: The builds of every tangent function, with the C vector type of their operations and the number
 #: of passes over a vector of LANES: AVX2 (x86-64 with GCC or Clang; chosen at run time by
-#: auvsim/_sensitivity.c) on all 4 lanes at once, and the baseline on 2 lanes at a time (SSE2 or
+#: auvsim/tune/_sensitivity.c) on all 4 lanes at once, and the baseline on 2 lanes at a time (SSE2 or
 #: NEON registers; GCC splits wider vectors badly: 5.4x slower than AVX2 per call, against 1.9x on
 #: halves). The lanes give the same bits in both builds.
 BUILDS = {"avx2": (VECTOR_TYPE, 1), "generic": (f"{VECTOR_TYPE}_half", 2)}

@@ -167,7 +167,8 @@ def sensor_groups(seeds=(0, 1, 2)):
 
     Returns markdown: per case and seed, the event (or completed) and the largest E after 100 s.
     """
-    from auvsim import load_scenario, simulation  # noqa: PLC0415
+    from auvsim import load_scenario  # noqa: PLC0415
+    from auvsim.core import simulation  # noqa: PLC0415
 
     base = load_scenario("paper_remedied")
     exact = {}
@@ -195,14 +196,14 @@ def main(argv=None):
     parser.add_argument("--out", default="environment_study", help="folder of the campaigns and the summary")
     parser.add_argument("--workers", type=int, default=None, help="threads (default: cores)")
     args = parser.parse_args(argv)
-    from auvsim import outputs  # noqa: PLC0415
+    from auvsim import files  # noqa: PLC0415
 
-    out = outputs.check_folder(args.out)
+    out = files.check_folder(args.out)
     data = run_all(out, args.workers)
     text = tables(data) + ("\n### One sensor group noisy at a time (paper_remedied; completed: largest E after "
                            "100 s)\n\n") + sensor_groups()
-    outputs.write_text_atomic(out / "environment_study.md", text)
-    with outputs.atomic_path(out / "environment_study.png") as tmp:
+    files.write_text_atomic(out / "environment_study.md", text)
+    with files.atomic_path(out / "environment_study.png") as tmp:
         figure(data, tmp)
     print(f"wrote {out / 'environment_study.md'} and {out / 'environment_study.png'}")
     return 0

@@ -14,7 +14,6 @@ tests/reference/remus100_study.json.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 from pathlib import Path
@@ -22,8 +21,9 @@ from pathlib import Path
 import numpy as np
 
 import auvsim
-from auvsim import campaign, formatting, metrics, outputs, simulation
+from auvsim import campaign, files, formatting
 from auvsim.campaign import report as campaign_report
+from auvsim.core import metrics, simulation
 
 HERE = Path(__file__).resolve().parent
 DOCS = HERE.parent / "docs"
@@ -325,10 +325,10 @@ def main(argv=None):
     parser.add_argument("--docs", action="store_true", help="also write the figures into docs/")
     parser.add_argument("--workers", type=int, default=2, help="threads of the sweeps (default 2)")
     args = parser.parse_args(argv)
-    out = outputs.check_folder(args.out)
+    out = files.check_folder(args.out)
     rows, results = run_cases()
-    outputs.write_text_atomic(out / "table.json", formatting.to_json({"rows": rows}))
-    outputs.write_text_atomic(out / "table.md", table_markdown(rows))
+    files.write_text_atomic(out / "table.json", formatting.to_json({"rows": rows}))
+    files.write_text_atomic(out / "table.md", table_markdown(rows))
     sweeps = run_campaigns(out / "campaigns", workers=args.workers)
     written = figures(results, sweeps, out.joinpath)
     if args.docs:

@@ -18,7 +18,7 @@ def paper_exact():
 
 @pytest.fixture(scope="session")
 def on_spiral():
-    """The built-in ``on_spiral`` start (auvsim/scenarios/on_spiral.toml) without the disturbance."""
+    """The built-in ``on_spiral`` start (auvsim/scenario/builtin/on_spiral.toml) without the disturbance."""
     return auvsim.load_scenario("on_spiral").updated(NO_DISTURBANCE)
 
 

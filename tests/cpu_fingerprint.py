@@ -18,9 +18,9 @@ import sys
 import numpy as np
 
 import auvsim
-from auvsim import objectives
 from auvsim.campaign import plan, spec
-from auvsim.exogenous import ExoRows
+from auvsim.core.exogenous import ExoRows
+from auvsim.tune import objectives
 
 WAYPOINTS = {"reference": {"type": "waypoints", "corner_radius": 8.0, "initial_blend_time": 20.0,
                            "points": [[10.0, 90.0, 10.0], [60.0, 90.0, 12.0], [60.0, 140.0, 20.0],
@@ -92,7 +92,7 @@ def loop_inputs(out):
         out[f"{name}/parameters"] = digest(sc.param_vector(), sc.initial_state())
         ds = auvsim.simulate(short, record_every=n, progress=False)
         out[f"{name}/run"] = digest(*(ds[v].values[-1] for v in sc.layouts.state.names))
-        metrics = auvsim.simulation.simulate_metrics(short)
+        metrics = auvsim.core.simulation.simulate_metrics(short)
         metrics.pop("wall_time_s")
         out[f"{name}/metrics"] = hashlib.sha256(json.dumps(metrics, sort_keys=True).encode()).hexdigest()[:16]
 

@@ -7,8 +7,9 @@ import pytest
 from PIL import Image, ImageSequence
 
 import auvsim
-from auvsim import animate, results
+from auvsim.core import results
 from auvsim.exceptions import AuvsimError
+from auvsim.outputs import animate
 
 
 @pytest.fixture(scope="module")

@@ -5,7 +5,7 @@ import pytest
 
 import auvsim
 from auvsim import manifest
-from auvsim.backend import CasadiBackend, CompiledBackend, loop_settings
+from auvsim.core.backend import CasadiBackend, CompiledBackend, loop_settings
 
 CASES = {
     # name: (base scenario, changes, t_final)
@@ -116,7 +116,7 @@ def test_rollout_rejects_bad_buffers_and_positions(paper_exact):
 def test_monitor_equals_the_full_record(paper_exact):
     """The online statistics of the C loop are those of every recorded state (and the same in the
     CasADi reference loop)."""
-    from auvsim import monitor  # noqa: PLC0415
+    from auvsim.core import monitor  # noqa: PLC0415
 
     sc = auvsim.load_scenario("paper_remedied").updated({"integrator": {"t_final": 1100.0}})
     full = auvsim.simulate(sc, record_every=1)
@@ -142,7 +142,7 @@ def test_monitor_equals_the_full_record(paper_exact):
 def test_a_partial_monitor_is_the_same_in_c_and_in_process():
     """The ranges of a metrics-only monitor (metrics.MONITOR_STATISTICS) in the C loop and in the
     in-process fallback: the same statistics accumulated, NaN elsewhere."""
-    from auvsim import metrics, simulation  # noqa: PLC0415
+    from auvsim.core import metrics, simulation  # noqa: PLC0415
 
     sc = auvsim.load_scenario("paper_remedied").updated({"integrator": {"t_final": 3.0}})
     runs = [simulation._execute(sc, None, simulation.MAX_RECORD_EVERY, False, backend, 100,

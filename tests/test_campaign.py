@@ -12,8 +12,10 @@ import pytest
 import xarray as xr
 
 import auvsim
-from auvsim import campaign, cli, metrics
+from auvsim import campaign
 from auvsim.campaign import design, execute, spec, store
+from auvsim.commands import cli
+from auvsim.core import metrics
 from auvsim.exceptions import ScenarioError
 
 SMALL = """
@@ -116,14 +118,14 @@ def test_example_campaigns_load_and_plan(path):
 
 def test_the_on_spiral_example_starts_on_the_reference():
     sc = auvsim.load_scenario(EXAMPLE_CAMPAIGNS[0].parent.parent / "remedied_on_spiral.toml")
-    ds, summary = auvsim.simulation.simulate_with_metrics(sc.updated({"integrator": {"t_final": 1.0}}))
+    ds, summary = auvsim.core.simulation.simulate_with_metrics(sc.updated({"integrator": {"t_final": 1.0}}))
     assert summary["variant"] == auvsim.load_scenario("paper_remedied").variant
     assert float(ds["E"].values[0]) < 1e-12
 
 
 def _direct(c, run):
     table = design.scenario_table(c, run)
-    ds, summary = auvsim.simulation.simulate_with_metrics(auvsim.scenario.from_dict(table))
+    ds, summary = auvsim.core.simulation.simulate_with_metrics(auvsim.scenario.from_dict(table))
     return metrics.flatten(summary)
 
 

@@ -10,14 +10,15 @@ import argparse
 import re
 import tomllib
 
+import headless_browser as browser
 import numpy as np
 import pytest
 
-import headless_browser as browser
-from auvsim import metrics, report_page
 from auvsim import campaign as campaign_api
 from auvsim.campaign import analysis, design, spec, store
 from auvsim.campaign import html as campaign_html
+from auvsim.core import metrics
+from auvsim.outputs import report_page
 
 SMALL = """# a comment that the page keeps: the campaign file is shown as written
 [campaign]

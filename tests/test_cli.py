@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 import auvsim
-from auvsim import backend, cli, results
+from auvsim.commands import cli
+from auvsim.core import backend, results
 
 FIGURES = ("path_3d", "path_xy", "path_xz", "errors", "velocities", "inputs", "regulation")
 
@@ -36,7 +37,7 @@ def test_metrics_per_corner_are_those_of_every_step(on_spiral):
     every step (not of its record), equal to those computed from a record of every step."""
     sc = on_spiral.updated({"integrator": {"t_final": 1100.0}, "limits": {"tau_max": [500.0, 100.0, 100.0]},
                             "events": {"det_threshold": 0.0, "det_sign_change": False}})
-    from auvsim import metrics  # noqa: PLC0415
+    from auvsim.core import metrics  # noqa: PLC0415
 
     sparse = auvsim.simulate(sc, record_every=10)
     full = auvsim.simulate(sc, record_every=1)

@@ -108,13 +108,15 @@ def test_no_module_that_computes_loop_inputs_calls_numpys_cpu_dependent_function
     """A static guard for the dynamic test above: the modules whose numbers reach the loop (references,
     the water, expressions, the exogenous rows, campaign designs, sensitivities, objectives) take their
     elementary functions from auvsim.libm.  (np.linalg.norm with an axis sums in order: allowed.)"""
-    modules = ["references.py", "environment.py", "expressions.py", "exogenous.py", "scenario.py", "objectives.py",
-               "sensitivity.py", "campaign/spec.py", "campaign/design.py"]
+    modules = [*PACKAGE.glob("signals/*.py"), *PACKAGE.glob("scenario/*.py"), *PACKAGE.glob("plants/*.py"),
+               PACKAGE / "core" / "exogenous.py", PACKAGE / "tune" / "objectives.py", PACKAGE / "tune" / "sensitivity.py",
+               PACKAGE / "campaign" / "spec.py", PACKAGE / "campaign" / "design.py"]
     found = []
-    for name in modules:
-        for line, attr in _numpy_names(PACKAGE / name):
-            source = (PACKAGE / name).read_text().splitlines()[line - 1]
+    for path in modules:
+        for line, attr in _numpy_names(path):
+            source = path.read_text().splitlines()[line - 1]
             if attr == "linalg" and "axis=" in source:
                 continue
-            found.append(f"{name}:{line}: np.{attr}")
+            found.append(f"{path.relative_to(PACKAGE)}:{line}: np.{attr}")
+    assert len(modules) >= 8
     assert not found, "use auvsim.libm (or a sum in order) instead:\n" + "\n".join(found)

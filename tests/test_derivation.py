@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import auvsim
-from auvsim import verify
+from auvsim.commands import verify
 from derivation import layout
 from derivation.closed_loop import build_closed_loop
 from derivation.controller import LawOptions, TimeDerivative

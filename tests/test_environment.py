@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 import auvsim
-from auvsim import environment
 from auvsim.exceptions import ScenarioError
-from auvsim.manifest import EXO, HOLD, STATE
+from auvsim.manifest import HOLD, STATE
+from auvsim.signals import environment
 
 REFERENCE = json.loads((Path(__file__).parent / "reference" / "pre_environment_states.json").read_text())
 
@@ -132,7 +132,8 @@ def _step_response(T, rate=math.inf):
 
 def test_actuator_lag_follows_one_minus_exp():
     """A step demand through the lag gives 1 - exp(-t/T) to RK4 accuracy."""
-    from auvsim import backend, manifest  # noqa: PLC0415
+    from auvsim import manifest  # noqa: PLC0415
+    from auvsim.core import backend  # noqa: PLC0415
 
     T = 0.5
     sc = _step_response(T)
@@ -144,7 +145,7 @@ def test_actuator_lag_follows_one_minus_exp():
     hold[HOLD.slice("tau")] = [100.0, 10.0, -20.0]  # the demand: a step at t = 0
     p = sc.param_vector()
     p[auvsim.manifest.PARAM.slice("limits")] = 1e9
-    rows = auvsim.exogenous.ExoRows(sc, 250)
+    rows = auvsim.core.exogenous.ExoRows(sc, 250)
     exo = rows.rows(0, 250)
     rec_x, rec_y = np.empty((251, len(STATE))), np.empty((251, len(manifest.OUTPUT)))
     checks, sampling = backend.loop_settings(1.5, 0.0, False, 0)
@@ -216,7 +217,7 @@ def test_metrics_report_the_current_and_the_measurement_error():
         "current": {"type": "constant", "speed": 0.2}, "sensors": {"enabled": True},
         "integrator": {"t_final": 100.0}})
     ds = auvsim.simulate(sc)
-    from auvsim import metrics  # noqa: PLC0415
+    from auvsim.core import metrics  # noqa: PLC0415
 
     m = metrics.compute(ds, sc)
     assert m["environment"]["current_speed_mean"] == pytest.approx(0.2, rel=1e-9)

@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 import auvsim
-from auvsim import cli, results
-from auvsim.backend import get_backend
+from auvsim.commands import cli
+from auvsim.core import results
+from auvsim.core.backend import get_backend
 
 M22_OVER_M11 = 265.0 / 215.0  # det(I - G) vanishes on the track at u = (m22/m11) v_t (docs/law.md §5)
 

@@ -1,11 +1,13 @@
-"""The exogenous rows of a run: whole, or split into the cached jet and the water (auvsim.exogenous)."""
+"""The exogenous rows of a run: whole, or split into the cached jet and the water (auvsim.core.exogenous)."""
 
 import numpy as np
 import pytest
 
 import auvsim
-from auvsim import exogenous, manifest, references
-from auvsim.backend import CompiledBackend, loop_settings
+from auvsim import manifest
+from auvsim.core import exogenous
+from auvsim.core.backend import CompiledBackend, loop_settings
+from auvsim.signals import references
 
 STILL = ("paper_remedied", {"integrator": {"t_final": 100.0}})
 CONSTANT_CURRENT = ("on_spiral", {"current": {"type": "constant", "speed": 0.3, "direction_deg": 40.0},
@@ -58,9 +60,9 @@ def _rollout(sc, exo, n):
     x, hold = sc.initial_state(), np.zeros(len(sc.layouts.hold))
     hold[sc.layouts.hold.index("measuring")] = float(sc.sensors.enabled)  # as simulate sets it
     checks, sampling = loop_settings(1.5, 0.0, False, 0, sc.layouts)
-    mon = auvsim.monitor.Monitor(sc).buffers()
+    mon = auvsim.core.monitor.Monitor(sc).buffers()
     no_rows = np.empty((0, len(sc.layouts.state))), np.empty((0, len(sc.layouts.output)))
-    sensors = auvsim.simulation.sensor_settings(sc)
+    sensors = auvsim.core.simulation.sensor_settings(sc)
     done, code, _ = core.rollout(manifest.variant_index(sc.variant), x, exo, sc.param_vector(), hold, np.zeros(1),
                                  n, sc.integrator.h, 0, 2**62, *no_rows, checks, sampling, sensors, mon)
     assert (done, code) == (n, 0)

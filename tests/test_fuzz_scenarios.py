@@ -2,7 +2,7 @@
 
 Whatever the file says, loading and running it ends in one of two ways: a clean
 ``ScenarioError`` (or another one-line ``AuvsimError``), or a run that ends with a
-named outcome (completed, or an event of ``auvsim.events``).  Never another
+named outcome (completed, or an event of ``auvsim.core.events``).  Never another
 exception, and never a file outside the run's output folder.
 """
 
@@ -20,8 +20,10 @@ from hypothesis import HealthCheck, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
 import auvsim  # noqa: E402
-from auvsim import events, expressions, scenario  # noqa: E402
+from auvsim import scenario  # noqa: E402
+from auvsim.core import events  # noqa: E402
 from auvsim.exceptions import AuvsimError  # noqa: E402
+from auvsim.signals import expressions  # noqa: E402
 
 SECTIONS = {cls.SECTION: cls for cls in scenario.SECTIONS}
 SECTIONS["reference"] = None  # keys by type, below
@@ -158,7 +160,7 @@ def test_generated_scenarios_fail_cleanly_or_run_to_a_named_outcome(raw, tmp_pat
         return
     assert ds.attrs["event"] == "" or ds.attrs["event"] in events.DESCRIPTIONS
     assert bool(ds.attrs["completed"]) == (ds.attrs["event"] == "")
-    from auvsim import cli  # noqa: PLC0415
+    from auvsim.commands import cli  # noqa: PLC0415
 
     assert cli.main(["run", str(path), "--out", str(out), "--no-progress", "--no-figures"]) == 0
     assert set(folder.iterdir()) - before == {out}  # nothing written beside the output folder

@@ -17,8 +17,10 @@ import numpy as np
 import pytest
 
 import auvsim
-from auvsim import cli, expressions, results
+from auvsim.commands import cli
+from auvsim.core import results
 from auvsim.exceptions import AuvsimError, ScenarioError
+from auvsim.signals import expressions
 
 REPO = Path(__file__).resolve().parent.parent
 EXAMPLES = REPO / "examples"
@@ -125,9 +127,9 @@ def test_a_record_too_large_is_refused_before_the_run(tmp_path, capsys):
     assert "MB of memory" in err and "--record-every" in err and "Traceback" not in err
     proposal = int(err.split("--record-every ")[1].split(")")[0])
     sc = auvsim.load_scenario(EXAMPLES / "helix.toml").updated({"integrator": {"t_final": 1e6}})
-    assert auvsim.simulation.record_bytes(sc, proposal) <= sc.output.max_record_mb * 1e6
+    assert auvsim.core.simulation.record_bytes(sc, proposal) <= sc.output.max_record_mb * 1e6
     assert not (tmp_path / "o" / "result.nc").exists()
-    with pytest.raises(auvsim.simulation.RecordTooLarge):
+    with pytest.raises(auvsim.core.simulation.RecordTooLarge):
         auvsim.simulate(sc)
 
 
@@ -265,7 +267,7 @@ def test_model_errors_name_the_model_key(paper_exact):
 
 # --- 8. figures --------------------------------------------------------------------------------
 def test_figures_show_the_reference_the_corners_and_no_flat_det(tmp_path):
-    from auvsim import plots  # noqa: PLC0415
+    from auvsim.outputs import plots  # noqa: PLC0415
 
     sc = auvsim.load_scenario("paper_remedied").updated({"integrator": {"t_final": 1300.0}})
     ds = auvsim.simulate(sc, record_every=10)
@@ -294,7 +296,7 @@ def test_figures_show_the_reference_the_corners_and_no_flat_det(tmp_path):
 
 
 def test_thousands_of_corners_are_not_labelled_one_by_one():
-    from auvsim import plots  # noqa: PLC0415
+    from auvsim.outputs import plots  # noqa: PLC0415
 
     rng = np.random.default_rng(3)
     points = np.cumsum(np.c_[np.full(5000, 2.0), rng.uniform(-1, 1, 5000), np.zeros(5000)], axis=0)
@@ -315,7 +317,7 @@ def test_a_step_that_diverges_is_rejected_and_named(paper_exact):
     run keeps the last meaningful state (it used to keep theta = 1e25 deg as a 'theta_limit')."""
     sc = paper_exact.updated({"events": {"det_threshold": 0.0, "det_sign_change": False},
                               "integrator": {"t_final": 5.0}})
-    for backend in ("compiled", auvsim.backend.CasadiBackend()):
+    for backend in ("compiled", auvsim.core.backend.CasadiBackend()):
         ds = auvsim.simulate(sc, backend=backend)
         assert ds.attrs["event"] == "diverged", ds.attrs["event_message"]
         assert "the step diverged" in ds.attrs["event_message"]

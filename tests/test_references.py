@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from auvsim import references
+from auvsim.signals import references
 
 
 def _fd_check(ref, times, tol):

@@ -17,8 +17,9 @@ import numpy as np
 import pytest
 
 import auvsim
-from auvsim import cli, metrics
-from auvsim.backend import CasadiBackend
+from auvsim.commands import cli
+from auvsim.core import metrics
+from auvsim.core.backend import CasadiBackend
 from auvsim.exceptions import ScenarioError
 from derivation import remus100 as R
 from derivation import remus100_parameters as RP
@@ -204,6 +205,6 @@ def test_auvsim_run_remus100_writes_the_actuator_figure(tmp_path, capsys):
     assert "REMUS 100 six-DOF plant with its fins and propeller" in printed
     for name in ("result.nc", "metrics.json", "actuators.png", "inputs.png", "path_xy.png"):
         assert (out / name).stat().st_size > 1000, name
-    saved = auvsim.results.load(out / "result.nc")
+    saved = auvsim.core.results.load(out / "result.nc")
     assert saved.attrs["family"] == "remus100" and "delta_r_act" in saved
     assert metrics.compute(saved, auvsim.load_scenario("remus100_fins"))["actuators"]["n"]["limit"] == 1525.0

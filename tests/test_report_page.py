@@ -9,12 +9,13 @@ import argparse
 import html
 import re
 
+import headless_browser as browser
 import numpy as np
 import pytest
 
 import auvsim
-import headless_browser as browser
-from auvsim import report_page, results
+from auvsim.core import results
+from auvsim.outputs import report_page
 
 
 @pytest.fixture(scope="module")
@@ -100,7 +101,7 @@ def test_command_line(tmp_path, capsys):
     assert (tmp_path / "report.html").stat().st_size > 4_000_000
     assert f"wrote {tmp_path / 'report.html'}" in capsys.readouterr().out
     with pytest.raises(auvsim.AuvsimError, match="--out"):
-        report_page.write_report(auvsim.results.load(tmp_path / "result.nc"), sc, tmp_path)  # a folder
+        report_page.write_report(auvsim.core.results.load(tmp_path / "result.nc"), sc, tmp_path)  # a folder
 
 
 # ------------------------------------------------------------------------------------------------

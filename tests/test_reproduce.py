@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from auvsim import reproduce
+from auvsim.commands import reproduce
 
 REFERENCE = json.loads((Path(__file__).parent / "reference" / "reproduce_metrics.json").read_text())["variants"]
 FIGURES = [f"fig{n:02d}" for n in range(3, 18)]

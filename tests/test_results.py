@@ -3,7 +3,7 @@
 import numpy as np
 
 import auvsim
-from auvsim import results
+from auvsim.core import results
 
 
 def test_every_recorded_variable_has_units_and_description(on_spiral):

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import auvsim
-from auvsim import cli
+from auvsim.commands import cli
 from auvsim.exceptions import ScenarioError
 from auvsim.manifest import EXO
 
@@ -112,7 +112,7 @@ def test_defaults_are_paper_exact_toml():
 
     from auvsim import scenario as module  # noqa: PLC0415
 
-    raw = tomllib.loads((REPO / "auvsim" / "scenarios" / "paper_exact.toml").read_text())
+    raw = tomllib.loads((REPO / "auvsim" / "scenario" / "builtin" / "paper_exact.toml").read_text())
     defaults = module.defaults()
     listed = set()
     for cls in module.SECTIONS:

@@ -1,4 +1,4 @@
-"""Forward sensitivities of whole runs (derivation/sensitivity.py, auvsim/_sensitivity.c, auvsim.sensitivity).
+"""Forward sensitivities of whole runs (derivation/sensitivity.py, auvsim/tune/_sensitivity.c, auvsim.tune.sensitivity).
 
 Held against: the plain compiled rollout (the nominal trajectory), central finite differences of
 the same objective at several parameter points, CasADi's own AD of the same chain of steps
@@ -14,8 +14,9 @@ import numpy as np
 import pytest
 
 import auvsim
-from auvsim import manifest, objectives, sensitivity
+from auvsim import manifest
 from auvsim.exceptions import ArgumentError
+from auvsim.tune import objectives, sensitivity
 
 PARAMS = ("k1", "k2", "k3", "k4", "k5", "c_u", "A_u", "B_q", "filter_omega", "virtual_velocity_max")
 OBJECTIVE = objectives.parse("tracking=1,corner_pnorm=1,corner_lse=0.5,input_energy=0.2,beyond_limits=0.1")
@@ -81,7 +82,7 @@ def _casadi_chain_gradient(sc, names, cp, n_steps):
     theta0 = np.array([p0[manifest.PARAM.index(n)] for n in names])
     p = ca.DM(p0) + ca.mtimes(ca.DM(sensitivity.seed_matrix(names).T), theta - theta0)  # p(theta0) = p0
     h = sc.integrator.h
-    rows = auvsim.exogenous.ExoRows(sc, n_steps).rows(0, n_steps)
+    rows = auvsim.core.exogenous.ExoRows(sc, n_steps).rows(0, n_steps)
     xa = ca.DM(np.r_[sc.initial_state(), np.zeros(len(sensitivity.COST))])
     hold = ca.DM.zeros(len(manifest.HOLD))
     for i in range(n_steps):
@@ -335,7 +336,7 @@ def test_adjoint_and_threads_under_a_disturbance_that_changes_every_row(short):
     chunks carry them), in forward mode on 1 and 2 threads and in the adjoint."""
     sc = short.updated({"disturbance": {"gauss_markov_std": [5.0, 2.0, 2.0, 0.5, 0.5],
                                         "sinusoid_amplitude": [5.0, 0.0, 0.0, 0.0, 1.0]}})
-    assert auvsim.exogenous.ExoRows(sc, 100).chunk(10, 50).env.ndim == 2
+    assert auvsim.core.exogenous.ExoRows(sc, 100).chunk(10, 50).env.ndim == 2
     objective = objectives.parse("tracking=1,corner_pnorm=1,input_energy=0.2")
     names = ("k1", "k2", "c_u", "A_u", "B_q", "k3")
     forward, adjoint = _both(objective, sc, names)

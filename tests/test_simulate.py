@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import auvsim
-from auvsim import metrics, simulation
+from auvsim.core import metrics, simulation
 from auvsim.manifest import STATE
 
 
@@ -116,7 +116,7 @@ def test_metrics_without_a_dataset_equal_the_metrics_of_the_dataset(name, change
 
 
 def test_a_metrics_only_monitor_keeps_what_the_metrics_need_and_refuses_the_rest():
-    from auvsim import monitor  # noqa: PLC0415
+    from auvsim.core import monitor  # noqa: PLC0415
 
     sc = auvsim.load_scenario("paper_remedied").updated({"integrator": {"t_final": 20.0}})
     full = monitor.Monitor(sc)

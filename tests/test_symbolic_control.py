@@ -3,13 +3,23 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from derivation.symbolic import (control_law, decoupling_closed_form,
-                                 error_dynamics, error_variables,
-                                 printed_eq35, symbols, xu_virtual_controls)
+from derivation.symbolic import (
+    control_law,
+    decoupling_closed_form,
+    error_dynamics,
+    error_variables,
+    printed_eq35,
+    symbols,
+    xu_virtual_controls,
+)
 from derivation.symbolic.checks_proof import closed_loop_sample
-from derivation.symbolic.numeric import (compile_expr, evaluate,
-                                         max_rel_error, on_track_point,
-                                         random_points)
+from derivation.symbolic.numeric import (
+    compile_expr,
+    evaluate,
+    max_rel_error,
+    on_track_point,
+    random_points,
+)
 from derivation.symbolic.reference import jet_at
 from derivation.symbolic.symbols import paper_values
 

@@ -12,15 +12,32 @@ import sympy as sp
 
 from derivation.symbolic import Design, control_law, symbols
 from derivation.symbolic.closed_loop import applied_inputs, simulation_rhs
-from derivation.symbolic.controller import command_filter_rhs, cross_terms, \
-    regulator_terms, virtual_controls
-from derivation.symbolic.model import controller_model_rhs, estimator_rhs, \
-    plant_rhs, total_derivative, total_derivative_via_functions
-from derivation.symbolic.numeric import evaluate, max_rel_error, random_points, \
-    solve_tau, compile_expr
+from derivation.symbolic.controller import (
+    command_filter_rhs,
+    cross_terms,
+    regulator_terms,
+    virtual_controls,
+)
+from derivation.symbolic.model import (
+    controller_model_rhs,
+    estimator_rhs,
+    plant_rhs,
+    total_derivative,
+    total_derivative_via_functions,
+)
+from derivation.symbolic.numeric import (
+    compile_expr,
+    evaluate,
+    max_rel_error,
+    random_points,
+    solve_tau,
+)
 from derivation.symbolic.reference import reference_quantities
-from derivation.symbolic.tracking_errors import error_variables, smooth_limit, \
-    xu_virtual_controls
+from derivation.symbolic.tracking_errors import (
+    error_variables,
+    smooth_limit,
+    xu_virtual_controls,
+)
 
 TOL = 1e-9
 PITCH = np.radians(80)

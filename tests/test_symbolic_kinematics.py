@@ -3,14 +3,23 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from derivation.symbolic import (controller_model_rhs, error_variables,
-                                 plant_rhs, reference_quantities, symbols,
-                                 total_derivative)
-from derivation.symbolic.model import (body_rates, printed_J, rotation,
-                                          total_derivative_via_functions)
-from derivation.symbolic.tracking_errors import eq8_derived, eq8_expected
+from derivation.symbolic import (
+    controller_model_rhs,
+    error_variables,
+    plant_rhs,
+    reference_quantities,
+    symbols,
+    total_derivative,
+)
+from derivation.symbolic.model import (
+    body_rates,
+    printed_J,
+    rotation,
+    total_derivative_via_functions,
+)
 from derivation.symbolic.numeric import evaluate, max_rel_error, random_points
 from derivation.symbolic.reference import jet_at, printed_eq5_psi_d
+from derivation.symbolic.tracking_errors import eq8_derived, eq8_expected
 
 TOL = 1e-9
 NAMES = ("x y z theta psi u v w q r S_u S_q S_r what_u what_q what_r "

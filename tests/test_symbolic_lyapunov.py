@@ -2,14 +2,27 @@
 import numpy as np
 import sympy as sp
 
-from derivation.symbolic import control_law, error_dynamics, \
-    error_variables, lyapunov, reference_quantities, regulator_rhs, symbols
+from derivation.symbolic import (
+    control_law,
+    error_dynamics,
+    error_variables,
+    lyapunov,
+    reference_quantities,
+    regulator_rhs,
+    symbols,
+)
 from derivation.symbolic.checks_proof import closed_loop_sample
 from derivation.symbolic.closed_loop import estimation_errors
-from derivation.symbolic.lyapunov import eq27_form, eq40_printed, eq43_z
 from derivation.symbolic.controller import cross_terms
-from derivation.symbolic.numeric import compile_expr, evaluate, \
-    max_rel_error, on_track_point, random_points, solve_tau
+from derivation.symbolic.lyapunov import eq27_form, eq40_printed, eq43_z
+from derivation.symbolic.numeric import (
+    compile_expr,
+    evaluate,
+    max_rel_error,
+    on_track_point,
+    random_points,
+    solve_tau,
+)
 
 TOL = 1e-9
 

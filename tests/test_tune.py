@@ -8,9 +8,11 @@ import pytest
 import tomli_w
 
 import auvsim
-from auvsim import cli, manifest, objectives, tune
+from auvsim import manifest
+from auvsim.commands import cli
 from auvsim.exceptions import ArgumentError
-
+from auvsim.tune import objectives
+from auvsim.tune import optimize as tune
 
 
 @pytest.fixture(scope="module")

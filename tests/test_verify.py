@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from auvsim import cli
+from auvsim.commands import cli
 from derivation import crosscheck, layout
 
 REPO = Path(__file__).resolve().parent.parent

@@ -8,10 +8,10 @@ it into a folder (:mod:`.execute`, :mod:`.store`) and returns an
 questions from that dataset.
 """
 
+from . import analysis, execute
 from .design import plan
 from .execute import CampaignInterrupted, run
 from .spec import Campaign, from_dict, load
-from . import analysis, execute
 from .store import load as load_result
 
-__all__ = ["Campaign", "CampaignInterrupted", "from_dict", "load", "load_result", "plan", "run"]
+__all__ = ["Campaign", "CampaignInterrupted", "analysis", "execute", "from_dict", "load", "load_result", "plan", "run"]

@@ -27,7 +27,12 @@ from __future__ import annotations
 import contextlib
 import os
 import time
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, ThreadPoolExecutor, wait
+from concurrent.futures import (
+    FIRST_COMPLETED,
+    ProcessPoolExecutor,
+    ThreadPoolExecutor,
+    wait,
+)
 from multiprocessing import get_context
 
 from tqdm import tqdm
@@ -80,7 +85,7 @@ def run_one(table, source, keep, record_every, built=None):
 
     ``built`` is :func:`build_scenario`'s result for the table, when the caller built it already.
     """
-    from .. import metrics, simulation  # noqa: PLC0415
+    from ..core import metrics, simulation  # noqa: PLC0415
 
     sc, error = build_scenario(table, source) if built is None else built
     if error is not None:

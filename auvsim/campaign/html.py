@@ -41,7 +41,7 @@ condition together) and a paired scatter at most :data:`MAX_PAIRED_POINTS`
 conditions, at most :data:`MAX_DRIVER_PANELS` parameters get a panel,
 histograms are binned before they are drawn, and figures draw at most
 :data:`MAX_SETTINGS_DRAWN` settings.  The page therefore stays under
-:data:`auvsim.report_page.PAGE_LIMIT_BYTES` for any number of runs (what
+:data:`auvsim.outputs.report_page.PAGE_LIMIT_BYTES` for any number of runs (what
 still grows are the tables, one row per setting, and the campaign file's
 text), and states its size and what it left out.
 """
@@ -57,8 +57,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import outputs, report_page
-from ..report_page import STYLE, TEMPLATE, ReportError
+from .. import files
+from ..outputs import report_page
+from ..outputs.report_page import TEMPLATE, ReportError
 from . import analysis
 from . import design as campaign_design
 
@@ -898,9 +899,9 @@ class PageInfo:
 
 def write_report(ds, campaign, path, plan=None, timings=None):
     """Write the campaign's page to ``path``, atomically; return :class:`PageInfo`."""
-    path = outputs.check_file(path)
+    path = files.check_file(path)
     text, shown = build_html(ds, campaign, plan, timings)
-    outputs.write_text_atomic(path, text)
+    files.write_text_atomic(path, text)
     return PageInfo(path, path.stat().st_size, shown)
 
 

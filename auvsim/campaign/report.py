@@ -18,9 +18,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .. import formatting, outputs  # noqa: E402
+from .. import files, formatting  # noqa: E402
 from ..formatting import markdown_cell  # noqa: E402
-from ..plots import DPI, plain  # noqa: E402
+from ..outputs.plots import DPI, plain  # noqa: E402
 from . import analysis  # noqa: E402
 from . import design as campaign_design  # noqa: E402
 
@@ -80,7 +80,7 @@ def write(ds, campaign, folder):
     for w in rob["worst_runs"]:
         table = campaign_design.scenario_table(campaign, plan.runs[w["run"]])
         path = worst_dir / f"run-{w['run']}.toml"
-        outputs.write_text_atomic(path, tomli_w.dumps(toml_ready(table)))
+        files.write_text_atomic(path, tomli_w.dumps(toml_ready(table)))
         values = largest_departures(plan, w["run"])
         lines.append(f"| {w['run']} | {markdown_cell(w['outcome'])} | {format_number(w['worst_corner_E'])} | "
                      f"{markdown_cell(values)} |")
@@ -151,8 +151,8 @@ def write(ds, campaign, folder):
                          f"({markdown_cell(setting_label(campaign, s))})")
     lines += ["", "## Figures", ""] + [f"- `{p.name}`" for p in paths]
     report = folder / "report.md"
-    outputs.write_text_atomic(report, "\n".join(lines) + "\n")
-    outputs.write_text_atomic(folder / "analysis.json", formatting.to_json(result))
+    files.write_text_atomic(report, "\n".join(lines) + "\n")
+    files.write_text_atomic(folder / "analysis.json", formatting.to_json(result))
     return [report, folder / "analysis.json", *paths]
 
 
@@ -183,7 +183,7 @@ def toml_ready(obj):
 
 def _save(fig, folder, name):
     path = Path(folder) / f"{name}.png"
-    with outputs.atomic_path(path) as tmp:
+    with files.atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=DPI, format="png")
     plt.close(fig)
     return path

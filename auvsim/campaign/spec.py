@@ -29,7 +29,7 @@ Errors are :class:`~auvsim.exceptions.ScenarioError` with the file, the key
 (``vary."vehicle.m11".high``) and what is allowed, exactly as for scenarios.
 Nothing in a campaign file is evaluated: values are TOML data, and any
 expression text they carry goes through the scenario's parser
-(:mod:`auvsim.expressions`).
+(:mod:`auvsim.signals.expressions`).
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 Results are written as they arrive, by the coordinating process only (never
 several processes writing one HDF5 file), each through a temporary file and
-a rename (:func:`auvsim.outputs.atomic_path`).  A campaign started again with
+a rename (:func:`auvsim.files.atomic_path`).  A campaign started again with
 the same command finds the tasks already written and runs only the others;
 since every run is seeded from the campaign file, the consolidated result is
 the same as that of an uninterrupted campaign.  The folder remembers which
@@ -28,7 +28,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from .. import metrics, outputs, results
+from .. import files
+from ..core import metrics, results
 from ..exceptions import AuvsimError
 
 
@@ -51,7 +52,7 @@ class Store:
     """The folder of one campaign."""
 
     def __init__(self, folder, campaign, n_tasks, n_runs):
-        self.folder = outputs.check_folder(folder)
+        self.folder = files.check_folder(folder)
         self.tasks = self.folder / "tasks"
         self.trajectories = self.folder / "trajectories"
         self.fingerprint = fingerprint(campaign)
@@ -68,7 +69,7 @@ class Store:
         self.tasks.mkdir(exist_ok=True)
         if campaign.keep == "trajectories":
             self.trajectories.mkdir(exist_ok=True)
-        outputs.write_text_atomic(header, json.dumps(
+        files.write_text_atomic(header, json.dumps(
             {"fingerprint": self.fingerprint, "name": campaign.name, "source": campaign.source,
              "tasks": n_tasks, "runs": n_runs, "campaign": campaign.raw}, indent=1, default=str) + "\n")
 
@@ -104,11 +105,11 @@ class Store:
         benchmarks/campaigns.py); ``campaign.nc`` is built from all of them at the end.
         """
         kept = [{k: v for k, v in r.items() if k != "trajectory"} for r in records]
-        outputs.write_text_atomic(self.task_path(index), json.dumps({"records": kept}, default=_plain) + "\n")
+        files.write_text_atomic(self.task_path(index), json.dumps({"records": kept}, default=_plain) + "\n")
         if any(r.get("trajectory") is not None for r in records) or self.trajectories.is_dir():
             traj = trajectory_dataset(records)
             if traj is not None:
-                with outputs.atomic_path(self.task_path(index, "trajectories")) as tmp:
+                with files.atomic_path(self.task_path(index, "trajectories")) as tmp:
                     traj.to_netcdf(tmp, engine="h5netcdf",
                                    encoding={v: dict(results.COMPRESSION) for v in traj.data_vars})
 
@@ -126,15 +127,15 @@ class Store:
         ds = ds.drop_vars("wall_time_s")
         add_design_coordinates(ds, plan)
         ds.attrs.update(campaign_attributes(campaign, plan, self.fingerprint))
-        with outputs.atomic_path(self.folder / "campaign.nc") as tmp:
+        with files.atomic_path(self.folder / "campaign.nc") as tmp:
             ds.to_netcdf(tmp, engine="h5netcdf")
-        with outputs.atomic_path(self.folder / "timings.nc") as tmp:
+        with files.atomic_path(self.folder / "timings.nc") as tmp:
             timings.to_netcdf(tmp, engine="h5netcdf")
         if self.trajectories.is_dir() and campaign.keep == "trajectories":
             traj = [xr.open_dataset(self.task_path(i, "trajectories"), engine="h5netcdf").load()
                     for i in range(n_tasks)]
             joined = xr.concat(traj, dim="run", join="outer").sortby("run")
-            with outputs.atomic_path(self.folder / "trajectories.nc") as tmp:
+            with files.atomic_path(self.folder / "trajectories.nc") as tmp:
                 joined.to_netcdf(tmp, engine="h5netcdf",
                                  encoding={v: dict(results.COMPRESSION) for v in joined.data_vars})
         return ds

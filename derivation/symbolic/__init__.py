@@ -31,17 +31,14 @@ numeric          lambdify / random-point helpers
 
 Everything heavy is built lazily on first call and cached.
 """
-from .symbols import symbols, paper_values
-from .reference import reference_quantities, trajectory_pieces, jet_at
-from .model import (plant_rhs, controller_model_rhs, regulator_rhs,
-                    estimator_rhs, total_derivative, rotation, f_terms)
-from .tracking_errors import error_variables, xu_virtual_controls
-from .controller import (control_law, decoupling_closed_form, LAW_FAMILIES,
-                         REGULATORS, Design, command_filter_rhs)
-from .closed_loop import (closed_loop_rhs, error_dynamics, printed_eq35,
-                          simulation_rhs, recorded_quantities)
+from .closed_loop import closed_loop_rhs, error_dynamics, printed_eq35, recorded_quantities, simulation_rhs
+from .controller import LAW_FAMILIES, REGULATORS, Design, command_filter_rhs, control_law, decoupling_closed_form
+from .errata import ERRATA, Erratum, report_markdown, run_checks
 from .lyapunov import lyapunov
-from .errata import ERRATA, Erratum, run_checks, report_markdown
+from .model import controller_model_rhs, estimator_rhs, f_terms, plant_rhs, regulator_rhs, rotation, total_derivative
+from .reference import jet_at, reference_quantities, trajectory_pieces
+from .symbols import paper_values, symbols
+from .tracking_errors import error_variables, xu_virtual_controls
 
 __all__ = [
     "symbols", "paper_values", "reference_quantities", "trajectory_pieces",

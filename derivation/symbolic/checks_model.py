@@ -18,15 +18,12 @@ substantive error
 import numpy as np
 import sympy as sp
 
-from .model import body_rates, plant_rhs, printed_J, rotation, \
-    total_derivative
-from .tracking_errors import eq8_derived, eq8_expected, error_variables, \
-    xu_virtual_controls
 from .lyapunov import lyapunov
+from .model import body_rates, plant_rhs, printed_J, rotation, total_derivative
 from .numeric import evaluate, max_rel_error, on_track_point, random_points
-from .reference import jet_at, printed_eq5_psi_d, reference_quantities, \
-    switch_points, trajectory_pieces
+from .reference import jet_at, printed_eq5_psi_d, reference_quantities, switch_points, trajectory_pieces
 from .symbols import symbols, t
+from .tracking_errors import eq8_derived, eq8_expected, error_variables, xu_virtual_controls
 
 CORRECT, MISPRINT, SUBSTANTIVE = "correct", "misprint", "substantive error"
 TOL = 1e-9

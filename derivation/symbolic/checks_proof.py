@@ -9,13 +9,11 @@ import sympy as sp
 from .checks_model import CORRECT, MISPRINT, SUBSTANTIVE, TOL, printed_vs_derived
 from .closed_loop import error_dynamics, estimation_errors, printed_eq35
 from .controller import control_law, cross_terms
+from .lyapunov import eq27_form, eq40_printed, eq43_z, eq44_gamma, fg, lyapunov, paper_A_B
 from .model import plant_rhs, total_derivative
-from .tracking_errors import error_variables
-from .lyapunov import eq27_form, eq40_printed, eq43_z, eq44_gamma, fg, \
-    lyapunov, paper_A_B
-from .numeric import compile_expr, evaluate, max_rel_error, on_track_point, \
-    random_points, solve_tau
+from .numeric import compile_expr, evaluate, max_rel_error, on_track_point, random_points, solve_tau
 from .symbols import symbols
+from .tracking_errors import error_variables
 
 __all__ = ["closed_loop_sample", "check_eq27", "check_eq29", "check_eq52",
            "check_eq31", "check_eq35", "check_eq37", "check_eq34",

@@ -32,13 +32,27 @@ from functools import lru_cache
 
 import sympy as sp
 
-from .controller import as_design, command_filter_rhs, control_law, \
-    cross_terms, is_xu, regulator_terms, virtual_controls
-from .model import controller_model_rhs, estimator_rhs, plant_rhs, \
-    plant_rhs_in_current, regulator_rhs, rotation, total_derivative
-from .tracking_errors import error_variables
+from .controller import (
+    as_design,
+    command_filter_rhs,
+    control_law,
+    cross_terms,
+    is_xu,
+    regulator_terms,
+    virtual_controls,
+)
+from .model import (
+    controller_model_rhs,
+    estimator_rhs,
+    plant_rhs,
+    plant_rhs_in_current,
+    regulator_rhs,
+    rotation,
+    total_derivative,
+)
 from .reference import reference_quantities
 from .symbols import symbols
+from .tracking_errors import error_variables
 
 __all__ = ["estimation_errors", "model_mismatch", "mismatch_of",
            "closed_loop_rhs", "error_dynamics", "printed_eq35",

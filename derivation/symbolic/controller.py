@@ -44,10 +44,9 @@ from functools import lru_cache
 import sympy as sp
 
 from .model import controller_model_rhs, f_terms, total_derivative
-from .tracking_errors import POSITION_LYAPUNOV, error_variables, \
-    xu_virtual_controls
 from .reference import reference_quantities
 from .symbols import symbols
+from .tracking_errors import POSITION_LYAPUNOV, error_variables, xu_virtual_controls
 
 __all__ = ["LAW_FAMILIES", "REGULATORS", "DERIVATIVES", "RATE_ERRORS",
            "Design", "as_design", "is_xu", "virtual_controls", "cross_terms",

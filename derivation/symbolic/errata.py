@@ -8,8 +8,8 @@ mathematics by the check function (never read from the record);
 written, so a changed verdict shows up as ``verdict != expected``.
 :func:`report_markdown` renders the results (for ``auvsim verify``).
 """
-from dataclasses import dataclass, field
 import time
+from dataclasses import dataclass, field
 from typing import Callable
 
 from . import checks_model as cm

@@ -26,9 +26,9 @@ import sympy as sp
 from .closed_loop import closed_loop_rhs, error_dynamics, estimation_errors
 from .controller import cross_terms, is_xu, regulator_terms, virtual_controls
 from .model import plant_rhs, total_derivative
-from .tracking_errors import error_variables
 from .reference import reference_quantities
 from .symbols import symbols
+from .tracking_errors import error_variables
 
 __all__ = ["lyapunov", "fg", "paper_A_B", "eq40_printed", "eq27_form",
            "eq43_z", "eq44_gamma"]

@@ -14,8 +14,7 @@ from functools import lru_cache
 import numpy as np
 import sympy as sp
 
-from .symbols import (CURRENT_NAMES, CURRENT_RATE_NAMES, NOISE_NAMES, STATE_NAMES,
-                      VEHICLE_NAMES, paper_values, symbols)
+from .symbols import CURRENT_NAMES, CURRENT_RATE_NAMES, NOISE_NAMES, STATE_NAMES, VEHICLE_NAMES, paper_values, symbols
 
 __all__ = ["ARG_NAMES", "compile_expr", "evaluate", "random_points",
            "max_rel_error", "solve_tau", "on_track_point"]

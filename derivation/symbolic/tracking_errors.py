@@ -43,9 +43,8 @@ from functools import lru_cache
 
 import sympy as sp
 
-from .model import controller_model_rhs, plant_rhs, rotation, \
-    total_derivative
-from .reference import reference_quantities, printed_eq8_speeds
+from .model import controller_model_rhs, plant_rhs, rotation, total_derivative
+from .reference import printed_eq8_speeds, reference_quantities
 from .symbols import symbols
 
 __all__ = ["POSITION_LYAPUNOV", "v1_function", "position_coupling",

@@ -15,7 +15,9 @@ from pathlib import Path
 import numpy as np
 
 import auvsim
-from auvsim import formatting, metrics, tune
+from auvsim import formatting
+from auvsim.core import metrics
+from auvsim.tune import optimize as tune
 
 HERE = Path(__file__).resolve().parent
 NAMES = ("k1", "k2", "k3", "k4", "k5", "c_u", "c_q", "c_r")

@@ -15,7 +15,8 @@ from pathlib import Path
 import numpy as np
 
 import auvsim
-from auvsim import formatting, tune
+from auvsim import formatting
+from auvsim.tune import optimize as tune
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent.parent

@@ -1,0 +1,182 @@
+"""Results as labeled datasets (xarray), with units and descriptions; NetCDF and CSV."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from ..files import atomic_path
+
+#: name -> (units, description).  Every recorded variable has an entry.
+VARIABLES = {
+    "x": ("m", "north position (NED)"),
+    "y": ("m", "east position"),
+    "z": ("m", "depth (down positive)"),
+    "theta": ("rad", "pitch angle"),
+    "psi": ("rad", "yaw angle (unwrapped)"),
+    "u": ("m/s", "surge velocity"),
+    "v": ("m/s", "sway velocity"),
+    "w": ("m/s", "heave velocity"),
+    "q": ("rad/s", "pitch rate"),
+    "r": ("rad/s", "yaw rate"),
+    "S_u": ("m/s", "shunting-model output regulating e_u (Eq. 28)"),
+    "S_q": ("rad/s", "shunting-model output regulating e_q (Eq. 28)"),
+    "S_r": ("rad/s", "shunting-model output regulating e_r (Eq. 28)"),
+    "what_u": ("N", "estimate of the surge disturbance"),
+    "what_q": ("N m", "estimate of the pitch disturbance"),
+    "what_r": ("N m", "estimate of the yaw disturbance"),
+    "xf_q": ("rad/s", "command-filter output tracking q_d"),
+    "xf_q_dot": ("rad/s^2", "command-filter derivative (the law's q_d' where derivatives are filtered)"),
+    "xf_r": ("rad/s", "command-filter output tracking r_d"),
+    "xf_r_dot": ("rad/s^2", "command-filter derivative (the law's r_d' where derivatives are filtered)"),
+    "tau_u_cmd": ("N", "surge force commanded by the law, before limits"),
+    "tau_q_cmd": ("N m", "pitch moment commanded by the law, before limits"),
+    "tau_r_cmd": ("N m", "yaw moment commanded by the law, before limits"),
+    "tau_u": ("N", "surge force applied to the plant"),
+    "tau_q": ("N m", "pitch moment applied to the plant"),
+    "tau_r": ("N m", "yaw moment applied to the plant"),
+    "e_x": ("m", "body-frame position error, x (Eq. 6)"),
+    "e_y": ("m", "body-frame position error, y (Eq. 6)"),
+    "e_z": ("m", "body-frame position error, z (Eq. 6)"),
+    "e_theta": ("rad", "pitch error theta - theta_d"),
+    "e_psi": ("rad", "yaw error psi - psi_d, wrapped to (-pi, pi]"),
+    "e_u": ("m/s", "surge velocity error u - u_d (Eq. 18)"),
+    "e_q": ("rad/s", "pitch rate error q - q_d (Eq. 24)"),
+    "e_r": ("rad/s", "yaw rate error r - r_d (Eq. 24)"),
+    "e_alpha": ("m/s", "virtual velocity error alpha - alpha_d (Eq. 18)"),
+    "e_beta": ("m/s", "virtual velocity error beta - beta_d (Eq. 18)"),
+    "u_d": ("m/s", "desired surge velocity (Eq. 17)"),
+    "q_d": ("rad/s", "desired pitch rate (Eq. 23)"),
+    "r_d": ("rad/s", "desired yaw rate (Eq. 23)"),
+    "alpha_d": ("m/s", "desired virtual velocity alpha (Eq. 17)"),
+    "beta_d": ("m/s", "desired virtual velocity beta (Eq. 17)"),
+    "u_d_dot": ("m/s^2", "total time derivative of u_d (automatic differentiation)"),
+    "q_d_dot": ("rad/s^2", "total time derivative of q_d at the solved tau"),
+    "r_d_dot": ("rad/s^2", "total time derivative of r_d at the solved tau"),
+    "alpha_d_dot": ("m/s^2", "total time derivative of alpha_d"),
+    "beta_d_dot": ("m/s^2", "total time derivative of beta_d"),
+    "q_d_dot_used": ("rad/s^2", "the q_d' the law uses (exact, or the command filter's)"),
+    "r_d_dot_used": ("rad/s^2", "the r_d' the law uses (exact, or the command filter's)"),
+    "decoupling_det": ("1", "det(I - G) of the implicit law tau = F + G tau (docs/law.md §5)"),
+    "G_qu": ("1", "decoupling matrix entry d tau_q / d tau_u"),
+    "G_qq": ("1", "decoupling matrix entry d tau_q / d tau_q"),
+    "G_qr": ("1", "decoupling matrix entry d tau_q / d tau_r"),
+    "G_ru": ("1", "decoupling matrix entry d tau_r / d tau_u"),
+    "G_rq": ("1", "decoupling matrix entry d tau_r / d tau_q"),
+    "G_rr": ("1", "decoupling matrix entry d tau_r / d tau_r"),
+    "V5": ("mixed", "Lyapunov function V5 (Eq. 39, weights c_i/(2 m_ii), docs/law.md §7)"),
+    "E": ("m", "overall position error sqrt(e_x^2 + e_y^2 + e_z^2) (Fig. 8)"),
+    "theta_d": ("rad", "desired pitch angle (Eq. 5)"),
+    "psi_d": ("rad", "desired yaw angle atan2(yd', xd') (Eq. 5, docs/reference.md §3)"),
+    "v_t": ("m/s", "horizontal reference speed"),
+    "v_p": ("m/s", "reference speed"),
+    **{f"tau_act_{a}": (unit, f"actuator output for tau_{a} (first-order lag, when [actuators] is on)")
+       for a, unit in (("u", "N"), ("q", "N m"), ("r", "N m"))},
+    **{f"tau_{a}_demand": (unit, f"tau_{a} demanded of the actuators (after the zero-order hold)")
+       for a, unit in (("u", "N"), ("q", "N m"), ("r", "N m"))},
+    **{f"omega_{a}": (unit, f"disturbance on {a} (constant, sinusoids, Gauss-Markov and waves)")
+       for a, unit in (("u", "N"), ("v", "N"), ("w", "N"), ("q", "N m"), ("r", "N m"))},
+    "current_n": ("m/s", "current velocity, north (earth frame)"),
+    "current_e": ("m/s", "current velocity, east (earth frame)"),
+    "current_d": ("m/s", "current velocity, down (earth frame)"),
+    "current_u": ("m/s", "current velocity along the body x axis"),
+    "current_v": ("m/s", "current velocity along the body y axis"),
+    "current_w": ("m/s", "current velocity along the body z axis"),
+    "u_r": ("m/s", "surge velocity relative to the water"),
+    "v_r": ("m/s", "sway velocity relative to the water"),
+    "w_r": ("m/s", "heave velocity relative to the water"),
+    **{f"meas_{n}": (unit, f"{n} as the controller sees it (measured when [sensors] is on)")
+       for n, unit in (("x", "m"), ("y", "m"), ("z", "m"), ("theta", "rad"), ("psi", "rad"), ("u", "m/s"),
+                       ("v", "m/s"), ("w", "m/s"), ("q", "rad/s"), ("r", "rad/s"))},
+    # the REMUS 100 family (docs/remus100.md)
+    "phi": ("rad", "roll angle (REMUS 100; not controlled)"),
+    "p": ("rad/s", "roll rate (REMUS 100)"),
+    **{f"{a}_{what}": (unit, f"{label} {desc}")
+       for a, unit, desc in (("n", "rpm", "shaft speed"), ("delta_s", "rad", "stern-plane angle (> 0: nose down)"),
+                             ("delta_r", "rad", "rudder angle (> 0: bow to starboard)"))
+       for what, label in (("act", "actuator output (state):"),
+                           ("alloc", "what the allocation asks for (the demand inverted at the current speed, "
+                                     "unlimited):"),
+                           ("cmd", "command within the magnitude limit (what the actuator is driven to):"))},
+    **{f"{f}_act": (unit, f"{label} the actuators produce on the plant (fins mode; the ideal forces otherwise)")
+       for f, unit, label in (("X", "N", "surge force"), ("Y", "N", "sway force"), ("Z", "N", "heave force"),
+                              ("K", "N m", "roll moment"), ("M", "N m", "pitch moment"), ("N", "N m", "yaw moment"))},
+    "U_r": ("m/s", "speed through the water"),
+    "x_d": ("m", "reference north position"),
+    "y_d": ("m", "reference east position"),
+    "z_d": ("m", "reference depth"),
+}
+
+
+def make_dataset(time, states, outputs, state_names, output_names, reference_xyz, attrs, monitor=None):
+    """Assemble the dataset of one run; ``attrs`` must be NetCDF-storable.
+
+    The variables are views into the recorded arrays (no copies): a long
+    run's memory is the record itself.  ``monitor`` (:class:`auvsim.core.monitor.Monitor`)
+    adds the online statistics that the metrics are computed from.
+    """
+    data = {}
+    columns = [(n, states[:, i]) for i, n in enumerate(state_names)]
+    columns += [(n, outputs[:, i]) for i, n in enumerate(output_names)]
+    columns += [(n, reference_xyz[:, i]) for i, n in enumerate(("x_d", "y_d", "z_d"))]
+    for name, values in columns:
+        units, description = VARIABLES[name]
+        data[name] = ("time", values, {"units": units, "long_name": description})
+    coords = {"time": ("time", time, {"units": "s", "long_name": "simulated time"})}
+    if monitor is not None:
+        variables, monitor_coords = monitor.as_variables()
+        data.update(variables)
+        coords.update(monitor_coords)
+    ds = xr.Dataset(data, coords=coords)
+    ds.attrs.update(attrs)
+    return ds
+
+
+#: HDF5 compression of every variable: zlib level 1 with byte shuffling halves the file (83 MB ->
+#: 39 MB for the 1600-s default recorded every step) for about 0.6 s; higher levels gain < 2 %.
+COMPRESSION = {"zlib": True, "complevel": 1, "shuffle": True}
+
+
+def save(ds, path, compress=True):
+    """Write NetCDF (HDF5-based, via h5netcdf), compressed, through a temporary file and a rename.
+
+    A save that is killed leaves no half-written file at ``path`` (and the
+    previous file there, if any, intact).
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    encoding = {name: dict(COMPRESSION) for name in ds.data_vars} if compress else None
+    with atomic_path(path) as tmp:
+        ds.to_netcdf(tmp, engine="h5netcdf", encoding=encoding)
+    return path
+
+
+def load(path):
+    """Read a result written by :func:`save` (fully into memory)."""
+    with xr.open_dataset(path, engine="h5netcdf") as ds:
+        return ds.load()
+
+
+def to_csv(ds, path):
+    """Export every time series as one CSV column (units in the header), through a temporary file."""
+    path = Path(path)
+    names = [n for n in ds.data_vars if ds[n].dims == ("time",)]  # the time series, not the monitor
+    header = ",".join(["time [s]"] + [f"{n} [{ds[n].attrs.get('units', '')}]" for n in names])
+    table = np.column_stack([ds["time"].values] + [ds[n].values for n in names])
+    with atomic_path(path) as tmp:
+        np.savetxt(tmp, table, delimiter=",", header=header, comments="", fmt="%.10g")
+    return path
+
+
+def event_of(ds):
+    """The event dict stored in a result's attributes, or None for a completed run."""
+    return event_of_attributes(ds.attrs)
+
+
+def event_of_attributes(attrs):
+    """The event dict of a run's attributes (:func:`event_of` without the dataset)."""
+    text = attrs.get("event_json", "")
+    return json.loads(text) if text else None

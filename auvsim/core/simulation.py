@@ -1,0 +1,439 @@
+"""The simulation loop: chunks of compiled RK4 steps, events, progress, recording.
+
+The whole closed loop (plant, regulator states S, estimates, command
+filters) is integrated by classical RK4 with fixed step h; the controller is
+evaluated at every RK stage with the reference jet at the stage time
+(``derivation.closed_loop``).  One call into C advances a chunk of steps;
+between chunks Python checks the wall-clock limit, a pending Ctrl-C and
+updates the progress bar.  Whatever ends a run, the result holds everything
+up to the last accepted state, and the state, the step count and the record
+always advance together.
+
+:func:`simulate` is the entry point; :func:`run_loop` is the loop,
+:func:`final_record` completes the record, :func:`attributes` writes what
+the dataset says about the run.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import functools
+import json
+import math
+import signal
+import sys
+import threading
+import time as _time
+from dataclasses import dataclass, field
+from importlib import metadata
+
+import numpy as np
+from tqdm import tqdm
+
+from .. import manifest
+from ..exceptions import ArgumentError, AuvsimError
+from ..scenario import load_scenario
+from . import events, results
+from .backend import get_backend, loop_settings
+from .exogenous import ExoRows
+from .monitor import Monitor
+
+DEFAULT_CHUNK_STEPS = 10000
+#: Steps per call when only the metrics are kept (:func:`simulate_metrics`, a campaign's runs) and the
+#: chunks read the cached jet in place (:attr:`auvsim.core.exogenous.ExoRows.reads_in_place`: no memory per
+#: step).  Each return to Python finds its caches cold (the call streamed the jet through them), about
+#: 0.2 ms; 2**18 steps are about 0.2 s between checks of Ctrl-C and the wall-clock limit.  Other
+#: chunks (water that changes in time: whole rows, 5 MB per 10 000 steps) keep DEFAULT_CHUNK_STEPS.
+METRICS_CHUNK_STEPS = 2**18
+#: A recording interval beyond any run: only the first and the last state are recorded.
+MAX_RECORD_EVERY = 2**62
+
+
+class RecordTooLarge(AuvsimError):
+    """The record of a run would exceed the memory limit (``output.max_record_mb``)."""
+def _reference_columns(layouts):
+    """Columns of the exogenous rows that hold p_d (recorded as x_d, y_d, z_d)."""
+    return layouts.exo.indices(layouts.jet.group_names("p_d0"))
+
+
+@functools.lru_cache(maxsize=1)
+def _version():
+    try:
+        return metadata.version("auvsim")
+    except metadata.PackageNotFoundError:
+        return "unknown"
+
+
+class Recorder:
+    """Preallocated arrays that the rollout writes rows into.
+
+    Uninitialised (np.empty): only the first ``n`` rows are ever read, and
+    untouched pages cost no memory.
+    """
+
+    def __init__(self, n_rows, layouts=manifest.PAPER):
+        self.x = np.empty((n_rows, len(layouts.state)))
+        self.y = np.empty((n_rows, len(layouts.output)))
+        self.index = np.empty(n_rows, dtype=np.int64)
+        self.reference = np.empty((n_rows, 3))  # p_d at the recorded times, from the exo rows
+        self.n = 0
+
+
+@dataclass
+class LoopState:
+    """A run in progress: the state after ``step`` accepted steps, and what stopped it."""
+
+    x: np.ndarray
+    hold: np.ndarray
+    monitor: Monitor
+    det_prev: np.ndarray = field(default_factory=lambda: np.zeros(1))
+    step: int = 0
+    stop: str | None = None
+    wall: float = 0.0
+
+
+class _DeferredInterrupt:
+    """Turn Ctrl-C into a flag checked between chunks (main thread only).
+
+    A KeyboardInterrupt raised between a chunk's return and its bookkeeping
+    would leave the state one chunk ahead of the step count; deferring it to
+    the next chunk boundary keeps them together.
+    """
+
+    def __init__(self):
+        self.requested = False
+        self._previous = None
+
+    def _handler(self, signum, frame):
+        self.requested = True
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            with contextlib.suppress(ValueError):  # not the main interpreter
+                self._previous = signal.signal(signal.SIGINT, self._handler)
+        return self
+
+    def __exit__(self, *exc):
+        if self._previous is not None:
+            signal.signal(signal.SIGINT, self._previous)
+        return False
+
+
+def row_bytes(layouts=manifest.PAPER):
+    """Bytes per recorded row: the state, the outputs, the reference position and the step index."""
+    return 8 * (len(layouts.state) + len(layouts.output) + 3 + 1)
+
+
+def record_bytes(sc, record_every=None):
+    """Memory the record of a run of ``sc`` needs, in bytes (and about the size of its NetCDF file
+    before compression)."""
+    k = _check_positive_int(sc.output.record_every if record_every is None else record_every, "record_every")
+    return (_step_count(sc) // k + 2) * row_bytes(sc.layouts)
+
+
+def check_record_size(sc, record_every=None):
+    """Refuse, before any work, a record larger than ``output.max_record_mb``; propose a recording interval."""
+    k = sc.output.record_every if record_every is None else record_every
+    size = record_bytes(sc, k)
+    limit = sc.output.max_record_mb * 1e6
+    if size > limit:
+        rows = max(1, int(limit // row_bytes(sc.layouts)) - 2)
+        proposal = max(k + 1, -(-_step_count(sc) // rows))
+        raise RecordTooLarge(
+            f"recording every {k} step(s) of {_step_count(sc):,} steps needs {size / 1e6:,.0f} MB of memory "
+            f"(limit {sc.output.max_record_mb:g} MB, output.max_record_mb); record every {proposal} steps or more "
+            f"(--record-every {proposal}), or raise the limit (--max-record-mb)")
+    return size
+
+
+def _step_count(sc):
+    return max(0, int(round((sc.integrator.t_final - sc.integrator.t_start) / sc.integrator.h)))
+
+
+def _check_positive_int(value, name):
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1 or value > 2**62:
+        raise ArgumentError(f"{name} must be an integer from 1 to 2**62, got {value!r}")
+    return int(value)
+
+
+def run_loop(sc, be, state, rec, rows, n_total, record_every, hold_every, chunk_steps, progress):
+    """Advance ``state`` by up to ``n_total`` steps in chunks, recording into ``rec``.
+
+    Stops at the first event of the rollout, the wall-clock limit or Ctrl-C
+    (``state.stop`` names it).  The rollout works on copies; the state, the
+    hold, det_prev, the step count and the record are committed together
+    after each chunk.
+    """
+    h, t0 = sc.integrator.h, sc.integrator.t_start
+    vi = manifest.variant_index(sc.variant)
+    p = sc.param_vector()
+    checks, sampling = loop_settings(math.radians(sc.events.theta_limit_deg), sc.events.det_threshold,
+                                     sc.events.det_sign_change, hold_every, sc.layouts)
+    reference_columns = _reference_columns(sc.layouts)
+    sensors = sensor_settings(sc)
+    started = _time.perf_counter()
+    bar = tqdm(total=n_total, unit="step", unit_scale=True, disable=not progress,
+               desc=f"{sc.name} ({sc.variant})", leave=False)
+    try:
+        with _DeferredInterrupt() as interrupt:
+            while state.step < n_total:
+                n = rows.chunk_length(state.step, min(chunk_steps, n_total - state.step))
+                exo = rows.chunk(state.step, n)
+                x, hold, det_prev = state.x.copy(), state.hold.copy(), state.det_prev.copy()
+                monitor = state.monitor.buffers()
+                try:
+                    done, code, n_rec = be.rollout(
+                        vi, x, exo.argument, p, hold, det_prev, n, h, state.step, record_every,
+                        rec.x[rec.n:], rec.y[rec.n:], checks, sampling, sensors, monitor)
+                except KeyboardInterrupt:  # raised by a backend before it changed anything
+                    state.stop = events.INTERRUPTED
+                    break
+                recorded = (state.step + record_every - 1) // record_every * record_every + record_every * np.arange(
+                    n_rec)
+                rec.index[rec.n:rec.n + n_rec] = recorded
+                rec.reference[rec.n:rec.n + n_rec] = exo.jet_columns(2 * (recorded - state.step), reference_columns)
+                rec.n += n_rec
+                state.x, state.hold, state.det_prev = x, hold, det_prev
+                state.monitor.commit(monitor)
+                state.step += done
+                bar.update(done)
+                if code:
+                    state.stop = events.CODE_NAMES[code]
+                    break
+                if interrupt.requested:
+                    state.stop = events.INTERRUPTED
+                    break
+                if _time.perf_counter() - started > sc.events.wall_time_limit and state.step < n_total:
+                    state.stop = events.WALL_TIME
+                    break
+    finally:
+        bar.close()
+        state.wall = _time.perf_counter() - started
+    return state
+
+
+def sensor_settings(sc):
+    """The ``sensors`` tuple of a rollout (None when the controller sees the true state)."""
+    if not sc.sensors.enabled:
+        return None
+    periods = sc.sensors.periods(sc.integrator.h)
+    layouts = sc.layouts
+    plant = layouts.state.group_names("plant")
+    return (np.array([float(periods.get(n, 0)) for n in plant]), layouts.hold.slice("measured").start,
+            layouts.state.slice("plant").start, layouts.exo.slice("noise").start)
+
+
+def final_record(sc, be, state, rec, rows):
+    """Make sure the last accepted state is the record's last row, and in the monitor."""
+    exo_end = rows.rows(state.step, 0)[0]
+    vi, p = manifest.variant_index(sc.variant), sc.param_vector()
+    aux = np.empty(len(sc.layouts.step_aux))
+    be.evaluate(vi, manifest.KIND_INDEX["aux"], [state.x, exo_end, p, state.hold], [aux])
+    state.monitor.add(state.step, aux)
+    if rec.n and rec.index[rec.n - 1] == state.step:
+        return
+    rec.x[rec.n] = state.x
+    be.evaluate(vi, manifest.KIND_INDEX["outputs"], [state.x, exo_end, p, state.hold], [rec.y[rec.n]])
+    rec.index[rec.n] = state.step
+    rec.reference[rec.n] = exo_end[_reference_columns(sc.layouts)]
+    rec.n += 1
+
+
+def event_of_run(sc, state, rec):
+    """The :class:`~auvsim.core.events.Event` that ended the run, or None."""
+    if state.stop is None:
+        return None
+    t_stop = sc.integrator.t_start + state.step * sc.integrator.h
+    layouts = sc.layouts
+    last_output = dict(zip(layouts.output.names, rec.y[rec.n - 1].tolist()))
+    detail = events.detail(state.stop, det=float(state.det_prev[0]), det_threshold=sc.events.det_threshold,
+                           theta=float(state.x[layouts.state.index("theta")]),
+                           theta_limit_deg=sc.events.theta_limit_deg, t_step=t_stop,
+                           last_det=last_output["decoupling_det"])
+    return events.Event(state.stop, float(t_stop), dict(zip(layouts.state.names, state.x.tolist())), detail)
+
+
+def attributes(sc, be, state, event, record_every, t_end, n_total):
+    """The dataset attributes: what ran, how, and how it ended (NetCDF-storable)."""
+    return {
+        "title": f"auvsim run of scenario {sc.name!r}",
+        "scenario": sc.name,
+        "scenario_source": sc.source,
+        "scenario_json": json.dumps(sc.raw, default=str),
+        "variant": sc.variant,
+        "family": sc.layouts.family,
+        "law": sc.law_description(),
+        "backend": be.name,
+        "auvsim_version": _version(),
+        "casadi_version": manifest.load()["casadi_version"],
+        "h": sc.integrator.h,
+        "record_every": record_every,
+        "t_start": sc.integrator.t_start,
+        "t_final_requested": t_end,
+        "steps_requested": n_total,
+        "steps_done": state.step,
+        "completed": int(event is None),
+        "event": event.name if event else "",
+        "event_message": event.message if event else "",
+        "event_json": json.dumps(event.as_dict()) if event else "",
+        "wall_time_s": state.wall,
+    }
+
+
+def simulate(scenario, *, t_final=None, record_every=None, progress=None, backend="auto",
+             chunk_steps=DEFAULT_CHUNK_STEPS):
+    """Run a scenario and return its result dataset.
+
+    Parameters
+    ----------
+    scenario : Scenario or str
+        A scenario, a built-in name or a TOML path (:func:`auvsim.load_scenario`).
+    t_final : float, optional
+        Override the scenario's end time.
+    record_every : int, optional
+        Record every k-th step (default: the scenario's ``output.record_every``).
+    progress : bool, optional
+        Show a progress bar (default: when standard error is a terminal).
+    backend : {"auto", "compiled", "casadi"} or backend object
+    chunk_steps : int
+        Steps per call into the backend.
+
+    Returns
+    -------
+    xarray.Dataset
+        Time series of the states, inputs (commanded and applied), errors,
+        virtual controls, det(I - G), V5 and the reference position.  Its
+        attributes say whether the run completed (``completed``) and, if not,
+        which event ended it (``event``, ``event_message``, ``event_json``).
+    """
+    run = _execute(scenario, t_final, record_every, progress, backend, _check_positive_int(chunk_steps, "chunk_steps"))
+    sc, rec, n = run.scenario, run.record, run.record.n
+    layouts = sc.layouts
+    return results.make_dataset(sc.integrator.t_start + rec.index[:n] * sc.integrator.h, rec.x[:n], rec.y[:n],
+                                layouts.state.names, layouts.output.names, rec.reference[:n], run.attributes,
+                                monitor=run.state.monitor)
+
+
+@dataclass
+class _Run:
+    """A finished run: its scenario, loop state, record and attributes."""
+
+    scenario: object
+    state: LoopState
+    record: Recorder
+    attributes: dict
+
+
+def _execute(scenario, t_final, record_every, progress, backend, chunk_steps, statistics=None):
+    sc = load_scenario(scenario)
+    if t_final is not None:
+        sc = sc.updated({"integrator": {"t_final": t_final}})
+    be = get_backend(backend) if isinstance(backend, str) else backend
+    k = _check_positive_int(sc.output.record_every if record_every is None else record_every, "record_every")
+    if chunk_steps is not None:
+        chunk_steps = _check_positive_int(chunk_steps, "chunk_steps")
+    check_record_size(sc, k)
+    h, t_end = sc.integrator.h, sc.integrator.t_final
+    n_total = _step_count(sc)
+    rows = ExoRows(sc, n_total)
+    if chunk_steps is None:  # metrics only: one call where the chunks cost no memory
+        chunk_steps = METRICS_CHUNK_STEPS if rows.reads_in_place else DEFAULT_CHUNK_STEPS
+    hold_every = 0 if sc.integrator.sample_period is None else int(round(sc.integrator.sample_period / h))
+
+    layouts = sc.layouts
+    hold = np.zeros(len(layouts.hold))
+    if "measuring" in layouts.hold.names:
+        hold[layouts.hold.index("measuring")] = 1.0 if sc.sensors.enabled else 0.0
+    state = LoopState(x=sc.initial_state(), hold=hold, monitor=Monitor(sc, statistics))
+    rec = Recorder(n_total // k + 2, layouts)
+    run_loop(sc, be, state, rec, rows, n_total, k, hold_every, chunk_steps,
+             sys.stderr.isatty() if progress is None else progress)
+    final_record(sc, be, state, rec, rows)
+    event = event_of_run(sc, state, rec)
+    return _Run(sc, state, rec, attributes(sc, be, state, event, k, t_end, n_total))
+
+
+def simulate_metrics(scenario, *, progress=False, backend="auto", chunk_steps=None):
+    """Run a scenario and return only its metrics (:func:`auvsim.core.metrics.compute`), without a dataset.
+
+    The online monitor gives the metrics of every step, so nothing but the
+    first and the last state is recorded: what a campaign that keeps metrics
+    only needs.  The monitor accumulates only the statistics the metrics ask
+    for (:data:`auvsim.core.metrics.MONITOR_STATISTICS`).  The metrics equal those
+    of :func:`simulate_with_metrics`.  ``chunk_steps`` (steps per call into the
+    loop) defaults to :data:`METRICS_CHUNK_STEPS` where the chunks read the
+    cached jet in place, and to :data:`DEFAULT_CHUNK_STEPS` otherwise.
+    """
+    from . import metrics  # noqa: PLC0415
+
+    run = _execute(scenario, None, MAX_RECORD_EVERY, progress, backend, chunk_steps,
+                   statistics=metrics.MONITOR_STATISTICS)
+    sc, rec = run.scenario, run.record
+    last = rec.n - 1
+    t_end = sc.integrator.t_start + rec.index[last] * sc.integrator.h
+    e_final = float(rec.y[last, sc.layouts.output.index("E")])
+    return metrics.from_monitor(run.state.monitor, run.attributes, float(t_end), e_final, sc)
+
+
+def evaluate(scenario, t, state, *, hold=None, backend="auto"):
+    """Every named quantity of the closed loop at one time and state.
+
+    Parameters
+    ----------
+    scenario : Scenario or str
+    t : float
+    state : array_like or dict
+        In the order of the state layout of the scenario's family
+        (``sc.layouts.state``; ``auvsim.STATE_NAMES`` for the paper's
+        vehicle), or a mapping by name (every name, and no other).
+    hold : array_like (4,), optional
+        Zero-order-hold input (flag, tau_u, tau_q, tau_r); default: no hold.
+
+    Returns
+    -------
+    dict
+        ``tau`` (the law before limits, (3,)), ``tau_applied`` (3,),
+        ``decoupling_det``, every output of the family's output layout by
+        name, and ``xdot``, the closed-loop right-hand side (in state
+        order), as an array.
+    """
+    sc = load_scenario(scenario)
+    be = get_backend(backend) if isinstance(backend, str) else backend
+    L = sc.layouts
+    names = L.state.names
+    if isinstance(state, dict):
+        missing = [n for n in names if n not in state]
+        unknown = sorted(set(state) - set(names))
+        if missing or unknown:
+            raise ArgumentError(f"state lacks {missing} and has unknown names {unknown}; "
+                                f"expected: {', '.join(names)}")
+        state = [state[n] for n in names]
+    x = np.asarray(state, dtype=float).ravel()
+    if x.size != len(L.state):
+        raise ArgumentError(f"state has {x.size} entries; expected {len(L.state)}: {names}")
+    hold = np.zeros(len(L.hold)) if hold is None else np.asarray(hold, dtype=float)
+    exo = sc.exo([t])[0]
+    p = sc.param_vector()
+    vi = manifest.variant_index(sc.variant)
+    y = np.empty(len(L.output))
+    xdot = np.empty(len(L.state))
+    be.evaluate(vi, manifest.KIND_INDEX["outputs"], [x, exo, p, hold], [y])
+    be.evaluate(vi, manifest.KIND_INDEX["rhs"], [x, exo, p, hold], [xdot])
+    out = dict(zip(L.output.names, y.tolist()))
+    out["tau"] = y[L.output.slice("tau_cmd")]
+    out["tau_applied"] = y[L.output.slice("tau_applied")]
+    out["xdot"] = xdot
+    return out
+
+
+def simulate_with_metrics(scenario, *, record_every=None, progress=None, backend="auto"):
+    """Run a scenario; return ``(dataset, metrics)`` (:func:`auvsim.core.metrics.compute`).
+
+    The metrics come from the online monitor: they are those of every step,
+    whatever ``record_every``.
+    """
+    from . import metrics  # noqa: PLC0415
+
+    sc = load_scenario(scenario)
+    ds = simulate(sc, record_every=record_every, progress=progress, backend=backend)
+    return ds, metrics.compute(ds, sc)

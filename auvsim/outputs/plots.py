@@ -1,0 +1,257 @@
+"""Figures of one run: paths against the reference, errors, velocities, inputs."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ..core import results  # noqa: E402
+
+DPI = 130
+#: Beyond this many corners they are not marked one by one (a reference of thousands of
+#: waypoints would spend minutes and gigabytes on labels); the figure says so instead.
+MAX_CORNER_MARKS = 30
+#: The AUV path is drawn first and the reference on top of it, dashed, so that both show.
+PATH_STYLE = dict(color="tab:blue", lw=1.8, alpha=0.75, label="AUV", zorder=2)
+REFERENCE_STYLE = dict(color="black", lw=0.9, ls=(0, (4, 3)), label="reference (drawn on top)", zorder=3)
+
+
+def plain(text):
+    """User text (a scenario name) shown literally: ``$`` would start matplotlib's mathtext."""
+    return str(text).replace("$", r"\$")
+
+
+def _title(ds, what):
+    event = results.event_of(ds)
+    status = "completed" if event is None else f"ended by {event['name']} at t = {event['time']:.2f} s"
+    return f"{what}: {plain(ds.attrs['scenario'])} ({ds.attrs['variant']})\n{status}"
+
+
+def corners_to_mark(scenario):
+    """The corners that figures label, and a note when there are too many to label."""
+    corners = scenario.trajectory.corners
+    if len(corners) > MAX_CORNER_MARKS:
+        return (), f"{len(corners)} corners, not marked"
+    return corners, ""
+
+
+def _mark_corners(ax, corners, t_end):
+    for label, t in corners:
+        if t <= t_end:
+            ax.axvline(t, color="0.75", lw=0.8, zorder=0)
+            # above the plotting area, where no legend or curve can hide it
+            ax.text(t, 1.0, plain(label), transform=ax.get_xaxis_transform(), va="bottom", ha="center",
+                    fontsize=7, color="0.35", clip_on=False)
+
+
+def _span_limits(values, min_span):
+    """Axis limits around finite ``values`` spanning at least ``min_span``.
+
+    Keeps a level path from being drawn on a 1e-4 m scale.
+    """
+    finite = values[np.isfinite(values)]
+    lo, hi = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
+    half = max(hi - lo, min_span) / 2 * 1.05
+    mid = (lo + hi) / 2
+    return mid - half, mid + half
+
+
+def _reference_curve(scenario, ds):
+    # the grid and the corners, so that a polyline keeps its corners
+    t = np.unique(scenario.trajectory.check_grid(scenario.integrator.t_start, scenario.integrator.t_final))
+    return scenario.trajectory.position(t)
+
+
+def _clip_diverged(values, ref_values):
+    """Hide samples far outside the reference's extent (a diverged run) so the
+    reference stays readable; return the clipped copy and whether anything was hidden."""
+    lo, hi = np.nanmin(ref_values), np.nanmax(ref_values)
+    margin = max(hi - lo, 10.0)
+    out = np.where((values < lo - margin) | (values > hi + margin), np.nan, values)
+    return out, bool(np.any(np.isnan(out) & np.isfinite(values)))
+
+
+XY = ((1, 0), ("y (east) [m]", "x (north) [m]"))
+
+
+def projection(ax, scenario, ref, path, axes, labels):
+    """Reference and vehicle path projected on the coordinates ``axes`` (indices
+    into x, y, z), with the start and the corners labelled."""
+    i, j = axes
+    ax.plot(path[:, i], path[:, j], **PATH_STYLE)
+    ax.plot(ref[:, i], ref[:, j], **REFERENCE_STYLE)
+    ax.plot(path[0, i], path[0, j], "ko", ms=4, label="start", zorder=4)
+    corners, note = corners_to_mark(scenario)
+    # corners that fall on one point of this projection share one label ("b/c")
+    at = {}
+    for label, t in corners:
+        pc = scenario.trajectory.position([t])[0]
+        at.setdefault((round(pc[i], 1), round(pc[j], 1)), []).append(plain(label))
+    for (pi, pj), labels_here in at.items():
+        ax.annotate("/".join(labels_here), (pi, pj), fontsize=8, color="0.2", xytext=(5, 5),
+                    textcoords="offset points", zorder=5,
+                    bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.7))
+    ax.set_xlabel(labels[0])
+    ax.set_ylabel(labels[1])
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), title=note or None, title_fontsize=7)
+
+
+def path_figures(ds, scenario):
+    """3-D path, XY and XZ projections against the reference."""
+    ref = _reference_curve(scenario, ds)
+    (x, cx), (y, cy), (z, cz) = (_clip_diverged(ds[n].values, ref[:, i]) for i, n in enumerate("xyz"))
+    clipped = cx or cy or cz
+    figs = {}
+
+    fig = plt.figure(figsize=(9, 7))
+    ax = fig.add_subplot(projection="3d")
+    ax.plot(x, y, z, **PATH_STYLE)
+    ax.plot(ref[:, 0], ref[:, 1], ref[:, 2], **REFERENCE_STYLE)
+    ax.scatter([x[0]], [y[0]], [z[0]], color="k", s=12, label="start")
+    corners, corner_note = corners_to_mark(scenario)
+    for label, t in corners:
+        pc = scenario.trajectory.position([t])[0]
+        ax.text(pc[0], pc[1], pc[2], f" {plain(label)}", fontsize=8, color="0.15", zorder=5)
+    ax.set_xlabel("x (north) [m]")
+    ax.set_ylabel("y (east) [m]")
+    ax.set_zlabel("z (depth) [m]")
+    horizontal = max(np.ptp(np.r_[x[np.isfinite(x)], ref[:, 0]]), np.ptp(np.r_[y[np.isfinite(y)], ref[:, 1]]))
+    ax.set_zlim(*_span_limits(np.r_[z, ref[:, 2]], max(2.0, 0.1 * horizontal))[::-1])  # depth down
+    ax.legend(loc="upper left", title=corner_note or None, title_fontsize=7, fontsize=8)
+    note = "; samples far outside the reference not drawn" if clipped else ""
+    ax.set_title(_title(ds, "3-D path") + note, fontsize=9)
+    figs["path_3d"] = fig
+
+    for name, (i, j), labels in (("path_xy", *XY),
+                                 ("path_xz", (0, 2), ("x (north) [m]", "z (depth) [m]"))):
+        fig, ax = plt.subplots(figsize=(8.5, 6), layout="constrained")
+        projection(ax, scenario, ref, np.column_stack([x, y, z]), (i, j), labels)
+        if name == "path_xz":
+            ax.set_ylim(*_span_limits(np.r_[z, ref[:, 2]], 2.0)[::-1])  # depth down
+        else:
+            ax.set_aspect("equal", adjustable="datalim")
+        ax.set_title(_title(ds, "XY projection" if name == "path_xy" else "XZ projection") + note, fontsize=9)
+        figs[name] = fig
+    return figs
+
+
+def series(ds, scenario, panels, title):
+    """One figure of stacked time-series panels, sharing the time axis.
+
+    ``panels``: [(ylabel, [(variable, label, scale, style)], limit)], with
+    ``limit`` a symmetric bound drawn dotted (None or inf: none), or
+    [(ylabel, text)] for a panel that only states ``text``.  Corners of the
+    reference are marked above every panel; legends sit to the right of the
+    panels, where they hide nothing.
+    """
+    t = ds["time"].values
+    corners, note = corners_to_mark(scenario)
+    fig, axes = plt.subplots(len(panels), 1, figsize=(10, 2.4 * len(panels) + 0.8), sharex=True, squeeze=False,
+                             layout="constrained")
+    for ax, panel in zip(axes[:, 0], panels):
+        if isinstance(panel[1], str):
+            ax.text(0.5, 0.5, panel[1], transform=ax.transAxes, ha="center", va="center", fontsize=9, color="0.3")
+            ax.set_yticks([])
+            ax.set_ylabel(panel[0])
+            _mark_corners(ax, corners, t[-1])
+            continue
+        ylabel, curves, limit = panel
+        for var, label, scale, style in curves:
+            ax.plot(t, ds[var].values * scale, style, lw=1, label=label)
+        if limit is not None and math.isfinite(limit):
+            for sign in (1, -1):
+                ax.axhline(sign * limit, color="tab:red", lw=0.8, ls=":", label="limit" if sign > 0 else None)
+        ax.set_ylabel(ylabel)
+        ax.ticklabel_format(axis="y", useOffset=False)
+        ax.grid(alpha=0.3)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+        _mark_corners(ax, corners, t[-1])
+    axes[-1, 0].set_xlabel("time [s]" + (f" ({note})" if note else ""))
+    fig.suptitle(title, fontsize=9)
+    return fig
+
+
+def input_panels(scenario):
+    """Commanded and applied inputs with their limits (Assumption 1)."""
+    return [(f"tau_{a} [{unit}]", [(f"tau_{a}_cmd", "commanded", 1.0, "-"), (f"tau_{a}", "applied", 1.0, "--")], limit)
+            for (a, unit), limit in zip((("u", "N"), ("q", "N m"), ("r", "N m")), scenario.limits.tau_max)]
+
+
+def decoupling_panel(scenario):
+    """det(I - G) over time, or a statement that the law has no implicit loop (then det = 1)."""
+    if scenario.law_options["derivatives"] == "filtered":
+        return ("det(I - G)", "det(I - G) = 1 throughout: with filtered derivatives the law has no implicit "
+                              "loop (G = 0, docs/law.md §5)")
+    return ("det(I - G)", [("decoupling_det", "det(I - G)", 1.0, "-")], None)
+
+
+def time_figures(ds, scenario):
+    deg = 180.0 / math.pi
+    return {
+        "errors": series(ds, scenario, [
+            ("E [m]", [("E", "E", 1.0, "-")], None),
+            ("position error [m]", [("e_x", "e_x", 1.0, "-"), ("e_y", "e_y", 1.0, "-"), ("e_z", "e_z", 1.0, "-")], None),
+            ("attitude error [deg]", [("e_theta", "e_theta", deg, "-"), ("e_psi", "e_psi (wrapped)", deg, "-")], None),
+        ], _title(ds, "Position and attitude errors")),
+        "velocities": series(ds, scenario, [
+            ("linear [m/s]", [("u", "u", 1.0, "-"), ("v", "v", 1.0, "-"), ("w", "w", 1.0, "-")], None),
+            ("angular [rad/s]", [("q", "q", 1.0, "-"), ("r", "r", 1.0, "-")], None),
+        ], _title(ds, "Velocities")),
+        "inputs": series(ds, scenario, input_panels(scenario), _title(ds, "Control inputs (limits dotted)")),
+        "regulation": series(ds, scenario, [
+            (f"e_{a}, S_{a} [{u}]", [(f"e_{a}", f"e_{a}", 1.0, "-"), (f"S_{a}", f"S_{a}", 1.0, "--")], None)
+            for a, u in (("u", "m/s"), ("q", "rad/s"), ("r", "rad/s"))
+        ] + [decoupling_panel(scenario)], _title(ds, "Velocity errors, regulator outputs, det(I - G)")),
+    }
+
+
+def actuator_figure(ds, scenario):
+    """The REMUS 100's actuators (docs/remus100.md §5): what the allocation asks, the command within the
+    limit, the actuator's output; and the roll angle, which the law does not control."""
+    deg = 180.0 / math.pi
+    p = dict(zip(scenario.layouts.param.names, scenario.param_vector()))
+    fins = scenario.plant.inputs == "fins"
+    note = "" if fins else " (ideal forces: what the propeller and fins would need; they are not simulated)"
+    panels = []
+    for name, label, unit, scale in (("n", "shaft speed", "rpm", 1.0), ("delta_s", "stern planes", "deg", deg),
+                                     ("delta_r", "rudder", "deg", deg)):
+        curves = [(f"{name}_alloc", "allocation", scale, ":"), (f"{name}_cmd", "command (limited)", scale, "-")]
+        if fins:
+            curves.append((f"{name}_act", "actuator output", scale, "--"))
+        panels.append((f"{label} [{unit}]", curves, p[f"{name}_max"] * scale))
+    panels.append(("roll phi [deg]", [("phi", "phi", deg, "-")], None))
+    fig = series(ds, scenario, panels, _title(ds, "REMUS 100 actuators and roll" + note))
+    for ax, (_, curves, limit) in zip(fig.axes, panels[:3]):
+        ax.set_ylim(-2.5 * limit, 2.5 * limit)  # the allocation can ask for far more than the limit
+    return fig
+
+
+def write_figures(ds, scenario, outdir):
+    """Write every figure as PNG; return the paths.
+
+    ``outdir`` is a folder, or a callable mapping a file name to the path to
+    write (``auvsim.files.StagedOutputs.path``).
+    """
+    if callable(outdir):
+        path_for = outdir
+    else:
+        folder = Path(outdir)
+        folder.mkdir(parents=True, exist_ok=True)
+        path_for = folder.joinpath
+    paths = []
+    figures = {**path_figures(ds, scenario), **time_figures(ds, scenario)}
+    if "phi" in ds:  # the REMUS 100 family
+        figures["actuators"] = actuator_figure(ds, scenario)
+    for name, fig in figures.items():
+        path = path_for(f"{name}.png")
+        fig.savefig(path, dpi=DPI)
+        plt.close(fig)
+        paths.append(path)
+    return paths
