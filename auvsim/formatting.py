@@ -31,3 +31,29 @@ def json_clean(obj):
 def to_json(obj, indent=2):
     """Strict JSON text (NaN and inf written as null), ending with a newline."""
     return json.dumps(json_clean(obj), indent=indent, allow_nan=False) + "\n"
+
+
+def toml_ready(obj):
+    """A scenario or campaign table as ``tomli_w`` writes it.
+
+    Tuples become lists, NumPy scalars Python values, and keys whose value
+    is None are left out (TOML has no null); non-finite floats are kept
+    (TOML writes ``inf`` and ``nan``).
+
+    Parameters
+    ----------
+    obj : dict, list, tuple or scalar
+        The table (e.g. a result's ``scenario_json``, a run of a campaign's
+        design, a tuned scenario).
+
+    Returns
+    -------
+    dict, list or scalar
+    """
+    if isinstance(obj, dict):
+        return {k: toml_ready(v) for k, v in obj.items() if v is not None}
+    if isinstance(obj, (list, tuple)):
+        return [toml_ready(v) for v in obj]
+    if isinstance(obj, np.generic):
+        return obj.item()
+    return obj

@@ -9,7 +9,7 @@ from PIL import Image, ImageSequence
 import auvsim
 from auvsim.core import results
 from auvsim.exceptions import AuvsimError
-from auvsim.outputs import animate
+from auvsim.outputs import animate, animation_frames
 
 
 @pytest.fixture(scope="module")
@@ -110,10 +110,10 @@ def test_bad_outputs_and_inputs(corner_run, tmp_path):
     with pytest.raises(animate.AnimationError, match="empty"):
         animate.write_animation(ds, sc, tmp_path / "a.gif", t_start=2000.0)
     with pytest.raises(AuvsimError, match="no such file"):
-        animate.load_result(tmp_path / "missing.nc")
+        results.load_result(tmp_path / "missing.nc")
     (tmp_path / "junk.nc").write_text("not a result")
     with pytest.raises(AuvsimError, match="cannot be read as a result"):
-        animate.load_result(tmp_path / "junk.nc")
+        results.load_result(tmp_path / "junk.nc")
 
 
 def test_a_failed_write_leaves_nothing(corner_run, tmp_path, monkeypatch):
@@ -128,7 +128,7 @@ def test_a_failed_write_leaves_nothing(corner_run, tmp_path, monkeypatch):
             raise RuntimeError("drawing failed")
         return np.zeros((540, 960, 3), dtype=np.uint8)
 
-    monkeypatch.setattr(animate._Scene, "draw", broken)
+    monkeypatch.setattr(animation_frames.FrameDrawer, "draw", broken)
     with pytest.raises(RuntimeError):
         animate.write_animation(ds, sc, out, t_start=1040.0, t_stop=1050.0)
     assert out.read_bytes() == b"previous" and sorted(p.name for p in tmp_path.iterdir()) == ["a.gif"]

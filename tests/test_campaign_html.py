@@ -15,10 +15,10 @@ import numpy as np
 import pytest
 
 from auvsim import campaign as campaign_api
-from auvsim.campaign import analysis, design, spec, store
+from auvsim.campaign import analysis, design, outcomes, page_figures, spec, store
 from auvsim.campaign import html as campaign_html
 from auvsim.core import metrics
-from auvsim.outputs import report_page
+from auvsim.outputs import html_page
 
 SMALL = """# a comment that the page keeps: the campaign file is shown as written
 [campaign]
@@ -64,7 +64,7 @@ def small(tmp_path_factory):
 
 def test_the_small_campaign_has_every_outcome(small):
     _, ds, _, _, _ = small
-    outcome = campaign_html.outcome_of_runs(ds)
+    outcome = outcomes.outcome_of_runs(ds)
     # computed here from the corner values, independently of analysis.worst_corner_error
     corners = ds["corner_E_max"].sel(corner=list("bcdef")).values
     completed = ds["completed"].values == 1
@@ -75,13 +75,25 @@ def test_the_small_campaign_has_every_outcome(small):
     assert within.any() and above.any() and (~completed).any()  # the page below shows all three
 
 
+def test_sobol_intervals_reproduce_with_the_seed(small):
+    """SALib's bootstrap of the Sobol intervals is seeded (it ignores a seed of 0: analysis passes seed + 1)."""
+    from auvsim.campaign import analysis, design  # noqa: PLC0415
+
+    _, ds, c, _, _ = small
+    plan = design.plan(c)
+    names = ("E_max_after_100s",)
+    first, again = (analysis.sobol_indices(ds, plan, names, seed=0) for _ in range(2))
+    assert first == again and first
+    assert analysis.sobol_indices(ds, plan, names, seed=5) != first
+
+
 def test_page_shows_the_campaign(small):
     _, ds, _, path, text = small
     n = ds.sizes["run"]
     assert n == 16
     # self-contained: plotly.js inline, nothing loaded from elsewhere; the size is stated and bounded
     assert re.search(r"<script[^>]*\bsrc=", text) is None and re.search(r"<link[^>]*\bhref=", text) is None
-    assert path.stat().st_size < report_page.PAGE_LIMIT_BYTES and len(text) > 4_000_000
+    assert path.stat().st_size < html_page.PAGE_LIMIT_BYTES and len(text) > 4_000_000
     stated = re.search(r"This page: ([0-9.]+) MB", text)
     assert stated and abs(float(stated.group(1)) * 1e6 - path.stat().st_size) < 0.06e6
     for part in ('id="outcomes"', 'id="distributions"', 'id="drivers"', 'id="paired-1"', 'id="paired-scatter-1"',
@@ -110,29 +122,29 @@ def test_page_shows_the_campaign(small):
 
 def test_main_metric_falls_back_when_no_run_reaches_the_corners(small):
     _, ds, _, _, _ = small
-    assert campaign_html.main_metric(ds)[0] == "corner_E_max_worst"
+    assert outcomes.main_metric(ds)[0] == "corner_E_max_worst"
     short = ds.copy()
     short["corner_E_max"] = short["corner_E_max"].where(short["corner"] == "a")  # as if the runs stopped before b
-    name, _, values = campaign_html.main_metric(short)
+    name, _, values = outcomes.main_metric(short)
     assert name == "E_max_after_100s"
     np.testing.assert_array_equal(values, ds["E_max_after_100s"].values)
-    assert set(campaign_html.outcome_of_runs(short)) <= {"unreached", "ended"}
+    assert set(outcomes.outcome_of_runs(short)) <= {"unreached", "ended"}
 
 
 def test_view_range_leaves_out_only_far_outliers():
     rng = np.random.default_rng(3)
     v = rng.normal(2.0, 0.1, 1000)
-    assert campaign_html.view_range(v) == (v.min(), v.max(), False)
+    assert page_figures.view_range(v) == (v.min(), v.max(), False)
     far = np.append(v, [40.0, np.nan])
-    lo, hi, capped = campaign_html.view_range(far)
-    assert capped and hi == pytest.approx(np.nanquantile(far, campaign_html.VIEW_QUANTILE)) and hi < 3.0
-    assert campaign_html.view_range(far, lower=False)[0] == v.min()
+    lo, hi, capped = page_figures.view_range(far)
+    assert capped and hi == pytest.approx(np.nanquantile(far, page_figures.VIEW_QUANTILE)) and hi < 3.0
+    assert page_figures.view_range(far, lower=False)[0] == v.min()
 
 
 def test_the_scatter_sample_keeps_failures_and_whole_conditions(small):
     _, ds, _, _, _ = small
-    outcome = campaign_html.outcome_of_runs(ds)
-    idx = campaign_html._sample_runs(ds, outcome, limit=6)
+    outcome = outcomes.outcome_of_runs(ds)
+    idx = page_figures.sample_runs(ds, outcome, limit=6)
     condition = ds["condition"].values
     assert len(idx) <= 6
     kept = set(condition[idx])
@@ -177,9 +189,9 @@ def test_the_page_of_a_large_campaign_stays_under_its_bound(tmp_path, monkeypatc
     info = campaign_html.write_report(ds, c, tmp_path / "report.html", plan=plan)
     shown = info.shown
     print(f"\n6400 runs, 36 parameters, 8 settings: {info.bytes / 1e6:.2f} MB; {' '.join(shown.sentences())}")
-    assert info.bytes < report_page.PAGE_LIMIT_BYTES
-    assert shown.scatter_runs <= campaign_html.MAX_SCATTER_RUNS and shown.panels == campaign_html.MAX_DRIVER_PANELS
-    assert shown.ecdf_thinned and shown.ecdf_points <= campaign_html.MAX_ECDF_POINTS
+    assert info.bytes < html_page.PAGE_LIMIT_BYTES
+    assert shown.scatter_runs <= page_figures.MAX_SCATTER_RUNS and shown.panels == page_figures.MAX_DRIVER_PANELS
+    assert shown.ecdf_thinned and shown.ecdf_points <= page_figures.MAX_ECDF_POINTS
     text = info.path.read_text()
     assert f"{shown.scatter_runs:,} of 6,400 runs" in text and "30 of 36 varied parameters" in text
     assert text.count('id="paired-scatter-') == 7 and 'id="success-map"' in text
@@ -203,7 +215,7 @@ def test_command_line_option_and_a_failing_page(small, tmp_path, monkeypatch, ca
     assert not (tmp_path / "report.html").exists()
     monkeypatch.undo()
     other = spec.from_dict(tomllib.loads(SMALL.replace("samples = 2", "samples = 4")))
-    with pytest.raises(report_page.ReportError, match="the dataset has 16 runs, the campaign plans 32"):
+    with pytest.raises(html_page.ReportError, match="the dataset has 16 runs, the campaign plans 32"):
         campaign_html.build_html(ds, other)
 
 
@@ -250,7 +262,7 @@ def test_page_renders_in_headless_chromium(small):
         assert w > 500 and h > 100, (name, sizes[name])
     assert sizes["gl"] and sizes["gl"][0] > 500 and sizes["gl"][1] > 100
     assert sizes["points"] == 2 * ds.sizes["run"]  # every run in each of the two panels
-    assert sizes["bars"] >= 10 * campaign_html.HISTOGRAM_BINS and sizes["ecdf"] == 6 * 2
+    assert sizes["bars"] >= 10 * page_figures.HISTOGRAM_BINS and sizes["ecdf"] == 6 * 2
     assert drivers_fill > 0.01 and page_fill > 0.02  # a blank page: 0
     assert green > 100 and red > 20  # the points themselves, not only the axes
     assert browser.coloured(outcome_rgb) > 10_000

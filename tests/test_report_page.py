@@ -15,7 +15,7 @@ import pytest
 
 import auvsim
 from auvsim.core import results
-from auvsim.outputs import report_page
+from auvsim.outputs import decimation, html_page, report_page
 
 
 @pytest.fixture(scope="module")
@@ -41,7 +41,7 @@ def test_minmax_decimation_keeps_every_peak():
     y[123_457] = 50.0
     y[9_999] = -40.0
     y[50_000:50_010] = np.nan
-    idx, coarse, fine = report_page.minmax_indices(y, 4000, fine=[(100_000, 104_000)])
+    idx, coarse, fine = decimation.minmax_indices(y, 4000, fine=[(100_000, 104_000)])
     assert len(idx) <= 4000 + 8 and np.all(np.diff(idx) > 0) and idx[0] == 0 and idx[-1] == len(y) - 1
     assert 123_457 in idx and 9_999 in idx
     assert fine < coarse  # finer bins near the corners
@@ -55,16 +55,16 @@ def test_minmax_decimation_keeps_every_peak():
         around = y[a:b][kept[a:b]]
         assert np.nanmin(around) <= y[j] <= np.nanmax(around)
     short = np.arange(10.0)
-    assert np.array_equal(report_page.minmax_indices(short, 4000)[0], np.arange(10))
+    assert np.array_equal(decimation.minmax_indices(short, 4000)[0], np.arange(10))
 
 
 def test_page_of_a_long_run_is_decimated_bounded_and_self_contained(full_page):
     path, info = full_page
     text = path.read_text()
-    assert info.bytes == path.stat().st_size < report_page.PAGE_LIMIT_BYTES
+    assert info.bytes == path.stat().st_size < html_page.PAGE_LIMIT_BYTES
     dec = info.decimation
     assert dec.samples == 160_001 and dec.bin > 1 and dec.corner_bin < dec.bin
-    assert dec.points <= report_page.MAX_POINTS + 20 and dec.path_points <= report_page.MAX_PATH_POINTS + 10
+    assert dec.points <= decimation.MAX_POINTS + 20 and dec.path_points <= decimation.MAX_PATH_POINTS + 10
     # the page states the decimation and its own size
     stated = re.search(r"<p class='note' id='decimation'>(.*?)</p>", text).group(1)
     assert "160,001 samples" in stated and f"bin of {dec.bin:,} samples" in stated

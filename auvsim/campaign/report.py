@@ -4,7 +4,8 @@ What is analysed follows the design: the robustness summary always; the
 paired differences when there are several settings (each against the
 first); Sobol indices for a Saltelli design; a success map when a grid has
 two numeric keys.  The worst runs are written as scenario files
-(``DIR/worst/run-N.toml``) that ``auvsim run`` accepts.
+(``DIR/worst/run-N.toml``) that ``auvsim run`` accepts.  The numbers are
+worded as on the campaign's page (:mod:`.report_text`); docs/campaigns.md.
 """
 
 from __future__ import annotations
@@ -17,138 +18,65 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+import tomli_w  # noqa: E402
 
 from .. import files, formatting  # noqa: E402
-from ..formatting import markdown_cell  # noqa: E402
+from ..formatting import markdown_cell, toml_ready  # noqa: E402
 from ..outputs.plots import DPI, plain  # noqa: E402
 from . import analysis  # noqa: E402
 from . import design as campaign_design  # noqa: E402
-
-SOBOL_METRICS = ("corner_E_max_worst", "E_max_after_100s", "tau_u_peak_commanded", "tau_q_peak_commanded",
-                 "tau_r_peak_commanded", "completed")
-
-
-def format_number(v, digits=3):
-    if v is None or (isinstance(v, float) and not math.isfinite(v)):
-        return "-"
-    if isinstance(v, float):
-        return f"{v:.{digits}g}"
-    return str(v)
-
-
-def format_interval(iv, digits=3):
-    return f"[{format_number(iv[0], digits)}, {format_number(iv[1], digits)}]"
-
-
-def setting_label(campaign, s):
-    setting = campaign.settings[s]
-    return ", ".join(f"{k} = {v}" for k, v in setting.items()) or "base"
+from .report_text import (  # noqa: E402
+    SOBOL_METRICS,
+    format_interval,
+    format_number,
+    largest_departures,
+    setting_label,
+    tick_label,
+)
 
 
 def write(ds, campaign, folder):
-    """Write report.md, the figures, worst-case scenarios and analysis.json into ``folder``; return the paths."""
-    import tomli_w  # noqa: PLC0415
+    """Write report.md, the figures, worst-case scenarios and analysis.json into ``folder``; return the paths.
 
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The consolidated result of :func:`auvsim.campaign.run`.
+    campaign : Campaign
+        The campaign it ran.
+    folder : str or Path
+        The campaign's folder (``DIR``).
+
+    Returns
+    -------
+    list of Path
+        ``report.md``, ``analysis.json`` and the figures (the worst runs' scenario files are in ``DIR/worst/``).
+    """
     folder = Path(folder)
     plan = campaign_design.plan(campaign)
-    result = {"robustness": analysis.robustness(ds)}
-    paths = []
+    rob = analysis.robustness(ds)
+    result = {"robustness": rob}
     lines = [f"# Campaign {markdown_cell(campaign.name)}", "", markdown_cell(campaign.description), "",
              f"{ds.sizes['run']} runs: {plan.n_conditions} conditions ({campaign.design} design, seed "
              f"{campaign.seed}) x {plan.n_settings} setting(s), base scenario `{campaign.base_source}`.", ""]
-
-    rob = result["robustness"]
-    lines += ["## Robustness", "",
-              "| quantity | value |", "|---|---|",
-              f"| runs | {rob['runs']} |",
-              f"| completed | {100 * rob['completed']:.1f} % {format_interval([100 * x for x in rob['completed_interval']])} |",
-              f"| completed with E <= {rob['threshold_m']:g} m at every right-angle corner | "
-              f"{100 * rob['within']:.1f} % {format_interval([100 * x for x in rob['within_interval']])} |",
-              f"| runs that raised | {rob['errors']} |",
-              f"| events | {markdown_cell(', '.join(f'{k}: {v}' for k, v in rob['events'].items()) or 'none')} |"]
-    for q, v in rob["worst_corner"].items():
-        lines.append(f"| largest corner error b-f, {q[1:]} % quantile (completed runs) | {v:.3f} m |")
-    lines += ["", "Intervals: 95 % percentile bootstrap.", "", "| corner | reached | median E [m] | 95 % [m] | max [m] |",
-              "|---|---|---|---|---|"]
-    for c, v in rob["corners"].items():
-        lines.append(f"| {c} | {v['reached']} | {format_number(v['median'])} | {format_number(v['q95'])} | {format_number(v['max'])} |")
-    worst_dir = folder / "worst"
-    worst_dir.mkdir(parents=True, exist_ok=True)
-    lines += ["", "Worst runs (rerun with `auvsim run DIR/worst/run-N.toml`):", "",
-              "| run | outcome | largest corner E [m] | the values furthest in their distributions' tails (all in the file) |",
-              "|---|---|---|---|"]
-    for w in rob["worst_runs"]:
-        table = campaign_design.scenario_table(campaign, plan.runs[w["run"]])
-        path = worst_dir / f"run-{w['run']}.toml"
-        files.write_text_atomic(path, tomli_w.dumps(toml_ready(table)))
-        values = largest_departures(plan, w["run"])
-        lines.append(f"| {w['run']} | {markdown_cell(w['outcome'])} | {format_number(w['worst_corner_E'])} | "
-                     f"{markdown_cell(values)} |")
-    drivers = analysis.failure_drivers(ds, plan)
-    result["failure_drivers"] = drivers
-    if drivers:
-        lines += ["", f"What separates the {drivers[0]['failed']} runs that end early from the others (the draw's "
-                  "quantile among them; Mann-Whitney test against the completed runs):", "",
-                  "| parameter | median quantile of the failed runs' draws | p-value |", "|---|---|---|"]
-        lines += [f"| {d['parameter']} | {100 * d['median_quantile_failed']:.0f} % | {d['p_value']:.2g} |"
-                  for d in drivers]
-    paths.append(_figure_distributions(ds, campaign, folder))
-
+    lines += _robustness_lines(rob)
+    lines += _worst_runs(rob, campaign, plan, folder / "worst")
+    result["failure_drivers"] = drivers = analysis.failure_drivers(ds, plan)
+    lines += _driver_lines(drivers)
+    paths = [_figure_distributions(ds, campaign, folder)]
     if plan.n_settings > 1:
-        lines += ["", "## Per setting", "", "| setting | runs | completed | completed, E <= 2 m at b-f |",
-                  "|---|---|---|---|"]
-        for s in range(plan.n_settings):
-            r = analysis.robustness(ds.isel(run=np.flatnonzero(ds["setting"].values == s)))
-            lines.append(f"| {markdown_cell(setting_label(campaign, s))} | {r['runs']} | "
-                         f"{100 * r['completed']:.1f} % {format_interval([100 * x for x in r['completed_interval']])} | "
-                         f"{100 * r['within']:.1f} % {format_interval([100 * x for x in r['within_interval']])} |")
-        lines += ["", "## Paired comparison", ""]
-        result["paired"] = {}
-        for s in range(1, plan.n_settings):
-            p = analysis.paired(ds, s, 0)
-            result["paired"][f"{s}-0"] = {k: {kk: vv for kk, vv in v.items() if kk != "differences"}
-                                          for k, v in p.items()}
-            first, second = (markdown_cell(setting_label(campaign, i)) for i in (s, 0))
-            lines += [f"Differences ({first}) - ({second}) per condition, over the same conditions (negative: "
-                      f"smaller with {first}). Intervals: 95 % bootstrap.", "",
-                      "| metric | pairs | median difference | interval | relative median | mean difference | "
-                      f"interval | smaller with {first} | smaller with {second} |",
-                      "|---|---|---|---|---|---|---|---|---|"]
-            for name, v in p.items():
-                lines.append(
-                    f"| {name} | {v['pairs']} (+{v['dropped']} dropped) | {format_number(v['median'])} | "
-                    f"{format_interval(v['median_interval'])} | {format_number(100 * v['relative_median'], 3)} % | "
-                    f"{format_number(v['mean'])} | {format_interval(v['mean_interval'])} | "
-                    f"{format_number(100 * v['a_better'], 3)} % | {format_number(100 * v['b_better'], 3)} % |")
-            paths.append(_figure_paired(p, campaign, s, folder))
-            lines.append("")
-
+        lines += _setting_lines(ds, campaign, plan)
+        result["paired"], paired_lines, paired_paths = _paired(ds, campaign, plan, folder)
+        lines += paired_lines
+        paths += paired_paths
     if campaign.design == "saltelli":
-        indices = analysis.sobol_indices(ds, plan, SOBOL_METRICS)
-        result["sobol"] = indices
-        lines += ["", "## Sensitivity (Sobol indices, SALib; 95 % intervals)", ""]
-        for name, v in indices.items():
-            ranking = sorted(v["ST"], key=lambda k: -v["ST"][k])
-            lines += [f"### {name}" + (f" ({v['replaced']} runs without a value counted as the worst)"
-                                         if v["replaced"] else ""), "",
-                      "| parameter | first order S1 | total ST |", "|---|---|---|"]
-            for k in ranking:
-                lines.append(f"| {k} | {v['S1'][k]:.3f} ± {v['S1_conf'][k]:.3f} | "
-                             f"{v['ST'][k]:.3f} ± {v['ST_conf'][k]:.3f} |")
-            lines.append("")
+        result["sobol"] = indices = analysis.sobol_indices(ds, plan, SOBOL_METRICS)
+        lines += _sobol_lines(indices)
         paths.append(_figure_sobol(indices, folder))
-
     if len(campaign.grid) >= 2:
-        (x, x_values), (y, y_values) = campaign.grid[:2]
-        order = [[campaign_design.coordinate(v) for v in values] for values in (x_values, y_values)]
-        lines += ["", f"## Success map over {x} and {y}", ""]
-        for s in range(plan.n_settings):
-            sub = ds.isel(run=np.flatnonzero(ds["setting"].values == s))
-            paths.append(_figure_map(sub, x, y, folder, f"success_map_{s}",
-                                     f"{campaign.name}: {setting_label(campaign, s)}", *order))
-            lines += _map_table(sub, x, y, *order)
-            lines.append(f"- `{paths[-1].name}`: fraction completed and the largest corner error "
-                         f"({markdown_cell(setting_label(campaign, s))})")
+        map_lines, map_paths = _success_maps(ds, campaign, plan, folder)
+        lines += map_lines
+        paths += map_paths
     lines += ["", "## Figures", ""] + [f"- `{p.name}`" for p in paths]
     report = folder / "report.md"
     files.write_text_atomic(report, "\n".join(lines) + "\n")
@@ -156,29 +84,114 @@ def write(ds, campaign, folder):
     return [report, folder / "analysis.json", *paths]
 
 
-def largest_departures(plan, run, count=5):
-    """The varied values of ``run`` furthest in the tails of their distributions (by their percentile in
-    the design), and every grid or compare value, as text."""
-    r = plan.runs[run]
-    shown = []
-    if plan.dimension_names:
-        u = plan.unit_samples[r.condition // max(1, plan.n_conditions // len(plan.unit_samples))]
-        order = np.argsort(-np.abs(u - 0.5))[:count]
-        shown += [f"{plan.dimension_names[i]} = {format_number(r.coords[plan.dimension_names[i]], 4)} "
-                  f"({100 * u[i]:.0f} % quantile)" for i in order]
-    shown += [f"{k} = {v}" for k, v in r.coords.items() if k not in plan.dimension_names]
-    return "; ".join(shown)
+def _robustness_lines(rob):
+    """report.md's robustness table and E per corner (:func:`.analysis.robustness` of all runs)."""
+    lines = ["## Robustness", "",
+             "| quantity | value |", "|---|---|",
+             f"| runs | {rob['runs']} |",
+             f"| completed | {100 * rob['completed']:.1f} % {format_interval([100 * x for x in rob['completed_interval']])} |",
+             f"| completed with E <= {rob['threshold_m']:g} m at every right-angle corner | "
+             f"{100 * rob['within']:.1f} % {format_interval([100 * x for x in rob['within_interval']])} |",
+             f"| runs that raised | {rob['errors']} |",
+             f"| events | {markdown_cell(', '.join(f'{k}: {v}' for k, v in rob['events'].items()) or 'none')} |"]
+    for q, v in rob["worst_corner"].items():
+        lines.append(f"| largest corner error b-f, {q[1:]} % quantile (completed runs) | {v:.3f} m |")
+    lines += ["", "Intervals: 95 % percentile bootstrap.", "", "| corner | reached | median E [m] | 95 % [m] | max [m] |",
+              "|---|---|---|---|---|"]
+    for c, v in rob["corners"].items():
+        lines.append(f"| {c} | {v['reached']} | {format_number(v['median'])} | {format_number(v['q95'])} | {format_number(v['max'])} |")
+    return lines
 
 
-def toml_ready(obj):
-    """A scenario table as tomli_w writes it (tuples as lists, non-finite floats kept)."""
-    if isinstance(obj, dict):
-        return {k: toml_ready(v) for k, v in obj.items() if v is not None}
-    if isinstance(obj, (list, tuple)):
-        return [toml_ready(v) for v in obj]
-    if isinstance(obj, np.generic):
-        return obj.item()
-    return obj
+def _worst_runs(rob, campaign, plan, worst_dir):
+    """Write each worst run's scenario file (``worst_dir/run-N.toml``); return report.md's table of them."""
+    worst_dir.mkdir(parents=True, exist_ok=True)
+    lines = ["", "Worst runs (rerun with `auvsim run DIR/worst/run-N.toml`):", "",
+             "| run | outcome | largest corner E [m] | the values furthest in their distributions' tails (all in the file) |",
+             "|---|---|---|---|"]
+    for w in rob["worst_runs"]:
+        table = campaign_design.scenario_table(campaign, plan.runs[w["run"]])
+        files.write_text_atomic(worst_dir / f"run-{w['run']}.toml", tomli_w.dumps(toml_ready(table)))
+        values = largest_departures(plan, w["run"])
+        lines.append(f"| {w['run']} | {markdown_cell(w['outcome'])} | {format_number(w['worst_corner_E'])} | "
+                     f"{markdown_cell(values)} |")
+    return lines
+
+
+def _driver_lines(drivers):
+    """report.md's failure drivers (:func:`.analysis.failure_drivers`), or nothing when there are none."""
+    if not drivers:
+        return []
+    return (["", f"What separates the {drivers[0]['failed']} runs that end early from the others (the draw's "
+             "quantile among them; Mann-Whitney test against the completed runs):", "",
+             "| parameter | median quantile of the failed runs' draws | p-value |", "|---|---|---|"]
+            + [f"| {d['parameter']} | {100 * d['median_quantile_failed']:.0f} % | {d['p_value']:.2g} |" for d in drivers])
+
+
+def _setting_lines(ds, campaign, plan):
+    """report.md's robustness per setting."""
+    lines = ["", "## Per setting", "", "| setting | runs | completed | completed, E <= 2 m at b-f |", "|---|---|---|---|"]
+    for s in range(plan.n_settings):
+        r = analysis.robustness(ds.isel(run=np.flatnonzero(ds["setting"].values == s)))
+        lines.append(f"| {markdown_cell(setting_label(campaign, s))} | {r['runs']} | "
+                     f"{100 * r['completed']:.1f} % {format_interval([100 * x for x in r['completed_interval']])} | "
+                     f"{100 * r['within']:.1f} % {format_interval([100 * x for x in r['within_interval']])} |")
+    return lines
+
+
+def _paired(ds, campaign, plan, folder):
+    """Every setting against the first (:func:`.analysis.paired`): the summaries for analysis.json, report.md's
+    tables and the figures' paths."""
+    summaries, lines, paths = {}, ["", "## Paired comparison", ""], []
+    for s in range(1, plan.n_settings):
+        p = analysis.paired(ds, s, 0)
+        summaries[f"{s}-0"] = {k: {kk: vv for kk, vv in v.items() if kk != "differences"} for k, v in p.items()}
+        first, second = (markdown_cell(setting_label(campaign, i)) for i in (s, 0))
+        lines += [f"Differences ({first}) - ({second}) per condition, over the same conditions (negative: "
+                  f"smaller with {first}). Intervals: 95 % bootstrap.", "",
+                  "| metric | pairs | median difference | interval | relative median | mean difference | "
+                  f"interval | smaller with {first} | smaller with {second} |",
+                  "|---|---|---|---|---|---|---|---|---|"]
+        for name, v in p.items():
+            lines.append(
+                f"| {name} | {v['pairs']} (+{v['dropped']} dropped) | {format_number(v['median'])} | "
+                f"{format_interval(v['median_interval'])} | {format_number(100 * v['relative_median'], 3)} % | "
+                f"{format_number(v['mean'])} | {format_interval(v['mean_interval'])} | "
+                f"{format_number(100 * v['a_better'], 3)} % | {format_number(100 * v['b_better'], 3)} % |")
+        paths.append(_figure_paired(p, campaign, s, folder))
+        lines.append("")
+    return summaries, lines, paths
+
+
+def _sobol_lines(indices):
+    """report.md's Sobol indices, one table per metric, parameters by total index."""
+    lines = ["", "## Sensitivity (Sobol indices, SALib; 95 % intervals)", ""]
+    for name, v in indices.items():
+        ranking = sorted(v["ST"], key=lambda k: -v["ST"][k])
+        lines += [f"### {name}" + (f" ({v['replaced']} runs without a value counted as the worst)"
+                                     if v["replaced"] else ""), "",
+                  "| parameter | first order S1 | total ST |", "|---|---|---|"]
+        for k in ranking:
+            lines.append(f"| {k} | {v['S1'][k]:.3f} ± {v['S1_conf'][k]:.3f} | "
+                         f"{v['ST'][k]:.3f} ± {v['ST_conf'][k]:.3f} |")
+        lines.append("")
+    return lines
+
+
+def _success_maps(ds, campaign, plan, folder):
+    """The success map over the first two grid keys, per setting: report.md's tables and the figures' paths."""
+    (x, x_values), (y, y_values) = campaign.grid[:2]
+    order = [[campaign_design.coordinate(v) for v in values] for values in (x_values, y_values)]
+    lines, paths = ["", f"## Success map over {x} and {y}", ""], []
+    for s in range(plan.n_settings):
+        sub = ds.isel(run=np.flatnonzero(ds["setting"].values == s))
+        path = _figure_map(sub, x, y, folder, f"success_map_{s}", f"{campaign.name}: {setting_label(campaign, s)}",
+                           *order)
+        paths.append(path)
+        lines += _map_table(sub, x, y, *order)
+        lines.append(f"- `{path.name}`: fraction completed and the largest corner error "
+                     f"({markdown_cell(setting_label(campaign, s))})")
+    return lines, paths
 
 
 def _save(fig, folder, name):
@@ -268,10 +281,6 @@ def _figure_sobol(indices, folder):
         ax.legend(fontsize=7, loc="upper right")
     fig.suptitle("Sobol indices (first order S1, total ST; bars: 95 % intervals)", fontsize=9)
     return _save(fig, folder, "sensitivity")
-
-
-def tick_label(v):
-    return format_number(float(v), 4) if isinstance(v, (int, float, np.floating)) else str(v)
 
 
 def _map_table(ds, x, y, xs, ys):
