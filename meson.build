@@ -15,9 +15,12 @@ hidden += cc.get_supported_arguments(['-ffp-contract=off'])
 generated_warnings = cc.get_supported_arguments(['-Wno-unused-parameter', '-Wno-unused-variable',
                                                  '-Wno-unused-function', '-Wno-maybe-uninitialized'])
 
-# One C file per variant family (derivation/codegen.py FAMILY_SOURCES).
+# The generated C files (one per variant family, derivation/codegen.py FAMILY_SOURCES; one per sensitivity
+# variant and its tangent kernels), listed by the generator in generated/meson.build.
+subdir('generated')
+
 py.extension_module('_core',
-  ['auvsim/core/_core.c', 'generated/auvsim_generated.c', 'generated/auvsim_remus100.c'],
+  ['auvsim/core/_core.c'] + generated_core_sources,
   include_directories : include_directories('generated', 'auvsim/core'),
   c_args : hidden + generated_warnings,
   dependencies : py.dependency(),
@@ -35,10 +38,7 @@ py.extension_module('_libm', ['auvsim/_libm.c'],
 # The forward-sensitivity kernels of the tuning (derivation/sensitivity.py; docs/tuning.md), one
 # generated file per variant so that they compile in parallel.
 py.extension_module('_sensitivity',
-  ['auvsim/tune/_sensitivity.c', 'generated/auvsim_sensitivity_exact_bio.c',
-   'generated/auvsim_sensitivity_remedy_bio.c', 'generated/auvsim_sensitivity_remedy_linear.c',
-   'generated/auvsim_sensitivity_exact_bio_tangent.c', 'generated/auvsim_sensitivity_remedy_bio_tangent.c',
-   'generated/auvsim_sensitivity_remedy_linear_tangent.c'],
+  ['auvsim/tune/_sensitivity.c'] + generated_sensitivity_sources,
   include_directories : include_directories('generated', 'auvsim/core'),
   c_args : hidden + generated_warnings,
   dependencies : py.dependency(),
@@ -49,7 +49,7 @@ py.extension_module('_sensitivity',
 # and `auvsim generate` build the CasADi functions from it).
 install_dir = py.get_install_dir()
 install_subdir('auvsim', install_dir : install_dir,
-  exclude_files : ['core/_core.c', 'core/_loop_common.h', 'tune/_sensitivity.c', '_libm.c'],
+  exclude_files : ['core/_core.c', 'core/_loop_common.h', 'tune/_sensitivity.c', 'tune/_sensitivity_loops.h', '_libm.c'],
   exclude_directories : ['__pycache__', 'campaign/__pycache__', 'commands/__pycache__', 'core/__pycache__',
                          'outputs/__pycache__', 'scenario/__pycache__', 'signals/__pycache__', 'tune/__pycache__'])
 install_subdir('derivation', install_dir : install_dir,

@@ -209,6 +209,25 @@ def parse_section(cls, given, where):
     return section
 
 
+def parse_tagged(given, where, base, types, default):
+    """A section whose ``type`` key selects its dataclass (``types``: type -> subclass of ``base``)."""
+    if not isinstance(given, dict):
+        where.fail(f"expected a table [{where.key}], got {given!r}")
+    kind = choice(tuple(types))(given.get("type", default), where.at("type"))
+    cls = types[kind]
+    common = {f.name for f in dataclasses.fields(base)}
+    own = {f.name for f in dataclasses.fields(cls)} - common
+    extra = sorted(set(given) - common - own)
+    if extra:
+        where.at(extra[0]).fail(f"not used by type {kind!r}", ", ".join(sorted(own)) or "no other keys")
+    return parse_section(cls, dict(given, type=kind), where)
+
+
+def axes(prefix, names="uqr"):
+    """``prefix_u, prefix_q, prefix_r``: the layout names of a value per regulated axis."""
+    return tuple(f"{prefix}_{a}" for a in names)
+
+
 def entries(section, kind):
     """``{name: value}`` of the layout entries (``kind``: "params", "states" or "exo") a section sets."""
     out = {}

@@ -27,9 +27,9 @@ import math
 import numpy as np
 
 try:
-    from . import _libm
+    from ._libm import apply as _compiled
 except ImportError:  # a clone's source folder: the same C functions through Python's math module
-    _libm = None
+    _compiled = None
 
 #: name -> the Python math function that calls the same C function (for the fallback), and its arity.
 _FUNCTIONS = {
@@ -42,7 +42,7 @@ _FUNCTIONS = {
 
 def compiled():
     """True when the functions run in the compiled helper (``auvsim._libm``)."""
-    return _libm is not None
+    return _compiled is not None
 
 
 def _python(name, *args):
@@ -67,8 +67,8 @@ def _apply(name, *args):
     shape = arrays[0].shape
     flat = [np.ascontiguousarray(a).reshape(-1) for a in arrays]
     out = np.empty(flat[0].size)
-    if _libm is not None:
-        _libm.apply(name, out, *flat)
+    if _compiled is not None:
+        _compiled(name, out, *flat)
     else:
         for i, values in enumerate(zip(*flat)):
             out[i] = _python(name, *values)

@@ -84,6 +84,7 @@ class FamilyLayouts:
     step_aux: VectorLayout
     control: VectorLayout
     output: VectorLayout
+    loop: VectorLayout
 
 
 def families():
@@ -137,6 +138,7 @@ HOLD = layout("hold")
 CONTROL = layout("control")
 STEP_AUX = layout("step_aux")
 OUTPUT = layout("output")
+LOOP = layout("loop")
 STATE_NAMES = STATE.names
 EXO_NAMES = EXO.names
 PARAM_NAMES = PARAM.names

@@ -1,13 +1,13 @@
 """A minimal process for callgrind: the compiled rollout and nothing else (run by run.py).
 
-usage: python -S callgrind_child.py CORE_SO INPUT.bin N_STEPS RECORD_EVERY CHECKS SAMPLING
+usage: python -S callgrind_child.py CORE_SO INPUT.bin N_STEPS RECORD_EVERY SETTINGS
 
 Loads auvsim's compiled extension module directly from CORE_SO (no NumPy,
 no auvsim package import: only the standard library's array buffers), reads
 the inputs written by run.py (int64 variant, int64 n, double h, x0, p, exo),
 and runs one rollout of N_STEPS steps (N_STEPS = 0 gives the fixed cost to
-subtract) with the rollout's ``checks`` and ``sampling`` tuples given as Python
-literals (auvsim.core.backend.loop_settings, read with ast.literal_eval), no
+subtract) with the run's loop settings given as a Python list literal
+(auvsim.scenario.run_inputs.RunInputs.settings, read with ast.literal_eval), no
 monitor.  Prints the final state.
 """
 
@@ -18,7 +18,7 @@ import struct
 import sys
 
 so, inp, n_steps, record_every = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
-checks, sampling = ast.literal_eval(sys.argv[5]), ast.literal_eval(sys.argv[6])
+settings = array.array("d", ast.literal_eval(sys.argv[5]))
 spec = importlib.util.spec_from_file_location("_core", so)
 core = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(core)
@@ -37,7 +37,8 @@ rows = n_steps // record_every + 2
 rec_x = array.array("d", bytes(8 * nx * rows))
 rec_y = array.array("d", bytes(8 * ny * rows))
 det_prev = array.array("d", [0.0])
-done, code, n_rec = core.rollout(vi, x, exo, p, hold, det_prev, n_steps, h, 0, record_every, rec_x, rec_y,
-                                 checks, sampling, None, None)
+done, code, n_rec = core.rollout(variant=vi, settings=settings, p=p, x=x, hold=hold, det_prev=det_prev,
+                                 n_steps=n_steps, step0=0, record_every=record_every, rec_x=rec_x, rec_y=rec_y,
+                                 rows=exo)
 assert done == n_steps and code == 0, (done, code)
 print(done, n_rec, " ".join(repr(v) for v in x))

@@ -138,23 +138,17 @@ def prepared_rollout(sc):
     thread ratios)."""
     import numpy as np  # noqa: PLC0415
 
-    from auvsim import manifest  # noqa: PLC0415
     from auvsim.core import _core  # noqa: PLC0415
-    from auvsim.core.backend import loop_settings  # noqa: PLC0415
 
+    run_inputs = sc.run_inputs
     h, steps = sc.integrator.h, int(round(sc.integrator.t_final / sc.integrator.h))
     exo = sc.exo(np.arange(2 * steps + 1) * (h / 2))
-    p = sc.param_vector()
-    checks, sampling = loop_settings(np.radians(sc.events.theta_limit_deg), sc.events.det_threshold,
-                                     sc.events.det_sign_change, 0)
-    vi = manifest.variant_index(sc.variant)
-    no_rows = np.empty((0, len(manifest.STATE))), np.empty((0, len(manifest.OUTPUT)))
 
     def run():
-        x, hold, det_prev = sc.initial_state(), np.zeros(len(manifest.HOLD)), np.zeros(1)
+        x, hold, det_prev = run_inputs.initial_state.copy(), run_inputs.initial_hold.copy(), np.zeros(1)
         started = time.perf_counter()
-        done, code, _ = _core.rollout(vi, x, exo, p, hold, det_prev, steps, h, 0, 2**62, *no_rows, checks, sampling,
-                                      None, None)
+        done, code, _ = _core.rollout(**run_inputs.loop_arguments(), p=run_inputs.parameters, x=x, hold=hold,
+                                      det_prev=det_prev, n_steps=steps, step0=0, rows=exo)
         elapsed = time.perf_counter() - started
         if done != steps or code != 0:
             raise RuntimeError(f"the bare rollout of {sc.name} stopped at step {done} (event code {code})")

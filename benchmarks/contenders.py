@@ -30,7 +30,6 @@ from scipy.integrate import solve_ivp
 import auvsim
 from auvsim import manifest
 from auvsim.core import _core, exogenous, results
-from auvsim.core.backend import loop_settings
 from auvsim.core.monitor import Monitor
 from derivation.closed_loop import build_functions
 from derivation.controller import LawOptions
@@ -59,7 +58,7 @@ class Context:
         self.theta_limit = math.radians(sc.events.theta_limit_deg)
         self.det_threshold = sc.events.det_threshold
         self.det_sign_change = bool(sc.events.det_sign_change)
-        self.checks, self.sampling = loop_settings(self.theta_limit, self.det_threshold, self.det_sign_change, 0)
+        self.settings = sc.run_inputs.settings
         self.exo_full = sc.exo(np.arange(2 * self.n_full + 1) * (self.h / 2))
         options = manifest.load()["variants"][sc.variant]["options"]
         self.options = LawOptions(**options)
@@ -75,9 +74,13 @@ class Context:
         self.numpy_tol = None
         self.kernel_ops = None
 
-    def rollout(self, x, exo, n, step0, k, rec_x, rec_y, hold, det_prev, monitor=None):
-        return _core.rollout(self.vi, x, exo, self.p, hold, det_prev, n, self.h, step0, k, rec_x, rec_y,
-                             self.checks, self.sampling, None, monitor)
+    def rollout(self, x, exo, n, step0, k, rec_x, rec_y, hold, det_prev, monitor=None, settings=None, p=None):
+        """One call of the C loop; ``exo``: whole rows, or a chunk's keyword arguments (ExoChunk.arguments)."""
+        rows = exo if isinstance(exo, dict) else {"rows": exo}
+        return _core.rollout(variant=self.vi, settings=self.settings if settings is None else settings,
+                             p=self.p if p is None else p, x=x,
+                             hold=hold, det_prev=det_prev, n_steps=n, step0=step0, record_every=k, rec_x=rec_x,
+                             rec_y=rec_y, **rows, **(monitor or {}))
 
 
 # --------------------------------------------------------------------------------------
@@ -89,7 +92,7 @@ def c1_rollout(ctx, n, k=1, chunk=settings.CHUNK_STEPS):
     ``auvsim.core.exogenous.ExoRows`` (the cached jet read in place, chunks ending where the shaped start
     ends), one _core.rollout call per chunk (which runs the fused step_record kernel on recorded
     steps), the recorded indices and the reference positions taken from the chunk's jet."""
-    sc, h = ctx.sc, ctx.h
+    sc = ctx.sc
     t0 = perf()
     x = ctx.x0.copy()
     hold = np.zeros(NHOLD)
@@ -106,7 +109,7 @@ def c1_rollout(ctx, n, k=1, chunk=settings.CHUNK_STEPS):
         m = exo_rows.chunk_length(step, min(chunk, n - step))
         exo = exo_rows.chunk(step, m)
         buffers = monitor.buffers()
-        done, code, got = ctx.rollout(x, exo.argument, m, step, k, rec_x[n_rec:], rec_y[n_rec:], hold, det_prev,
+        done, code, got = ctx.rollout(x, exo.arguments, m, step, k, rec_x[n_rec:], rec_y[n_rec:], hold, det_prev,
                                       buffers)
         monitor.commit(buffers)
         recorded = (step + k - 1) // k * k + k * np.arange(got)

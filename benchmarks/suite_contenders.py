@@ -31,8 +31,6 @@ from contenders import (
 )
 from native import run_harness
 
-from auvsim.core import _core
-from auvsim.core.backend import loop_settings
 
 perf = time.perf_counter
 
@@ -40,15 +38,20 @@ perf = time.perf_counter
 def run(ctx, dflt, jobs, harness_inputs, rounds, full=False):
     """Everything suite A puts in performance.json (raw per-round numbers and the one-off runs)."""
     N, H, never, K = settings.N_FULL, settings.HORIZONS, settings.NEVER, settings.SPARSE_EVERY
-    sc_paper, exo_paper, p_paper, corners_paper = suite_scenario.paper_reference()
+    sc_paper, exo, p_paper, corners_paper = suite_scenario.paper_reference()
+    paper_rows = {"exo": exo}  # released before the full-horizon runs below
+    del exo
     n_paper = settings.PAPER_REFERENCE["steps"]
+    # the paper's corners with the decoupling checks off (the bare rollout runs through det(I - G) = 0)
+    settings_paper = sc_paper.run_inputs.settings.copy()
+    for name, value in (("det_threshold", 0.0), ("det_sign_change", 0.0), ("hold_every", 0.0)):
+        settings_paper[sc_paper.layouts.loop.index(name)] = value
 
     def bare_paper():
         x = sc_paper.initial_state()
         t0 = perf()
-        done, code, _ = _core.rollout(ctx.vi, x, exo_paper, p_paper, np.zeros(NHOLD), np.zeros(1), n_paper, ctx.h,
-                                      0, never, np.empty((0, NX)), np.empty((0, NY)),
-                                      loop_settings(ctx.theta_limit, 0.0, False, 0)[0], ctx.sampling, None, None)
+        done, code, _ = ctx.rollout(x, paper_rows["exo"], n_paper, 0, never, np.empty((0, NX)), np.empty((0, NY)),
+                                    np.zeros(NHOLD), np.zeros(1), settings=settings_paper, p=p_paper)
         assert done == n_paper and code == 0
         return perf() - t0
 
@@ -107,7 +110,7 @@ def run(ctx, dflt, jobs, harness_inputs, rounds, full=False):
         "us_per_step_paper_reference": common.median(A[f"barepaper@{n_paper}"]) / n_paper * 1e6,
         "us_per_step_benchmark": common.median(A[f"barenorec@{n_paper}"]) / n_paper * 1e6}
     out["c4_runs"] = {k: [{"seconds": v[0], **v[2]} for v in vals] for k, vals in A.items() if k.startswith("c4")}
-    del exo_paper
+    paper_rows.clear()
     out["full_horizon_single"] = full_horizon(ctx, full)
     return out
 

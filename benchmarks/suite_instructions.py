@@ -51,7 +51,7 @@ def callgrind(ctx, tmp):
     def count(n, k):
         out = tmp / f"callgrind.{n}.{k}.out"
         cmd = ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", sys.executable, "-S",
-               str(HERE / "callgrind_child.py"), str(so), str(inputs), str(n), str(k), repr(ctx.checks), repr(ctx.sampling)]
+               str(HERE / "callgrind_child.py"), str(so), str(inputs), str(n), str(k), repr(ctx.settings.tolist())]
         proc = subprocess.run(cmd, capture_output=True, text=True)
         if proc.returncode:
             raise RuntimeError(proc.stderr[-2000:])

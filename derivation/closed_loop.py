@@ -68,6 +68,10 @@ def build_closed_loop(options=LawOptions()):
     for bit.
 
     ``options.plant = "remus100"``: :func:`remus100_closed_loop`.
+
+    This function is long because it wires the loop's pieces in one pass, in the order of the signal
+    (measurement, law, hold, actuators, limits, plant in the current, estimator); the order of the
+    SX operations is the generated code's.
     """
     if options.plant == "remus100":
         return remus100_closed_loop(options)
@@ -215,6 +219,9 @@ def remus100_closed_loop(options):
     M, N)``; the current of the exogenous signal acts on the plant through its
     relative velocity (docs/remus100.md §3.1). The allocation is computed in
     both modes (in "forces" it is what the fins would need) and recorded.
+
+    This function is long because, as :func:`build_closed_loop`, it wires the loop in one pass in
+    the order of the signal, whose SX operations are the generated code's.
     """
     vectors = layout.FAMILY_LAYOUTS["remus100"]
     X, EXO, P, HOLD = vectors["state"], vectors["exo"], vectors["param"], vectors["hold"]

@@ -177,6 +177,13 @@ def build_controller(state, jet, vehicle, gains, options=LawOptions()):
         ``decoupling_det`` = det(I - G) (1 where derivatives are filtered),
         the commanded ``tau`` (3,), and the right-hand sides ``S_dot``,
         ``what_dot``, ``filter_dot``.
+
+    Notes
+    -----
+    This function is long because it transcribes the law equation by equation in the paper's order,
+    Eq. (6) to (30): each block is one group of equations, whose names the next blocks read, and
+    the order of the SX operations is the generated code's (split apart, the blocks would only pass
+    twenty intermediate quantities between them).
     """
     s = state
     theta, psi = s["theta"], s["psi"]

@@ -265,9 +265,33 @@ OUTPUT = VectorLayout.from_groups(
 )
 OUTPUT_NAMES = OUTPUT.names
 
+# --- the loop's settings: what the compiled loop reads of a run beyond its vectors -----------------
+#: The settings of one run that the C loops (auvsim/core/_core.c, auvsim/tune/_sensitivity.c) read, as one
+#: float64 vector: the step; the event checks (the positions of theta and det(I - G), the pitch limit,
+#: the model's domain |theta| < pi/2, the det(I - G) threshold and whether a sign change ends the run);
+#: the zero-order hold (every how many steps, where its flag and command sit, where the command sits in
+#: the control's output); the sensors (how many channels, where the measurements, the true states and
+#: the noise sit) and the sample period in steps of every plant state (0: not measured).  Positions are
+#: entries of the vectors (whole numbers stored exactly as doubles).  Every entry before the periods has
+#: the same position in every family: ``generated/auvsim_loop.h`` names them for C (``AUVSIM_LOOP_*``).
+LOOP_STEP = ("h",)
+LOOP_EVENTS = ("theta_index", "theta_limit", "theta_domain", "det_index", "det_threshold", "det_sign_change")
+LOOP_HOLD = ("hold_every", "hold_flag_index", "hold_tau_start", "control_tau_hold_start", "n_tau")
+LOOP_SENSORS = ("n_sensors", "sensor_hold_start", "sensor_state_start", "sensor_noise_start")
+
+
+def loop_layout(plant_states):
+    """The loop settings of a family whose plant states are ``plant_states`` (one sample period each)."""
+    return VectorLayout.from_groups(("step", LOOP_STEP), ("events", LOOP_EVENTS), ("hold", LOOP_HOLD),
+                                    ("sensors", LOOP_SENSORS),
+                                    ("sensor_period", tuple(f"period_{n}" for n in plant_states)))
+
+
+LOOP = loop_layout(PLANT_STATES)
+
 #: Every layout by the name the manifest gives it.
 LAYOUTS = {"state": STATE, "jet": JET, "exo": EXO, "param": PARAM, "hold": HOLD, "step_aux": STEP_AUX,
-           "control": CONTROL, "output": OUTPUT}
+           "control": CONTROL, "output": OUTPUT, "loop": LOOP}
 
 # --- the REMUS 100 family (docs/remus100.md, docs/remus100_study.md) -----------------------------
 #: The REMUS 100 plant state (docs/remus100.md §1): NED position, zyx Euler angles (roll phi too),
@@ -350,11 +374,14 @@ REMUS100_OUTPUT = VectorLayout.from_groups(
     ("speed", ("U_r",)),
 )
 
+REMUS100_LOOP = loop_layout(REMUS100_PLANT_STATES)
+
 #: Every layout of every variant family (``LawOptions.plant``), by the name the manifest gives it.
 FAMILY_LAYOUTS = {
     "paper": LAYOUTS,
     "remus100": {"state": REMUS100_STATE, "jet": JET, "exo": EXO, "param": REMUS100_PARAM, "hold": REMUS100_HOLD,
-                 "step_aux": REMUS100_STEP_AUX, "control": CONTROL, "output": REMUS100_OUTPUT},
+                 "step_aux": REMUS100_STEP_AUX, "control": CONTROL, "output": REMUS100_OUTPUT,
+                 "loop": REMUS100_LOOP},
 }
 
 #: Controller variants generated into C: name -> builder options

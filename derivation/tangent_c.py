@@ -80,6 +80,12 @@ def split(f, seed_inputs, tangent_outputs, nominal_name, tangent_name):
     tangent : dict
         ``name``, ``body`` (C statements; see :func:`c_source`), ``seeds`` (name, length),
         ``outputs`` (name, length), ``partials`` (count) and ``operations`` (vector operations).
+
+    Notes
+    -----
+    This function is long because it is one pass over the JVP's SX algorithm: each instruction is
+    classified (seed-free, or a linear operation on tangents) against the state the pass has built
+    so far, and its two local helpers name the operands; apart, the pieces would share that state.
     """
     seed_inputs, tangent_outputs = tuple(seed_inputs), tuple(tangent_outputs)
     for i in range(f.n_in()):

@@ -151,15 +151,19 @@ def run_campaigns(out, workers=2):
 
 # --- figures ------------------------------------------------------------------------------------------
 def figures(results, sweeps, path_for):
+    """The study's five figures (docs/remus100_study.md); returns their paths."""
     import matplotlib  # noqa: PLC0415
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt  # noqa: PLC0415
 
-    paths = []
-    deg = 180.0 / math.pi
+    return [_paths_figure(results, path_for, plt), _errors_figure(results, path_for, plt),
+            _corner_b_figure(results, path_for, plt), _corners_figure(sweeps, path_for, plt),
+            _gains_figure(sweeps, path_for, plt)]
 
-    # 1. the paths of the legs: ideal forces limited, fins, fins on the rounded reference
+
+def _paths_figure(results, path_for, plt):
+    """The paths of the legs: ideal forces limited, fins, fins on the rounded reference."""
     shown = ("remedied, forces, REMUS limits", "remedied, fins", "remedied, fins, corners 25 m, k4 = 2")
     fig, axes = plt.subplots(1, 3, figsize=(15, 5.6), layout="constrained", sharey=True)
     for ax, case in zip(axes, shown):
@@ -180,9 +184,11 @@ def figures(results, sweeps, path_for):
     axes[0].set_ylabel("x (north) [m]")
     axes[0].legend(fontsize=8, loc="lower left")
     fig.suptitle("The corners of Section 5 (t >= 980 s) on the REMUS 100", fontsize=10)
-    paths.append(_save(fig, path_for, "remus100_study_paths.png", plt))
+    return _save(fig, path_for, "remus100_study_paths.png", plt)
 
-    # 2. E(t) over the corners
+
+def _errors_figure(results, path_for, plt):
+    """E(t) over the corners."""
     fig, ax = plt.subplots(figsize=(11, 4.6), layout="constrained")
     for case in ("remedied, forces, paper's limits", "remedied, forces, REMUS limits", "remedied, fins",
                  "remedied, fins, corners 25 m", "remedied, fins, corners 25 m, k4 = 2"):
@@ -201,9 +207,12 @@ def figures(results, sweeps, path_for):
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.set_title("Position error E on the legs of Section 5, REMUS 100", fontsize=10)
-    paths.append(_save(fig, path_for, "remus100_study_errors.png", plt))
+    return _save(fig, path_for, "remus100_study_errors.png", plt)
 
-    # 3. what breaks first at corner b: the yaw moment the law demands against what the rudder produces
+
+def _corner_b_figure(results, path_for, plt):
+    """What breaks first at corner b: the yaw moment the law demands against what the rudder produces."""
+    deg = 180.0 / math.pi
     fig, axes = plt.subplots(4, 2, figsize=(13, 10), layout="constrained", sharex="col")
     for col, case in enumerate(("remedied, fins", "remedied, fins, corners 25 m, k4 = 2")):
         sc, ds = results[case]
@@ -239,9 +248,11 @@ def figures(results, sweeps, path_for):
     fig.suptitle("Through corner b: on the right angle (left) the law demands many times the yaw moment the rudder "
                  "gives at 1 m/s\nand the rudder sits at its limit; on the 25 m arc (right) the demand stays within "
                  "the rudder's authority", fontsize=10)
-    paths.append(_save(fig, path_for, "remus100_study_corner_b.png", plt))
+    return _save(fig, path_for, "remus100_study_corner_b.png", plt)
 
-    # 4. how round the corners must be (remus100_corners)
+
+def _corners_figure(sweeps, path_for, plt):
+    """How round the corners must be (remus100_corners)."""
     ds = sweeps["remus100_corners"]
     radius = ds["reference.corner_radius"].values
     inputs = ds["plant.inputs"].values.astype(str)
@@ -262,9 +273,11 @@ def figures(results, sweeps, path_for):
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
     ax.set_title("examples/campaigns/remus100_corners.toml: remus100_fins with rounded corners", fontsize=10)
-    paths.append(_save(fig, path_for, "remus100_study_corners.png", plt))
+    return _save(fig, path_for, "remus100_study_corners.png", plt)
 
-    # 5. the yaw gains (remus100_gains)
+
+def _gains_figure(sweeps, path_for, plt):
+    """The yaw gains (remus100_gains)."""
     ds = sweeps["remus100_gains"]
     k2, k4 = ds["controller.k[1]"].values, ds["controller.k[3]"].values
     munk = ds["plant.parameters.munk_factor"].values
@@ -299,8 +312,7 @@ def figures(results, sweeps, path_for):
                      + ": E at b-f / at a [m]", fontsize=9)
     fig.suptitle("examples/campaigns/remus100_gains.toml: remus100_fins_rounded (corners of 25 m) over k2 x k4",
                  fontsize=10)
-    paths.append(_save(fig, path_for, "remus100_study_gains.png", plt))
-    return paths
+    return _save(fig, path_for, "remus100_study_gains.png", plt)
 
 
 def _short(value):

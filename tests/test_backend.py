@@ -5,7 +5,7 @@ import pytest
 
 import auvsim
 from auvsim import manifest
-from auvsim.core.backend import CasadiBackend, CompiledBackend, loop_settings
+from auvsim.core.backend import CasadiBackend, CompiledBackend
 
 CASES = {
     # name: (base scenario, changes, t_final)
@@ -78,39 +78,77 @@ def test_compiled_matches_manifest():
 
 
 def _rollout_args(paper_exact, n=1, **changes):
-    core = CompiledBackend()._core
-    x = paper_exact.initial_state()
-    p = paper_exact.param_vector()
-    exo = paper_exact.exo(np.arange(2 * n + 1) * 0.005)
+    """A well-formed call of the C rollout over ``n`` steps, by name, with ``changes``."""
+    run = paper_exact.run_inputs
     rec = np.zeros((2, len(manifest.STATE))), np.zeros((2, len(manifest.OUTPUT)))
-    checks, sampling = loop_settings(1.5, 0.0, False, 0)
-    args = dict(variant=0, x=x, exo=exo, p=p, hold=np.zeros(len(manifest.HOLD)), det_prev=np.zeros(1), n_steps=n,
-                h=0.01, step0=0, record_every=1, rec_x=rec[0], rec_y=rec[1], checks=checks, sampling=sampling,
-                sensors=None, monitor=None)
+    args = dict(**run.loop_arguments(), p=run.parameters, x=run.initial_state.copy(), hold=run.initial_hold.copy(),
+                det_prev=np.zeros(1), n_steps=n, step0=0, record_every=1, rec_x=rec[0], rec_y=rec[1],
+                rows=paper_exact.exo(np.arange(2 * n + 1) * 0.005))
     args.update(changes)
-    return core, list(args.values())
+    return {k: v for k, v in args.items() if v is not None}
 
 
-def test_rollout_rejects_bad_buffers_and_positions(paper_exact):
-    core, args = _rollout_args(paper_exact)
-    core.rollout(*args)  # well-formed
-    with pytest.raises(ValueError, match="exo"):
-        core.rollout(*_rollout_args(paper_exact, n_steps=5)[1][:6], 5, *args[7:])  # 5 steps need 11 exo rows
+def _settings(paper_exact, **entries):
+    s = paper_exact.run_inputs.settings.copy()
+    for name, value in entries.items():
+        s[manifest.LOOP.index(name)] = value
+    return s
+
+
+def test_rollout_rejects_bad_buffers_positions_and_arguments(paper_exact):
+    core = CompiledBackend()._core
+    core.rollout(**_rollout_args(paper_exact))  # well-formed
+    with pytest.raises(ValueError, match="rows"):
+        core.rollout(**_rollout_args(paper_exact, n_steps=5))  # 5 steps need 11 exo rows
     with pytest.raises(TypeError, match="float64"):
-        core.rollout(*_rollout_args(paper_exact, p=paper_exact.param_vector().astype(np.float32))[1])
+        core.rollout(**_rollout_args(paper_exact, p=paper_exact.param_vector().astype(np.float32)))
     with pytest.raises(IndexError):
-        core.rollout(*_rollout_args(paper_exact, variant=99)[1])
-    bad_checks = (999, 1.5, 1.57, 0, 0.0, False)
-    with pytest.raises(IndexError, match="outside its vector"):
-        core.rollout(*_rollout_args(paper_exact, checks=bad_checks)[1])
-    with pytest.raises(ValueError, match="monitor stats"):
-        core.rollout(*_rollout_args(paper_exact, monitor=(np.zeros(3), np.zeros(1), np.zeros(1)))[1])
+        core.rollout(**_rollout_args(paper_exact, variant=99))
+    with pytest.raises(TypeError, match="missing required keyword argument 'det_prev'"):
+        core.rollout(**_rollout_args(paper_exact, det_prev=None))
+    with pytest.raises(TypeError):
+        core.rollout(0, paper_exact.run_inputs.settings)  # positional arguments are refused
+    with pytest.raises(TypeError, match="rows=, or jet= and env="):
+        core.rollout(**_rollout_args(paper_exact, jet=np.zeros((3, 12))))
+    for name, value in (("theta_index", 999), ("det_index", -1), ("hold_tau_start", 2.5), ("n_tau", 99),
+                        ("hold_flag_index", 9999)):
+        with pytest.raises(IndexError, match=f"loop settings: {name}"):
+            core.rollout(**_rollout_args(paper_exact, settings=_settings(paper_exact, **{name: value})))
+    with pytest.raises(ValueError, match="settings: needs at least"):
+        core.rollout(**_rollout_args(paper_exact, settings=np.zeros(3)))
+    with pytest.raises(TypeError, match="monitor needs"):
+        core.rollout(**_rollout_args(paper_exact, monitor_stats=np.zeros(3)))
+    with pytest.raises(ValueError, match="monitor_stats"):
+        core.rollout(**_rollout_args(paper_exact, monitor_stats=np.zeros(3), monitor_counts=np.zeros(1),
+                                     monitor_starts=np.zeros(1)))
     naux = len(manifest.STEP_AUX)
     stats = np.zeros(naux * 4)
     for ranges in ([0, naux + 1] + [0, naux] * 3, [0.5, 2] + [0, naux] * 3, [3, 2] + [0, naux] * 3, [0, naux] * 3):
         with pytest.raises(ValueError, match="monitor ranges"):
-            core.rollout(*_rollout_args(paper_exact, monitor=(stats.copy(), np.zeros(1), np.zeros(1),
-                                                              np.array(ranges, dtype=float)))[1])
+            core.rollout(**_rollout_args(paper_exact, monitor_stats=stats.copy(), monitor_counts=np.zeros(1),
+                                         monitor_starts=np.zeros(1), monitor_ranges=np.array(ranges, dtype=float)))
+
+
+def test_the_loop_settings_are_named_in_the_manifest_and_in_c(paper_exact):
+    """The loop settings' layout is in the manifest (every family), its entries before the sensor periods
+    are at the same positions in every family, and generated/auvsim_loop.h names each for C."""
+    from pathlib import Path  # noqa: PLC0415
+
+    header = (Path(__file__).resolve().parent.parent / "generated" / "auvsim_loop.h").read_text()
+    fixed = manifest.LOOP.slice("sensor_period").start
+    for family in manifest.families():
+        loop = manifest.family_layouts(family).loop
+        assert loop.names[:fixed] == manifest.LOOP.names[:fixed]
+        assert loop.group_names("sensor_period") == tuple(f"period_{n}" for n in
+                                                          manifest.family_layouts(family).state.group_names("plant"))
+    for i, name in enumerate(manifest.LOOP.names[:fixed]):
+        assert f"#define AUVSIM_LOOP_{name.upper()} {i}\n" in header
+    run = paper_exact.run_inputs
+    assert run.setting("theta_index") == manifest.STATE.index("theta")
+    assert run.setting("theta_limit") == pytest.approx(np.radians(paper_exact.events.theta_limit_deg), rel=1e-15)
+    assert run.setting("h") == paper_exact.integrator.h and run.n_steps == paper_exact.integrator.steps
+    for array in (run.settings, run.parameters, run.initial_state, run.initial_hold):
+        assert not array.flags.writeable
 
 
 def test_monitor_equals_the_full_record(paper_exact):

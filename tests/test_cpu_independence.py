@@ -67,7 +67,7 @@ def test_compiled_libm_equals_pythons_math(name, monkeypatch):
     lo, hi = FUNCTIONS[name]
     x = np.random.default_rng(7).uniform(lo, hi, 3000)
     compiled = getattr(libm, name)(x)
-    monkeypatch.setattr(libm, "_libm", None)
+    monkeypatch.setattr(libm, "_compiled", None)
     np.testing.assert_array_equal(getattr(libm, name)(x), compiled)
 
 
@@ -81,7 +81,7 @@ def test_binary_functions_and_edges(monkeypatch):
     for name, (a, b) in cases.items():
         compiled = getattr(libm, name)(a, b)
         with monkeypatch.context() as m:
-            m.setattr(libm, "_libm", None)
+            m.setattr(libm, "_compiled", None)
             with np.errstate(all="ignore"):
                 np.testing.assert_array_equal(getattr(libm, name)(a, b), compiled, err_msg=name)
     assert libm.power([[2.0], [3.0]], [1.0, 2.0]).tolist() == [[2.0, 4.0], [3.0, 9.0]]  # broadcast

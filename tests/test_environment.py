@@ -138,7 +138,6 @@ def test_actuator_lag_follows_one_minus_exp():
     T = 0.5
     sc = _step_response(T)
     be = backend.get_backend("compiled")
-    vi = manifest.variant_index(sc.variant)
     x = sc.initial_state()
     hold = np.zeros(len(HOLD))
     hold[HOLD.index("hold")] = 1.0
@@ -148,9 +147,12 @@ def test_actuator_lag_follows_one_minus_exp():
     rows = auvsim.core.exogenous.ExoRows(sc, 250)
     exo = rows.rows(0, 250)
     rec_x, rec_y = np.empty((251, len(STATE))), np.empty((251, len(manifest.OUTPUT)))
-    checks, sampling = backend.loop_settings(1.5, 0.0, False, 0)
-    done, code, n = be.rollout(vi, x, exo, p, hold, np.zeros(1), 250, 0.01, 0, 1, rec_x, rec_y, checks, sampling,
-                               None, None)
+    settings = sc.run_inputs.settings.copy()  # no event but the model's domain
+    for name, value in (("theta_limit", 1.5), ("det_threshold", 0.0), ("det_sign_change", 0.0)):
+        settings[sc.layouts.loop.index(name)] = value
+    done, code, n = be.rollout(variant=sc.run_inputs.variant_index, settings=settings, p=p, x=x, hold=hold,
+                               det_prev=np.zeros(1), n_steps=250, step0=0, record_every=1, rec_x=rec_x, rec_y=rec_y,
+                               rows=exo)
     t = np.arange(n) * 0.01
     got = rec_x[:n, STATE.slice("actuator")]
     want = np.outer(1 - np.exp(-t / T), [100.0, 10.0, -20.0])

@@ -65,11 +65,11 @@ def test_interrupt_keeps_partial_result(on_spiral):
             self.calls = 0
             self.evaluate = self.inner.evaluate
 
-        def rollout(self, *args):
+        def rollout(self, **arguments):
             self.calls += 1
             if self.calls > 1:
                 raise KeyboardInterrupt
-            return self.inner.rollout(*args)
+            return self.inner.rollout(**arguments)
 
     ds = auvsim.simulate(on_spiral.updated({"integrator": {"t_final": 30.0}}), backend=InterruptAfterFirstChunk(),
                          chunk_steps=250)

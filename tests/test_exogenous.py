@@ -6,7 +6,7 @@ import pytest
 import auvsim
 from auvsim import manifest
 from auvsim.core import exogenous
-from auvsim.core.backend import CompiledBackend, loop_settings
+from auvsim.core.backend import CompiledBackend
 from auvsim.signals import references
 
 STILL = ("paper_remedied", {"integrator": {"t_final": 100.0}})
@@ -50,23 +50,26 @@ def test_split_chunks_hold_the_whole_rows_bit_for_bit(case, water):
         assert not any(copied) and not any(carried)
     for w, c in zip(whole, split):
         np.testing.assert_array_equal(c.full_rows(0, c.n_rows), w)
-        np.testing.assert_array_equal(exogenous.whole_rows(c.argument, c.n_rows), w)
+        np.testing.assert_array_equal(exogenous.whole_rows(c.arguments, c.n_rows), w)
     # the final state's row comes from the last chunk (no random process drawn twice)
     np.testing.assert_array_equal(rows.rows(n_total, 0)[0], whole[-1][-1])
 
 
-def _rollout(sc, exo, n):
+def _rollout(sc, rows, n):
+    """The C loop over ``n`` steps from the exogenous ``rows`` (keyword arguments, or whole rows), with no
+    event but the model's domain; the final state and the monitor's statistics."""
     core = CompiledBackend()._core
-    x, hold = sc.initial_state(), np.zeros(len(sc.layouts.hold))
-    hold[sc.layouts.hold.index("measuring")] = float(sc.sensors.enabled)  # as simulate sets it
-    checks, sampling = loop_settings(1.5, 0.0, False, 0, sc.layouts)
+    run = sc.run_inputs
+    x, hold = run.initial_state.copy(), run.initial_hold.copy()
+    settings = run.settings.copy()
+    for name, value in (("theta_limit", 1.5), ("det_threshold", 0.0), ("det_sign_change", 0.0)):
+        settings[sc.layouts.loop.index(name)] = value
     mon = auvsim.core.monitor.Monitor(sc).buffers()
-    no_rows = np.empty((0, len(sc.layouts.state))), np.empty((0, len(sc.layouts.output)))
-    sensors = auvsim.core.simulation.sensor_settings(sc)
-    done, code, _ = core.rollout(manifest.variant_index(sc.variant), x, exo, sc.param_vector(), hold, np.zeros(1),
-                                 n, sc.integrator.h, 0, 2**62, *no_rows, checks, sampling, sensors, mon)
+    rows = rows if isinstance(rows, dict) else {"rows": rows}
+    done, code, _ = core.rollout(variant=run.variant_index, settings=settings, p=run.parameters, x=x, hold=hold,
+                                 det_prev=np.zeros(1), n_steps=n, step0=0, **rows, **mon)
     assert (done, code) == (n, 0)
-    return x, mon[0]
+    return x, mon["monitor_stats"]
 
 
 #: sensors, a Gauss-Markov current and disturbance: water rows that change at every row (the default
@@ -84,7 +87,7 @@ def test_the_compiled_loop_gives_the_same_run_from_split_rows(case):
     chunk = rows.chunk(0, n)
     assert chunk.full is None
     whole = chunk.full_rows(0, chunk.n_rows)
-    x_split, stats_split = _rollout(sc, chunk.argument, n)
+    x_split, stats_split = _rollout(sc, chunk.arguments, n)
     x_whole, stats_whole = _rollout(sc, whole, n)
     np.testing.assert_array_equal(x_split, x_whole)
     np.testing.assert_array_equal(stats_split, stats_whole)
@@ -103,20 +106,20 @@ def test_the_compiled_loop_adds_the_shaped_start_as_the_whole_rows_hold_it():
     whole = exogenous.ExoRows(sc, 10000).rows(0, n)
     np.testing.assert_array_equal(whole[:, :12], sc.trajectory.jet(rows.times(0, chunk.n_rows)))
     np.testing.assert_array_equal(chunk.full_rows(0, chunk.n_rows), whole)
-    x_split, stats_split = _rollout(sc, chunk.argument, n)
+    x_split, stats_split = _rollout(sc, chunk.arguments, n)
     x_whole, stats_whole = _rollout(sc, whole, n)
     np.testing.assert_array_equal(x_split, x_whole)
     np.testing.assert_array_equal(stats_split, stats_whole)
     # the reference position recorded from the chunk is the blended one
     picked = [0, 1, 7, chunk.n_rows - 1]
     np.testing.assert_array_equal(chunk.jet_columns(picked, [0, 1, 2]), whole[picked][:, :3])
-    jet, n_jet, env, one_row, weights, offset = chunk.argument
+    args = chunk.arguments
     with pytest.raises(ValueError, match="blend"):
-        _rollout(sc, (jet, n_jet, env, one_row, np.ones((chunk.n_rows + 1, 4)), offset), n)
+        _rollout(sc, dict(args, blend_weights=np.ones((chunk.n_rows + 1, 4))), n)
     with pytest.raises(ValueError, match="blend"):
-        _rollout(sc, (jet, n_jet, env, one_row, np.ones(4), offset), n)
+        _rollout(sc, dict(args, blend_weights=np.ones(4)), n)
     with pytest.raises(TypeError, match="blend"):
-        _rollout(sc, (jet, n_jet, env, one_row, weights), n)
+        _rollout(sc, {k: v for k, v in args.items() if k != "blend_offset"}, n)
 
 
 def test_the_blend_levels_are_the_jet_columns_the_loop_adds_to():
@@ -129,15 +132,17 @@ def test_split_rows_that_do_not_fit_are_refused():
     sc = _scenario(STILL).updated({"reference": {"initial_blend_time": 0.0}})
     n = 10
     chunk = exogenous.ExoRows(sc, n).chunk(0, n)
-    jet, n_jet, env, one_row = chunk.argument
-    with pytest.raises(ValueError, match="njet"):
-        _rollout(sc, (jet, 0, env, one_row), n)
-    with pytest.raises(ValueError, match="exo jet"):
-        _rollout(sc, (jet[:-1], n_jet, env, one_row), n)
-    with pytest.raises(ValueError, match="exo env"):
-        _rollout(sc, (jet, n_jet, env, False), n)  # one row where 2 n + 1 are needed
-    with pytest.raises(TypeError):
-        _rollout(sc, (jet, n_jet, env), n)
+    args = chunk.arguments
+    with pytest.raises(ValueError, match="jet: expected"):
+        _rollout(sc, dict(args, jet=np.zeros((args["jet"].shape[0], 0))), n)
+    with pytest.raises(ValueError, match="jet: expected"):
+        _rollout(sc, dict(args, jet=args["jet"][:-1]), n)
+    with pytest.raises(ValueError, match="env"):
+        _rollout(sc, dict(args, env_constant=False), n)  # one row where 2 n + 1 are needed
+    with pytest.raises(TypeError, match="rows=, or jet= and env="):
+        _rollout(sc, {k: v for k, v in args.items() if k != "env"}, n)
+    with pytest.raises(TypeError, match="rows=, or jet= and env="):
+        _rollout(sc, dict(args, rows=chunk.full_rows(0, chunk.n_rows)), n)
 
 
 def test_reference_columns_must_be_within_the_jet():

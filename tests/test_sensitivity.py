@@ -198,14 +198,16 @@ def test_generated_kernels_are_built_and_described():
     repo = Path(__file__).resolve().parent.parent
     data = json.loads((repo / "generated" / "sensitivity_manifest.json").read_text())
     assert data == sensitivity.load_manifest(), "the installed sensitivity manifest differs from generated/"
-    meson = (repo / "meson.build").read_text()
+    meson = (repo / "generated" / "meson.build").read_text()  # the generated C each extension compiles
+    assert "generated_sensitivity_sources" in (repo / "meson.build").read_text()
+    sources = meson.split("generated_sensitivity_sources = ")[1]
     for name, entry in data["variants"].items():
         source = repo / "generated" / entry["source"]
         assert hashlib.sha256(source.read_bytes()).hexdigest() == entry["source_sha256"]
-        assert f"generated/{entry['source']}" in meson, f"meson.build does not compile {entry['source']}"
+        assert f"'{entry['source']}'" in sources, f"generated/meson.build does not compile {entry['source']}"
         tangent = repo / "generated" / entry["tangent_source"]
         assert hashlib.sha256(tangent.read_bytes()).hexdigest() == entry["tangent_source_sha256"]
-        assert f"generated/{entry['tangent_source']}" in meson, f"meson.build does not compile {tangent.name}"
+        assert f"'{entry['tangent_source']}'" in sources, f"generated/meson.build does not compile {tangent.name}"
     assert sensitivity.get_kernels("compiled").evaluate is not None
 
 

@@ -43,7 +43,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import checks, libm, scenario
+from .. import checks, libm, plants, scenario
 from ..checks import Where, number
 from ..exceptions import ScenarioError
 
@@ -224,9 +224,11 @@ def split_key(key, where, elements=False):
         if len(parts) != 3 or parts[2] not in vehicle:
             where.fail(f"{key!r}: controller.model takes a vehicle key", ", ".join(sorted(vehicle)))
     elif parts[0] == "plant" and parts[1] == "parameters":
-        remus = scenario.Plant().remus100_values()
-        if len(parts) != 3 or parts[2] not in remus:
-            where.fail(f"{key!r}: plant.parameters takes a REMUS 100 parameter", ", ".join(remus))
+        owners = [p for p in plants.all_types() if p.parameter_names()]
+        names = [n for p in owners for n in p.parameter_names()]
+        if len(parts) != 3 or parts[2] not in names:
+            where.fail(f"{key!r}: plant.parameters takes a {' or '.join(p.label for p in owners)} parameter",
+                       ", ".join(names))
     elif len(parts) != 2:
         where.fail(f"{key!r} is nested too deep")
     return tuple(parts) if index is None else (*parts, index)
@@ -242,7 +244,7 @@ def get_value(sc, parts):
     if parts[:2] == ("controller", "model"):
         return sc.model_vehicle[parts[2]]
     if parts[:2] == ("plant", "parameters"):
-        return sc.plant.remus100_values()[parts[2]]
+        return sc.plant_type.parameter_table(sc)[parts[2]]
     return getattr(getattr(sc, parts[0]), parts[1])
 
 

@@ -198,8 +198,6 @@ def convergence_figure(result, path):
 def write(result, sc, report, out):
     import tomli_w  # noqa: PLC0415
 
-    from ..campaign.report import toml_ready  # noqa: PLC0415
-
     history = {"scenario": sc.name, "params": list(result.names), "objective": result.objective.describe(),
                "theta0": result.theta0.tolist(), "theta": result.theta.tolist(),
                "bounds": {n: list(b) for n, b in result.bounds.items()}, "message": result.message,
@@ -208,7 +206,8 @@ def write(result, sc, report, out):
     summary = {label: {when: {k: v for k, v in entry.items() if k != "runs"} for when, entry in data.items()}
                for label, data in report.items() if data}
     with files.StagedOutputs(out) as staged:
-        files.write_text_atomic(staged.path("tuned.toml"), tomli_w.dumps(toml_ready(tuned_table(result, sc))))
+        files.write_text_atomic(staged.path("tuned.toml"),
+                                tomli_w.dumps(formatting.toml_ready(tuned_table(result, sc))))
         files.write_text_atomic(staged.path("history.json"), formatting.to_json(history, indent=1))
         files.write_text_atomic(staged.path("metrics.json"), formatting.to_json(summary, indent=1))
         files.write_text_atomic(staged.path("metrics.md"), metrics_markdown(result, report))

@@ -5,9 +5,11 @@
  * RK4 steps in one call, with the GIL released, writing the recorded states
  * and outputs straight into caller-owned arrays and accumulating the online
  * metrics (the "monitor"); evaluate() calls one generated function once.
- * The generated code is in ../generated/.  Vector sizes are read from each
- * variant's generated functions, and every position in a vector is passed in
- * by the caller, who reads it from the manifest: this file holds no layout.
+ * The generated code is in ../../generated/.  Vector sizes are read from each
+ * variant's generated functions, and every position in a vector comes in the
+ * run's loop settings (named entries, generated/auvsim_loop.h), which the caller
+ * builds from the manifest: this file holds no layout.  Every argument of
+ * rollout() is a keyword argument (auvsim.scenario.run_inputs.RunInputs).
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
@@ -108,13 +110,6 @@ static const variant *get_variant(int index) {
     }
     return &VARIANTS[index];
 }
-
-/* Sensors: channel c (plant state state_start + c) is sampled every periods[c] steps
- * (0: never) into hold[meas_start + c], with the error exo[noise_start + c] of that step. */
-typedef struct {
-    const double *periods;
-    Py_ssize_t n_channels, meas_start, state_start, noise_start;
-} sensors;
 
 /* Online metrics: per segment of the horizon (segments start at the given global step
  * indices), per auxiliary channel: max, min, sum, sum of squares; and the count of steps.
@@ -241,12 +236,15 @@ static int monitor_ranges(PyObject *obj, Py_ssize_t naux, monitor *m) {
  * or abs(theta) >= theta_limit (accepted: the limit was reached).  The
  * auxiliary outputs at the start of every accepted step go into the monitor.
  */
-static rollout_result rollout_loop(const variant *v, const sizes *sz, workspace *ws, double *x, exo_rows *exo,
-                                   const double *p, double *hold, double *det_prev, Py_ssize_t n_steps, double h,
-                                   Py_ssize_t step0, Py_ssize_t record_every, double *rec_x, double *rec_y,
-                                   Py_ssize_t rec_capacity, const checks *ck, const sampling *sm, const sensors *se,
-                                   monitor *mon) {
+static rollout_result rollout_loop(const variant *v, const sizes *sz, workspace *ws, const loop_settings *ls,
+                                   double *x, exo_rows *exo, const double *p, double *hold, double *det_prev,
+                                   Py_ssize_t n_steps, Py_ssize_t step0, Py_ssize_t record_every, double *rec_x,
+                                   double *rec_y, Py_ssize_t rec_capacity, monitor *mon) {
     rollout_result out = {0, 0, EV_NONE};
+    const checks *ck = &ls->ck;
+    const sampling *sm = &ls->sm;
+    const sensors *se = &ls->se;
+    double h = ls->h;
     Py_ssize_t segment = 0;
     double *x_next = ws->x_next, *aux = ws->aux, *control = ws->control;
     for (Py_ssize_t i = 0; i < n_steps; i++) {
@@ -293,173 +291,122 @@ static rollout_result rollout_loop(const variant *v, const sizes *sz, workspace 
 }
 
 PyDoc_STRVAR(rollout_doc,
-"rollout(variant, x, exo, p, hold, det_prev, n_steps, h, step0, record_every, rec_x, rec_y,\n"
-"        checks, sampling, sensors, monitor)\n"
+"rollout(*, variant, settings, p, x, hold, det_prev, n_steps, step0, record_every=2**62, rec_x=None,\n"
+"        rec_y=None, rows=None, jet=None, env=None, env_constant=False, blend_weights=None,\n"
+"        blend_offset=None, monitor_stats=None, monitor_counts=None, monitor_starts=None,\n"
+"        monitor_ranges=None)\n"
 "--\n\n"
-"Advance up to n_steps RK4 steps in C with the GIL released.\n\n"
-"x (nx,), hold (nhold,) and det_prev (1,) are updated in place. exo holds\n"
-"2*n_steps+1 rows of the exogenous signal at the half-step grid, or is the split\n"
-"form (jet, njet, env, env_constant): the first njet columns of every row from jet,\n"
-"the others from env (one row for all times if env_constant); (jet, njet, env,\n"
-"env_constant, weights, offset) adds weights[r][k] * offset[j] to jet column\n"
-"k * len(offset) + j of the first len(weights) rows (the shaped start). rec_x,\n"
-"rec_y receive the recorded rows.\n"
-"checks = (theta_index, theta_limit, theta_domain, det_index, det_threshold,\n"
-"det_sign_change); sampling = (hold_every, flag_index, tau_start,\n"
-"applied_start, ntau); sensors = None or (periods, meas_start, state_start,\n"
-"noise_start): channel c sampled every periods[c] steps into hold; monitor =\n"
-"None or (stats, counts, starts[, ranges]): per segment\n"
-"(starting at the global steps `starts`) and auxiliary channel max, min, sum,\n"
-"sum of squares, and the count of accepted steps, accumulated in place;\n"
-"ranges (lo, hi) x 4: statistic k only for the channels lo .. hi - 1.\n"
+"Advance up to n_steps RK4 steps in C with the GIL released (keyword arguments only).\n\n"
+"settings: the run's loop settings (the manifest's layout `loop`: the step, the event checks, the\n"
+"hold and the sensors; auvsim.scenario.run_inputs). x (nx,), hold (nhold,) and det_prev (1,) are\n"
+"updated in place; p is the parameter vector. The exogenous rows of the 2*n_steps+1 half steps are\n"
+"rows= (whole rows), or jet= (the first columns of every row) and env= (the others, one row for all\n"
+"times if env_constant), with blend_weights[r][k] * blend_offset[j] added to jet column\n"
+"k * len(offset) + j of the first len(weights) rows (the shaped start). Rows are recorded into rec_x,\n"
+"rec_y where the global step is a multiple of record_every. monitor_stats, monitor_counts and\n"
+"monitor_starts (and optionally monitor_ranges, (lo, hi) x 4: statistic k only for the channels\n"
+"lo .. hi - 1) accumulate per segment (starting at the global steps monitor_starts) and auxiliary\n"
+"channel the max, min, sum and sum of squares, and the count of accepted steps, in place.\n"
 "Returns (steps_done, event_code, n_recorded).");
 
-static PyObject *py_rollout(PyObject *self, PyObject *args) {
-    int vi;
-    PyObject *ox, *oexo, *op, *ohold, *odet, *orx, *ory, *osen, *omon;
-    Py_ssize_t n_steps, step0, record_every;
-    double h;
-    checks ck;
-    sampling sm;
-    if (!PyArg_ParseTuple(args, "iOOOOOndnnOO(nddndp)(nnnnn)OO", &vi, &ox, &oexo, &op, &ohold, &odet, &n_steps,
-                          &h, &step0, &record_every, &orx, &ory, &ck.theta_index, &ck.theta_limit,
-                          &ck.theta_domain, &ck.det_index, &ck.det_threshold, &ck.det_sign_change, &sm.every,
-                          &sm.flag_index, &sm.tau_start, &sm.applied_start, &sm.ntau, &osen, &omon))
+/* The monitor of a call: monitor_stats, monitor_counts, monitor_starts (all three or none) and ranges. */
+static int monitor_open(buffer_set *bs, PyObject *ostats, PyObject *ocounts, PyObject *ostarts, PyObject *oranges,
+                        Py_ssize_t naux, monitor *mon) {
+    if (!ostats && !ocounts && !ostarts && !oranges) return 1;
+    if (!ostats || !ocounts || !ostarts) {
+        PyErr_SetString(PyExc_TypeError, "the monitor needs monitor_stats, monitor_counts and monitor_starts");
+        return 0;
+    }
+    if (!monitor_ranges(oranges, naux, mon)) return 0;
+    if (!(mon->starts = buffer_get(bs, ostarts, 0, 1, "monitor_starts"))) return 0;
+    Py_ssize_t nseg = buffer_last_len(bs);
+    if (!(mon->stats = buffer_get(bs, ostats, 1, nseg * naux * 4, "monitor_stats"))) return 0;
+    if (!(mon->counts = buffer_get(bs, ocounts, 1, nseg, "monitor_counts"))) return 0;
+    mon->n_segments = nseg;
+    mon->naux = naux;
+    return 1;
+}
+
+static char *rollout_keywords[] = {"variant", "settings", "p", "x", "hold", "det_prev", "n_steps", "step0",
+                                   "record_every", "rec_x", "rec_y", "rows", "jet", "env", "env_constant",
+                                   "blend_weights", "blend_offset", "monitor_stats", "monitor_counts",
+                                   "monitor_starts", "monitor_ranges", NULL};
+
+static PyObject *py_rollout(PyObject *self, PyObject *args, PyObject *kwargs) {
+    PyObject *ovariant = NULL, *osettings = NULL, *op = NULL, *ox = NULL, *ohold = NULL, *odet = NULL, *on = NULL,
+             *ostep0 = NULL, *orx = NULL, *ory = NULL, *orows = NULL, *ojet = NULL, *oenv = NULL, *oweights = NULL,
+             *ooffset = NULL, *ostats = NULL, *ocounts = NULL, *ostarts = NULL, *oranges = NULL;
+    Py_ssize_t record_every = (Py_ssize_t)1 << 62;
+    int env_constant = 0;
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "|$OOOOOOOOnOOOOOpOOOOOO:rollout", rollout_keywords, &ovariant,
+                                     &osettings, &op, &ox, &ohold, &odet, &on, &ostep0, &record_every, &orx, &ory,
+                                     &orows, &ojet, &oenv, &env_constant, &oweights, &ooffset, &ostats, &ocounts,
+                                     &ostarts, &oranges))
         return NULL;
+    PyObject *const given[8] = {ovariant, osettings, op, ox, ohold, odet, on, ostep0};
+    if (!required("rollout", 8, given, (const char *const *)rollout_keywords)) return NULL;
+    int vi = (int)PyLong_AsLong(ovariant);
+    Py_ssize_t n_steps = PyLong_AsSsize_t(on), step0 = PyLong_AsSsize_t(ostep0);
+    if (PyErr_Occurred()) return NULL;
     const variant *v = get_variant(vi);
     if (!v) return NULL;
     sizes sz = variant_sizes(v);
-    if (n_steps < 0 || record_every < 1 || sm.every < 0 || step0 < 0) {
-        PyErr_SetString(PyExc_ValueError, "n_steps, step0, hold_every >= 0 and record_every >= 1 required");
+    if (n_steps < 0 || record_every < 1 || step0 < 0) {
+        PyErr_SetString(PyExc_ValueError, "n_steps, step0 >= 0 and record_every >= 1 required");
         return NULL;
     }
-    if (ck.theta_index < 0 || ck.theta_index >= sz.nx || ck.det_index < 0 || ck.det_index >= sz.naux ||
-        sm.flag_index < 0 || sm.flag_index >= sz.nhold || sm.ntau < 0 || sm.tau_start < 0 ||
-        sm.tau_start + sm.ntau > sz.nhold || sm.applied_start < 0 || sm.applied_start + sm.ntau > sz.ncontrol) {
-        PyErr_SetString(PyExc_IndexError, "a position in checks or sampling is outside its vector");
+    if ((orx == NULL) != (ory == NULL)) {
+        PyErr_SetString(PyExc_TypeError, "rec_x and rec_y go together");
         return NULL;
     }
-    exo_rows ex;
-    Py_buffer bx, bp, bhold, bdet, brx, bry, bstats = {0}, bcounts = {0}, bstarts = {0}, bperiods = {0};
-    int ok = 0, have_monitor = 0, have_sensors = 0;
+    const loop_bounds bounds = {sz.nx, sz.nexo, sz.nhold, sz.naux, sz.ncontrol};
+    buffer_set bs = {.n = 0};
+    exo_rows ex = {0};
     monitor mon = {NULL, NULL, NULL, 0, 0, -1, NULL, 0.0, {0, 0, 0, 0}, {0, 0, 0, 0}};
-    sensors se = {NULL, 0, 0, 0, 0};
-    if (osen != Py_None) {
-        PyObject *oper;
-        if (!PyArg_ParseTuple(osen, "Onnn", &oper, &se.meas_start, &se.state_start, &se.noise_start)) return NULL;
-        if (!get_doubles(oper, &bperiods, 0, 1, "sensor periods")) return NULL;
-        se.periods = bperiods.buf;
-        se.n_channels = bperiods.len / (Py_ssize_t)sizeof(double);
-        have_sensors = 1;
-        if (se.meas_start < 0 || se.meas_start + se.n_channels > sz.nhold || se.state_start < 0 ||
-            se.state_start + se.n_channels > sz.nx || se.noise_start < 0 || se.noise_start + se.n_channels > sz.nexo) {
-            PyBuffer_Release(&bperiods);
-            PyErr_SetString(PyExc_IndexError, "a sensor position is outside its vector");
-            return NULL;
-        }
+    loop_settings ls;
+    double *x, *hold, *det, *rec_x = NULL, *rec_y = NULL;
+    const double *p;
+    Py_ssize_t capacity = 0;
+    PyObject *ret = NULL;
+    if (!settings_read(&bs, osettings, &bounds, &ls) || !(p = buffer_get(&bs, op, 0, sz.np, "p")) ||
+        !(x = buffer_get(&bs, ox, 1, sz.nx, "x")) || !(hold = buffer_get(&bs, ohold, 1, sz.nhold, "hold")) ||
+        !(det = buffer_get(&bs, odet, 1, 1, "det_prev")) ||
+        !exo_open(&bs, &ex, orows, ojet, oenv, env_constant, oweights, ooffset, n_steps, sz.nexo) ||
+        !monitor_open(&bs, ostats, ocounts, ostarts, oranges, sz.naux, &mon))
+        goto done;
+    if (orx) {
+        if (!(rec_x = buffer_get(&bs, orx, 1, 0, "rec_x"))) goto done;
+        Py_ssize_t cap_x = buffer_last_len(&bs) / sz.nx;
+        if (!(rec_y = buffer_get(&bs, ory, 1, 0, "rec_y"))) goto done;
+        Py_ssize_t cap_y = buffer_last_len(&bs) / sz.ny;
+        capacity = cap_x < cap_y ? cap_x : cap_y;
     }
-    if (!get_doubles(ox, &bx, 1, sz.nx, "x")) goto r_sen;
-    if (!exo_open(oexo, n_steps, sz.nexo, &ex)) goto r_x;
-    if (!get_doubles(op, &bp, 0, sz.np, "p")) goto r_exo;
-    if (!get_doubles(ohold, &bhold, 1, sz.nhold, "hold")) goto r_p;
-    if (!get_doubles(odet, &bdet, 1, 1, "det_prev")) goto r_hold;
-    if (!get_doubles(orx, &brx, 1, 0, "rec_x")) goto r_det;
-    if (!get_doubles(ory, &bry, 1, 0, "rec_y")) goto r_rx;
-    if (omon != Py_None) {
-        PyObject *os, *oc, *ost, *oranges = NULL;
-        if (!PyArg_ParseTuple(omon, "OOO|O", &os, &oc, &ost, &oranges)) goto r_ry;
-        if (!monitor_ranges(oranges, sz.naux, &mon)) goto r_ry;
-        if (!get_doubles(ost, &bstarts, 0, 1, "monitor starts")) goto r_ry;
-        Py_ssize_t nseg = bstarts.len / (Py_ssize_t)sizeof(double);
-        if (!get_doubles(os, &bstats, 1, nseg * sz.naux * 4, "monitor stats")) {
-            PyBuffer_Release(&bstarts);
-            goto r_ry;
-        }
-        if (!get_doubles(oc, &bcounts, 1, nseg, "monitor counts")) {
-            PyBuffer_Release(&bstats);
-            PyBuffer_Release(&bstarts);
-            goto r_ry;
-        }
-        mon.stats = bstats.buf;
-        mon.counts = bcounts.buf;
-        mon.starts = bstarts.buf;
-        mon.n_segments = nseg;
-        mon.naux = sz.naux;
-        have_monitor = 1;
+    workspace ws;
+    if (!workspace_alloc(v, &ws)) {
+        PyErr_NoMemory();
+        goto done;
     }
-    {
-        Py_ssize_t cap_x = brx.len / (Py_ssize_t)(sizeof(double) * (size_t)sz.nx);
-        Py_ssize_t cap_y = bry.len / (Py_ssize_t)(sizeof(double) * (size_t)sz.ny);
-        Py_ssize_t capacity = cap_x < cap_y ? cap_x : cap_y;
-        workspace ws;
-        if (!workspace_alloc(v, &ws)) {
-            PyErr_NoMemory();
-            goto r_mon;
-        }
-        mon.acc = malloc(sizeof(double) * (size_t)(4 * sz.naux + 1));
-        if (!mon.acc) {
-            workspace_free(&ws);
-            PyErr_NoMemory();
-            goto r_mon;
-        }
+    mon.acc = malloc(sizeof(double) * (size_t)(4 * sz.naux + 1));
+    private_copy pc[3];
+    double *const callers[3] = {x, hold, det};
+    const Py_ssize_t lengths[3] = {sz.nx, sz.nhold, 1};
+    if (!mon.acc) PyErr_NoMemory();
+    if (mon.acc && private_open(pc, 3, callers, lengths)) {
         rollout_result res;
-        private_copy pc[3];
-        double *const callers[3] = {bx.buf, bhold.buf, bdet.buf};
-        const Py_ssize_t lengths[3] = {sz.nx, sz.nhold, 1};
-        if (!private_open(pc, 3, callers, lengths)) {
-            free(mon.acc);
-            workspace_free(&ws);
-            goto r_mon;
-        }
         Py_BEGIN_ALLOW_THREADS
-        res = rollout_loop(v, &sz, &ws, pc[0].local, &ex, bp.buf, pc[1].local, pc[2].local, n_steps, h, step0,
-                           record_every, brx.buf, bry.buf, capacity, &ck, &sm, &se, &mon);
+        res = rollout_loop(v, &sz, &ws, &ls, pc[0].local, &ex, p, pc[1].local, pc[2].local, n_steps, step0,
+                           record_every, rec_x, rec_y, capacity, &mon);
         monitor_store(&mon);
         private_close(pc, 3);
         Py_END_ALLOW_THREADS
-        free(mon.acc);
-        workspace_free(&ws);
-        ok = 1;
-        if (have_monitor) {
-            PyBuffer_Release(&bcounts);
-            PyBuffer_Release(&bstats);
-            PyBuffer_Release(&bstarts);
-            have_monitor = 0;
-        }
-        PyBuffer_Release(&bry);
-        PyBuffer_Release(&brx);
-        PyBuffer_Release(&bdet);
-        PyBuffer_Release(&bhold);
-        PyBuffer_Release(&bp);
-        exo_close(&ex);
-        PyBuffer_Release(&bx);
-        if (have_sensors) PyBuffer_Release(&bperiods);
-        return Py_BuildValue("nin", res.steps_done, res.event, res.n_recorded);
+        ret = Py_BuildValue("nin", res.steps_done, res.event, res.n_recorded);
     }
-r_mon:
-    if (have_monitor) {
-        PyBuffer_Release(&bcounts);
-        PyBuffer_Release(&bstats);
-        PyBuffer_Release(&bstarts);
-    }
-r_ry:
-    PyBuffer_Release(&bry);
-r_rx:
-    PyBuffer_Release(&brx);
-r_det:
-    PyBuffer_Release(&bdet);
-r_hold:
-    PyBuffer_Release(&bhold);
-r_p:
-    PyBuffer_Release(&bp);
-r_exo:
+    free(mon.acc);
+    workspace_free(&ws);
+done:
+    buffer_set_release(&bs);
     exo_close(&ex);
-r_x:
-    PyBuffer_Release(&bx);
-r_sen:
-    if (have_sensors) PyBuffer_Release(&bperiods);
-    (void)ok;
-    return NULL;
+    return ret;
 }
 
 PyDoc_STRVAR(evaluate_doc,
@@ -506,7 +453,7 @@ static PyObject *py_casadi_version(PyObject *self, PyObject *noargs) {
 }
 
 static PyMethodDef methods[] = {
-    {"rollout", py_rollout, METH_VARARGS, rollout_doc},
+    {"rollout", (PyCFunction)(void (*)(void))py_rollout, METH_VARARGS | METH_KEYWORDS, rollout_doc},
     {"evaluate", py_evaluate, METH_VARARGS, evaluate_doc},
     {"variants", py_variants, METH_NOARGS, "Names of the compiled variants, in index order."},
     {"sizes", py_sizes, METH_VARARGS, "sizes(variant): the vector sizes of a variant's generated functions."},

@@ -1,9 +1,10 @@
 /*
- * What the two C loops share (auvsim/core/_core.c's rollout and auvsim/tune/_sensitivity.c's sens_rollout):
- * the shape of a generated CasADi kernel, the float64 buffer check, the event codes, and the event
- * checks of one step with the order in which they apply.  Included by both extensions; every
- * function is static, so each extension has its own copy and nothing is exported.
- * Include after Python.h and a generated header that defines casadi_real and casadi_int.
+ * What the two C loops share (auvsim/core/_core.c's rollout and auvsim/tune/_sensitivity.c's loops):
+ * the shape of a generated CasADi kernel, the float64 buffers of a call (one set, released at
+ * once), the loop settings read by name (generated/auvsim_loop.h), the exogenous rows of a chunk,
+ * the event codes, and the event checks of one step with the order in which they apply.  Included by
+ * both extensions; every function is static, so each extension has its own copy and nothing is
+ * exported.  Include after Python.h and a generated header that defines casadi_real and casadi_int.
  */
 #ifndef AUVSIM_LOOP_COMMON_H
 #define AUVSIM_LOOP_COMMON_H
@@ -13,6 +14,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+#include "auvsim_loop.h"
 
 typedef int (*kernel_fn)(const casadi_real **, casadi_real **, casadi_int *, casadi_real *, int);
 typedef int (*work_fn)(casadi_int *, casadi_int *, casadi_int *, casadi_int *);
@@ -45,6 +48,26 @@ typedef struct {
 typedef struct {
     Py_ssize_t every, flag_index, tau_start, applied_start, ntau;
 } sampling;
+
+/* Sensors: channel c (plant state state_start + c) is sampled every periods[c] steps
+ * (0: never) into hold[meas_start + c], with the error exo[noise_start + c] of that step. */
+typedef struct {
+    const double *periods;
+    Py_ssize_t n_channels, meas_start, state_start, noise_start;
+} sensors;
+
+/* The loop settings of a run (derivation/layout.py LOOP, read by position: generated/auvsim_loop.h). */
+typedef struct {
+    double h;
+    checks ck;
+    sampling sm;
+    sensors se;
+} loop_settings;
+
+/* The sizes a loop's settings are checked against. */
+typedef struct {
+    Py_ssize_t nx, nexo, nhold, naux, ncontrol;
+} loop_bounds;
 
 /*
  * A private, cache-line aligned copy of a small buffer that a loop writes at every step (the
@@ -107,21 +130,110 @@ static int get_doubles(PyObject *obj, Py_buffer *view, int writable, Py_ssize_t 
     return 1;
 }
 
+/* Every buffer of one call, released together (no chain of labels on the error paths). */
+enum { MAX_VIEWS = 24 };
+typedef struct {
+    Py_buffer view[MAX_VIEWS];
+    int n;
+} buffer_set;
+
+/* The float64 data of `obj` (at least `need` doubles; writable if asked), kept in the set; NULL with an
+ * exception set on failure. */
+static double *buffer_get(buffer_set *bs, PyObject *obj, int writable, Py_ssize_t need, const char *what) {
+    if (bs->n >= MAX_VIEWS) {
+        PyErr_SetString(PyExc_RuntimeError, "too many buffers in one call");
+        return NULL;
+    }
+    if (!get_doubles(obj, &bs->view[bs->n], writable, need, what)) return NULL;
+    return (double *)bs->view[bs->n++].buf;
+}
+
+/* The number of doubles of the buffer last taken into the set. */
+static Py_ssize_t buffer_last_len(const buffer_set *bs) { return bs->view[bs->n - 1].len / (Py_ssize_t)sizeof(double); }
+
+static void buffer_set_release(buffer_set *bs) {
+    while (bs->n > 0) PyBuffer_Release(&bs->view[--bs->n]);
+}
+
+/* Keyword arguments that must be given: a TypeError naming the first one that is not. */
+static int required(const char *function, int n, PyObject *const values[], const char *const names[]) {
+    for (int i = 0; i < n; i++)
+        if (values[i] == NULL) {
+            PyErr_Format(PyExc_TypeError, "%s() missing required keyword argument '%s'", function, names[i]);
+            return 0;
+        }
+    return 1;
+}
+
+/* A position stored in the settings: a whole number in [lo, hi]. */
+static int settings_index(const double *s, int at, Py_ssize_t lo, Py_ssize_t hi, Py_ssize_t *out, const char *name) {
+    double v = s[at];
+    if (!(v >= (double)lo && v <= (double)hi) || v != floor(v)) {
+        PyErr_Format(PyExc_IndexError, "loop settings: %s must be a whole number from %zd to %zd", name, lo, hi);
+        return 0;
+    }
+    *out = (Py_ssize_t)v;
+    return 1;
+}
+
+/* The loop settings (a float64 buffer in the layout LOOP), each position checked against its vector. */
+static int settings_read(buffer_set *bs, PyObject *obj, const loop_bounds *b, loop_settings *out) {
+    const double *s = buffer_get(bs, obj, 0, AUVSIM_LOOP_FIXED, "settings");
+    if (!s) return 0;
+    Py_ssize_t n = buffer_last_len(bs), ntau, n_sensors;
+    out->h = s[AUVSIM_LOOP_H];
+    out->ck.theta_limit = s[AUVSIM_LOOP_THETA_LIMIT];
+    out->ck.theta_domain = s[AUVSIM_LOOP_THETA_DOMAIN];
+    out->ck.det_threshold = s[AUVSIM_LOOP_DET_THRESHOLD];
+    out->ck.det_sign_change = s[AUVSIM_LOOP_DET_SIGN_CHANGE] != 0.0;
+    if (!settings_index(s, AUVSIM_LOOP_THETA_INDEX, 0, b->nx - 1, &out->ck.theta_index, "theta_index") ||
+        !settings_index(s, AUVSIM_LOOP_DET_INDEX, 0, b->naux - 1, &out->ck.det_index, "det_index") ||
+        !settings_index(s, AUVSIM_LOOP_HOLD_EVERY, 0, PY_SSIZE_T_MAX / 2, &out->sm.every, "hold_every") ||
+        !settings_index(s, AUVSIM_LOOP_HOLD_FLAG_INDEX, 0, b->nhold - 1, &out->sm.flag_index, "hold_flag_index") ||
+        !settings_index(s, AUVSIM_LOOP_N_TAU, 0, b->nhold, &ntau, "n_tau") ||
+        !settings_index(s, AUVSIM_LOOP_HOLD_TAU_START, 0, b->nhold - ntau, &out->sm.tau_start, "hold_tau_start") ||
+        !settings_index(s, AUVSIM_LOOP_CONTROL_TAU_HOLD_START, 0, b->ncontrol - ntau, &out->sm.applied_start,
+                        "control_tau_hold_start") ||
+        !settings_index(s, AUVSIM_LOOP_N_SENSORS, 0, n - AUVSIM_LOOP_FIXED, &n_sensors, "n_sensors"))
+        return 0;
+    out->sm.ntau = ntau;
+    out->se.n_channels = n_sensors;
+    out->se.periods = s + AUVSIM_LOOP_SENSOR_PERIOD;
+    out->se.meas_start = out->se.state_start = out->se.noise_start = 0;
+    if (n_sensors > 0 &&
+        (!settings_index(s, AUVSIM_LOOP_SENSOR_HOLD_START, 0, b->nhold - n_sensors, &out->se.meas_start,
+                         "sensor_hold_start") ||
+         !settings_index(s, AUVSIM_LOOP_SENSOR_STATE_START, 0, b->nx - n_sensors, &out->se.state_start,
+                         "sensor_state_start") ||
+         !settings_index(s, AUVSIM_LOOP_SENSOR_NOISE_START, 0, b->nexo - n_sensors, &out->se.noise_start,
+                         "sensor_noise_start")))
+        return 0;
+    for (Py_ssize_t c = 0; c < n_sensors; c++) {
+        double period = out->se.periods[c];
+        if (!(period >= 0.0 && period <= (double)(PY_SSIZE_T_MAX / 2)) || period != floor(period)) {
+            PyErr_Format(PyExc_ValueError, "loop settings: sensor period %zd must be a whole number >= 0", c);
+            return 0;
+        }
+    }
+    return 1;
+}
+
 /*
- * The exogenous rows of a chunk of n steps (rows 0 .. 2n at the half steps), in one of two forms:
- *  - one array of 2n+1 full rows of nexo doubles;
- *  - split, the tuple (jet, njet, env, env_constant): the first njet columns of every row from
- *    `jet` ((2n+1) x njet: a reference jet that many runs share, read in place), the other
- *    nexo - njet columns from `env` (2n+1 rows, or a single row for every time if env_constant);
- *    the tuple (jet, njet, env, env_constant, weights, offset) adds the shaped start to the jet of
- *    the first nb rows: weights is nb x L, offset has m entries, and column k m + j of row r gets
- *    weights[r][k] * offset[j] (auvsim.signals.references.add_blend_rows, the same products and sums).
+ * The exogenous rows of a chunk of n steps (rows 0 .. 2n at the half steps), in one of two forms (the
+ * keyword arguments of a loop, auvsim.core.exogenous.ExoChunk.arguments):
+ *  - rows: 2n+1 full rows of nexo doubles;
+ *  - jet, env, env_constant: the first njet columns of every row from `jet` ((2n+1) x njet: a reference
+ *    jet that many runs share, read in place), the other nexo - njet columns from `env` (2n+1 rows, or a
+ *    single row for every time if env_constant); blend_weights and blend_offset add the shaped start to
+ *    the jet of the first nb rows: the weights are nb x L, the offset has m entries, and column k m + j
+ *    of row r gets weights[r][k] * offset[j] (auvsim.signals.references.add_blend_rows, the same products
+ *    and sums).
  * exo_stage() gives the three stage rows of step i; split rows are assembled into three scratch
  * rows, and a step that follows the previous one reuses its last row as its first.
  */
 typedef struct {
-    Py_buffer full, jet, env, weights, offset;
-    int split, env_constant, have_full, have_jet, have_env, have_blend;
+    const double *full, *jet, *env, *weights, *offset;
+    int split, env_constant;
     Py_ssize_t nexo, njet;
     Py_ssize_t blend_rows, blend_levels, blend_width; /* nb, L, m (blend_rows 0: no blend) */
     Py_ssize_t staged; /* the step whose rows the scratch holds (-2: none) */
@@ -130,33 +242,22 @@ typedef struct {
 } exo_rows;
 
 static void exo_close(exo_rows *ex) {
-    if (ex->have_full) PyBuffer_Release(&ex->full);
-    if (ex->have_jet) PyBuffer_Release(&ex->jet);
-    if (ex->have_env) PyBuffer_Release(&ex->env);
-    if (ex->have_blend) {
-        PyBuffer_Release(&ex->weights);
-        PyBuffer_Release(&ex->offset);
-    }
-    ex->have_full = ex->have_jet = ex->have_env = ex->have_blend = 0;
     free(ex->scratch);
     ex->scratch = NULL;
 }
 
 /* The blend of a split chunk: weights (nb x L, nb <= n_rows) and offset (m), with L m <= njet. */
-static int exo_open_blend(exo_rows *ex, PyObject *oweights, PyObject *ooffset, Py_ssize_t n_rows) {
-    if (!get_doubles(ooffset, &ex->offset, 0, 1, "exo blend offset")) return 0;
-    if (!get_doubles(oweights, &ex->weights, 0, 0, "exo blend weights")) {
-        PyBuffer_Release(&ex->offset);
+static int exo_open_blend(buffer_set *bs, exo_rows *ex, PyObject *oweights, PyObject *ooffset, Py_ssize_t n_rows) {
+    if (!(ex->offset = buffer_get(bs, ooffset, 0, 1, "blend_offset"))) return 0;
+    ex->blend_width = buffer_last_len(bs);
+    if (!(ex->weights = buffer_get(bs, oweights, 0, 0, "blend_weights"))) return 0;
+    const Py_buffer *w = &bs->view[bs->n - 1];
+    if (w->ndim != 2) {
+        PyErr_SetString(PyExc_ValueError, "blend_weights: expected rows x levels (2 dimensions)");
         return 0;
     }
-    ex->have_blend = 1;
-    if (ex->weights.ndim != 2) {
-        PyErr_SetString(PyExc_ValueError, "exo blend weights: expected rows x levels (2 dimensions)");
-        return 0;
-    }
-    ex->blend_rows = ex->weights.shape[0];
-    ex->blend_levels = ex->weights.shape[1];
-    ex->blend_width = ex->offset.len / (Py_ssize_t)sizeof(double);
+    ex->blend_rows = w->shape[0];
+    ex->blend_levels = w->shape[1];
     if (ex->blend_rows > n_rows || ex->blend_levels * ex->blend_width > ex->njet) {
         PyErr_Format(PyExc_ValueError, "exo blend: %zd rows of %zd levels x %zd do not fit %zd rows of %zd jet columns",
                      ex->blend_rows, ex->blend_levels, ex->blend_width, n_rows, ex->njet);
@@ -165,74 +266,64 @@ static int exo_open_blend(exo_rows *ex, PyObject *oweights, PyObject *ooffset, P
     return 1;
 }
 
-static int exo_open(PyObject *obj, Py_ssize_t n_steps, Py_ssize_t nexo, exo_rows *ex) {
+/* The rows of a chunk from the keyword arguments rows, or jet, env, env_constant (and blend_weights,
+ * blend_offset); the buffers go into `bs`, and the caller calls exo_close after releasing them. */
+static int exo_open(buffer_set *bs, exo_rows *ex, PyObject *orows, PyObject *ojet, PyObject *oenv, int env_constant,
+                    PyObject *oweights, PyObject *ooffset, Py_ssize_t n_steps, Py_ssize_t nexo) {
     Py_ssize_t n_rows = 2 * n_steps + 1;
     memset(ex, 0, sizeof(*ex));
     ex->nexo = nexo;
     ex->staged = -2;
-    if (!PyTuple_Check(obj)) {
-        if (!get_doubles(obj, &ex->full, 0, n_rows * nexo, "exo")) return 0;
-        ex->have_full = 1;
-        return 1;
-    }
-    PyObject *ojet, *oenv, *oweights = NULL, *ooffset = NULL;
-    if (!PyArg_ParseTuple(obj, "OnOp|OO", &ojet, &ex->njet, &oenv, &ex->env_constant, &oweights, &ooffset))
-        return 0;
-    if (oweights != NULL && ooffset == NULL) {
-        PyErr_SetString(PyExc_TypeError, "exo: the blend needs both weights and offset");
+    if ((orows != NULL) == (ojet != NULL) || (ojet != NULL) != (oenv != NULL) || (oweights != NULL) != (ooffset != NULL) ||
+        (orows != NULL && oweights != NULL)) {
+        PyErr_SetString(PyExc_TypeError, "the exogenous rows are rows=, or jet= and env= (with blend_weights= and "
+                                         "blend_offset= together)");
         return 0;
     }
-    if (ex->njet < 1 || ex->njet > nexo) {
-        PyErr_Format(PyExc_ValueError, "exo: njet must be from 1 to %zd, got %zd", nexo, ex->njet);
+    if (orows) return (ex->full = buffer_get(bs, orows, 0, n_rows * nexo, "rows")) != NULL;
+    ex->split = 1;
+    ex->env_constant = env_constant;
+    if (!(ex->jet = buffer_get(bs, ojet, 0, 0, "jet"))) return 0;
+    const Py_buffer *j = &bs->view[bs->n - 1];
+    ex->njet = j->ndim == 2 ? j->shape[1] : 0;
+    if (ex->njet < 1 || ex->njet > nexo || j->shape[0] < n_rows) {
+        PyErr_Format(PyExc_ValueError, "jet: expected at least %zd rows of 1 to %zd columns", n_rows, nexo);
         return 0;
     }
     Py_ssize_t nenv = nexo - ex->njet;
-    ex->split = 1;
-    if (!get_doubles(ojet, &ex->jet, 0, n_rows * ex->njet, "exo jet")) return 0;
-    ex->have_jet = 1;
-    if (!get_doubles(oenv, &ex->env, 0, (ex->env_constant ? 1 : n_rows) * nenv, "exo env")) {
-        exo_close(ex);
-        return 0;
-    }
-    ex->have_env = 1;
-    if (oweights != NULL && !exo_open_blend(ex, oweights, ooffset, n_rows)) {
-        exo_close(ex);
-        return 0;
-    }
+    if (!(ex->env = buffer_get(bs, oenv, 0, (env_constant ? 1 : n_rows) * nenv, "env"))) return 0;
+    if (oweights && !exo_open_blend(bs, ex, oweights, ooffset, n_rows)) return 0;
     ex->scratch = malloc(sizeof(double) * (size_t)(3 * nexo + 1));
     if (!ex->scratch) {
-        exo_close(ex);
         PyErr_NoMemory();
         return 0;
     }
     for (int k = 0; k < 3; k++) {
         ex->rows[k] = ex->scratch + (size_t)k * (size_t)nexo;
-        if (ex->env_constant) memcpy(ex->rows[k] + ex->njet, ex->env.buf, sizeof(double) * (size_t)nenv);
+        if (env_constant) memcpy(ex->rows[k] + ex->njet, ex->env, sizeof(double) * (size_t)nenv);
     }
     return 1;
 }
 
 static void exo_fill(const exo_rows *ex, Py_ssize_t row, double *dst) {
     Py_ssize_t nenv = ex->nexo - ex->njet;
-    memcpy(dst, (const double *)ex->jet.buf + (size_t)row * (size_t)ex->njet, sizeof(double) * (size_t)ex->njet);
+    memcpy(dst, ex->jet + (size_t)row * (size_t)ex->njet, sizeof(double) * (size_t)ex->njet);
     if (row < ex->blend_rows) {
-        const double *w = (const double *)ex->weights.buf + (size_t)row * (size_t)ex->blend_levels;
-        const double *offset = (const double *)ex->offset.buf;
+        const double *w = ex->weights + (size_t)row * (size_t)ex->blend_levels;
         for (Py_ssize_t k = 0; k < ex->blend_levels; k++)
             for (Py_ssize_t j = 0; j < ex->blend_width; j++) {
-                double product = w[k] * offset[j];
+                double product = w[k] * ex->offset[j];
                 dst[k * ex->blend_width + j] += product;
             }
     }
     if (!ex->env_constant)
-        memcpy(dst + ex->njet, (const double *)ex->env.buf + (size_t)row * (size_t)nenv,
-               sizeof(double) * (size_t)nenv);
+        memcpy(dst + ex->njet, ex->env + (size_t)row * (size_t)nenv, sizeof(double) * (size_t)nenv);
 }
 
 /* The rows of step i at t_i, t_i + h/2, t_i + h. */
 static void exo_stage(exo_rows *ex, Py_ssize_t i, const double *e[3]) {
     if (!ex->split) {
-        const double *base = (const double *)ex->full.buf + (size_t)(2 * i) * (size_t)ex->nexo;
+        const double *base = ex->full + (size_t)(2 * i) * (size_t)ex->nexo;
         for (int k = 0; k < 3; k++) e[k] = base + (size_t)k * (size_t)ex->nexo;
         return;
     }

@@ -2,14 +2,14 @@
 
 Both expose the same two calls:
 
-``rollout(variant, x, exo, p, hold, det_prev, n_steps, h, step0, record_every, rec_x, rec_y,
-checks, sampling, sensors, monitor)``
-    advance up to ``n_steps`` RK4 steps (``exo``: the whole rows, or the
-    split form of :class:`auvsim.core.exogenous.ExoChunk`), updating ``x``, ``hold`` and
-    ``det_prev`` in place, writing recorded rows into ``rec_x``, ``rec_y``
-    and accumulating the online metrics into ``monitor`` (or None); returns
-    ``(steps_done, event_code, n_recorded)``.  ``checks`` and ``sampling``
-    are tuples of positions and limits (:func:`loop_settings`).
+``rollout(*, variant, settings, p, x, hold, det_prev, n_steps, step0, record_every, rec_x, rec_y, <rows>,
+<monitor>)``
+    advance up to ``n_steps`` RK4 steps, updating ``x``, ``hold`` and ``det_prev`` in place, writing
+    recorded rows into ``rec_x``, ``rec_y`` and accumulating the online metrics into the monitor
+    buffers; returns ``(steps_done, event_code, n_recorded)``.  Every argument is named:
+    ``variant`` and ``settings`` (the loop settings, layout ``loop``) come from the run's
+    :class:`~auvsim.scenario.run_inputs.RunInputs`, ``<rows>`` are
+    :attr:`auvsim.core.exogenous.ExoChunk.arguments` and ``<monitor>`` :meth:`auvsim.core.monitor.Monitor.buffers`.
 ``evaluate(variant, kind, inputs, outputs)``
     call one generated function (``kind`` in ``manifest.KIND_INDEX``) once.
 
@@ -30,20 +30,6 @@ import numpy as np
 from .. import manifest
 from .events import EV_DET, EV_DIVERGED, EV_NONE, EV_NONFINITE, EV_THETA
 from .exogenous import whole_rows
-
-#: |theta| at which a step has left the model's domain (psi' = r / cos(theta)): the step is rejected.
-THETA_DOMAIN = math.pi / 2
-
-
-def loop_settings(theta_limit, det_threshold, det_sign_change, hold_every, layouts=manifest.PAPER):
-    """The ``checks`` and ``sampling`` tuples of a rollout, with positions from the manifest's layouts of
-    the variant's family (``layouts``: :class:`~auvsim.manifest.FamilyLayouts`)."""
-    checks = (layouts.state.index("theta"), float(theta_limit), THETA_DOMAIN,
-              layouts.step_aux.index("decoupling_det"), float(det_threshold), bool(det_sign_change))
-    tau = layouts.hold.slice("tau")
-    sampling = (int(hold_every), layouts.hold.index("hold"), tau.start,
-                layouts.control.slice("tau_hold").start, tau.stop - tau.start)
-    return checks, sampling
 
 
 class CompiledBackend:
@@ -114,23 +100,31 @@ class CasadiBackend:
         for out, res in zip(outputs, results):
             np.asarray(out).reshape(-1)[:] = np.asarray(res, dtype=float).ravel()
 
-    def rollout(self, variant, x, exo, p, hold, det_prev, n_steps, h, step0, record_every, rec_x, rec_y,
-                checks, sampling, sensors, monitor):
+    def rollout(self, *, variant, settings, p, x, hold, det_prev, n_steps, step0, record_every=2**62, rec_x=None,
+                rec_y=None, monitor_stats=None, monitor_counts=None, monitor_starts=None, monitor_ranges=None,
+                **rows):
         _, step, control, outputs, _, _ = _casadi_functions(variant)
-        exo = whole_rows(exo, 2 * n_steps + 1)
-        theta_index, theta_limit, theta_domain, det_index, det_threshold, det_sign_change = checks
-        hold_every, flag, tau_start, applied_start, ntau = sampling
+        exo = whole_rows(rows, 2 * n_steps + 1)
+        loop = manifest.variant_layouts(manifest.variant_names()[variant]).loop
+        s = dict(zip(loop.names, np.asarray(settings, dtype=float).tolist()))
+        h, theta_index, det_index = s["h"], int(s["theta_index"]), int(s["det_index"])
+        hold_every, flag, tau_start = int(s["hold_every"]), int(s["hold_flag_index"]), int(s["hold_tau_start"])
+        applied_start, ntau = int(s["control_tau_hold_start"]), int(s["n_tau"])
+        sensors = loop.names[loop.slice("sensor_period")][:int(s["n_sensors"])]
+        rec_x = np.empty((0, len(x))) if rec_x is None else rec_x
+        rec_y = np.empty((0, 0)) if rec_y is None else rec_y
         n_rec, capacity, segment = 0, min(len(rec_x), len(rec_y)), 0
+        monitor = None if monitor_stats is None else (monitor_stats, monitor_counts, monitor_starts, monitor_ranges)
         if monitor is not None:
             ranges = _monitor_ranges(monitor, np.asarray(monitor[0]).size // (4 * len(monitor[2])))
         for i in range(n_steps):
             e0, e1, e2 = exo[2 * i], exo[2 * i + 1], exo[2 * i + 2]
             k = step0 + i
-            if sensors is not None:
-                periods, meas_start, state_start, noise_start = sensors
-                for c, period in enumerate(periods):
-                    if period > 0 and k % int(period) == 0:
-                        hold[meas_start + c] = x[state_start + c] + e0[noise_start + c]
+            for c, name in enumerate(sensors):
+                period = int(s[name])
+                if period > 0 and k % period == 0:
+                    hold[int(s["sensor_hold_start"]) + c] = x[int(s["sensor_state_start"]) + c] + e0[
+                        int(s["sensor_noise_start"]) + c]
             if hold_every > 0 and k % hold_every == 0:
                 y = np.asarray(control(x, e0, p, hold)).ravel()
                 hold[flag] = 1.0
@@ -144,18 +138,18 @@ class CasadiBackend:
             det = float(aux[det_index])
             if math.isnan(det):
                 return i, EV_NONFINITE, n_rec
-            if abs(det) < det_threshold or (det_sign_change and det_prev[0] * det < 0.0):
+            if abs(det) < s["det_threshold"] or (s["det_sign_change"] and det_prev[0] * det < 0.0):
                 det_prev[0] = det
                 return i, EV_DET, n_rec
             if not np.all(np.isfinite(x_next)):
                 return i, EV_NONFINITE, n_rec
-            if abs(x_next[theta_index]) >= theta_domain:
+            if abs(x_next[theta_index]) >= s["theta_domain"]:
                 return i, EV_DIVERGED, n_rec
             det_prev[0] = det
             if monitor is not None:
                 segment = _monitor_add(monitor, ranges, segment, k, aux)
             x[:] = x_next
-            if abs(x[theta_index]) >= theta_limit:
+            if abs(x[theta_index]) >= s["theta_limit"]:
                 return i + 1, EV_THETA, n_rec
         return n_steps, EV_NONE, n_rec
 

@@ -214,67 +214,79 @@ class ExoRows:
 class ExoChunk:
     """The exogenous rows ``first`` .. of a chunk, whole or split (jet and water apart).
 
+    A split chunk's shaped start (``blend``: the weights of its first rows and the run's offset) is
+    added to its jet in one place, :meth:`jet_rows` (with :func:`auvsim.signals.references.add_blend_rows`,
+    whose products and sums the C loop's ``exo_fill`` repeats): the whole rows, the recorded reference
+    positions and the in-process backends' rows all come from it.
+
     Attributes
     ----------
     first : int
         The row index of the chunk's first row.
-    argument : ndarray or tuple
-        What the rollout takes as ``exo``: the whole rows, or the split form
-        ``(jet, n_jet_columns, env, env_is_one_row)``, to which a chunk of the
-        shaped start adds ``(weights, offset)``: the first ``len(weights)`` rows
-        of the jet get the blend (:func:`auvsim.signals.references.add_blend_rows`).
+    arguments : dict
+        What the C loops take as the exogenous rows (keyword arguments): ``rows`` (whole rows), or
+        ``jet``, ``env``, ``env_constant`` (the water as one row for all times) and, where the shaped
+        start acts, ``blend_weights`` and ``blend_offset``.
     """
 
     def __init__(self, first, full=None, jet=None, env=None, blend=None):
         self.first, self.full, self.jet, self.env, self.blend = first, full, jet, env, blend
         if full is not None:
-            self.n_rows, self.argument = len(full), full
+            self.n_rows, self.arguments = len(full), {"rows": full}
         else:
             self.n_rows = len(jet)
-            self.argument = (jet, jet.shape[1], env, env.ndim == 1) + (() if blend is None else tuple(blend))
+            self.arguments = {"jet": jet, "env": env, "env_constant": env.ndim == 1}
+            if blend is not None:
+                self.arguments.update(blend_weights=blend[0], blend_offset=blend[1])
+
+    @classmethod
+    def from_arguments(cls, arguments):
+        """The chunk of a loop call's keyword arguments (the in-process backends' view of them)."""
+        if arguments.get("rows") is not None:
+            return cls(0, full=np.asarray(arguments["rows"]).reshape(-1, len(manifest.EXO)))
+        blend = None
+        if arguments.get("blend_weights") is not None:
+            blend = (np.asarray(arguments["blend_weights"]), np.asarray(arguments["blend_offset"]))
+        env = np.asarray(arguments["env"])
+        env = env.reshape(-1) if arguments.get("env_constant") else env.reshape(len(arguments["jet"]), -1)
+        return cls(0, jet=np.asarray(arguments["jet"]), env=env, blend=blend)
+
+    def jet_rows(self, rows):
+        """The jet (and, for whole rows, every column) of the chunk's ``rows`` (indices), the shaped start
+        added: a new array."""
+        rows = np.asarray(rows, dtype=np.int64)
+        if self.full is not None:
+            return self.full[rows]
+        out = self.jet[rows]
+        if self.blend is not None:
+            weights, offset = self.blend
+            inside = rows < len(weights)
+            if inside.any():
+                out[inside] = references.add_blend_rows(out[inside], weights[rows[inside]], offset)
+        return out
 
     def full_rows(self, start, count):
         """Whole rows ``start`` .. ``start + count`` of the chunk (a new array)."""
+        rows = np.arange(start, start + count)
         if self.full is not None:
             return self.full[start:start + count].copy()
-        env = self.env if self.env.ndim == 1 else self.env[start:start + count]
-        blend = ()
-        if self.blend is not None:
-            weights, offset = self.blend
-            blend = (weights[start:start + count], offset)
-        return whole_rows((self.jet[start:start + count], self.jet.shape[1], env, self.env.ndim == 1, *blend), count)
+        out = np.empty((count, len(manifest.EXO)))
+        n_jet = self.jet.shape[1]
+        out[:, :n_jet] = self.jet_rows(rows)
+        out[:, n_jet:] = self.env if self.env.ndim == 1 else self.env[start:start + count]
+        return out
 
     def jet_columns(self, rows, columns):
         """``rows`` x ``columns`` of the chunk (columns within the jet, e.g. the reference position)."""
-        source = self.full if self.full is not None else self.jet
-        if len(columns) and max(columns) >= source.shape[1]:
-            raise ValueError(f"columns {list(columns)} are not all within the jet's {source.shape[1]}")
+        width = (self.full if self.full is not None else self.jet).shape[1]
+        if len(columns) and max(columns) >= width:
+            raise ValueError(f"columns {list(columns)} are not all within the jet's {width}")
         if not len(rows):
             return np.empty((0, len(columns)))
-        out = source[np.ix_(rows, columns)]
-        if self.blend is not None:
-            weights, offset = self.blend
-            rows = np.asarray(rows)
-            inside = rows < len(weights)
-            if inside.any():
-                blended = references.add_blend_rows(source[rows[inside]], weights[rows[inside]], offset)
-                out[inside] = blended[:, columns]
-        return out
+        return self.jet_rows(rows)[:, columns]
 
 
-def whole_rows(argument, n_rows):
-    """A rollout's ``exo`` argument (:attr:`ExoChunk.argument`) as ``n_rows`` whole rows (for in-process
-    backends: the split form joined, its blend added)."""
-    n_exo = len(manifest.EXO)
-    if not isinstance(argument, tuple):
-        return np.asarray(argument).reshape(-1, n_exo)
-    jet, n_jet, env, one_row = argument[:4]
-    out = np.empty((n_rows, n_exo))
-    out[:, :n_jet] = np.asarray(jet).reshape(-1, n_jet)[:n_rows]
-    env = np.asarray(env).reshape(-1, n_exo - n_jet)
-    out[:, n_jet:] = env[0] if one_row else env[:n_rows]
-    if len(argument) > 4:
-        weights, offset = argument[4:]
-        inside = min(len(weights), n_rows)
-        out[:inside, :n_jet] = references.add_blend_rows(out[:inside, :n_jet].copy(), weights[:inside], offset)
-    return out
+def whole_rows(arguments, n_rows):
+    """The exogenous rows of a loop call's keyword arguments (:attr:`ExoChunk.arguments`) as ``n_rows``
+    whole rows (for the in-process backends)."""
+    return ExoChunk.from_arguments(arguments).full_rows(0, n_rows)

@@ -1,13 +1,26 @@
-"""Summary metrics of a run: tracking errors, per-corner errors, input peaks, saturation."""
+"""Summary metrics of a run: tracking errors, per-corner errors, input peaks, saturation, the water.
+
+Each metric is declared once (:class:`auvsim.metric_spec.Metric`: where it sits in
+``metrics.json``, its campaign name, units, description and how it is computed); :data:`METRICS`
+holds the common ones and each plant adds its own (:attr:`auvsim.plants.base.PlantType.metrics`:
+the REMUS 100's actuators).  Everything else is derived from the declarations: the nested
+``metrics.json`` (:func:`from_monitor`), the flat metrics of a campaign (:func:`flatten`), their
+units (:data:`METRIC_INFO`) and what a metrics-only run's monitor accumulates
+(:data:`MONITOR_STATISTICS`).  docs/extending.md §3 adds a metric.
+"""
 
 from __future__ import annotations
 
+import functools
 import math
+from dataclasses import dataclass
+from functools import cached_property
 
-import numpy as np
-
-from .. import formatting
+from .. import formatting, plants
+from ..metric_spec import Metric, Statistic, Value
 from . import monitor, results
+
+DEGREES = 180.0 / math.pi
 
 
 def corner_windows(corners, t_end):
@@ -16,33 +29,188 @@ def corner_windows(corners, t_end):
     return [(label, t, times[i + 1]) for i, (label, t) in enumerate(corners)]
 
 
+@dataclass(frozen=True)
+class Corner:
+    """One corner's window: from its time to the next corner's (the last runs to the end of the run)."""
+
+    label: str
+    start: float
+    stop: float
+    last: bool
+
+
+@dataclass
+class RunSummary:
+    """What the metrics are computed from: a run's monitor, its attributes (those of
+    :func:`auvsim.core.simulation.attributes`), its last time and last E, and its scenario."""
+
+    monitor: object
+    attrs: dict
+    t_end: float
+    E_final: float
+    scenario: object
+
+    @property
+    def h(self):
+        return float(self.attrs["h"])
+
+    @property
+    def event(self):
+        return results.event_of_attributes(self.attrs)
+
+    @cached_property
+    def parameters(self):
+        return dict(zip(self.scenario.layouts.param.names, self.scenario.param_vector()))
+
+    @cached_property
+    def corners(self):
+        t_final = self.scenario.integrator.t_final
+        return [Corner(label, start, stop, stop >= t_final)
+                for label, start, stop in corner_windows(self.scenario.trajectory.corners, t_final)]
+
+    def reached(self, corner):
+        return self.t_end >= corner.start
+
+    def statistic(self, s, corner=None):
+        """The value of a :class:`~auvsim.metric_spec.Statistic` in this run (``corner``: its window)."""
+        window = {}
+        if s.window == "after_transient":
+            window = {"t_start": float(self.attrs["t_start"]) + monitor.TRANSIENT_S}
+        elif s.window == "from_first_corner":
+            window = {"t_start": self.corners[0].start if self.corners else math.inf}
+        elif s.window == "corner":
+            if not self.reached(corner):
+                return s.missing
+            # the last window runs to the end of the run, its final state included
+            window = {"t_start": corner.start, "t_stop": math.inf if corner.last else corner.stop}
+        value = getattr(self.monitor, s.query)(s.channel, **window)
+        if value is None:
+            return s.missing
+        scale = self.h if s.scale == "h" else s.scale
+        return value if scale == 1.0 else value * scale
+
+
+def _units(name):
+    return results.VARIABLES[name][0]
+
+
+def _constant(value):
+    return Value(lambda run: value)
+
+
+#: The common metrics, in the order of metrics.json.
+METRICS = (
+    Metric(("scenario",), None, "", "the scenario's name", Value(lambda r: r.attrs["scenario"])),
+    Metric(("variant",), None, "", "the generated law it ran", Value(lambda r: r.attrs["variant"])),
+    Metric(("completed",), "completed", "1", "1 if the run reached its end time, 0 if an event ended it",
+           Value(lambda r: bool(r.attrs["completed"]))),
+    Metric(("t_end",), "t_end", "s", "time of the last accepted state", Value(lambda r: r.t_end)),
+    Metric(("steps_done",), None, "1", "accepted steps", Value(lambda r: int(r.attrs["steps_done"]))),
+    Metric(("wall_time_s",), None, "s", "wall time of the run", Value(lambda r: float(r.attrs["wall_time_s"]))),
+    Metric(("event",), (("event", "", "the event that ended the run early ('' if none)",
+                         lambda e: e["name"] if e else ""),
+                        ("event_time", "s", "time of that event (NaN if none)", lambda e: e["time"] if e else math.nan)),
+           "", "the event that ended the run early, or null", Value(lambda r: r.event)),
+    Metric(("tracking", "E_max"), "E_max", "m", "largest position error E over the run", Statistic("maximum", "E")),
+    Metric(("tracking", "E_rms"), "E_rms", "m", "RMS of E over the run", Statistic("rms", "E")),
+    Metric(("tracking", "E_final"), "E_final", "m", "E at the last state", Value(lambda r: r.E_final)),
+    Metric(("tracking", "E_max_after_100s"), "E_max_after_100s", "m",
+           "largest E after the first 100 s (NaN if not reached)",
+           Statistic("maximum", "E", "after_transient", missing=None)),
+    Metric(("corners", "{corner}", "t_corner"), None, "s", "time of the corner", Value(lambda r, c: c.start)),
+    Metric(("corners", "{corner}", "E_max"), "corner_E_max", "m",
+           "largest E from each corner to the next (NaN if not reached)",
+           Statistic("maximum", "E", "corner", missing=None)),
+    Metric(("corners", "{corner}", "window_s"), None, "s", "the window of the corner's E_max",
+           Value(lambda r, c: [c.start, min(c.stop, r.t_end)] if r.reached(c) else None)),
+    *(m for a in "uqr" for m in (
+        Metric(("inputs", f"tau_{a}", "units"), None, "", f"units of tau_{a}", _constant(_units(f"tau_{a}"))),
+        Metric(("inputs", f"tau_{a}", "peak_commanded"), f"tau_{a}_peak_commanded", _units(f"tau_{a}"),
+               f"peak |commanded| of tau_{a}", Statistic("peak", f"tau_{a}_cmd")),
+        Metric(("inputs", f"tau_{a}", "peak_applied"), f"tau_{a}_peak_applied", _units(f"tau_{a}"),
+               f"peak |applied| of tau_{a}", Statistic("peak", f"tau_{a}")),
+        Metric(("inputs", f"tau_{a}", "limit"), None, _units(f"tau_{a}"), f"the limit of tau_{a} (null: none)",
+               Value(lambda r, i="uqr".index(a): (lambda v: v if math.isfinite(v) else None)(
+                   r.scenario.limits.tau_max[i]))),
+        Metric(("inputs", f"tau_{a}", "time_beyond_limit_s"), f"tau_{a}_time_beyond_limit_s", "s",
+               f"time the commanded tau_{a} spent beyond its limit", Statistic("total", f"beyond_{a}", scale="h")),
+    )),
+    Metric(("theta_max_deg",), "theta_max_deg", "deg", "largest |theta|", Statistic("peak", "theta", scale=DEGREES)),
+    Metric(("decoupling_det_min",), "decoupling_det_min", "1", "smallest det(I - G)",
+           Statistic("minimum", "decoupling_det")),
+    Metric(("decoupling_det_max",), "decoupling_det_max", "1", "largest det(I - G)",
+           Statistic("maximum", "decoupling_det")),
+    *(m for a in "uqr" for m in (
+        Metric(("velocity_errors", f"e_{a}", "units"), None, "", f"units of e_{a}", _constant(_units(f"e_{a}"))),
+        Metric(("velocity_errors", f"e_{a}", "peak"), f"e_{a}_peak", _units(f"e_{a}"), f"peak |.| of e_{a}",
+               Statistic("peak", f"e_{a}")),
+        Metric(("velocity_errors", f"e_{a}", "peak_at_corners"), f"e_{a}_peak_at_corners", _units(f"e_{a}"),
+               f"peak |.| from the first corner on of e_{a}",
+               Statistic("peak", f"e_{a}", "from_first_corner", missing=None)),
+        Metric(("velocity_errors", f"e_{a}", "peak_regulated"), f"e_{a}_peak_regulated", _units(f"e_{a}"),
+               f"peak |regulated output| (S, or (B/A) e for linear regulation) of e_{a}",
+               Statistic("peak", f"regulated_{a}")),
+    )),
+    Metric(("environment", "current_speed_mean"), "current_speed_mean", "m/s", "time-averaged current speed",
+           Value(lambda r: (lambda n: r.monitor.total("current_speed") / n if n else math.nan)(
+               float(sum(r.monitor.counts))), reads={"sum": ("current_speed",)})),
+    *(Metric(("environment", "measurement_error_rms", n), f"measurement_error_rms_{n}", _units(n),
+             f"RMS of the measurement error of {n} (zero without sensors)", Statistic("rms", f"meas_err_{n}"))
+      for n in ("x", "y", "z", "theta", "psi", "u", "v", "w", "q", "r")),
+)
+
+
+def declared(scenario=None):
+    """The metrics of a run of ``scenario`` (the common ones and its plant's), or of every plant."""
+    kinds = [scenario.plant_type] if scenario is not None else plants.all_types()
+    return METRICS + tuple(m for kind in kinds for m in kind.metrics)
+
+
+def _flats(metric):
+    """(flat name, units, description, function of the metrics.json value) of a metric's campaign variables."""
+    if metric.flat is None:
+        return ()
+    if isinstance(metric.flat, str):
+        return ((metric.flat, metric.units, metric.description, lambda v: math.nan if v is None else v),)
+    return metric.flat
+
+
+@functools.lru_cache(maxsize=4)
+def _metric_info(metrics):
+    return {name: (units, doc) for m in metrics for name, units, doc, _ in _flats(m)}
+
+
+@functools.lru_cache(maxsize=4)
+def _monitor_statistics(metrics):
+    out = {}
+    for m in metrics:
+        for statistic, channels in m.compute.needs().items():
+            out[statistic] = tuple(dict.fromkeys(out.get(statistic, ()) + tuple(channels)))
+    return out
+
+
+def __getattr__(name):
+    """``METRIC_INFO`` and ``MONITOR_STATISTICS``, derived from the declarations when they are read.
+
+    ``METRIC_INFO``: flat metric name -> (units, description), the variables of a campaign's result.
+    ``MONITOR_STATISTICS``: what :func:`from_monitor` asks of a run's monitor, by statistic; a
+    metrics-only run accumulates each statistic over the smallest range of channels that holds these
+    (:func:`auvsim.core.monitor.statistic_ranges`), and asking its monitor for a statistic outside that
+    range raises.
+    """
+    if name == "METRIC_INFO":
+        return _metric_info(declared())
+    if name == "MONITOR_STATISTICS":
+        return _monitor_statistics(declared())
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
 def compute(ds, scenario):
-    """Metrics of one result dataset as a JSON-serialisable dict.
+    """Metrics of one result dataset as a JSON-serialisable dict (the declarations of :data:`METRICS`
+    and of the scenario's plant, in their order).
 
-    They come from the online monitor of the run (:mod:`auvsim.core.monitor`),
-    which covers every state of the run whatever the recording interval:
-
-    - ``tracking``: max, RMS and final of E, and max of E after the first
-      100 s (the initial transient);
-    - ``corners``: for every corner of the reference, the maximum E from the
-      corner to the next corner (or the end of the run); null where the run
-      did not reach it;
-    - ``inputs``: peaks of the commanded and applied inputs, and the time the
-      commanded input spent beyond its limit;
-    - ``velocity_errors``: peaks of e_u, e_q, e_r (over the run, and from the
-      first corner on) and of the regulated outputs (S, or (B/A) e);
-    - ``theta_max_deg``, ``decoupling_det_min`` and ``_max``;
-    - ``environment``: the time-averaged current speed and the RMS of the
-      measurement error of every measured plant state (what the controller
-      sees minus the truth; zero without sensors; none on the REMUS 100,
-      whose controller sees the true state);
-    - ``actuators`` (the REMUS 100 only, docs/remus100_study.md): the peak
-      roll angle, the slowest and fastest speed through the water, and for
-      the shaft speed, the stern planes and the rudder the peak the
-      allocation asks for, the peak the actuator reaches, its limit and the
-      time the allocation asks beyond the limit (in "forces" mode: what the
-      fins and propeller would need);
-    - ``event``: what ended the run early, or null.
+    They come from the online monitor of the run (:mod:`auvsim.core.monitor`), which covers every
+    state of the run whatever the recording interval.
     """
     mon = monitor.Monitor.from_dataset(ds)
     if mon is None:
@@ -51,172 +219,64 @@ def compute(ds, scenario):
 
 
 def from_monitor(mon, attrs, t_end, E_final, scenario):
-    """The metrics of :func:`compute` from a run's monitor, its attributes (those of
-    :func:`auvsim.core.simulation.attributes`), its last time and its last E, without a result dataset."""
-    h = float(attrs["h"])
-    t0 = float(attrs["t_start"])
-    units = {name: entry[0] for name, entry in results.VARIABLES.items()}
-    out = {
-        "scenario": attrs["scenario"],
-        "variant": attrs["variant"],
-        "completed": bool(attrs["completed"]),
-        "t_end": t_end,
-        "steps_done": int(attrs["steps_done"]),
-        "wall_time_s": float(attrs["wall_time_s"]),
-        "event": results.event_of_attributes(attrs),
-        "tracking": {
-            "E_max": _or_nan(mon.maximum("E")),
-            "E_rms": _or_nan(mon.rms("E")),
-            "E_final": E_final,
-            "E_max_after_100s": mon.maximum("E", t_start=t0 + monitor.TRANSIENT_S),
-        },
-        "corners": {},
-        "inputs": {},
-        "theta_max_deg": float(np.degrees(_or_nan(mon.peak("theta")))),
-        "decoupling_det_min": _or_nan(mon.minimum("decoupling_det")),
-        "decoupling_det_max": _or_nan(mon.maximum("decoupling_det")),
-    }
-    for label, start, stop in corner_windows(scenario.trajectory.corners, scenario.integrator.t_final):
-        reached = t_end >= start
-        # the last window runs to the end of the run, its final state included
-        last = stop >= scenario.integrator.t_final
-        value = mon.maximum("E", t_start=start, t_stop=math.inf if last else stop) if reached else None
-        out["corners"][label] = {"t_corner": start, "E_max": value,
-                                 "window_s": [start, min(stop, t_end)] if reached else None}
-    for axis, limit in zip("uqr", scenario.limits.tau_max):
-        out["inputs"][f"tau_{axis}"] = {
-            "units": units[f"tau_{axis}"],
-            "peak_commanded": _or_nan(mon.peak(f"tau_{axis}_cmd")),
-            "peak_applied": _or_nan(mon.peak(f"tau_{axis}")),
-            "limit": limit if math.isfinite(limit) else None,
-            "time_beyond_limit_s": mon.total(f"beyond_{axis}") * h,
-        }
-    first_corner = scenario.trajectory.corners[0][1] if scenario.trajectory.corners else math.inf
-    out["velocity_errors"] = {
-        f"e_{axis}": {
-            "units": units[f"e_{axis}"],
-            "peak": _or_nan(mon.peak(f"e_{axis}")),
-            "peak_at_corners": mon.peak(f"e_{axis}", t_start=first_corner),
-            "peak_regulated": _or_nan(mon.peak(f"regulated_{axis}")),
-        }
-        for axis in "uqr"
-    }
-    measured = [c[len("meas_err_"):] for c in mon.aux.names if c.startswith("meas_err_")]
-    count = float(np.sum(mon.counts))
-    out["environment"] = {
-        "current_speed_mean": mon.total("current_speed") / count if count else math.nan,
-        "measurement_error_rms": {n: _or_nan(mon.rms(f"meas_err_{n}")) for n in measured},
-    }
-    if mon.has("phi"):
-        out["actuators"] = actuator_metrics(mon, scenario, h)
+    """The metrics of :func:`compute` from a run's monitor, its attributes, its last time and its last E,
+    without a result dataset."""
+    run = RunSummary(mon, attrs, t_end, E_final, scenario)
+    out = {}
+    for metric in declared(scenario):
+        if isinstance(metric.compute, Statistic) and not mon.has(metric.compute.channel):
+            _container(out, metric.path[:-1])  # a channel this family does not have (measurements)
+            continue
+        if not metric.per_corner:
+            _put(out, metric.path, _evaluate(metric, run))
+            continue
+        _container(out, metric.path[:metric.path.index("{corner}")])
+        for corner in run.corners:
+            path = tuple(corner.label if p == "{corner}" else p for p in metric.path)
+            _put(out, path, _evaluate(metric, run, corner))
     return out
 
 
-#: The REMUS 100's actuators: name, unit, and the factor from the internal unit (rpm, rad).
-ACTUATORS = (("n", "rpm", 1.0), ("delta_s", "deg", 180.0 / math.pi), ("delta_r", "deg", 180.0 / math.pi))
+def _evaluate(metric, run, corner=None):
+    if isinstance(metric.compute, Statistic):
+        return run.statistic(metric.compute, corner)
+    return metric.compute.function(run, corner) if corner is not None else metric.compute.function(run)
 
 
-#: What :func:`from_monitor` asks of a run's monitor, by statistic: a metrics-only run accumulates
-#: each statistic over the smallest range of channels that holds these (:func:`auvsim.core.monitor.statistic_ranges`);
-#: asking its monitor for a statistic outside that range raises.
-_PEAKS = ("theta", *(f"tau_{a}{kind}" for a in "uqr" for kind in ("", "_cmd")),
-          *(f"{group}_{a}" for group in ("e", "regulated") for a in "uqr"),
-          "phi", *(f"{name}_{kind}" for name, _, _ in ACTUATORS for kind in ("alloc", "out")))
-MONITOR_STATISTICS = {
-    "max": ("E", "decoupling_det", "U_r", *_PEAKS),
-    "min": ("decoupling_det", "U_r", *_PEAKS),
-    "sum": ("beyond_*", "current_speed", "saturated_*"),
-    "sumsq": ("E", "meas_err_*"),
-}
-
-
-def actuator_metrics(mon, scenario, h):
-    """Roll, speed and the actuators of a REMUS 100 run (docs/remus100_study.md), from the monitor."""
-    params = dict(zip(scenario.layouts.param.names, scenario.param_vector()))
-    out = {"roll_max_deg": float(np.degrees(_or_nan(mon.peak("phi")))),
-           "speed_min": _or_nan(mon.minimum("U_r")), "speed_max": _or_nan(mon.maximum("U_r"))}
-    for name, unit, scale in ACTUATORS:
-        out[name] = {
-            "units": unit,
-            "peak_allocated": _or_nan(mon.peak(f"{name}_alloc")) * scale,
-            "peak_output": _or_nan(mon.peak(f"{name}_out")) * scale,
-            "limit": params[f"{name}_max"] * scale,
-            "time_saturated_s": mon.total(f"saturated_{name}") * h,
-        }
+def _container(out, path):
+    for key in path:
+        out = out.setdefault(key, {})
     return out
 
 
-def _or_nan(value):
-    return math.nan if value is None else value
+def _put(out, path, value):
+    _container(out, path[:-1])[path[-1]] = value
 
 
-#: Flat metric name -> (units, description): the variables of a campaign's result.
-METRIC_INFO = {
-    "completed": ("1", "1 if the run reached its end time, 0 if an event ended it"),
-    "event": ("", "the event that ended the run early ('' if none)"),
-    "event_time": ("s", "time of that event (NaN if none)"),
-    "t_end": ("s", "time of the last accepted state"),
-    "E_max": ("m", "largest position error E over the run"),
-    "E_rms": ("m", "RMS of E over the run"),
-    "E_final": ("m", "E at the last state"),
-    "E_max_after_100s": ("m", "largest E after the first 100 s (NaN if not reached)"),
-    "corner_E_max": ("m", "largest E from each corner to the next (NaN if not reached)"),
-    "theta_max_deg": ("deg", "largest |theta|"),
-    "decoupling_det_min": ("1", "smallest det(I - G)"),
-    "decoupling_det_max": ("1", "largest det(I - G)"),
-    **{f"tau_{a}_{what}": (unit, f"{label} of tau_{a}")
-       for a, unit in (("u", "N"), ("q", "N m"), ("r", "N m"))
-       for what, label in (("peak_commanded", "peak |commanded|"), ("peak_applied", "peak |applied|"))},
-    **{f"tau_{a}_time_beyond_limit_s": ("s", f"time the commanded tau_{a} spent beyond its limit") for a in "uqr"},
-    **{f"e_{a}_{what}": (unit, f"{label} of e_{a}")
-       for a, unit in (("u", "m/s"), ("q", "rad/s"), ("r", "rad/s"))
-       for what, label in (("peak", "peak |.|"), ("peak_at_corners", "peak |.| from the first corner on"),
-                           ("peak_regulated", "peak |regulated output| (S, or (B/A) e for linear regulation)"))},
-    "current_speed_mean": ("m/s", "time-averaged current speed"),
-    "roll_max_deg": ("deg", "largest |phi| (REMUS 100; NaN for the paper's vehicle)"),
-    "speed_min": ("m/s", "slowest speed through the water (REMUS 100)"),
-    **{f"{a}_{what}": (unit, f"{label} of {a} (REMUS 100)")
-       for a, unit, _ in ACTUATORS
-       for what, label in (("peak_allocated", "peak |allocation| (what the demand needs)"),
-                           ("peak_output", "peak |actuator output|"),
-                           ("time_saturated_s", "time the allocation asked beyond the limit"))},
-    **{f"measurement_error_rms_{n}": (unit, f"RMS of the measurement error of {n} (zero without sensors)")
-       for n, unit in (("x", "m"), ("y", "m"), ("z", "m"), ("theta", "rad"), ("psi", "rad"), ("u", "m/s"),
-                       ("v", "m/s"), ("w", "m/s"), ("q", "rad/s"), ("r", "rad/s"))},
-}
+def _get(m, path):
+    for key in path:
+        if not isinstance(m, dict) or key not in m:
+            raise KeyError(key)
+        m = m[key]
+    return m
 
 
 def flatten(m):
-    """The metrics of one run as flat ``{name: value}`` (names of :data:`METRIC_INFO`);
-    ``corner_E_max`` is a dict label -> value."""
-    nan = math.nan
-    event = m["event"]
-    flat = {
-        "completed": bool(m["completed"]),
-        "event": event["name"] if event else "",
-        "event_time": event["time"] if event else nan,
-        "t_end": m["t_end"],
-        **{k: (nan if v is None else v) for k, v in m["tracking"].items()},
-        "corner_E_max": {label: (nan if c["E_max"] is None else c["E_max"]) for label, c in m["corners"].items()},
-        "theta_max_deg": m["theta_max_deg"],
-        "decoupling_det_min": m["decoupling_det_min"],
-        "decoupling_det_max": m["decoupling_det_max"],
-    }
-    for name, entry in m["inputs"].items():
-        for what in ("peak_commanded", "peak_applied", "time_beyond_limit_s"):
-            flat[f"{name}_{what}"] = entry[what]
-    for name, entry in m["velocity_errors"].items():
-        for what in ("peak", "peak_at_corners", "peak_regulated"):
-            flat[f"{name}_{what}"] = nan if entry[what] is None else entry[what]
-    flat["current_speed_mean"] = m["environment"]["current_speed_mean"]
-    if "actuators" in m:
-        a = m["actuators"]
-        flat["roll_max_deg"], flat["speed_min"] = a["roll_max_deg"], a["speed_min"]
-        for name, _, _ in ACTUATORS:
-            for what in ("peak_allocated", "peak_output", "time_saturated_s"):
-                flat[f"{name}_{what}"] = a[name][what]
-    for name, value in m["environment"]["measurement_error_rms"].items():
-        flat[f"measurement_error_rms_{name}"] = value
+    """The metrics of one run (:func:`from_monitor`) as flat ``{name: value}`` (names of
+    :data:`METRIC_INFO`; None becomes NaN); ``corner_E_max`` is a dict label -> value.  Metrics the run
+    does not have (another plant's) are left out."""
+    flat = {}
+    for metric in declared():
+        for name, _, _, convert in _flats(metric):
+            if metric.per_corner:
+                head = metric.path[:metric.path.index("{corner}")]
+                tail = metric.path[metric.path.index("{corner}") + 1:]
+                flat[name] = {label: convert(_get(c, tail)) for label, c in _get(m, head).items()}
+                continue
+            try:
+                flat[name] = convert(_get(m, metric.path))
+            except KeyError:
+                continue
     return flat
 
 

@@ -66,11 +66,13 @@ class Monitor:
         self._range_argument = self.ranges.ravel().astype(float)
 
     def buffers(self):
-        """Copies for one rollout call (committed with :meth:`commit` when the chunk is accepted)."""
-        return (self.stats.copy(), self.counts.copy(), self.starts, self._range_argument)
+        """Copies for one rollout call, as its keyword arguments (``monitor_stats``, ``monitor_counts``,
+        ``monitor_starts``, ``monitor_ranges``); committed with :meth:`commit` when the chunk is accepted."""
+        return {"monitor_stats": self.stats.copy(), "monitor_counts": self.counts.copy(),
+                "monitor_starts": self.starts, "monitor_ranges": self._range_argument}
 
     def commit(self, buffers):
-        self.stats, self.counts = buffers[0], buffers[1]
+        self.stats, self.counts = buffers["monitor_stats"], buffers["monitor_counts"]
         self._masks = {}
 
     def add(self, step, aux):

@@ -8,9 +8,11 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from .. import plants
 from ..files import atomic_path
 
-#: name -> (units, description).  Every recorded variable has an entry.
+#: name -> (units, description).  Every recorded variable has an entry: the common ones here, and each
+#: plant's own (:attr:`auvsim.plants.base.PlantType.variables`).
 VARIABLES = {
     "x": ("m", "north position (NED)"),
     "y": ("m", "east position"),
@@ -91,24 +93,13 @@ VARIABLES = {
     **{f"meas_{n}": (unit, f"{n} as the controller sees it (measured when [sensors] is on)")
        for n, unit in (("x", "m"), ("y", "m"), ("z", "m"), ("theta", "rad"), ("psi", "rad"), ("u", "m/s"),
                        ("v", "m/s"), ("w", "m/s"), ("q", "rad/s"), ("r", "rad/s"))},
-    # the REMUS 100 family (docs/remus100.md)
-    "phi": ("rad", "roll angle (REMUS 100; not controlled)"),
-    "p": ("rad/s", "roll rate (REMUS 100)"),
-    **{f"{a}_{what}": (unit, f"{label} {desc}")
-       for a, unit, desc in (("n", "rpm", "shaft speed"), ("delta_s", "rad", "stern-plane angle (> 0: nose down)"),
-                             ("delta_r", "rad", "rudder angle (> 0: bow to starboard)"))
-       for what, label in (("act", "actuator output (state):"),
-                           ("alloc", "what the allocation asks for (the demand inverted at the current speed, "
-                                     "unlimited):"),
-                           ("cmd", "command within the magnitude limit (what the actuator is driven to):"))},
-    **{f"{f}_act": (unit, f"{label} the actuators produce on the plant (fins mode; the ideal forces otherwise)")
-       for f, unit, label in (("X", "N", "surge force"), ("Y", "N", "sway force"), ("Z", "N", "heave force"),
-                              ("K", "N m", "roll moment"), ("M", "N m", "pitch moment"), ("N", "N m", "yaw moment"))},
-    "U_r": ("m/s", "speed through the water"),
     "x_d": ("m", "reference north position"),
     "y_d": ("m", "reference east position"),
     "z_d": ("m", "reference depth"),
 }
+
+
+VARIABLES.update({name: entry for plant in plants.all_types() for name, entry in plant.variables.items()})
 
 
 def make_dataset(time, states, outputs, state_names, output_names, reference_xyz, attrs, monitor=None):
@@ -180,3 +171,54 @@ def event_of_attributes(attrs):
     """The event dict of a run's attributes (:func:`event_of` without the dataset)."""
     text = attrs.get("event_json", "")
     return json.loads(text) if text else None
+
+
+# ----------------------------------------------------------------------------------------------------
+# results as the commands read them (auvsim report, auvsim animate): the file checked, the scenario rebuilt.
+# Their imports are here, with them, so that the head of the module stays as it was.
+
+from ..exceptions import AuvsimError  # noqa: E402
+from ..scenario import from_dict  # noqa: E402  (no cycle: auvsim.scenario imports nothing of auvsim.core)
+
+
+def load_result(path, what="RESULT"):
+    """Read a result file written by ``auvsim run`` (:func:`save`), checked.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``result.nc``.
+    what : str
+        How the messages name the file (the command line's argument).
+
+    Returns
+    -------
+    xarray.Dataset
+
+    Raises
+    ------
+    AuvsimError
+        One line naming the file, when it is missing or not a result.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise AuvsimError(f"{what} {path}: no such file (a result.nc written by auvsim run)")
+    try:
+        ds = load(path)
+    except Exception as exc:  # noqa: BLE001  (h5py/xarray raise many kinds)
+        raise AuvsimError(f"{what} {path}: cannot be read as a result ({type(exc).__name__}: {exc})") from None
+    missing = [n for n in ("x", "y", "z", "theta", "psi", "x_d", "y_d", "z_d", "E") if n not in ds]
+    if "time" not in ds.dims or missing:
+        raise AuvsimError(f"{what} {path}: not an auvsim result (missing {', '.join(missing) or 'time'})")
+    return ds
+
+
+def scenario_of(ds):
+    """The scenario a result was run with, rebuilt from its ``scenario_json`` attribute.
+
+    Returns
+    -------
+    Scenario
+        Named after the result's scenario, its source ``"NAME (result)"``.
+    """
+    return from_dict(json.loads(ds.attrs["scenario_json"]), source=f"{ds.attrs.get('scenario', 'result')} (result)")

@@ -19,7 +19,6 @@ from __future__ import annotations
 import contextlib
 import functools
 import json
-import math
 import signal
 import sys
 import threading
@@ -34,7 +33,7 @@ from .. import manifest
 from ..exceptions import ArgumentError, AuvsimError
 from ..scenario import load_scenario
 from . import events, results
-from .backend import get_backend, loop_settings
+from .backend import get_backend
 from .exogenous import ExoRows
 from .monitor import Monitor
 
@@ -128,7 +127,7 @@ def record_bytes(sc, record_every=None):
     """Memory the record of a run of ``sc`` needs, in bytes (and about the size of its NetCDF file
     before compression)."""
     k = _check_positive_int(sc.output.record_every if record_every is None else record_every, "record_every")
-    return (_step_count(sc) // k + 2) * row_bytes(sc.layouts)
+    return (sc.integrator.steps // k + 2) * row_bytes(sc.layouts)
 
 
 def check_record_size(sc, record_every=None):
@@ -138,16 +137,12 @@ def check_record_size(sc, record_every=None):
     limit = sc.output.max_record_mb * 1e6
     if size > limit:
         rows = max(1, int(limit // row_bytes(sc.layouts)) - 2)
-        proposal = max(k + 1, -(-_step_count(sc) // rows))
+        proposal = max(k + 1, -(-sc.integrator.steps // rows))
         raise RecordTooLarge(
-            f"recording every {k} step(s) of {_step_count(sc):,} steps needs {size / 1e6:,.0f} MB of memory "
+            f"recording every {k} step(s) of {sc.integrator.steps:,} steps needs {size / 1e6:,.0f} MB of memory "
             f"(limit {sc.output.max_record_mb:g} MB, output.max_record_mb); record every {proposal} steps or more "
             f"(--record-every {proposal}), or raise the limit (--max-record-mb)")
     return size
-
-
-def _step_count(sc):
-    return max(0, int(round((sc.integrator.t_final - sc.integrator.t_start) / sc.integrator.h)))
 
 
 def _check_positive_int(value, name):
@@ -156,21 +151,17 @@ def _check_positive_int(value, name):
     return int(value)
 
 
-def run_loop(sc, be, state, rec, rows, n_total, record_every, hold_every, chunk_steps, progress):
+def run_loop(sc, be, state, rec, rows, n_total, record_every, chunk_steps, progress):
     """Advance ``state`` by up to ``n_total`` steps in chunks, recording into ``rec``.
 
     Stops at the first event of the rollout, the wall-clock limit or Ctrl-C
     (``state.stop`` names it).  The rollout works on copies; the state, the
     hold, det_prev, the step count and the record are committed together
-    after each chunk.
+    after each chunk.  The loop's inputs are the scenario's
+    :attr:`~auvsim.scenario.Scenario.run_inputs`, passed by name.
     """
-    h, t0 = sc.integrator.h, sc.integrator.t_start
-    vi = manifest.variant_index(sc.variant)
-    p = sc.param_vector()
-    checks, sampling = loop_settings(math.radians(sc.events.theta_limit_deg), sc.events.det_threshold,
-                                     sc.events.det_sign_change, hold_every, sc.layouts)
+    run = sc.run_inputs
     reference_columns = _reference_columns(sc.layouts)
-    sensors = sensor_settings(sc)
     started = _time.perf_counter()
     bar = tqdm(total=n_total, unit="step", unit_scale=True, disable=not progress,
                desc=f"{sc.name} ({sc.variant})", leave=False)
@@ -183,8 +174,9 @@ def run_loop(sc, be, state, rec, rows, n_total, record_every, hold_every, chunk_
                 monitor = state.monitor.buffers()
                 try:
                     done, code, n_rec = be.rollout(
-                        vi, x, exo.argument, p, hold, det_prev, n, h, state.step, record_every,
-                        rec.x[rec.n:], rec.y[rec.n:], checks, sampling, sensors, monitor)
+                        **run.loop_arguments(), p=run.parameters, x=x, hold=hold, det_prev=det_prev, n_steps=n,
+                        step0=state.step, record_every=record_every, rec_x=rec.x[rec.n:], rec_y=rec.y[rec.n:],
+                        **exo.arguments, **monitor)
                 except KeyboardInterrupt:  # raised by a backend before it changed anything
                     state.stop = events.INTERRUPTED
                     break
@@ -212,21 +204,10 @@ def run_loop(sc, be, state, rec, rows, n_total, record_every, hold_every, chunk_
     return state
 
 
-def sensor_settings(sc):
-    """The ``sensors`` tuple of a rollout (None when the controller sees the true state)."""
-    if not sc.sensors.enabled:
-        return None
-    periods = sc.sensors.periods(sc.integrator.h)
-    layouts = sc.layouts
-    plant = layouts.state.group_names("plant")
-    return (np.array([float(periods.get(n, 0)) for n in plant]), layouts.hold.slice("measured").start,
-            layouts.state.slice("plant").start, layouts.exo.slice("noise").start)
-
-
 def final_record(sc, be, state, rec, rows):
     """Make sure the last accepted state is the record's last row, and in the monitor."""
     exo_end = rows.rows(state.step, 0)[0]
-    vi, p = manifest.variant_index(sc.variant), sc.param_vector()
+    vi, p = sc.run_inputs.variant_index, sc.run_inputs.parameters
     aux = np.empty(len(sc.layouts.step_aux))
     be.evaluate(vi, manifest.KIND_INDEX["aux"], [state.x, exo_end, p, state.hold], [aux])
     state.monitor.add(state.step, aux)
@@ -333,21 +314,15 @@ def _execute(scenario, t_final, record_every, progress, backend, chunk_steps, st
     if chunk_steps is not None:
         chunk_steps = _check_positive_int(chunk_steps, "chunk_steps")
     check_record_size(sc, k)
-    h, t_end = sc.integrator.h, sc.integrator.t_final
-    n_total = _step_count(sc)
+    t_end = sc.integrator.t_final
+    n_total = sc.run_inputs.n_steps
     rows = ExoRows(sc, n_total)
     if chunk_steps is None:  # metrics only: one call where the chunks cost no memory
         chunk_steps = METRICS_CHUNK_STEPS if rows.reads_in_place else DEFAULT_CHUNK_STEPS
-    hold_every = 0 if sc.integrator.sample_period is None else int(round(sc.integrator.sample_period / h))
-
-    layouts = sc.layouts
-    hold = np.zeros(len(layouts.hold))
-    if "measuring" in layouts.hold.names:
-        hold[layouts.hold.index("measuring")] = 1.0 if sc.sensors.enabled else 0.0
-    state = LoopState(x=sc.initial_state(), hold=hold, monitor=Monitor(sc, statistics))
-    rec = Recorder(n_total // k + 2, layouts)
-    run_loop(sc, be, state, rec, rows, n_total, k, hold_every, chunk_steps,
-             sys.stderr.isatty() if progress is None else progress)
+    state = LoopState(x=sc.run_inputs.initial_state.copy(), hold=sc.run_inputs.initial_hold.copy(),
+                      monitor=Monitor(sc, statistics))
+    rec = Recorder(n_total // k + 2, sc.layouts)
+    run_loop(sc, be, state, rec, rows, n_total, k, chunk_steps, sys.stderr.isatty() if progress is None else progress)
     final_record(sc, be, state, rec, rows)
     event = event_of_run(sc, state, rec)
     return _Run(sc, state, rec, attributes(sc, be, state, event, k, t_end, n_total))

@@ -212,25 +212,17 @@ def time_figures(ds, scenario):
     }
 
 
-def actuator_figure(ds, scenario):
-    """The REMUS 100's actuators (docs/remus100.md §5): what the allocation asks, the command within the
-    limit, the actuator's output; and the roll angle, which the law does not control."""
-    deg = 180.0 / math.pi
-    p = dict(zip(scenario.layouts.param.names, scenario.param_vector()))
-    fins = scenario.plant.inputs == "fins"
-    note = "" if fins else " (ideal forces: what the propeller and fins would need; they are not simulated)"
-    panels = []
-    for name, label, unit, scale in (("n", "shaft speed", "rpm", 1.0), ("delta_s", "stern planes", "deg", deg),
-                                     ("delta_r", "rudder", "deg", deg)):
-        curves = [(f"{name}_alloc", "allocation", scale, ":"), (f"{name}_cmd", "command (limited)", scale, "-")]
-        if fins:
-            curves.append((f"{name}_act", "actuator output", scale, "--"))
-        panels.append((f"{label} [{unit}]", curves, p[f"{name}_max"] * scale))
-    panels.append(("roll phi [deg]", [("phi", "phi", deg, "-")], None))
-    fig = series(ds, scenario, panels, _title(ds, "REMUS 100 actuators and roll" + note))
-    for ax, (_, curves, limit) in zip(fig.axes, panels[:3]):
-        ax.set_ylim(-2.5 * limit, 2.5 * limit)  # the allocation can ask for far more than the limit
-    return fig
+def plant_figures(ds, scenario):
+    """The figures the scenario's plant adds (:meth:`auvsim.plants.base.PlantType.figures`: the REMUS 100's
+    actuators and roll), drawn as :func:`series` panels with the y limits the plant asks for."""
+    figures = {}
+    for name, (title, panels, limits) in scenario.plant_type.figures(ds, scenario).items():
+        fig = series(ds, scenario, panels, _title(ds, title))
+        for ax, ylim in zip(fig.axes, limits):
+            if ylim is not None:
+                ax.set_ylim(*ylim)
+        figures[name] = fig
+    return figures
 
 
 def write_figures(ds, scenario, outdir):
@@ -246,9 +238,7 @@ def write_figures(ds, scenario, outdir):
         folder.mkdir(parents=True, exist_ok=True)
         path_for = folder.joinpath
     paths = []
-    figures = {**path_figures(ds, scenario), **time_figures(ds, scenario)}
-    if "phi" in ds:  # the REMUS 100 family
-        figures["actuators"] = actuator_figure(ds, scenario)
+    figures = {**path_figures(ds, scenario), **time_figures(ds, scenario), **plant_figures(ds, scenario)}
     for name, fig in figures.items():
         path = path_for(f"{name}.png")
         fig.savefig(path, dpi=DPI)

@@ -45,6 +45,18 @@ STREAM = {"current_speed": 1, "current_direction": 2, "disturbance": 3, "waves":
           "noise_bias": 6}
 
 
+#: Sensor groups: the plant states each measures.  Default values are typical of the sensors
+#: named (docs/environment.md §3, which cites the ranges of Paull et al., IEEE J. Oceanic Eng.
+#: 39(1), 2014, Table I, and the data sheets it summarises).
+SENSOR_GROUPS = {
+    "position": ("x", "y"),          # USBL or GNSS fix
+    "depth": ("z",),                 # pressure sensor
+    "attitude": ("theta", "psi"),    # AHRS
+    "velocity": ("u", "v", "w"),     # DVL (bottom track)
+    "rates": ("q", "r"),             # AHRS gyros
+}
+
+
 def rng(seed, process):
     """The random generator of one process of a scenario."""
     return np.random.default_rng(np.random.SeedSequence(entropy=seed, spawn_key=(STREAM[process],)))
@@ -403,8 +415,6 @@ class _Noise(_Signal):
     """White noise plus a Gauss-Markov bias per plant state (zero where the state is not measured)."""
 
     def __init__(self, section, seed, dt_row):
-        from ..scenario import SENSOR_GROUPS  # noqa: PLC0415
-
         names = manifest.EXO.group_names("noise")
         order = [n[len("noise_"):] for n in names]
         white, bias, tau = np.zeros(len(order)), np.zeros(len(order)), np.ones(len(order))

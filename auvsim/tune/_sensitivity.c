@@ -8,9 +8,9 @@
  * auvsim/core/_core.c's rollout: the zero-order hold of the command at sampling instants (with the
  * sensitivity of the held command), and the same event checks (auvsim/core/_loop_common.h).  Several
  * Python threads may call it at once on different direction groups (each with its own buffers).
- * Every position in a vector is passed in by the caller (from the manifest): this file holds no
- * layout.  evaluate() and evaluate_tangent() call one generated kernel once (the tests hold them
- * against CasADi).
+ * Every position in a vector comes in the run's loop settings (named entries, generated/auvsim_loop.h),
+ * built from the manifest: this file holds no layout; every argument of the loops is a keyword argument.
+ * evaluate() and evaluate_tangent() call one generated kernel once (the tests hold them against CasADi).
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
@@ -94,111 +94,7 @@ static sizes variant_sizes(const variant *v) {
     return s;
 }
 
-/* Vectors of lanes, aligned for them (malloc guarantees less than 32 bytes). */
-typedef struct {
-    void *raw;
-    lanes *v;
-} lanes_buffer;
-
-static int lanes_alloc(lanes_buffer *b, Py_ssize_t n) {
-    size_t align = sizeof(lanes);
-    b->raw = malloc(sizeof(lanes) * (size_t)(n + 1) + align);
-    if (!b->raw) return 0;
-    b->v = (lanes *)(((uintptr_t)b->raw + align - 1) / align * align);
-    memset(b->v, 0, sizeof(lanes) * (size_t)(n + 1));
-    return 1;
-}
-
-/* Column-major (rows x nd) doubles to nb blocks of rows vectors (lane l of block b: direction
- * b * LANES + l; the lanes past nd hold 0), and back. */
-static void to_lanes(lanes *dst, const double *src, Py_ssize_t rows, Py_ssize_t nd, Py_ssize_t nb) {
-    double *out = (double *)dst;
-    for (Py_ssize_t b = 0; b < nb; b++)
-        for (Py_ssize_t i = 0; i < rows; i++)
-            for (Py_ssize_t l = 0; l < LANES; l++) {
-                Py_ssize_t d = b * LANES + l;
-                out[(b * rows + i) * LANES + l] = d < nd ? src[d * rows + i] : 0.0;
-            }
-}
-
-static void from_lanes(double *dst, const lanes *src, Py_ssize_t rows, Py_ssize_t nd) {
-    const double *in = (const double *)src;
-    for (Py_ssize_t d = 0; d < nd; d++)
-        for (Py_ssize_t i = 0; i < rows; i++) dst[d * rows + i] = in[((d / LANES) * rows + i) * LANES + d % LANES];
-}
-
-typedef struct {
-    const casadi_real **arg;
-    casadi_real **res;
-    casadi_int *iw;
-    casadi_real *w;
-    double *xa_next, *aux, *y, *partials;
-    lanes_buffer Sa, Shold, dp, Sa_next, Sy; /* the forward loop's, nb blocks */
-    double *lam_xa, *lam_hold, *lam_p, *mu, *lam_x; /* the adjoint sweep's */
-} workspace;
-
-static void workspace_free(workspace *ws) {
-    free(ws->arg);
-    free(ws->res);
-    free(ws->iw);
-    free(ws->w);
-    free(ws->xa_next);
-    free(ws->aux);
-    free(ws->y);
-    free(ws->partials);
-    free(ws->Sa.raw);
-    free(ws->Shold.raw);
-    free(ws->dp.raw);
-    free(ws->Sa_next.raw);
-    free(ws->Sy.raw);
-    free(ws->lam_xa);
-    free(ws->lam_hold);
-    free(ws->lam_p);
-    free(ws->mu);
-    free(ws->lam_x);
-}
-
-static double *doubles(Py_ssize_t n) { return malloc(sizeof(double) * (size_t)(n + 1)); }
-
-/* The buffers of every kernel of v, and the tangent blocks of nb vectors of lanes. */
-static int workspace_alloc(const variant *v, workspace *ws, Py_ssize_t nb) {
-    casadi_int n_arg = 0, n_res = 0, n_iw = 0, n_w = 0;
-    for (int k = 0; k < N_KINDS; k++) {
-        casadi_int a, r, i, w;
-        v->k[k].work(&a, &r, &i, &w);
-        if (a > n_arg) n_arg = a;
-        if (r > n_res) n_res = r;
-        if (i > n_iw) n_iw = i;
-        if (w > n_w) n_w = w;
-    }
-    sizes s = variant_sizes(v);
-    Py_ssize_t n_partials = v->t[T_SENS].partials > v->t[T_CONTROL].partials ? v->t[T_SENS].partials
-                                                                               : v->t[T_CONTROL].partials;
-    memset(ws, 0, sizeof(*ws));
-    ws->arg = malloc(sizeof(*ws->arg) * (size_t)(n_arg + 1));
-    ws->res = malloc(sizeof(*ws->res) * (size_t)(n_res + 1));
-    ws->iw = malloc(sizeof(*ws->iw) * (size_t)(n_iw + 1));
-    ws->w = malloc(sizeof(*ws->w) * (size_t)(n_w + 1));
-    ws->xa_next = doubles(s.nxa);
-    ws->aux = doubles(s.naux);
-    ws->y = doubles(s.ncontrol);
-    ws->partials = doubles(n_partials);
-    int lanes_ok = lanes_alloc(&ws->Sa, s.nxa * nb) && lanes_alloc(&ws->Shold, s.nhold * nb) &&
-                   lanes_alloc(&ws->dp, s.np * nb) && lanes_alloc(&ws->Sa_next, s.nxa * nb) &&
-                   lanes_alloc(&ws->Sy, s.ncontrol * nb);
-    ws->lam_xa = doubles(s.nxa);
-    ws->lam_hold = doubles(s.nhold);
-    ws->lam_p = doubles(s.np);
-    ws->mu = doubles(s.ncontrol);
-    ws->lam_x = doubles(s.nx);
-    if (ws->arg && ws->res && ws->iw && ws->w && ws->xa_next && ws->aux && ws->y && ws->partials && lanes_ok &&
-        ws->lam_xa && ws->lam_hold && ws->lam_p && ws->mu && ws->lam_x)
-        return 1;
-    workspace_free(ws);
-    return 0;
-}
-
-static int run_kernel(const kernel *k, workspace *ws) { return k->eval(ws->arg, ws->res, ws->iw, ws->w, 0); }
+#include "_sensitivity_loops.h"
 
 static const variant *get_variant(int index) {
     if (index < 0 || index >= N_VARIANTS) {
@@ -208,396 +104,224 @@ static const variant *get_variant(int index) {
     return &VARIANTS[index];
 }
 
+/* The arguments every loop entry point takes: variant, settings, p, cost_params, n_steps, step0 and the
+ * exogenous rows (rows=, or jet=, env=, env_constant=, blend_weights=, blend_offset=); and the kept steps
+ * traj, held, prior of the adjoint's passes. */
 typedef struct {
-    Py_ssize_t steps_done;
-    int event;
-} result;
-
-/*
- * Step i (global index step0 + i) takes (xa_i, Sa_i) to (xa_{i+1}, Sa_{i+1}) with the exogenous
- * rows 2i, 2i+1, 2i+2.  At a sampling instant (global % every == 0) the command and its
- * sensitivity are held: hold[tau] = y[applied], Shold[tau, :] = Sy[applied, :], the flag set to 1
- * (its sensitivity 0).  The checks are _core.c's rollout_loop's (_loop_common.h).  Sa, Shold and
- * dp are the workspace's nb blocks of vectors of lanes (to_lanes); Sx, the control's seed, is the
- * first nx vectors of each block of Sa.
- */
-static result sens_loop(const variant *v, const sizes *sz, workspace *ws, double *xa, exo_rows *exo, const double *p,
-                        double *hold, const double *cp, double *det_prev, Py_ssize_t n_steps, double h,
-                        Py_ssize_t step0, const checks *ck, const sampling *sm, tangent_fn step_tangent,
-                        tangent_fn control_tangent) {
-    result out = {0, EV_NONE};
-    const Py_ssize_t nxa = sz->nxa, nb = sz->nb, nhold = sz->nhold, np = sz->np, ncontrol = sz->ncontrol;
-    const lanes zero = {0};
-    lanes *Sa = ws->Sa.v, *Shold = ws->Shold.v, *Sa_next = ws->Sa_next.v, *Sy = ws->Sy.v;
-    const lanes *dp = ws->dp.v;
-    for (Py_ssize_t i = 0; i < n_steps; i++) {
-        const double *e[3];
-        exo_stage(exo, i, e);
-        Py_ssize_t global = step0 + i;
-        if (sm->every > 0 && global % sm->every == 0) {
-            ws->arg[0] = xa; ws->arg[1] = e[0]; ws->arg[2] = p; ws->arg[3] = hold;
-            ws->res[0] = ws->y; ws->res[1] = ws->partials;
-            run_kernel(&v->k[K_CONTROL_NOMINAL], ws);
-            for (Py_ssize_t b = 0; b < nb; b++) {
-                const lanes *const seeds[3] = {Sa + b * nxa, Shold + b * nhold, dp + b * np};
-                lanes *const outs[1] = {Sy + b * ncontrol};
-                control_tangent(ws->partials, seeds, outs);
-            }
-            hold[sm->flag_index] = 1.0;
-            for (Py_ssize_t b = 0; b < nb; b++) Shold[b * nhold + sm->flag_index] = zero;
-            for (Py_ssize_t j = 0; j < sm->ntau; j++) {
-                hold[sm->tau_start + j] = ws->y[sm->applied_start + j];
-                for (Py_ssize_t b = 0; b < nb; b++)
-                    Shold[b * nhold + sm->tau_start + j] = Sy[b * ncontrol + sm->applied_start + j];
-            }
-        }
-        ws->arg[0] = xa; ws->arg[1] = e[0]; ws->arg[2] = e[1]; ws->arg[3] = e[2]; ws->arg[4] = p;
-        ws->arg[5] = hold; ws->arg[6] = &h; ws->arg[7] = cp;
-        ws->res[0] = ws->xa_next; ws->res[1] = ws->aux; ws->res[2] = ws->partials;
-        run_kernel(&v->k[K_SENS_NOMINAL], ws);
-        out.event = rejected_step(ck, ws->aux[ck->det_index], det_prev, ws->xa_next, nxa);
-        if (out.event != EV_NONE) return out;
-        for (Py_ssize_t b = 0; b < nb; b++) {
-            const lanes *const seeds[3] = {Sa + b * nxa, Shold + b * nhold, dp + b * np};
-            lanes *const outs[1] = {Sa_next + b * nxa};
-            step_tangent(ws->partials, seeds, outs);
-        }
-        memcpy(xa, ws->xa_next, sizeof(double) * (size_t)nxa);
-        memcpy(Sa, Sa_next, sizeof(lanes) * (size_t)(nxa * nb));
-        out.steps_done = i + 1;
-        if (theta_limit_reached(ck, xa)) {
-            out.event = EV_THETA;
-            return out;
-        }
-    }
-    return out;
-}
-
-/* The kept steps of a chunk: traj (n x nxa), held and prior (n x nhold), C-contiguous float64. */
-static int get_kept(PyObject *otraj, PyObject *oheld, PyObject *oprior, const sizes *sz, Py_ssize_t n_steps,
-                    int writable, Py_buffer b[3]) {
-    if (!get_doubles(otraj, &b[0], writable, n_steps * sz->nxa, "traj")) return 0;
-    if (!get_doubles(oheld, &b[1], writable, n_steps * sz->nhold, "held")) {
-        PyBuffer_Release(&b[0]);
-        return 0;
-    }
-    if (!get_doubles(oprior, &b[2], writable, n_steps * sz->nhold, "prior")) {
-        PyBuffer_Release(&b[1]);
-        PyBuffer_Release(&b[0]);
-        return 0;
-    }
-    return 1;
-}
-
-/* The buffers of one call of a loop: up to 8 vectors, the chunk's exogenous rows and, for the
- * adjoint's passes, the kept steps. */
-typedef struct {
-    Py_buffer b[8], kept[3];
+    const variant *v;
+    sizes sz;
+    loop_settings ls;
+    const double *p, *cp;
+    Py_ssize_t n_steps, step0;
     exo_rows ex;
-    int got, have_exo, have_kept;
-} call_buffers;
+    double *traj, *held, *prior;
+    buffer_set bs;
+} call;
 
-/* Open n vectors, the exogenous rows and (otraj not NULL) the kept steps; on failure the caller
- * still calls call_buffers_close. */
-static int call_buffers_open(call_buffers *cb, int n, PyObject *const objs[], const int writable[],
-                             const Py_ssize_t need[], const char *const what[], PyObject *oexo, const sizes *sz,
-                             Py_ssize_t n_steps, PyObject *otraj, PyObject *oheld, PyObject *oprior,
-                             int kept_writable) {
-    memset(cb, 0, sizeof(*cb));
-    for (; cb->got < n; cb->got++)
-        if (!get_doubles(objs[cb->got], &cb->b[cb->got], writable[cb->got], need[cb->got], what[cb->got])) return 0;
-    if (!exo_open(oexo, n_steps, sz->nexo, &cb->ex)) return 0;
-    cb->have_exo = 1;
-    if (otraj) {
-        if (!get_kept(otraj, oheld, oprior, sz, n_steps, kept_writable, cb->kept)) return 0;
-        cb->have_kept = 1;
+#define CALL_KEYWORDS "variant", "settings", "p", "cost_params", "n_steps", "step0", "rows", "jet", "env", \
+                      "env_constant", "blend_weights", "blend_offset"
+#define CALL_FORMAT "OOOOOOOOOpOO"
+typedef struct {
+    PyObject *variant, *settings, *p, *cp, *n_steps, *step0, *rows, *jet, *env;
+    int env_constant;
+    PyObject *weights, *offset;
+} call_objects;
+#define CALL_TARGETS(o) &(o).variant, &(o).settings, &(o).p, &(o).cp, &(o).n_steps, &(o).step0, &(o).rows, \
+                        &(o).jet, &(o).env, &(o).env_constant, &(o).weights, &(o).offset
+
+/* Open a call's common arguments (and, with kept >= 0, the kept steps, writable if kept); 0 with an
+ * exception set on failure (the caller still calls call_close). */
+static int call_open(call *c, const char *function, const call_objects *o, PyObject *otraj, PyObject *oheld,
+                     PyObject *oprior, int kept) {
+    memset(c, 0, sizeof(*c));
+    c->bs.n = 0;
+    PyObject *const given[6] = {o->variant, o->settings, o->p, o->cp, o->n_steps, o->step0};
+    static const char *const names[6] = {"variant", "settings", "p", "cost_params", "n_steps", "step0"};
+    if (!required(function, 6, given, names)) return 0;
+    int vi = (int)PyLong_AsLong(o->variant);
+    c->n_steps = PyLong_AsSsize_t(o->n_steps);
+    c->step0 = PyLong_AsSsize_t(o->step0);
+    if (PyErr_Occurred() || !(c->v = get_variant(vi))) return 0;
+    if (c->n_steps < 0 || c->step0 < 0) {
+        PyErr_SetString(PyExc_ValueError, "n_steps and step0 must be >= 0");
+        return 0;
+    }
+    c->sz = variant_sizes(c->v);
+    const loop_bounds bounds = {c->sz.nx, c->sz.nexo, c->sz.nhold, c->sz.naux, c->sz.ncontrol};
+    if (!settings_read(&c->bs, o->settings, &bounds, &c->ls) ||
+        !(c->p = buffer_get(&c->bs, o->p, 0, c->sz.np, "p")) ||
+        !(c->cp = buffer_get(&c->bs, o->cp, 0, c->sz.ncp, "cost_params")) ||
+        !exo_open(&c->bs, &c->ex, o->rows, o->jet, o->env, o->env_constant, o->weights, o->offset, c->n_steps,
+                  c->sz.nexo))
+        return 0;
+    if (kept >= 0) {
+        PyObject *const steps[3] = {otraj, oheld, oprior};
+        static const char *const step_names[3] = {"traj", "held", "prior"};
+        if (!required(function, 3, steps, step_names) ||
+            !(c->traj = buffer_get(&c->bs, otraj, kept, c->n_steps * c->sz.nxa, "traj")) ||
+            !(c->held = buffer_get(&c->bs, oheld, kept, c->n_steps * c->sz.nhold, "held")) ||
+            !(c->prior = buffer_get(&c->bs, oprior, kept, c->n_steps * c->sz.nhold, "prior")))
+            return 0;
     }
     return 1;
 }
 
-static void call_buffers_close(call_buffers *cb) {
-    if (cb->have_kept)
-        for (int i = 0; i < 3; i++) PyBuffer_Release(&cb->kept[i]);
-    if (cb->have_exo) exo_close(&cb->ex);
-    for (int i = 0; i < cb->got; i++) PyBuffer_Release(&cb->b[i]);
-}
-
-static int check_settings(const sizes *sz, Py_ssize_t n_steps, Py_ssize_t step0, const checks *ck,
-                          const sampling *sm) {
-    if (n_steps < 0 || sm->every < 0 || step0 < 0) {
-        PyErr_SetString(PyExc_ValueError, "n_steps, step0 and hold_every must be >= 0");
-        return 0;
-    }
-    if ((ck && (ck->theta_index < 0 || ck->theta_index >= sz->nx || ck->det_index < 0 || ck->det_index >= sz->naux)) ||
-        sm->flag_index < 0 || sm->flag_index >= sz->nhold || sm->ntau < 0 || sm->tau_start < 0 ||
-        sm->tau_start + sm->ntau > sz->nhold || sm->applied_start < 0 || sm->applied_start + sm->ntau > sz->ncontrol) {
-        PyErr_SetString(PyExc_IndexError, "a position in checks or sampling is outside its vector");
-        return 0;
-    }
-    return 1;
+static void call_close(call *c) {
+    buffer_set_release(&c->bs);
+    exo_close(&c->ex);
 }
 
 PyDoc_STRVAR(sens_rollout_doc,
-"sens_rollout(variant, directions, xa, Sa, exo, p, hold, Shold, dp, cp, det_prev, n_steps, h, step0, checks,\n"
-"             sampling)\n"
+"sens_rollout(*, variant, directions, settings, p, cost_params, xa, Sa, hold, Shold, dp, det_prev, n_steps,\n"
+"             step0, rows=None, jet=None, env=None, env_constant=False, blend_weights=None, blend_offset=None)\n"
 "--\n\n"
-"Advance up to n_steps RK4 steps of the augmented state and its sensitivities, GIL released.\n\n"
-"xa (nxa,), Sa (nxa*D, column-major, D = directions), hold (nhold,), Shold (nhold*D) and\n"
-"det_prev (1,) are updated in place; dp (np*D) holds the parameter seeds, cp the cost parameters;\n"
-"exo holds 2*n_steps+1 rows of the exogenous signal on the half-step grid. checks and sampling\n"
-"are auvsim.core._core.rollout's tuples (auvsim.core.backend.loop_settings). Returns (steps_done, event_code).");
+"Advance up to n_steps RK4 steps of the augmented state and its sensitivities, GIL released (keyword\n"
+"arguments only). xa (nxa,), Sa (nxa*D, column-major, D = directions), hold (nhold,), Shold (nhold*D)\n"
+"and det_prev (1,) are updated in place; dp (np*D) holds the parameter seeds. settings and the\n"
+"exogenous rows are auvsim.core._core.rollout's. Returns (steps_done, event_code).");
 
-static PyObject *py_sens_rollout(PyObject *self, PyObject *args) {
-    int vi;
-    PyObject *oxa, *oSa, *oexo, *op, *ohold, *oShold, *odp, *ocp, *odet;
-    Py_ssize_t nd, n_steps, step0;
-    double h;
-    checks ck;
-    sampling sm;
-    if (!PyArg_ParseTuple(args, "inOOOOOOOOOndn(nddndp)(nnnnn)", &vi, &nd, &oxa, &oSa, &oexo, &op, &ohold, &oShold,
-                          &odp, &ocp, &odet, &n_steps, &h, &step0, &ck.theta_index, &ck.theta_limit,
-                          &ck.theta_domain, &ck.det_index, &ck.det_threshold, &ck.det_sign_change, &sm.every,
-                          &sm.flag_index, &sm.tau_start, &sm.applied_start, &sm.ntau))
+static char *sens_rollout_keywords[] = {CALL_KEYWORDS, "directions", "xa", "Sa", "hold", "Shold", "dp", "det_prev", NULL};
+
+static PyObject *py_sens_rollout(PyObject *self, PyObject *args, PyObject *kwargs) {
+    call_objects o = {0};
+    PyObject *odirections = NULL, *oxa = NULL, *oSa = NULL, *ohold = NULL, *oShold = NULL, *odp = NULL, *odet = NULL;
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "|$" CALL_FORMAT "OOOOOOO:sens_rollout", sens_rollout_keywords,
+                                     CALL_TARGETS(o), &odirections, &oxa, &oSa, &ohold, &oShold, &odp, &odet))
         return NULL;
-    const variant *v = get_variant(vi);
-    if (!v) return NULL;
+    call c;
+    PyObject *ret = NULL;
+    PyObject *const given[7] = {odirections, oxa, oSa, ohold, oShold, odp, odet};
+    static const char *const names[7] = {"directions", "xa", "Sa", "hold", "Shold", "dp", "det_prev"};
+    if (!call_open(&c, "sens_rollout", &o, NULL, NULL, NULL, -1) || !required("sens_rollout", 7, given, names))
+        goto done;
+    Py_ssize_t nd = PyLong_AsSsize_t(odirections);
+    if (PyErr_Occurred()) goto done;
     if (nd < 1) {
         PyErr_SetString(PyExc_ValueError, "directions must be >= 1");
-        return NULL;
+        goto done;
     }
-    sizes sz = variant_sizes(v);
-    sz.nd = nd;
-    sz.nb = (nd + LANES - 1) / LANES;
-    if (!check_settings(&sz, n_steps, step0, &ck, &sm)) return NULL;
-    PyObject *const objs[8] = {oxa, oSa, op, ohold, oShold, odp, ocp, odet};
-    const int writable[8] = {1, 1, 0, 1, 1, 0, 0, 1};
-    const Py_ssize_t need[8] = {sz.nxa, sz.nxa * nd, sz.np, sz.nhold, sz.nhold * nd, sz.np * nd, sz.ncp, 1};
-    const char *const what[8] = {"xa", "Sa", "p", "hold", "Shold", "dp", "cp", "det_prev"};
-    call_buffers cb;
-    PyObject *ret = NULL;
-    if (!call_buffers_open(&cb, 8, objs, writable, need, what, oexo, &sz, n_steps, NULL, NULL, NULL, 0)) goto done;
-    {
-        Py_buffer *b = cb.b;
-        workspace ws;
-        if (!workspace_alloc(v, &ws, sz.nb)) {
-            PyErr_NoMemory();
-            goto done;
-        }
-        to_lanes(ws.Sa.v, b[1].buf, sz.nxa, nd, sz.nb);
-        to_lanes(ws.Shold.v, b[4].buf, sz.nhold, nd, sz.nb);
-        to_lanes(ws.dp.v, b[5].buf, sz.np, nd, sz.nb);
+    sizes *sz = &c.sz;
+    sz->nd = nd;
+    sz->nb = (nd + LANES - 1) / LANES;
+    double *xa, *Sa, *hold, *Shold, *dp, *det;
+    if (!(xa = buffer_get(&c.bs, oxa, 1, sz->nxa, "xa")) || !(Sa = buffer_get(&c.bs, oSa, 1, sz->nxa * nd, "Sa")) ||
+        !(hold = buffer_get(&c.bs, ohold, 1, sz->nhold, "hold")) ||
+        !(Shold = buffer_get(&c.bs, oShold, 1, sz->nhold * nd, "Shold")) ||
+        !(dp = buffer_get(&c.bs, odp, 0, sz->np * nd, "dp")) || !(det = buffer_get(&c.bs, odet, 1, 1, "det_prev")))
+        goto done;
+    workspace ws;
+    if (!workspace_alloc(c.v, &ws, sz->nb)) {
+        PyErr_NoMemory();
+        goto done;
+    }
+    to_lanes(ws.Sa.v, Sa, sz->nxa, nd, sz->nb);
+    to_lanes(ws.Shold.v, Shold, sz->nhold, nd, sz->nb);
+    to_lanes(ws.dp.v, dp, sz->np, nd, sz->nb);
+    /* the small buffers the loop writes at every step: xa, hold, det_prev */
+    private_copy pc[3];
+    double *const callers[3] = {xa, hold, det};
+    const Py_ssize_t lengths[3] = {sz->nxa, sz->nhold, 1};
+    if (private_open(pc, 3, callers, lengths)) {
+        const tangent_fn step_tangent = tangent_build(&c.v->t[T_SENS]);
+        const tangent_fn control_tangent = tangent_build(&c.v->t[T_CONTROL]);
         result res;
-        /* the small buffers the loop writes at every step: xa, hold, det_prev */
-        private_copy pc[3];
-        double *const callers[3] = {b[0].buf, b[3].buf, b[7].buf};
-        const Py_ssize_t lengths[3] = {need[0], need[3], need[7]};
-        if (!private_open(pc, 3, callers, lengths)) {
-            workspace_free(&ws);
-            goto done;
-        }
-        const tangent_fn step_tangent = tangent_build(&v->t[T_SENS]);
-        const tangent_fn control_tangent = tangent_build(&v->t[T_CONTROL]);
         Py_BEGIN_ALLOW_THREADS
-        res = sens_loop(v, &sz, &ws, pc[0].local, &cb.ex, b[2].buf, pc[1].local, b[6].buf, pc[2].local, n_steps, h,
-                        step0, &ck, &sm, step_tangent, control_tangent);
+        res = sens_loop(c.v, sz, &ws, &c.ls, pc[0].local, &c.ex, c.p, pc[1].local, c.cp, pc[2].local, c.n_steps,
+                        c.step0, step_tangent, control_tangent);
         private_close(pc, 3);
-        from_lanes(b[1].buf, ws.Sa.v, sz.nxa, nd);
-        from_lanes(b[4].buf, ws.Shold.v, sz.nhold, nd);
+        from_lanes(Sa, ws.Sa.v, sz->nxa, nd);
+        from_lanes(Shold, ws.Shold.v, sz->nhold, nd);
         Py_END_ALLOW_THREADS
-        workspace_free(&ws);
         ret = Py_BuildValue("ni", res.steps_done, res.event);
     }
+    workspace_free(&ws);
 done:
-    call_buffers_close(&cb);
+    call_close(&c);
     return ret;
 }
 
-/*
- * The adjoint (reverse-mode) gradient of a function of the running costs (docs/tuning.md §8), in two
- * passes over the same chunks of steps:
- *
- * aug_loop: the forward pass, the augmented state alone (no sensitivities), with the hold and the
- * events of sens_loop; it keeps, for every step i, the state xa_i it starts from (traj row i), the
- * hold it uses (held row i) and the hold before the sampling at its start (prior row i).
- *
- * adj_loop: the backward pass over the kept steps, last to first.  lam_xa enters as dJ/d xa_{n}
- * (of the chunk's last state) and leaves as dJ/d xa_0; lam_hold is dJ/d(hold after the chunk);
- * grad_p accumulates dJ/dp.  Step i:  lam_xa, lam_hold += (d xa_{i+1}/d(xa_i, hold_i))^T lam_xa,
- * grad_p += (d xa_{i+1}/dp)^T lam_xa; then, at a sampling instant, the held entries (flag and
- * command) were set from the control: their adjoint moves through it to (x_i, the prior hold, p)
- * and they are zeroed (they do not depend on the prior hold otherwise).
- */
-static result aug_loop(const variant *v, const sizes *sz, workspace *ws, double *xa, exo_rows *exo, const double *p,
-                       double *hold, const double *cp, double *det_prev, Py_ssize_t n_steps, double h,
-                       Py_ssize_t step0, const checks *ck, const sampling *sm, double *traj, double *held,
-                       double *prior) {
-    result out = {0, EV_NONE};
-    const Py_ssize_t nxa = sz->nxa, nhold = sz->nhold;
-    for (Py_ssize_t i = 0; i < n_steps; i++) {
-        const double *e[3];
-        exo_stage(exo, i, e);
-        Py_ssize_t global = step0 + i;
-        memcpy(prior + (size_t)i * (size_t)nhold, hold, sizeof(double) * (size_t)nhold);
-        if (sm->every > 0 && global % sm->every == 0) {
-            ws->arg[0] = xa; ws->arg[1] = e[0]; ws->arg[2] = p; ws->arg[3] = hold; ws->arg[4] = ws->mu;
-            memset(ws->mu, 0, sizeof(double) * (size_t)sz->ncontrol);
-            ws->res[0] = ws->y; ws->res[1] = NULL; ws->res[2] = NULL; ws->res[3] = NULL;
-            run_kernel(&v->k[K_ADJ_CONTROL], ws);
-            hold[sm->flag_index] = 1.0;
-            for (Py_ssize_t j = 0; j < sm->ntau; j++) hold[sm->tau_start + j] = ws->y[sm->applied_start + j];
-        }
-        memcpy(traj + (size_t)i * (size_t)nxa, xa, sizeof(double) * (size_t)nxa);
-        memcpy(held + (size_t)i * (size_t)nhold, hold, sizeof(double) * (size_t)nhold);
-        ws->arg[0] = xa; ws->arg[1] = e[0]; ws->arg[2] = e[1]; ws->arg[3] = e[2]; ws->arg[4] = p;
-        ws->arg[5] = hold; ws->arg[6] = &h; ws->arg[7] = cp;
-        ws->res[0] = ws->xa_next; ws->res[1] = ws->aux;
-        run_kernel(&v->k[K_AUG_STEP], ws);
-        out.event = rejected_step(ck, ws->aux[ck->det_index], det_prev, ws->xa_next, nxa);
-        if (out.event != EV_NONE) return out;
-        memcpy(xa, ws->xa_next, sizeof(double) * (size_t)nxa);
-        out.steps_done = i + 1;
-        if (theta_limit_reached(ck, xa)) {
-            out.event = EV_THETA;
-            return out;
-        }
-    }
-    return out;
-}
-
-static void adj_loop(const variant *v, const sizes *sz, workspace *ws, double *lam_xa, double *lam_hold,
-                     double *grad_p, exo_rows *exo, const double *p, const double *cp, Py_ssize_t n_steps, double h,
-                     Py_ssize_t step0, const sampling *sm, const double *traj, const double *held,
-                     const double *prior) {
-    const Py_ssize_t nxa = sz->nxa, nx = sz->nx, nhold = sz->nhold, np = sz->np;
-    for (Py_ssize_t i = n_steps - 1; i >= 0; i--) {
-        const double *e[3];
-        exo_stage(exo, i, e);
-        const double *xa = traj + (size_t)i * (size_t)nxa;
-        ws->arg[0] = xa; ws->arg[1] = e[0]; ws->arg[2] = e[1]; ws->arg[3] = e[2]; ws->arg[4] = p;
-        ws->arg[5] = held + (size_t)i * (size_t)nhold; ws->arg[6] = &h; ws->arg[7] = cp; ws->arg[8] = lam_xa;
-        ws->res[0] = ws->lam_xa; ws->res[1] = ws->lam_hold; ws->res[2] = ws->lam_p;
-        run_kernel(&v->k[K_ADJ_STEP], ws);
-        memcpy(lam_xa, ws->lam_xa, sizeof(double) * (size_t)nxa);
-        for (Py_ssize_t j = 0; j < nhold; j++) lam_hold[j] += ws->lam_hold[j];
-        for (Py_ssize_t j = 0; j < np; j++) grad_p[j] += ws->lam_p[j];
-        if (sm->every > 0 && (step0 + i) % sm->every == 0) {
-            memset(ws->mu, 0, sizeof(double) * (size_t)sz->ncontrol);
-            for (Py_ssize_t j = 0; j < sm->ntau; j++) {
-                ws->mu[sm->applied_start + j] = lam_hold[sm->tau_start + j];
-                lam_hold[sm->tau_start + j] = 0.0;
-            }
-            lam_hold[sm->flag_index] = 0.0;
-            ws->arg[0] = xa; ws->arg[1] = e[0]; ws->arg[2] = p; ws->arg[3] = prior + (size_t)i * (size_t)nhold;
-            ws->arg[4] = ws->mu;
-            ws->res[0] = NULL; ws->res[1] = ws->lam_x; ws->res[2] = ws->lam_hold; ws->res[3] = ws->lam_p;
-            run_kernel(&v->k[K_ADJ_CONTROL], ws);
-            for (Py_ssize_t j = 0; j < nx; j++) lam_xa[j] += ws->lam_x[j];
-            for (Py_ssize_t j = 0; j < nhold; j++) lam_hold[j] += ws->lam_hold[j];
-            for (Py_ssize_t j = 0; j < np; j++) grad_p[j] += ws->lam_p[j];
-        }
-    }
-}
-
-
 PyDoc_STRVAR(aug_rollout_doc,
-"aug_rollout(variant, xa, exo, p, hold, cp, det_prev, n_steps, h, step0, checks, sampling, traj, held, prior)\n"
+"aug_rollout(*, variant, settings, p, cost_params, xa, hold, det_prev, n_steps, step0, traj, held, prior,\n"
+"            rows=None, jet=None, env=None, env_constant=False, blend_weights=None, blend_offset=None)\n"
 "--\n\n"
 "The adjoint's forward pass: advance the augmented state xa (no sensitivities) up to n_steps\n"
 "steps, GIL released, keeping for each step i the state it starts from (traj[i], nxa), the hold\n"
 "it uses (held[i]) and the hold before its sampling (prior[i]). xa, hold, det_prev are updated\n"
-"in place; exo as for sens_rollout. Returns (steps_done, event_code).");
+"in place; settings and the exogenous rows as for sens_rollout. Returns (steps_done, event_code).");
 
-static PyObject *py_aug_rollout(PyObject *self, PyObject *args) {
-    int vi;
-    PyObject *oxa, *oexo, *op, *ohold, *ocp, *odet, *otraj, *oheld, *oprior;
-    Py_ssize_t n_steps, step0;
-    double h;
-    checks ck;
-    sampling sm;
-    if (!PyArg_ParseTuple(args, "iOOOOOOndn(nddndp)(nnnnn)OOO", &vi, &oxa, &oexo, &op, &ohold, &ocp, &odet, &n_steps,
-                          &h, &step0, &ck.theta_index, &ck.theta_limit, &ck.theta_domain, &ck.det_index,
-                          &ck.det_threshold, &ck.det_sign_change, &sm.every, &sm.flag_index, &sm.tau_start,
-                          &sm.applied_start, &sm.ntau, &otraj, &oheld, &oprior))
+static char *aug_rollout_keywords[] = {CALL_KEYWORDS, "xa", "hold", "det_prev", "traj", "held", "prior", NULL};
+
+static PyObject *py_aug_rollout(PyObject *self, PyObject *args, PyObject *kwargs) {
+    call_objects o = {0};
+    PyObject *oxa = NULL, *ohold = NULL, *odet = NULL, *otraj = NULL, *oheld = NULL, *oprior = NULL;
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "|$" CALL_FORMAT "OOOOOO:aug_rollout", aug_rollout_keywords,
+                                     CALL_TARGETS(o), &oxa, &ohold, &odet, &otraj, &oheld, &oprior))
         return NULL;
-    const variant *v = get_variant(vi);
-    if (!v) return NULL;
-    sizes sz = variant_sizes(v);
-    if (!check_settings(&sz, n_steps, step0, &ck, &sm)) return NULL;
-    PyObject *const objs[5] = {oxa, op, ohold, ocp, odet};
-    const int writable[5] = {1, 0, 1, 0, 1};
-    const Py_ssize_t need[5] = {sz.nxa, sz.np, sz.nhold, sz.ncp, 1};
-    const char *const what[5] = {"xa", "p", "hold", "cp", "det_prev"};
-    call_buffers cb;
+    call c;
     PyObject *ret = NULL;
-    if (!call_buffers_open(&cb, 5, objs, writable, need, what, oexo, &sz, n_steps, otraj, oheld, oprior, 1))
+    PyObject *const given[3] = {oxa, ohold, odet};
+    static const char *const names[3] = {"xa", "hold", "det_prev"};
+    double *xa, *hold, *det;
+    if (!call_open(&c, "aug_rollout", &o, otraj, oheld, oprior, 1) || !required("aug_rollout", 3, given, names) ||
+        !(xa = buffer_get(&c.bs, oxa, 1, c.sz.nxa, "xa")) || !(hold = buffer_get(&c.bs, ohold, 1, c.sz.nhold, "hold")) ||
+        !(det = buffer_get(&c.bs, odet, 1, 1, "det_prev")))
         goto done;
-    {
-        Py_buffer *b = cb.b, *kept = cb.kept;
-        workspace ws;
-        if (!workspace_alloc(v, &ws, 0)) {
-            PyErr_NoMemory();
-            goto done;
-        }
-        result res;
-        Py_BEGIN_ALLOW_THREADS
-        res = aug_loop(v, &sz, &ws, b[0].buf, &cb.ex, b[1].buf, b[2].buf, b[3].buf, b[4].buf, n_steps, h, step0, &ck,
-                       &sm,
-                       kept[0].buf, kept[1].buf, kept[2].buf);
-        Py_END_ALLOW_THREADS
-        workspace_free(&ws);
-        ret = Py_BuildValue("ni", res.steps_done, res.event);
+    workspace ws;
+    if (!workspace_alloc(c.v, &ws, 0)) {
+        PyErr_NoMemory();
+        goto done;
     }
+    result res;
+    Py_BEGIN_ALLOW_THREADS
+    res = aug_loop(c.v, &c.sz, &ws, &c.ls, xa, &c.ex, c.p, hold, c.cp, det, c.n_steps, c.step0, c.traj, c.held,
+                   c.prior);
+    Py_END_ALLOW_THREADS
+    workspace_free(&ws);
+    ret = Py_BuildValue("ni", res.steps_done, res.event);
 done:
-    call_buffers_close(&cb);
+    call_close(&c);
     return ret;
 }
 
 PyDoc_STRVAR(adj_sweep_doc,
-"adj_sweep(variant, lam_xa, lam_hold, grad_p, exo, p, cp, n_steps, h, step0, sampling, traj, held, prior)\n"
+"adj_sweep(*, variant, settings, p, cost_params, lam_xa, lam_hold, grad_p, n_steps, step0, traj, held, prior,\n"
+"          rows=None, jet=None, env=None, env_constant=False, blend_weights=None, blend_offset=None)\n"
 "--\n\n"
 "The adjoint's backward pass over n_steps kept steps (aug_rollout's traj, held, prior), last to\n"
 "first, GIL released. lam_xa (nxa) enters as dJ/dxa after the last step and leaves as dJ/dxa\n"
 "before the first; lam_hold (nhold) likewise for the hold; grad_p (np) accumulates dJ/dp.");
 
-static PyObject *py_adj_sweep(PyObject *self, PyObject *args) {
-    int vi;
-    PyObject *olam, *olamh, *ograd, *oexo, *op, *ocp, *otraj, *oheld, *oprior;
-    Py_ssize_t n_steps, step0;
-    double h;
-    sampling sm;
-    if (!PyArg_ParseTuple(args, "iOOOOOOndn(nnnnn)OOO", &vi, &olam, &olamh, &ograd, &oexo, &op, &ocp, &n_steps, &h,
-                          &step0, &sm.every, &sm.flag_index, &sm.tau_start, &sm.applied_start, &sm.ntau, &otraj,
-                          &oheld, &oprior))
+static char *adj_sweep_keywords[] = {CALL_KEYWORDS, "lam_xa", "lam_hold", "grad_p", "traj", "held", "prior", NULL};
+
+static PyObject *py_adj_sweep(PyObject *self, PyObject *args, PyObject *kwargs) {
+    call_objects o = {0};
+    PyObject *olam = NULL, *olamh = NULL, *ograd = NULL, *otraj = NULL, *oheld = NULL, *oprior = NULL;
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "|$" CALL_FORMAT "OOOOOO:adj_sweep", adj_sweep_keywords,
+                                     CALL_TARGETS(o), &olam, &olamh, &ograd, &otraj, &oheld, &oprior))
         return NULL;
-    const variant *v = get_variant(vi);
-    if (!v) return NULL;
-    sizes sz = variant_sizes(v);
-    if (!check_settings(&sz, n_steps, step0, NULL, &sm)) return NULL;
-    PyObject *const objs[5] = {olam, olamh, ograd, op, ocp};
-    const int writable[5] = {1, 1, 1, 0, 0};
-    const Py_ssize_t need[5] = {sz.nxa, sz.nhold, sz.np, sz.np, sz.ncp};
-    const char *const what[5] = {"lam_xa", "lam_hold", "grad_p", "p", "cp"};
-    call_buffers cb;
+    call c;
     PyObject *ret = NULL;
-    if (!call_buffers_open(&cb, 5, objs, writable, need, what, oexo, &sz, n_steps, otraj, oheld, oprior, 0))
+    PyObject *const given[3] = {olam, olamh, ograd};
+    static const char *const names[3] = {"lam_xa", "lam_hold", "grad_p"};
+    double *lam, *lamh, *grad;
+    if (!call_open(&c, "adj_sweep", &o, otraj, oheld, oprior, 0) || !required("adj_sweep", 3, given, names) ||
+        !(lam = buffer_get(&c.bs, olam, 1, c.sz.nxa, "lam_xa")) ||
+        !(lamh = buffer_get(&c.bs, olamh, 1, c.sz.nhold, "lam_hold")) ||
+        !(grad = buffer_get(&c.bs, ograd, 1, c.sz.np, "grad_p")))
         goto done;
-    {
-        Py_buffer *b = cb.b, *kept = cb.kept;
-        workspace ws;
-        if (!workspace_alloc(v, &ws, 0)) {
-            PyErr_NoMemory();
-            goto done;
-        }
-        Py_BEGIN_ALLOW_THREADS
-        adj_loop(v, &sz, &ws, b[0].buf, b[1].buf, b[2].buf, &cb.ex, b[3].buf, b[4].buf, n_steps, h, step0, &sm,
-                 kept[0].buf, kept[1].buf, kept[2].buf);
-        Py_END_ALLOW_THREADS
-        workspace_free(&ws);
-        Py_INCREF(Py_None);
-        ret = Py_None;
+    workspace ws;
+    if (!workspace_alloc(c.v, &ws, 0)) {
+        PyErr_NoMemory();
+        goto done;
     }
+    Py_BEGIN_ALLOW_THREADS
+    adj_loop(c.v, &c.sz, &ws, &c.ls, lam, lamh, grad, &c.ex, c.p, c.cp, c.n_steps, c.step0, c.traj, c.held, c.prior);
+    Py_END_ALLOW_THREADS
+    workspace_free(&ws);
+    Py_INCREF(Py_None);
+    ret = Py_None;
 done:
-    call_buffers_close(&cb);
+    call_close(&c);
     return ret;
 }
 
@@ -738,9 +462,9 @@ static PyObject *py_lanes(PyObject *self, PyObject *noargs) {
 }
 
 static PyMethodDef methods[] = {
-    {"sens_rollout", py_sens_rollout, METH_VARARGS, sens_rollout_doc},
-    {"aug_rollout", py_aug_rollout, METH_VARARGS, aug_rollout_doc},
-    {"adj_sweep", py_adj_sweep, METH_VARARGS, adj_sweep_doc},
+    {"sens_rollout", (PyCFunction)(void (*)(void))py_sens_rollout, METH_VARARGS | METH_KEYWORDS, sens_rollout_doc},
+    {"aug_rollout", (PyCFunction)(void (*)(void))py_aug_rollout, METH_VARARGS | METH_KEYWORDS, aug_rollout_doc},
+    {"adj_sweep", (PyCFunction)(void (*)(void))py_adj_sweep, METH_VARARGS | METH_KEYWORDS, adj_sweep_doc},
     {"evaluate", py_evaluate, METH_VARARGS, evaluate_doc},
     {"evaluate_tangent", py_evaluate_tangent, METH_VARARGS, evaluate_tangent_doc},
     {"tangent_build", py_tangent_build, METH_VARARGS, tangent_build_doc},

@@ -35,7 +35,6 @@ from derivation.layout import VectorLayout
 
 from .. import manifest
 from ..core import events
-from ..core.backend import loop_settings
 from ..core.exogenous import ExoRows, whole_rows
 from ..exceptions import ArgumentError
 from ..scenario import load_scenario
@@ -160,14 +159,18 @@ class CasadiKernels:
         for out, res in zip(outputs, results):
             np.asarray(out).reshape(-1)[:] = np.asarray(res, dtype=float).ravel(order="F")
 
-    def sens_rollout(self, variant, directions, xa, Sa, exo, p, hold, Shold, dp, cp, det_prev, n_steps, h, step0,
-                     checks, sampling):
+    def sens_rollout(self, *, variant, directions, settings, p, cost_params, xa, Sa, hold, Shold, dp, det_prev, n_steps,
+                     step0, **rows):
         fs = casadi_functions(variant_names()[variant], directions)
         step, control = fs["sens_step"], fs["sens_control"]
-        nxa, nx, nhold = len(xa), len(manifest.STATE), len(hold)
-        exo = whole_rows(exo, 2 * n_steps + 1)
-        theta_index, theta_limit, theta_domain, det_index, det_threshold, det_sign_change = checks
-        hold_every, flag, tau_start, applied_start, ntau = sampling
+        nxa, nx, nhold, cp = len(xa), len(manifest.STATE), len(hold), cost_params
+        exo = whole_rows(rows, 2 * n_steps + 1)
+        s = dict(zip(manifest.LOOP.names, np.asarray(settings, dtype=float).tolist()))
+        h, theta_index, det_index = s["h"], int(s["theta_index"]), int(s["det_index"])
+        theta_limit, theta_domain, det_threshold, det_sign_change = (s["theta_limit"], s["theta_domain"],
+                                                                     s["det_threshold"], s["det_sign_change"])
+        hold_every, flag, tau_start = int(s["hold_every"]), int(s["hold_flag_index"]), int(s["hold_tau_start"])
+        applied_start, ntau = int(s["control_tau_hold_start"]), int(s["n_tau"])
         S = Sa.reshape(directions, nxa)
         SH = Shold.reshape(directions, nhold)
         D = dp.reshape(directions, -1)
@@ -278,10 +281,6 @@ def direction_groups(n_params, threads):
     return groups
 
 
-def _step_count(sc):
-    return max(0, int(round((sc.integrator.t_final - sc.integrator.t_start) / sc.integrator.h)))
-
-
 class _Setup:
     """What :func:`run` and :func:`adjoint` check and prepare from their arguments."""
 
@@ -298,18 +297,21 @@ class _Setup:
             raise ArgumentError(f"cost_params needs {len(COST_PARAMS)} values ({', '.join(COST_PARAMS.names)})")
         self.p = np.ascontiguousarray(sc.param_vector() if p is None else p, dtype=float)
         self.seeds = seed_matrix(self.params)
-        self.h = h = sc.integrator.h
-        self.n_total = _step_count(sc)
+        self.run = sc.run_inputs
+        self.h = sc.integrator.h
+        self.n_total = self.run.n_steps
         self.snaps = np.unique(np.r_[np.asarray(snapshot_steps, dtype=np.int64), self.n_total])
         if self.snaps[0] < 0 or self.snaps[-1] > self.n_total:
             raise ArgumentError(f"snapshot steps must lie in 0..{self.n_total}")
-        hold_every = 0 if sc.integrator.sample_period is None else int(round(sc.integrator.sample_period / h))
-        self.checks, self.sampling = loop_settings(math.radians(sc.events.theta_limit_deg), sc.events.det_threshold,
-                                                   sc.events.det_sign_change, hold_every)
         self.vi = variant_names().index(sc.variant)
         self.nx, self.nc = len(manifest.STATE), len(COST)
         self.nxa = self.nx + self.nc
-        self.x0 = np.r_[sc.initial_state(), np.zeros(self.nc)]
+        self.x0 = np.r_[self.run.initial_state, np.zeros(self.nc)]
+
+    def loop_arguments(self, first, n, exo):
+        """The keyword arguments every sensitivity loop takes for a chunk of ``n`` steps from ``first``."""
+        return dict(variant=self.vi, settings=self.run.settings, p=self.p, cost_params=self.cp, n_steps=n, step0=first,
+                    **exo)
 
     def first_after(self, step, s):
         """Index of the first snapshot after ``step``, searching from ``s`` (snaps ends with n_total)."""
@@ -332,7 +334,7 @@ class _Setup:
         plan, step, s = [], 0, self.first_after(0, 0)
         while step < self.n_total:
             n = self.chunk_at(step, s, chunk_steps)
-            plan.append((step, n, rows.chunk(step, n).argument))
+            plan.append((step, n, rows.chunk(step, n).arguments))
             step += n
             s = self.first_after(step, s)
         return plan
@@ -385,13 +387,13 @@ def run(scenario, params, cost_params, *, p=None, snapshot_steps=(), threads=1, 
     SensitivityResult
     """
     u = _Setup(scenario, params, cost_params, p, snapshot_steps)
-    sc, params, kernels, cp, p, seeds, h, n_total, snaps, checks, sampling, vi, nx, nc, nxa, x0 = (
-        u.sc, u.params, get_kernels(backend) if isinstance(backend, str) else backend, u.cp, u.p, u.seeds, u.h,
-        u.n_total, u.snaps, u.checks, u.sampling, u.vi, u.nx, u.nc, u.nxa, u.x0)
+    sc, params, kernels, seeds, h, n_total, snaps, nx, nc, nxa, x0 = (
+        u.sc, u.params, get_kernels(backend) if isinstance(backend, str) else backend, u.seeds, u.h,
+        u.n_total, u.snaps, u.nx, u.nc, u.nxa, u.x0)
     groups = []
     for cols in direction_groups(len(params), threads):
         nd = len(cols)
-        groups.append(_Group(cols, x0.copy(), np.zeros((nd, nxa)), np.zeros(len(manifest.HOLD)),
+        groups.append(_Group(cols, x0.copy(), np.zeros((nd, nxa)), u.run.initial_hold.copy(),
                              np.zeros((nd, len(manifest.HOLD))), np.ascontiguousarray(seeds[cols]), np.zeros(1)))
     costs = np.empty((len(snaps), nc))
     dcosts = np.empty((len(snaps), nc, len(params)))
@@ -408,8 +410,8 @@ def run(scenario, params, cost_params, *, p=None, snapshot_steps=(), threads=1, 
             dcosts[index][:, g.columns] = g.Sa[:, nx:].T
 
         def advance(start, n, exo):
-            return kernels.sens_rollout(vi, len(g.columns), g.xa, g.Sa, exo, p, g.hold, g.Shold, g.dp, cp,
-                                        g.det_prev, n, h, start, checks, sampling)
+            return kernels.sens_rollout(**u.loop_arguments(start, n, exo), directions=len(g.columns), xa=g.xa,
+                                        Sa=g.Sa, hold=g.hold, Shold=g.Shold, dp=g.dp, det_prev=g.det_prev)
 
         return u.walk(plan, advance, keep)[:2]
 
@@ -431,7 +433,7 @@ def run(scenario, params, cost_params, *, p=None, snapshot_steps=(), threads=1, 
     S_final = np.zeros((nx, len(params)))
     for g in groups:
         S_final[:, g.columns] = g.Sa[:, :nx].T
-    return SensitivityResult(params=params, p=p, snapshot_steps=snaps, costs=costs, dcosts=dcosts,
+    return SensitivityResult(params=params, p=u.p, snapshot_steps=snaps, costs=costs, dcosts=dcosts,
                              x_final=groups[0].xa[:nx].copy(), S_final=S_final, steps_done=step, n_total=n_total,
                              event=event, t_end=sc.integrator.t_start + step * h)
 
@@ -478,15 +480,15 @@ def adjoint(scenario, params, cost_params, weights_of, *, p=None, snapshot_steps
     traj = np.empty((u.n_total, u.nxa))
     held = np.empty((u.n_total, nhold))
     prior = np.empty((u.n_total, nhold))
-    xa, hold, det_prev = u.x0.copy(), np.zeros(nhold), np.zeros(1)
+    xa, hold, det_prev = u.x0.copy(), u.run.initial_hold.copy(), np.zeros(1)
     costs = np.empty((len(snaps), u.nc))
 
     def keep(index):
         costs[index] = xa[nx:]
 
     def advance(first, n, exo):
-        return kernels.aug_rollout(u.vi, xa, exo, u.p, hold, u.cp, det_prev, n, u.h, first, u.checks, u.sampling,
-                                   traj[first:first + n], held[first:first + n], prior[first:first + n])
+        return kernels.aug_rollout(**u.loop_arguments(first, n, exo), xa=xa, hold=hold, det_prev=det_prev,
+                                   traj=traj[first:first + n], held=held[first:first + n], prior=prior[first:first + n])
 
     # the chunks run, (first step, steps done, exo argument), are those of the backward pass
     step, code, chunks = u.walk(u.plan(chunk_steps), advance, keep)
@@ -509,8 +511,9 @@ def adjoint(scenario, params, cost_params, weights_of, *, p=None, snapshot_steps
     seed(step)
     for first, done, exo in reversed(chunks):
         if done:
-            kernels.adj_sweep(u.vi, lam_xa, lam_hold, grad_p, exo, u.p, u.cp, done, u.h, first, u.sampling,
-                              traj[first:first + done], held[first:first + done], prior[first:first + done])
+            kernels.adj_sweep(**u.loop_arguments(first, done, exo), lam_xa=lam_xa, lam_hold=lam_hold, grad_p=grad_p,
+                              traj=traj[first:first + done], held=held[first:first + done],
+                              prior=prior[first:first + done])
         if first < step:
             seed(first)
     # d J / d theta_j: the sum of dJ/dp over the entries theta_j sets (in order, not by a BLAS kernel)

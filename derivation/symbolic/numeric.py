@@ -119,6 +119,12 @@ def random_points(n=200, seed=0, paper=False, angle_error_max=None,
         points and finite (often active) elsewhere; the hold on at about a
         quarter of the points. The draws of the paper's symbols come first,
         so adding symbols at the end keeps them.
+
+    Notes
+    -----
+    This function is long because its draws come from one generator in a fixed order, which every
+    stored check depends on: each block draws one group of symbols, and moving a block elsewhere
+    would change every draw after it.
     """
     rng = np.random.default_rng(seed)
     U = lambda a, b: rng.uniform(a, b, n)  # noqa: E731

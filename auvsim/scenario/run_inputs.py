@@ -1,0 +1,105 @@
+"""Everything the compiled loop needs of a run, built once per scenario: :class:`RunInputs`.
+
+The loop's vectors are in the manifest's layouts of the scenario's variant family: the parameter
+vector, the initial state and hold, and the *loop settings* (``derivation/layout.py`` ``LOOP``,
+the ``loop`` layout of the manifest): the step, the event checks, the zero-order hold and the
+sensors, each entry by name (``AUVSIM_LOOP_*`` in C).  The simulation (:mod:`auvsim.core.simulation`),
+the CasADi backend (:mod:`auvsim.core.backend`) and the sensitivity loops
+(:mod:`auvsim.tune.sensitivity`) all read this one record, and pass its named entries to the C
+entry points as keyword arguments (:meth:`RunInputs.loop_arguments`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import manifest
+
+#: |theta| at which a step has left the model's domain (psi' = r / cos(theta)): the step is rejected.
+THETA_DOMAIN = math.pi / 2
+
+
+@dataclass(frozen=True)
+class RunInputs:
+    """The loop's inputs of one run (read-only arrays; see the module's docstring).
+
+    Attributes
+    ----------
+    variant : str
+        The generated variant; ``variant_index`` its position in the manifest (and in C).
+    layouts : auvsim.manifest.FamilyLayouts
+        The vector layouts of its family.
+    h, t_start : float
+        The RK4 step and the time of step 0.
+    n_steps : int
+        Steps of the horizon; ``hold_every`` steps between the samples of the hold (0: none).
+    parameters, initial_state, initial_hold : ndarray
+        The parameter vector, the state and the hold at step 0.
+    settings : ndarray
+        The loop settings (layout ``layouts.loop``).
+    """
+
+    variant: str
+    variant_index: int
+    layouts: manifest.FamilyLayouts
+    h: float
+    t_start: float
+    n_steps: int
+    hold_every: int
+    parameters: np.ndarray
+    initial_state: np.ndarray
+    initial_hold: np.ndarray
+    settings: np.ndarray
+
+    def setting(self, name):
+        """One entry of the loop settings by name (``"theta_limit"``, ``"hold_every"``, ...)."""
+        return float(self.settings[self.layouts.loop.index(name)])
+
+    def loop_arguments(self):
+        """The keyword arguments every C loop entry point takes of the run: ``variant`` and ``settings``."""
+        return {"variant": self.variant_index, "settings": self.settings}
+
+    def time(self, step):
+        """The time of a step: t_start + step h."""
+        return self.t_start + step * self.h
+
+
+def loop_settings(sc):
+    """The loop settings vector of a scenario (layout ``sc.layouts.loop``)."""
+    L = sc.layouts
+    tau = L.hold.slice("tau")
+    values = {
+        "h": sc.integrator.h,
+        "theta_index": L.state.index("theta"), "theta_limit": math.radians(sc.events.theta_limit_deg),
+        "theta_domain": THETA_DOMAIN, "det_index": L.step_aux.index("decoupling_det"),
+        "det_threshold": sc.events.det_threshold, "det_sign_change": float(sc.events.det_sign_change),
+        "hold_every": sc.integrator.hold_every, "hold_flag_index": L.hold.index("hold"), "hold_tau_start": tau.start,
+        "control_tau_hold_start": L.control.slice("tau_hold").start, "n_tau": tau.stop - tau.start,
+        "n_sensors": 0, "sensor_hold_start": 0, "sensor_state_start": 0, "sensor_noise_start": 0,
+    }
+    plant = L.state.group_names("plant")
+    periods = dict.fromkeys(plant, 0)
+    if sc.sensors.enabled:
+        values.update(n_sensors=len(plant), sensor_hold_start=L.hold.slice("measured").start,
+                      sensor_state_start=L.state.slice("plant").start, sensor_noise_start=L.exo.slice("noise").start)
+        periods.update({n: p for n, p in sc.sensors.periods(sc.integrator.h).items() if n in periods})
+    values.update({f"period_{n}": p for n, p in periods.items()})
+    return np.array([float(values[n]) for n in L.loop.names])
+
+
+def build(sc):
+    """The :class:`RunInputs` of a scenario."""
+    L = sc.layouts
+    hold = np.zeros(len(L.hold))
+    if "measuring" in L.hold.names:
+        hold[L.hold.index("measuring")] = 1.0 if sc.sensors.enabled else 0.0
+    arrays = {"parameters": sc.param_vector(), "initial_state": sc.initial_state(), "initial_hold": hold,
+              "settings": loop_settings(sc)}
+    for array in arrays.values():
+        array.setflags(write=False)
+    return RunInputs(variant=sc.variant, variant_index=manifest.variant_index(sc.variant), layouts=L,
+                     h=sc.integrator.h, t_start=sc.integrator.t_start, n_steps=sc.integrator.steps,
+                     hold_every=sc.integrator.hold_every, **arrays)

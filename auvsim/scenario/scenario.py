@@ -1,0 +1,248 @@
+"""A scenario: the typed sections of a TOML file (or dict) and what a run derives from them.
+
+Each TOML section is one frozen dataclass of its own module (:mod:`.run`, :mod:`.plant`,
+:mod:`.vehicle`, :mod:`.controller`, :mod:`.reference`, :mod:`.initial`, :mod:`.water`,
+:mod:`.sensing`, :mod:`.actuation`), its keys declared with :func:`auvsim.checks.setting` (default,
+checker, unit, description, and the layout entries the value sets).  Every key defaults to the
+faithful paper scenario (``paper_exact``: the values of the paper's Section 5 as corrected in
+docs/model.md §4 and docs/law.md §8), so a file need only say what it changes.  Invalid input raises
+:class:`~auvsim.exceptions.ScenarioError` naming the file, the key, what is wrong and what is
+allowed.  :class:`Scenario` holds the sections and derives the generated variant it runs, its
+parameter vector and initial state in the manifest's layouts, and the exogenous signal at any time.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import functools
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .. import checks, manifest
+from ..checks import Where
+from ..exceptions import ScenarioError
+from ..signals import environment, references
+from . import reference, run_inputs, tables
+from .actuation import Actuators, Limits
+from .controller import _LAW, _PAPER_OPTIONS, Controller, _describe, variant_for
+from .initial import Initial
+from .plant import Plant
+from .reference import ReferenceSettings
+from .run import Events, Integrator, Output, ScenarioInfo
+from .sections import SECTIONS, parse
+from .sensing import Sensors
+from .vehicle import Vehicle
+from .water import CurrentSettings, Disturbance
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario: one typed section per TOML section, and the built reference.
+
+    Attributes
+    ----------
+    scenario, plant, vehicle, controller, reference, initial, disturbance, limits, integrator, events, output
+        The sections (``sc.controller.k``, ``sc.reference.type``, ...).
+    source : str
+        The file (or "<dict>") it came from.
+    raw : dict
+        The input as given (for :meth:`updated` and for the result's record).
+    trajectory : references.Reference
+        The reference trajectory built from ``[reference]``.
+    """
+
+    scenario: ScenarioInfo
+    plant: Plant
+    vehicle: Vehicle
+    controller: Controller
+    reference: ReferenceSettings
+    initial: Initial
+    disturbance: Disturbance
+    current: CurrentSettings
+    sensors: Sensors
+    actuators: Actuators
+    limits: Limits
+    integrator: Integrator
+    events: Events
+    output: Output
+    source: str = "<dict>"
+    raw: dict = dataclasses.field(default_factory=dict)
+    trajectory: references.Reference = None
+
+    @property
+    def sections(self):
+        """Every section by its name (``{"plant": ..., "controller": ..., ...}``)."""
+        return {cls.SECTION: getattr(self, cls.SECTION) for cls in SECTIONS}
+
+    @property
+    def plant_type(self):
+        """The plant the scenario drives (:class:`auvsim.plants.base.PlantType`)."""
+        return self.plant.type
+
+    @functools.cached_property
+    def run_inputs(self):
+        """Everything the compiled loop needs of a run of this scenario, in the manifest's layouts
+        (:class:`~auvsim.scenario.run_inputs.RunInputs`), built once."""
+        return run_inputs.build(self)
+
+    @property
+    def name(self):
+        return self.scenario.name
+
+    @property
+    def description(self):
+        return self.scenario.description
+
+    # -- derived run-time inputs ------------------------------------------
+    @property
+    def law_options(self):
+        """The structural options of the generated loop (``derivation.controller.LawOptions`` fields):
+        the controller's, the plant and its inputs ([plant]), and "ocean" where the paper's vehicle has a
+        current, sensors or actuators (the REMUS 100 takes the current always: "still")."""
+        ocean = self.plant_type.ocean(self.sections)
+        return dict(self.controller.law_options(), environment="ocean" if ocean else "still", plant=self.plant.model,
+                    inputs=self.plant.inputs)
+
+    @property
+    def variant(self):
+        """Name of the generated variant this scenario runs."""
+        return variant_for(self.law_options)
+
+    @property
+    def layouts(self):
+        """The vector layouts of the variant's family (:class:`auvsim.manifest.FamilyLayouts`)."""
+        return manifest.family_layouts(self.plant.model)
+
+    def departures(self):
+        """How this scenario departs from the paper's own law and setting (docs/default_scenario.md §3).
+
+        Structural options that differ from the paper's (the first allowed
+        value of each ``_PAPER_OPTIONS`` option), and the run-time remedies
+        that are on.
+        """
+        options = self.law_options
+        out = [f"{k}={options[k]}" for k in _PAPER_OPTIONS if options[k] != _LAW[k][0]]
+        c = self.controller
+        if any(math.isfinite(b) for b in c.estimate_bounds):
+            out.append(f"estimate_bounds={list(c.estimate_bounds)}")
+        if self.reference.initial_blend_time > 0:
+            out.append(f"initial_blend_time={self.reference.initial_blend_time:g} s")
+        if any(math.isfinite(b) for b in self.limits.tau_max):
+            out.append(f"tau_max={list(self.limits.tau_max)}")
+        return out
+
+    def law_description(self):
+        """One line naming the generated law a scenario runs and how it departs from the paper's."""
+        o = self.law_options
+        law = (f"Eq. {23 if o['virtual_rates'] == 'eq23' else 47}, {o['cross_terms']} cross terms, "
+               f"{o['regulator']} regulator")
+        departures = self.departures()
+        plant = self.plant_type.describe(self)
+        if plant:
+            law += f"; {plant}"
+        if o["environment"] == "ocean":
+            water = [w for w, on in (("current", self.current.type != "none"), ("sensors", self.sensors.enabled),
+                                     ("actuators", self.actuators.enabled)) if on]
+            law += f"; ocean loop: {', '.join(water)} (docs/environment.md)"
+        if not departures:
+            return f"law {self.variant} ({law}): the paper's own law, no departures"
+        return (f"law {self.variant} ({law}), NOT the paper's own law: departures {', '.join(departures)} "
+                "(docs/default_scenario.md)")
+
+    @property
+    def model_vehicle(self):
+        """The controller's model of the vehicle, with [controller.model] applied: [vehicle] (the paper's
+        plant), or the paper's 5-DOF parameters derived from the REMUS 100 at [plant] model_speed
+        (``derivation.remus100.paper_model_parameters``, docs/remus100.md §6): the plant's
+        :meth:`~auvsim.plants.base.PlantType.model_vehicle`."""
+        return {**self.plant_type.model_vehicle(self), **(self.controller.model or {})}
+
+    def param_vector(self):
+        """The parameter vector in the order of the manifest's parameter layout of the variant's family
+        (a new array; the scenario is immutable, so it is assembled once)."""
+        return self._param_vector.copy()
+
+    @functools.cached_property
+    def _param_vector(self):
+        values = self.plant_type.parameters(self)  # the plant's own (and [plant] keys that set parameters)
+        values.update({f"model_{k}": v for k, v in self.model_vehicle.items()})
+        for name, section in self.sections.items():  # every other key declared with setting(params=...)
+            if name != "plant":
+                values.update(checks.entries(section, "params"))
+        return _in_layout_order(values, self.layouts.param, "parameter")
+
+    def initial_state(self):
+        """The initial state in the order of the manifest's state layout of the variant's family."""
+        return _in_layout_order(checks.entries(self.initial, "states"), self.layouts.state, "state")
+
+    def exo(self, t):
+        """The exogenous signal at times ``t``: (len(t), len(EXO)).
+
+        The jet, the current, the disturbances and the sensor errors, with the
+        random processes (Gauss-Markov currents, forces, sensor noise) at their
+        mean; a run draws their realisation (:class:`auvsim.core.exogenous.ExoRows`).
+        """
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        out = np.empty((t.size, len(manifest.EXO)))
+        out[:, manifest.EXO.slice("jet")] = self.trajectory.jet(t)  # contiguous, then one strided copy
+        return self._environment.fill_deterministic(out, t, out[:, manifest.EXO.slice("jet")])
+
+    @functools.cached_property
+    def _environment(self):
+        """The water at arbitrary times (random processes at their mean; a run uses auvsim.core.exogenous)."""
+        return environment.Environment(self, self.integrator.h / 2)
+
+    def updated(self, changes):
+        """A new scenario with ``changes`` ({section: {key: value}}) merged in, re-validated.
+
+        Tables merge key by key at every depth (``{"controller": {"model":
+        {"m11": 230}}}`` keeps the other model keys); other values replace.
+        """
+        if not isinstance(changes, dict):
+            raise ScenarioError(self.source, "", f"changes must be a table of sections, got {changes!r}")
+        return from_dict(tables.merged(self.raw, changes, Where(self.source, "")), source=self.source)
+
+
+def _in_layout_order(values, vector_layout, what):
+    missing = [n for n in vector_layout.names if n not in values]
+    if missing:
+        raise RuntimeError(f"the scenario sets no {what} {missing}: a section lacks a setting for it")
+    return np.array([values[n] for n in vector_layout.names], dtype=float)
+
+
+def from_dict(raw, source="<dict>", folder=None):
+    """Validate a scenario given as a dict (the parsed TOML).
+
+    ``folder`` is where a relative ``[scenario] base`` path is looked up
+    (default: the working directory).
+    """
+    top = Where(source, "")
+    if not isinstance(raw, dict):
+        top.fail(f"expected a table of sections, got {type(raw).__name__}")
+    raw = tables.resolve_base(raw, source, Path(folder) if folder is not None else Path.cwd())
+    sc = Scenario(**parse(raw, top), source=source, raw=copy.deepcopy(raw))
+    if sc.variant is None:
+        generated = "; ".join(f"{n} ({_describe(v['options'])})" for n, v in manifest.load()["variants"].items())
+        top.at("controller").fail(f"no generated variant has {_describe(sc.law_options)}", generated)
+    return dataclasses.replace(sc, trajectory=reference.build_trajectory(sc, top.at("reference")))
+
+
+def defaults():
+    """The scenario every file starts from (``paper_exact``'s values)."""
+    return from_dict({}, source="<defaults>")
+
+
+def load_scenario(name_or_path="paper_remedied"):
+    """Load a built-in scenario by name (e.g. ``"paper_remedied"``) or a TOML file by path.
+
+    A file may name a ``[scenario] base`` (a built-in or another file) whose
+    values it changes.
+    """
+    if isinstance(name_or_path, Scenario):
+        return name_or_path
+    raw, source, folder = tables.read_table(name_or_path)
+    return from_dict(raw, source=source, folder=folder)

@@ -1,0 +1,41 @@
+"""Every section of a scenario file, in file order, and how a table of sections is parsed and cross-checked."""
+
+from __future__ import annotations
+
+from .. import checks, plants
+from . import reference, water
+from .actuation import Actuators, Limits
+from .controller import Controller
+from .initial import Initial
+from .plant import Plant
+from .reference import ReferenceSettings
+from .run import Events, Integrator, Output, ScenarioInfo
+from .sensing import Sensors
+from .vehicle import Vehicle
+from .water import CurrentSettings, Disturbance
+
+#: Every section class in file order; [reference] and [current] are parsed by their ``type``.
+SECTIONS = (ScenarioInfo, Plant, Vehicle, Controller, ReferenceSettings, Initial, Disturbance, CurrentSettings, Sensors,
+            Actuators, Limits, Integrator, Events, Output)
+SECTION_NAMES = tuple(cls.SECTION for cls in SECTIONS)
+#: Sections whose ``type`` key chooses their settings class.
+_TAGGED = {ReferenceSettings: reference.parse, CurrentSettings: water.parse_current}
+
+
+def parse(raw, top):
+    """Every section of ``raw`` (the tables of a scenario file, its base merged in), validated, then the checks
+    across sections: the sensors' rates against the step, and the plant's own (:meth:`PlantType.check`)."""
+    unknown = sorted(set(raw) - set(SECTION_NAMES))
+    if unknown:
+        top.at(unknown[0]).fail("unknown section", ", ".join(SECTION_NAMES))
+    out = {}
+    for cls in SECTIONS:
+        parse_section = _TAGGED.get(cls, lambda given, where, cls=cls: checks.parse_section(cls, given, where))
+        out[cls.SECTION] = parse_section(raw.get(cls.SECTION, {}), top.at(cls.SECTION))
+    out["sensors"].check(top.at("sensors"), h=out["integrator"].h)
+    chosen = out["plant"].type
+    chosen.check(out, top)
+    for plant in plants.all_types():
+        if plant is not chosen:
+            plant.check_unchosen(out["plant"], top)
+    return out
