@@ -1,5 +1,5 @@
 project('auvsim', 'c',
-  version : '0.1.0',
+  version : '0.2.0',
   meson_version : '>=1.1',
   default_options : ['buildtype=release', 'optimization=2', 'c_std=c99', 'warning_level=1'])
 
@@ -51,7 +51,8 @@ install_dir = py.get_install_dir()
 install_subdir('auvsim', install_dir : install_dir,
   exclude_files : ['core/_core.c', 'core/_loop_common.h', 'tune/_sensitivity.c', 'tune/_sensitivity_loops.h', '_libm.c'],
   exclude_directories : ['__pycache__', 'campaign/__pycache__', 'commands/__pycache__', 'core/__pycache__',
-                         'outputs/__pycache__', 'scenario/__pycache__', 'signals/__pycache__', 'tune/__pycache__'])
+                         'outputs/__pycache__', 'plants/__pycache__', 'scenario/__pycache__', 'signals/__pycache__',
+                         'tune/__pycache__'])
 install_subdir('derivation', install_dir : install_dir,
   exclude_directories : ['__pycache__', 'symbolic/__pycache__'])
 install_data('generated/manifest.json', 'generated/sensitivity_manifest.json',

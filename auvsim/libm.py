@@ -57,8 +57,9 @@ def _python(name, *args):
     except ValueError:  # outside the domain (log of a negative number, acos(2)), or a pole
         if name in ("log", "log1p") and args[0] == (0.0 if name == "log" else -1.0):
             return -math.inf
-        if name == "pow" and args[0] == 0.0 and args[1] < 0:
-            return math.inf
+        if name == "pow" and args[0] == 0.0 and args[1] < 0:  # C99 F.9.4.4: -0.0 to an odd negative power is -inf
+            odd = float(args[1]).is_integer() and args[1] % 2 == 1
+            return math.copysign(math.inf, args[0]) if odd else math.inf
         return math.nan
 
 

@@ -141,8 +141,8 @@ def prepared_rollout(sc):
     from auvsim.core import _core  # noqa: PLC0415
 
     run_inputs = sc.run_inputs
-    h, steps = sc.integrator.h, int(round(sc.integrator.t_final / sc.integrator.h))
-    exo = sc.exo(np.arange(2 * steps + 1) * (h / 2))
+    h, steps = sc.integrator.h, sc.integrator.steps
+    exo = sc.exo(sc.integrator.t_start + np.arange(2 * steps + 1) * (h / 2))
 
     def run():
         x, hold, det_prev = run_inputs.initial_state.copy(), run_inputs.initial_hold.copy(), np.zeros(1)

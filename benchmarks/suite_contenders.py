@@ -31,7 +31,6 @@ from contenders import (
 )
 from native import run_harness
 
-
 perf = time.perf_counter
 
 

@@ -11,8 +11,6 @@ import sys
 import sysconfig
 from pathlib import Path
 
-import pytest
-
 REPO = Path(__file__).resolve().parent.parent
 PRODUCT = ("auvsim", "derivation")
 #: Lines a module may have at most (Python and C, outside generated/ and benchmarks/).
@@ -57,8 +55,9 @@ def _imports(name, path, modules):
 
 
 def test_the_layers_and_the_derivation_contracts_hold():
-    """import-linter, on the source tree (python -S: a clone's files, not an editable install's finder)."""
-    pytest.importorskip("importlinter")
+    """import-linter (a test dependency: pyproject's [test] extra), on the source tree (python -S: a clone's
+    files, not an editable install's finder)."""
+    import importlinter  # noqa: F401, PLC0415  (missing: install ".[test]"; the test must not skip in CI)
     paths = [str(REPO), sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]]
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(paths))
     done = subprocess.run([sys.executable, "-S", "-c", "import sys; from importlinter.cli import lint_imports; "

@@ -129,6 +129,24 @@ def test_rollout_rejects_bad_buffers_positions_and_arguments(paper_exact):
                                          monitor_starts=np.zeros(1), monitor_ranges=np.array(ranges, dtype=float)))
 
 
+def test_rollout_takes_none_numpy_integers_and_refuses_overflowing_steps(paper_exact):
+    """None is an absent optional argument (as in the in-process backend), NumPy integers are integers,
+    and a step count whose rows would overflow the buffer checks is refused before any row is read."""
+    core = CompiledBackend()._core
+    args = _rollout_args(paper_exact, n=3)
+    done = core.rollout(**dict(args, n_steps=np.int64(3), step0=np.int32(0), variant=np.int64(args["variant"]),
+                               rec_x=None, rec_y=None, jet=None, env=None, blend_weights=None, blend_offset=None,
+                               monitor_stats=None, monitor_counts=None, monitor_starts=None, monitor_ranges=None))
+    assert done == (3, 0, 0)
+    for n in (2**62, 2**60):
+        with pytest.raises(ValueError, match="too many steps"):
+            core.rollout(**dict(args, n_steps=n))
+    with pytest.raises(TypeError, match="step0: expected an integer"):
+        core.rollout(**dict(args, step0=0.0))
+    with pytest.raises(TypeError, match="unexpected keyword argument 'rowz'"):
+        CasadiBackend().rollout(**dict(args, rowz=args["rows"]))
+
+
 def test_the_loop_settings_are_named_in_the_manifest_and_in_c(paper_exact):
     """The loop settings' layout is in the manifest (every family), its entries before the sensor periods
     are at the same positions in every family, and generated/auvsim_loop.h names each for C."""
@@ -141,6 +159,9 @@ def test_the_loop_settings_are_named_in_the_manifest_and_in_c(paper_exact):
         assert loop.names[:fixed] == manifest.LOOP.names[:fixed]
         assert loop.group_names("sensor_period") == tuple(f"period_{n}" for n in
                                                           manifest.family_layouts(family).state.group_names("plant"))
+        # the exogenous rows are built in the paper family's layouts (docs/extending.md §1)
+        assert manifest.family_layouts(family).exo == manifest.EXO
+        assert manifest.family_layouts(family).jet == manifest.JET
     for i, name in enumerate(manifest.LOOP.names[:fixed]):
         assert f"#define AUVSIM_LOOP_{name.upper()} {i}\n" in header
     run = paper_exact.run_inputs

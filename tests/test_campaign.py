@@ -279,6 +279,9 @@ BAD = {
                          'low = 0.0\nhigh = 1.0\n', 'vary."controller.regulator"', "not numeric"),
     "unknown_plant_parameter": ('[grid]\n"plant.parameters.m11" = [1.0]\n', 'grid."plant.parameters.m11"',
                                 "takes a REMUS 100 parameter"),
+    "plant_parameter_on_a_paper_base": ('[campaign]\nsamples = 2\n[vary."plant.parameters.munk_factor"]\n'
+                                        'distribution = "uniform"\nlow = 0.0\nhigh = 1.0\n',
+                                        'vary."plant.parameters.munk_factor"', "takes no [plant.parameters]"),
     "expression_injection": ('[grid]\n"reference.type" = ["expression"]\n"reference.x" = ["__import__(\'os\')"]\n',
                              'grid."reference', "invalid scenario"),
 }

@@ -71,19 +71,44 @@ def test_compiled_libm_equals_pythons_math(name, monkeypatch):
     np.testing.assert_array_equal(getattr(libm, name)(x), compiled)
 
 
+EDGES = (0.0, -0.0, 1.0, -1.0, 2.0, -2.0, 0.5, -0.5, 3.0, -3.0, math.inf, -math.inf, math.nan, 1e308, -1e308, 1e-308,
+         710.0, -745.5, 1e-320)
+
+
+def _same(a, b):
+    """Equal, both NaN, and zeros of the same sign."""
+    return (a == b and math.copysign(1.0, a) == math.copysign(1.0, b)) or (math.isnan(a) and math.isnan(b))
+
+
+@pytest.mark.skipif(not libm.compiled(), reason="auvsim._libm is not built (a source folder)")
+def test_the_fallback_gives_the_c_librarys_edges_too():
+    """Zeros of both signs, infinities, NaN, overflow, underflow, poles and the domain's edges: the fallback
+    through Python's math (which raises where C returns inf or NaN) gives what the compiled helper does."""
+    x = np.array(EDGES)
+    for name in FUNCTIONS:
+        with np.errstate(all="ignore"):
+            compiled = getattr(libm, name)(x)
+        c_name = {"arcsin": "asin", "arccos": "acos", "arctan": "atan"}.get(name, name)
+        for v, a in zip(EDGES, compiled):
+            assert _same(a, libm._python(c_name, v)), (name, v)
+    for name, c_name in (("power", "pow"), ("arctan2", "atan2")):
+        for v in EDGES:
+            with np.errstate(all="ignore"):
+                compiled = getattr(libm, name)(v, x)
+            for w, a in zip(EDGES, compiled):
+                assert _same(a, libm._python(c_name, v, w)), (name, v, w)
+    assert libm.power(-0.0, -3.0) == -math.inf and libm.power(-0.0, -2.0) == math.inf
+
+
 @pytest.mark.skipif(not libm.compiled(), reason="auvsim._libm is not built (a source folder)")
 def test_binary_functions_and_edges(monkeypatch):
     rng = np.random.default_rng(8)
     x, y = rng.uniform(1e-3, 50, 2000), rng.uniform(-8, 8, 2000)
-    edges = np.array([0.0, -0.0, 1.0, -1.0, math.inf, -math.inf, 2.0, 0.5])
-    cases = {"power": (np.r_[x, edges, -2.0, -2.0], np.r_[y, 2.0, 3.0, -1.0, 0.5, -1.0, 2.0, -1.0, 2.5, 3.0, 0.5]),
-             "arctan2": (np.r_[y, edges, 0.0], np.r_[x, -1.0, -1.0, 0.0, 0.0, 1.0, -1.0, math.inf, -math.inf, -0.0])}
-    for name, (a, b) in cases.items():
+    for name, (a, b) in {"power": (x, y), "arctan2": (y, x)}.items():
         compiled = getattr(libm, name)(a, b)
         with monkeypatch.context() as m:
             m.setattr(libm, "_compiled", None)
-            with np.errstate(all="ignore"):
-                np.testing.assert_array_equal(getattr(libm, name)(a, b), compiled, err_msg=name)
+            np.testing.assert_array_equal(getattr(libm, name)(a, b), compiled, err_msg=name)
     assert libm.power([[2.0], [3.0]], [1.0, 2.0]).tolist() == [[2.0, 4.0], [3.0, 9.0]]  # broadcast
     np.testing.assert_array_equal(libm.logaddexp([-math.inf, 0.0, 1000.0], [-math.inf, 0.0, 0.0]),
                                   [-math.inf, math.log(2.0), 1000.0])

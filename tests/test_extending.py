@@ -3,7 +3,9 @@ steps the page gives, in the test only (registered with monkeypatch, as the page
 
 import dataclasses
 import math
+import re
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -129,3 +131,37 @@ def test_the_new_metric_becomes_a_campaign_variable(e_mean, tmp_path):
 def test_without_the_declaration_there_is_no_such_metric():
     assert "E_mean" not in metrics.METRIC_INFO
     assert dataclasses.is_dataclass(E_MEAN) and math.isfinite(1.0)
+
+
+REPO = Path(__file__).resolve().parent.parent
+PAGE = (REPO / "docs" / "extending.md").read_text()
+
+
+def test_the_page_names_files_that_exist():
+    """Every path the page names is in the repository (a ``<plant>`` placeholder: its folder is)."""
+    paths = re.findall(r"`((?:auvsim|derivation|tests|generated|docs)/[\w/.<>-]*)`", PAGE)
+    assert len(paths) >= 25
+    for path in paths:
+        target = REPO / (path.split("<")[0].rsplit("/", 1)[0] if "<" in path else path)
+        assert target.exists(), f"docs/extending.md names {path}, which does not exist"
+
+
+def test_the_page_names_what_the_code_defines():
+    """Every name the page puts in code type is defined in auvsim/ or derivation/: a module, a function, a
+    class, a constant, a field or a method (the page cannot name what was renamed)."""
+    source = "\n".join(p.read_text() for folder in ("auvsim", "derivation") for p in (REPO / folder).rglob("*.py"))
+    modules = {p.stem for folder in ("auvsim", "derivation") for p in (REPO / folder).rglob("*.py")}
+    modules |= {p.name for folder in ("auvsim", "derivation") for p in (REPO / folder).rglob("*") if p.is_dir()}
+    names = set()
+    for token in re.findall(r"`([^`]+)`", PAGE):
+        if "/" in token or " " in token or token.startswith(("[", '"')):
+            continue
+        last = token.split("(")[0].rstrip("=").split(".")[-1]
+        if re.fullmatch(r"[A-Za-z_]\w*", last):
+            names.add(last)
+    assert len(names) >= 40
+    python = {"super", "json", "toml", "exp", "sin", "power", "aux", "type"}  # Python's, NumPy's or a key's
+    for name in sorted(names - python):
+        defined = name in modules or f'name == "{name}"' in source or re.search(  # (a module's __getattr__)
+            rf"^\s*(def|class) {name}\b|^\s*{name}\s*[:=]|\b{name}=", source, re.M)
+        assert defined, f"docs/extending.md names `{name}`, which nothing in auvsim/ or derivation/ defines"

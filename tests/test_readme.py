@@ -53,13 +53,18 @@ def prose():
 
 # --- the blocks ----------------------------------------------------------------------------------
 def test_the_install_and_test_commands_are_what_ci_runs():
+    """.ci/run runs the test command's every step, in order (its venv at a path of its own)."""
     install, tests = blocks("sh")
     assert install.strip() == ("python3 -m venv .venv && . .venv/bin/activate && pip install . && "
                                "auvsim run paper_remedied --out out")
     assert tests.strip() == 'python3 -m venv .venv && . .venv/bin/activate && pip install ".[test]" && pytest'
     ci = (REPO / ".ci" / "run").read_text()
-    assert "python3 -m venv" in ci and ci.rstrip().endswith('pip install ".[test]" && pytest')
-    assert 'auvsim = "auvsim.commands.cli:main"' in (REPO / "pyproject.toml").read_text()
+    bare = ci.replace('"', "")  # .ci/run quotes its venv's path: compare without the quotes
+    steps = [step.strip().replace(".venv", "$venv").replace('"', "") for step in tests.split("&&")]
+    positions = [bare.find(step) for step in steps[:2]] + [bare.find("pip install .[test] && pytest")]
+    assert all(p >= 0 for p in positions) and positions == sorted(positions), (steps, positions)
+    assert ci.rstrip().endswith('pip install ".[test]" && pytest')
+    assert 'auvsim = "auvsim.commands.cli:main"' in (REPO / "pyproject.toml").read_text()  # the `auvsim` command
 
 
 def _commands():
@@ -107,15 +112,19 @@ def test_the_command_synopses_are_the_parser_s():
     sub = next(a for a in parser._actions if a.dest == "command")  # noqa: SLF001  (argparse has no public view)
     (text,) = blocks("text")
     commands = re.split(r"\n(?=auvsim )", text.strip())
-    assert {c.split()[1] for c in commands} == set(sub.choices) - set()
+    assert {c.split()[1] for c in commands} == set(sub.choices)  # every command, once
     for command in commands:
         name = command.split()[1]
         options = {o: a for a in sub.choices[name]._actions for o in a.option_strings}  # noqa: SLF001
-        for option, choices in re.findall(r"(--[\w-]+)(?: ([\w.:/|-]+))?", command):
+        named = re.findall(r"(--[\w-]+)(?: ([\w.:/|-]+))?", command)
+        for option, choices in named:
             assert option in options, f"auvsim {name}: no option {option}"
             allowed = options[option].choices
             if allowed and "|" in choices:
-                assert set(choices.split("|")) <= set(allowed), (name, option, choices)
+                assert set(choices.split("|")) == set(allowed), (name, option, choices)
+        # and every option of the command is in its synopsis
+        missing = sorted(set(options) - {o for o, _ in named} - {"-h", "--help"})
+        assert not missing, f"README's synopsis of auvsim {name} lacks {missing}"
 
 
 # --- the numbers ---------------------------------------------------------------------------------
@@ -187,6 +196,13 @@ class Data:
         self.scan = json.loads((REPO / "docs" / "tuning" / "q2_scan.json").read_text())
         self.campaign_bench = json.loads((REPO / "docs" / "campaign_performance.json").read_text())
         self.tuning_doc = (REPO / "docs" / "tuning_performance.md").read_text()
+        from auvsim.campaign import outcomes  # noqa: PLC0415
+        from auvsim.commands import cli  # noqa: PLC0415
+
+        self.threshold = outcomes.THRESHOLD_M  # the project's "within 2 m at the corners"
+        bad = folder / "bad.toml"
+        bad.write_text("[vehicle]\nm11 = -1\n")
+        self.bad_file_status = cli.main(["run", str(bad), "--out", str(folder / "bad_out")])
 
     def remus_worst(self, row, corners="bcdef"):
         c = self.remus[row]["corner_E_max_m"]
@@ -219,7 +235,6 @@ def _bio_pairs(d):
 
 
 def _scan(d):
-    runs = [r for s in d.scan["settings"].values() for r in s["runs"]]
     faithful = d.scan["settings"]["events on (faithful)"]
     t_end = max(r["t_end"] for r in faithful["runs"])
     assert not any(r["completed"] for r in faithful["runs"])
@@ -245,14 +260,15 @@ CHECKS = (
     Check(r"the step from t = ([\d.]+) s \(pitch (\d+) deg, q = (\d+) rad/s\) throws the pitch past\s+(90) deg",
           lambda d: (d.diverged[1]["time"], math.degrees(d.diverged[1]["state"]["theta"]),
                      d.diverged[1]["state"]["q"], 90.0) if d.diverged[0] == "diverged" else None),
-    Check(r"to corner b\s+within (2) m", lambda d: 2.0),
+    Check(r"to corner b\s+within (2) m", lambda d: d.threshold),
     Check(r"a (60) s shaped start of the\s+reference, and input limits of (500) N / (100) N m / (200) N m",
           lambda d: (auvsim.load_scenario("paper_remedied").reference.initial_blend_time,
                      *auvsim.load_scenario("paper_remedied").limits.tau_max)),
     Check(r"completes all (1600) s with \|theta\| <= ([\d.]+) deg and a position error of ([\d.]+) m at each",
           lambda d: (d.metrics["t_end"] if d.metrics["completed"] else None, d.metrics["theta_max_deg"],
                      max(_corner_errors(d.metrics)) if np.ptp(_corner_errors(d.metrics)) < 0.01 else None)),
-    Check(r"The paper claims within (2) m", lambda d: 2.0),
+    Check(r"The paper claims within (2) m", lambda d: d.threshold if "within 2 m at the corners" in
+          (REPO / "docs" / "claims.md").read_text() else None),
     Check(r"without the disturbance to ([\d.e-]+) m, and below ([\d.e-]+) m after (100) s; with the paper's\s+"
           r"disturbance to ([\d.e-]+) m \(([\d.e-]+) m after (100) s\)",
           lambda d: (*d.spiral[False][:2], 100.0, *d.spiral[True][:2], 100.0)
@@ -269,22 +285,23 @@ CHECKS = (
                      else None)),
     Check(r"The law misses the corners by (\d+) m with the fins", lambda d: d.remus_worst("remedied, fins")),
     Check(r"meet the\s+paper's (2) m \(([\d.]+) m at the corners\), but only by asking for (\d+) N m of yaw moment",
-          lambda d: (2.0, d.remus_worst("remedied, forces, paper's limits"),
+          lambda d: (d.threshold, d.remus_worst("remedied, forces, paper's limits"),
                      d.remus["remedied, forces, paper's limits"]["peak_demand"]["tau_r"])),
     Check(r"With the corners rounded to (25) m the paper's gains track every corner\s+within (2) m",
-          lambda d: (25.0, 2.0) if d.remus_worst("remedied, fins, corners 25 m", "abcdef") < 2.0 else None),
+          lambda d: (25.0, d.threshold) if d.remus_worst("remedied, fins, corners 25 m", "abcdef") < d.threshold
+          and auvsim.load_scenario("remus100_fins_rounded").reference.corner_radius == 25.0 else None),
     Check(r"k4 = (2) brings corners b-f to ([\d.]+) m",
           lambda d: (2.0, d.remus_worst("remedied, fins, corners 25 m, k4 = 2"))),
     Check(r"equal to the compiled loop to a\s+relative (1e-12)",
           lambda d: 1e-12 if "rtol=1e-12" in (REPO / "tests" / "test_backend.py").read_text() else None),
     Check(r"Ctrl-C: exit status (130)", lambda d: __import__("auvsim.commands.cli").commands.cli.EXIT_INTERRUPTED),
-    Check(r"and exit\s+status (2)\.", lambda d: 2.0),
+    Check(r"and exit\s+status (2)\.", lambda d: d.bad_file_status),
     Check(r" \((\d+) MB\) of memory is refused before the run", lambda d: auvsim.scenario.Output().max_record_mb),
     Check(r"Playback is (100)x real time, slowed to (5)x around each corner. The default run gives (\d+) frames at\s+"
           r"(10) fps", lambda d: _animation(d)),
     Check(r"any run's page stays under (8) MB",
           lambda d: __import__("auvsim.outputs.html_page").outputs.html_page.PAGE_LIMIT_BYTES / 1e6),
-    Check(r"the 2 m-at-the-corners rate", lambda d: True),
+    Check(r"the (2) m-at-the-corners rate", lambda d: d.threshold),
     Check(r"cuts its corner errors by (\d+) % on an independent\s+validation sample of (\d+) conditions, and, tuned, "
           r"the bio-inspired regulator beats tuned linear\s+regulation at the corners by ([\d.]+) %, in (\d+) of (\d+)"
           r" paired conditions; none of (\d+) gain sets takes\s+the faithful exact law past ([\d.]+) s",

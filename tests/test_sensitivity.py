@@ -360,6 +360,37 @@ def test_adjoint_of_a_run_an_event_ended(paper_exact):
     _assert_same_gradient(forward, adjoint)
 
 
+def test_adjoint_of_a_run_that_ends_inside_the_shaped_start(short):
+    """The backward sweep over a chunk the run ended in reads only the rows of the steps it did (the chunk's
+    blend weights cover more rows: the shaped start outlasts the run)."""
+    sc = auvsim.load_scenario("paper_remedied").updated({"events": {"theta_limit_deg": 0.2},
+                                                           "integrator": {"t_final": 40.0}})
+    forward, adjoint = _both(objectives.parse("tracking=1,input_energy=0.5"), sc, ("k1", "k2", "A_u"))
+    assert adjoint.result.event == forward.result.event == "theta_limit"
+    assert adjoint.result.t_end < sc.reference.initial_blend_time
+    _assert_same_gradient(forward, adjoint)
+
+
+def test_the_loops_take_named_integers_and_refuse_sensors(short):
+    """NumPy integers are integers; a settings vector with sensors is refused (the sensitivity variants see
+    the true state); an unknown keyword is refused by the in-process twin as by C."""
+    kernels = sensitivity.get_kernels("compiled")
+    u = sensitivity._Setup(short, ("k1",), objectives.cost_parameters(OBJECTIVE, short), None, ())
+    (first, n, exo), = u.plan(20)[:1]
+    args = dict(u.loop_arguments(np.int64(first), np.int64(n), exo), directions=np.int64(1), xa=u.x0.copy(),
+                Sa=np.zeros(len(u.x0)), hold=u.run.initial_hold.copy(), Shold=np.zeros(len(u.run.initial_hold)),
+                dp=sensitivity.seed_matrix(("k1",))[0].copy(), det_prev=np.zeros(1))
+    assert kernels.sens_rollout(**args) == (n, 0)
+    sensing = u.run.settings.copy()
+    sensing[manifest.LOOP.index("n_sensors")] = 1.0
+    with pytest.raises(ValueError, match="sensitivity loops have none"):
+        kernels.sens_rollout(**dict(args, settings=sensing))
+    with pytest.raises(TypeError, match="n_steps: expected an integer"):
+        kernels.sens_rollout(**dict(args, n_steps=2.0))
+    with pytest.raises(TypeError, match="unexpected keyword argument 'rowz'"):
+        sensitivity.CasadiKernels().sens_rollout(**dict(args, rowz=None))
+
+
 def test_adjoint_chunks_and_weights(short):
     cp = objectives.cost_parameters(OBJECTIVE, short)
     snaps = objectives.snapshot_steps(OBJECTIVE, short)

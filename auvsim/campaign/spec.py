@@ -244,7 +244,10 @@ def get_value(sc, parts):
     if parts[:2] == ("controller", "model"):
         return sc.model_vehicle[parts[2]]
     if parts[:2] == ("plant", "parameters"):
-        return sc.plant_type.parameter_table(sc)[parts[2]]
+        table = sc.plant_type.parameter_table(sc)
+        if parts[2] not in table:
+            raise AttributeError(f"the base scenario's plant ({sc.plant_type.label}) has no parameter {parts[2]!r}")
+        return table[parts[2]]
     return getattr(getattr(sc, parts[0]), parts[1])
 
 
@@ -409,6 +412,9 @@ def from_dict(raw, source="<dict>", folder=None):
         try:
             base_value = get_value(base, parts)
         except AttributeError:
+            if parts[:2] == ("plant", "parameters"):
+                w.fail(f"the base scenario's plant ({base.plant_type.label}) takes no [plant.parameters] "
+                       f"{parts[2]!r}", "a base scenario with [plant] model = \"remus100\"")
             w.fail(f"the base scenario has no {key!r} (a key of another [{parts[0]}] type): set the type in the "
                    "base scenario to vary it")
         vary.append(_parse_distribution(key, table, base_value, w))

@@ -13,6 +13,7 @@
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
+#include <limits.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -345,10 +346,17 @@ static PyObject *py_rollout(PyObject *self, PyObject *args, PyObject *kwargs) {
         return NULL;
     PyObject *const given[8] = {ovariant, osettings, op, ox, ohold, odet, on, ostep0};
     if (!required("rollout", 8, given, (const char *const *)rollout_keywords)) return NULL;
-    int vi = (int)PyLong_AsLong(ovariant);
-    Py_ssize_t n_steps = PyLong_AsSsize_t(on), step0 = PyLong_AsSsize_t(ostep0);
-    if (PyErr_Occurred()) return NULL;
-    const variant *v = get_variant(vi);
+    Py_ssize_t vi, n_steps, step0;
+    if (!index_argument(ovariant, "variant", &vi) || !index_argument(on, "n_steps", &n_steps) ||
+        !index_argument(ostep0, "step0", &step0))
+        return NULL;
+    orx = absent_if_none(orx);
+    ory = absent_if_none(ory);
+    ostats = absent_if_none(ostats);
+    ocounts = absent_if_none(ocounts);
+    ostarts = absent_if_none(ostarts);
+    oranges = absent_if_none(oranges);
+    const variant *v = get_variant(vi < INT_MIN || vi > INT_MAX ? -1 : (int)vi);
     if (!v) return NULL;
     sizes sz = variant_sizes(v);
     if (n_steps < 0 || record_every < 1 || step0 < 0) {

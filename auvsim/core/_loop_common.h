@@ -155,6 +155,35 @@ static void buffer_set_release(buffer_set *bs) {
     while (bs->n > 0) PyBuffer_Release(&bs->view[--bs->n]);
 }
 
+/* An integer argument (an int, or anything with __index__, such as a NumPy integer), named in its error. */
+static int index_argument(PyObject *obj, const char *name, Py_ssize_t *out) {
+    Py_ssize_t v = PyNumber_AsSsize_t(obj, PyExc_OverflowError);
+    if (v == -1 && PyErr_Occurred()) {
+        if (PyErr_ExceptionMatches(PyExc_TypeError)) {
+            PyErr_Clear();
+            PyErr_Format(PyExc_TypeError, "%s: expected an integer, got %.100s", name, Py_TYPE(obj)->tp_name);
+        }
+        return 0;
+    }
+    *out = v;
+    return 1;
+}
+
+/* An optional keyword argument given as None is absent. */
+static PyObject *absent_if_none(PyObject *obj) { return obj == Py_None ? NULL : obj; }
+
+/* n_steps steps of rows of `width` doubles (2 n_steps + 1 rows, or n_steps kept rows) count within a
+ * Py_ssize_t: the buffer checks multiply them. */
+static int steps_fit(Py_ssize_t n_steps, Py_ssize_t width, const char *function) {
+    Py_ssize_t limit = PY_SSIZE_T_MAX / 4 / (width > 0 ? width : 1);
+    if (n_steps > limit) {
+        PyErr_Format(PyExc_ValueError, "%s: n_steps = %zd is too many steps for rows of %zd doubles (at most %zd)",
+                     function, n_steps, width, limit);
+        return 0;
+    }
+    return 1;
+}
+
 /* Keyword arguments that must be given: a TypeError naming the first one that is not. */
 static int required(const char *function, int n, PyObject *const values[], const char *const names[]) {
     for (int i = 0; i < n; i++)
@@ -274,6 +303,12 @@ static int exo_open(buffer_set *bs, exo_rows *ex, PyObject *orows, PyObject *oje
     memset(ex, 0, sizeof(*ex));
     ex->nexo = nexo;
     ex->staged = -2;
+    orows = absent_if_none(orows);
+    ojet = absent_if_none(ojet);
+    oenv = absent_if_none(oenv);
+    oweights = absent_if_none(oweights);
+    ooffset = absent_if_none(ooffset);
+    if (!steps_fit(n_steps, nexo, "exogenous rows")) return 0;
     if ((orows != NULL) == (ojet != NULL) || (ojet != NULL) != (oenv != NULL) || (oweights != NULL) != (ooffset != NULL) ||
         (orows != NULL && oweights != NULL)) {
         PyErr_SetString(PyExc_TypeError, "the exogenous rows are rows=, or jet= and env= (with blend_weights= and "

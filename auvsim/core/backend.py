@@ -29,7 +29,7 @@ import numpy as np
 
 from .. import manifest
 from .events import EV_DET, EV_DIVERGED, EV_NONE, EV_NONFINITE, EV_THETA
-from .exogenous import whole_rows
+from .exogenous import check_row_arguments, whole_rows
 
 
 class CompiledBackend:
@@ -103,6 +103,7 @@ class CasadiBackend:
     def rollout(self, *, variant, settings, p, x, hold, det_prev, n_steps, step0, record_every=2**62, rec_x=None,
                 rec_y=None, monitor_stats=None, monitor_counts=None, monitor_starts=None, monitor_ranges=None,
                 **rows):
+        check_row_arguments(rows, "rollout")
         _, step, control, outputs, _, _ = _casadi_functions(variant)
         exo = whole_rows(rows, 2 * n_steps + 1)
         loop = manifest.variant_layouts(manifest.variant_names()[variant]).loop

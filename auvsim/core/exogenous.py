@@ -286,6 +286,31 @@ class ExoChunk:
         return self.jet_rows(rows)[:, columns]
 
 
+#: The keyword arguments of the exogenous rows that every C loop takes (:attr:`ExoChunk.arguments`).
+ROW_ARGUMENTS = ("rows", "jet", "env", "env_constant", "blend_weights", "blend_offset")
+
+
+def check_row_arguments(arguments, function):
+    """Refuse, as the C loops do, a keyword argument that is not one of :data:`ROW_ARGUMENTS`."""
+    unknown = sorted(set(arguments) - set(ROW_ARGUMENTS))
+    if unknown:
+        raise TypeError(f"{function}() got an unexpected keyword argument {unknown[0]!r}")
+
+
+def arguments_for_steps(arguments, n_steps):
+    """A chunk's keyword arguments (:attr:`ExoChunk.arguments`) cut to its first ``n_steps`` steps (2 n + 1
+    rows): for a pass over fewer steps than the chunk was made for (the adjoint's backward sweep of a run
+    that ended inside it)."""
+    n_rows = 2 * n_steps + 1
+    out = dict(arguments)
+    for name in ("rows", "jet", "blend_weights"):
+        if out.get(name) is not None:
+            out[name] = out[name][:n_rows]
+    if out.get("env") is not None and not out.get("env_constant"):
+        out["env"] = out["env"][:n_rows]
+    return out
+
+
 def whole_rows(arguments, n_rows):
     """The exogenous rows of a loop call's keyword arguments (:attr:`ExoChunk.arguments`) as ``n_rows``
     whole rows (for the in-process backends)."""

@@ -14,6 +14,7 @@
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
+#include <limits.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -138,15 +139,18 @@ static int call_open(call *c, const char *function, const call_objects *o, PyObj
     PyObject *const given[6] = {o->variant, o->settings, o->p, o->cp, o->n_steps, o->step0};
     static const char *const names[6] = {"variant", "settings", "p", "cost_params", "n_steps", "step0"};
     if (!required(function, 6, given, names)) return 0;
-    int vi = (int)PyLong_AsLong(o->variant);
-    c->n_steps = PyLong_AsSsize_t(o->n_steps);
-    c->step0 = PyLong_AsSsize_t(o->step0);
-    if (PyErr_Occurred() || !(c->v = get_variant(vi))) return 0;
+    Py_ssize_t vi;
+    if (!index_argument(o->variant, "variant", &vi) || !index_argument(o->n_steps, "n_steps", &c->n_steps) ||
+        !index_argument(o->step0, "step0", &c->step0) ||
+        !(c->v = get_variant(vi < INT_MIN || vi > INT_MAX ? -1 : (int)vi)))
+        return 0;
     if (c->n_steps < 0 || c->step0 < 0) {
         PyErr_SetString(PyExc_ValueError, "n_steps and step0 must be >= 0");
         return 0;
     }
     c->sz = variant_sizes(c->v);
+    Py_ssize_t widest = c->sz.nxa > c->sz.nhold ? c->sz.nxa : c->sz.nhold;
+    if (!steps_fit(c->n_steps, widest > c->sz.nexo ? widest : c->sz.nexo, function)) return 0;
     const loop_bounds bounds = {c->sz.nx, c->sz.nexo, c->sz.nhold, c->sz.naux, c->sz.ncontrol};
     if (!settings_read(&c->bs, o->settings, &bounds, &c->ls) ||
         !(c->p = buffer_get(&c->bs, o->p, 0, c->sz.np, "p")) ||
@@ -154,6 +158,11 @@ static int call_open(call *c, const char *function, const call_objects *o, PyObj
         !exo_open(&c->bs, &c->ex, o->rows, o->jet, o->env, o->env_constant, o->weights, o->offset, c->n_steps,
                   c->sz.nexo))
         return 0;
+    if (c->ls.se.n_channels != 0) {  /* the sensitivity loops have no sensors (their variants see the true state) */
+        PyErr_Format(PyExc_ValueError, "%s: the loop settings have %zd sensor channels; the sensitivity loops have none",
+                     function, c->ls.se.n_channels);
+        return 0;
+    }
     if (kept >= 0) {
         PyObject *const steps[3] = {otraj, oheld, oprior};
         static const char *const step_names[3] = {"traj", "held", "prior"};
@@ -194,8 +203,8 @@ static PyObject *py_sens_rollout(PyObject *self, PyObject *args, PyObject *kwarg
     static const char *const names[7] = {"directions", "xa", "Sa", "hold", "Shold", "dp", "det_prev"};
     if (!call_open(&c, "sens_rollout", &o, NULL, NULL, NULL, -1) || !required("sens_rollout", 7, given, names))
         goto done;
-    Py_ssize_t nd = PyLong_AsSsize_t(odirections);
-    if (PyErr_Occurred()) goto done;
+    Py_ssize_t nd;
+    if (!index_argument(odirections, "directions", &nd)) goto done;
     if (nd < 1) {
         PyErr_SetString(PyExc_ValueError, "directions must be >= 1");
         goto done;

@@ -34,7 +34,7 @@ import numpy as np
 from derivation.layout import VectorLayout
 
 from .. import manifest
-from ..core import events
+from ..core import events, exogenous
 from ..core.exogenous import ExoRows, whole_rows
 from ..exceptions import ArgumentError
 from ..scenario import load_scenario
@@ -161,6 +161,7 @@ class CasadiKernels:
 
     def sens_rollout(self, *, variant, directions, settings, p, cost_params, xa, Sa, hold, Shold, dp, det_prev, n_steps,
                      step0, **rows):
+        exogenous.check_row_arguments(rows, "sens_rollout")
         fs = casadi_functions(variant_names()[variant], directions)
         step, control = fs["sens_step"], fs["sens_control"]
         nxa, nx, nhold, cp = len(xa), len(manifest.STATE), len(hold), cost_params
@@ -511,6 +512,7 @@ def adjoint(scenario, params, cost_params, weights_of, *, p=None, snapshot_steps
     seed(step)
     for first, done, exo in reversed(chunks):
         if done:
+            exo = exogenous.arguments_for_steps(exo, done)  # a run that ended inside the chunk: its rows
             kernels.adj_sweep(**u.loop_arguments(first, done, exo), lam_xa=lam_xa, lam_hold=lam_hold, grad_p=grad_p,
                               traj=traj[first:first + done], held=held[first:first + done],
                               prior=prior[first:first + done])
