@@ -5,7 +5,7 @@ switches off some of NumPy's SIMD dispatch targets); prints one JSON object: nam
 the bytes of a quantity, and the dispatch targets NumPy found enabled.  The scenarios cover every
 path by which NumPy computes a loop input: the shaped start, rounded corners and the blend of
 corner a, expressions, waves, currents, Gauss-Markov processes, sensor noise, the REMUS 100's
-derived model, campaign designs and their distributions, and a gradient.
+derived model, campaign designs and their distributions, a gradient and a few steps of tuning (whose optimiser calls BLAS).
 """
 
 from __future__ import annotations
@@ -121,6 +121,16 @@ def gradient(out):
     out["gradient"] = digest([value.value], value.gradient)
 
 
+def tuning(out):
+    """A few L-BFGS-B iterations (SciPy's, which call BLAS: OpenBLAS picks its kernels by CPU)."""
+    from auvsim.tune import tune  # noqa: PLC0415
+
+    sc = auvsim.load_scenario("paper_remedied").updated({"integrator": {"t_final": 60.0}})
+    result = tune(sc, ("k1", "k2", "k4"), objectives.parse("tracking=1,input_energy=1"), maxiter=3, threads=1)
+    thetas = [h["theta"].values() if isinstance(h["theta"], dict) else h["theta"] for h in result.history]
+    out["tuning"] = digest(result.theta, [h["value"] for h in result.history], [t for th in thetas for t in th])
+
+
 def main(folder):
     from numpy._core import _multiarray_umath as umath
 
@@ -128,6 +138,7 @@ def main(folder):
     loop_inputs(out)
     designs(out, folder)
     gradient(out)
+    tuning(out)
     print(json.dumps(out, sort_keys=True))
 
 

@@ -4,8 +4,9 @@ everywhere"; auvsim/libm.py).
 NumPy computes exp, log, pow, tan, atan, ... with code it chooses by the CPU (with AVX-512 other last
 bits than with AVX2).  ``NPY_DISABLE_CPU_FEATURES`` switches its dispatch targets off, so this machine
 can play the machines of lower SIMD levels: tests/cpu_fingerprint.py digests the loop's inputs (the
-reference, the exogenous rows, the parameters, campaign designs), runs and a gradient, in a subprocess
-per level, and every digest must agree.
+reference, the exogenous rows, the parameters, campaign designs), runs, a gradient and a few steps of
+tuning, in a subprocess per level, and every digest must agree; so must they with OpenBLAS's kernels of
+other CPUs (``OPENBLAS_CORETYPE``: the tuning's optimiser calls BLAS).
 """
 
 import ast
@@ -33,8 +34,17 @@ def _dispatch_levels():
     return ["", *(" ".join(reversed(found[i:])) for i in reversed(range(len(found))))]
 
 
-def _fingerprint(disabled, folder):
+def _blas_kernels():
+    """OPENBLAS_CORETYPE values this CPU can run besides the one OpenBLAS picks: its SSE3 kernels always,
+    and its AVX2 kernels where the CPU has AVX2 and FMA (SciPy's BLAS chooses kernels by CPU too)."""
+    flags = Path("/proc/cpuinfo").read_text() if Path("/proc/cpuinfo").exists() else ""
+    return ["Prescott", *(["Haswell"] if " avx2" in flags and " fma" in flags else [])]
+
+
+def _fingerprint(disabled, folder, blas=None):
     env = dict(os.environ, NPY_DISABLE_CPU_FEATURES=disabled)
+    if blas:
+        env["OPENBLAS_CORETYPE"] = blas
     done = subprocess.run([sys.executable, str(HERE / "cpu_fingerprint.py"), str(folder)], env=env,
                           capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-3000:]
@@ -53,6 +63,11 @@ def test_loop_inputs_runs_and_gradients_do_not_depend_on_numpys_simd_level(tmp_p
     for level, p in prints.items():
         differ = sorted(k for k in first if p[k] != first[k])
         assert not differ, f"with NPY_DISABLE_CPU_FEATURES={level!r} these differ: {differ}"
+    for kernels in _blas_kernels():
+        p = _fingerprint("", tmp_path, blas=kernels)
+        p.pop("_enabled")
+        differ = sorted(k for k in first if p[k] != first[k])
+        assert not differ, f"with OPENBLAS_CORETYPE={kernels!r} these differ: {differ}"
 
 
 FUNCTIONS = {"exp": (-700, 700), "log": (1e-300, 1e300), "log1p": (-0.99, 1e10), "expm1": (-50, 700),
