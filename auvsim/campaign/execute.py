@@ -184,7 +184,7 @@ def default_workers():
     return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1))
 
 
-def run(campaign, out, executor="threads", workers=None, scheduler=None, progress=None):
+def run(campaign, out, executor="threads", workers=None, scheduler=None, progress=None, log=None):
     """Run (or resume) a campaign into the folder ``out``; return its consolidated Dataset.
 
     Parameters
@@ -202,6 +202,10 @@ def run(campaign, out, executor="threads", workers=None, scheduler=None, progres
     progress : bool, optional
         A progress bar over runs with the estimated time left (default: when
         standard error is a terminal).
+    log : callable, optional
+        Called with one line of text when the folder already holds tasks: how
+        many are reused and which stored tasks failed their checks (and are
+        run again, :meth:`Store.check_task`).  Default: standard error.
 
     Returns
     -------
@@ -226,11 +230,13 @@ def run(campaign, out, executor="threads", workers=None, scheduler=None, progres
         raise ArgumentError(f"workers must be >= 1, got {workers}")
     plan = campaign_design.plan(campaign)
     tasks = tasks_of(plan, campaign)
-    folder = campaign_store.Store(out, campaign, len(tasks), len(plan.runs))
+    folder = campaign_store.Store(out, campaign, len(tasks), len(plan.runs),
+                                  task_runs=[[r.run for r in task] for task in tasks])
     corners = tuple(label for label, _ in campaign.base_scenario().trajectory.corners)
     trajectories = campaign.keep == "trajectories"
     todo = [i for i in range(len(tasks)) if not folder.done(i, trajectories)]
     done_runs = sum(len(tasks[i]) for i in range(len(tasks)) if i not in set(todo))
+    _say_resumed(folder, tasks, todo, log or (lambda line: print(line, file=sys.stderr)))
     bar = tqdm(total=len(plan.runs), initial=done_runs, unit="run", desc=campaign.name,
                disable=not (sys.stderr.isatty() if progress is None else progress), smoothing=0.1)
     try:
@@ -255,3 +261,33 @@ def run(campaign, out, executor="threads", workers=None, scheduler=None, progres
         bar.close()
     return folder.consolidate(len(tasks), plan, campaign, corners)
 
+
+
+def _say_resumed(folder, tasks, todo, log):
+    """One line when the folder held tasks already: how many are reused, and which stored tasks failed their
+    checks and run again (a task that is simply missing is not a failure)."""
+    failed = {}
+    for index in todo:
+        if folder.task_path(index).exists():
+            reason = folder.check_task(index)[1] or "its trajectories are missing or unreadable"
+            failed.setdefault(reason, []).append(index)
+    reused = len(tasks) - len(todo)
+    if reused:
+        log(f"resuming {folder.folder}: {reused} of {len(tasks)} tasks are stored and verified; "
+            f"running {len(todo)}")
+    if failed:
+        n = sum(len(v) for v in failed.values())
+        reasons = "; ".join(f"task{'s' if len(v) > 1 else ''} {_ranges(v)}: {why}" for why, v in failed.items())
+        log(f"{n} stored task{'s' if n > 1 else ''} failed {'their' if n > 1 else 'its'} checks and "
+            f"{'are' if n > 1 else 'is'} run again ({reasons})")
+
+
+def _ranges(indices):
+    """'0-2, 5' for [0, 1, 2, 5]."""
+    parts, start = [], None
+    for a, b in zip(indices, indices[1:] + [None]):
+        start = a if start is None else start
+        if b != a + 1:
+            parts.append(f"{start}" if start == a else f"{start}-{a}")
+            start = None
+    return ", ".join(parts)

@@ -7,12 +7,17 @@ the same command finds the tasks already written and runs only the others;
 since every run is seeded from the campaign file, the consolidated result is
 the same as that of an uninterrupted campaign.  The folder remembers which
 campaign it holds (a fingerprint of the file's content and of the auvsim
-version), and refuses to mix two.
+version), and refuses to mix two.  Every stored task proves what it holds: it names the campaign's
+fingerprint, its index and its run ids, and carries a checksum of its records; a rerun verifies
+every stored task, runs again those that fail (and says so), refuses the folder when a task is
+another campaign's (whether or not ``campaign.json`` is there), and the consolidation never joins a
+missing or duplicated run.
 
 Layout of ``DIR``::
 
     campaign.json        the fingerprint, the campaign as given, the plan's size
-    tasks/task-00012.json  flat metrics of the runs of task 12, as JSON (floats round-trip exactly;
+    tasks/task-00012.json  the fingerprint, the task's index and run ids, the SHA-256 of its records, and
+                         the flat metrics of its runs, as JSON (floats round-trip exactly;
                          trajectories/task-00012.nc for keep = "trajectories")
     campaign.nc          all runs, consolidated (dimension ``run``)
     timings.nc           wall time of every run (kept apart: it is not a result)
@@ -34,7 +39,23 @@ from ..exceptions import AuvsimError
 
 
 class CampaignFolderError(AuvsimError):
-    """The output folder holds another campaign's results."""
+    """The output folder holds another campaign's results, or results that do not prove what they are."""
+
+
+def _records_text(records):
+    """The canonical text of a task's records, whose SHA-256 the task file carries."""
+    return json.dumps(records, sort_keys=True, default=_plain)
+
+
+def _some(ids, shown=8):
+    """'0, 1, 2' or '0, 1, ... (12)' or 'none'."""
+    if not ids:
+        return "none"
+    return ", ".join(map(str, ids[:shown])) + (f", ... ({len(ids)})" if len(ids) > shown else "")
+
+
+def _checksum(records):
+    return hashlib.sha256(_records_text(records).encode()).hexdigest()
 
 
 def fingerprint(campaign):
@@ -51,22 +72,25 @@ def fingerprint(campaign):
 class Store:
     """The folder of one campaign."""
 
-    def __init__(self, folder, campaign, n_tasks, n_runs):
+    def __init__(self, folder, campaign, n_tasks, n_runs, task_runs=None):
         self.folder = files.check_folder(folder)
+        #: the run ids of every task, in order (what each stored task must hold)
+        self.task_runs = task_runs
         self.tasks = self.folder / "tasks"
         self.trajectories = self.folder / "trajectories"
         self.fingerprint = fingerprint(campaign)
         header = self.folder / "campaign.json"
         if header.exists():
             try:
-                previous = json.loads(header.read_text()).get("fingerprint")
-            except ValueError:
-                previous = None
-            if previous != self.fingerprint:
+                previous = json.loads(header.read_text())
+            except (OSError, ValueError):
+                previous = None  # damaged: the tasks say whose they are (below), and the header is written again
+            if isinstance(previous, dict) and previous.get("fingerprint") != self.fingerprint:
                 raise CampaignFolderError(
                     f"--out {self.folder}: holds the results of another campaign (or of another auvsim version); "
                     "use another folder, or remove this one to start again")
         self.tasks.mkdir(exist_ok=True)
+        self._refuse_other_campaigns()
         if campaign.keep == "trajectories":
             self.trajectories.mkdir(exist_ok=True)
         files.write_text_atomic(header, json.dumps(
@@ -76,27 +100,69 @@ class Store:
     def task_path(self, index, kind="tasks"):
         return getattr(self, kind) / f"task-{index:05d}.{'json' if kind == 'tasks' else 'nc'}"
 
-    def read_task(self, index):
-        """The records of a written task (without trajectories), or None if it is missing or unreadable."""
+    def _refuse_other_campaigns(self):
+        """Refuse the folder when a stored task names another campaign's fingerprint (``campaign.json`` may be
+        gone: the tasks themselves say whose they are)."""
+        for path in sorted(self.tasks.glob("task-*.json")):
+            try:
+                stored = json.loads(path.read_text()).get("fingerprint")
+            except (OSError, ValueError, AttributeError):
+                continue  # unreadable: verified (and run again) as the campaign's own
+            if stored is not None and stored != self.fingerprint:
+                raise CampaignFolderError(
+                    f"--out {self.folder}: {path.name} holds a task of another campaign (or of another auvsim "
+                    "version); use another folder, or remove this one to start again")
+
+    def check_task(self, index):
+        """(records, None) of a stored task that proves what it holds, or (None, why not): it must parse, name
+        this campaign's fingerprint, its own index and its run ids, and match its checksum."""
+        path = self.task_path(index)
+        if not path.exists():
+            return None, "missing"
         try:
-            return json.loads(self.task_path(index).read_text())["records"]
-        except (OSError, ValueError, KeyError, TypeError):
-            return None
+            stored = json.loads(path.read_text())
+        except (OSError, ValueError) as exc:
+            return None, f"unreadable ({type(exc).__name__})"
+        if not isinstance(stored, dict) or not isinstance(stored.get("records"), list):
+            return None, "not a task file"
+        records = stored["records"]
+        if stored.get("fingerprint") != self.fingerprint:
+            return None, "no fingerprint of this campaign"
+        if stored.get("task") != index:
+            return None, f"holds task {stored.get('task')!r}, not task {index}"
+        runs = list(self.task_runs[index]) if self.task_runs is not None else stored.get("runs")
+        if stored.get("runs") != runs:
+            return None, "holds other run ids"
+        if not all(isinstance(r, dict) for r in records) or [r.get("run") for r in records] != runs:
+            return None, f"holds {len(records)} records for runs {runs[0]}..{runs[-1]}" if runs else "no runs"
+        if stored.get("checksum") != _checksum(records):
+            return None, "its records do not match its checksum"
+        return records, None
+
+    def read_task(self, index):
+        """The records of a written task that proves what it holds (without trajectories), or None."""
+        return self.check_task(index)[0]
 
     def done(self, index, with_trajectories):
-        """True if task ``index`` is written (and readable)."""
-        if self.read_task(index) is None:
+        """True if task ``index`` is written and proves what it holds."""
+        records = self.read_task(index)
+        if records is None:
             return False
-        if with_trajectories:
-            path = self.task_path(index, "trajectories")
-            if not path.is_file():
-                return False
-            try:
-                with xr.open_dataset(path, engine="h5netcdf"):
-                    pass
-            except (OSError, ValueError):
-                return False
-        return True
+        return not with_trajectories or self._trajectories_ok(index, records)
+
+    def _trajectories_ok(self, index, records):
+        """The task's trajectory file names this campaign and task, holds the runs that completed, and its data
+        pass their HDF5 checksums (Fletcher-32, read in full)."""
+        path = self.task_path(index, "trajectories")
+        if not path.is_file():
+            return False
+        try:
+            with xr.open_dataset(path, engine="h5netcdf") as ds:
+                ds.load()
+                return (ds.attrs.get("fingerprint") == self.fingerprint and int(ds.attrs.get("task", -1)) == index
+                        and ds["run"].values.tolist() == [r["run"] for r in records if r["status"] == "ok"])
+        except (OSError, ValueError, KeyError, TypeError):
+            return False
 
     def write_task(self, index, records, corners):
         """Write the metrics (and trajectories) of one task's runs.
@@ -104,24 +170,34 @@ class Store:
         The metrics go to a JSON file (a NetCDF file per task cost about 40 ms per run to write:
         benchmarks/campaigns.py); ``campaign.nc`` is built from all of them at the end.
         """
-        kept = [{k: v for k, v in r.items() if k != "trajectory"} for r in records]
-        files.write_text_atomic(self.task_path(index), json.dumps({"records": kept}, default=_plain) + "\n")
+        kept = json.loads(_records_text([{k: v for k, v in r.items() if k != "trajectory"} for r in records]))
+        stored = {"fingerprint": self.fingerprint, "task": index, "runs": [r["run"] for r in kept],
+                  "checksum": _checksum(kept), "records": kept}
+        files.write_text_atomic(self.task_path(index), json.dumps(stored, default=_plain) + "\n")
         if any(r.get("trajectory") is not None for r in records) or self.trajectories.is_dir():
             traj = trajectory_dataset(records)
             if traj is not None:
+                traj.attrs.update(fingerprint=self.fingerprint, task=index)
                 with files.atomic_path(self.task_path(index, "trajectories")) as tmp:
                     traj.to_netcdf(tmp, engine="h5netcdf",
-                                   encoding={v: dict(results.COMPRESSION) for v in traj.data_vars})
+                                   encoding={v: {**results.COMPRESSION, "fletcher32": True} for v in traj.data_vars})
 
     def consolidate(self, n_tasks, plan, campaign, corners):
         """All tasks in run order, with the design's coordinates; written to campaign.nc and returned."""
         records = []
         for index in range(n_tasks):
-            part = self.read_task(index)
+            part, problem = self.check_task(index)
             if part is None:
-                raise CampaignFolderError(f"{self.task_path(index)}: missing or unreadable; run the campaign again "
-                                          "into this folder to redo that task")
+                raise CampaignFolderError(f"{self.task_path(index)}: {problem}; run the campaign again into this "
+                                          "folder to redo that task")
             records.extend(part)
+        ids = sorted(r["run"] for r in records)
+        if ids != list(range(len(plan.runs))):
+            twice = sorted({i for i in ids if ids.count(i) > 1})
+            missing = sorted(set(range(len(plan.runs))) - set(ids))
+            raise CampaignFolderError(
+                f"--out {self.folder}: the tasks hold {len(ids)} runs, not the {len(plan.runs)} of the campaign "
+                f"(more than once: {_some(twice)}; missing: {_some(missing)}); it is not consolidated")
         ds = metrics_dataset(sorted(records, key=lambda r: r["run"]), corners)
         timings = ds[["wall_time_s"]]
         ds = ds.drop_vars("wall_time_s")
@@ -134,7 +210,10 @@ class Store:
         if self.trajectories.is_dir() and campaign.keep == "trajectories":
             traj = [xr.open_dataset(self.task_path(i, "trajectories"), engine="h5netcdf").load()
                     for i in range(n_tasks)]
+            n = max(t.sizes["sample"] for t in traj)  # tasks whose runs all ended early hold fewer samples
+            traj = [t.pad(sample=(0, n - t.sizes["sample"])) for t in traj]
             joined = xr.concat(traj, dim="run", join="outer").sortby("run")
+            joined.attrs = {"fingerprint": self.fingerprint}
             with files.atomic_path(self.folder / "trajectories.nc") as tmp:
                 joined.to_netcdf(tmp, engine="h5netcdf",
                                  encoding={v: dict(results.COMPRESSION) for v in joined.data_vars})
