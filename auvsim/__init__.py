@@ -5,12 +5,24 @@ underactuated AUV (see README.md and docs/).
 Main entry points: :func:`load_scenario`, :func:`simulate`, :func:`evaluate`,
 and :data:`STATE_NAMES`, the order of the closed-loop state vector.  The
 modules are listed in ``auvsim/README.md``.
+
+The entry points are imported when first used (PEP 562): ``auvsim --help``
+and a Ctrl-C at the start of a command do not wait for xarray and pandas.
 """
 
-from .core.simulation import evaluate, simulate
 from .exceptions import ArgumentError, AuvsimError, ScenarioError
-from .manifest import OUTPUT_NAMES, PARAM_NAMES, STATE_NAMES
-from .scenario import Scenario, load_scenario
+from .lazy import exports
+
+#: name -> the module that defines it (imported on first access)
+_LAZY = {
+    "evaluate": ".core.simulation",
+    "simulate": ".core.simulation",
+    "OUTPUT_NAMES": ".manifest",
+    "PARAM_NAMES": ".manifest",
+    "STATE_NAMES": ".manifest",
+    "Scenario": ".scenario",
+    "load_scenario": ".scenario",
+}
 
 __all__ = [
     "ArgumentError",
@@ -24,3 +36,6 @@ __all__ = [
     "load_scenario",
     "simulate",
 ]
+
+
+__getattr__, __dir__ = exports(__name__, _LAZY)

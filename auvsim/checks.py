@@ -44,6 +44,10 @@ def _is_integer(value):
     return isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_))
 
 
+def _digits(value):
+    return int(abs(int(value)).bit_length() * math.log10(2)) + 1  # str() refuses beyond 4300 digits
+
+
 def number(lo=None, hi=None, lo_open=False, hi_open=False, allow_inf=False, integer=False):
     """A real number (or an integer) within bounds; NaN never passes, inf only with ``allow_inf``."""
 
@@ -60,7 +64,12 @@ def number(lo=None, hi=None, lo_open=False, hi_open=False, allow_inf=False, inte
     def check(value, where):
         if not (_is_integer(value) if integer else _is_real(value)):
             where.fail(f"expected {describe()}, got {type(value).__name__} {value!r}")
-        value = int(value) if integer else float(value)
+        try:
+            value = int(value) if integer else float(value)
+        except OverflowError:  # an integer of hundreds of digits
+            where.fail(f"is an integer of about {_digits(value)} digits, beyond +-1.8e308", describe())
+        if integer and abs(value) > 2**63:
+            where.fail(f"is an integer of about {_digits(value)} digits", describe())
         if not integer and math.isnan(value):
             where.fail("is NaN", describe())
         if not integer and math.isinf(value) and not (allow_inf and value > 0):
@@ -161,6 +170,18 @@ def optional(check):
 POSITIVE = dict(lo=0.0, lo_open=True)
 NONNEGATIVE = dict(lo=0.0)
 STRING = typed(str, "a string")
+
+
+def text(max_characters):
+    """A string of at most ``max_characters`` (a name shown in every figure and page)."""
+    def check(value, where):
+        value = STRING(value, where)
+        if len(value) > max_characters:
+            where.fail(f"is {len(value):,} characters long", f"a string of at most {max_characters:,} characters")
+        return value
+
+    check.describe = lambda: f"a string of at most {max_characters:,} characters"
+    return check
 BOOL = typed(bool, "true or false")
 
 

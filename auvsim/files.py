@@ -13,10 +13,14 @@ half-written file.  The files a previous run wrote and this one does not
 from __future__ import annotations
 
 import contextlib
+import errno
+import fcntl
 import json
 import os
+import re
 import shutil
 import tempfile
+import time
 import uuid
 from pathlib import Path
 
@@ -24,16 +28,48 @@ from .exceptions import AuvsimError
 
 #: The file that lists what the last run wrote into a folder.
 INDEX_NAME = ".auvsim-outputs.json"
+#: Staging folders inside an output folder, and the lock file that says one is in use.
+STAGING_PREFIX = ".auvsim-staging-"
+LOCK_NAME = ".lock"
+#: The names :func:`atomic_path` writes to before the rename.
+TEMPORARY = re.compile(r"\..+\.[0-9a-f]{32}\.tmp")
 
 
 class OutputError(AuvsimError):
     """The output location cannot be used; the message says why."""
 
 
+#: Bytes that :func:`atomic_path` adds to a file's name while it is written (".", ".", 32 hex digits, ".tmp").
+TEMPORARY_EXTRA = 38
+
+
+def _name_max(folder):
+    try:
+        return os.pathconf(folder, "PC_NAME_MAX")
+    except (OSError, ValueError):
+        return 255
+
+
+def _stat(path, what):
+    """Whether ``path`` exists; a path the system refuses to look up (a name too long) is one line."""
+    try:
+        path.stat()
+    except FileNotFoundError:
+        return False
+    except OSError as exc:
+        if exc.errno == errno.ENAMETOOLONG:
+            raise OutputError(f"{what} {str(path)[:60]}...: {exc.strerror} (at most {_name_max('.')} bytes a name)") \
+                from None
+        return False
+    return True
+
+
 def check_folder(path, what="--out"):
     """Create ``path`` if needed and make sure a file can be written there; return it as a Path."""
+    if not str(path).strip():
+        raise OutputError(f"{what}: the path is empty (use . for the working directory)")
     path = Path(path)
-    if path.exists() and not path.is_dir():
+    if _stat(path, what) and not path.is_dir():
         raise OutputError(f"{what} {path}: is an existing file, not a folder")
     try:
         path.mkdir(parents=True, exist_ok=True)
@@ -49,10 +85,16 @@ def check_folder(path, what="--out"):
 
 def check_file(path, what="--out"):
     """Make sure the file ``path`` can be written (its folder created); return it as a Path."""
+    if not str(path).strip():
+        raise OutputError(f"{what}: the path is empty")
     path = Path(path)
-    if path.is_dir():
+    if _stat(path, what) and path.is_dir():
         raise OutputError(f"{what} {path}: is a folder, not a file")
     check_folder(path.parent if str(path.parent) else Path("."), what=f"{what} {path}: folder")
+    longest = _name_max(path.parent) - TEMPORARY_EXTRA
+    if len(os.fsencode(path.name)) > longest:
+        raise OutputError(f"{what} {path.name[:40]}...: a file name of {len(os.fsencode(path.name))} bytes; at most "
+                          f"{longest} here (the file is written under a temporary name {TEMPORARY_EXTRA} bytes longer)")
     if path.exists() and not os.access(path, os.W_OK):
         raise OutputError(f"{what} {path}: exists and cannot be overwritten")
     return path
@@ -89,6 +131,33 @@ def write_text_atomic(path, text):
     return Path(path)
 
 
+def remove_stale_staging(folder):
+    """Remove the staging folders of earlier runs into ``folder`` that no live process holds (a run killed by
+    SIGKILL, or by SIGTERM before auvsim handled it, leaves one); return their paths.
+
+    A staging folder in use holds an exclusive lock on its lock file; the lock ends with its process.
+    A staging folder without a lock file (its run died before it took the lock) is stale after a minute.
+    """
+    removed = []
+    for stage in sorted(Path(folder).glob(STAGING_PREFIX + "*")):
+        if not stage.is_dir() or stage.is_symlink():
+            continue
+        lock = stage / LOCK_NAME
+        try:
+            if lock.exists():
+                with open(lock) as handle:
+                    fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)  # free: nobody holds it
+            elif time.time() - stage.stat().st_mtime < 60:
+                continue
+        except BlockingIOError:
+            continue  # a live run's
+        except OSError:
+            continue
+        shutil.rmtree(stage, ignore_errors=True)
+        removed.append(stage)
+    return removed
+
+
 class StagedOutputs:
     """The files of one run, written into a staging folder and moved into ``folder`` together.
 
@@ -106,8 +175,24 @@ class StagedOutputs:
     def __init__(self, folder):
         self.folder = Path(folder)
         self.names = []
-        self._stage = Path(tempfile.mkdtemp(dir=self.folder, prefix=".auvsim-staging-"))
+        self.stale_removed = remove_stale_staging(self.folder)
+        self._stage = Path(tempfile.mkdtemp(dir=self.folder, prefix=STAGING_PREFIX))
+        # held until this object is done (or the process dies, kill -9 included): a later run sees the
+        # lock free and knows the folder is stale
+        self._lock = open(self._stage / LOCK_NAME, "w")  # noqa: SIM115
+        fcntl.flock(self._lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
         self._done = False
+
+    def mark(self):
+        """A mark of what is staged so far (:meth:`drop_since`)."""
+        return len(self.names)
+
+    def drop_since(self, mark):
+        """Forget the outputs staged after ``mark`` and delete their files (an output cut short)."""
+        for name in self.names[mark:]:
+            with contextlib.suppress(FileNotFoundError):
+                (self._stage / name).unlink()
+        del self.names[mark:]
 
     def path(self, name):
         """Where to write the output file ``name`` (a plain file name)."""
@@ -159,6 +244,7 @@ class StagedOutputs:
 
     def _cleanup(self):
         shutil.rmtree(self._stage, ignore_errors=True)
+        self._lock.close()
 
     def __enter__(self):
         return self

@@ -142,11 +142,24 @@ def test_the_consolidation_refuses_a_duplicated_run_even_with_a_forged_checksum(
     _task(copy, 2).write_text(json.dumps(stored))
     plan = design.plan(c)
     tasks = execute.tasks_of(plan, c)
-    knowing = store.Store(copy, c, 3, 8, task_runs=[[r.run for r in t] for t in tasks])
-    assert knowing.check_task(2) == (None, "holds other run ids")
-    blind = store.Store(copy, c, 3, 8)
-    with pytest.raises(store.CampaignFolderError, match=r"hold 9 runs, not the 8 .*more than once: 0, 1, 2; missing: 6, 7"):
+    with store.Store(copy, c, 3, 8, task_runs=[[r.run for r in t] for t in tasks]) as knowing:
+        assert knowing.check_task(2) == (None, "holds other run ids")
+    with store.Store(copy, c, 3, 8) as blind, pytest.raises(
+            store.CampaignFolderError, match=r"hold 9 runs, not the 8 .*more than once: 0, 1, 2; missing: 6, 7"):
         blind.consolidate(3, plan, c, ("b", "c"))
+
+
+def test_a_folder_in_use_is_refused_and_stale_temporary_files_are_removed(whole, tmp_path):
+    c, ds, folder = whole
+    copy = tmp_path / "copy"
+    shutil.copytree(folder, copy)
+    stale = copy / "tasks" / f".task-00001.json.{'0' * 32}.tmp"  # a writer killed by SIGKILL
+    stale.write_text("{")
+    with store.Store(copy, c, 3, 8):
+        assert not stale.exists()
+        with pytest.raises(store.CampaignFolderError, match="another auvsim process is running a campaign"):
+            campaign.run(c, copy, workers=1, progress=False, log=lambda line: None)
+    xr.testing.assert_identical(campaign.run(c, copy, workers=1, progress=False, log=lambda line: None), ds)
 
 
 def test_trajectories_are_verified_too(tmp_path, monkeypatch):

@@ -124,7 +124,7 @@ def test_a_record_too_large_is_refused_before_the_run(tmp_path, capsys):
     status = cli.main(["run", str(EXAMPLES / "helix.toml"), "--t-final", "1000000", "--out", str(tmp_path / "o")])
     err = capsys.readouterr().err
     assert status == 2 and time.perf_counter() - started < 30
-    assert "MB of memory" in err and "--record-every" in err and "Traceback" not in err
+    assert "GB of memory (limit 1.0 GB" in err and "--record-every" in err and "Traceback" not in err
     proposal = int(err.split("--record-every ")[1].split(")")[0])
     sc = auvsim.load_scenario(EXAMPLES / "helix.toml").updated({"integrator": {"t_final": 1e6}})
     assert auvsim.core.simulation.record_bytes(sc, proposal) <= sc.output.max_record_mb * 1e6
@@ -207,7 +207,8 @@ def test_bad_output_locations_fail_first(tmp_path, capsys, command, where):
     (lambda sc: auvsim.simulate(sc, record_every=2**63), "record_every"),
     (lambda sc: sc.updated({"integrator": 5}), "integrator: expected a table"),
     (lambda sc: sc.updated({"integrator": {"h": 1e-17}}), "integrator.h"),
-    (lambda sc: auvsim.simulate(sc.updated({"integrator": {"h": 1e-12}})), "MB of memory"),
+    (lambda sc: auvsim.simulate(sc.updated({"integrator": {"h": 1e-8}})), "GB of memory"),
+    (lambda sc: sc.updated({"integrator": {"h": 1e-12}}), "at most 1e\\+09 steps"),
     (lambda sc: sc.updated({"output": {"record_every": 2**63}}), "output.record_every"),
     (lambda sc: sc.updated({"output": {"record_every": 2.0}}), "output.record_every"),
     (lambda sc: auvsim.evaluate(sc, 0.0, {**dict(zip(auvsim.STATE_NAMES, sc.initial_state())), "tehta": 0.1}),

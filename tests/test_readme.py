@@ -18,6 +18,7 @@ import math
 import os
 import re
 import shlex
+import signal
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -295,6 +296,8 @@ CHECKS = (
     Check(r"equal to the compiled loop to a\s+relative (1e-12)",
           lambda d: 1e-12 if "rtol=1e-12" in (REPO / "tests" / "test_backend.py").read_text() else None),
     Check(r"Ctrl-C: exit status (130)", lambda d: __import__("auvsim.commands.cli").commands.cli.EXIT_INTERRUPTED),
+    Check(r"exits with status (130) \(Ctrl-C\) or (143)\s+\(SIGTERM\)", lambda d: tuple(
+        __import__("auvsim.interrupts").interrupts.exit_status(s) for s in (signal.SIGINT, signal.SIGTERM))),
     Check(r"and exit\s+status (2)\.", lambda d: d.bad_file_status),
     Check(r" \((\d+) MB\) of memory is refused before the run", lambda d: auvsim.scenario.Output().max_record_mb),
     Check(r"Playback is (100)x real time, slowed to (5)x around each corner. The default run gives (\d+) frames at\s+"
@@ -335,7 +338,7 @@ def _animation(d):
 #: x86-64, AVX-512 and AVX2, REMUS 100, dates, IP addresses, plotly.js's name, the commands' list.
 IDENTIFIERS = (r"Eqs?\. \d+(-\d+)?", r"§\d+", r"Figs?\. \d+(-\d+)?", r"Section \d+", r"D\d(-D\d)?", r"\bk\d\b",
                r"\b\d-D\b", r"\d-DOF", r"x86-64", r"AVX-512", r"AVX2", r"REMUS 100", r"\d{4}-\d{2}-\d{2}",
-               r"127\.0\.0\.1", r"Figs\. 3-17")
+               r"127\.0\.0\.1", r"Figs\. 3-17", r"SHA-256", r"Fletcher-32")
 NUMBER = re.compile(r"(?<![\w.])-?\d{1,3}(?: \d{3})+(?![\d.])|(?<![\w.])-?\d+(?:\.\d+)?(?:e-?\d+)?(?![\w])")
 
 

@@ -179,8 +179,8 @@ def test_unsupported_variant_is_a_clear_error():
 
 @pytest.mark.parametrize("text, message", [
     ("tracking=1,__import__('os')", "unknown term"),
-    ("tracking=1e", "not a non-negative number"),
-    ("tracking=-1", "not a non-negative number"),
+    ("tracking=1e", "not a finite non-negative number"),
+    ("tracking=-1", "not a finite non-negative number"),
     ("tracking,tracking", "given twice"),
     ("", "expected name"),
 ])

@@ -99,9 +99,44 @@ def test_command_writes_a_scenario_that_runs(short_file, tmp_path, capsys):
     (["--objective", "tracking;rm"], "unknown term"),
     (["--params", "k1,kx"], "unknown parameter"),
     (["--maxiter", "0"], "positive integer"),
+    # nonsense that exited 0 with a tuned.toml (issue 22)
+    (["--objective", "corner_pnorm=1e400"], "not a finite non-negative number"),
+    (["--objective", "corner_pnorm="], "not a finite non-negative number"),
+    (["--objective", "corner_pnorm=0"], "nothing to minimise"),
+    (["--p-norm", "nan"], "p_norm must be in [2, 64]"),
+    (["--p-norm", "inf"], "p_norm must be in [2, 64]"),
+    (["--p-norm", "1e308"], "p_norm must be in [2, 64]"),
+    (["--det-margin", "inf"], "det_margin must be a finite number > 0"),
+    (["--lse-beta", "1e308"], "lse_beta must be at most 1000"),
+    (["--ftol", "inf"], "--ftol must be a finite number > 0"),
+    (["--bounds", "k1=0:1e999"], "must be finite numbers"),
+    (["--validation-seed", "-1"], "--validation-seed must be >= 0"),
 ])
 def test_command_user_errors_are_one_line(short_file, tmp_path, capsys, argv, message):
     args = ["tune", str(short_file), "--params", "k1", "--out", str(tmp_path / "o"), *argv]
     assert cli.main(args) == 2
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1
+
+
+@pytest.mark.parametrize("call, message", [
+    (dict(names="k1"), "sequence of parameter names"),
+    (dict(names=("k1", "kx")), "unknown parameter"),
+    (dict(names=("k1",), maxiter=-1), "maxiter must be a positive integer"),
+    (dict(names=("k1",), ftol=math.inf), "ftol must be a finite number"),
+])
+def test_the_python_call_checks_its_arguments(short_file, call, message):
+    sc = auvsim.load_scenario(str(short_file))
+    names = call.pop("names")
+    with pytest.raises(ArgumentError, match=message):
+        tune.tune(sc, names, objectives.parse("corner_pnorm"), **call)
+
+
+def test_a_zero_objective_at_the_start_is_drawn_not_divided(tmp_path, capsys):
+    """det_margin with a horizon of 5 s: the barrier is 0 everywhere (it divided by zero after the tuning)."""
+    out = tmp_path / "o"
+    assert cli.main(["tune", "paper_remedied", "--params", "k1", "--objective", "det_margin", "--t-final", "5",
+                     "--maxiter", "2", "--out", str(out)]) == 0
+    history = json.loads((out / "history.json").read_text())
+    assert history["history"][0]["value"] == 0
+    assert (out / "convergence.png").stat().st_size > 0

@@ -5,13 +5,24 @@ its runs (:mod:`.design`), ``run(campaign, out, executor=...)`` runs or resumes
 it into a folder (:mod:`.execute`, :mod:`.store`) and returns an
 ``xarray.Dataset`` with a ``run`` dimension; :mod:`.analysis` and
 :mod:`.report` answer the robustness, sensitivity and paired-comparison
-questions from that dataset.
+questions from that dataset.  The names are imported when first used
+(:mod:`auvsim.lazy`).
 """
 
-from . import analysis, execute
-from .design import plan
-from .execute import CampaignInterrupted, run
-from .spec import Campaign, from_dict, load
-from .store import load as load_result
+from ..lazy import exports
+
+_LAZY = {
+    "analysis": ".analysis",
+    "execute": ".execute",
+    "plan": ".design",
+    "CampaignInterrupted": ".execute",
+    "run": ".execute",
+    "Campaign": ".spec",
+    "from_dict": ".spec",
+    "load": ".spec",
+    "load_result": ".store:load",
+}
 
 __all__ = ["Campaign", "CampaignInterrupted", "analysis", "execute", "from_dict", "load", "load_result", "plan", "run"]
+
+__getattr__, __dir__ = exports(__name__, _LAZY)

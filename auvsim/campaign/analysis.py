@@ -193,8 +193,11 @@ def sobol_indices(ds, plan, names, seed=0):
                 continue
             y = np.where(bad, np.nanmax(y), y)
             # SALib draws its bootstrap unseeded when the seed is falsy (`if seed:`): 0 would not reproduce
-            result = sobol.analyze(problem, y, calc_second_order=False, conf_level=0.95, num_resamples=1000,
-                                   seed=seed + 1, print_to_console=False)
+            # with one or two base samples a bootstrap resample has no variance: its indices are NaN, said
+            # by the NaN and not by NumPy's warning from inside SALib
+            with np.errstate(divide="ignore", invalid="ignore"):
+                result = sobol.analyze(problem, y, calc_second_order=False, conf_level=0.95, num_resamples=1000,
+                                       seed=seed + 1, print_to_console=False)
             key = name if n_settings == 1 else f"{name}@{s}"
             out[key] = {k: dict(zip(problem["names"], map(float, result[k]))) for k in ("S1", "S1_conf", "ST",
                                                                                         "ST_conf")}

@@ -25,8 +25,10 @@ an ``concurrent.futures.Executor``
 from __future__ import annotations
 
 import contextlib
+import functools
 import os
 import time
+import uuid
 from concurrent.futures import (
     FIRST_COMPLETED,
     ProcessPoolExecutor,
@@ -37,11 +39,14 @@ from multiprocessing import get_context
 
 from tqdm import tqdm
 
+from .. import interrupts
 from ..exceptions import ArgumentError, AuvsimError
 from . import design as campaign_design
 from . import store as campaign_store
 
 EXECUTORS = ("threads", "processes", "dask")
+#: The status of a run that a stop request cut short (never stored).
+INTERRUPTED = "interrupted"
 
 #: Dask settings of the LocalCluster that :func:`local_cluster` starts.  By default every worker runs a
 #: statistical profiler (a thread that takes the GIL every 10 ms to sample the task's stack), and the
@@ -63,6 +68,10 @@ TRAJECTORY_VARIABLES = ("x", "y", "z", "theta", "psi", "u", "v", "w", "q", "r", 
 
 class CampaignInterrupted(AuvsimError):
     """The campaign was interrupted; what finished is saved and a rerun resumes it."""
+
+    def __init__(self, message, signum=2):
+        super().__init__(message)
+        self.signum = signum
 
 
 def _failure(exc):
@@ -110,21 +119,35 @@ def run_task(payload):
     The task's scenarios are built first, one after the other, then run: Python code that follows
     a long rollout finds the caches cold (the rollout streams the reference jet through them), and
     building the scenarios together saves about 0.5 ms a run (docs/campaigns.md §2).  A run's
-    ``wall`` is its build and its run.
+    ``wall`` is its build and its run.  When a stop is requested (:mod:`auvsim.interrupts`: a signal,
+    or the coordinating process through the task's ``stop_token``), the run in progress ends within a
+    chunk and the task returns at once, its last record of status ``"interrupted"``: the coordinating
+    process never stores such a task.
     """
     source = payload["source"]
-    built = []
-    for item in payload["runs"]:
-        started = time.perf_counter()
-        built.append((build_scenario(item["scenario"], source), time.perf_counter() - started))
-    records = []
-    for item, (scenario_or_failure, build_s) in zip(payload["runs"], built):
-        started = time.perf_counter()
-        flat, status, trajectory = run_one(item["scenario"], source, payload["keep"], payload["record_every"],
-                                           built=scenario_or_failure)
-        records.append({"run": item["run"], "metrics": flat, "status": status, "trajectory": trajectory,
-                        "wall": build_s + time.perf_counter() - started})
+    with interrupts.scope(payload.get("stop_token")):
+        if interrupts.requested() is not None:  # the campaign stopped before this task started
+            return [_interrupted_record(payload["runs"][0]["run"])]
+        built = []
+        for item in payload["runs"]:
+            started = time.perf_counter()
+            built.append((build_scenario(item["scenario"], source), time.perf_counter() - started))
+        records = []
+        for item, (scenario_or_failure, build_s) in zip(payload["runs"], built):
+            started = time.perf_counter()
+            if interrupts.requested() is None:
+                flat, status, trajectory = run_one(item["scenario"], source, payload["keep"],
+                                                   payload["record_every"], built=scenario_or_failure)
+            if interrupts.requested() is not None:  # this run was cut short, or never started
+                records.append(_interrupted_record(item["run"]))
+                break
+            records.append({"run": item["run"], "metrics": flat, "status": status, "trajectory": trajectory,
+                            "wall": build_s + time.perf_counter() - started})
     return records
+
+
+def _interrupted_record(run):
+    return {"run": run, "metrics": None, "status": INTERRUPTED, "trajectory": None, "wall": 0.0}
 
 
 def tasks_of(plan, campaign):
@@ -133,16 +156,18 @@ def tasks_of(plan, campaign):
     return [plan.runs[i:i + size] for i in range(0, len(plan.runs), size)]
 
 
-def _payload(campaign, runs):
+def _payload(campaign, runs, stop_token=None):
     return {"source": campaign.base_source, "keep": campaign.keep, "record_every": campaign.record_every,
+            "stop_token": stop_token,
             "runs": [{"run": r.run, "scenario": campaign_design.scenario_table(campaign, r)} for r in runs]}
 
 
 @contextlib.contextmanager
 def _pool(executor, workers, scheduler):
-    """A concurrent.futures executor for ``executor`` (a name or an executor object)."""
+    """(a concurrent.futures executor for ``executor`` (a name or an executor object), a function that tells
+    its workers to stop the tasks of a token)."""
     if not isinstance(executor, str):
-        yield executor
+        yield executor, interrupts.stop
         return
     if scheduler is not None:
         executor = "dask"
@@ -151,33 +176,153 @@ def _pool(executor, workers, scheduler):
                             "executor")
     if executor == "threads":
         with ThreadPoolExecutor(max_workers=workers) as pool:
-            yield pool
+            yield pool, interrupts.stop
     elif executor == "processes":
-        with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
-            yield pool
+        context = get_context("spawn")
+        stop = context.Event()
+        with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=interrupts.worker_init,
+                                 initargs=(stop,)) as pool:
+            yield pool, lambda token: stop.set()
     else:
         from distributed import Client  # noqa: PLC0415
 
-        if scheduler is not None:
-            with Client(scheduler, timeout="30s") as client:
-                yield client.get_executor(pure=False)
-        else:
-            with local_cluster(workers) as client:
-                yield client.get_executor(pure=False)
+        with contextlib.ExitStack() as stack:
+            if scheduler is not None:
+                client = stack.enter_context(_connect(Client, scheduler))
+            else:
+                client = stack.enter_context(local_cluster(workers))
+            yield client.get_executor(pure=False), lambda token: _stop_dask_tasks(client, token)
+
+
+@contextlib.contextmanager
+def _connect(client_type, scheduler):
+    """A client of the scheduler at ``scheduler``, or one line saying why not."""
+    try:
+        # not the default client: one that failed to connect would stay registered, and xarray would then
+        # take a lock of that scheduler for every NetCDF file this process writes
+        client = client_type(scheduler, timeout=f"{CONNECT_TIMEOUT_S}s", set_as_default=False)
+    except (OSError, ValueError, TypeError) as exc:
+        raise ArgumentError(f"--scheduler {scheduler}: cannot connect ({type(exc).__name__}: {exc})") from None
+    with client:
+        yield client
+
+
+def _stop_dask_tasks(client, token):
+    """Tell every worker to stop the tasks of ``token``: a run in progress ends within a chunk."""
+    with contextlib.suppress(Exception):  # a worker that is gone has nothing to stop
+        client.run(interrupts.stop, token, wait=True)
 
 
 @contextlib.contextmanager
 def local_cluster(workers):
     """A Dask ``LocalCluster`` of ``workers`` single-threaded worker processes on 127.0.0.1 (no
-    dashboard, :data:`QUIET_DASK`), and a client of it; both closed on exit."""
+    dashboard, :data:`QUIET_DASK`), and a client of it; both closed on exit.
+
+    Its processes start with SIGINT ignored (:func:`_children_ignore_sigint`): a Ctrl-C at the terminal
+    reaches the whole process group, and the workers would stop with tracebacks; the coordinating process
+    tells them to stop instead (:func:`_stop_dask_tasks`) and closes the cluster.
+    """
     import dask  # noqa: PLC0415
     from distributed import Client, LocalCluster  # noqa: PLC0415
 
-    # the nannies hand the configuration of their start to their workers
-    with dask.config.set(QUIET_DASK), LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                                   host="127.0.0.1", dashboard_address=None) as cluster, \
-            Client(cluster) as client:
+    with _children_ignore_sigint(), dask.config.set(QUIET_DASK):
+        # the nannies hand the configuration of their start to their workers
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                               dashboard_address=None)
+    with cluster, Client(cluster, set_as_default=False) as client:
         yield client
+
+
+@contextlib.contextmanager
+def _children_ignore_sigint():
+    """Worker processes started in the block (a process pool's, a LocalCluster's) ignore SIGINT.
+
+    A Ctrl-C at the terminal reaches the whole process group, and the workers would stop with tracebacks;
+    the coordinating process tells them to stop instead.  Ignoring SIGINT here as well would have them
+    inherit it, but would lose a Ctrl-C of the block (a thread of the process, of OpenBLAS or tqdm, may
+    take it and discard it), and a blocked signal mask is not inherited by spawned Python processes.  So
+    they start through a two-line shell script that ignores SIGINT and executes the interpreter (an
+    ignored signal stays ignored across exec): :func:`multiprocessing.set_executable`, restored at the end.
+    """
+    from multiprocessing import spawn  # noqa: PLC0415
+
+    if os.name != "posix" or not os.path.exists("/bin/sh"):
+        yield
+        return
+    previous = spawn.get_executable()
+    spawn.set_executable(_sigint_ignoring_python(previous))
+    try:
+        yield
+    finally:
+        spawn.set_executable(previous)
+
+
+@functools.cache
+def _sigint_ignoring_python(python):
+    """The path of a script that runs ``python`` with SIGINT ignored (removed when this process exits)."""
+    import atexit  # noqa: PLC0415
+    import shlex  # noqa: PLC0415
+    import shutil  # noqa: PLC0415
+    import tempfile  # noqa: PLC0415
+
+    folder = tempfile.mkdtemp(prefix="auvsim-workers-")
+    atexit.register(shutil.rmtree, folder, ignore_errors=True)
+    path = os.path.join(folder, "python")
+    with open(path, "w") as script:
+        script.write(f"#!/bin/sh\n# a campaign worker: SIGINT ignored (auvsim.campaign.execute)\ntrap '' INT\n"
+                     f"exec {shlex.quote(os.fsdecode(python))} \"$@\"\n")
+    os.chmod(path, 0o700)
+    return path
+
+
+#: Bytes per kept value of a trajectory: 8 each in the tasks' datasets loaded for the consolidation, in their
+#: concatenation and in the file's write buffers (a 160-run campaign of 11 GB by 8-byte values was killed for
+#: memory on a 24 GB machine), and about 40 while a worker holds it as a Python float in a list.
+TRAJECTORY_VALUE_BYTES, LISTED_VALUE_BYTES = 24, 40
+
+
+def memory_allowed():
+    """Bytes this process may use: the smaller of the physical memory and the address-space limit (ulimit -v)."""
+    import resource  # noqa: PLC0415
+
+    allowed = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    soft, _ = resource.getrlimit(resource.RLIMIT_AS)
+    return min(allowed, soft) if soft != resource.RLIM_INFINITY else allowed
+
+
+def check_trajectory_memory(campaign, plan, workers, allowed=None):
+    """Refuse, before any run, a ``keep = "trajectories"`` campaign whose trajectories would not fit in memory:
+    the consolidated trajectories.nc is built in memory (every run's decimated samples), and every worker holds
+    a task's runs as lists.  Proposes a ``record_every`` that fits.  ``allowed``: bytes (default
+    :func:`memory_allowed`, of which half is granted: Python, NumPy and the extension take the rest)."""
+    if campaign.keep != "trajectories":
+        return
+    sc = campaign.base_scenario()
+    steps = max([sc.integrator.steps] + [int(round((r.coords["integrator.t_final"] - sc.integrator.t_start)
+                                                   / sc.integrator.h)) for r in plan.runs
+                                         if "integrator.t_final" in r.coords])
+    values = len(TRAJECTORY_VARIABLES) + 1
+
+    def need(k):
+        samples = steps // k + 2
+        whole = len(plan.runs) * samples * values * TRAJECTORY_VALUE_BYTES
+        held = min(workers, len(plan.runs)) * campaign.runs_per_task * samples * values * LISTED_VALUE_BYTES
+        return whole + held
+
+    granted = (memory_allowed() if allowed is None else allowed) / 2
+    k = campaign.record_every
+    if need(k) <= granted:
+        return
+    proposal = k
+    while need(proposal) > granted and proposal < steps:
+        proposal = min(steps, proposal * 2)
+    fits = need(proposal) <= granted
+    raise ArgumentError(
+        f'keep = "trajectories" with record_every = {k}: {len(plan.runs)} runs of up to {steps:,} steps need about '
+        f"{need(k) / 1e9:,.1f} GB of memory (the consolidated trajectories and {min(workers, len(plan.runs))} "
+        f"worker(s) holding {campaign.runs_per_task} runs each); {granted / 1e9:,.1f} GB is half of what this "
+        "process may use" + (f": record_every = {proposal} or more fits" if fits else
+                             ': keep = "metrics", or fewer runs'))
 
 
 def default_workers():
@@ -228,39 +373,73 @@ def run(campaign, out, executor="threads", workers=None, scheduler=None, progres
     workers = default_workers() if workers is None else int(workers)
     if workers < 1:
         raise ArgumentError(f"workers must be >= 1, got {workers}")
+    log = log or (lambda line: print(line, file=sys.stderr))
     plan = campaign_design.plan(campaign)
     tasks = tasks_of(plan, campaign)
-    folder = campaign_store.Store(out, campaign, len(tasks), len(plan.runs),
-                                  task_runs=[[r.run for r in task] for task in tasks])
-    corners = tuple(label for label, _ in campaign.base_scenario().trajectory.corners)
-    trajectories = campaign.keep == "trajectories"
-    todo = [i for i in range(len(tasks)) if not folder.done(i, trajectories)]
-    done_runs = sum(len(tasks[i]) for i in range(len(tasks)) if i not in set(todo))
-    _say_resumed(folder, tasks, todo, log or (lambda line: print(line, file=sys.stderr)))
-    bar = tqdm(total=len(plan.runs), initial=done_runs, unit="run", desc=campaign.name,
-               disable=not (sys.stderr.isatty() if progress is None else progress), smoothing=0.1)
-    try:
-        if todo:
-            with _pool(executor, workers, scheduler) as pool:
-                pending = {pool.submit(run_task, _payload(campaign, tasks[i])): i for i in todo}
-                try:
-                    while pending:
-                        finished, _ = wait(pending, return_when=FIRST_COMPLETED)
-                        for future in finished:
-                            index = pending.pop(future)
-                            records = future.result()
-                            folder.write_task(index, records, corners)
-                            bar.update(len(records))
-                except KeyboardInterrupt:
-                    for future in pending:
-                        future.cancel()
-                    raise CampaignInterrupted(
-                        f"interrupted: {len(tasks) - len(todo) + sum(1 for i in todo if folder.done(i, trajectories))}"
-                        f" of {len(tasks)} tasks are saved in {folder.folder}; the same command resumes") from None
-    finally:
-        bar.close()
-    return folder.consolidate(len(tasks), plan, campaign, corners)
+    check_trajectory_memory(campaign, plan, workers)
+    with campaign_store.Store(out, campaign, len(tasks), len(plan.runs),
+                              task_runs=[[r.run for r in task] for task in tasks]) as folder:
+        corners = tuple(label for label, _ in campaign.base_scenario().trajectory.corners)
+        trajectories = campaign.keep == "trajectories"
+        todo = [i for i in range(len(tasks)) if not folder.done(i, trajectories)]
+        _say_resumed(folder, tasks, todo, log)
+        if scheduler is None and (1 < len(todo) < workers or len(todo) == 1 < workers):  # a cluster's own size
+            log(f"{len(todo)} task{'s' if len(todo) > 1 else ''} to run on {workers} workers: at most {len(todo)} "
+                f"at once (runs_per_task = {campaign.runs_per_task}; a smaller one spreads the runs)")
+        def progress_bar():
+            return tqdm(total=len(plan.runs), initial=sum(len(tasks[i]) for i in set(range(len(tasks))) - set(todo)),
+                        unit="run", desc=campaign.name, smoothing=0.1,
+                        disable=not (sys.stderr.isatty() if progress is None else progress))
 
+        signum = _run_tasks(campaign, tasks, todo, folder, corners, (executor, workers, scheduler), progress_bar) \
+            if todo else None
+        if signum is not None:
+            saved = sum(1 for i in range(len(tasks)) if folder.done(i, trajectories))
+            raise CampaignInterrupted(f"interrupted ({interrupts.signal_name(signum)}): {saved} of {len(tasks)} tasks "
+                                      f"are saved in {folder.folder}; the same command resumes", signum)
+        return folder.consolidate(len(tasks), plan, campaign, corners)
+
+
+#: How often the coordinating process looks for a stop request while it waits for tasks [s].
+POLL_S = 0.1
+#: How long a stopped campaign waits for its runs in progress to end (each ends within a chunk) [s].
+GRACE_S = 10.0
+#: How long connecting to a Dask scheduler may take [s].
+CONNECT_TIMEOUT_S = 10
+
+
+def _run_tasks(campaign, tasks, todo, folder, corners, where, progress_bar):
+    """Run the tasks ``todo`` and store each as it finishes; on a stop request (a signal, checked every
+    :data:`POLL_S`), tell the workers to stop, store what finished whole, cancel the rest.  Returns the
+    signal number of the stop, or None.  The progress bar starts once the tasks are submitted."""
+    token = uuid.uuid4().hex
+
+    def store(future, index):
+        records = future.result()
+        if not any(r["status"] == INTERRUPTED for r in records):
+            folder.write_task(index, records, corners)
+            bar.update(len(records))
+
+    with interrupts.deferred(raise_at_end=False), _pool(*where) as (pool, stop_workers):
+        with _children_ignore_sigint():  # a process pool starts its processes here
+            pending = {pool.submit(run_task, _payload(campaign, tasks[i], token)): i for i in todo}
+        with progress_bar() as bar:
+            try:
+                while pending and interrupts.requested() is None:
+                    finished, _ = wait(pending, timeout=POLL_S, return_when=FIRST_COMPLETED)
+                    for future in finished:
+                        store(future, pending.pop(future))
+            except KeyboardInterrupt as exc:  # raised by code of the caller's (a store hook, a debugger)
+                interrupts.request(getattr(exc, "signum", interrupts.SIGNALS[0]))
+            if pending:  # the runs in progress end within a chunk, the tasks not started return at once
+                stop_workers(token)
+                finished, late = wait(pending, timeout=GRACE_S)
+                for future in finished:
+                    if future.exception() is None:  # a task that failed is run again by the rerun
+                        store(future, pending[future])
+                for future in late:
+                    future.cancel()
+        return interrupts.requested()
 
 
 def _say_resumed(folder, tasks, todo, log):

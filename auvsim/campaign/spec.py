@@ -277,8 +277,8 @@ def set_value(raw, parts, value):
 
 # --- parsing ----------------------------------------------------------------------------------
 _CAMPAIGN_KEYS = {
-    "name": (checks.STRING, "unnamed"),
-    "description": (checks.STRING, ""),
+    "name": (checks.text(200), "unnamed"),
+    "description": (checks.text(10_000), ""),
     "base": (checks.STRING, "paper_remedied"),
     "design": (checks.choice(DESIGNS), None),
     "samples": (number(lo=1, hi=10**7, integer=True), None),

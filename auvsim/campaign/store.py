@@ -16,6 +16,7 @@ missing or duplicated run.
 Layout of ``DIR``::
 
     campaign.json        the fingerprint, the campaign as given, the plan's size
+    .auvsim-campaign.lock  held by the process running the campaign (a second one is refused)
     tasks/task-00012.json  the fingerprint, the task's index and run ids, the SHA-256 of its records, and
                          the flat metrics of its runs, as JSON (floats round-trip exactly;
                          trajectories/task-00012.nc for keep = "trajectories")
@@ -25,6 +26,7 @@ Layout of ``DIR``::
 
 from __future__ import annotations
 
+import fcntl
 import hashlib
 import json
 from importlib import metadata
@@ -36,6 +38,9 @@ import xarray as xr
 from .. import files
 from ..core import metrics, results
 from ..exceptions import AuvsimError
+
+#: Held by the process that runs a campaign into the folder.
+LOCK_NAME = ".auvsim-campaign.lock"
 
 
 class CampaignFolderError(AuvsimError):
@@ -74,6 +79,39 @@ class Store:
 
     def __init__(self, folder, campaign, n_tasks, n_runs, task_runs=None):
         self.folder = files.check_folder(folder)
+        self._lock = self._take_lock()
+        try:
+            self._open(campaign, n_tasks, n_runs, task_runs)
+        except BaseException:
+            self.close()
+            raise
+
+    def _take_lock(self):
+        """Hold the folder for this process (until :meth:`close` or the process ends, kill -9 included): two
+        campaigns running into one folder would overwrite each other's tasks."""
+        lock = open(self.folder / LOCK_NAME, "a")  # noqa: SIM115
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            lock.close()
+            raise CampaignFolderError(f"--out {self.folder}: another auvsim process is running a campaign into this "
+                                      "folder; wait for it, or use another folder") from None
+        return lock
+
+    def close(self):
+        """Let the folder go."""
+        if self._lock is not None:
+            self._lock.close()
+            self._lock = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
+    def _open(self, campaign, n_tasks, n_runs, task_runs):
         #: the run ids of every task, in order (what each stored task must hold)
         self.task_runs = task_runs
         self.tasks = self.folder / "tasks"
@@ -91,6 +129,10 @@ class Store:
                     "use another folder, or remove this one to start again")
         self.tasks.mkdir(exist_ok=True)
         self._refuse_other_campaigns()
+        # the folder is ours (locked): temporary files in it are those of a writer that was killed
+        for tmp in [*self.folder.glob(".*.tmp"), *self.tasks.glob(".*.tmp"), *self.trajectories.glob(".*.tmp")]:
+            if files.TEMPORARY.fullmatch(tmp.name) and tmp.is_file():
+                tmp.unlink()
         if campaign.keep == "trajectories":
             self.trajectories.mkdir(exist_ok=True)
         files.write_text_atomic(header, json.dumps(

@@ -8,9 +8,11 @@ standard error and exit status 2, without a traceback.
 from __future__ import annotations
 
 import argparse
+import errno
 import sys
 from pathlib import Path
 
+from .. import interrupts
 from ..campaign import html as campaign_html
 from ..exceptions import AuvsimError
 from ..outputs import animate, report_page
@@ -23,7 +25,6 @@ EXIT_INTERRUPTED = 130
 def _run(args):
     from .. import files  # noqa: PLC0415
     from ..core import events, metrics, results, simulation  # noqa: PLC0415
-    from ..outputs import plots  # noqa: PLC0415
     from ..scenario import load_scenario  # noqa: PLC0415
 
     scenario = load_scenario(args.scenario)
@@ -36,37 +37,77 @@ def _run(args):
         scenario = scenario.updated(changes)
     # Everything that can be checked is checked before the simulation.
     out = files.check_folder(args.out)
-    animate.run_output(args, out)
+    animate.run_output(args, out, scenario)
     size = simulation.check_record_size(scenario, args.record_every)
     if files.free_bytes(out) < 1.2 * size:
         raise files.OutputError(f"--out {out}: {files.free_bytes(out) / 1e6:,.0f} MB free, the result needs up "
                                   f"to {size / 1e6:,.0f} MB; free space or use --record-every")
     print(f"{scenario.name}: {scenario.law_description()}")
-    ds = simulation.simulate(scenario, record_every=args.record_every, progress=args.progress, backend=args.backend)
-    summary = metrics.compute(ds, scenario)
-    with files.StagedOutputs(out) as staged:
-        results.save(ds, staged.path("result.nc"))
-        files.write_text_atomic(staged.path("metrics.json"), metrics.to_json(summary))
-        if scenario.output.csv or args.csv:
-            results.to_csv(ds, staged.path("result.csv"))
-        if scenario.output.figures and not args.no_figures:
-            try:
-                plots.write_figures(ds, scenario, staged.path)
-            except Exception as exc:  # noqa: BLE001  (a figure must not cost the result)
-                print(f"auvsim: warning: the figures could not be drawn ({type(exc).__name__}: {exc}); "
-                      "the result and the metrics are saved", file=sys.stderr)
-        animate.write_for_run(ds, scenario, args, staged.path)
-        report_page.write_for_run(ds, scenario, args, staged.path, summary)
-        written, removed = staged.commit()
-    status = "completed" if summary["completed"] else f"ended early: {ds.attrs['event_message']}"
-    print(f"{scenario.name}: {status}")
-    print(f"simulated {summary['t_end'] - scenario.integrator.t_start:.2f} s in {summary['wall_time_s']:.2f} s "
-          f"of wall time ({ds.attrs['backend']} backend); max E = {summary['tracking']['E_max']:.3f} m")
-    for path in written:
-        print(f"  wrote {path}")
-    for path in removed:
-        print(f"  removed {path} (written by the previous run into this folder, not by this one)")
-    return EXIT_INTERRUPTED if ds.attrs["event"] == events.INTERRUPTED else 0
+    # from here to the end a signal only requests a stop (auvsim.interrupts): the run stops at its next chunk,
+    # result.nc and metrics.json are saved, the other outputs are skipped, and the command says so
+    with interrupts.deferred(raise_at_end=False):
+        with files.StagedOutputs(out) as staged:
+            ds = simulation.simulate(scenario, record_every=args.record_every, progress=args.progress,
+                                     backend=args.backend)
+            summary = metrics.compute(ds, scenario)
+            results.save(ds, staged.path("result.nc"))
+            files.write_text_atomic(staged.path("metrics.json"), metrics.to_json(summary))
+            skipped = _write_run_extras(ds, scenario, summary, args, staged)
+            written, removed = staged.commit()
+        status = "completed" if summary["completed"] else f"ended early: {ds.attrs['event_message']}"
+        print(f"{scenario.name}: {status}")
+        print(f"simulated {summary['t_end'] - scenario.integrator.t_start:.2f} s in {summary['wall_time_s']:.2f} s "
+              f"of wall time ({ds.attrs['backend']} backend); max E = {summary['tracking']['E_max']:.3f} m")
+        for path in written:
+            print(f"  wrote {path}")
+        for path in removed:
+            print(f"  removed {path} (written by the previous run into this folder, not by this one)")
+        for path in staged.stale_removed:
+            print(f"  removed {path} (the staging folder of a run into this folder that was killed)")
+        signum = interrupts.requested()
+    if signum is None and ds.attrs["event"] == events.INTERRUPTED:  # a backend's KeyboardInterrupt
+        signum = interrupts.SIGNALS[0]
+    if signum is not None:
+        what = ("the run completed; " if summary["completed"] else
+                f"the run is saved up to t = {summary['t_end']:.2f} s; ")
+        print(f"auvsim: interrupted ({interrupts.signal_name(signum)}): {what}"
+              + (f"not written: {', '.join(skipped)}" if skipped else "every output is written"), file=sys.stderr)
+        return interrupts.exit_status(signum)
+    return 0
+
+
+def _write_run_extras(ds, scenario, summary, args, staged):
+    """The outputs of a run beyond result.nc and metrics.json (CSV, figures, animation, page), inside the
+    caller's :func:`~auvsim.interrupts.deferred` block: after a stop request none is started, and the one in
+    progress stops at its next figure or frame and is dropped.  Returns the names of those not written."""
+    from ..core import results  # noqa: PLC0415
+    from ..outputs import plots  # noqa: PLC0415
+
+    def figures(path):
+        try:
+            plots.write_figures(ds, scenario, path)
+        except Exception as exc:  # noqa: BLE001  (a figure must not cost the result)
+            print(f"auvsim: warning: the figures could not be drawn ({type(exc).__name__}: {exc}); "
+                  "the result and the metrics are saved", file=sys.stderr)
+
+    extras = [("result.csv", scenario.output.csv or args.csv, lambda path: results.to_csv(ds, path("result.csv"))),
+              ("the figures", scenario.output.figures and not args.no_figures, figures),
+              ("the animation", args.animate, lambda path: animate.write_for_run(ds, scenario, args, path)),
+              ("report.html", args.html, lambda path: report_page.write_for_run(ds, scenario, args, path, summary))]
+    skipped = []
+    for name, wanted, write in extras:
+        if not wanted:
+            continue
+        if interrupts.requested() is not None:
+            skipped.append(name)
+            continue
+        mark = staged.mark()
+        try:
+            write(staged.path)
+        except interrupts.Interrupted:
+            staged.drop_since(mark)
+            skipped.append(name)
+    return skipped
 
 
 def _verify(args):
@@ -115,7 +156,7 @@ def _campaign(args):
                           progress=args.progress)
     except campaign.CampaignInterrupted as exc:
         print(f"auvsim: {exc}", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return interrupts.exit_status(exc.signum)
     written = report.write(ds, spec, args.out)
     page = campaign_html.write_for_campaign(ds, spec, args, args.out)
     written += [page] if page else []
@@ -130,6 +171,10 @@ def _campaign(args):
 
 def _generate(args):
     from derivation import codegen  # noqa: PLC0415
+
+    from .. import files  # noqa: PLC0415
+
+    files.check_folder(args.out)  # before minutes of derivation
 
     for path in codegen.generate(args.out):
         print(path)
@@ -193,15 +238,30 @@ def build_parser():
 
 
 def main(argv=None):
-    args = build_parser().parse_args(argv)
-    try:
-        return args.func(args)
-    except AuvsimError as exc:
-        print(f"auvsim: error: {exc}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:  # outside a simulation (which saves its partial result itself)
-        print("auvsim: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+    """Run the command of ``argv``; return its exit status (0, 1 for failed checks, 2 for a user error,
+    128 + the signal for Ctrl-C or SIGTERM, after what finished is saved: :mod:`auvsim.interrupts`)."""
+    with interrupts.handled():
+        try:
+            args = build_parser().parse_args(argv)
+            return args.func(args)
+        except AuvsimError as exc:
+            print(f"auvsim: error: {exc}", file=sys.stderr)
+            return 2
+        except MemoryError:  # what no estimate foresaw: one line, not a traceback
+            print("auvsim: error: out of memory; a larger integrator.h, a larger --record-every or a shorter "
+                  "horizon needs less", file=sys.stderr)
+            return 2
+        except OSError as exc:
+            if exc.errno not in (errno.ENOSPC, errno.EDQUOT):
+                raise
+            print(f"auvsim: error: the disk is full ({exc.strerror}) writing {exc.filename or 'the outputs'}; "
+                  "every file is written under a temporary name and renamed when whole, so the previous outputs "
+                  "are as they were: free space and run again", file=sys.stderr)
+            return 2
+        except KeyboardInterrupt as exc:  # outside the work that saves what it has (and says so)
+            signum = getattr(exc, "signum", None) or interrupts.requested() or interrupts.SIGNALS[0]
+            print(f"auvsim: interrupted ({interrupts.signal_name(signum)})", file=sys.stderr)
+            return interrupts.exit_status(signum)
 
 
 if __name__ == "__main__":

@@ -13,10 +13,11 @@ Writes into DIR (atomically, :class:`auvsim.files.StagedOutputs`):
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 
-from .. import checks, files, formatting, manifest, scenario
+from .. import checks, files, formatting, interrupts, manifest, scenario
 from ..exceptions import ArgumentError
 from ..tune import objectives
 from ..tune import optimize as tune
@@ -67,8 +68,10 @@ def main(args):
     names = tune.parse_params(args.params)
     objective = objectives.parse(args.objective, p_norm=args.p_norm, lse_beta=args.lse_beta,
                                  det_margin=args.det_margin)
-    if not args.ftol > 0:
-        raise ArgumentError(f"--ftol must be > 0, got {args.ftol}")
+    if not 0 < args.ftol < math.inf:
+        raise ArgumentError(f"--ftol must be a finite number > 0, got {args.ftol}")
+    if args.validation_seed is not None and args.validation_seed < 0:
+        raise ArgumentError(f"--validation-seed must be >= 0 (a numpy SeedSequence entropy), got {args.validation_seed}")
     for value, name in ((args.samples, "--samples"), (args.validation_samples, "--validation-samples"),
                         (args.maxiter, "--maxiter"), (args.threads, "--threads")):
         _positive_int(value, name)
@@ -90,11 +93,23 @@ def main(args):
     print(f"tuning {', '.join(names)} for {objective.describe()} over {len(training)} condition(s)")
     result = tune.tune(sc, names, objective, bounds=bounds, scenarios=training, maxiter=args.maxiter,
                        ftol=args.ftol, threads=args.threads, log=print, gradient=args.gradient)
-    report = evaluate_report(result, sc, training, validation, args.threads)
-    write(result, sc, report, out)
+    report, signum = {"training": {}, "validation": {}}, result.extra.get("interrupted")
+    if signum is None:
+        try:
+            report = evaluate_report(result, sc, training, validation, args.threads)
+        except interrupts.Interrupted as exc:  # the runs before and after: the tuning itself is kept
+            signum = exc.signum
+    with interrupts.deferred(raise_at_end=False):  # a signal now waits for the files
+        write(result, sc, report, out)
     print(f"{result.message}; objective {result.start.value:.6g} -> {result.best.value:.6g} "
           f"in {len(result.history) - 1} iterations, {result.evaluations} evaluations, {result.wall_s:.1f} s")
     print(f"  wrote {out / 'tuned.toml'} (auvsim run {out / 'tuned.toml'})")
+    signum = signum or interrupts.requested()
+    if signum is not None:
+        print(f"auvsim: interrupted ({interrupts.signal_name(signum)}): tuned.toml holds the best iteration "
+              f"reached{'' if report['training'] else '; metrics.json and metrics.md hold no runs before and after'}",
+              file=sys.stderr)
+        return interrupts.exit_status(signum)
     return 0
 
 
@@ -154,6 +169,10 @@ def metrics_markdown(result, report):
     return "\n".join(lines) + "\n"
 
 
+def _normalisable(value):
+    return math.isfinite(value) and value != 0
+
+
 def convergence_figure(result, path):
     import matplotlib  # noqa: PLC0415
 
@@ -163,14 +182,15 @@ def convergence_figure(result, path):
     it = [h["iteration"] for h in result.history]
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2))
     start = result.history[0]
-    a.plot(it, [h["value"] / start["value"] for h in result.history], "k-o", ms=3,
+    relative = _normalisable(start["value"])  # a start of 0 (or inf) is drawn as it is
+    a.plot(it, [h["value"] / (start["value"] if relative else 1.0) for h in result.history], "k-o", ms=3,
            label=f"objective (start {start['value']:.4g})")
     for name, _ in result.objective.weights:
-        if start["terms"][name] != 0:
+        if relative and _normalisable(start["terms"][name]):
             a.plot(it, [h["terms"][name] / start["terms"][name] for h in result.history], "--",
                    label=f"{name} (start {start['terms'][name]:.4g})")
     a.set_xlabel("L-BFGS-B iteration")
-    a.set_ylabel("value / value at the start")
+    a.set_ylabel("value / value at the start" if relative else "value")
     a.set_title(f"{result.objective.describe()}", fontsize=10)
     a.grid(True, which="both", alpha=0.3)
     a.legend(fontsize=8)
@@ -178,7 +198,8 @@ def convergence_figure(result, path):
     for i, (n, t0) in enumerate(zip(result.names, result.theta0)):
         # Beyond ten parameters the colours repeat: the marker and line style tell them apart.
         style = ("-o", "--s", ":^")[(i // len(colours)) % 3]
-        b.plot(it, [h["theta"][n] / t0 for h in result.history], style, ms=3, color=colours[i % len(colours)],
+        scale = t0 if _normalisable(t0) else 1.0
+        b.plot(it, [h["theta"][n] / scale for h in result.history], style, ms=3, color=colours[i % len(colours)],
                label=n)
     b.set_xlabel("L-BFGS-B iteration")
     b.set_ylabel("parameter / start value")

@@ -147,7 +147,8 @@ def save(ds, path, compress=True):
 
 def load(path):
     """Read a result written by :func:`save` (fully into memory)."""
-    with xr.open_dataset(path, engine="h5netcdf") as ds:
+    # phony_dims given: h5netcdf warns of its changed default on an HDF5 file that is not NetCDF
+    with xr.open_dataset(path, engine="h5netcdf", phony_dims="access") as ds:
         return ds.load()
 
 
@@ -210,6 +211,17 @@ def load_result(path, what="RESULT"):
     missing = [n for n in ("x", "y", "z", "theta", "psi", "x_d", "y_d", "z_d", "E") if n not in ds]
     if "time" not in ds.dims or missing:
         raise AuvsimError(f"{what} {path}: not an auvsim result (missing {', '.join(missing) or 'time'})")
+    for name in ("scenario_json", "event_json"):
+        text = ds.attrs.get(name)
+        if name == "scenario_json" and text is None:
+            raise AuvsimError(f"{what} {path}: not an auvsim result (no scenario_json attribute: the scenario it "
+                              "was run with)")
+        try:
+            value = json.loads(text) if text else {}
+        except (TypeError, ValueError) as exc:
+            raise AuvsimError(f"{what} {path}: its {name} attribute is not valid JSON ({exc})") from None
+        if not isinstance(value, dict):
+            raise AuvsimError(f"{what} {path}: its {name} attribute is not a JSON object")
     return ds
 
 

@@ -16,12 +16,10 @@ the dataset says about the run.
 
 from __future__ import annotations
 
-import contextlib
 import functools
 import json
-import signal
+import math
 import sys
-import threading
 import time as _time
 from dataclasses import dataclass, field
 from importlib import metadata
@@ -29,7 +27,7 @@ from importlib import metadata
 import numpy as np
 from tqdm import tqdm
 
-from .. import manifest
+from .. import interrupts, manifest
 from ..exceptions import ArgumentError, AuvsimError
 from ..scenario import load_scenario
 from . import events, results
@@ -91,33 +89,6 @@ class LoopState:
     wall: float = 0.0
 
 
-class _DeferredInterrupt:
-    """Turn Ctrl-C into a flag checked between chunks (main thread only).
-
-    A KeyboardInterrupt raised between a chunk's return and its bookkeeping
-    would leave the state one chunk ahead of the step count; deferring it to
-    the next chunk boundary keeps them together.
-    """
-
-    def __init__(self):
-        self.requested = False
-        self._previous = None
-
-    def _handler(self, signum, frame):
-        self.requested = True
-
-    def __enter__(self):
-        if threading.current_thread() is threading.main_thread():
-            with contextlib.suppress(ValueError):  # not the main interpreter
-                self._previous = signal.signal(signal.SIGINT, self._handler)
-        return self
-
-    def __exit__(self, *exc):
-        if self._previous is not None:
-            signal.signal(signal.SIGINT, self._previous)
-        return False
-
-
 def row_bytes(layouts=manifest.PAPER):
     """Bytes per recorded row: the state, the outputs, the reference position and the step index."""
     return 8 * (len(layouts.state) + len(layouts.output) + 3 + 1)
@@ -130,19 +101,58 @@ def record_bytes(sc, record_every=None):
     return (sc.integrator.steps // k + 2) * row_bytes(sc.layouts)
 
 
+#: Bytes per row of the shaped start's weights while they are computed (the times, x, the step's four
+#: derivatives, their products and the stacked (rows, 4) result: :meth:`ShapedStart.blend_weights`).
+BLEND_ROW_BYTES = 13 * 8
+
+
+def _size(n_bytes):
+    """``n_bytes`` in a unit that shows it (a limit of 1e-9 MB is not "0 MB")."""
+    for unit, scale in (("GB", 1e9), ("MB", 1e6), ("kB", 1e3)):
+        if n_bytes >= scale:
+            return f"{n_bytes / scale:,.1f} {unit}"
+    return f"{n_bytes:,.0f} bytes" if n_bytes >= 1 else f"{n_bytes:.3g} bytes"
+
+
 def check_record_size(sc, record_every=None):
-    """Refuse, before any work, a record larger than ``output.max_record_mb``; propose a recording interval."""
+    """Refuse, before any work, a record (or a shaped start's weights) larger than ``output.max_record_mb``;
+    propose a recording interval that fits, or say that none does."""
     k = sc.output.record_every if record_every is None else record_every
     size = record_bytes(sc, k)
     limit = sc.output.max_record_mb * 1e6
+    smallest = 3 * row_bytes(sc.layouts)  # the first and the last rows, and the one where a run ends
+    if limit < smallest:
+        raise RecordTooLarge(f"output.max_record_mb = {sc.output.max_record_mb:g} MB ({_size(limit)}) is below the "
+                             f"smallest record of a run ({_size(smallest)}: its first and last rows); raise it")
     if size > limit:
         rows = max(1, int(limit // row_bytes(sc.layouts)) - 2)
         proposal = max(k + 1, -(-sc.integrator.steps // rows))
         raise RecordTooLarge(
-            f"recording every {k} step(s) of {sc.integrator.steps:,} steps needs {size / 1e6:,.0f} MB of memory "
-            f"(limit {sc.output.max_record_mb:g} MB, output.max_record_mb); record every {proposal} steps or more "
+            f"recording every {k} step(s) of {sc.integrator.steps:,} steps needs {_size(size)} of memory "
+            f"(limit {_size(limit)}, output.max_record_mb); record every {proposal} steps or more "
             f"(--record-every {proposal}), or raise the limit (--max-record-mb)")
+    blend = sc.reference.initial_blend_time
+    if blend > 0:
+        rows = 2 * min(sc.integrator.steps, math.ceil(blend / sc.integrator.h)) + 1
+        if rows * BLEND_ROW_BYTES > limit:
+            raise RecordTooLarge(
+                f"the shaped start over reference.initial_blend_time = {blend:g} s at h = {sc.integrator.h:g} s "
+                f"has {rows:,} rows of weights, {_size(rows * BLEND_ROW_BYTES)} of memory (limit {_size(limit)}, "
+                "output.max_record_mb): a larger integrator.h or a shorter initial_blend_time")
     return size
+
+
+def _backend_of(backend):
+    """The backend named ``backend`` (:func:`get_backend`), or ``backend`` itself if it is one."""
+    if isinstance(backend, str):
+        try:
+            return get_backend(backend)
+        except ValueError as exc:
+            raise ArgumentError(f"backend: {exc}") from None
+    if not (callable(getattr(backend, "rollout", None)) and callable(getattr(backend, "evaluate", None))):
+        raise ArgumentError(f"backend must be 'auto', 'compiled', 'casadi' or an object with rollout and evaluate "
+                            f"methods, got {type(backend).__name__} {backend!r}")
+    return backend
 
 
 def _check_positive_int(value, name):
@@ -166,7 +176,7 @@ def run_loop(sc, be, state, rec, rows, n_total, record_every, chunk_steps, progr
     bar = tqdm(total=n_total, unit="step", unit_scale=True, disable=not progress,
                desc=f"{sc.name} ({sc.variant})", leave=False)
     try:
-        with _DeferredInterrupt() as interrupt:
+        with interrupts.deferred():
             while state.step < n_total:
                 n = rows.chunk_length(state.step, min(chunk_steps, n_total - state.step))
                 exo = rows.chunk(state.step, n)
@@ -192,7 +202,7 @@ def run_loop(sc, be, state, rec, rows, n_total, record_every, chunk_steps, progr
                 if code:
                     state.stop = events.CODE_NAMES[code]
                     break
-                if interrupt.requested:
+                if interrupts.requested() is not None and state.step < n_total:  # a last chunk completed the run
                     state.stop = events.INTERRUPTED
                     break
                 if _time.perf_counter() - started > sc.events.wall_time_limit and state.step < n_total:
@@ -309,7 +319,7 @@ def _execute(scenario, t_final, record_every, progress, backend, chunk_steps, st
     sc = load_scenario(scenario)
     if t_final is not None:
         sc = sc.updated({"integrator": {"t_final": t_final}})
-    be = get_backend(backend) if isinstance(backend, str) else backend
+    be = _backend_of(backend)
     k = _check_positive_int(sc.output.record_every if record_every is None else record_every, "record_every")
     if chunk_steps is not None:
         chunk_steps = _check_positive_int(chunk_steps, "chunk_steps")
@@ -361,8 +371,9 @@ def evaluate(scenario, t, state, *, hold=None, backend="auto"):
         In the order of the state layout of the scenario's family
         (``sc.layouts.state``; ``auvsim.STATE_NAMES`` for the paper's
         vehicle), or a mapping by name (every name, and no other).
-    hold : array_like (4,), optional
-        Zero-order-hold input (flag, tau_u, tau_q, tau_r); default: no hold.
+    hold : array_like, optional
+        The hold inputs of the plant's layout (``manifest.PAPER.hold``: the zero-order hold's flag and forces,
+        then the sensors' measuring flag and measurements, 15 for the paper's family); default: no hold.
 
     Returns
     -------
@@ -373,7 +384,7 @@ def evaluate(scenario, t, state, *, hold=None, backend="auto"):
         order), as an array.
     """
     sc = load_scenario(scenario)
-    be = get_backend(backend) if isinstance(backend, str) else backend
+    be = _backend_of(backend)
     L = sc.layouts
     names = L.state.names
     if isinstance(state, dict):
@@ -386,7 +397,9 @@ def evaluate(scenario, t, state, *, hold=None, backend="auto"):
     x = np.asarray(state, dtype=float).ravel()
     if x.size != len(L.state):
         raise ArgumentError(f"state has {x.size} entries; expected {len(L.state)}: {names}")
-    hold = np.zeros(len(L.hold)) if hold is None else np.asarray(hold, dtype=float)
+    hold = np.zeros(len(L.hold)) if hold is None else np.asarray(hold, dtype=float).ravel()
+    if hold.size != len(L.hold):
+        raise ArgumentError(f"hold has {hold.size} entries; expected {len(L.hold)}: {', '.join(L.hold.names)}")
     exo = sc.exo([t])[0]
     p = sc.param_vector()
     vi = manifest.variant_index(sc.variant)

@@ -44,7 +44,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import files
+from .. import files, interrupts
 from ..core import results
 from ..exceptions import AuvsimError
 
@@ -70,6 +70,10 @@ ZOOM = 5.0
 HOLD_LAST_S = 2.0
 
 FORMATS = {".gif": "gif", ".mp4": "mp4"}
+#: The most frames per second of video.
+MAX_FPS = 240
+#: The most frames of one animation (about 2.8 hours of video at 10 fps).
+MAX_FRAMES = 100_000
 
 
 class AnimationError(AuvsimError):
@@ -78,6 +82,38 @@ class AnimationError(AuvsimError):
 
 # ----------------------------------------------------------------------------------------------------
 # timeline
+
+
+def check_options(*, fps=FPS, speed=SPEED, corner_speed=CORNER_SPEED, zoom=ZOOM, t_start=None, t_stop=None):
+    """Refuse playback options that are not finite positive numbers (``--fps`` at most :data:`MAX_FPS`),
+    and a ``--start`` or ``--stop`` that is not a finite number: before any work."""
+    for name, value in (("fps", fps), ("speed", speed), ("corner-speed", corner_speed), ("zoom", zoom)):
+        if value is None and name == "corner-speed":
+            continue
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value > 0):
+            raise AnimationError(f"--{name}: must be a finite positive number, got {value}")
+    if fps > MAX_FPS:
+        raise AnimationError(f"--fps: at most {MAX_FPS:g} frames per second, got {fps:g}")
+    for name, value in (("start", t_start), ("stop", t_stop)):
+        if value is not None and not math.isfinite(value):
+            raise AnimationError(f"--{name}: must be a finite time [s], got {value}")
+
+
+def check_frames(t_start, t_stop, corners=(), *, fps=FPS, speed=SPEED, corner_speed=CORNER_SPEED,
+                 corner_window=CORNER_WINDOW, ramp_s=RAMP_S):
+    """Refuse a playback of more than :data:`MAX_FRAMES` frames (an upper bound of :func:`timeline`'s count:
+    the span at ``speed``, and the corner windows with their ramps at ``corner_speed``)."""
+    span = t_stop - t_start
+    speed = min(speed, span / MIN_VIDEO_S)
+    slow = min(corner_speed if corner_speed is not None else speed, speed)
+    near = min(span, sum(1 for _, tc in corners if t_start - corner_window[1] - ramp_s <= tc
+                         <= t_stop - corner_window[0] + ramp_s) * (corner_window[1] - corner_window[0] + 2 * ramp_s))
+    bound = fps * (span / speed + near / slow) + 2
+    if bound > MAX_FRAMES:
+        raise AnimationError(f"the animation of {span:g} s would take up to {bound:,.0f} frames (at most "
+                             f"{MAX_FRAMES:,}): raise --speed or --corner-speed, lower --fps, or animate a span "
+                             "(auvsim animate --start/--stop)")
+
 
 
 @dataclass(frozen=True)
@@ -138,13 +174,11 @@ def timeline(t_start, t_stop, corners=(), fps=FPS, speed=SPEED, corner_speed=COR
     -------
     Timeline
     """
-    for name, value in (("fps", fps), ("speed", speed)):
-        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-            raise AnimationError(f"--{name}: must be a positive number, got {value}")
-    if corner_speed is not None and not (math.isfinite(corner_speed) and corner_speed > 0):
-        raise AnimationError(f"--corner-speed: must be a positive number, got {corner_speed}")
+    check_options(fps=fps, speed=speed, corner_speed=corner_speed)
     if not t_stop > t_start:
         raise AnimationError(f"the animated span [{t_start:g}, {t_stop:g}] s is empty")
+    check_frames(t_start, t_stop, corners, fps=fps, speed=speed, corner_speed=corner_speed,
+                 corner_window=corner_window, ramp_s=ramp_s)
     speed = min(speed, (t_stop - t_start) / MIN_VIDEO_S)
     slow = min(corner_speed if corner_speed is not None else speed, speed)
     windows = [(label, tc + corner_window[0], tc + corner_window[1]) for label, tc in corners
@@ -202,6 +236,8 @@ def check_output(path, what="--out"):
     (Path, str)
         The path and its format, ``"gif"`` or ``"mp4"``.
     """
+    if not str(path).strip():
+        raise AnimationError(f"{what}: the path is empty")
     path = Path(path)
     fmt = FORMATS.get(path.suffix.lower())
     if fmt is None:
@@ -334,8 +370,7 @@ def write_animation(ds, scenario, path, *, fps=FPS, speed=SPEED, corner_speed=CO
     path, fmt = check_output(path)
     if scenario is None:
         scenario = results.scenario_of(ds)
-    if not (math.isfinite(zoom) and zoom > 0):
-        raise AnimationError(f"--zoom: must be a positive number of metres, got {zoom}")
+    check_options(fps=fps, speed=speed, corner_speed=corner_speed, zoom=zoom, t_start=t_start, t_stop=t_stop)
     t = ds["time"].values
     if len(t) < 2:
         raise AnimationError("the result has fewer than two samples: nothing to animate")
@@ -351,6 +386,7 @@ def write_animation(ds, scenario, path, *, fps=FPS, speed=SPEED, corner_speed=CO
         sink = _GifSink(tmp, line.fps) if fmt == "gif" else _Mp4Sink(tmp, line.fps, size)
         try:
             for k, (tf, s, c) in enumerate(zip(line.times, line.speeds, line.corners)):
+                interrupts.check()  # a stop request ends the animation here (nothing is written)
                 sink.add(scene.draw(float(tf), float(s), c))
                 if progress and (k % 50 == 0 or k == line.frames - 1):
                     print(f"\ranimation: frame {k + 1} of {line.frames}", end="", file=sys.stderr, flush=True)
@@ -410,16 +446,24 @@ def add_run_arguments(run_parser):
     add_options(run_parser)
 
 
-def run_output(args, folder):
+def run_output(args, folder, scenario=None):
     """The file name ``auvsim run --animate`` writes into ``folder``, checked before the simulation; or None.
 
     Raises
     ------
     AnimationError
-        MP4 asked and no ffmpeg (so that the run fails before it simulates).
+        MP4 asked and no ffmpeg, a playback option out of range, or more frames than :data:`MAX_FRAMES` over
+        ``scenario``'s horizon (so that the run fails before it simulates).
     """
     if not getattr(args, "animate", False):
         return None
+    check_options(**options(args))
+    if scenario is not None:
+        from . import plots  # noqa: PLC0415  (matplotlib)
+
+        corners, _ = plots.corners_to_mark(scenario)
+        check_frames(scenario.integrator.t_start, scenario.integrator.t_final, corners, fps=args.fps,
+                     speed=args.speed, corner_speed=args.corner_speed)
     name = f"animation.{args.animation_format}"
     check_output(Path(folder) / name)
     return name
@@ -454,8 +498,8 @@ def options(args):
 
 def main(args):
     """``auvsim animate``: load the result, write the animation, say what was written."""
-    out = Path(args.out) if args.out else Path(args.result).with_name("animation.gif")
-    check_output(out)
+    check_options(**options(args), t_start=args.start, t_stop=args.stop)
+    out, _ = check_output(args.out if args.out is not None else Path(args.result).with_name("animation.gif"))
     ds = results.load_result(args.result)
     info = write_animation(ds, None, out, t_start=args.start, t_stop=args.stop,
                            progress=sys.stderr.isatty() if args.progress is None else args.progress, **options(args))

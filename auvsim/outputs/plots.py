@@ -11,6 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .. import interrupts  # noqa: E402
 from ..core import results  # noqa: E402
 
 DPI = 130
@@ -239,9 +240,13 @@ def write_figures(ds, scenario, outdir):
         path_for = folder.joinpath
     paths = []
     figures = {**path_figures(ds, scenario), **time_figures(ds, scenario), **plant_figures(ds, scenario)}
-    for name, fig in figures.items():
-        path = path_for(f"{name}.png")
-        fig.savefig(path, dpi=DPI)
-        plt.close(fig)
-        paths.append(path)
+    try:
+        for name, fig in figures.items():
+            interrupts.check()  # a stop request ends the figures here
+            path = path_for(f"{name}.png")
+            fig.savefig(path, dpi=DPI)
+            paths.append(path)
+    finally:
+        for fig in figures.values():
+            plt.close(fig)
     return paths

@@ -25,14 +25,38 @@ from .base import PlantType
 
 _ACTUATOR_VALUES = remus100_parameters.actuator_values()
 _PARAMETERS = remus100_parameters.values()
+_PARAMETER_UNITS = {k: v[1] for k, v in remus100_parameters.PARAMETERS.items()}
 DEGREES = 180.0 / math.pi
 #: The actuators: name, label, unit, and the factor from the internal unit (rpm, rad).
 ACTUATORS = (("n", "shaft speed", "rpm", 1.0), ("delta_s", "stern planes", "deg", DEGREES),
              ("delta_r", "rudder", "deg", DEGREES))
 
 
+#: Physical ranges of [plant.parameters]: (low, high, what bounds them); a bound of None is open.  Added
+#: masses are <= 0 and damping >= 0 by Fossen's sign conventions (Fossen 2021, §6.3 and §6.4).
+_RANGES = {
+    **{name: (950.0, 1100.0, "the density of water, fresh to hypersaline") for name in ("rho", "rho_spheroid")},
+    "g": (9.78, 9.84, "WGS-84 normal gravity, 9.780 m/s^2 at the equator to 9.832 at the poles"),
+    "latitude": (-90.0, 90.0, "a latitude"),
+    **{name: (0.0, None, "a mass, inertia, length, area or time (positive)")
+       for name in ("m", "I_x", "I_y", "I_z", "buoyancy", "S_hull", "L_hull", "D_hull", "D_prop", "A_rudder",
+                    "A_stern", "J_max", "U_alloc_min", "L_auv", "D_auv", "spheroid_scale", "S_fin", "T1", "T2",
+                    "T6")},
+    **{name: (None, 0.0, "an added mass") for name in ("X_udot", "Y_vdot", "Z_wdot", "K_pdot", "M_qdot",
+                                                             "N_rdot")},
+    **{name: (0.0, None, "a damping, or a drag, lift or propeller coefficient")
+       for name in ("D11", "D22", "D33", "D44", "D55", "D66", "D11_decay", "CD_0", "CL_alpha", "CD_induced",
+                    "Cd_crossflow", "KT_0", "KT_max", "KQ_0", "KQ_max", "K_prop_scale", "CL_rudder", "CL_stern",
+                    "r44", "Cd_hull", "zeta4", "zeta5", "munk_factor")},
+    **{name: (0.0, 1.0, "a fraction") for name in ("t_prop", "wake_factor", "planform_fraction", "oswald")},
+    **{name: (-10.0, 10.0, "a position on a vehicle of 1.6 m, in metres")
+       for name in ("x_g", "y_g", "z_g", "x_b", "y_b", "z_b", "x_rudder", "x_stern")},
+}
+
+
 def _parameter_changes(value, where):
-    """[plant.parameters]: REMUS 100 parameters that differ from derivation/remus100_parameters.py."""
+    """[plant.parameters]: REMUS 100 parameters that differ from derivation/remus100_parameters.py, each within
+    its physical range (:data:`_RANGES`)."""
     if not isinstance(value, dict):
         where.fail(f"expected a table of REMUS 100 parameters, got {value!r}")
     out = {}
@@ -40,17 +64,25 @@ def _parameter_changes(value, where):
         if key not in _PARAMETERS:
             where.at(key).fail("is not a REMUS 100 parameter", ", ".join(_PARAMETERS))
         out[key] = number()(v, where.at(key))
+        low, high, what = _RANGES.get(key, (None, None, ""))
+        below = low is not None and (out[key] <= low if what.endswith("(positive)") else out[key] < low)
+        if below or (high is not None and out[key] > high):
+            span = f"{'>' if what.endswith('(positive)') else '>='} {low:g}" if high is None else \
+                (f"<= {high:g}" if low is None else f"{low:g} to {high:g}")
+            where.at(key).fail(f"is {out[key]:g} {_PARAMETER_UNITS[key]}", f"{span}: {what}")
     return out
 
 
 _parameter_changes.describe = lambda: "a table of REMUS 100 parameters (derivation/remus100_parameters.py)"
 
 
-def _actuator_setting(names, unit, doc, degrees=False, allow_inf=False):
-    """A [plant] actuator setting: default from derivation/remus100_parameters.py ACTUATORS."""
+def _actuator_setting(names, unit, doc, degrees=False, allow_inf=False, high=None):
+    """A [plant] actuator setting: default from derivation/remus100_parameters.py ACTUATORS; at most ``high``
+    (fins: 60 deg, beyond which a control surface stalls and its lift model means nothing)."""
     values = tuple(_ACTUATOR_VALUES[n] for n in names)
-    check = number(allow_inf=allow_inf, **POSITIVE) if len(names) == 1 else vector(len(names), allow_inf=allow_inf,
-                                                                                   **POSITIVE)
+    bounds = dict(POSITIVE, hi=high) if high is not None else POSITIVE
+    check = number(allow_inf=allow_inf, **bounds) if len(names) == 1 else vector(len(names), allow_inf=allow_inf,
+                                                                                 **bounds)
     source = "; ".join(f"{n}: {remus100_parameters.ACTUATORS[n][2]}" for n in names)
     return setting(values[0] if len(names) == 1 else values, check, unit, f"{doc} ({source})", params=names,
                    to_vector=np.deg2rad if degrees else None)
@@ -68,7 +100,7 @@ class Remus100Keys:
                                "REMUS 100 parameters that differ from derivation/remus100_parameters.py")
     shaft_speed_max: float = _actuator_setting(("n_max",), "rpm", "propeller: largest |n|")
     fin_angle_max_deg: tuple = _actuator_setting(("delta_s_max", "delta_r_max"), "deg",
-                                                 "stern planes, rudder: largest |delta|", degrees=True)
+                                                 "stern planes, rudder: largest |delta|", degrees=True, high=60.0)
     shaft_rate_max: float = _actuator_setting(("n_rate_max",), "rpm/s", "propeller: largest |n'|", allow_inf=True)
     fin_rate_max_deg: tuple = _actuator_setting(("delta_s_rate_max", "delta_r_rate_max"), "deg/s",
                                                 "stern planes, rudder: largest |delta'|", degrees=True,

@@ -17,7 +17,9 @@ class InitialCommon:
     command filters and the first-order actuators."""
 
     position: tuple = setting((10.0, 90.0, 10.0), vector(3), "m", "x, y, z (NED)", states=("x", "y", "z"))
-    attitude_deg: tuple = setting((0.0, 0.0), vector(2), "deg", "theta, psi", states=("theta", "psi"),
+    # psi within ten turns: the loop's heading is continuous, never wrapped, and 1e300 deg is a typo
+    attitude_deg: tuple = setting((0.0, 0.0), vector(2, lo=-3600.0, hi=3600.0), "deg", "theta, psi (|psi| <= 3600)",
+                                  states=("theta", "psi"),
                                   to_vector=np.deg2rad)
     velocity: tuple = setting((0.0,) * 5, vector(5), "m/s, rad/s", "u, v, w, q, r",
                               states=("u", "v", "w", "q", "r"))

@@ -20,6 +20,9 @@ from .. import checks
 from ..checks import NONNEGATIVE, POSITIVE, number, setting, vector
 from ..signals import references
 
+#: The longest initial_blend_time [s]: a year (its derivatives scale as 1/T, 1/T^2, 1/T^3).
+MAX_BLEND_TIME = 3.2e7
+
 
 @dataclass(frozen=True)
 class ReferenceSettings:
@@ -27,7 +30,8 @@ class ReferenceSettings:
 
     SECTION: ClassVar[str] = "reference"
     type: str = setting("section5", checks.STRING, doc="section5 | helix | waypoints | expression")
-    initial_blend_time: float = setting(0.0, number(**NONNEGATIVE), "s",
+    # at most a year: the blend's third derivative scales as 1/T^3 (1e308 s overflowed)
+    initial_blend_time: float = setting(0.0, number(lo=0.0, hi=MAX_BLEND_TIME), "s",
                                         "> 0: start at the vehicle and blend onto the reference")
     corner_radius: float = setting(0.0, number(**NONNEGATIVE), "m",
                                    "> 0: the corners of section5 and waypoints rounded into arcs of this radius "
@@ -171,6 +175,9 @@ def _checked_base(settings, t0, t1, where):
     if hit is not None:
         return hit
     reference = settings.build(where)  # a bad setting raises here, naming this scenario: nothing is kept
+    found = reference.discontinuity(t0, t1)
+    if found:  # between two points of the check grid, where the loop would step across it
+        where.at("type").fail(f"the reference: {found}", f"a reference continuous over [{t0:g}, {t1:g}] s")
     grid = reference.check_grid(t0, t1)
     jet = reference.jet(grid)
     hit = _CheckedBase(reference, grid, np.all(np.isfinite(jet), axis=1), references.horizontal_speed(jet), jet)

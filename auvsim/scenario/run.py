@@ -9,8 +9,10 @@ from typing import ClassVar
 from .. import checks
 from ..checks import NONNEGATIVE, POSITIVE, number, setting
 
-#: Largest step count of a run (step * h stays exact in float64).
-MAX_STEPS = 2**53
+#: Largest step count of a run: a billion RK4 steps, about 20 minutes of the compiled loop (paper_remedied's
+#: 1.6e5 steps take 0.17 s on a 2-core Xeon at 2.0 GHz).  Beyond it a run is refused before it starts (an h of
+#: 1e-12 s made 1.6e15 steps, years of work); split a longer study into runs.
+MAX_STEPS = 10**9
 
 
 @dataclass(frozen=True)
@@ -18,8 +20,9 @@ class ScenarioInfo:
     """[scenario]: name and description."""
 
     SECTION: ClassVar[str] = "scenario"
-    name: str = setting("unnamed", checks.STRING, doc="name shown in outputs")
-    description: str = setting("", checks.STRING, doc="one line on what the scenario is")
+    # bounded: a 10 MB name made a 55 MB report page (it is in every figure title and page)
+    name: str = setting("unnamed", checks.text(200), doc="name shown in outputs")
+    description: str = setting("", checks.text(10_000), doc="one line on what the scenario is")
     base: str = setting(None, checks.optional(checks.STRING), "",
                         "a built-in name or a TOML path (relative to this file) whose values this file changes")
     seed: int = setting(0, number(lo=0, hi=2**63 - 1, integer=True), "",
@@ -45,7 +48,8 @@ class Integrator:
             where.at("h").fail(f"{self.h:g} s is longer than the horizon t_final - t_start = "
                                f"{self.t_final - self.t_start:g} s", "a step that fits the horizon at least once")
         if steps > MAX_STEPS:
-            where.at("h").fail(f"{self.h:g} s makes {steps:.3g} steps of the horizon", f"at most {MAX_STEPS:.3g} steps")
+            where.at("h").fail(f"{self.h:g} s makes {steps:.3g} steps of the horizon {self.t_final - self.t_start:g} s",
+                               f"at most {MAX_STEPS:.3g} steps (a larger h or a shorter horizon)")
         n = round(steps)
         if abs(steps - n) > 1e-9 * max(1.0, steps):
             below, above = self.t_start + math.floor(steps) * self.h, self.t_start + math.ceil(steps) * self.h

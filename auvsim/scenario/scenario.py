@@ -204,7 +204,10 @@ class Scenario:
         """
         if not isinstance(changes, dict):
             raise ScenarioError(self.source, "", f"changes must be a table of sections, got {changes!r}")
-        return from_dict(tables.merged(self.raw, changes, Where(self.source, "")), source=self.source)
+        try:
+            return from_dict(tables.merged(self.raw, changes, Where(self.source, "")), source=self.source)
+        except RecursionError:  # tables nested thousands deep (a scenario needs four levels)
+            raise ScenarioError(self.source, "", "the changes nest tables too deeply", "a few levels") from None
 
 
 def _in_layout_order(values, vector_layout, what):

@@ -33,6 +33,8 @@ def parse(raw, top):
         parse_section = _TAGGED.get(cls, lambda given, where, cls=cls: checks.parse_section(cls, given, where))
         out[cls.SECTION] = parse_section(raw.get(cls.SECTION, {}), top.at(cls.SECTION))
     out["sensors"].check(top.at("sensors"), h=out["integrator"].h)
+    if hasattr(out["current"], "check_horizon"):
+        out["current"].check_horizon(out["integrator"].t_start, out["integrator"].t_final, top.at("current"))
     chosen = out["plant"].type
     chosen.check(out, top)
     for plant in plants.all_types():

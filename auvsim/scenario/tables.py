@@ -15,10 +15,28 @@ from ..checks import Where
 from ..exceptions import ScenarioError
 from .sections import SECTION_NAMES
 
+#: The deepest nesting of tables in a scenario (a scenario needs three: [plant.parameters], [controller.model]).
+MAX_TABLE_DEPTH = 16
+
+
+def check_depth(table, where):
+    """Refuse tables nested more than :data:`MAX_TABLE_DEPTH` deep (a dict 5000 levels deep exhausted the
+    recursion of the merge, or not, depending on the interpreter's limit); iterative, so that it cannot."""
+    level = [table]
+    for depth in range(MAX_TABLE_DEPTH + 1):
+        level = [v for t in level for v in t.values() if isinstance(v, dict)]
+        if not level:
+            return
+    where.fail(f"tables nested more than {MAX_TABLE_DEPTH} deep", "a few levels ([section] and [section.table])")
+
 
 def merged(base, changes, where):
+    if where.key == "":
+        check_depth(changes, where)
     out = copy.deepcopy(base)
     for key, value in changes.items():
+        if not isinstance(key, str):
+            where.fail(f"the key {key!r} ({type(key).__name__}) is not a string", "keys that are names")
         if isinstance(value, dict):
             current = out.get(key, {})
             if not isinstance(current, dict):
@@ -31,6 +49,10 @@ def merged(base, changes, where):
     return out
 
 
+#: The most bases a chain of scenario files may have (file -> its base -> its base ...).
+MAX_BASE_DEPTH = 32
+
+
 def resolve_base(raw, source, folder, seen=()):
     """``raw`` with its ``[scenario] base`` (recursively) merged under it; ``base`` removed."""
     info = raw.get("scenario", {})
@@ -39,7 +61,15 @@ def resolve_base(raw, source, folder, seen=()):
         return raw
     where = Where(source, "scenario.base")
     checks.STRING(base, where)
-    base_raw, base_source, base_folder = read_table(base, folder, where)
+    if len(seen) >= MAX_BASE_DEPTH:
+        where.fail(f"{base!r} would be base number {len(seen) + 1} of a chain ({seen[0]} -> ... -> {source})",
+                   f"at most {MAX_BASE_DEPTH} bases in a chain")
+    try:
+        base_raw, base_source, base_folder = read_table(base, folder, where)
+    except ScenarioError as exc:
+        if exc.source == source:  # named already
+            raise
+        where.fail(f"{base!r}: {exc}")
     if base_source in seen or base_source == source:
         where.fail(f"{base!r} is part of a cycle of bases ({' -> '.join((*seen, source, base_source))})")
     resolved = resolve_base(base_raw, base_source, base_folder, (*seen, source))
@@ -93,4 +123,8 @@ def read_table(name, folder=None, where=None):
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(source, "", f"is not valid TOML: {exc}") from None
+    except RecursionError:  # arrays or tables nested thousands deep (a scenario needs four levels)
+        raise ScenarioError(source, "", "nests arrays or tables too deeply to be read", "a few levels") from None
+    except ValueError as exc:  # an integer beyond Python's 4300 digits
+        raise ScenarioError(source, "", f"cannot be read: {exc}") from None
     return raw, source, base_folder

@@ -90,6 +90,22 @@ class ExpressionCurrent(CurrentSettings):
     e: str = setting("0", _expression_of_t, "m/s", "east component")
     d: str = setting("0", _expression_of_t, "m/s", "down component")
 
+    def check_horizon(self, t0, t1, where):
+        """Each component and its rate (the loop uses both) continuous over the run [t0, t1]: a pole between
+        two steps would be stepped across without a trace."""
+        import sympy as sp  # noqa: PLC0415
+
+        from ..signals import expressions  # noqa: PLC0415
+
+        t = sp.Symbol("t", real=True)
+        for key in "ned":
+            text = getattr(self, key)
+            value = expressions.parse(text)
+            for what, e in (("", value), (" (its rate)", value.diff(t))):
+                found = expressions.discontinuity(e, t0, t1)
+                if found:
+                    where.at(key).fail(f"{text!r}{what} {found}", f"a current continuous over [{t0:g}, {t1:g}] s")
+
 
 #: [current] type -> its settings class.
 CURRENT_TYPES = {"none": NoCurrent, "constant": ConstantCurrent, "gauss_markov": GaussMarkovCurrent,
@@ -119,8 +135,9 @@ class Disturbance:
     gauss_markov_time_constant: tuple = setting((60.0,) * 5, vector(5, **POSITIVE), "s", "its correlation time")
     waves: str = setting("none", checks.choice(("none", "pierson_moskowitz", "jonswap")), "",
                          "wave spectrum of the first-order wave loads")
-    significant_height: float = setting(1.0, number(**NONNEGATIVE), "m", "Hs")
-    peak_period: float = setting(8.0, number(**POSITIVE), "s", "Tp")
+    # Hs of the largest waves recorded is about 19 m (WMO, North Atlantic buoy, 2013); 1e300 m overflowed
+    significant_height: float = setting(1.0, number(lo=0.0, hi=30.0), "m", "Hs")
+    peak_period: float = setting(8.0, number(lo=0.0, hi=60.0, lo_open=True), "s", "Tp (ocean swell: below 30 s)")
     jonswap_gamma: float = setting(3.3, number(lo=1.0, hi=10.0), "", "JONSWAP peak enhancement")
     wave_direction_deg: float = setting(0.0, number(), "deg", "direction the waves travel towards, from north")
     wave_components: int = setting(100, number(lo=1, hi=2000, integer=True), "", "spectral components")

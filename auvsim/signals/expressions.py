@@ -131,6 +131,28 @@ def to_numpy(expr, variables=("t",)):
     return sp.lambdify(symbols, expr, modules=[_NAMESPACE], printer=printer)
 
 
+def discontinuity(expr, t0, t1, variable="t"):
+    """Where ``expr`` (of the real symbol ``variable``) is not continuous on ``[t0, t1]``: a text naming the
+    first such time (a pole, a jump, the edge of its domain), or None when SymPy proves it continuous there,
+    or cannot decide (then the check grid of the scenario is what remains).
+
+    A pole between two points of any grid is found: ``tan(t)`` on [0, 2] s has one at pi/2.
+    """
+    from sympy.calculus.util import continuous_domain  # noqa: PLC0415
+
+    symbol = sp.Symbol(variable, real=True)
+    interval = sp.Interval(float(t0), float(t1))
+    try:
+        domain = continuous_domain(expr, symbol, interval)
+        missing = interval - domain
+        if missing.is_empty:
+            return None
+        first = float(missing.inf)
+    except (NotImplementedError, ValueError, TypeError, AttributeError, RecursionError):
+        return None
+    return f"is not continuous at t = {first:.6g} s (a pole, a jump or the edge of its domain)"
+
+
 def check_finite(expr):
     """Raise :class:`ExpressionError` if ``expr`` contains an infinity, NaN or an imaginary number
     (``1/0``, ``sqrt(-1)``, ``acos(2)``)."""
@@ -169,7 +191,7 @@ class _Builder:
                 self.fail(f"the operator {_OPERATOR_TEXT.get(op, op.__name__)!r}")
             left = self.build(node.left, depth + 1)
             if op is ast.Pow:
-                return sp.Pow(left, self.exponent(node.right, depth + 1))
+                return self.power(left, self.exponent(node.right, depth + 1))
             return _BINARY[op](left, self.build(node.right, depth + 1))
         if isinstance(node, ast.UnaryOp):
             op = type(node.op)
@@ -195,6 +217,20 @@ class _Builder:
         if not math.isfinite(number) or abs(number) > LIMITS["exponent"]:
             raise ExpressionError(f"the exponent {number:g} is beyond +-{LIMITS['exponent']:g}")
         return value
+
+    def power(self, base, exponent):
+        """``base ** exponent``; a constant beyond +-1e308 is refused before SymPy computes it exactly (an
+        integer tower such as ((9**8)**8)**8... has about a billion digits ten levels up)."""
+        if not base.free_symbols:
+            try:
+                size = abs(complex(sp.N(base, 17)))
+            except (TypeError, ValueError):  # zoo, nan: refused by check_finite
+                size = 0.0
+            if 0 < size < math.inf and float(exponent) * math.log10(size) > 308:
+                text = sp.sstr(base)
+                text = text if len(text) <= 30 else text[:27] + "..."
+                raise ExpressionError(f"the constant {text} ** {float(exponent):g} is beyond +-1e308")
+        return sp.Pow(base, exponent)
 
     def call(self, node, depth):
         if not isinstance(node.func, ast.Name):

@@ -47,6 +47,11 @@ class Reference:
     def position(self, t):
         return self.jet(np.atleast_1d(np.asarray(t, dtype=float)))[:, LEVEL[0]]
 
+    def discontinuity(self, t0, t1):
+        """Where the reference or its first three derivatives is not continuous on [t0, t1] (a text), or
+        None: between the points of :meth:`check_grid` the built-in references are smooth by construction."""
+        return None
+
     def check_grid(self, t0, t1, n=4001):
         """The times at which a scenario checks the reference: a grid of [t0, t1] and the corners."""
         grid = np.linspace(t0, t1, n)
@@ -367,7 +372,19 @@ class Expression(Reference):
         for level in levels:
             for e in level:
                 check_finite(e)
+        self._levels = levels
         self._funcs = [[to_numpy(e) for e in level] for level in levels]
+
+    def discontinuity(self, t0, t1):
+        from .expressions import discontinuity  # noqa: PLC0415
+
+        for k, level in enumerate(self._levels):
+            for axis, e in zip("xyz", level):
+                found = discontinuity(e, t0, t1)
+                if found:
+                    what = f"{axis} = {self.source['xyz'.index(axis)]!r}" + (f" (derivative {k})" if k else "")
+                    return f"{what} {found}"
+        return None
 
     def jet(self, t, out=None):
         t = np.asarray(t, dtype=float)

@@ -55,6 +55,11 @@ TERMS = {
 #: scenario's limits (docs/default_scenario.md, D7), N, N m, N m.
 DEFAULT_TAU_SCALE = (500.0, 100.0, 200.0)
 _NAME = re.compile(r"[a-z_]+\Z")
+#: The largest p of corner_pnorm: E^p stays finite up to E = 1e4 m (1e4**64 = 1e256).
+MAX_P_NORM = 64.0
+#: The largest beta of corner_lse [1/m]: 1/beta is its resolution in E (1 mm here; beyond, the term is the
+#: largest E to rounding and exp(beta (E - shift)) overflows for E 0.7 m above the shift).
+MAX_LSE_BETA = 1e3
 _NUMBER = re.compile(r"[+]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?\Z")
 
 
@@ -117,21 +122,28 @@ def parse(text, **settings):
         if name in dict(weights):
             raise ArgumentError(f"--objective: term {name!r} given twice")
         value = 1.0
-        if weight:
-            if not _NUMBER.match(weight.strip()):
-                raise ArgumentError(f"--objective: weight {weight.strip()!r} of {name!r} is not a non-negative number")
+        if "=" in part:
+            if not _NUMBER.match(weight.strip()) or not math.isfinite(float(weight)):
+                raise ArgumentError(f"--objective: weight {weight.strip()!r} of {name!r} is not a finite "
+                                    "non-negative number")
             value = float(weight)
         weights.append((name, value))
+    if not any(value > 0 for _, value in weights):
+        raise ArgumentError(f"--objective: every weight of {text.strip()!r} is 0: there is nothing to minimise")
     return Objective(weights=tuple(weights), **settings)
 
 
 def cost_parameters(objective, sc):
     """The cost-parameter vector (``COST_PARAMS`` order) of an objective for a scenario."""
-    if objective.p_norm < 2:
-        raise ArgumentError(f"p_norm must be >= 2 (E^P is smooth at E = 0 then), got {objective.p_norm:g}")
+    if not 2 <= objective.p_norm <= MAX_P_NORM:
+        raise ArgumentError(f"p_norm must be in [2, {MAX_P_NORM:g}] (E^P is smooth at E = 0 from 2; beyond "
+                            f"{MAX_P_NORM:g}, E^P of a metre-sized error overflows), got {objective.p_norm!r}")
     for name in ("lse_beta", "beyond_width", "det_margin"):
-        if not getattr(objective, name) > 0:
-            raise ArgumentError(f"{name} must be > 0, got {getattr(objective, name)!r}")
+        if not 0 < getattr(objective, name) < math.inf:
+            raise ArgumentError(f"{name} must be a finite number > 0, got {getattr(objective, name)!r}")
+    if objective.lse_beta > MAX_LSE_BETA:
+        raise ArgumentError(f"lse_beta must be at most {MAX_LSE_BETA:g} 1/m (1/beta is the resolution of corner_lse in E), "
+                            f"got {objective.lse_beta!r}")
     scale = objective.tau_scale
     if scale is None:
         scale = tuple(t if math.isfinite(t) else d for t, d in zip(sc.limits.tau_max, DEFAULT_TAU_SCALE))

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import manifest, scenario
+from .. import interrupts, manifest, scenario
 from ..core import metrics
 from ..exceptions import ArgumentError
 from . import objectives, sensitivity
@@ -67,6 +67,15 @@ def parse_params(text):
     return names
 
 
+def _checked_names(names):
+    """``names`` of :func:`tune` as a tuple of tunable parameter names (a string is refused: it would be
+    iterated by character)."""
+    if isinstance(names, str) or not all(isinstance(n, str) for n in names):
+        raise ArgumentError(f"names must be a sequence of parameter names such as ('k1', 'k2'), got {names!r} "
+                            "(parse_params('k1,k2') reads a comma-separated string)")
+    return parse_params(",".join(names))
+
+
 def parse_bounds(text, names, theta0):
     """Bounds per parameter from ``"k1=0.5:8,k2=0.1:2"``; the others take theta0 x (1/4 .. 4)."""
     lo, hi = DEFAULT_RELATIVE_BOUNDS
@@ -82,6 +91,8 @@ def parse_bounds(text, names, theta0):
         if not sep or not _NUMBER.match(low.strip()) or not _NUMBER.match(high.strip()):
             raise ArgumentError(f"--bounds: {part.strip()!r}: expected name=low:high with two numbers")
         low, high = float(low), float(high)
+        if not (math.isfinite(low) and math.isfinite(high)):
+            raise ArgumentError(f"--bounds: {part.strip()!r}: the bounds must be finite numbers")
         if not low < high:
             raise ArgumentError(f"--bounds: {part.strip()!r}: low must be below high")
         bounds[name] = (low, high)
@@ -195,6 +206,9 @@ class TuneResult:
     history : list of dict
         One entry per L-BFGS-B iteration (and the start): value, terms, gradient norm, theta.
     start, best : Evaluation
+        After a Ctrl-C (or SIGTERM), ``best`` is the best iteration reached and ``extra["interrupted"]`` the
+        signal number (None otherwise); a Ctrl-C before the start is evaluated raises
+        :class:`auvsim.interrupts.Interrupted`.
     message : str
     success : bool
     evaluations : int
@@ -244,6 +258,11 @@ def tune(sc, names, objective, *, bounds=None, scenarios=None, maxiter=30, ftol=
     """
     from scipy.optimize import minimize  # noqa: PLC0415
 
+    names = _checked_names(names)
+    if isinstance(maxiter, bool) or not isinstance(maxiter, (int, np.integer)) or maxiter < 1:
+        raise ArgumentError(f"maxiter must be a positive integer, got {maxiter!r}")
+    if not isinstance(ftol, (int, float, np.floating)) or not 0 < ftol < math.inf:
+        raise ArgumentError(f"ftol must be a finite number > 0, got {ftol!r}")
     started = time.perf_counter()
     p0 = sc.param_vector()
     theta0 = np.array([p0[manifest.PARAM.index(n)] for n in names])
@@ -279,22 +298,38 @@ def tune(sc, names, objective, *, bounds=None, scenarios=None, maxiter=30, ftol=
                 f"|grad| {history[-1]['gradient_norm']:.3g}; {problem.evaluations} evaluations")
 
     z0 = np.ones(len(names))
+    recorded = []  # the evaluations of the iterations, for the best one after a Ctrl-C
     try:
-        start = evaluate(z0)
-        record(z0, 0)
-        zb = [(b[0] / t, b[1] / t) for b, t in zip((bounds[n] for n in names), theta0)]
-        res = minimize(fun, z0, jac=True, method="L-BFGS-B", bounds=zb, callback=lambda z: record(z, len(history)),
-                       options={"maxiter": int(maxiter), "ftol": float(ftol)})
-        best = evaluate(res.x)
-        if best.value > start.value:  # never report a worse point than the start
-            best = start
+        # a Ctrl-C stops the run in progress within a chunk; the tuning keeps its best iteration
+        with interrupts.deferred(raise_at_end=False):
+            start = evaluate(z0)
+            recorded.append(start)
+            record(z0, 0)
+            zb = [(b[0] / t, b[1] / t) for b, t in zip((bounds[n] for n in names), theta0)]
+
+            def callback(z):
+                recorded.append(evaluate(z))
+                record(z, len(history))
+
+            res = minimize(fun, z0, jac=True, method="L-BFGS-B", bounds=zb, callback=callback,
+                           options={"maxiter": int(maxiter), "ftol": float(ftol)})
+            best = evaluate(res.x)
+            if best.value > start.value:  # never report a worse point than the start
+                best = start
+            message, success, stopped = str(res.message), bool(res.success), None
+    except interrupts.Interrupted as exc:
+        if not recorded:  # not even the start was evaluated: nothing to keep
+            raise
+        best = min(recorded, key=lambda e: e.value if math.isfinite(e.value) else math.inf)
+        message = f"interrupted ({interrupts.signal_name(exc.signum)}) after {len(history) - 1} iterations"
+        success, stopped = False, exc.signum
     finally:
         if pool is not None:
             pool.shutdown()
     return TuneResult(names=tuple(names), theta0=theta0, theta=best.theta, bounds=bounds, history=history,
-                      start=start, best=best, message=str(res.message), success=bool(res.success),
+                      start=recorded[0], best=best, message=message, success=success,
                       evaluations=problem.evaluations, wall_s=time.perf_counter() - started, objective=objective,
-                      extra={"evaluations": problem.log})
+                      extra={"evaluations": problem.log, "interrupted": stopped})
 
 
 # --- metrics before and after -----------------------------------------------------------------------

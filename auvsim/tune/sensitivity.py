@@ -33,7 +33,7 @@ import numpy as np
 
 from derivation.layout import VectorLayout
 
-from .. import manifest
+from .. import interrupts, manifest
 from ..core import events, exogenous
 from ..core.exogenous import ExoRows, whole_rows
 from ..exceptions import ArgumentError
@@ -350,6 +350,7 @@ class _Setup:
             keep(i)
             i += 1
         for first, n, exo in plan:
+            interrupts.check()  # Ctrl-C stops a run between chunks (auvsim.interrupts)
             done, code = advance(first, n, exo)
             run.append((first, done, exo))
             done_steps += done
@@ -511,6 +512,7 @@ def adjoint(scenario, params, cost_params, weights_of, *, p=None, snapshot_steps
 
     seed(step)
     for first, done, exo in reversed(chunks):
+        interrupts.check()
         if done:
             exo = exogenous.arguments_for_steps(exo, done)  # a run that ended inside the chunk: its rows
             kernels.adj_sweep(**u.loop_arguments(first, done, exo), lam_xa=lam_xa, lam_hold=lam_hold, grad_p=grad_p,

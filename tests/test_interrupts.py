@@ -1,0 +1,253 @@
+"""Ctrl-C and SIGTERM never lose a result (auvsim.interrupts; issue 22, items 3-5).
+
+The command-line tests send real signals to real processes at moments spread over a run, its
+saving included, and to the whole process group of a campaign (as a terminal's Ctrl-C does), on
+threads, processes and a Dask LocalCluster.  A signal that arrives must end the command with
+128 + its number, with what finished saved and nothing else printed: no traceback, no "Exception
+ignored", never exit 0.
+"""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import auvsim
+from auvsim import interrupts
+from auvsim.campaign import execute, spec, store
+from auvsim.core import results
+from auvsim.core.backend import get_backend
+from auvsim.files import STAGING_PREFIX
+
+REPO = Path(__file__).resolve().parent.parent
+EXAMPLES = REPO / "examples"
+
+
+def _auvsim(*args, **kw):
+    return subprocess.Popen([sys.executable, "-m", "auvsim", *map(str, args)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, **kw)
+
+
+def _clean(stderr):
+    assert "Traceback" not in stderr, stderr
+    assert "Exception ignored" not in stderr, stderr
+
+
+# --- the mechanism, in this process ---------------------------------------------------
+def test_a_signal_raises_outside_deferred_blocks_and_only_requests_inside():
+    with interrupts.handled() as installed:
+        assert installed
+        with pytest.raises(interrupts.Interrupted) as raised:
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(1)  # the handler runs here
+        assert raised.value.signum == signal.SIGTERM and raised.value.exit_status == 143
+        interrupts.clear()
+        with interrupts.deferred(raise_at_end=False):
+            os.kill(os.getpid(), signal.SIGINT)
+            os.kill(os.getpid(), signal.SIGINT)  # repeated: changes nothing
+            time.sleep(0.05)
+            assert interrupts.requested() == signal.SIGINT
+        assert interrupts.requested() == signal.SIGINT  # kept for the caller to see
+        interrupts.clear()
+        with pytest.raises(interrupts.Interrupted), interrupts.deferred():  # a caller not written for partial results
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)
+    assert interrupts.requested() is None  # the outermost block clears the request
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+class _RequestingBackend:
+    """The compiled backend; a stop is requested during the rollout of chunk ``at`` (counted from 1)."""
+
+    name = "requesting"
+
+    def __init__(self, at):
+        self.inner, self.at, self.calls = get_backend("compiled"), at, 0
+        self.evaluate = self.inner.evaluate
+
+    def rollout(self, **arguments):
+        self.calls += 1
+        if self.calls == self.at:
+            interrupts.request(signal.SIGINT)
+        return self.inner.rollout(**arguments)
+
+
+def test_a_stop_in_the_last_chunk_leaves_the_run_completed(on_spiral):
+    sc = on_spiral.updated({"integrator": {"t_final": 5.0}})  # 500 steps: chunks of 250
+    last = auvsim.simulate(sc, backend=_RequestingBackend(at=2), chunk_steps=250)
+    assert last.attrs["event"] != "interrupted"
+    assert last["time"].values[-1] == pytest.approx(5.0)
+    middle = auvsim.simulate(sc, backend=_RequestingBackend(at=1), chunk_steps=250)
+    assert middle.attrs["event"] == "interrupted"
+    assert middle["time"].values[-1] == pytest.approx(2.5)
+    assert interrupts.requested() is None  # simulate on its own ends its own request
+
+
+def test_a_task_told_to_stop_returns_no_finished_run(tmp_path):
+    c = spec.load(_long_campaign(tmp_path))
+    tasks = execute.tasks_of(__import__("auvsim.campaign.design", fromlist=["plan"]).plan(c), c)
+    interrupts.stop("token-a")
+    records = execute.run_task(execute._payload(c, tasks[0], "token-a"))
+    assert [r["status"] for r in records] == [execute.INTERRUPTED]
+    finished = execute.run_task(execute._payload(c, tasks[0], "token-b"))  # another campaign's token
+    assert [r["status"] for r in finished] == ["ok"]
+
+
+# --- auvsim run ------------------------------------------------------------------------
+def _run_with_signals(out, delays, signum=signal.SIGINT):
+    """``auvsim run`` of the default scenario, ``signum`` sent ``delays`` seconds after the simulation starts
+    (its first line, the law, is printed then).  Returns (status, stderr, seconds from that line to the line
+    printed once every output is saved)."""
+    proc = _auvsim("run", "--out", out, "--no-progress", env={**os.environ, "PYTHONUNBUFFERED": "1"})
+    proc.stdout.readline()
+    started = time.perf_counter()
+    for delay in delays:
+        time.sleep(max(0.0, started + delay - time.perf_counter()))
+        proc.send_signal(signum)
+    saved = None
+    for line in proc.stdout:
+        if saved is None and line.startswith("simulated "):
+            saved = time.perf_counter() - started
+    _, stderr = proc.communicate(timeout=300)
+    return proc.returncode, stderr, saved
+
+
+def _check_saved(out, stderr, status):
+    _clean(stderr)
+    # 128 + the signal; or killed by a repeated signal after the command returned its status, when Python
+    # shuts down (a shell reports both as 130 or 143)
+    assert status in (128 + signal.SIGINT, 128 + signal.SIGTERM, -signal.SIGINT, -signal.SIGTERM), stderr
+    assert "auvsim: interrupted" in stderr
+    ds = results.load(out / "result.nc")  # complete and readable
+    summary = json.loads((out / "metrics.json").read_text())
+    assert (summary["event"] or {}).get("name", "") == (ds.attrs["event"] or "")
+    assert float(ds["time"].values[-1]) == pytest.approx(summary["t_end"])
+    if "the run completed" in stderr:
+        assert summary["completed"] and ds.attrs["event"] != "interrupted"
+    else:
+        assert ds.attrs["event"] == "interrupted" and f"saved up to t = {summary['t_end']:.2f} s" in stderr
+    assert not list(out.glob(STAGING_PREFIX + "*"))
+    return summary
+
+
+def test_ctrl_c_at_any_moment_of_a_run_saves_it_and_exits_130(tmp_path):
+    """The default run with its figures (about 3 s here from the start of the simulation to the saved
+    outputs, most of it saving and drawing), Ctrl-C at fractions of that time, once repeated three times."""
+    status, stderr, whole = _run_with_signals(tmp_path / "whole", [])
+    assert status == 0, stderr
+    for i, fraction in enumerate((0.02, 0.05, 0.15, 0.3, 0.45, 0.6, 0.7, 0.8)):
+        delays = [fraction * whole] + ([fraction * whole + 0.05, fraction * whole + 0.1] if i == 4 else [])
+        status, stderr, _ = _run_with_signals(tmp_path / f"at{i}", delays)
+        _check_saved(tmp_path / f"at{i}", stderr, status)
+
+
+def test_sigterm_is_a_ctrl_c_exit_143(tmp_path):
+    out = tmp_path / "out"
+    status, stderr, _ = _run_with_signals(out, [1.0], signum=signal.SIGTERM)
+    assert status == 143, stderr
+    _check_saved(out, stderr, status)
+    assert "interrupted (SIGTERM)" in stderr
+
+
+def test_a_run_killed_leaves_staging_that_the_next_run_removes(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    proc = _auvsim("run", "--out", out, "--no-progress")
+    deadline = time.monotonic() + 60
+    while not list(out.glob(STAGING_PREFIX + "*")) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(0.3)
+    proc.kill()
+    proc.communicate(timeout=60)
+    stale = list(out.glob(STAGING_PREFIX + "*"))
+    assert stale  # what kill -9 leaves
+    done = subprocess.run([sys.executable, "-m", "auvsim", "run", "--t-final", "2", "--out", str(out),
+                           "--no-figures", "--no-progress"], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert not list(out.glob(STAGING_PREFIX + "*"))
+    assert f"removed {stale[0]}" in done.stdout and "was killed" in done.stdout
+
+
+# --- auvsim campaign --------------------------------------------------------------------
+LONG = """
+[campaign]
+name = "long"
+base = "{base}"
+design = "random"
+samples = 2
+seed = 7
+runs_per_task = 1
+
+[vary."vehicle.m11"]
+distribution = "uniform"
+scale = "relative"
+low = 0.8
+high = 1.2
+
+[compare]
+"integrator.t_final" = [3.0, 100000.0]
+"""
+
+
+def _long_campaign(tmp_path):
+    """Four tasks of one run: runs 0 and 2 take a second, runs 1 and 3 hours."""
+    path = tmp_path / "long.toml"
+    path.write_text(LONG.format(base=(EXAMPLES / "helix.toml").as_posix()))
+    return path
+
+
+@pytest.mark.parametrize("executor, repeats", [("threads", 3), ("processes", 1), ("dask", 1)])
+def test_ctrl_c_stops_a_campaign_at_once_and_keeps_what_finished(tmp_path, executor, repeats):
+    path = _long_campaign(tmp_path)
+    for attempt in range(repeats):
+        out = tmp_path / f"out{attempt}"
+        proc = _auvsim("campaign", path, "--out", out, "--workers", 2, "--executor", executor, "--no-progress",
+                       start_new_session=True)  # its own process group, signalled whole as by a terminal
+        deadline = time.monotonic() + 120
+        while len(list((out / "tasks").glob("task-*.json"))) < 2 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        time.sleep(0.5)  # the long runs are in progress
+        sent = time.perf_counter()
+        os.killpg(proc.pid, signal.SIGINT)
+        stdout, stderr = proc.communicate(timeout=120)
+        stopped = time.perf_counter() - sent
+        _clean(stderr)
+        assert proc.returncode == 130, stderr
+        assert stopped < 5.0, f"{executor}: {stopped:.1f} s from Ctrl-C to exit"
+        assert "interrupted (Ctrl-C): 2 of 4 tasks are saved" in stderr
+        c = spec.load(path)
+        with store.Store(out, c, 4, 4, task_runs=[[0], [1], [2], [3]]) as folder:
+            assert [folder.check_task(i)[1] is None for i in range(4)] == [True, False, True, False]
+            records = [folder.check_task(i)[0] for i in (0, 2)]
+        assert all(r[0]["status"] == "ok" and r[0]["metrics"]["completed"] for r in records)
+        assert np.isfinite([r[0]["metrics"]["E_max"] for r in records]).all()
+
+
+# --- auvsim tune -------------------------------------------------------------------------
+def test_ctrl_c_during_a_tuning_keeps_its_best_iteration(tmp_path):
+    out = tmp_path / "tuned"
+    proc = _auvsim("tune", "paper_remedied", "--params", "k1,k2", "--t-final", 1300, "--maxiter", 40, "--out", out,
+                   start_new_session=True)
+    seen = []
+    for line in proc.stdout:  # Ctrl-C once the second iteration is reported
+        seen.append(line)
+        if line.startswith("iteration   2"):
+            break
+    os.killpg(proc.pid, signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=120)
+    _clean(stderr)
+    assert proc.returncode == 130, stderr
+    history = json.loads((out / "history.json").read_text())
+    assert history["message"].startswith("interrupted (Ctrl-C) after") and not history["success"]
+    values = [h["value"] for h in history["history"]]
+    assert len(values) >= 3 and history["theta"] == list(history["history"][int(np.argmin(values))]["theta"].values())
+    tuned = auvsim.load_scenario(out / "tuned.toml")
+    assert list(tuned.controller.k[:2]) == history["theta"]
+    assert (out / "convergence.png").stat().st_size > 0
+    assert "tuned.toml holds the best iteration reached" in stderr
