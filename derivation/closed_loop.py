@@ -89,6 +89,7 @@ def build_closed_loop(options=LawOptions()):
     disturbance = _named(omega, layout.DISTURBANCE_NAMES)
     current = exo[layout.EXO.slice("current")]
     current_rate = exo[layout.EXO.slice("current_rate")]
+    current_acceleration = exo[layout.EXO.slice("current_acceleration")]
 
     # The controller is built on symbols of the plant state it sees, then given either the
     # held measurement or the true state (an exact selection).
@@ -131,7 +132,7 @@ def build_closed_loop(options=LawOptions()):
     nu = x[layout.STATE.slice("velocity")]
     if ocean:
         nu_dot, nu_c, nu_r = model.dynamics_in_current(plant, theta, psi, nu, tau_applied, omega, current,
-                                                       current_rate)
+                                                       current_rate, current_acceleration)
     else:  # still water: Eq. (4) on the absolute velocity
         nu_dot, nu_c, nu_r = model.dynamics(plant, theta, nu, tau_applied, omega), ca.DM.zeros(3), nu
     x_dot = ca.vertcat(*layout.STATE.tile({
@@ -239,6 +240,7 @@ def remus100_closed_loop(options):
     disturbance = _named(omega, layout.DISTURBANCE_NAMES)
     current = exo[EXO.slice("current")]
     current_rate = exo[EXO.slice("current_rate")]
+    current_acceleration = exo[EXO.slice("current_acceleration")]
 
     # The law on the 5-DOF part of the state (the builder reads its entries by name).
     q = build_controller(state, jet, vehicle_model, gains, options)
@@ -264,7 +266,7 @@ def remus100_closed_loop(options):
         act_dot = ca.DM.zeros(3)
         produced = remus100.ideal_forces(limited[0], limited[1], limited[2])
     loads = ca.vertcat(omega[0], omega[1], omega[2], 0, omega[3], omega[4])
-    plant_dot = remus100.rhs(x_plant, current, current_rate, produced + loads, plant)
+    plant_dot = remus100.rhs(x_plant, current, current_rate, produced + loads, plant, current_acceleration)
     x_dot = ca.vertcat(*X.tile({
         "pose": plant_dot[0:6],
         "velocity": plant_dot[6:12],

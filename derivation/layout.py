@@ -158,6 +158,11 @@ DISTURBANCE_NAMES = ("omega_u", "omega_v", "omega_w", "omega_q", "omega_r")
 #: Current velocity in the earth frame (north, east, down) and its time derivative (docs/environment.md §1).
 CURRENT_NAMES = ("current_n", "current_e", "current_d")
 CURRENT_RATE_NAMES = ("current_n_dot", "current_e_dot", "current_d_dot")
+#: The water's own (material) acceleration at the vehicle, earth frame: the pressure gradient that
+#: accelerates the water pushes the hull with rho V times it (the Froude-Krylov force, docs/environment.md
+#: §1).  Equal to the rate for a current uniform in space; zero for a steady depth profile, whose rate
+#: along the vehicle's path is not an acceleration of the water.
+CURRENT_ACCELERATION_NAMES = ("current_n_acc", "current_e_acc", "current_d_acc")
 #: Measurement error of every plant state at each step (white noise plus bias), added when a sensor
 #: samples (docs/environment.md §3).
 NOISE_NAMES = tuple(f"noise_{n}" for n in PLANT_STATES)
@@ -166,7 +171,8 @@ JET = VectorLayout.from_groups(
     spans={"differentiable": ("p_d0", "p_d2"), "rates": ("p_d1", "p_d3")},
 )
 EXO = VectorLayout.from_groups(("jet", JET.names), ("disturbance", DISTURBANCE_NAMES), ("current", CURRENT_NAMES),
-                               ("current_rate", CURRENT_RATE_NAMES), ("noise", NOISE_NAMES))
+                               ("current_rate", CURRENT_RATE_NAMES),
+                               ("current_acceleration", CURRENT_ACCELERATION_NAMES), ("noise", NOISE_NAMES))
 EXO_NAMES = EXO.names
 
 # --- run-time parameters -------------------------------------------------------
@@ -176,7 +182,7 @@ VEHICLE_PARAMS = (
     "X_u", "X_uu", "Y_v", "Y_vv", "Z_w", "Z_ww",
     "M_q", "M_qq", "N_r", "N_rr",
     "W_GM",  # rho g Nabla GM_L, N m
-    "m",     # rigid-body mass: the inertia of the current's acceleration (docs/environment.md §1)
+    "m",     # rigid-body mass = rho V (neutrally buoyant): the current's terms m (a_w - a_c) (docs/environment.md §1)
 )
 #: Controller gains and regulator constants (Eq. 17, 23, 28; docs/law.md §8).
 CONTROLLER_PARAMS = (

@@ -76,7 +76,7 @@ def current_in_body(theta, psi, current):
     return ca.mtimes(rotation(theta, psi).T, current)
 
 
-def dynamics_in_current(vehicle, theta, psi, nu, tau, force, current, current_rate):
+def dynamics_in_current(vehicle, theta, psi, nu, tau, force, current, current_rate, current_acceleration):
     """Eq. (4) in a current: nu' given the absolute velocity nu (docs/environment.md §1).
 
     The hydrodynamic terms (damping, and the Coriolis terms of Eq. 4, which for
@@ -84,18 +84,25 @@ def dynamics_in_current(vehicle, theta, psi, nu, tau, force, current, current_ra
     nu_r = nu - nu_c, nu_c = (R^T v_c, 0, 0) for an irrotational current v_c
     given in the earth frame.  Written on nu_r, the rigid-body terms of an
     inertial model (Fossen 2021, Sec. 10.3 and Property 8.1) differ from those
-    on nu by the inertial acceleration of the water, m a_c with a_c = R^T v_c',
-    which enters as a force -m a_c on surge, sway and heave (m: the rigid-body
-    mass).  Then nu' = nu_r' + nu_c', with nu_c' the time derivative of
-    R^T v_c along the turning vehicle (theta' = q, psi' = r / cos(theta)) and
-    the current's own rate.  With v_c = 0 and v_c' = 0 every added term is an
-    exact zero: the result is Eq. (4) bit for bit.
+    on nu by the rate of the current along the vehicle's path, m a_c with
+    a_c = R^T v_c', which enters as a force -m a_c on surge, sway and heave
+    (m: the rigid-body mass).  The pressure gradient that accelerates the water
+    pushes the hull too (the Froude-Krylov force rho V a_w, a_w = R^T times the
+    water's own acceleration), m a_w for this neutrally buoyant vehicle (the
+    paper's model has no net weight, rho V = m): the force m (a_w - a_c), exactly
+    zero for a current uniform in space, whose rate is its acceleration.  Then
+    nu' = nu_r' + nu_c', with nu_c' the time derivative of R^T v_c along the
+    turning vehicle (theta' = q, psi' = r / cos(theta)) and the current's own
+    rate.  With v_c = 0 and v_c' = 0 every added term is an exact zero: the
+    result is Eq. (4) bit for bit.
     """
     u, v, w, q, r = (nu[i] for i in range(5))
     nu_c = current_in_body(theta, psi, current)
     nu_r = ca.vertcat(u - nu_c[0], v - nu_c[1], w - nu_c[2], q, r)
     a_c = ca.mtimes(rotation(theta, psi).T, current_rate)
-    water = ca.vertcat(vehicle["m"] * a_c[0], vehicle["m"] * a_c[1], vehicle["m"] * a_c[2], 0, 0)
+    a_w = ca.mtimes(rotation(theta, psi).T, current_acceleration)
+    # -m a_c of the rigid body on nu_r, +rho V a_w = m a_w of the pressure gradient (Froude-Krylov)
+    water = ca.vertcat(*(vehicle["m"] * (a_c[i] - a_w[i]) for i in range(3)), 0, 0)
     force_r = ca.vertcat(*(force[i] - water[i] for i in range(5)))
     nu_r_dot = dynamics(vehicle, theta, nu_r, tau, force_r)
     angles = ca.vertcat(theta, psi)

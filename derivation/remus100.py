@@ -272,8 +272,21 @@ def hydrodynamic_loads(params, nu_r):
 
 # --- the plant ---------------------------------------------------------------------------------
 
-def dynamics(state, nu_c_earth, nu_c_earth_dot, forces, params):
-    """``(M, b)`` with ``M nu' = b``: the mass matrix and every other term of the momentum balance."""
+def froude_krylov(state, water_acceleration, params):
+    """The force and moment about the CO (6) of the pressure gradient that accelerates the water:
+    ``rho V R^T a_w`` at the centre of buoyancy (Fossen 2021 drops it for a constant current, where
+    ``a_w = 0``), with ``rho V = buoyancy / g``; ``a_w`` is the water's own acceleration, earth frame."""
+    R = rotation(state[3], state[4], state[5])
+    force = params["buoyancy"] / params["g"] * ca.mtimes(R.T, water_acceleration)
+    r_b = ca.vertcat(params["x_b"], params["y_b"], params["z_b"])
+    return ca.vertcat(force, ca.cross(r_b, force))
+
+
+def dynamics(state, nu_c_earth, nu_c_earth_dot, forces, params, water_acceleration=None):
+    """``(M, b)`` with ``M nu' = b``: the mass matrix and every other term of the momentum balance.
+
+    ``water_acceleration`` (3, earth frame): the water's own acceleration, for the Froude-Krylov force
+    (:func:`froude_krylov`); None: none (a steady current)."""
     nu = state[6:12]
     nu_c, nu_c_dot = current_body(state, nu_c_earth, nu_c_earth_dot)
     nu_r = nu - ca.vertcat(nu_c, ca.DM.zeros(3))
@@ -282,10 +295,12 @@ def dynamics(state, nu_c_earth, nu_c_earth_dot, forces, params):
          - rigid_body_coriolis(params, nu) - added_mass_coriolis(params, nu_r)
          - restoring(params, state[3], state[4])
          + ca.mtimes(MA, ca.vertcat(nu_c_dot, ca.DM.zeros(3))))
+    if water_acceleration is not None:
+        b = b + froude_krylov(state, water_acceleration, params)
     return mass_matrix(params), b
 
 
-def rhs(state, nu_c_earth, nu_c_earth_dot, forces, params):
+def rhs(state, nu_c_earth, nu_c_earth_dot, forces, params, water_acceleration=None):
     """The plant's right-hand side ``state' `` (12).
 
     Parameters
@@ -300,8 +315,10 @@ def rhs(state, nu_c_earth, nu_c_earth_dot, forces, params):
         tau_r)``, or :func:`actuator_forces`, plus any disturbance.
     params : mapping
         Name -> SX for every name of :data:`REMUS100_PARAMS`.
+    water_acceleration : SX (3), optional
+        The water's own acceleration in NED axes (the Froude-Krylov force, :func:`froude_krylov`).
     """
-    M, b = dynamics(state, nu_c_earth, nu_c_earth_dot, forces, params)
+    M, b = dynamics(state, nu_c_earth, nu_c_earth_dot, forces, params, water_acceleration)
     phi, theta, psi = state[3], state[4], state[5]
     v, omega = _split(state[6:12])
     return ca.vertcat(

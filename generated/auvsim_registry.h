@@ -3,7 +3,7 @@
 #define AUVSIM_REGISTRY_H
 /* Sizes of the paper family's vectors (each variant's own are read from its generated functions). */
 #define AUVSIM_NX 23
-#define AUVSIM_NEXO 33
+#define AUVSIM_NEXO 36
 #define AUVSIM_NP 70
 #define AUVSIM_NHOLD 15
 #define AUVSIM_NAUX 29

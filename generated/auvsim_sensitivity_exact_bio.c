@@ -106,7 +106,7 @@ CASADI_SYMBOL_EXPORT int auvsim_sensitivity_exact_bio_casadi_int_size(void) { re
 CASADI_SYMBOL_EXPORT int auvsim_sensitivity_exact_bio_casadi_real_size(void) { return (int) sizeof(casadi_real); }
 
 static const casadi_int casadi_s0[3] = {29, 1, 1};
-static const casadi_int casadi_s1[3] = {33, 1, 1};
+static const casadi_int casadi_s1[3] = {36, 1, 1};
 static const casadi_int casadi_s2[3] = {70, 1, 1};
 static const casadi_int casadi_s3[3] = {15, 1, 1};
 static const casadi_int casadi_s4[3] = {1, 1, 1};
@@ -116,7 +116,7 @@ static const casadi_int casadi_s7[3] = {23, 1, 1};
 static const casadi_int casadi_s8[3] = {7, 1, 1};
 static const casadi_int casadi_s9[3] = {321, 1, 1};
 
-/* auvsim_exact_bio_sens_nominal:(xa[29],exo0[33],exo_half[33],exo1[33],p[70],hold[15],h,cp[8])->(xa_next[29],aux[29],partials[1543]) */
+/* auvsim_exact_bio_sens_nominal:(xa[29],exo0[36],exo_half[36],exo1[36],p[70],hold[15],h,cp[8])->(xa_next[29],aux[29],partials[1543]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0000, a0001, a0002, a0003, a0004, a0005, a0006, a0007, a0008, a0009, a0010, a0011;
   casadi_real a0012, a0013, a0014, a0015, a0016, a0017, a0018, a0019, a0020, a0021, a0022, a0023;
@@ -7649,7 +7649,7 @@ CASADI_SYMBOL_EXPORT int auvsim_exact_bio_sens_nominal_work_bytes(casadi_int *sz
   return 0;
 }
 
-/* auvsim_exact_bio_control_nominal:(x[23],exo[33],p[70],hold[15])->(y[7],partials[321]) */
+/* auvsim_exact_bio_control_nominal:(x[23],exo[36],p[70],hold[15])->(y[7],partials[321]) */
 static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -9220,7 +9220,7 @@ CASADI_SYMBOL_EXPORT int auvsim_exact_bio_control_nominal_work_bytes(casadi_int 
   return 0;
 }
 
-/* auvsim_exact_bio_aug_step:(xa[29],exo0[33],exo_half[33],exo1[33],p[70],hold[15],h,cp[8])->(xa_next[29],aux[29]) */
+/* auvsim_exact_bio_aug_step:(xa[29],exo0[36],exo_half[36],exo1[36],p[70],hold[15],h,cp[8])->(xa_next[29],aux[29]) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -14485,7 +14485,7 @@ CASADI_SYMBOL_EXPORT int auvsim_exact_bio_aug_step_work_bytes(casadi_int *sz_arg
   return 0;
 }
 
-/* auvsim_exact_bio_adj_step:(xa[29],exo0[33],exo_half[33],exo1[33],p[70],hold[15],h,cp[8],lam[29])->(lam_xa[29],lam_hold[15],lam_p[70]) */
+/* auvsim_exact_bio_adj_step:(xa[29],exo0[36],exo_half[36],exo1[36],p[70],hold[15],h,cp[8],lam[29])->(lam_xa[29],lam_hold[15],lam_p[70]) */
 static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0000, a0001, a0002, a0003, a0004, a0005, a0006, a0007, a0008, a0009, a0010, a0011;
   casadi_real a0012, a0013, a0014, a0015, a0016, a0017, a0018, a0019, a0020, a0021, a0022, a0023;
@@ -35936,7 +35936,7 @@ CASADI_SYMBOL_EXPORT int auvsim_exact_bio_adj_step_work_bytes(casadi_int *sz_arg
   return 0;
 }
 
-/* auvsim_exact_bio_adj_control:(x[23],exo[33],p[70],hold[15],mu[7])->(y[7],lam_x[23],lam_hold[15],lam_p[70]) */
+/* auvsim_exact_bio_adj_control:(x[23],exo[36],p[70],hold[15],mu[7])->(y[7],lam_x[23],lam_hold[15],lam_p[70]) */
 static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;

@@ -29,16 +29,17 @@ def functions():
     s = ca.SX.sym("s", 12)
     c = ca.SX.sym("c", 3)
     cd = ca.SX.sym("cd", 3)
+    aw = ca.SX.sym("aw", 3)  # the water's own acceleration (the Froude-Krylov force)
     f = ca.SX.sym("f", 6)
     nu6 = ca.SX.sym("nu", 6)
     act = ca.SX.sym("act", 3)  # n, delta_r, delta_s
     dem = ca.SX.sym("dem", 3)  # tau_u, tau_q, tau_r
-    M, b = R.dynamics(s, c, cd, f, params)
+    M, b = R.dynamics(s, c, cd, f, params, aw)
     nu_c, nu_c_dot = R.current_body(s, c, cd)
     fn = {
-        "rhs": ca.Function("rhs", [s, c, cd, f, p], [R.rhs(s, c, cd, f, params)]),
+        "rhs": ca.Function("rhs", [s, c, cd, aw, f, p], [R.rhs(s, c, cd, f, params, aw)]),
         "M": ca.Function("M", [p], [R.mass_matrix(params)]),
-        "b": ca.Function("b", [s, c, cd, f, p], [b]),
+        "b": ca.Function("b", [s, c, cd, aw, f, p], [b]),
         "crb": ca.Function("crb", [nu6, p], [R.rigid_body_coriolis(params, nu6)]),
         "ca": ca.Function("ca", [nu6, p], [R.added_mass_coriolis(params, nu6)]),
         "damp": ca.Function("damp", [nu6, p], [R.linear_damping(params, nu6)]),
@@ -55,10 +56,10 @@ def functions():
     # one RK4 step of the free plant (ideal forces), for the simulations
     h = ca.SX.sym("h")
     free = fn["rhs"]
-    k1 = free(s, ZERO3, ZERO3, f, p)
-    k2 = free(s + h / 2 * k1, ZERO3, ZERO3, f, p)
-    k3 = free(s + h / 2 * k2, ZERO3, ZERO3, f, p)
-    k4 = free(s + h * k3, ZERO3, ZERO3, f, p)
+    k1 = free(s, ZERO3, ZERO3, ZERO3, f, p)
+    k2 = free(s + h / 2 * k1, ZERO3, ZERO3, ZERO3, f, p)
+    k3 = free(s + h / 2 * k2, ZERO3, ZERO3, ZERO3, f, p)
+    k4 = free(s + h * k3, ZERO3, ZERO3, ZERO3, f, p)
     fn["rk4"] = ca.Function("rk4", [s, f, p, h], [s + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)])
     # and of the plant driven by its actuators (constant commands)
     nu_r = R.relative_velocity(s, ZERO3)

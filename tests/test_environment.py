@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import auvsim
+from auvsim import manifest
 from auvsim.exceptions import ScenarioError
 from auvsim.manifest import HOLD, STATE
 from auvsim.signals import environment
@@ -62,6 +63,49 @@ def test_a_vehicle_at_rest_in_the_water_drifts_with_the_current(current):
     np.testing.assert_allclose(p, p0 + v_c * 100.0, rtol=0, atol=1e-9)
     assert np.max(np.abs(ds["u_r"].values)) < 1e-12 and abs(ds["theta"].values[-1]) < 1e-12
     np.testing.assert_allclose([ds[f"current_{a}"].values[-1] for a in "ned"], v_c, atol=1e-15)
+
+
+def test_a_neutrally_buoyant_hull_at_rest_in_accelerating_water_follows_it():
+    """The Froude-Krylov force (issue 22): a current that accelerates uniformly, v_c = a t (north, east),
+    and a hull at rest relative to the water.  The pressure gradient that accelerates the water pushes the
+    hull with rho V a = m a (the paper's vehicle is neutrally buoyant), so it follows the water exactly:
+    u'/a_c = 1 (it was 1 - m/m11 = 0.1395 and v'/a_c = 1 - m/m22 = 0.3019 without the force), and over
+    60 s it stays at rest relative to the water and travels a t^2 / 2."""
+    a = np.array([0.01, -0.004, 0.0])
+    sc = auvsim.load_scenario("on_spiral").updated({
+        "current": {"type": "expression", "n": f"{a[0]}*t", "e": f"{a[1]}*t"},
+        "initial": {"attitude_deg": [0.0, 30.0], "velocity": [0.0] * 5},
+        "disturbance": {"constant": [0.0] * 5}, "limits": {"tau_max": [1e-300] * 3},
+        "events": {"det_threshold": 0.0, "det_sign_change": False}, "integrator": {"t_final": 60.0}})
+    psi = math.radians(30.0)
+    R = np.array([[math.cos(psi), -math.sin(psi), 0.0], [math.sin(psi), math.cos(psi), 0.0], [0.0, 0.0, 1.0]])
+    a_body = R.T @ a
+    xdot = auvsim.evaluate(sc, 0.0, sc.initial_state())["xdot"]
+    names = list(auvsim.STATE_NAMES)
+    assert xdot[names.index("u")] / a_body[0] == pytest.approx(1.0, rel=1e-12)
+    assert xdot[names.index("v")] / a_body[1] == pytest.approx(1.0, rel=1e-12)
+    ds = auvsim.simulate(sc, record_every=100)
+    assert np.max(np.abs(ds["u_r"].values)) < 1e-12 and np.max(np.abs(ds["v_r"].values)) < 1e-12
+    p0 = np.array(sc.initial.position)
+    np.testing.assert_allclose([ds[n].values[-1] for n in "xyz"], p0 + a * 60.0**2 / 2, rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("current, uniform", [
+    ({"type": "gauss_markov", "speed": 0.3, "speed_std": 0.1, "speed_time_constant": 20.0}, True),
+    ({"type": "expression", "n": "0.01*t", "e": "0.1*sin(0.05*t)"}, True),
+    ({"type": "profile", "surface_speed": 0.5, "water_depth": 80.0}, False),
+])
+def test_the_waters_acceleration_is_its_rate_only_when_it_is_uniform(current, uniform):
+    """The exogenous group current_acceleration (the Froude-Krylov force's): the rate of a current
+    uniform in space; zero for a steady horizontal depth profile, whose rate along the dive is not."""
+    sc = auvsim.load_scenario("paper_remedied").updated({"current": current, "integrator": {"t_final": 200.0}})
+    t = np.linspace(0.0, 200.0, 401)
+    exo = sc.exo(t)
+    rate, acceleration = exo[:, manifest.EXO.slice("current_rate")], exo[:, manifest.EXO.slice("current_acceleration")]
+    if uniform:
+        np.testing.assert_array_equal(acceleration, rate)
+    else:
+        assert np.max(np.abs(rate)) > 1e-4 and np.max(np.abs(acceleration)) == 0.0
 
 
 def test_gauss_markov_statistics():

@@ -49,6 +49,7 @@ def random_point(rng):
     state = np.concatenate([rng.uniform(-50, 50, 3), rng.uniform(-1.2, 1.2, 2), rng.uniform(-3, 3, 1),
                             [rng.uniform(-0.5, 3.0)], rng.uniform(-0.8, 0.8, 2), rng.uniform(-1, 1, 3)])
     return dict(state=state, current=rng.uniform(-1, 1, 3), current_dot=rng.uniform(-0.3, 0.3, 3),
+                acceleration=rng.uniform(-0.3, 0.3, 3),
                 forces=rng.uniform(-50, 50, 6), act=np.array([rng.uniform(-1600, 1600), *rng.uniform(-0.4, 0.4, 2)]),
                 demand=np.array([rng.uniform(-30, 30), *rng.uniform(-3, 3, 2)]), params=random_params(rng))
 
@@ -57,6 +58,7 @@ def sym_point(pt):
     d = dict(zip(R.STATE_NAMES, pt["state"]))
     d.update(zip(SR.CURRENT_NAMES, pt["current"]))
     d.update(zip(SR.CURRENT_RATE_NAMES, pt["current_dot"]))
+    d.update(zip(SR.CURRENT_ACCELERATION_NAMES, pt["acceleration"]))
     d.update(zip(SR.TAU_NAMES, pt["forces"]))
     d.update(zip(SR.ACTUATOR_NAMES, pt["act"]))
     d.update(zip(SR.DEMAND_NAMES, pt["demand"]))
@@ -139,7 +141,7 @@ def test_rhs_matches_the_sympy_derivation(cas, sym, points):
     worst = 0.0
     for pt in points:
         d, p = sym_point(pt), pvec(pt["params"])
-        got = np.array(cas["rhs"](pt["state"], pt["current"], pt["current_dot"], pt["forces"], p)).ravel()
+        got = np.array(cas["rhs"](pt["state"], pt["current"], pt["current_dot"], pt["acceleration"], pt["forces"], p)).ravel()
         nu_dot = np.linalg.solve(sym["M"](d), sym["b"](d).ravel())
         worst = max(worst, rel(got, np.concatenate([sym["kin"](d).ravel(), nu_dot])))
     assert worst < RTOL
@@ -254,13 +256,13 @@ def test_zero_current_gives_exactly_the_current_free_model(cas, points):
     free = ca.Function("free", [s_sym, f_sym, p_sym], [R.rhs(s_sym, ZERO3, ZERO3, f_sym, params)])
     for pt in points[:40]:
         p, s, f = pvec(pt["params"]), pt["state"], pt["forces"]
-        got = np.array(cas["rhs"](s, np.zeros(3), np.zeros(3), f, p)).ravel()
+        got = np.array(cas["rhs"](s, np.zeros(3), np.zeros(3), np.zeros(3), f, p)).ravel()
         assert np.array_equal(got, np.array(free(s, f, p)).ravel())
         nu = s[6:12]
         b = (f + np.array(cas["lift"](nu, p)).ravel() + np.array(cas["cross"](nu, p)).ravel()
              - np.array(cas["damp"](nu, p)).ravel() - np.array(cas["crb"](nu, p)).ravel()
              - np.array(cas["ca"](nu, p)).ravel() - np.array(cas["g"](s, p)).ravel())
-        assert rel(np.array(cas["b"](s, ZERO3, ZERO3, f, p)).ravel(), b) < 1e-14
+        assert rel(np.array(cas["b"](s, ZERO3, ZERO3, ZERO3, f, p)).ravel(), b) < 1e-14
 
 
 def test_a_vehicle_at_rest_in_the_water_drifts_with_a_steady_current(cas):
@@ -268,15 +270,32 @@ def test_a_vehicle_at_rest_in_the_water_drifts_with_a_steady_current(cas):
     v_c = np.array([0.4, -0.3, 0.05])
     R_T = np.array([[math.cos(psi), math.sin(psi), 0], [-math.sin(psi), math.cos(psi), 0], [0, 0, 1]])
     s = np.concatenate([[1.0, 2.0, 3.0, 0.0, 0.0, psi], R_T @ v_c, [0, 0, 0]])
-    x_dot = np.array(cas["rhs"](s, v_c, np.zeros(3), np.zeros(6), P0)).ravel()
+    x_dot = np.array(cas["rhs"](s, v_c, np.zeros(3), np.zeros(3), np.zeros(6), P0)).ravel()
     assert np.max(np.abs(x_dot[0:3] - v_c)) < 1e-15 and np.max(np.abs(x_dot[3:])) < 1e-15
-    # in water that accelerates, it follows with the added-mass fraction M^-1 M_A (no Froude-Krylov term)
-    a_c = np.array([0.1, 0.0, 0.0])
-    x_dot = np.array(cas["rhs"](s, v_c, a_c, np.zeros(6), P0)).ravel()
+
+
+def test_a_neutrally_buoyant_hull_at_rest_in_accelerating_water_follows_it(cas):
+    """The Froude-Krylov force (issue 22): in water that accelerates uniformly, the pressure gradient that
+    accelerates it pushes the hull with rho V a_c, so a neutrally buoyant hull with its CG at the CB,
+    at rest relative to the water, accelerates with it exactly (u'/a_c = 1; without the force it was the
+    added-mass fraction M^-1 M_A).  With the CG 2 cm below the CB (Fossen's z_g) the pendulum pitches."""
+    psi = 0.7
+    v_c = np.array([0.4, -0.3, 0.05])
+    R_T = np.array([[math.cos(psi), math.sin(psi), 0], [-math.sin(psi), math.cos(psi), 0], [0, 0, 1]])
+    s = np.concatenate([[1.0, 2.0, 3.0, 0.0, 0.0, psi], R_T @ v_c, [0, 0, 0]])
+    a_c = np.array([0.1, -0.05, 0.02])
+    centred = pvec({**DEFAULT, "z_g": 0.0})
+    x_dot = np.array(cas["rhs"](s, v_c, a_c, a_c, np.zeros(6), centred)).ravel()
+    assert rel(x_dot[6:9], R_T @ a_c) < 1e-14 and np.max(np.abs(x_dot[9:])) < 1e-15
+    assert x_dot[6] / (R_T @ a_c)[0] == pytest.approx(1.0, rel=1e-14)
+    # the CG below the CB: M nu' = M_A nu_c' + the force at the CB; the hull pitches (q' != 0)
+    x_dot = np.array(cas["rhs"](s, v_c, a_c, a_c, np.zeros(6), P0)).ravel()
     M = np.array(cas["M"](P0))
     MA = -np.diag([DEFAULT[n] for n in ("X_udot", "Y_vdot", "Z_wdot", "K_pdot", "M_qdot", "N_rdot")])
-    expected = np.linalg.solve(M, MA @ np.concatenate([R_T @ a_c, np.zeros(3)]))
-    assert rel(x_dot[6:], expected) < 1e-14
+    buoyant_mass = DEFAULT["buoyancy"] / DEFAULT["g"]
+    expected = np.linalg.solve(M, MA @ np.concatenate([R_T @ a_c, np.zeros(3)])
+                               + np.concatenate([buoyant_mass * R_T @ a_c, np.zeros(3)]))
+    assert rel(x_dot[6:], expected) < 1e-13 and abs(x_dot[10]) > 1e-4
 
 
 def _ideal_fluid(values, munk):
@@ -309,8 +328,8 @@ def _jacobian_at_rest(cas, p):
     for j in range(12):
         e = np.zeros(12)
         e[j] = eps
-        fp = np.array(cas["rhs"](x0 + e, ZERO3, ZERO3, np.zeros(6), p)).ravel()
-        fm = np.array(cas["rhs"](x0 - e, ZERO3, ZERO3, np.zeros(6), p)).ravel()
+        fp = np.array(cas["rhs"](x0 + e, ZERO3, ZERO3, ZERO3, np.zeros(6), p)).ravel()
+        fm = np.array(cas["rhs"](x0 - e, ZERO3, ZERO3, ZERO3, np.zeros(6), p)).ravel()
         A[:, j] = (fp - fm) / (2 * eps)
     return A
 

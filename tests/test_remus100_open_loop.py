@@ -183,6 +183,6 @@ def test_against_fossens_remus100_in_octave(cas, tmp_path):
         cur = np.array([row[15] * math.cos(row[16]), row[15] * math.sin(row[16]), 0.0])
         nu_r = np.array(cas["nu_r"](s, cur)).ravel()
         forces = np.array(cas["act"]([row[14], row[12], row[13]], nu_r, p)).ravel()
-        mine = np.array(cas["rhs"](s, cur, np.zeros(3), forces, p)).ravel()
+        mine = np.array(cas["rhs"](s, cur, np.zeros(3), np.zeros(3), forces, p)).ravel()
         worst = max(worst, rel(mine, np.r_[fos[6:12], fos[0:6]]))
     assert worst < 1e-10

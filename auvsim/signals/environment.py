@@ -188,7 +188,7 @@ class Environment:
         self.disturbance = sc.disturbance.process(seed, dt_row, sc)
         self.noise = sc.sensors.process(seed, dt_row)
         self.columns = {group: manifest.EXO.slice(group) for group in ("disturbance", "current", "current_rate",
-                                                                       "noise")}
+                                                                       "current_acceleration", "noise")}
         #: True when every column is the same at all times (no random process, no time dependence)
         self.time_invariant = all(s.time_invariant for s in (self.current, self.disturbance, self.noise))
 
@@ -208,8 +208,11 @@ class Environment:
 
     def _write(self, out, offset, disturbance, current, noise):
         # None: a signal that is zero (still water, no sensors), written as the scalar without an array
-        for group, value in (("disturbance", disturbance), ("current", current[0]),
-                             ("current_rate", current[1]), ("noise", noise)):
+        # a current is (value, rate) when it is uniform in space (its rate is the water's acceleration),
+        # or (value, rate along the path, acceleration of the water)
+        acceleration = current[2] if len(current) > 2 else current[1]
+        for group, value in (("disturbance", disturbance), ("current", current[0]), ("current_rate", current[1]),
+                             ("current_acceleration", acceleration), ("noise", noise)):
             columns = self.columns[group]
             out[:, columns.start - offset:columns.stop - offset] = 0.0 if value is None else value
         return out
@@ -276,7 +279,10 @@ class _ProfileCurrent(_Signal):
             speed = self.s.surface_speed * libm.power(fraction, 1 / 7)
             with np.errstate(divide="ignore"):
                 slope = np.where((z > 0) & (z < d), -self.s.surface_speed / (7 * d) * libm.power(fraction, -6 / 7), 0.0)
-        return np.outer(speed, self.unit), np.outer(slope * z_dot, self.unit)
+        # steady: the water accelerates only by carrying itself down the profile, v_down dV/dz (zero for a
+        # horizontal current); the rate along the reference's dive is no acceleration of the water
+        return (np.outer(speed, self.unit), np.outer(slope * z_dot, self.unit),
+                np.outer(speed * self.unit[2] * slope, self.unit))
 
 
 class _ExpressionCurrent(_Signal):

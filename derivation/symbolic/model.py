@@ -147,8 +147,11 @@ def plant_rhs_in_current(tau=None, own_parameters=False):
     ``v_c = (current_n, current_e, current_d)`` (irrotational: no angular
     part), the relative velocity ``nu_r = nu - nu_c`` carries the
     hydrodynamic terms: Eq. (4) written on ``nu_r``.  The rigid-body inertia,
-    written on ``nu_r`` too, leaves the force ``-m a_c`` of the water's own
-    acceleration ``a_c = R^T v_c'`` (``m``: the rigid-body mass).  The plant
+    written on ``nu_r`` too, leaves the force ``-m a_c`` of the current's rate
+    along the path ``a_c = R^T v_c'`` (``m``: the rigid-body mass); the
+    pressure gradient that accelerates the water adds the Froude-Krylov force
+    ``rho V a_w``, ``a_w = R^T`` times the water's own acceleration, with
+    ``rho V = m`` for the neutrally buoyant vehicle.  The plant
     state keeps the absolute velocity: ``nu' = nu_r' + nu_c'`` with ``nu_c'``
     the total derivative of ``R^T v_c`` (``theta' = q``, ``psi' = r / cos
     theta``, ``v_c' = current_*_dot``).  The kinematics use ``nu``.
@@ -164,8 +167,10 @@ def plant_rhs_in_current(tau=None, own_parameters=False):
     v_c = sp.Matrix(s.current)
     nu_c = R.T * v_c
     a_c = R.T * sp.Matrix(s.current_rate)
-    force = [s.omega[0] - s.m * a_c[0], s.omega[1] - s.m * a_c[1], s.omega[2] - s.m * a_c[2],
-             s.omega[3], s.omega[4]]
+    a_w = R.T * sp.Matrix(s.current_acceleration)
+    displaced = s.m  # rho V of the neutrally buoyant vehicle (weight = buoyancy)
+    froude_krylov = displaced * a_w
+    force = [s.omega[i] - s.m * a_c[i] + froude_krylov[i] for i in range(3)] + [s.omega[3], s.omega[4]]
     relative = {s.u: s.u - nu_c[0], s.v: s.v - nu_c[1], s.w: s.w - nu_c[2]}
     dyn = _rhs(tau, force)
     # nu_c' by the chain rule through the attitude, plus the current's own rate

@@ -14,7 +14,16 @@ from functools import lru_cache
 import numpy as np
 import sympy as sp
 
-from .symbols import CURRENT_NAMES, CURRENT_RATE_NAMES, NOISE_NAMES, STATE_NAMES, VEHICLE_NAMES, paper_values, symbols
+from .symbols import (
+    CURRENT_ACCELERATION_NAMES,
+    CURRENT_NAMES,
+    CURRENT_RATE_NAMES,
+    NOISE_NAMES,
+    STATE_NAMES,
+    VEHICLE_NAMES,
+    paper_values,
+    symbols,
+)
 
 __all__ = ["ARG_NAMES", "compile_expr", "evaluate", "random_points",
            "max_rel_error", "solve_tau", "on_track_point"]
@@ -199,6 +208,8 @@ def random_points(n=200, seed=0, paper=False, angle_error_max=None,
     for name in CURRENT_NAMES:
         p[name] = U(-1, 1)
     for name in CURRENT_RATE_NAMES:
+        p[name] = U(-0.2, 0.2)
+    for name in CURRENT_ACCELERATION_NAMES:  # unrelated to the rate: a sheared current has one, not the other
         p[name] = U(-0.2, 0.2)
     for name in NOISE_NAMES:
         p[name] = U(-0.1, 0.1)

@@ -36,16 +36,18 @@ from ..remus100 import CROSSFLOW_STRIPS, FORCE_NAMES, REMUS100_PARAMS, STATE_NAM
 
 __all__ = ["symbols", "ARG_NAMES", "rotation", "euler_rate_matrix", "rigid_body_mass", "added_mass",
            "m2c", "coriolis_rigid_body", "coriolis_rigid_body_velocity_independent", "coriolis_added_mass",
-           "damping_matrix", "lift_drag", "crossflow", "restoring", "current", "dynamics",
+           "damping_matrix", "lift_drag", "crossflow", "restoring", "current", "froude_krylov", "dynamics",
            "actuator_forces", "allocation", "paper_model_parameters", "numeric", "kinetic_energy"]
 
 CURRENT_NAMES = ("c_N", "c_E", "c_D")
 CURRENT_RATE_NAMES = ("c_N_dot", "c_E_dot", "c_D_dot")
+#: The water's own acceleration (NED): the Froude-Krylov force is rho V times it, at the centre of buoyancy.
+CURRENT_ACCELERATION_NAMES = ("c_N_acc", "c_E_acc", "c_D_acc")
 TAU_NAMES = tuple(f"tau_{f}" for f in FORCE_NAMES)
 ACTUATOR_NAMES = ("n", "delta_r", "delta_s")
 DEMAND_NAMES = ("tau_u", "tau_q", "tau_r")
 #: Argument order of :func:`numeric` (every symbol of this module).
-ARG_NAMES = STATE_NAMES + CURRENT_NAMES + CURRENT_RATE_NAMES + TAU_NAMES + ACTUATOR_NAMES + DEMAND_NAMES \
+ARG_NAMES = STATE_NAMES + CURRENT_NAMES + CURRENT_RATE_NAMES + CURRENT_ACCELERATION_NAMES + TAU_NAMES + ACTUATOR_NAMES + DEMAND_NAMES \
     + REMUS100_PARAMS
 _SYMS = {n: sp.Symbol(n, real=True) for n in ARG_NAMES}
 
@@ -59,6 +61,7 @@ def symbols():
     s.eta, s.nu = s.state[0:6, 0], s.state[6:12, 0]
     s.current = sp.Matrix([_SYMS[n] for n in CURRENT_NAMES])
     s.current_rate = sp.Matrix([_SYMS[n] for n in CURRENT_RATE_NAMES])
+    s.current_acceleration = sp.Matrix([_SYMS[n] for n in CURRENT_ACCELERATION_NAMES])
     s.tau = sp.Matrix([_SYMS[n] for n in TAU_NAMES])
     s.p = {n: _SYMS[n] for n in REMUS100_PARAMS}
     return s
@@ -219,6 +222,15 @@ def relative_velocity():
     return S.nu - sp.Matrix.vstack(nu_c, sp.zeros(3, 1))
 
 
+def froude_krylov():
+    """The pressure gradient that accelerates the water, on the displaced volume: the force
+    rho V R^T a_w (rho V = B / g) acting at the centre of buoyancy r_b, so its moment about the CO is
+    r_b x force.  Zero in a steady current (a_w = 0), which is where Fossen 2021 leaves it out."""
+    f = P["buoyancy"] / P["g"] * rotation().T * S.current_acceleration
+    r_b = sp.Matrix([P["x_b"], P["y_b"], P["z_b"]])
+    return sp.Matrix.vstack(f, r_b.cross(f))
+
+
 @lru_cache(maxsize=None)
 def dynamics():
     """(M, b, kinematics): M nu' = b and the 6 kinematic rates; forces = ``S.tau``."""
@@ -228,7 +240,8 @@ def dynamics():
     b = (S.tau + lift_drag(nu_r) + crossflow(nu_r)
          - coriolis_rigid_body(nu) * nu - coriolis_added_mass(nu_r) * nu_r
          - damping_matrix(nu_r) * nu_r - restoring()
-         + MA * sp.Matrix.vstack(nu_c_dot, sp.zeros(3, 1)))
+         + MA * sp.Matrix.vstack(nu_c_dot, sp.zeros(3, 1))
+         + froude_krylov())
     kin = sp.Matrix.vstack(rotation() * nu[0:3, 0], euler_rate_matrix() * nu[3:6, 0])
     return MRB + MA, b, kin
 

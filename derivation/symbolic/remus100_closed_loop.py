@@ -70,6 +70,7 @@ def _renaming():
     out = {SR.P[n]: _SYMS[f"plant_{n}"] for n in REMUS100_PARAMS}
     out.update(zip(SR.S.current, s.current))
     out.update(zip(SR.S.current_rate, s.current_rate))
+    out.update(zip(SR.S.current_acceleration, s.current_acceleration))
     return out
 
 

@@ -50,6 +50,8 @@ VEHICLE_NAMES = ("m11", "m22", "m33", "m55", "m66", "X_u", "X_uu", "Y_v",
 #: Earth-frame current (north, east, down), its rate, and the sensor errors.
 CURRENT_NAMES = ("current_n", "current_e", "current_d")
 CURRENT_RATE_NAMES = ("current_n_dot", "current_e_dot", "current_d_dot")
+#: The water's own acceleration (earth frame): what the Froude-Krylov force multiplies.
+CURRENT_ACCELERATION_NAMES = ("current_n_acc", "current_e_acc", "current_d_acc")
 NOISE_NAMES = tuple(f"noise_{n}" for n in STATE_NAMES[:10])
 #: First-order actuators: on flag, time constants, rate limits (docs/environment.md §4).
 ACTUATOR_NAMES = ("actuator_on", "actuator_T_u", "actuator_T_q", "actuator_T_r",
@@ -76,7 +78,7 @@ t = sp.Symbol("t", real=True)
 
 _ALL = STATE_NAMES + JET_NAMES + DISTURBANCE_NAMES + VEHICLE_NAMES \
     + GAIN_NAMES + INPUT_NAMES + PLANT_NAMES + OPTION_NAMES + LIMIT_NAMES \
-    + HOLD_NAMES + CURRENT_NAMES + CURRENT_RATE_NAMES + NOISE_NAMES \
+    + HOLD_NAMES + CURRENT_NAMES + CURRENT_RATE_NAMES + CURRENT_ACCELERATION_NAMES + NOISE_NAMES \
     + ACTUATOR_NAMES + SEEN_NAMES
 _SYMS = {name: sp.Symbol(name, real=True) for name in _ALL}
 _SYMS["t"] = t
@@ -109,6 +111,7 @@ def symbols():
     s.seen = tuple(_SYMS[n] for n in SEEN_NAMES)
     s.current = tuple(_SYMS[n] for n in CURRENT_NAMES)
     s.current_rate = tuple(_SYMS[n] for n in CURRENT_RATE_NAMES)
+    s.current_acceleration = tuple(_SYMS[n] for n in CURRENT_ACCELERATION_NAMES)
     s.measured = tuple(_SYMS[n] for n in HOLD_NAMES[5:])
     s.jet = [tuple(_SYMS[f"{c}_d{k if k else ''}"] for c in "xyz")
              for k in range(4)]
