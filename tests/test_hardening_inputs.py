@@ -89,6 +89,7 @@ def test_an_exponent_tower_is_refused_at_once(tmp_path, section):
     ("current", "0.1*tan(t/10)", "15.708"),
 ])
 def test_a_pole_between_the_steps_is_refused(tmp_path, section, text, at):
+    """SymPy proves where it is not continuous (within a deadline of 2 s)."""
     from auvsim import load_scenario
     from auvsim.exceptions import ScenarioError
 
@@ -339,3 +340,16 @@ def test_a_campaign_of_fewer_tasks_than_workers_says_so(tmp_path):
     lines.clear()
     campaign.run(campaign.load(path), tmp_path / "o", workers=2, progress=False, log=lines.append)
     assert lines == [f"resuming {tmp_path / 'o'}: 1 of 1 tasks are stored and verified; running 0"]
+
+
+def test_a_pole_that_sympy_does_not_decide_in_time_is_found_between_two_half_steps(tmp_path):
+    """tan(t) over 1600 s has 509 poles; SymPy's deadline passes, and the scan at the loop's half step finds
+    the first: the position moves against its rate at both samples."""
+    from auvsim import load_scenario
+    from auvsim.exceptions import ScenarioError
+
+    path = tmp_path / "tan.toml"
+    path.write_text('[scenario]\nbase = "on_spiral"\n[reference]\ntype = "expression"\nx = "t + 0.001*tan(t)"\n'
+                    'y = "0.5*t"\nz = "10"\n[integrator]\nt_final = 1600.0\n')
+    with pytest.raises(ScenarioError, match=r"has a pole between t = 1.57 s and 1.575 s"):
+        load_scenario(path)

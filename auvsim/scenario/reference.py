@@ -168,14 +168,14 @@ class _CheckedBase:
     jet: np.ndarray
 
 
-def _checked_base(settings, t0, t1, where):
-    key = (dataclasses.replace(settings, initial_blend_time=0.0), t0, t1)
+def _checked_base(settings, t0, t1, where, h=None):
+    key = (dataclasses.replace(settings, initial_blend_time=0.0), t0, t1, h)
     with _base_lock:
         hit = _base_cache.get(key)
     if hit is not None:
         return hit
     reference = settings.build(where)  # a bad setting raises here, naming this scenario: nothing is kept
-    found = reference.discontinuity(t0, t1)
+    found = reference.discontinuity(t0, t1, spacing=None if h is None else h / 2)
     if found:  # between two points of the check grid, where the loop would step across it
         where.at("type").fail(f"the reference: {found}", f"a reference continuous over [{t0:g}, {t1:g}] s")
     grid = reference.check_grid(t0, t1)
@@ -194,7 +194,7 @@ def build_trajectory(sc, where):
     """The reference of ``sc`` (with its shaped start), checked on its grid: finite with its first three
     derivatives, and v_t > 0 (Eq. 23 divides by it).  The base reference's checks are shared (cached);
     the grid rows that the shaped start changes are checked per scenario."""
-    base = _checked_base(sc.reference, sc.integrator.t_start, sc.integrator.t_final, where)
+    base = _checked_base(sc.reference, sc.integrator.t_start, sc.integrator.t_final, where, sc.integrator.h)
     reference, grid, finite, v_t = base.reference, base.grid, base.finite, base.v_t
     if sc.reference.initial_blend_time > 0:
         reference = references.ShapedStart(base=reference, start=tuple(sc.initial.position),

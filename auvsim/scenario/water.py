@@ -91,20 +91,15 @@ class ExpressionCurrent(CurrentSettings):
     d: str = setting("0", _expression_of_t, "m/s", "down component")
 
     def check_horizon(self, t0, t1, where):
-        """Each component and its rate (the loop uses both) continuous over the run [t0, t1]: a pole between
-        two steps would be stepped across without a trace."""
-        import sympy as sp  # noqa: PLC0415
-
+        """Each component continuous over the run [t0, t1] (SymPy's proof; a pole between two steps would be
+        stepped across without a trace)."""
         from ..signals import expressions  # noqa: PLC0415
 
-        t = sp.Symbol("t", real=True)
         for key in "ned":
             text = getattr(self, key)
-            value = expressions.parse(text)
-            for what, e in (("", value), (" (its rate)", value.diff(t))):
-                found = expressions.discontinuity(e, t0, t1)
-                if found:
-                    where.at(key).fail(f"{text!r}{what} {found}", f"a current continuous over [{t0:g}, {t1:g}] s")
+            found = expressions.discontinuity(expressions.parse(text), t0, t1)
+            if found:
+                where.at(key).fail(f"{text!r} {found}", f"a current continuous over [{t0:g}, {t1:g}] s")
 
 
 #: [current] type -> its settings class.

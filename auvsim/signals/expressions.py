@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import ast
 import math
+import sys
 
 import numpy as np
 import sympy as sp
@@ -131,24 +132,52 @@ def to_numpy(expr, variables=("t",)):
     return sp.lambdify(symbols, expr, modules=[_NAMESPACE], printer=printer)
 
 
-def discontinuity(expr, t0, t1, variable="t"):
+#: The largest double: a constant beyond it is refused as it is built.
+DOUBLE_MAX = sys.float_info.max
+
+
+#: Seconds SymPy may take to prove an expression continuous (a tan of exp(t) has millions of poles to list).
+CONTINUITY_DEADLINE_S = 2.0
+
+
+class _Deadline(BaseException):
+    """Raised by the alarm into SymPy (a BaseException: SymPy's ``except Exception`` must not swallow it)."""
+
+
+def discontinuity(expr, t0, t1, variable="t", deadline_s=CONTINUITY_DEADLINE_S):
     """Where ``expr`` (of the real symbol ``variable``) is not continuous on ``[t0, t1]``: a text naming the
     first such time (a pole, a jump, the edge of its domain), or None when SymPy proves it continuous there,
-    or cannot decide (then the check grid of the scenario is what remains).
+    or cannot decide within ``deadline_s`` (then the check grid of the scenario is what remains).
 
-    A pole between two points of any grid is found: ``tan(t)`` on [0, 2] s has one at pi/2.
+    A pole between two points of any grid is found: ``tan(t)`` on [0, 2] s has one at pi/2.  The deadline
+    is an interval timer, so it holds in the main thread only; elsewhere (a campaign's worker thread) the
+    check is left to the grid.
     """
+    import signal  # noqa: PLC0415
+    import threading  # noqa: PLC0415
+
     from sympy.calculus.util import continuous_domain  # noqa: PLC0415
 
+    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "setitimer"):
+        return None
     symbol = sp.Symbol(variable, real=True)
     interval = sp.Interval(float(t0), float(t1))
+
+    def expired(signum, frame):
+        raise _Deadline
+
+    previous = signal.signal(signal.SIGALRM, expired)
+    signal.setitimer(signal.ITIMER_REAL, deadline_s)
     try:
         domain = continuous_domain(expr, symbol, interval)
         missing = interval - domain
-        if missing.is_empty:
-            return None
-        first = float(missing.inf)
-    except (NotImplementedError, ValueError, TypeError, AttributeError, RecursionError):
+        first = None if missing.is_empty else float(missing.inf)
+    except (_Deadline, NotImplementedError, ValueError, TypeError, AttributeError, RecursionError):
+        return None
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+    if first is None:
         return None
     return f"is not continuous at t = {first:.6g} s (a pole, a jump or the edge of its domain)"
 
@@ -191,13 +220,13 @@ class _Builder:
                 self.fail(f"the operator {_OPERATOR_TEXT.get(op, op.__name__)!r}")
             left = self.build(node.left, depth + 1)
             if op is ast.Pow:
-                return self.power(left, self.exponent(node.right, depth + 1))
-            return _BINARY[op](left, self.build(node.right, depth + 1))
+                return self.bounded(self.power(left, self.exponent(node.right, depth + 1)))
+            return self.bounded(_BINARY[op](left, self.build(node.right, depth + 1)))
         if isinstance(node, ast.UnaryOp):
             op = type(node.op)
             if op not in _UNARY:
                 self.fail(f"the operator {_OPERATOR_TEXT.get(op, op.__name__)!r}")
-            return _UNARY[op](self.build(node.operand, depth + 1))
+            return self.bounded(_UNARY[op](self.build(node.operand, depth + 1)))
         if isinstance(node, ast.Call):
             return self.call(node, depth)
         self.fail(_describe_node(node))
@@ -216,6 +245,22 @@ class _Builder:
         number = float(value)
         if not math.isfinite(number) or abs(number) > LIMITS["exponent"]:
             raise ExpressionError(f"the exponent {number:g} is beyond +-{LIMITS['exponent']:g}")
+        return value
+
+    def bounded(self, value):
+        """``value``; a constant beyond the doubles' range is refused as it is built: SymPy's numbers have no
+        range, and a function of one such (sinh(sinh(1e300))) made mpmath compute ln 2 to 1e299 bits."""
+        if value.free_symbols or not value.is_number:
+            return value
+        try:
+            number = sp.N(value, 17)
+            beyond = bool(number.is_real) and abs(number) > DOUBLE_MAX
+        except (TypeError, ValueError, ArithmeticError):  # zoo, nan: refused by check_finite
+            return value
+        if beyond:
+            text = sp.sstr(value)
+            raise ExpressionError(f"the constant {text if len(text) <= 30 else text[:27] + '...'} is beyond "
+                                  f"+-{DOUBLE_MAX:.3g}")
         return value
 
     def power(self, base, exponent):
@@ -251,7 +296,7 @@ class _Builder:
         except (TypeError, ValueError, ArithmeticError) as exc:  # SymPy refusing the arguments
             raise ExpressionError(f"{name}{tuple(args)} cannot be formed ({exc})") from None
         check_finite(value)  # as it is built, so that no later function sees an imaginary argument
-        return value
+        return self.bounded(value)
 
 
 def _describe_node(node):

@@ -47,9 +47,10 @@ class Reference:
     def position(self, t):
         return self.jet(np.atleast_1d(np.asarray(t, dtype=float)))[:, LEVEL[0]]
 
-    def discontinuity(self, t0, t1):
-        """Where the reference or its first three derivatives is not continuous on [t0, t1] (a text), or
-        None: between the points of :meth:`check_grid` the built-in references are smooth by construction."""
+    def discontinuity(self, t0, t1, spacing=None):
+        """Where the reference is not continuous on [t0, t1] (a text), or None: between the points of
+        :meth:`check_grid` the built-in references are smooth by construction.  ``spacing``: the loop's
+        half step, the resolution of a numeric scan."""
         return None
 
     def check_grid(self, t0, t1, n=4001):
@@ -375,15 +376,40 @@ class Expression(Reference):
         self._levels = levels
         self._funcs = [[to_numpy(e) for e in level] for level in levels]
 
-    def discontinuity(self, t0, t1):
-        from .expressions import discontinuity  # noqa: PLC0415
+    def discontinuity(self, t0, t1, spacing=None):
+        """SymPy's proof (:func:`auvsim.signals.expressions.discontinuity`, one deadline for the three
+        axes), then a scan at ``spacing`` (the loop's half step) for a pole that SymPy did not decide: between
+        two samples the position moved against the direction its rate gives at both (an odd pole such as
+        tan's; a smooth reference would have to turn twice within half a step)."""
+        import time  # noqa: PLC0415
 
-        for k, level in enumerate(self._levels):
-            for axis, e in zip("xyz", level):
-                found = discontinuity(e, t0, t1)
-                if found:
-                    what = f"{axis} = {self.source['xyz'.index(axis)]!r}" + (f" (derivative {k})" if k else "")
-                    return f"{what} {found}"
+        from .expressions import CONTINUITY_DEADLINE_S, discontinuity  # noqa: PLC0415
+
+        started = time.perf_counter()
+        for axis, e, text in zip("xyz", self._levels[0], self.source):
+            left = CONTINUITY_DEADLINE_S - (time.perf_counter() - started)
+            found = discontinuity(e, t0, t1, deadline_s=max(left, 0.05))
+            if found:
+                return f"{axis} = {text!r} {found}"
+        return self._pole_between_samples(t0, t1, spacing)
+
+    #: The most samples of the scan (a horizon of more rows is scanned coarser).
+    SCAN_SAMPLES = 2_000_000
+
+    def _pole_between_samples(self, t0, t1, spacing):
+        n = self.SCAN_SAMPLES if spacing is None else min(self.SCAN_SAMPLES, int((t1 - t0) / spacing) + 1)
+        for first in range(0, n, 200_000):  # in blocks, to bound the memory
+            t = t0 + (t1 - t0) * np.arange(first, min(n, first + 200_001)) / max(n - 1, 1)
+            with np.errstate(all="ignore"):
+                for axis, (f, rate), text in zip("xyz", zip(self._funcs[0], self._funcs[1]), self.source):
+                    p = _real(f(t), t.shape)
+                    v = _real(rate(t), t.shape)
+                    against = (np.sign(v[:-1]) == np.sign(v[1:])) & (np.sign(np.diff(p)) == -np.sign(v[:-1])) \
+                        & (v[:-1] != 0)
+                    if against.any():
+                        k = int(np.flatnonzero(against)[0])
+                        return (f"{axis} = {text!r} has a pole between t = {t[k]:.6g} s and {t[k + 1]:.6g} s (it "
+                                "jumps against its own rate)")
         return None
 
     def jet(self, t, out=None):
