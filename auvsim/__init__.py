@@ -22,6 +22,10 @@ _LAZY = {
     "STATE_NAMES": ".manifest",
     "Scenario": ".scenario",
     "load_scenario": ".scenario",
+    # the subpackages and modules, as attributes (``auvsim.core.simulation`` without importing it first)
+    **{name: f".{name}" for name in ("campaign", "checks", "commands", "core", "files", "formatting", "interrupts",
+                                     "libm", "manifest", "metric_spec", "outputs", "plants", "scenario", "signals",
+                                     "tune")},
 }
 
 __all__ = [

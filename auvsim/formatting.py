@@ -57,3 +57,14 @@ def toml_ready(obj):
     if isinstance(obj, np.generic):
         return obj.item()
     return obj
+
+
+def duration(seconds):
+    """A length of time in the unit that reads best: "14 s", "3.9 min", "2.1 h" (a campaign of 14 s was
+    "0.231 min")."""
+    seconds = float(seconds)
+    if seconds < 120:
+        return f"{seconds:.3g} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.3g} min"
+    return f"{seconds / 3600:.3g} h"

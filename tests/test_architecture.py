@@ -135,3 +135,22 @@ def test_the_checker_finds_what_it_looks_for():
     assert "auvsim.signals.environment" in _imports("auvsim.scenario.water", modules["auvsim.scenario.water"], modules)
     assert "auvsim.plants" in _imports("auvsim.core.metrics", modules["auvsim.core.metrics"], modules)
     assert "derivation.layout" in _imports("auvsim.manifest", modules["auvsim.manifest"], modules)
+
+
+def test_importing_auvsim_is_light_and_its_names_are_there_when_used():
+    """The entry points are imported when first used (auvsim/lazy.py): ``import auvsim`` loads neither xarray,
+    pandas, SymPy nor CasADi, and every name and subpackage is still an attribute (``auvsim.core.simulation``)."""
+    import subprocess
+    import sys
+
+    code = ("import sys, auvsim\n"
+            "heavy = sorted(m for m in ('xarray', 'pandas', 'sympy', 'casadi') if m in sys.modules)\n"
+            "assert not heavy, heavy\n"
+            "assert callable(auvsim.simulate) and auvsim.core.simulation.simulate is auvsim.simulate\n"
+            "assert auvsim.scenario.Output and auvsim.campaign.run and auvsim.tune.tune and auvsim.STATE_NAMES\n"
+            "assert 'simulate' in dir(auvsim) and 'simulation' in dir(auvsim.core)\n"
+            "try:\n    auvsim.nothing\nexcept AttributeError as e:\n    assert 'nothing' in str(e)\n"
+            "else:\n    raise SystemExit('no AttributeError')\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
+                          cwd=__import__("tempfile").gettempdir())  # the installed package, not the source folder
+    assert done.returncode == 0, done.stderr

@@ -266,3 +266,15 @@ def test_page_renders_in_headless_chromium(small):
     assert drivers_fill > 0.01 and page_fill > 0.02  # a blank page: 0
     assert green > 100 and red > 20  # the points themselves, not only the axes
     assert browser.coloured(outcome_rgb) > 10_000
+
+
+def test_the_total_wall_time_reads_in_its_unit():
+    """A campaign of 14 s said "0.231 min" (issue 22)."""
+    import xarray as xr
+
+    from auvsim import formatting
+    from auvsim.campaign import page_sections
+
+    timings = xr.Dataset({"wall_time_s": ("run", np.full(10, 1.386))})
+    assert page_sections.wall_time(timings)["total"] == "13.9 s"
+    assert [formatting.duration(s) for s in (119.0, 234.0, 9000.0)] == ["119 s", "3.9 min", "2.5 h"]

@@ -93,7 +93,7 @@ def test_ctrl_c_saves_a_consistent_state_and_exits_130(tmp_path):
     proc = subprocess.Popen(
         [sys.executable, "-m", "auvsim", "run", str(EXAMPLES / "helix.toml"), "--t-final", "200000",
          "--record-every", "100", "--out", str(out), "--no-figures", "--no-progress"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path)
     proc.stdout.readline()  # the law line: the simulation starts now
     time.sleep(1.5)
     proc.send_signal(signal.SIGINT)
@@ -281,9 +281,12 @@ def test_figures_show_the_reference_the_corners_and_no_flat_det(tmp_path):
         assert {"a", "b", "c"} <= set("/".join(texts).split("/")) | {t.strip() for t in texts}, (name, texts)
     series = plots.time_figures(ds, sc)
     reg = series["regulation"]
-    det_axis = reg.axes[-1]
-    assert "det(I - G)" not in [line.get_label() for line in det_axis.get_lines()]  # no flat line: a statement
-    assert any("no implicit" in t.get_text() for t in det_axis.texts)
+    # no flat det line and no panel holding one sentence (issue 22): three panels, the title says det = 1
+    assert len(reg.axes) == 3 and all("det(I - G)" not in [line.get_label() for line in ax.get_lines()]
+                                      for ax in reg.axes)
+    assert "no implicit loop" in reg.get_suptitle()
+    velocities = series["velocities"]  # q apart from r, which hid it
+    assert [[line.get_label() for line in ax.get_lines()][:1] for ax in velocities.axes[1:]] == [["q"], ["r"]]
     for fig in series.values():  # corner letters above the panels, legends beside them
         for ax in fig.axes:
             for t in ax.texts:

@@ -353,3 +353,14 @@ def test_a_pole_that_sympy_does_not_decide_in_time_is_found_between_two_half_ste
                     'y = "0.5*t"\nz = "10"\n[integrator]\nt_final = 1600.0\n')
     with pytest.raises(ScenarioError, match=r"has a pole between t = 1.57 s and 1.575 s"):
         load_scenario(path)
+
+
+def test_a_campaign_that_reaches_no_corner_says_so(tmp_path, capsys):
+    path = tmp_path / "c.toml"
+    path.write_text('[campaign]\nbase = "on_spiral"\ndesign = "random"\nsamples = 2\nt_final = 2.0\n'
+                    '[vary."vehicle.m11"]\ndistribution = "uniform"\nscale = "relative"\nlow = 0.9\nhigh = 1.1\n')
+    assert cli.main(["campaign", str(path), "--out", str(tmp_path / "o"), "--no-progress"]) == 0
+    captured = capsys.readouterr()
+    assert "no run reaches a right-angle corner" in captured.out and "0.0 %" not in captured.out.split("complete;")[1]
+    assert "warning: no run reaches a right-angle corner" in captured.err
+    assert "**No run reaches a right-angle corner**" in (tmp_path / "o" / "report.md").read_text()

@@ -29,14 +29,20 @@ REPO = Path(__file__).resolve().parent.parent
 EXAMPLES = REPO / "examples"
 
 
+#: Where the commands run: not the repository, whose source folder ``python -m`` would import instead of the
+#: installed package (it has no compiled extensions in a clean checkout: CI).
+ELSEWHERE = Path(__import__("tempfile").gettempdir())
+
+
 def _auvsim(*args, **kw):
     return subprocess.Popen([sys.executable, "-m", "auvsim", *map(str, args)], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, **kw)
+                            stderr=subprocess.PIPE, text=True, cwd=ELSEWHERE, **kw)
 
 
 def _clean(stderr):
     assert "Traceback" not in stderr, stderr
     assert "Exception ignored" not in stderr, stderr
+    assert "falling back" not in stderr, stderr  # the compiled package, not a source folder's CasADi fallback
 
 
 # --- the mechanism, in this process ---------------------------------------------------
@@ -168,7 +174,7 @@ def test_a_run_killed_leaves_staging_that_the_next_run_removes(tmp_path):
     stale = list(out.glob(STAGING_PREFIX + "*"))
     assert stale  # what kill -9 leaves
     done = subprocess.run([sys.executable, "-m", "auvsim", "run", "--t-final", "2", "--out", str(out),
-                           "--no-figures", "--no-progress"], capture_output=True, text=True, timeout=120)
+                           "--no-figures", "--no-progress"], capture_output=True, text=True, timeout=120, cwd=ELSEWHERE)
     assert done.returncode == 0, done.stderr
     assert not list(out.glob(STAGING_PREFIX + "*"))
     assert f"removed {stale[0]}" in done.stdout and "was killed" in done.stdout
@@ -233,7 +239,7 @@ def test_ctrl_c_stops_a_campaign_at_once_and_keeps_what_finished(tmp_path, execu
 def test_ctrl_c_during_a_tuning_keeps_its_best_iteration(tmp_path):
     out = tmp_path / "tuned"
     proc = _auvsim("tune", "paper_remedied", "--params", "k1,k2", "--t-final", 1300, "--maxiter", 40, "--out", out,
-                   start_new_session=True)
+                   start_new_session=True, env={**os.environ, "PYTHONUNBUFFERED": "1"})  # each line as printed
     seen = []
     for line in proc.stdout:  # Ctrl-C once the second iteration is reported
         seen.append(line)

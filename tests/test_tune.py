@@ -108,7 +108,8 @@ def test_command_writes_a_scenario_that_runs(short_file, tmp_path, capsys):
     (["--p-norm", "1e308"], "p_norm must be in [2, 64]"),
     (["--det-margin", "inf"], "det_margin must be a finite number > 0"),
     (["--lse-beta", "1e308"], "lse_beta must be at most 1000"),
-    (["--ftol", "inf"], "--ftol must be a finite number > 0"),
+    (["--ftol", "inf"], "--ftol must be a number in (0, 1)"),
+    (["--ftol", "1e308"], "--ftol must be a number in (0, 1)"),
     (["--bounds", "k1=0:1e999"], "must be finite numbers"),
     (["--validation-seed", "-1"], "--validation-seed must be >= 0"),
 ])
@@ -123,7 +124,7 @@ def test_command_user_errors_are_one_line(short_file, tmp_path, capsys, argv, me
     (dict(names="k1"), "sequence of parameter names"),
     (dict(names=("k1", "kx")), "unknown parameter"),
     (dict(names=("k1",), maxiter=-1), "maxiter must be a positive integer"),
-    (dict(names=("k1",), ftol=math.inf), "ftol must be a finite number"),
+    (dict(names=("k1",), ftol=math.inf), "ftol must be a number in"),
 ])
 def test_the_python_call_checks_its_arguments(short_file, call, message):
     sc = auvsim.load_scenario(str(short_file))

@@ -66,7 +66,8 @@ def robustness(ds, threshold=2.0, corners=RIGHT_ANGLE_CORNERS, worst=5):
         (fraction of all runs that complete with every corner within
         ``threshold``, with its bootstrap interval), per-corner quantiles, and
         ``worst_runs`` (run, outcome, error, coordinates) sorted worst first
-        (runs ended by an event come first).
+        (runs ended by an event come first); ``corners_reached``, the corners of ``corners`` that a run
+        reached (none: the horizon ends before the first, and ``within`` says nothing).
     """
     n = ds.sizes["run"]
     completed = ds["completed"].values.astype(bool)
@@ -109,6 +110,7 @@ def robustness(ds, threshold=2.0, corners=RIGHT_ANGLE_CORNERS, worst=5):
         "within_interval": bootstrap_interval(within.astype(float)),
         "worst_corner": quantiles,
         "corners": per_corner,
+        "corners_reached": [c for c in corners if per_corner.get(c, {}).get("reached", 0) > 0],
         "worst_runs": worst_runs,
     }
 

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import tomli_w
 
+from .. import formatting
 from ..formatting import toml_ready
 from ..outputs import html_page
 from . import analysis, page_figures
@@ -126,14 +127,15 @@ def summary(ds, campaign, plan, timings, metric_name, metric_label):
 
 
 def wall_time(timings):
-    """The runs' wall times of ``timings.nc`` (total [min], median and longest [s]), or None without them."""
+    """The runs' wall times of ``timings.nc`` (the total as text, :func:`auvsim.formatting.duration`; median
+    and longest [s]), or None without them."""
     if timings is None or "wall_time_s" not in timings:
         return None
     w = np.asarray(timings["wall_time_s"].values, dtype=float)
     w = w[np.isfinite(w)]
     if not w.size:
         return None
-    return {"total_min": np.sum(w) / 60, "median_s": np.median(w), "longest_s": np.max(w)}
+    return {"total": formatting.duration(np.sum(w)), "median_s": np.median(w), "longest_s": np.max(w)}
 
 
 # ----------------------------------------------------------------------------------------------------

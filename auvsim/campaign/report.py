@@ -86,7 +86,10 @@ def write(ds, campaign, folder):
 
 def _robustness_lines(rob):
     """report.md's robustness table and E per corner (:func:`.analysis.robustness` of all runs)."""
-    lines = ["## Robustness", "",
+    none = [] if rob["corners_reached"] else [
+        "", "**No run reaches a right-angle corner** (the horizon ends before corner b): the share within "
+        f"{rob['threshold_m']:g} m at every corner says nothing about corners; lengthen t_final.", ""]
+    lines = ["## Robustness", *none, "",
              "| quantity | value |", "|---|---|",
              f"| runs | {rob['runs']} |",
              f"| completed | {100 * rob['completed']:.1f} % {format_interval([100 * x for x in rob['completed_interval']])} |",

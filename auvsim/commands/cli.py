@@ -161,8 +161,12 @@ def _campaign(args):
     page = campaign_html.write_for_campaign(ds, spec, args, args.out)
     written += [page] if page else []
     rob = campaign.analysis.robustness(ds)
-    print(f"{spec.name}: {100 * rob['completed']:.1f} % of {rob['runs']} runs complete; "
-          f"{100 * rob['within']:.1f} % with E <= 2 m at every right-angle corner")
+    corners = (f"{100 * rob['within']:.1f} % with E <= {rob['threshold_m']:g} m at every right-angle corner"
+               if rob["corners_reached"] else "no run reaches a right-angle corner (the horizon ends before corner b)")
+    print(f"{spec.name}: {100 * rob['completed']:.1f} % of {rob['runs']} runs complete; {corners}")
+    if not rob["corners_reached"]:
+        print("auvsim: warning: no run reaches a right-angle corner: the corner criterion says nothing; "
+              "lengthen t_final", file=sys.stderr)
     print(f"  wrote {Path(args.out) / 'campaign.nc'}")
     for path in written:
         print(f"  wrote {path}")

@@ -68,8 +68,8 @@ def main(args):
     names = tune.parse_params(args.params)
     objective = objectives.parse(args.objective, p_norm=args.p_norm, lse_beta=args.lse_beta,
                                  det_margin=args.det_margin)
-    if not 0 < args.ftol < math.inf:
-        raise ArgumentError(f"--ftol must be a finite number > 0, got {args.ftol}")
+    if not 0 < args.ftol < 1:  # a relative reduction (1e308 overflowed L-BFGS-B's factr = ftol / eps)
+        raise ArgumentError(f"--ftol must be a number in (0, 1) (a relative reduction of the objective), got {args.ftol}")
     if args.validation_seed is not None and args.validation_seed < 0:
         raise ArgumentError(f"--validation-seed must be >= 0 (a numpy SeedSequence entropy), got {args.validation_seed}")
     for value, name in ((args.samples, "--samples"), (args.validation_samples, "--validation-samples"),

@@ -136,6 +136,10 @@ def trajectory_point(ds, scenario):
     return point
 
 
+#: The checks :func:`trajectory_checks` gives (the progress bar's total is known before they run).
+TRAJECTORY_CHECKS = 3
+
+
 def trajectory_checks():
     """Group 3 on simulated trajectories; returns a list of CheckResult."""
     from derivation import symbolic as sym  # noqa: PLC0415
@@ -290,14 +294,19 @@ def run(out="docs/errata.md", progress=True, crosscheck_points=200):
     tasks = [("errata", t) for t in _errata_tasks()]
     tasks += [("casadi-sympy", lambda: crosscheck_results(crosscheck_points)), ("trajectory", trajectory_checks)]
     errata_rows, results = [], []
-    for group, task in tqdm(tasks, desc="verify", unit="check", disable=not progress):
-        value = task()
-        if group == "errata":
-            row, result = value
-            errata_rows.append(row)
-            results.append(result)
-        else:
-            results.extend(value)
+    # the bar counts checks, as the summary does: a group task advances it by the checks it gives
+    total = len(tasks) - 2 + len(crosscheck_variants()) + TRAJECTORY_CHECKS
+    with tqdm(total=total, desc="verify", unit="check", disable=not progress) as bar:
+        for group, task in tasks:
+            value = task()
+            if group == "errata":
+                row, result = value
+                errata_rows.append(row)
+                results.append(result)
+                bar.update(1)
+            else:
+                results.extend(value)
+                bar.update(len(value))
     path = files.check_file(out)
     files.write_text_atomic(path, _markdown(errata_rows, results))
     return results, path

@@ -7,3 +7,11 @@ the summary of a run), ``results`` (the dataset), ``events`` (what ends a run). 
 scenario, the plants and the signals below it, never the outputs, campaigns, tuning or commands
 above it (``tests/test_architecture.py``).
 """
+
+from ..lazy import exports
+
+#: The modules, as attributes imported when first used (``auvsim.core.simulation``).
+_LAZY = {name: f".{name}" for name in ("backend", "events", "exogenous", "metrics", "monitor", "results",
+                                       "simulation")}
+
+__getattr__, __dir__ = exports(__name__, _LAZY)

@@ -25,16 +25,53 @@ def _save(fig, path_for, name):
     return path
 
 
-def _xy(ax, sc, ds, title, window=None):
+def _xy(ax, sc, ds, title, window=None, legend=True):
+    """The XY projection; with ``window`` ((centre y, centre x), half-width) a magnified square, whose
+    legend names the start only if the start is in it."""
     ref = sc.trajectory.position(np.linspace(sc.integrator.t_start, sc.integrator.t_final, 8001))
     path = np.column_stack([ds[n].values for n in "xyz"])
-    plots.projection(ax, sc, ref, path, *plots.XY)
+    start = window is None or max(abs(path[0, 1] - window[0][0]), abs(path[0, 0] - window[0][1])) <= window[1]
+    plots.projection(ax, sc, ref, path, *plots.XY, start=start, legend=legend)
     if window is not None:
         (cy, cx), half = window
         ax.set_xlim(cy - half, cy + half)
         ax.set_ylim(cx - half, cx + half)
     ax.set_aspect("equal", adjustable="box" if window else "datalim")
     ax.set_title(title, fontsize=9)
+
+
+#: The span around corner b that Figs. 13-15 magnify [s]: its peaks last a few seconds of 1600.
+CORNER_ZOOM_S = (-3.0, 17.0)
+
+
+def _error_and_regulated(ds, sc, axis, unit, title, corner="b"):
+    """e and S of one axis over the whole run, and below, the same around ``corner`` (the whole-run axis
+    squeezes the corner peaks the figure is meant to show into lines)."""
+    t = ds["time"].values
+    fig, (whole, zoom) = plt.subplots(2, 1, figsize=(10, 5.6), layout="constrained")
+    corners = dict(sc.trajectory.corners)
+    tc = next((t_c for label, t_c in corners.items() if label.split()[0] == corner), None)
+    for ax in (whole, zoom):
+        ax.plot(t, ds[f"e_{axis}"].values, "-", lw=1, label=f"error e_{axis}")
+        ax.plot(t, ds[f"S_{axis}"].values, "--", lw=1, label=f"regulated output S_{axis}")
+        ax.set_ylabel(f"e_{axis}, S_{axis} [{unit}]")
+        ax.grid(alpha=0.3)
+    whole.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    whole.set_xlabel("time [s]")
+    if tc is None or not t[0] <= tc <= t[-1]:
+        zoom.set_visible(False)
+    else:
+        whole.axvspan(tc + CORNER_ZOOM_S[0], tc + CORNER_ZOOM_S[1], color="0.85", zorder=0)
+        zoom.set_xlim(tc + CORNER_ZOOM_S[0], tc + CORNER_ZOOM_S[1])
+        inside = (t >= tc + CORNER_ZOOM_S[0]) & (t <= tc + CORNER_ZOOM_S[1])
+        values = np.r_[ds[f"e_{axis}"].values[inside], ds[f"S_{axis}"].values[inside]]
+        if values.size and np.ptp(values) > 0:
+            pad = 0.08 * np.ptp(values)
+            zoom.set_ylim(values.min() - pad, values.max() + pad)
+        zoom.axvline(tc, color="0.6", lw=0.8)
+        zoom.set_xlabel(f"time [s] (corner {corner} at t = {tc:g} s, magnified: the grey span above)")
+    fig.suptitle(title, fontsize=9)
+    return fig
 
 
 def write_all(runs, default, appendix, outdir):
@@ -77,13 +114,12 @@ def write_all(runs, default, appendix, outdir):
          "Fig. 11: angular velocities"),
         (12, "control_inputs", plots.input_panels(sc), "Fig. 12: control inputs (limits dotted)"),
     ]
-    for number, (axis, unit, what) in zip((13, 14, 15), (("u", "m/s", "surge velocity"), ("q", "rad/s", "pitch rate"),
-                                                         ("r", "rad/s", "yaw rate"))):
-        specs.append((number, f"{axis}_error_and_regulated", [(f"e_{axis}, S_{axis} [{unit}]", [
-            (f"e_{axis}", f"error e_{axis}", 1, "-"), (f"S_{axis}", f"regulated output S_{axis}", 1, "--")], None)],
-            f"Fig. {number}: {what} error and its regulated output"))
     for number, name, panels, title in specs:
         paths.append(_save(plots.series(ds, sc, panels, title), path_for, f"fig{number:02d}_{name}"))
+    for number, (axis, unit, what) in zip((13, 14, 15), (("u", "m/s", "surge velocity"), ("q", "rad/s", "pitch rate"),
+                                                         ("r", "rad/s", "yaw rate"))):
+        paths.append(_save(_error_and_regulated(ds, sc, axis, unit, f"Fig. {number}: {what} error and its regulated "
+                                                "output"), path_for, f"fig{number:02d}_{axis}_error_and_regulated"))
 
     xsc, xds = runs[appendix]
     fig, axes = plt.subplots(1, 2, figsize=(12, 6), layout="constrained")
@@ -94,7 +130,9 @@ def write_all(runs, default, appendix, outdir):
     axes[0].set_ylim(ref[:, 0].min() - pad, ref[:, 0].max() + pad)
     tc = dict(xsc.trajectory.corners)["b (89 deg)"]
     p = xsc.trajectory.position([tc])[0]
-    _xy(axes[1], xsc, xds, "corner b (89 deg) and c magnified", window=((p[1] + 75, p[0]), 90.0))
+    # corner b alone, 40 m across (b and c are 150 m apart: "b and c magnified" spanned 180 m)
+    _xy(axes[1], xsc, xds, "corner b (89 deg) magnified (window 40 m x 40 m)", window=((p[1], p[0]), 20.0),
+        legend=False)
     paths.append(_save(fig, path_for, "fig16_xu_path"))
     fig = plots.series(xds, xsc, plots.input_panels(xsc), "Fig. 17: Xu-type law, control inputs")
     for ax, lim in zip(fig.axes, xsc.limits.tau_max):

@@ -63,10 +63,35 @@ def _span_limits(values, min_span):
     return mid - half, mid + half
 
 
+def _run_end(ds, scenario):
+    """The last recorded time of the run: the end of the horizon, or where an event ended it."""
+    t = ds["time"].values
+    return float(t[-1]) if len(t) else scenario.integrator.t_final
+
+
 def _reference_curve(scenario, ds):
-    # the grid and the corners, so that a polyline keeps its corners
+    """The reference over the span the run covered (a run that ended after 0.8 s is framed on its own
+    path, not drowned in the whole 1600 s reference): the check grid and the corners, so that a polyline
+    keeps its corners."""
+    end = _run_end(ds, scenario)
     t = np.unique(scenario.trajectory.check_grid(scenario.integrator.t_start, scenario.integrator.t_final))
+    if end < scenario.integrator.t_final:
+        t = np.unique(np.r_[np.linspace(scenario.integrator.t_start, end, 400), t[t <= end], end])
     return scenario.trajectory.position(t)
+
+
+def _reference_style(ds, scenario):
+    end = _run_end(ds, scenario)
+    if end < scenario.integrator.t_final:
+        return {**REFERENCE_STYLE, "label": f"reference to the run's end (t = {end:.3g} s; drawn on top)"}
+    return REFERENCE_STYLE
+
+
+def _corners_run(scenario, ds):
+    """The corners to label that the run reached, and the note of :func:`corners_to_mark`."""
+    corners, note = corners_to_mark(scenario)
+    end = _run_end(ds, scenario)
+    return tuple((label, t) for label, t in corners if t <= end), note
 
 
 def _clip_diverged(values, ref_values):
@@ -81,14 +106,16 @@ def _clip_diverged(values, ref_values):
 XY = ((1, 0), ("y (east) [m]", "x (north) [m]"))
 
 
-def projection(ax, scenario, ref, path, axes, labels):
+def projection(ax, scenario, ref, path, axes, labels, ds=None, start=True, legend=True):
     """Reference and vehicle path projected on the coordinates ``axes`` (indices
-    into x, y, z), with the start and the corners labelled."""
+    into x, y, z), with the start (``start``: marked and in the legend) and the corners (that the run
+    reached, given ``ds``) labelled; ``legend=False`` for a second view of the same curves."""
     i, j = axes
     ax.plot(path[:, i], path[:, j], **PATH_STYLE)
-    ax.plot(ref[:, i], ref[:, j], **REFERENCE_STYLE)
-    ax.plot(path[0, i], path[0, j], "ko", ms=4, label="start", zorder=4)
-    corners, note = corners_to_mark(scenario)
+    ax.plot(ref[:, i], ref[:, j], **(REFERENCE_STYLE if ds is None else _reference_style(ds, scenario)))
+    if start:
+        ax.plot(path[0, i], path[0, j], "ko", ms=4, label="start", zorder=4)
+    corners, note = corners_to_mark(scenario) if ds is None else _corners_run(scenario, ds)
     # corners that fall on one point of this projection share one label ("b/c")
     at = {}
     for label, t in corners:
@@ -101,7 +128,8 @@ def projection(ax, scenario, ref, path, axes, labels):
     ax.set_xlabel(labels[0])
     ax.set_ylabel(labels[1])
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), title=note or None, title_fontsize=7)
+    if legend:
+        ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), title=note or None, title_fontsize=7)
 
 
 def path_figures(ds, scenario):
@@ -114,9 +142,9 @@ def path_figures(ds, scenario):
     fig = plt.figure(figsize=(9, 7))
     ax = fig.add_subplot(projection="3d")
     ax.plot(x, y, z, **PATH_STYLE)
-    ax.plot(ref[:, 0], ref[:, 1], ref[:, 2], **REFERENCE_STYLE)
+    ax.plot(ref[:, 0], ref[:, 1], ref[:, 2], **_reference_style(ds, scenario))
     ax.scatter([x[0]], [y[0]], [z[0]], color="k", s=12, label="start")
-    corners, corner_note = corners_to_mark(scenario)
+    corners, corner_note = _corners_run(scenario, ds)
     for label, t in corners:
         pc = scenario.trajectory.position([t])[0]
         ax.text(pc[0], pc[1], pc[2], f" {plain(label)}", fontsize=8, color="0.15", zorder=5)
@@ -133,7 +161,7 @@ def path_figures(ds, scenario):
     for name, (i, j), labels in (("path_xy", *XY),
                                  ("path_xz", (0, 2), ("x (north) [m]", "z (depth) [m]"))):
         fig, ax = plt.subplots(figsize=(8.5, 6), layout="constrained")
-        projection(ax, scenario, ref, np.column_stack([x, y, z]), (i, j), labels)
+        projection(ax, scenario, ref, np.column_stack([x, y, z]), (i, j), labels, ds)
         if name == "path_xz":
             ax.set_ylim(*_span_limits(np.r_[z, ref[:, 2]], 2.0)[::-1])  # depth down
         else:
@@ -185,12 +213,19 @@ def input_panels(scenario):
             for (a, unit), limit in zip((("u", "N"), ("q", "N m"), ("r", "N m")), scenario.limits.tau_max)]
 
 
-def decoupling_panel(scenario):
-    """det(I - G) over time, or a statement that the law has no implicit loop (then det = 1)."""
+def decoupling_panels(scenario):
+    """det(I - G) over time, or no panel when the law has no implicit loop (det = 1: the title says so; a
+    quarter of the figure held one sentence)."""
     if scenario.law_options["derivatives"] == "filtered":
-        return ("det(I - G)", "det(I - G) = 1 throughout: with filtered derivatives the law has no implicit "
-                              "loop (G = 0, docs/law.md §5)")
-    return ("det(I - G)", [("decoupling_det", "det(I - G)", 1.0, "-")], None)
+        return []
+    return [("det(I - G)", [("decoupling_det", "det(I - G)", 1.0, "-")], None)]
+
+
+def _regulation_title(ds, scenario):
+    if scenario.law_options["derivatives"] == "filtered":
+        return _title(ds, "Velocity errors and regulator outputs (det(I - G) = 1: filtered derivatives, no "
+                          "implicit loop, docs/law.md §5)")
+    return _title(ds, "Velocity errors, regulator outputs, det(I - G)")
 
 
 def time_figures(ds, scenario):
@@ -203,13 +238,15 @@ def time_figures(ds, scenario):
         ], _title(ds, "Position and attitude errors")),
         "velocities": series(ds, scenario, [
             ("linear [m/s]", [("u", "u", 1.0, "-"), ("v", "v", 1.0, "-"), ("w", "w", 1.0, "-")], None),
-            ("angular [rad/s]", [("q", "q", 1.0, "-"), ("r", "r", 1.0, "-")], None),
+            # q and r apart: the yaw rate of the corners hid the pitch rate in one panel
+            ("pitch rate q [rad/s]", [("q", "q", 1.0, "-")], None),
+            ("yaw rate r [rad/s]", [("r", "r", 1.0, "-")], None),
         ], _title(ds, "Velocities")),
         "inputs": series(ds, scenario, input_panels(scenario), _title(ds, "Control inputs (limits dotted)")),
         "regulation": series(ds, scenario, [
             (f"e_{a}, S_{a} [{u}]", [(f"e_{a}", f"e_{a}", 1.0, "-"), (f"S_{a}", f"S_{a}", 1.0, "--")], None)
             for a, u in (("u", "m/s"), ("q", "rad/s"), ("r", "rad/s"))
-        ] + [decoupling_panel(scenario)], _title(ds, "Velocity errors, regulator outputs, det(I - G)")),
+        ] + decoupling_panels(scenario), _regulation_title(ds, scenario)),
     }
 
 

@@ -99,7 +99,8 @@ def path_figure(ds, scenario, corners, step_points=MAX_PATH_POINTS):
         scene=dict(xaxis_title="x north [m]", yaxis_title="y east [m]", zaxis_title="z depth [m]",
                    zaxis=dict(autorange="reversed"), aspectmode="manual",
                    aspectratio=dict(x=float(ratio[0]), y=float(ratio[1]), z=float(ratio[2])),
-                   camera=dict(eye=dict(x=-1.25, y=-1.25, z=0.75))))
+                   # closer, and aimed a little lower: the flat scene sat low in the frame, below a blank band
+                   camera=dict(eye=dict(x=-1.05, y=-1.05, z=0.6), center=dict(x=0, y=0, z=-0.12))))
     return fig, len(idx), step
 
 

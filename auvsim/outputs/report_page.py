@@ -136,7 +136,21 @@ def _cell(v):
         return f"{v:.4g}" if math.isfinite(v) else str(v)
     if isinstance(v, (list, tuple)):
         return ", ".join(_cell(x) for x in v)
+    if isinstance(v, dict):  # a table inside a row (the measurement errors of the environment): name value, ...
+        return ", ".join(f"{k} {_cell(x)}" for k, x in v.items())
     return str(v)
+
+
+def _units_of_paths():
+    """metrics.json path -> units, from the metrics' declarations (auvsim/metric_spec.py); a per-corner
+    metric is under the path with ``"{corner}"``."""
+    return {m.path: m.units for m in metrics_module.declared()}
+
+
+def _label(path, units):
+    """A key of metrics.json with its units: ``E_max [m]`` (none for a count, a flag or a ratio)."""
+    unit = units.get(tuple(path))
+    return f"{path[-1]} [{unit}]" if unit and unit not in ("1", "-", "") else str(path[-1])
 
 
 
@@ -151,7 +165,8 @@ def metrics_tables(m):
         names and values (``rows`` [(name, text)]), else the column names
         (``rows`` [(name, [text per column])]).
     """
-    scalars = [(k, _cell(v)) for k, v in m.items() if not isinstance(v, dict) and k != "event"]
+    units = _units_of_paths()
+    scalars = [(_label((k,), units), _cell(v)) for k, v in m.items() if not isinstance(v, dict) and k != "event"]
     tables = []
     for name, value in m.items():
         if not isinstance(value, dict) or name == "event":
@@ -159,10 +174,13 @@ def metrics_tables(m):
         if value and all(isinstance(v, dict) for v in value.values()):
             columns = []
             for v in value.values():
-                columns += [c for c in v if c not in columns]
-            rows = [(str(k), [_cell(v.get(c)) for c in columns]) for k, v in value.items()]
+                columns += [c for c in v if c not in columns and c != "units"]
+            # a row's own units (the inputs: N, N m) or the declared ones of a per-corner column
+            rows = [(f"{k} [{v['units']}]" if v.get("units") else str(k), [_cell(v.get(c)) for c in columns])
+                    for k, v in value.items()]
+            columns = [_label((name, "{corner}", c), units) for c in columns]
         else:
-            columns, rows = None, [(str(k), _cell(v)) for k, v in value.items()]
+            columns, rows = None, [(_label((name, k), units), _cell(v)) for k, v in value.items()]
         tables.append({"name": name, "columns": columns, "rows": rows})
     return {"scalars": scalars, "tables": tables}
 

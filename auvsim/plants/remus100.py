@@ -223,12 +223,17 @@ class Remus100(PlantType):
         note = "" if fins else " (ideal forces: what the propeller and fins would need; they are not simulated)"
         panels, limits = [], []
         for name, label, unit, scale in ACTUATORS:
-            curves = [(f"{name}_alloc", "allocation", scale, ":"), (f"{name}_cmd", "command (limited)", scale, "-")]
+            limit = p[f"{name}_max"] * scale
+            shown = [f"{name}_cmd"] + ([f"{name}_act"] if fins else [])
+            # the axis fits the command, the output and the limit; an allocation beyond it is named, not drawn
+            span = 1.15 * max([limit] + [float(np.nanmax(np.abs(ds[v].values))) * scale for v in shown if v in ds])
+            peak = float(np.nanmax(np.abs(ds[f"{name}_alloc"].values))) * scale if f"{name}_alloc" in ds else 0.0
+            asked = "allocation" + (f" (up to {peak:.3g} {unit}, off the axis)" if peak > span else "")
+            curves = [(f"{name}_alloc", asked, scale, ":"), (f"{name}_cmd", "command (limited)", scale, "-")]
             if fins:
                 curves.append((f"{name}_act", "actuator output", scale, "--"))
-            limit = p[f"{name}_max"] * scale
             panels.append((f"{label} [{unit}]", curves, limit))
-            limits.append((-2.5 * limit, 2.5 * limit))  # the allocation can ask for far more than the limit
+            limits.append((-span, span))
         panels.append(("roll phi [deg]", [("phi", "phi", DEGREES, "-")], None))
         limits.append(None)
         return {"actuators": ("REMUS 100 actuators and roll" + note, panels, limits)}

@@ -261,8 +261,8 @@ def tune(sc, names, objective, *, bounds=None, scenarios=None, maxiter=30, ftol=
     names = _checked_names(names)
     if isinstance(maxiter, bool) or not isinstance(maxiter, (int, np.integer)) or maxiter < 1:
         raise ArgumentError(f"maxiter must be a positive integer, got {maxiter!r}")
-    if not isinstance(ftol, (int, float, np.floating)) or not 0 < ftol < math.inf:
-        raise ArgumentError(f"ftol must be a finite number > 0, got {ftol!r}")
+    if not isinstance(ftol, (int, float, np.floating)) or not 0 < ftol < 1:
+        raise ArgumentError(f"ftol must be a number in (0, 1) (a relative reduction), got {ftol!r}")
     started = time.perf_counter()
     p0 = sc.param_vector()
     theta0 = np.array([p0[manifest.PARAM.index(n)] for n in names])

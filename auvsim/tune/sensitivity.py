@@ -36,7 +36,7 @@ from derivation.layout import VectorLayout
 from .. import interrupts, manifest
 from ..core import events, exogenous
 from ..core.exogenous import ExoRows, whole_rows
-from ..exceptions import ArgumentError
+from ..exceptions import ArgumentError, AuvsimError
 from ..scenario import load_scenario
 
 #: Kind index of each CasADi-generated kernel in auvsim/tune/_sensitivity.c, and of each tangent kernel.
@@ -209,7 +209,15 @@ class CasadiKernels:
 def get_kernels(name="compiled"):
     """The kernels by name: "compiled" (the C loop) or "casadi" (in-process, for checks)."""
     if name == "compiled":
-        return CompiledKernels()
+        try:
+            return CompiledKernels()
+        except ImportError as exc:  # one line: the tuning has no in-process fallback that would be usable
+            where = ("auvsim was imported from its source folder, which has no "
+                     "compiled extension: run from outside it, or install in editable mode "
+                     "(pip install --no-build-isolation -e .)") if manifest.from_source_tree() else \
+                "reinstall with `pip install .` on a machine with a C compiler"
+            raise AuvsimError(f"the tuning needs the compiled extension auvsim.tune._sensitivity ({exc}); "
+                              f"{where}") from None
     if name == "casadi":
         return CasadiKernels()
     raise ArgumentError(f"unknown sensitivity backend {name!r}; allowed: compiled, casadi")
