@@ -8,6 +8,8 @@ packages whose entry points need them (``auvsim``, ``auvsim.campaign``,
 
 from __future__ import annotations
 
+import importlib.util
+import sys
 from importlib import import_module
 
 
@@ -31,3 +33,17 @@ def exports(package, table):
         return sorted(set(import_module(package).__dict__) | set(table))
 
     return __getattr__, __dir__
+
+
+def module(name):
+    """The module ``name``, executed when one of its attributes is first used (``importlib.util.LazyLoader``):
+    for a module that registering the command line names but does not run."""
+    if name in sys.modules:
+        return sys.modules[name]
+    spec = importlib.util.find_spec(name)
+    loader = importlib.util.LazyLoader(spec.loader)
+    spec.loader = loader
+    lazy = importlib.util.module_from_spec(spec)
+    sys.modules[name] = lazy
+    loader.exec_module(lazy)
+    return lazy

@@ -154,3 +154,18 @@ def test_importing_auvsim_is_light_and_its_names_are_there_when_used():
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
                           cwd=__import__("tempfile").gettempdir())  # the installed package, not the source folder
     assert done.returncode == 0, done.stderr
+
+
+def test_the_command_line_is_registered_without_the_heavy_libraries():
+    """``auvsim --help`` (and a user error in the arguments) needs argparse and the option definitions only:
+    building the parser imports neither xarray, pandas, SciPy, CasADi, SymPy nor matplotlib (it took 3.5 s
+    on an idle machine, issue 22)."""
+    import subprocess
+    import sys
+
+    code = ("import sys\nfrom auvsim.commands import cli\ncli.build_parser()\n"
+            "heavy = sorted(m for m in ('xarray', 'pandas', 'scipy', 'casadi', 'sympy', 'matplotlib') "
+            "if m in sys.modules)\nassert not heavy, heavy\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
+                          cwd=__import__("tempfile").gettempdir())
+    assert done.returncode == 0, done.stderr

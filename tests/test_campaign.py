@@ -182,7 +182,12 @@ def test_interrupted_then_resumed_equals_uninterrupted(tmp_path, monkeypatch):
         campaign.run(c, tmp_path / "part", workers=1, progress=False)
     monkeypatch.undo()
     done = sorted(p.name for p in (tmp_path / "part" / "tasks").iterdir())
-    assert done == ["task-00000.json"]  # the finished task is kept, nothing half-written
+    # the finished tasks are kept (the first, and any other that finished whole before the stop: the one whose
+    # store was interrupted is not), nothing half-written
+    assert "task-00000.json" in done and len(done) < 3
+    stored = [int(name[5:10]) for name in done]
+    missing = [r for i, task in enumerate(execute.tasks_of(design.plan(c), c)) if i not in stored
+               for r in (run.run for run in task)]
     ran = []
     real_task = execute.run_task
 
@@ -192,7 +197,7 @@ def test_interrupted_then_resumed_equals_uninterrupted(tmp_path, monkeypatch):
 
     monkeypatch.setattr(execute, "run_task", counting)
     resumed = campaign.run(c, tmp_path / "part", workers=1, progress=False)
-    assert sorted(sum(ran, [])) == list(range(3, 8))  # only what was missing
+    assert sorted(sum(ran, [])) == missing  # only what was missing
     xr.testing.assert_identical(resumed, whole.assign_attrs(resumed.attrs))
     assert resumed.attrs["fingerprint"] == whole.attrs["fingerprint"]
     # the varied keys are coordinates with their units and meaning

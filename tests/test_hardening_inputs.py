@@ -364,3 +364,36 @@ def test_a_campaign_that_reaches_no_corner_says_so(tmp_path, capsys):
     assert "no run reaches a right-angle corner" in captured.out and "0.0 %" not in captured.out.split("complete;")[1]
     assert "warning: no run reaches a right-angle corner" in captured.err
     assert "**No run reaches a right-angle corner**" in (tmp_path / "o" / "report.md").read_text()
+
+
+@pytest.mark.parametrize("design, samples, extra, runs", [
+    ("random", 5, "", 5), ("lhs", 6, "", 6), ("sobol", 8, "", 8), ("saltelli", 4, "", 4 * (2 + 2)),
+    ("random", 3, '[compare]\n"controller.regulator" = ["bio", "linear"]\n', 6),
+    ("grid", None, '[grid]\n"vehicle.m11" = [180.0, 185.0, 190.0]\n', 3 * 2),
+])
+def test_the_run_count_is_the_plans_without_building_it(tmp_path, design, samples, extra, runs):
+    from auvsim.campaign import design as campaign_design
+    from auvsim.campaign import spec
+
+    head = f'[campaign]\nbase = "on_spiral"\ndesign = "{design}"\nt_final = 2.0\n'
+    head += f"samples = {samples}\n" if samples else "replicates = 2\n"
+    vary = "" if design == "grid" else ('[vary."vehicle.m11"]\ndistribution = "uniform"\nscale = "relative"\n'
+                                        'low = 0.9\nhigh = 1.1\n[vary."vehicle.m22"]\ndistribution = "uniform"\n'
+                                        'scale = "relative"\nlow = 0.9\nhigh = 1.1\n')
+    path = tmp_path / "c.toml"
+    path.write_text(head + vary + extra)
+    c = spec.load(path)
+    assert c.run_count == len(campaign_design.plan(c).runs) == runs
+
+
+@pytest.mark.parametrize("table", ['samples = 10000000\n[vary."vehicle.m11"]\ndistribution = "uniform"\n'
+                                   'scale = "relative"\nlow = 0.9\nhigh = 1.1\n',
+                                   '[grid]\n"vehicle.m11" = [' + ", ".join(str(150 + i) for i in range(100))
+                                   + ']\n"vehicle.m22" = [' + ", ".join(str(150 + i) for i in range(100))
+                                   + ']\n"vehicle.m33" = [' + ", ".join(str(150 + i) for i in range(100)) + ']\n'])
+def test_a_campaign_too_large_to_plan_is_refused_at_once(tmp_path, capsys, table):
+    design = "random" if "samples" in table else "grid"
+    path = tmp_path / "big.toml"
+    path.write_text(f'[campaign]\nbase = "on_spiral"\ndesign = "{design}"\nt_final = 2.0\n' + table)
+    _one_line_error(capsys, ["campaign", str(path), "--out", str(tmp_path / "o"), "--no-progress"],
+                    "(allowed: at most 200,000 runs", within_s=10)

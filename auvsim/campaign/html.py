@@ -60,8 +60,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-import xarray as xr
-
 from .. import files
 from ..outputs import html_page
 from ..outputs.html_page import ReportError
@@ -141,6 +139,8 @@ def write_for_campaign(ds, campaign, args, folder):
     A page that fails to build costs a warning, not the campaign (its
     dataset and report.md are written before).
     """
+    import xarray as xr  # noqa: PLC0415  (xarray: imported when used, not by --help)
+
     if not getattr(args, "html", False):
         return None
     folder = Path(folder)

@@ -37,6 +37,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import itertools
+import math
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -186,8 +187,25 @@ class Campaign:
         points = tuple(dict(zip(keys, combo)) for combo in itertools.product(*(v for _, v in self.grid)))
         return tuple(p for p in points for _ in range(self.replicates))
 
+    @property
+    def run_count(self):
+        """The number of runs of the plan, counted without building it: sampled rows (Saltelli: N (D + 2))
+        x grid points x replicates x settings."""
+        dims = sum(len(d.coordinate_names()) for d in self.vary)
+        rows = 1 if self.design == "grid" or dims == 0 else (
+            self.samples * (dims + 2) if self.design == "saltelli" else self.samples)
+        return (rows * math.prod(len(v) for _, v in self.grid) * self.replicates
+                * math.prod(len(v) for _, v in self.compare))
+
     def base_scenario(self):
         return scenario.from_dict(self.base_raw, source=self.base_source)
+
+
+#: The most runs of one campaign (16 s to plan, about 7 hours to run on two cores): planning takes about 80 us
+#: and 1 kB a run (2-core Xeon at 2.0 GHz, 20 000
+#: runs in 1.6 s); 10 million planned silently for 35 minutes and 12 GB.
+MAX_RUNS = 200_000
+PLAN_S_PER_RUN, PLAN_BYTES_PER_RUN = 80e-6, 1.2e3
 
 
 # --- dotted keys --------------------------------------------------------------------------
@@ -445,12 +463,19 @@ def from_dict(raw, source="<dict>", folder=None):
     if design == "sobol" and samples & (samples - 1):
         where.at("samples").fail(f"is {samples}; Sobol sequences need a power of 2", "1, 2, 4, ..., 1024, ...")
     runs_per_task = values["runs_per_task"] or 16
-    return Campaign(
+    campaign = Campaign(
         name=values["name"], description=values["description"], source=source, base_raw=base.raw,
         base_source=base_source, design=design, samples=samples, seed=values["seed"], keep=values["keep"],
         record_every=values["record_every"], runs_per_task=runs_per_task, t_final=values["t_final"],
         replicates=values["replicates"],
         vary=tuple(vary), grid=grid, compare=compare, raw=copy.deepcopy(raw))
+    if campaign.run_count > MAX_RUNS:  # before a plan that would take minutes and gigabytes, silently
+        n = campaign.run_count
+        top.at("campaign").fail(
+            f"has {n:,} runs: planning them alone would take about {n * PLAN_S_PER_RUN / 60:,.0f} min and "
+            f"{n * PLAN_BYTES_PER_RUN / 1e9:,.1f} GB, and running them at least {n * 0.24 / 2 / 86400:,.1f} days "
+            "on two cores", f"at most {MAX_RUNS:,} runs (fewer samples, grid values or settings)")
+    return campaign
 
 
 def load(path):

@@ -19,8 +19,10 @@ import numpy as np
 
 from .. import checks, files, formatting, interrupts, manifest, scenario
 from ..exceptions import ArgumentError
+from ..lazy import module
 from ..tune import objectives
-from ..tune import optimize as tune
+
+tune = module("auvsim.tune.optimize")  # SciPy, xarray: loaded when a tuning runs, not by --help
 
 
 def add_parser(subparsers):

@@ -45,7 +45,6 @@ from pathlib import Path
 import numpy as np
 
 from .. import files, interrupts
-from ..core import results
 from ..exceptions import AuvsimError
 
 # matplotlib (through .animation_frames and .plots, which select the Agg backend) is imported when an animation
@@ -366,6 +365,8 @@ def write_animation(ds, scenario, path, *, fps=FPS, speed=SPEED, corner_speed=CO
     AnimationError
         Bad format, folder, ffmpeg missing for MP4, an empty span.
     """
+    from ..core import results  # noqa: PLC0415  (xarray: imported when used, not by --help)
+
     started = _time.perf_counter()
     path, fmt = check_output(path)
     if scenario is None:
@@ -498,6 +499,8 @@ def options(args):
 
 def main(args):
     """``auvsim animate``: load the result, write the animation, say what was written."""
+    from ..core import results  # noqa: PLC0415  (xarray: imported when used, not by --help)
+
     check_options(**options(args), t_start=args.start, t_stop=args.stop)
     out, _ = check_output(args.out if args.out is not None else Path(args.result).with_name("animation.gif"))
     ds = results.load_result(args.result)

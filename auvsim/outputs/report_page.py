@@ -47,11 +47,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import tomli_w
 
 from .. import files, formatting
-from ..core import metrics as metrics_module
-from ..core import results
 from . import html_page
 from .decimation import Decimation
 
@@ -76,6 +73,8 @@ def build_html(ds, scenario=None, metrics=None):
     -------
     (str, Decimation)
     """
+    from ..core import metrics as metrics_module  # noqa: PLC0415  (xarray: imported when used, not by --help)
+    from ..core import results  # noqa: PLC0415  (xarray: imported when used, not by --help)
     from . import report_figures  # noqa: PLC0415  (plotly: loaded when a page is built, not with the command line)
 
     if scenario is None:
@@ -144,6 +143,8 @@ def _cell(v):
 def _units_of_paths():
     """metrics.json path -> units, from the metrics' declarations (auvsim/metric_spec.py); a per-corner
     metric is under the path with ``"{corner}"``."""
+    from ..core import metrics as metrics_module  # noqa: PLC0415  (xarray: imported when used, not by --help)
+
     return {m.path: m.units for m in metrics_module.declared()}
 
 
@@ -187,6 +188,8 @@ def metrics_tables(m):
 
 def scenario_toml(ds):
     """The scenario table of a result (``scenario_json``) as TOML text."""
+    import tomli_w  # noqa: PLC0415  (imported when used, not by --help)
+
     return tomli_w.dumps(formatting.toml_ready(json.loads(ds.attrs["scenario_json"])))
 
 
@@ -200,6 +203,8 @@ def event_summary(ds):
         ``name``, ``time`` [s], ``message`` and ``state``, [(name, text)]
         at the end of the run.
     """
+    from ..core import results  # noqa: PLC0415  (xarray: imported when used, not by --help)
+
     event = results.event_of(ds)
     if event is None:
         return None
@@ -281,6 +286,8 @@ def write_for_run(ds, scenario, args, path_for, metrics=None):
 
 def main(args):
     """``auvsim report``: load the result, write the page, say what was written."""
+    from ..core import results  # noqa: PLC0415  (xarray: imported when used, not by --help)
+
     out = Path(args.out) if args.out else Path(args.result).with_name("report.html")
     files.check_file(out)
     ds = results.load_result(args.result)

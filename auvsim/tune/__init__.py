@@ -6,6 +6,10 @@ evaluated), ``optimize`` (the optimiser over named parameters, robust over a cam
 conditions).  ``auvsim.tune.tune(...)`` is :func:`auvsim.tune.optimize.tune`.
 """
 
-from .optimize import tune
+from ..lazy import exports
+
+_LAZY = {"tune": ".optimize", **{name: f".{name}" for name in ("objectives", "optimize", "sensitivity")}}
 
 __all__ = ["tune"]
+
+__getattr__, __dir__ = exports(__name__, _LAZY)

@@ -38,7 +38,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..core import metrics, monitor
 from ..exceptions import ArgumentError
 from .sensitivity import COST, COST_PARAMS
 
@@ -155,6 +154,8 @@ def cost_parameters(objective, sc):
 
 def windows(objective, sc):
     """(label, first step, stop step) of every corner window inside the horizon."""
+    from ..core import metrics, monitor  # noqa: PLC0415  (xarray: imported when used, not by --help)
+
     corners = sc.trajectory.corners
     if objective.corners is not None:
         corners = tuple(c for c in corners if c[0] in objective.corners)
