@@ -106,6 +106,22 @@ def test_a_task_told_to_stop_returns_no_finished_run(tmp_path):
 
 
 # --- auvsim run ------------------------------------------------------------------------
+def test_ctrl_c_while_the_command_imports_is_one_line(tmp_path):
+    """A Ctrl-C while the command line's modules are imported, before its handlers are installed: one line
+    and exit 130 (it was a traceback).  Made to happen at one import, deterministically; a Ctrl-C in the
+    interpreter's own first milliseconds (its site module) is CPython's to report."""
+    code = ("import runpy, sys\n"
+            "class Interrupting:\n"
+            "    def find_spec(self, name, path=None, target=None):\n"
+            "        if name == 'auvsim.campaign.design':\n"
+            "            raise KeyboardInterrupt\n"
+            "sys.meta_path.insert(0, Interrupting())\n"
+            f"sys.argv = ['auvsim', 'run', '--out', {str(tmp_path / 'o')!r}]\n"
+            "runpy.run_module('auvsim', run_name='__main__')\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=ELSEWHERE)
+    assert done.returncode == 130 and done.stderr == "auvsim: interrupted (Ctrl-C)\n", done.stderr
+
+
 def _run_with_signals(out, delays, signum=signal.SIGINT):
     """``auvsim run`` of the default scenario, ``signum`` sent ``delays`` seconds after the simulation starts
     (its first line, the law, is printed then).  Returns (status, stderr, seconds from that line to the line

@@ -65,7 +65,7 @@ def test_the_install_and_test_commands_are_what_ci_runs():
     positions = [bare.find(step) for step in steps[:2]] + [bare.find("pip install .[test] && pytest")]
     assert all(p >= 0 for p in positions) and positions == sorted(positions), (steps, positions)
     assert ci.rstrip().endswith('pip install ".[test]" && pytest')
-    assert 'auvsim = "auvsim.commands.cli:main"' in (REPO / "pyproject.toml").read_text()  # the `auvsim` command
+    assert 'auvsim = "auvsim.__main__:run"' in (REPO / "pyproject.toml").read_text()  # the `auvsim` command
 
 
 def _commands():
