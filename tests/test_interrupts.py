@@ -273,3 +273,16 @@ def test_ctrl_c_during_a_tuning_keeps_its_best_iteration(tmp_path):
     assert list(tuned.controller.k[:2]) == history["theta"]
     assert (out / "convergence.png").stat().st_size > 0
     assert "tuned.toml holds the best iteration reached" in stderr
+
+
+def test_workers_start_without_the_sigint_script_where_it_cannot_run(tmp_path, monkeypatch):
+    """A temporary folder mounted noexec (or no sh): the probe says so, and the workers start as before
+    (a Ctrl-C may then print their tracebacks, but it is never lost)."""
+    assert execute._sigint_ignoring_python("/nonexistent/python") is None
+    monkeypatch.setattr(execute, "_sigint_ignoring_python", lambda python: None)
+    path = tmp_path / "c.toml"
+    path.write_text('[campaign]\nbase = "on_spiral"\ndesign = "random"\nsamples = 2\nt_final = 1.0\nruns_per_task = 1\n'
+                    '[vary."vehicle.m11"]\ndistribution = "uniform"\nscale = "relative"\nlow = 0.9\nhigh = 1.1\n')
+    ds = execute.run(spec.load(path), tmp_path / "o", executor="processes", workers=2, progress=False,
+                     log=lambda line: None)
+    assert ds.sizes["run"] == 2 and bool(ds["completed"].values.all())

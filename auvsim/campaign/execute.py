@@ -250,7 +250,11 @@ def _children_ignore_sigint():
         yield
         return
     previous = spawn.get_executable()
-    spawn.set_executable(_sigint_ignoring_python(previous))
+    wrapper = _sigint_ignoring_python(previous)
+    if wrapper is None or not os.path.exists(wrapper):  # no executable script here: tracebacks, no lost Ctrl-C
+        yield
+        return
+    spawn.set_executable(wrapper)
     try:
         yield
     finally:
@@ -259,10 +263,13 @@ def _children_ignore_sigint():
 
 @functools.cache
 def _sigint_ignoring_python(python):
-    """The path of a script that runs ``python`` with SIGINT ignored (removed when this process exits)."""
+    """The path of a script that runs ``python`` with SIGINT ignored (removed when this process exits), or
+    None where it cannot run (a temporary folder mounted noexec): it is tried once, and must start a Python
+    that sees SIGINT ignored."""
     import atexit  # noqa: PLC0415
     import shlex  # noqa: PLC0415
     import shutil  # noqa: PLC0415
+    import subprocess  # noqa: PLC0415
     import tempfile  # noqa: PLC0415
 
     folder = tempfile.mkdtemp(prefix="auvsim-workers-")
@@ -272,7 +279,12 @@ def _sigint_ignoring_python(python):
         script.write(f"#!/bin/sh\n# a campaign worker: SIGINT ignored (auvsim.campaign.execute)\ntrap '' INT\n"
                      f"exec {shlex.quote(os.fsdecode(python))} \"$@\"\n")
     os.chmod(path, 0o700)
-    return path
+    probe = "import signal, sys; sys.exit(0 if signal.getsignal(signal.SIGINT) is signal.SIG_IGN else 3)"
+    try:
+        ok = subprocess.run([path, "-S", "-c", probe], capture_output=True, timeout=60).returncode == 0
+    except (OSError, subprocess.SubprocessError):
+        ok = False
+    return path if ok else None
 
 
 #: Bytes per kept value of a trajectory: 8 each in the tasks' datasets loaded for the consolidation, in their
