@@ -109,21 +109,39 @@ def handled():
 
     Yields True if this block installed the handlers.  Nested blocks keep the outermost one's
     handlers; the outermost block restores the previous handlers and clears the request at its end.
+    A signal while the handlers are installed or restored cannot leave them half done: SIGINT is
+    installed last and restored last, and the bookkeeping is done whatever a handler raises then (a
+    second Ctrl-C there left a request that stopped every later simulation of the process).
     """
     if not _main_thread() or _previous[0] is not None:
         yield False
         return
+    order = sorted(SIGNALS, key=lambda s: s == signal.SIGINT)  # SIGINT last
+    previous = {}
+    _previous[0] = previous
     try:
-        previous = {s: signal.signal(s, _handler) for s in SIGNALS}
+        for s in order:
+            previous[s] = signal.getsignal(s)
+            signal.signal(s, _handler)
     except ValueError:  # not the main interpreter
+        _restore(previous)
         yield False
         return
-    _previous[0] = previous
+    except BaseException:
+        _restore(previous)
+        raise
     try:
         yield True
     finally:
-        for s, h in previous.items():
-            signal.signal(s, h)
+        _restore(previous)
+
+
+def _restore(previous):
+    """Put back the handlers ``previous`` (SIGINT last) and forget the request, even if a handler raises."""
+    try:
+        for s in sorted(previous, key=lambda s: s == signal.SIGINT):
+            signal.signal(s, previous[s])
+    finally:
         _previous[0] = None
         clear()
 

@@ -8,8 +8,6 @@ packages whose entry points need them (``auvsim``, ``auvsim.campaign``,
 
 from __future__ import annotations
 
-import importlib.util
-import sys
 from importlib import import_module
 
 
@@ -35,15 +33,16 @@ def exports(package, table):
     return __getattr__, __dir__
 
 
-def module(name):
-    """The module ``name``, executed when one of its attributes is first used (``importlib.util.LazyLoader``):
-    for a module that registering the command line names but does not run."""
-    if name in sys.modules:
-        return sys.modules[name]
-    spec = importlib.util.find_spec(name)
-    loader = importlib.util.LazyLoader(spec.loader)
-    spec.loader = loader
-    lazy = importlib.util.module_from_spec(spec)
-    sys.modules[name] = lazy
-    loader.exec_module(lazy)
-    return lazy
+class module:  # noqa: N801  (used as a module)
+    """The module ``name``, imported when one of its attributes is first used: for a module that registering
+    the command line names but does not run.  Each use goes through :func:`importlib.import_module` (a
+    failed import, a Ctrl-C in it, is retried next time; importlib's LazyLoader kept the half-loaded module)."""
+
+    def __init__(self, name):
+        self._name = name
+
+    def __getattr__(self, attribute):
+        return getattr(import_module(self._name), attribute)
+
+    def __repr__(self):
+        return f"<lazy module {self._name!r}>"

@@ -145,6 +145,9 @@ def _check_saved(out, stderr, status):
     # 128 + the signal; or killed by a repeated signal after the command returned its status, when Python
     # shuts down (a shell reports both as 130 or 143)
     assert status in (128 + signal.SIGINT, 128 + signal.SIGTERM, -signal.SIGINT, -signal.SIGTERM), stderr
+    if status < 0 and not stderr:  # the signal came after the command had written everything and returned
+        assert (out / "result.nc").is_file() and (out / "path_3d.png").is_file() and (out / "metrics.json").is_file()
+        return None
     assert "auvsim: interrupted" in stderr
     ds = results.load(out / "result.nc")  # complete and readable
     summary = json.loads((out / "metrics.json").read_text())
@@ -286,3 +289,65 @@ def test_workers_start_without_the_sigint_script_where_it_cannot_run(tmp_path, m
     ds = execute.run(spec.load(path), tmp_path / "o", executor="processes", workers=2, progress=False,
                      log=lambda line: None)
     assert ds.sizes["run"] == 2 and bool(ds["completed"].values.all())
+
+
+def test_a_second_ctrl_c_while_the_handlers_are_restored_leaves_nothing_behind(monkeypatch):
+    """A reviewer's case: the second Ctrl-C lands right after SIGINT's handler is put back.  It used to leave
+    the request set and the handlers 'installed', so that every later simulation stopped after one chunk."""
+    real = signal.signal
+    fired = []
+
+    def restoring_then_interrupted(signum, handler):
+        previous = real(signum, handler)
+        if signum == signal.SIGINT and handler is not interrupts._handler and not fired:
+            fired.append(True)
+            os.kill(os.getpid(), signal.SIGINT)  # the default handler raises KeyboardInterrupt at once
+        return previous
+
+    monkeypatch.setattr(interrupts.signal, "signal", restoring_then_interrupted)
+    with pytest.raises(KeyboardInterrupt), interrupts.deferred(raise_at_end=False):
+        interrupts.request(signal.SIGINT)
+    monkeypatch.undo()
+    assert fired and interrupts.requested() is None and interrupts._previous[0] is None
+    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
+    ds = auvsim.simulate(auvsim.load_scenario("on_spiral").updated({"integrator": {"t_final": 5.0}}), chunk_steps=100)
+    assert ds.attrs["event"] != "interrupted" and ds["time"].values[-1] == pytest.approx(5.0)
+
+
+def test_the_continuity_deadline_leaves_a_callers_alarm_alone():
+    """A watchdog's SIGALRM timer (pytest-timeout, signal.alarm) was cancelled by the continuity proof."""
+    fired = []
+    previous = signal.signal(signal.SIGALRM, lambda signum, frame: fired.append(signum))
+    try:
+        signal.setitimer(signal.ITIMER_REAL, 3.0)
+        auvsim.load_scenario(EXAMPLES / "expression.toml")
+        assert signal.getitimer(signal.ITIMER_REAL)[0] > 0  # still running
+        time.sleep(signal.getitimer(signal.ITIMER_REAL)[0] + 0.2)
+        assert fired == [signal.SIGALRM]
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def test_a_lazy_module_whose_first_import_failed_imports_next_time(tmp_path, monkeypatch):
+    """importlib's LazyLoader kept a half-loaded module after a Ctrl-C in its first import: every later use
+    raised AttributeError.  auvsim.lazy.module imports through importlib each time."""
+    from auvsim import lazy
+
+    (tmp_path / "auvsim_lazy_probe.py").write_text("VALUE = 42\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+
+    class InterruptOnce:
+        done = False
+
+        def find_spec(self, name, path=None, target=None):
+            if name == "auvsim_lazy_probe" and not self.done:
+                InterruptOnce.done = True
+                raise KeyboardInterrupt
+            return None
+
+    monkeypatch.setattr(sys, "meta_path", [InterruptOnce(), *sys.meta_path])
+    probe = lazy.module("auvsim_lazy_probe")
+    with pytest.raises(KeyboardInterrupt):
+        probe.VALUE
+    assert probe.VALUE == 42

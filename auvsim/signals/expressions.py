@@ -150,8 +150,8 @@ def discontinuity(expr, t0, t1, variable="t", deadline_s=CONTINUITY_DEADLINE_S):
     or cannot decide within ``deadline_s`` (then the check grid of the scenario is what remains).
 
     A pole between two points of any grid is found: ``tan(t)`` on [0, 2] s has one at pi/2.  The deadline
-    is an interval timer, so it holds in the main thread only; elsewhere (a campaign's worker thread) the
-    check is left to the grid.
+    is an interval timer, so it holds in the main thread only, and only where the caller runs no timer of its
+    own; elsewhere (a campaign's worker thread, under a watchdog) the check is left to the grid and the scan.
     """
     import signal  # noqa: PLC0415
     import threading  # noqa: PLC0415
@@ -160,6 +160,9 @@ def discontinuity(expr, t0, t1, variable="t", deadline_s=CONTINUITY_DEADLINE_S):
 
     if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "setitimer"):
         return None
+    if signal.getitimer(signal.ITIMER_REAL)[0] > 0 or signal.getsignal(signal.SIGALRM) not in (
+            signal.SIG_DFL, signal.SIG_IGN, None):
+        return None  # the caller's own alarm (a watchdog) is left alone: the grid and the scan remain
     symbol = sp.Symbol(variable, real=True)
     interval = sp.Interval(float(t0), float(t1))
 

@@ -408,8 +408,8 @@ class Expression(Reference):
                         & (v[:-1] != 0)
                     if against.any():
                         k = int(np.flatnonzero(against)[0])
-                        return (f"{axis} = {text!r} has a pole between t = {t[k]:.6g} s and {t[k + 1]:.6g} s (it "
-                                "jumps against its own rate)")
+                        return (f"{axis} = {text!r} has a pole between t = {t[k]:.6g} s and {t[k + 1]:.6g} s, or "
+                                "changes faster than the loop's half step samples it (it jumps against its own rate)")
         return None
 
     def jet(self, t, out=None):
