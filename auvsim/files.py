@@ -131,6 +131,18 @@ def write_text_atomic(path, text):
     return Path(path)
 
 
+def exclusive_lock(path, mode="a"):
+    """An open handle of ``path`` holding an exclusive lock (``flock``), released when it is closed or its
+    process ends, kill -9 included; :class:`BlockingIOError` when another process holds it."""
+    handle = open(path, mode)  # noqa: SIM115  (held: the caller closes it)
+    try:
+        fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BaseException:
+        handle.close()
+        raise
+    return handle
+
+
 def remove_stale_staging(folder):
     """Remove the staging folders of earlier runs into ``folder`` that no live process holds (a run killed by
     SIGKILL, or by SIGTERM before auvsim handled it, leaves one); return their paths.
@@ -145,8 +157,7 @@ def remove_stale_staging(folder):
         lock = stage / LOCK_NAME
         try:
             if lock.exists():
-                with open(lock) as handle:
-                    fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)  # free: nobody holds it
+                exclusive_lock(lock, "r").close()  # free: nobody holds it
             elif time.time() - stage.stat().st_mtime < 60:
                 continue
         except BlockingIOError:
@@ -179,8 +190,7 @@ class StagedOutputs:
         self._stage = Path(tempfile.mkdtemp(dir=self.folder, prefix=STAGING_PREFIX))
         # held until this object is done (or the process dies, kill -9 included): a later run sees the
         # lock free and knows the folder is stale
-        self._lock = open(self._stage / LOCK_NAME, "w")  # noqa: SIM115
-        fcntl.flock(self._lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        self._lock = exclusive_lock(self._stage / LOCK_NAME, "w")
         self._done = False
 
     def mark(self):

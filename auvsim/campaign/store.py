@@ -26,7 +26,6 @@ Layout of ``DIR``::
 
 from __future__ import annotations
 
-import fcntl
 import hashlib
 import json
 from importlib import metadata
@@ -89,14 +88,11 @@ class Store:
     def _take_lock(self):
         """Hold the folder for this process (until :meth:`close` or the process ends, kill -9 included): two
         campaigns running into one folder would overwrite each other's tasks."""
-        lock = open(self.folder / LOCK_NAME, "a")  # noqa: SIM115
         try:
-            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            return files.exclusive_lock(self.folder / LOCK_NAME)
         except BlockingIOError:
-            lock.close()
             raise CampaignFolderError(f"--out {self.folder}: another auvsim process is running a campaign into this "
                                       "folder; wait for it, or use another folder") from None
-        return lock
 
     def close(self):
         """Let the folder go."""
