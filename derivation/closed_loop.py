@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import casadi as ca
 
-from . import layout, model, remus100
+from . import baseline, layout, model, remus100
 from .controller import LawOptions, build_controller
 
 #: Names of the generated functions of one variant, in generation order (and the order of
@@ -53,6 +53,18 @@ class ClosedLoop:
 
 def _named(symbols, names):
     return {n: symbols[i] for i, n in enumerate(names)}
+
+
+def build_law(state, jet, vehicle_model, params, tau_max, options):
+    """The controller of ``options.family``: the paper's law (``build_controller``) or a baseline
+    (``baseline.build_baseline``), with the rates of the baseline states (zero in the paper's law)."""
+    if options.family == "paper":
+        q = build_controller(state, jet, vehicle_model, {n: params[n] for n in layout.CONTROLLER_PARAMS}, options)
+        q["baseline_dot"] = ca.SX.zeros(len(layout.BASELINE_STATES))
+        q["attitude_commands"] = ca.vertcat(q["theta_d"], q["psi_d"])
+        return q
+    return baseline.build_baseline(state, jet, vehicle_model, {n: params[n] for n in layout.BASELINE_PARAMS},
+                                   tau_max, options)
 
 
 def build_closed_loop(options=LawOptions()):
@@ -90,13 +102,14 @@ def build_closed_loop(options=LawOptions()):
     current = exo[layout.EXO.slice("current")]
     current_rate = exo[layout.EXO.slice("current_rate")]
     current_acceleration = exo[layout.EXO.slice("current_acceleration")]
+    tau_max = ca.vertcat(*(params[n] for n in layout.LIMIT_PARAMS))
 
     # The controller is built on symbols of the plant state it sees, then given either the
     # held measurement or the true state (an exact selection).
     plant_names = layout.STATE.group_names("plant")
     seen = ca.SX.sym("seen", len(plant_names))
     controller_state = dict(state, **_named(seen, plant_names))
-    q = build_controller(controller_state, jet, vehicle_model, gains, options)
+    q = build_law(controller_state, jet, vehicle_model, params, tau_max, options)
     ocean = options.environment == "ocean"
     if ocean:
         measuring = hold[layout.HOLD.index("measuring")] > 0.5
@@ -114,7 +127,6 @@ def build_closed_loop(options=LawOptions()):
     _scalars(q)
 
     # Zero-order hold of the command (within its limits), the actuators, then the limits.
-    tau_max = ca.vertcat(*(params[n] for n in layout.LIMIT_PARAMS))
     tau_hold = ca.fmin(ca.fmax(q["tau"], -tau_max), tau_max)
     demand = ca.if_else(hold[layout.HOLD.index("hold")] > 0.5, hold[layout.HOLD.slice("tau")], q["tau"])
     tau_act = x[layout.STATE.slice("actuator")]
@@ -142,6 +154,7 @@ def build_closed_loop(options=LawOptions()):
         "estimate": q["what_dot"],
         "filter": q["filter_dot"],
         "actuator": act_dot,
+        "baseline": q["baseline_dot"],
     }, size=lambda e: e.numel()))
 
     # The true tracking errors (what the controller sees may be measured).
@@ -164,6 +177,7 @@ def build_closed_loop(options=LawOptions()):
         current=current, current_body=nu_c, relative_velocity=nu_r[0:3], disturbance=omega,
         current_speed=ca.sqrt(ca.sumsqr(current)),
         measured=x_seen, measurement_error=x_seen - x[layout.STATE.slice("plant")],
+        track_errors=baseline.path_frame_errors(x[layout.STATE.slice("position")], jet),
     )
     return ClosedLoop(x=x, exo=exo, p=p, hold=hold, x_dot=x_dot, quantities=q, layouts=layout.LAYOUTS)
 
@@ -180,7 +194,10 @@ def _scalars(q):
 
 def _lyapunov(q, state, gains, disturbance, mass, options):
     """V5 (Eq. 14, 20, 26, 32, 39 with the weights c_i/(2 m_ii) of docs/law.md §7), in the controller's
-    errors; the S term only where S is the regulator. ``mass``: the plant's m_11, m_55, m_66 by axis."""
+    errors; the S term only where S is the regulator. ``mass``: the plant's m_11, m_55, m_66 by axis.
+    NaN for a baseline family, which has no Lyapunov function of these errors."""
+    if options.family != "paper":
+        return ca.SX(float("nan"))
     V = 0.5 * (q["e_x"] ** 2 + q["e_y"] ** 2 + q["e_z"] ** 2)
     V += 0.5 * (q["e_alpha"] ** 2 + q["e_beta"] ** 2)
     V += 0.5 * (q["e_u"] ** 2 + q["e_q"] ** 2 + q["e_r"] ** 2)
@@ -243,11 +260,11 @@ def remus100_closed_loop(options):
     current_acceleration = exo[EXO.slice("current_acceleration")]
 
     # The law on the 5-DOF part of the state (the builder reads its entries by name).
-    q = build_controller(state, jet, vehicle_model, gains, options)
+    tau_max = ca.vertcat(*(params[n] for n in layout.LIMIT_PARAMS))
+    q = build_law(state, jet, vehicle_model, params, tau_max, options)
     _scalars(q)
 
     # Zero-order hold of the command, the limits of Assumption 1, then the actuators.
-    tau_max = ca.vertcat(*(params[n] for n in layout.LIMIT_PARAMS))
     tau_hold = _clip(q["tau"], tau_max)
     demand = ca.if_else(hold[HOLD.index("hold")] > 0.5, hold[HOLD.slice("tau")], q["tau"])
     limited = _clip(demand, tau_max)
@@ -274,6 +291,7 @@ def remus100_closed_loop(options):
         "estimate": q["what_dot"],
         "filter": q["filter_dot"],
         "actuator": act_dot,
+        "baseline": q["baseline_dot"],
     }, size=lambda e: e.numel()))
 
     # The true tracking errors in the frame of Eq. (6) (heading and pitch; the paper has no roll).
@@ -299,6 +317,7 @@ def remus100_closed_loop(options):
         allocation=allocation, actuator_command=command, actuator_output=act, produced=produced,
         saturated=ca.vertcat(*(ca.if_else(ca.fabs(allocation[j]) > magnitude[j], 1, 0) for j in range(3))),
         U_r=remus100.speed(nu_r),
+        track_errors=baseline.path_frame_errors(x[X.slice("position")], jet),
     )
     return ClosedLoop(x=x, exo=exo, p=p, hold=hold, x_dot=x_dot, quantities=q, layouts=vectors)
 
@@ -332,7 +351,9 @@ def output_vector(cl, vector=None):
                             ("allocation", layout.ALLOCATION_NAMES),
                             ("actuator_command", layout.ACTUATOR_COMMAND_NAMES),
                             ("actuator_output", layout.REMUS100_STEP_AUX.group_names("actuator_output")),
-                            ("produced", layout.PRODUCED_NAMES), ("saturated", layout.SATURATION_NAMES)):
+                            ("produced", layout.PRODUCED_NAMES), ("saturated", layout.SATURATION_NAMES),
+                            ("track_errors", layout.TRACK_ERROR_NAMES),
+                            ("attitude_commands", ("theta_cmd", "psi_cmd"))):
         if quantity in q:  # the quantities of the variant's family
             values.update({n: q[quantity][j] for j, n in enumerate(names)})
     return ca.vertcat(*(values[n] if n in values else q[n] for n in vector.names))

@@ -24,6 +24,7 @@ from .layout import JET, JET_LEVELS
 #: writes them into ``generated/manifest.json`` and the runtime (scenario
 #: validation) reads them from there.  The first value is the default.
 LAW_OPTION_VALUES = {
+    "family": ("paper", "los_pid", "ilos_pid", "alos_smc"),
     "virtual_rates": ("eq23", "eq47"),
     "cross_terms": ("corrected", "printed"),
     "regulator": ("bio", "linear"),
@@ -37,6 +38,10 @@ LAW_OPTION_VALUES = {
     "inputs": ("forces", "fins"),
 }
 
+#: The options of the paper's law alone (a baseline family keeps their defaults).
+PAPER_LAW_OPTIONS = ("virtual_rates", "cross_terms", "regulator", "derivatives", "rate_error", "position_coupling",
+                     "velocity_feedforward", "virtual_velocity_limit")
+
 
 @dataclass(frozen=True)
 class LawOptions:
@@ -44,6 +49,13 @@ class LawOptions:
 
     Parameters
     ----------
+    family : {"paper", "los_pid", "ilos_pid", "alos_smc"}
+        The controller: the paper's backstepping law (every option below), or a
+        baseline of ``derivation.baseline`` (docs/baselines.md): LOS, integral
+        LOS or adaptive LOS guidance with the along-track speed law, and PID or
+        integral sliding-mode autopilots. The paper's law's own options
+        (``virtual_rates`` .. ``virtual_velocity_limit``) keep their defaults in a
+        baseline; ``environment``, ``plant`` and ``inputs`` apply to every family.
     virtual_rates : {"eq23", "eq47"}
         "eq23": r_d, q_d of Eq. (23); "eq47": Xu et al.'s Appendix Eq. (47),
         with cos(e_psi), cos(e_theta) in the denominators (singular at +-90 deg).
@@ -98,6 +110,7 @@ class LawOptions:
         paper's vehicle has "forces" only.
     """
 
+    family: str = LAW_OPTION_VALUES["family"][0]
     virtual_rates: str = LAW_OPTION_VALUES["virtual_rates"][0]
     cross_terms: str = LAW_OPTION_VALUES["cross_terms"][0]
     regulator: str = LAW_OPTION_VALUES["regulator"][0]
@@ -114,6 +127,11 @@ class LawOptions:
         for name, allowed in LAW_OPTION_VALUES.items():
             if getattr(self, name) not in allowed:
                 raise ValueError(f"LawOptions.{name}={getattr(self, name)!r}; allowed: {allowed}")
+        if self.family != "paper":
+            changed = [n for n in PAPER_LAW_OPTIONS if getattr(self, n) != LAW_OPTION_VALUES[n][0]]
+            if changed:
+                raise ValueError(f"LawOptions {', '.join(changed)} are options of the paper's law, not of "
+                                 f"family={self.family!r}")
         if self.plant == "paper" and self.inputs != "forces":
             raise ValueError(f"LawOptions.inputs={self.inputs!r} needs plant='remus100' (the paper's vehicle has "
                              "generalised forces only)")

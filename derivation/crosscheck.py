@@ -17,6 +17,11 @@ output layout, the full G and the right-hand side over every state of its
 state layout) are compared with the SymPy ones, relative to
 max(1, |a|, |b|).
 
+The baselines (``LawOptions.family`` other than "paper", docs/baselines.md) have the twin
+:class:`derivation.symbolic.baseline.BaselineDesign` (family and environment); the outputs a
+baseline does not have (``baseline.NAN_OUTPUTS``, docs/baselines.md §4) are NaN on both sides and
+agree where both are NaN.
+
 The REMUS 100 variants (``LawOptions.plant = "remus100"``) have the twin
 :class:`derivation.symbolic.remus100_closed_loop.Remus100Design`: the same
 SymPy law on the 5-DOF part of the state, the SymPy six-DOF plant, the
@@ -38,6 +43,7 @@ from . import layout, remus100_parameters
 from . import symbolic as sym
 from .closed_loop import build_closed_loop, output_vector
 from .controller import LawOptions
+from .symbolic import baseline as baseline_twin
 from .symbolic import numeric
 from .symbolic import remus100_closed_loop as remus_twin
 
@@ -72,7 +78,7 @@ EXTRA_OPTIONS = {
 #: The plant options of the builder and the twin each has (``plant`` -> the twin's class).
 PLANT_TWINS = {"paper": "Design", "remus100": "Remus100Design"}
 #: The groups of the state layouts whose right-hand sides are reported separately.
-STATE_GROUPS = ("position", "attitude", "velocity", "regulator", "estimate", "filter", "actuator")
+STATE_GROUPS = ("position", "attitude", "velocity", "regulator", "estimate", "filter", "actuator", "baseline")
 #: Points where |det(I - G)| is below this are skipped: the solve amplifies rounding there.
 DET_FLOOR = 1e-2
 #: Largest pitch of the random points (80 deg).
@@ -94,7 +100,8 @@ def sympy_design(options):
 
     Returns
     -------
-    derivation.symbolic.Design
+    derivation.symbolic.Design, derivation.symbolic.baseline.BaselineDesign or Remus100Design
+        The paper's law, a baseline (:func:`baseline_design`), or either on the REMUS 100.
 
     Raises
     ------
@@ -102,7 +109,7 @@ def sympy_design(options):
         If a field of ``options`` or one of its values has no SymPy twin.
     """
     fields = {f.name for f in dataclasses.fields(options)}
-    unknown = fields - {"virtual_rates", "cross_terms", "plant", "inputs"} - set(OPTION_TWINS)
+    unknown = fields - {"family", "virtual_rates", "cross_terms", "plant", "inputs"} - set(OPTION_TWINS)
     if unknown:
         raise NoTwin(f"builder options without a SymPy twin: {sorted(unknown)}")
     if options.plant not in PLANT_TWINS:
@@ -110,6 +117,8 @@ def sympy_design(options):
     if options.plant == "remus100":
         law = sympy_design(dataclasses.replace(options, plant="paper", inputs="forces"))
         return remus_twin.Remus100Design(law=law, inputs=options.inputs)
+    if options.family != "paper":
+        return baseline_design(options)
     pair = (options.virtual_rates, options.cross_terms)
     if pair not in FAMILY_TWINS:
         raise NoTwin(f"no SymPy law family for (virtual_rates, cross_terms) = {pair}")
@@ -120,6 +129,17 @@ def sympy_design(options):
             raise NoTwin(f"LawOptions.{name}={value!r} has no SymPy twin")
         values[field] = twins[value]
     return sym.Design(family=FAMILY_TWINS[pair], **values)
+
+
+def baseline_design(options):
+    """The SymPy twin of a baseline family: a :class:`derivation.symbolic.baseline.BaselineDesign`
+    (docs/baselines.md; the paper's law's own options keep their defaults in a baseline)."""
+    if options.family not in baseline_twin.BASELINE_FAMILIES:
+        raise NoTwin(f"LawOptions.family={options.family!r} has no SymPy twin")
+    environment = OPTION_TWINS["environment"][1].get(options.environment)
+    if environment is None:
+        raise NoTwin(f"LawOptions.environment={options.environment!r} has no SymPy twin")
+    return baseline_twin.BaselineDesign(family=options.family, environment=environment)
 
 
 def variant_options(variant):
@@ -239,7 +259,7 @@ def _sympy_output(name, q, output=layout.OUTPUT):
     if name in ("tau_u", "tau_q", "tau_r"):
         return q["tau_applied"][axes.index(name[4])]
     for group in ("disturbance", "current", "current_body", "relative_velocity", "measured", "allocation",
-                  "actuator_command", "produced"):
+                  "actuator_command", "produced", "track_errors", "attitude_commands"):
         names = output.group_names(group) if group in output.groups else ()
         if name in names:
             return q[group][names.index(name)]
@@ -255,7 +275,7 @@ def _sympy_output(name, q, output=layout.OUTPUT):
 @lru_cache(maxsize=None)
 def _sympy_functions(design):
     s = sym.symbols()
-    q = sym.recorded_quantities(design)
+    q = baseline_twin.recorded_quantities_of(design)
     exprs = [_sympy_output(name, q) for name in layout.OUTPUT_NAMES]
     exprs += list(q["G"])  # row-major, as the CasADi reshape of G^T
     for name in layout.STATE_NAMES:
@@ -292,7 +312,8 @@ def _remus100_functions(design):
     exprs = [_sympy_output(name, q, output) for name in output.names]
     exprs += list(q["G"]) + list(q["kinematics"]) + list(q["b"]) + list(q["M"])
     exprs += [q["controller_rhs"][v] for v in s.S + s.what + s.filter] + list(q["actuator_rhs"])
-    return numeric.compile_expr(sym.recorded_quantities(design.law)["tau"]), remus_twin.compile_exprs(exprs)
+    exprs += [q["controller_rhs"][v] for v in s.baseline]
+    return numeric.compile_expr(baseline_twin.recorded_quantities_of(design.law)["tau"]), remus_twin.compile_exprs(exprs)
 
 
 def remus100_sympy_values(design, point):
@@ -313,8 +334,9 @@ def remus100_sympy_values(design, point):
     return out
 
 
-def coverage(point, values):
-    """How much of the state and of the switching the sample reaches."""
+def coverage(point, values, family="paper"):
+    """How much of the state and of the switching the sample reaches (a baseline ``family``: its
+    integrators' anti-windup too, :func:`_baseline_coverage`)."""
     n = numeric._size(point)
     tau_cmd = np.array([values[f"tau_{a}_cmd"] for a in "uqr"])
     tau_max = np.array([point[f"tau_max_{a}"] for a in "uqr"])
@@ -322,7 +344,7 @@ def coverage(point, values):
     what = np.array([point[f"what_{a}"] for a in "uqr"])
     what_max = np.array([point[f"what_max_{a}"] for a in "uqr"])
     i_what = layout.FAMILY_LAYOUTS["remus100" if "phi" in point else "paper"]["state"].slice("estimate")
-    return {
+    out = {
         "points": n,
         "negative v, w, q, r": min(int(np.sum(point[c] < 0)) for c in "vwqr"),
         "max |pitch| deg": float(np.degrees(np.max(np.abs(point["theta"])))),
@@ -333,6 +355,22 @@ def coverage(point, values):
         "finite / infinite vmax": (int(np.sum(np.isfinite(point["virtual_velocity_max"]))),
                                    int(np.sum(~np.isfinite(point["virtual_velocity_max"])))),
     } | (_remus100_coverage(point, values) if "phi" in point else {})
+    if family != "paper":  # a baseline's estimates are at rest: their projection is not reached
+        del out["projected estimates"]
+        out |= _baseline_coverage(point, values)
+    return out
+
+
+def _baseline_coverage(point, values):
+    """A baseline's switches: integrators stopped by the anti-windup (docs/baselines.md §2.4) and running,
+    heading errors that the smallest signed angle wraps."""
+    state = layout.FAMILY_LAYOUTS["remus100" if "phi" in point else "paper"]["state"]
+    rates = values["x_dot"][state.indices(("int_u", "int_theta", "int_psi"))]
+    return {
+        "stopped integrators": int(np.sum(rates == 0)),
+        "running integrators": int(np.sum(rates != 0)),
+        "wrapped heading errors": int(np.sum(np.abs(point["psi"] - values["psi_cmd"]) > np.pi)),
+    }
 
 
 def _remus100_coverage(point, values):
@@ -345,6 +383,15 @@ def _remus100_coverage(point, values):
         "reversing shaft": int(np.sum(values["n_alloc"] < 0)),
         "below the speed floor": int(np.sum(values["U_r"] < point["plant_U_alloc_min"])),
     }
+
+
+def relative_error(a, b, both_nan=False):
+    """``numeric.max_rel_error(a, b)`` (NaN counts as inf); with ``both_nan``, a point where both are NaN
+    agrees (an output that the family does not have, docs/baselines.md §4)."""
+    if both_nan:
+        both = np.isnan(a) & np.isnan(b)
+        a, b = np.where(both, 0.0, a), np.where(both, 0.0, b)
+    return numeric.max_rel_error(a, b)
 
 
 def compare(variant, n=200, seed=0):
@@ -374,8 +421,10 @@ def compare(variant, n=200, seed=0):
     keep = np.abs(a["decoupling_det"]) > DET_FLOOR
     b = (remus100_sympy_values if options.plant == "remus100" else sympy_values)(design, point)
     errors = {}
+    # the outputs a baseline does not have are NaN on both sides (docs/baselines.md §4)
+    undefined = baseline_twin.NAN_OUTPUTS if options.family != "paper" else ()
     for name in vectors["output"].names + ("G",):
-        errors[name] = numeric.max_rel_error(a[name][..., keep], b[name][..., keep])
+        errors[name] = relative_error(a[name][..., keep], b[name][..., keep], both_nan=name in undefined)
     # the groups must tile the state: a new group cannot go unreported
     state = vectors["state"]
     state.tile({g: range(*state.groups[g]) for g in STATE_GROUPS})
@@ -383,4 +432,4 @@ def compare(variant, n=200, seed=0):
         rows = state.slice(group)
         errors[f"x_dot[{group}]"] = numeric.max_rel_error(a["x_dot"][rows][:, keep], b["x_dot"][rows][:, keep])
     return {"errors": errors, "worst": max(errors.values()), "points": int(keep.sum()),
-            "skipped": int((~keep).sum()), "coverage": coverage(point, a)}
+            "skipped": int((~keep).sum()), "coverage": coverage(point, a, options.family)}

@@ -140,10 +140,17 @@ ESTIMATE_STATES = ("what_u", "what_q", "what_r")
 FILTER_STATES = ("xf_q", "xf_q_dot", "xf_r", "xf_r_dot")
 #: Outputs of the first-order actuators (lag and rate limit), when they are on (docs/environment.md §4).
 ACTUATOR_STATES = ("tau_act_u", "tau_act_q", "tau_act_r")
+#: States of the baseline controller families (docs/baselines.md §2-3): the autopilots' integrators
+#: (surge, pitch, heading), the integral-LOS states (cross-track, vertical-track), the adaptive-LOS
+#: estimates of the crab angles (horizontal, vertical), and the third-order reference models of the
+#: heading and the pitch (angle, rate, acceleration).  Integrated in every variant; in the paper's law
+#: and in a family that does not use one, they stay where they start.
+BASELINE_STATES = ("int_u", "int_theta", "int_psi", "ilos_y", "ilos_z", "crab_h", "crab_v",
+                   "psi_ref", "psi_ref_rate", "psi_ref_acc", "theta_ref", "theta_ref_rate", "theta_ref_acc")
 STATE = VectorLayout.from_groups(
     ("position", POSITION), ("attitude", ATTITUDE), ("velocity", VELOCITY),
     ("regulator", REGULATOR_STATES), ("estimate", ESTIMATE_STATES), ("filter", FILTER_STATES),
-    ("actuator", ACTUATOR_STATES),
+    ("actuator", ACTUATOR_STATES), ("baseline", BASELINE_STATES),
     spans={"plant": ("position", "velocity"), "pose": ("position", "attitude")},
 )
 STATE_NAMES = STATE.names
@@ -204,6 +211,18 @@ LIMIT_PARAMS = ("tau_max_u", "tau_max_q", "tau_max_r")
 #: First-order actuators: on (> 0.5) or off, time constants and rate limits per channel.
 ACTUATOR_PARAMS = ("actuator_on", "actuator_T_u", "actuator_T_q", "actuator_T_r",
                    "actuator_rate_u", "actuator_rate_q", "actuator_rate_r")
+#: Gains of the baseline families (docs/baselines.md §2-3): lookahead distances, ILOS and ALOS
+#: gains, the along-track speed law, the PI surge and PID pitch and heading autopilots (acceleration
+#: gains: the moment is the model's inertia times them), the integral sliding-mode autopilots and the
+#: third-order reference models.
+BASELINE_PARAMS = (
+    "los_delta_h", "los_delta_v", "ilos_kappa_h", "ilos_kappa_v", "alos_gamma_h", "alos_gamma_v",
+    "speed_k", "speed_delta",
+    "pid_kp_u", "pid_ki_u", "pid_kp_theta", "pid_kd_theta", "pid_ki_theta", "pid_kp_psi", "pid_kd_psi", "pid_ki_psi",
+    "smc_lambda_theta", "smc_lambda_psi", "smc_kd_theta", "smc_kd_psi", "smc_k_theta", "smc_k_psi",
+    "smc_phi_theta", "smc_phi_psi",
+    "ref_omega_theta", "ref_omega_psi", "ref_zeta_theta", "ref_zeta_psi",
+)
 
 #: The plant and the controller's internal model have separate vehicle
 #: parameters so that model mismatch needs no regeneration.
@@ -213,6 +232,7 @@ PARAM = VectorLayout.from_groups(
     ("controller", CONTROLLER_PARAMS),
     ("limits", LIMIT_PARAMS),
     ("actuators", ACTUATOR_PARAMS),
+    ("baseline", BASELINE_PARAMS),
 )
 PARAM_NAMES = PARAM.names
 
@@ -225,6 +245,11 @@ HOLD = VectorLayout.from_groups(("flag", ("hold",)), ("tau", ("tau_hold_u", "tau
                                 ("measurement_flag", ("measuring",)), ("measured", MEASURED))
 HOLD_NAMES = HOLD.names
 
+#: The position error p - p_d in the path frame of the reference (x along p_d', z in the vertical
+#: plane of p_d', the frame R(theta_d, psi_d)): along-track, cross-track (positive to starboard of the
+#: path) and vertical-track (positive below it) errors, the errors of LOS guidance (docs/baselines.md
+#: §1), recorded for every family.
+TRACK_ERROR_NAMES = ("e_along", "e_cross", "e_vertical")
 #: Auxiliary output of one RK4 step, evaluated at the step's start (stage 1): what the loop
 #: checks (det(I - G)), and the channels of the online metrics (the "monitor" of
 #: ``auvsim/core/_core.c``): inputs, errors, regulated outputs, pitch and the limit flags.
@@ -239,6 +264,7 @@ STEP_AUX = VectorLayout.from_groups(
     ("beyond_limit", ("beyond_u", "beyond_q", "beyond_r")),  # 1 where |tau_cmd| exceeds tau_max
     ("current_speed", ("current_speed",)),
     ("measurement_error", tuple(f"meas_err_{n}" for n in PLANT_STATES)),  # what the controller sees - truth
+    ("track_errors", TRACK_ERROR_NAMES),
 )
 STEP_AUX_NAMES = STEP_AUX.names
 
@@ -268,6 +294,10 @@ OUTPUT = VectorLayout.from_groups(
     ("current_body", ("current_u", "current_v", "current_w")),
     ("relative_velocity", ("u_r", "v_r", "w_r")),
     ("measured", MEASURED),  # the plant state the controller sees
+    ("track_errors", TRACK_ERROR_NAMES),
+    # the attitude the law steers to: a baseline's guidance commands (before its reference model),
+    # the reference's theta_d, psi_d for the paper's law
+    ("attitude_commands", ("theta_cmd", "psi_cmd")),
 )
 OUTPUT_NAMES = OUTPUT.names
 
@@ -343,7 +373,7 @@ REMUS100_ACTUATOR_STATES = ("n_act", "delta_s_act", "delta_r_act")
 REMUS100_STATE = VectorLayout.from_groups(
     ("position", POSITION), ("attitude", REMUS100_PLANT_STATES[3:6]), ("velocity", REMUS100_PLANT_STATES[6:12]),
     ("regulator", REGULATOR_STATES), ("estimate", ESTIMATE_STATES), ("filter", FILTER_STATES),
-    ("actuator", REMUS100_ACTUATOR_STATES),
+    ("actuator", REMUS100_ACTUATOR_STATES), ("baseline", BASELINE_STATES),
     spans={"plant": ("position", "velocity"), "pose": ("position", "attitude")},
 )
 #: The plant's six-DOF parameters, the controller's 5-DOF model (the paper's, derived from the
@@ -354,6 +384,7 @@ REMUS100_PARAM = VectorLayout.from_groups(
     ("controller", CONTROLLER_PARAMS),
     ("limits", LIMIT_PARAMS),
     ("actuators", REMUS100_ACTUATOR_PARAMS),
+    ("baseline", BASELINE_PARAMS),
 )
 #: The zero-order hold of the demanded generalised forces (no measurement: the REMUS loop has no sensors).
 REMUS100_HOLD = VectorLayout.from_groups(("flag", ("hold",)), ("tau", ("tau_hold_u", "tau_hold_q", "tau_hold_r")))
@@ -371,6 +402,7 @@ REMUS100_STEP_AUX = VectorLayout.from_groups(
     ("actuator_output", tuple(f"{a}_out" for a in REMUS100_ACTUATOR_NAMES)),  # the actuator states
     ("saturated", SATURATION_NAMES),  # 1 where the allocation asks beyond an actuator's magnitude limit
     ("speed", ("U_r",)),
+    ("track_errors", TRACK_ERROR_NAMES),
 )
 REMUS100_OUTPUT = VectorLayout.from_groups(
     *((g, OUTPUT.group_names(g)) for g in OUTPUT.groups if g != "measured"),
@@ -414,4 +446,11 @@ GENERATED_VARIANTS = {
     "remus100_fins_exact_bio": dict(virtual_rates="eq23", cross_terms="corrected", regulator="bio", plant="remus100",
                                     inputs="fins"),
     "remus100_fins_remedy_bio": dict(regulator="bio", plant="remus100", inputs="fins", **_REMEDY),
+    # the baselines (docs/baselines.md): LOS, integral LOS and adaptive LOS guidance with PID or
+    # sliding-mode autopilots, in still water and the ocean, and on the REMUS 100 with its fins
+    # (its ideal forces are not generated: the comparison there is of what the fins can do)
+    **{f"{prefix}{family}{suffix}": dict(family=family, **options)
+       for family in ("los_pid", "ilos_pid", "alos_smc")
+       for prefix, suffix, options in (("", "", {}), ("", "_ocean", dict(environment="ocean")),
+                                       ("remus100_fins_", "", dict(plant="remus100", inputs="fins")))},
 }

@@ -66,8 +66,9 @@ from .controller import LawOptions
 LANES = tangent_c.LANES
 
 #: Variants with sensitivity kernels: the default scenario's law (remedy_bio), its linear twin
-#: (the regulator comparison of docs/tuning.md §5) and the faithful exact law (paper_exact).
-SENSITIVITY_VARIANTS = ("exact_bio", "remedy_bio", "remedy_linear")
+#: (the regulator comparison of docs/tuning.md §5), the faithful exact law (paper_exact) and the baselines on the
+#: paper's vehicle (docs/baselines.md §7: every family tuned with the same effort).
+SENSITIVITY_VARIANTS = ("exact_bio", "remedy_bio", "remedy_linear", "los_pid", "ilos_pid", "alos_smc")
 
 #: Kinds of the CasADi-generated sensitivity functions, in generation order (auvsim/tune/_sensitivity.c).
 SENSITIVITY_KINDS = ("sens_nominal", "control_nominal", "aug_step", "adj_step", "adj_control")

@@ -2,13 +2,13 @@
 #ifndef AUVSIM_REGISTRY_H
 #define AUVSIM_REGISTRY_H
 /* Sizes of the paper family's vectors (each variant's own are read from its generated functions). */
-#define AUVSIM_NX 23
+#define AUVSIM_NX 36
 #define AUVSIM_NEXO 36
-#define AUVSIM_NP 70
+#define AUVSIM_NP 98
 #define AUVSIM_NHOLD 15
-#define AUVSIM_NAUX 29
+#define AUVSIM_NAUX 32
 #define AUVSIM_NCONTROL 7
-#define AUVSIM_NY 68
+#define AUVSIM_NY 73
 /* Positions in the paper family's vectors, for the stand-alone harness benchmarks/kernel_loop.c (the extension gets them from the manifest at run time). */
 #define AUVSIM_THETA_INDEX 3
 #define AUVSIM_AUX_DET_INDEX 0
@@ -18,17 +18,26 @@
 #define AUVSIM_NTAU 3
 /* X-macro over the variants, in manifest order. */
 #define AUVSIM_VARIANTS(X) \
+    X(alos_smc) \
+    X(alos_smc_ocean) \
     X(exact_bio) \
     X(exact_bio_ocean) \
     X(exact_linear) \
     X(filtered_bio) \
+    X(ilos_pid) \
+    X(ilos_pid_ocean) \
+    X(los_pid) \
+    X(los_pid_ocean) \
     X(printed_bio) \
     X(remedy_bio) \
     X(remedy_bio_ocean) \
     X(remedy_linear) \
     X(remedy_linear_ocean) \
     X(remus100_exact_bio) \
+    X(remus100_fins_alos_smc) \
     X(remus100_fins_exact_bio) \
+    X(remus100_fins_ilos_pid) \
+    X(remus100_fins_los_pid) \
     X(remus100_fins_remedy_bio) \
     X(remus100_remedy_bio) \
     X(xu_bio) \

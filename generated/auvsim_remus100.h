@@ -125,6 +125,114 @@ int auvsim_remus100_exact_bio_aux_work_bytes(casadi_int *sz_arg, casadi_int* sz_
 #define auvsim_remus100_exact_bio_aux_SZ_RES 1
 #define auvsim_remus100_exact_bio_aux_SZ_IW 0
 #define auvsim_remus100_exact_bio_aux_SZ_W 0
+int auvsim_remus100_fins_alos_smc_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_remus100_fins_alos_smc_rhs_checkout(void);
+void auvsim_remus100_fins_alos_smc_rhs_release(int mem);
+void auvsim_remus100_fins_alos_smc_rhs_incref(void);
+void auvsim_remus100_fins_alos_smc_rhs_decref(void);
+casadi_int auvsim_remus100_fins_alos_smc_rhs_n_in(void);
+casadi_int auvsim_remus100_fins_alos_smc_rhs_n_out(void);
+casadi_real auvsim_remus100_fins_alos_smc_rhs_default_in(casadi_int i);
+const char* auvsim_remus100_fins_alos_smc_rhs_name_in(casadi_int i);
+const char* auvsim_remus100_fins_alos_smc_rhs_name_out(casadi_int i);
+const casadi_int* auvsim_remus100_fins_alos_smc_rhs_sparsity_in(casadi_int i);
+const casadi_int* auvsim_remus100_fins_alos_smc_rhs_sparsity_out(casadi_int i);
+int auvsim_remus100_fins_alos_smc_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_remus100_fins_alos_smc_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_remus100_fins_alos_smc_rhs_SZ_ARG 4
+#define auvsim_remus100_fins_alos_smc_rhs_SZ_RES 1
+#define auvsim_remus100_fins_alos_smc_rhs_SZ_IW 0
+#define auvsim_remus100_fins_alos_smc_rhs_SZ_W 0
+int auvsim_remus100_fins_alos_smc_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_remus100_fins_alos_smc_step_checkout(void);
+void auvsim_remus100_fins_alos_smc_step_release(int mem);
+void auvsim_remus100_fins_alos_smc_step_incref(void);
+void auvsim_remus100_fins_alos_smc_step_decref(void);
+casadi_int auvsim_remus100_fins_alos_smc_step_n_in(void);
+casadi_int auvsim_remus100_fins_alos_smc_step_n_out(void);
+casadi_real auvsim_remus100_fins_alos_smc_step_default_in(casadi_int i);
+const char* auvsim_remus100_fins_alos_smc_step_name_in(casadi_int i);
+const char* auvsim_remus100_fins_alos_smc_step_name_out(casadi_int i);
+const casadi_int* auvsim_remus100_fins_alos_smc_step_sparsity_in(casadi_int i);
+const casadi_int* auvsim_remus100_fins_alos_smc_step_sparsity_out(casadi_int i);
+int auvsim_remus100_fins_alos_smc_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_remus100_fins_alos_smc_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_remus100_fins_alos_smc_step_SZ_ARG 7
+#define auvsim_remus100_fins_alos_smc_step_SZ_RES 2
+#define auvsim_remus100_fins_alos_smc_step_SZ_IW 0
+#define auvsim_remus100_fins_alos_smc_step_SZ_W 0
+int auvsim_remus100_fins_alos_smc_control(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_remus100_fins_alos_smc_control_checkout(void);
+void auvsim_remus100_fins_alos_smc_control_release(int mem);
+void auvsim_remus100_fins_alos_smc_control_incref(void);
+void auvsim_remus100_fins_alos_smc_control_decref(void);
+casadi_int auvsim_remus100_fins_alos_smc_control_n_in(void);
+casadi_int auvsim_remus100_fins_alos_smc_control_n_out(void);
+casadi_real auvsim_remus100_fins_alos_smc_control_default_in(casadi_int i);
+const char* auvsim_remus100_fins_alos_smc_control_name_in(casadi_int i);
+const char* auvsim_remus100_fins_alos_smc_control_name_out(casadi_int i);
+const casadi_int* auvsim_remus100_fins_alos_smc_control_sparsity_in(casadi_int i);
+const casadi_int* auvsim_remus100_fins_alos_smc_control_sparsity_out(casadi_int i);
+int auvsim_remus100_fins_alos_smc_control_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_remus100_fins_alos_smc_control_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_remus100_fins_alos_smc_control_SZ_ARG 4
+#define auvsim_remus100_fins_alos_smc_control_SZ_RES 1
+#define auvsim_remus100_fins_alos_smc_control_SZ_IW 0
+#define auvsim_remus100_fins_alos_smc_control_SZ_W 0
+int auvsim_remus100_fins_alos_smc_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_remus100_fins_alos_smc_outputs_checkout(void);
+void auvsim_remus100_fins_alos_smc_outputs_release(int mem);
+void auvsim_remus100_fins_alos_smc_outputs_incref(void);
+void auvsim_remus100_fins_alos_smc_outputs_decref(void);
+casadi_int auvsim_remus100_fins_alos_smc_outputs_n_in(void);
+casadi_int auvsim_remus100_fins_alos_smc_outputs_n_out(void);
+casadi_real auvsim_remus100_fins_alos_smc_outputs_default_in(casadi_int i);
+const char* auvsim_remus100_fins_alos_smc_outputs_name_in(casadi_int i);
+const char* auvsim_remus100_fins_alos_smc_outputs_name_out(casadi_int i);
+const casadi_int* auvsim_remus100_fins_alos_smc_outputs_sparsity_in(casadi_int i);
+const casadi_int* auvsim_remus100_fins_alos_smc_outputs_sparsity_out(casadi_int i);
+int auvsim_remus100_fins_alos_smc_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_remus100_fins_alos_smc_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_remus100_fins_alos_smc_outputs_SZ_ARG 4
+#define auvsim_remus100_fins_alos_smc_outputs_SZ_RES 1
+#define auvsim_remus100_fins_alos_smc_outputs_SZ_IW 0
+#define auvsim_remus100_fins_alos_smc_outputs_SZ_W 0
+int auvsim_remus100_fins_alos_smc_step_record(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_remus100_fins_alos_smc_step_record_checkout(void);
+void auvsim_remus100_fins_alos_smc_step_record_release(int mem);
+void auvsim_remus100_fins_alos_smc_step_record_incref(void);
+void auvsim_remus100_fins_alos_smc_step_record_decref(void);
+casadi_int auvsim_remus100_fins_alos_smc_step_record_n_in(void);
+casadi_int auvsim_remus100_fins_alos_smc_step_record_n_out(void);
+casadi_real auvsim_remus100_fins_alos_smc_step_record_default_in(casadi_int i);
+const char* auvsim_remus100_fins_alos_smc_step_record_name_in(casadi_int i);
+const char* auvsim_remus100_fins_alos_smc_step_record_name_out(casadi_int i);
+const casadi_int* auvsim_remus100_fins_alos_smc_step_record_sparsity_in(casadi_int i);
+const casadi_int* auvsim_remus100_fins_alos_smc_step_record_sparsity_out(casadi_int i);
+int auvsim_remus100_fins_alos_smc_step_record_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_remus100_fins_alos_smc_step_record_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_remus100_fins_alos_smc_step_record_SZ_ARG 7
+#define auvsim_remus100_fins_alos_smc_step_record_SZ_RES 3
+#define auvsim_remus100_fins_alos_smc_step_record_SZ_IW 0
+#define auvsim_remus100_fins_alos_smc_step_record_SZ_W 0
+int auvsim_remus100_fins_alos_smc_aux(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_remus100_fins_alos_smc_aux_checkout(void);
+void auvsim_remus100_fins_alos_smc_aux_release(int mem);
+void auvsim_remus100_fins_alos_smc_aux_incref(void);
+void auvsim_remus100_fins_alos_smc_aux_decref(void);
+casadi_int auvsim_remus100_fins_alos_smc_aux_n_in(void);
+casadi_int auvsim_remus100_fins_alos_smc_aux_n_out(void);
+casadi_real auvsim_remus100_fins_alos_smc_aux_default_in(casadi_int i);
+const char* auvsim_remus100_fins_alos_smc_aux_name_in(casadi_int i);
+const char* auvsim_remus100_fins_alos_smc_aux_name_out(casadi_int i);
+const casadi_int* auvsim_remus100_fins_alos_smc_aux_sparsity_in(casadi_int i);
+const casadi_int* auvsim_remus100_fins_alos_smc_aux_sparsity_out(casadi_int i);
+int auvsim_remus100_fins_alos_smc_aux_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_remus100_fins_alos_smc_aux_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_remus100_fins_alos_smc_aux_SZ_ARG 4
+#define auvsim_remus100_fins_alos_smc_aux_SZ_RES 1
+#define auvsim_remus100_fins_alos_smc_aux_SZ_IW 0
+#define auvsim_remus100_fins_alos_smc_aux_SZ_W 0
 int auvsim_remus100_fins_exact_bio_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int auvsim_remus100_fins_exact_bio_rhs_checkout(void);
 void auvsim_remus100_fins_exact_bio_rhs_release(int mem);
@@ -233,6 +341,222 @@ int auvsim_remus100_fins_exact_bio_aux_work_bytes(casadi_int *sz_arg, casadi_int
 #define auvsim_remus100_fins_exact_bio_aux_SZ_RES 1
 #define auvsim_remus100_fins_exact_bio_aux_SZ_IW 0
 #define auvsim_remus100_fins_exact_bio_aux_SZ_W 0
+int auvsim_remus100_fins_ilos_pid_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_remus100_fins_ilos_pid_rhs_checkout(void);
+void auvsim_remus100_fins_ilos_pid_rhs_release(int mem);
+void auvsim_remus100_fins_ilos_pid_rhs_incref(void);
+void auvsim_remus100_fins_ilos_pid_rhs_decref(void);
+casadi_int auvsim_remus100_fins_ilos_pid_rhs_n_in(void);
+casadi_int auvsim_remus100_fins_ilos_pid_rhs_n_out(void);
+casadi_real auvsim_remus100_fins_ilos_pid_rhs_default_in(casadi_int i);
+const char* auvsim_remus100_fins_ilos_pid_rhs_name_in(casadi_int i);
+const char* auvsim_remus100_fins_ilos_pid_rhs_name_out(casadi_int i);
+const casadi_int* auvsim_remus100_fins_ilos_pid_rhs_sparsity_in(casadi_int i);
+const casadi_int* auvsim_remus100_fins_ilos_pid_rhs_sparsity_out(casadi_int i);
+int auvsim_remus100_fins_ilos_pid_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_remus100_fins_ilos_pid_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_remus100_fins_ilos_pid_rhs_SZ_ARG 4
+#define auvsim_remus100_fins_ilos_pid_rhs_SZ_RES 1
+#define auvsim_remus100_fins_ilos_pid_rhs_SZ_IW 0
+#define auvsim_remus100_fins_ilos_pid_rhs_SZ_W 0
+int auvsim_remus100_fins_ilos_pid_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_remus100_fins_ilos_pid_step_checkout(void);
+void auvsim_remus100_fins_ilos_pid_step_release(int mem);
+void auvsim_remus100_fins_ilos_pid_step_incref(void);
+void auvsim_remus100_fins_ilos_pid_step_decref(void);
+casadi_int auvsim_remus100_fins_ilos_pid_step_n_in(void);
+casadi_int auvsim_remus100_fins_ilos_pid_step_n_out(void);
+casadi_real auvsim_remus100_fins_ilos_pid_step_default_in(casadi_int i);
+const char* auvsim_remus100_fins_ilos_pid_step_name_in(casadi_int i);
+const char* auvsim_remus100_fins_ilos_pid_step_name_out(casadi_int i);
+const casadi_int* auvsim_remus100_fins_ilos_pid_step_sparsity_in(casadi_int i);
+const casadi_int* auvsim_remus100_fins_ilos_pid_step_sparsity_out(casadi_int i);
+int auvsim_remus100_fins_ilos_pid_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_remus100_fins_ilos_pid_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_remus100_fins_ilos_pid_step_SZ_ARG 7
+#define auvsim_remus100_fins_ilos_pid_step_SZ_RES 2
+#define auvsim_remus100_fins_ilos_pid_step_SZ_IW 0
+#define auvsim_remus100_fins_ilos_pid_step_SZ_W 0
+int auvsim_remus100_fins_ilos_pid_control(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_remus100_fins_ilos_pid_control_checkout(void);
+void auvsim_remus100_fins_ilos_pid_control_release(int mem);
+void auvsim_remus100_fins_ilos_pid_control_incref(void);
+void auvsim_remus100_fins_ilos_pid_control_decref(void);
+casadi_int auvsim_remus100_fins_ilos_pid_control_n_in(void);
+casadi_int auvsim_remus100_fins_ilos_pid_control_n_out(void);
+casadi_real auvsim_remus100_fins_ilos_pid_control_default_in(casadi_int i);
+const char* auvsim_remus100_fins_ilos_pid_control_name_in(casadi_int i);
+const char* auvsim_remus100_fins_ilos_pid_control_name_out(casadi_int i);
+const casadi_int* auvsim_remus100_fins_ilos_pid_control_sparsity_in(casadi_int i);
+const casadi_int* auvsim_remus100_fins_ilos_pid_control_sparsity_out(casadi_int i);
+int auvsim_remus100_fins_ilos_pid_control_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_remus100_fins_ilos_pid_control_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_remus100_fins_ilos_pid_control_SZ_ARG 4
+#define auvsim_remus100_fins_ilos_pid_control_SZ_RES 1
+#define auvsim_remus100_fins_ilos_pid_control_SZ_IW 0
+#define auvsim_remus100_fins_ilos_pid_control_SZ_W 0
+int auvsim_remus100_fins_ilos_pid_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_remus100_fins_ilos_pid_outputs_checkout(void);
+void auvsim_remus100_fins_ilos_pid_outputs_release(int mem);
+void auvsim_remus100_fins_ilos_pid_outputs_incref(void);
+void auvsim_remus100_fins_ilos_pid_outputs_decref(void);
+casadi_int auvsim_remus100_fins_ilos_pid_outputs_n_in(void);
+casadi_int auvsim_remus100_fins_ilos_pid_outputs_n_out(void);
+casadi_real auvsim_remus100_fins_ilos_pid_outputs_default_in(casadi_int i);
+const char* auvsim_remus100_fins_ilos_pid_outputs_name_in(casadi_int i);
+const char* auvsim_remus100_fins_ilos_pid_outputs_name_out(casadi_int i);
+const casadi_int* auvsim_remus100_fins_ilos_pid_outputs_sparsity_in(casadi_int i);
+const casadi_int* auvsim_remus100_fins_ilos_pid_outputs_sparsity_out(casadi_int i);
+int auvsim_remus100_fins_ilos_pid_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_remus100_fins_ilos_pid_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_remus100_fins_ilos_pid_outputs_SZ_ARG 4
+#define auvsim_remus100_fins_ilos_pid_outputs_SZ_RES 1
+#define auvsim_remus100_fins_ilos_pid_outputs_SZ_IW 0
+#define auvsim_remus100_fins_ilos_pid_outputs_SZ_W 0
+int auvsim_remus100_fins_ilos_pid_step_record(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_remus100_fins_ilos_pid_step_record_checkout(void);
+void auvsim_remus100_fins_ilos_pid_step_record_release(int mem);
+void auvsim_remus100_fins_ilos_pid_step_record_incref(void);
+void auvsim_remus100_fins_ilos_pid_step_record_decref(void);
+casadi_int auvsim_remus100_fins_ilos_pid_step_record_n_in(void);
+casadi_int auvsim_remus100_fins_ilos_pid_step_record_n_out(void);
+casadi_real auvsim_remus100_fins_ilos_pid_step_record_default_in(casadi_int i);
+const char* auvsim_remus100_fins_ilos_pid_step_record_name_in(casadi_int i);
+const char* auvsim_remus100_fins_ilos_pid_step_record_name_out(casadi_int i);
+const casadi_int* auvsim_remus100_fins_ilos_pid_step_record_sparsity_in(casadi_int i);
+const casadi_int* auvsim_remus100_fins_ilos_pid_step_record_sparsity_out(casadi_int i);
+int auvsim_remus100_fins_ilos_pid_step_record_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_remus100_fins_ilos_pid_step_record_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_remus100_fins_ilos_pid_step_record_SZ_ARG 7
+#define auvsim_remus100_fins_ilos_pid_step_record_SZ_RES 3
+#define auvsim_remus100_fins_ilos_pid_step_record_SZ_IW 0
+#define auvsim_remus100_fins_ilos_pid_step_record_SZ_W 0
+int auvsim_remus100_fins_ilos_pid_aux(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_remus100_fins_ilos_pid_aux_checkout(void);
+void auvsim_remus100_fins_ilos_pid_aux_release(int mem);
+void auvsim_remus100_fins_ilos_pid_aux_incref(void);
+void auvsim_remus100_fins_ilos_pid_aux_decref(void);
+casadi_int auvsim_remus100_fins_ilos_pid_aux_n_in(void);
+casadi_int auvsim_remus100_fins_ilos_pid_aux_n_out(void);
+casadi_real auvsim_remus100_fins_ilos_pid_aux_default_in(casadi_int i);
+const char* auvsim_remus100_fins_ilos_pid_aux_name_in(casadi_int i);
+const char* auvsim_remus100_fins_ilos_pid_aux_name_out(casadi_int i);
+const casadi_int* auvsim_remus100_fins_ilos_pid_aux_sparsity_in(casadi_int i);
+const casadi_int* auvsim_remus100_fins_ilos_pid_aux_sparsity_out(casadi_int i);
+int auvsim_remus100_fins_ilos_pid_aux_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_remus100_fins_ilos_pid_aux_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_remus100_fins_ilos_pid_aux_SZ_ARG 4
+#define auvsim_remus100_fins_ilos_pid_aux_SZ_RES 1
+#define auvsim_remus100_fins_ilos_pid_aux_SZ_IW 0
+#define auvsim_remus100_fins_ilos_pid_aux_SZ_W 0
+int auvsim_remus100_fins_los_pid_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_remus100_fins_los_pid_rhs_checkout(void);
+void auvsim_remus100_fins_los_pid_rhs_release(int mem);
+void auvsim_remus100_fins_los_pid_rhs_incref(void);
+void auvsim_remus100_fins_los_pid_rhs_decref(void);
+casadi_int auvsim_remus100_fins_los_pid_rhs_n_in(void);
+casadi_int auvsim_remus100_fins_los_pid_rhs_n_out(void);
+casadi_real auvsim_remus100_fins_los_pid_rhs_default_in(casadi_int i);
+const char* auvsim_remus100_fins_los_pid_rhs_name_in(casadi_int i);
+const char* auvsim_remus100_fins_los_pid_rhs_name_out(casadi_int i);
+const casadi_int* auvsim_remus100_fins_los_pid_rhs_sparsity_in(casadi_int i);
+const casadi_int* auvsim_remus100_fins_los_pid_rhs_sparsity_out(casadi_int i);
+int auvsim_remus100_fins_los_pid_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_remus100_fins_los_pid_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_remus100_fins_los_pid_rhs_SZ_ARG 4
+#define auvsim_remus100_fins_los_pid_rhs_SZ_RES 1
+#define auvsim_remus100_fins_los_pid_rhs_SZ_IW 0
+#define auvsim_remus100_fins_los_pid_rhs_SZ_W 0
+int auvsim_remus100_fins_los_pid_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_remus100_fins_los_pid_step_checkout(void);
+void auvsim_remus100_fins_los_pid_step_release(int mem);
+void auvsim_remus100_fins_los_pid_step_incref(void);
+void auvsim_remus100_fins_los_pid_step_decref(void);
+casadi_int auvsim_remus100_fins_los_pid_step_n_in(void);
+casadi_int auvsim_remus100_fins_los_pid_step_n_out(void);
+casadi_real auvsim_remus100_fins_los_pid_step_default_in(casadi_int i);
+const char* auvsim_remus100_fins_los_pid_step_name_in(casadi_int i);
+const char* auvsim_remus100_fins_los_pid_step_name_out(casadi_int i);
+const casadi_int* auvsim_remus100_fins_los_pid_step_sparsity_in(casadi_int i);
+const casadi_int* auvsim_remus100_fins_los_pid_step_sparsity_out(casadi_int i);
+int auvsim_remus100_fins_los_pid_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_remus100_fins_los_pid_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_remus100_fins_los_pid_step_SZ_ARG 7
+#define auvsim_remus100_fins_los_pid_step_SZ_RES 2
+#define auvsim_remus100_fins_los_pid_step_SZ_IW 0
+#define auvsim_remus100_fins_los_pid_step_SZ_W 0
+int auvsim_remus100_fins_los_pid_control(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_remus100_fins_los_pid_control_checkout(void);
+void auvsim_remus100_fins_los_pid_control_release(int mem);
+void auvsim_remus100_fins_los_pid_control_incref(void);
+void auvsim_remus100_fins_los_pid_control_decref(void);
+casadi_int auvsim_remus100_fins_los_pid_control_n_in(void);
+casadi_int auvsim_remus100_fins_los_pid_control_n_out(void);
+casadi_real auvsim_remus100_fins_los_pid_control_default_in(casadi_int i);
+const char* auvsim_remus100_fins_los_pid_control_name_in(casadi_int i);
+const char* auvsim_remus100_fins_los_pid_control_name_out(casadi_int i);
+const casadi_int* auvsim_remus100_fins_los_pid_control_sparsity_in(casadi_int i);
+const casadi_int* auvsim_remus100_fins_los_pid_control_sparsity_out(casadi_int i);
+int auvsim_remus100_fins_los_pid_control_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_remus100_fins_los_pid_control_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_remus100_fins_los_pid_control_SZ_ARG 4
+#define auvsim_remus100_fins_los_pid_control_SZ_RES 1
+#define auvsim_remus100_fins_los_pid_control_SZ_IW 0
+#define auvsim_remus100_fins_los_pid_control_SZ_W 0
+int auvsim_remus100_fins_los_pid_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_remus100_fins_los_pid_outputs_checkout(void);
+void auvsim_remus100_fins_los_pid_outputs_release(int mem);
+void auvsim_remus100_fins_los_pid_outputs_incref(void);
+void auvsim_remus100_fins_los_pid_outputs_decref(void);
+casadi_int auvsim_remus100_fins_los_pid_outputs_n_in(void);
+casadi_int auvsim_remus100_fins_los_pid_outputs_n_out(void);
+casadi_real auvsim_remus100_fins_los_pid_outputs_default_in(casadi_int i);
+const char* auvsim_remus100_fins_los_pid_outputs_name_in(casadi_int i);
+const char* auvsim_remus100_fins_los_pid_outputs_name_out(casadi_int i);
+const casadi_int* auvsim_remus100_fins_los_pid_outputs_sparsity_in(casadi_int i);
+const casadi_int* auvsim_remus100_fins_los_pid_outputs_sparsity_out(casadi_int i);
+int auvsim_remus100_fins_los_pid_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_remus100_fins_los_pid_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_remus100_fins_los_pid_outputs_SZ_ARG 4
+#define auvsim_remus100_fins_los_pid_outputs_SZ_RES 1
+#define auvsim_remus100_fins_los_pid_outputs_SZ_IW 0
+#define auvsim_remus100_fins_los_pid_outputs_SZ_W 0
+int auvsim_remus100_fins_los_pid_step_record(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_remus100_fins_los_pid_step_record_checkout(void);
+void auvsim_remus100_fins_los_pid_step_record_release(int mem);
+void auvsim_remus100_fins_los_pid_step_record_incref(void);
+void auvsim_remus100_fins_los_pid_step_record_decref(void);
+casadi_int auvsim_remus100_fins_los_pid_step_record_n_in(void);
+casadi_int auvsim_remus100_fins_los_pid_step_record_n_out(void);
+casadi_real auvsim_remus100_fins_los_pid_step_record_default_in(casadi_int i);
+const char* auvsim_remus100_fins_los_pid_step_record_name_in(casadi_int i);
+const char* auvsim_remus100_fins_los_pid_step_record_name_out(casadi_int i);
+const casadi_int* auvsim_remus100_fins_los_pid_step_record_sparsity_in(casadi_int i);
+const casadi_int* auvsim_remus100_fins_los_pid_step_record_sparsity_out(casadi_int i);
+int auvsim_remus100_fins_los_pid_step_record_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_remus100_fins_los_pid_step_record_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_remus100_fins_los_pid_step_record_SZ_ARG 7
+#define auvsim_remus100_fins_los_pid_step_record_SZ_RES 3
+#define auvsim_remus100_fins_los_pid_step_record_SZ_IW 0
+#define auvsim_remus100_fins_los_pid_step_record_SZ_W 0
+int auvsim_remus100_fins_los_pid_aux(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_remus100_fins_los_pid_aux_checkout(void);
+void auvsim_remus100_fins_los_pid_aux_release(int mem);
+void auvsim_remus100_fins_los_pid_aux_incref(void);
+void auvsim_remus100_fins_los_pid_aux_decref(void);
+casadi_int auvsim_remus100_fins_los_pid_aux_n_in(void);
+casadi_int auvsim_remus100_fins_los_pid_aux_n_out(void);
+casadi_real auvsim_remus100_fins_los_pid_aux_default_in(casadi_int i);
+const char* auvsim_remus100_fins_los_pid_aux_name_in(casadi_int i);
+const char* auvsim_remus100_fins_los_pid_aux_name_out(casadi_int i);
+const casadi_int* auvsim_remus100_fins_los_pid_aux_sparsity_in(casadi_int i);
+const casadi_int* auvsim_remus100_fins_los_pid_aux_sparsity_out(casadi_int i);
+int auvsim_remus100_fins_los_pid_aux_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_remus100_fins_los_pid_aux_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_remus100_fins_los_pid_aux_SZ_ARG 4
+#define auvsim_remus100_fins_los_pid_aux_SZ_RES 1
+#define auvsim_remus100_fins_los_pid_aux_SZ_IW 0
+#define auvsim_remus100_fins_los_pid_aux_SZ_W 0
 int auvsim_remus100_fins_remedy_bio_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int auvsim_remus100_fins_remedy_bio_rhs_checkout(void);
 void auvsim_remus100_fins_remedy_bio_rhs_release(int mem);

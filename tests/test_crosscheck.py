@@ -5,7 +5,8 @@ process from ``derivation/`` (no regeneration) and compares every recorded
 output, the full G and the right-hand side over all states with the
 independent SymPy derivation of the same options (docs/law.md §9,
 docs/default_scenario.md §3; the REMUS 100 family: docs/remus100.md,
-``derivation/symbolic/remus100_closed_loop.py``), relative 1e-10.
+``derivation/symbolic/remus100_closed_loop.py``; the baselines: docs/baselines.md,
+``derivation/symbolic/baseline.py``), relative 1e-10.
 """
 import dataclasses
 import zlib
@@ -16,6 +17,7 @@ import pytest
 from derivation import crosscheck, layout
 from derivation import symbolic as sym
 from derivation.controller import LAW_OPTION_VALUES, LawOptions
+from derivation.symbolic.baseline import NAN_OUTPUTS, BaselineDesign
 from derivation.symbolic.remus100_closed_loop import Remus100Design
 
 RTOL = 1e-10
@@ -26,8 +28,12 @@ CHECKED = tuple(layout.GENERATED_VARIANTS) + tuple(crosscheck.EXTRA_OPTIONS)
 def test_every_generated_variant_has_a_sympy_twin():
     twins = {name: crosscheck.twin(name) for name in layout.GENERATED_VARIANTS}
     for name, d in twins.items():
-        plant = crosscheck.variant_options(name).plant
-        assert isinstance(d, Remus100Design if plant == "remus100" else sym.Design), name
+        options = crosscheck.variant_options(name)
+        law = d
+        if options.plant == "remus100":
+            assert isinstance(d, Remus100Design), name
+            law = d.law
+        assert isinstance(law, sym.Design if options.family == "paper" else BaselineDesign), name
     # distinct options, distinct twins: the mapping loses nothing
     assert len(set(twins.values())) == len(twins)
 
@@ -65,6 +71,23 @@ def test_twins_of_the_remedy():
     assert crosscheck.twin("remus100_fins_exact_bio") == Remus100Design(law=crosscheck.twin("exact_bio"), inputs="fins")
 
 
+def test_twins_of_the_baselines():
+    """A baseline's twin is its family and loop (docs/baselines.md), on the REMUS 100 too."""
+    for family in ("los_pid", "ilos_pid", "alos_smc"):
+        assert crosscheck.twin(family) == BaselineDesign(family=family)
+        assert crosscheck.twin(f"{family}_ocean") == BaselineDesign(family=family, environment="ocean")
+        assert crosscheck.twin(f"remus100_fins_{family}") == Remus100Design(law=BaselineDesign(family=family),
+                                                                             inputs="fins")
+
+
+def test_only_outputs_a_baseline_lacks_may_be_nan_on_both_sides():
+    a, b = np.array([np.nan, 1.0]), np.array([np.nan, 1.0])
+    assert crosscheck.relative_error(a, b, both_nan=True) == 0.0
+    assert crosscheck.relative_error(a, b) == np.inf  # NaN counts as inf elsewhere
+    assert crosscheck.relative_error(a, np.array([0.0, 1.0]), both_nan=True) == np.inf  # NaN on one side only
+    assert set(NAN_OUTPUTS) <= set(layout.OUTPUT_NAMES)
+
+
 @pytest.mark.parametrize("variant", CHECKED)
 def test_casadi_matches_sympy(variant):
     r = crosscheck.compare(variant, n=POINTS, seed=zlib.crc32(variant.encode()) % 1000)
@@ -80,8 +103,11 @@ def test_casadi_matches_sympy(variant):
     assert c["max |pitch| deg"] > 75
     assert c["B != D"] == POINTS
     assert c["saturated inputs (not held)"] > 0 and c["held points"] > 0
-    assert c["projected estimates"] > 0
     assert min(c["finite / infinite vmax"]) > 0
+    if crosscheck.variant_options(variant).family == "paper":
+        assert c["projected estimates"] > 0
+    else:  # a baseline: both branches of the anti-windup and of the heading's wrap (docs/baselines.md §2.4)
+        assert min(c["stopped integrators"], c["running integrators"], c["wrapped heading errors"]) > 0, c
     if "saturated actuators" in c:  # the REMUS 100: every branch of the allocation and the actuators
         assert min(c["saturated actuators"], c["unsaturated actuators"], c["reversing shaft"],
                    c["below the speed floor"]) > 0, c

@@ -310,6 +310,7 @@ CHECKS = (
           r" paired conditions; none of (\d+) gain sets takes\s+the faithful exact law past ([\d.]+) s",
           lambda d: (*_tuned_gain()(d), *_bio_pairs(d), *_scan(d))),
     Check(r"t, the (\d+) states of the paper's\s+vehicle", lambda d: len(auvsim.STATE_NAMES)),
+    Check(r"the baseline controllers' (\d+) states", lambda d: len(auvsim.manifest.STATE.group_names("baseline"))),
     Check(r"\(-O2, hidden symbol visibility", lambda d: True if "'optimization=2'" in (REPO / "meson.build").read_text()
           else None),
     Check(r"is pinned \((3\.8\.2)\)", lambda d: True if 'casadi==3.8.2' in (REPO / "pyproject.toml").read_text()

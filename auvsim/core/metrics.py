@@ -117,6 +117,17 @@ METRICS = (
     Metric(("tracking", "E_max_after_100s"), "E_max_after_100s", "m",
            "largest E after the first 100 s (NaN if not reached)",
            Statistic("maximum", "E", "after_transient", missing=None)),
+    # the path-frame errors of LOS guidance, for every family (docs/baselines.md §1.1)
+    *(m for axis, name in (("cross", "e_cross"), ("vertical", "e_vertical"), ("along", "e_along")) for m in (
+        Metric(("track", f"{axis}_rms"), f"{axis}_track_rms", "m", f"RMS of the {axis}-track error over the run",
+               Statistic("rms", name)),
+        Metric(("track", f"{axis}_peak_after_100s"), f"{axis}_track_peak_after_100s", "m",
+               f"peak |{axis}-track error| after the first 100 s (NaN if not reached)",
+               Statistic("peak", name, "after_transient", missing=None)),
+        Metric(("track", f"{axis}_peak_at_corners"), f"{axis}_track_peak_at_corners", "m",
+               f"peak |{axis}-track error| from the first corner on (NaN if not reached)",
+               Statistic("peak", name, "from_first_corner", missing=None)),
+    )),
     Metric(("corners", "{corner}", "t_corner"), None, "s", "time of the corner", Value(lambda r, c: c.start)),
     Metric(("corners", "{corner}", "E_max"), "corner_E_max", "m",
            "largest E from each corner to the next (NaN if not reached)",
@@ -129,6 +140,9 @@ METRICS = (
                f"peak |commanded| of tau_{a}", Statistic("peak", f"tau_{a}_cmd")),
         Metric(("inputs", f"tau_{a}", "peak_applied"), f"tau_{a}_peak_applied", _units(f"tau_{a}"),
                f"peak |applied| of tau_{a}", Statistic("peak", f"tau_{a}")),
+        Metric(("inputs", f"tau_{a}", "rms_applied"), f"tau_{a}_rms_applied", _units(f"tau_{a}"),
+               f"RMS of the applied tau_{a} over the run (its square times the duration: the control energy)",
+               Statistic("rms", f"tau_{a}")),
         Metric(("inputs", f"tau_{a}", "limit"), None, _units(f"tau_{a}"), f"the limit of tau_{a} (null: none)",
                Value(lambda r, i="uqr".index(a): (lambda v: v if math.isfinite(v) else None)(
                    r.scenario.limits.tau_max[i]))),

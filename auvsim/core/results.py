@@ -96,6 +96,25 @@ VARIABLES = {
     "x_d": ("m", "reference north position"),
     "y_d": ("m", "reference east position"),
     "z_d": ("m", "reference depth"),
+    # the path-frame errors (every family) and the baselines' states and commands (docs/baselines.md)
+    "e_along": ("m", "along-track error: p - p_d along the reference's direction p_d'"),
+    "e_cross": ("m", "cross-track error: p - p_d to starboard of the reference's path"),
+    "e_vertical": ("m", "vertical-track error: p - p_d below the reference's path"),
+    "theta_cmd": ("rad", "pitch the law steers to: a baseline's guidance command, theta_d for the paper's law"),
+    "psi_cmd": ("rad", "heading the law steers to: a baseline's guidance command, psi_d for the paper's law"),
+    "int_u": ("m", "baseline: integral of the surge speed error"),
+    "int_theta": ("rad s", "baseline: integral of the pitch error"),
+    "int_psi": ("rad s", "baseline: integral of the heading error"),
+    "ilos_y": ("m", "baseline: integral-LOS state of the cross-track error"),
+    "ilos_z": ("m", "baseline: integral-LOS state of the vertical-track error"),
+    "crab_h": ("rad", "baseline: adaptive-LOS estimate of the horizontal crab angle"),
+    "crab_v": ("rad", "baseline: adaptive-LOS estimate of the vertical crab angle"),
+    "psi_ref": ("rad", "baseline: heading reference model output"),
+    "psi_ref_rate": ("rad/s", "baseline: heading reference model rate"),
+    "psi_ref_acc": ("rad/s^2", "baseline: heading reference model acceleration"),
+    "theta_ref": ("rad", "baseline: pitch reference model output"),
+    "theta_ref_rate": ("rad/s", "baseline: pitch reference model rate"),
+    "theta_ref_acc": ("rad/s^2", "baseline: pitch reference model acceleration"),
 }
 
 

@@ -36,6 +36,8 @@ class Controller:
     """[controller]: law structure, gains and regulator constants (docs/law.md §8-9)."""
 
     SECTION: ClassVar[str] = "controller"
+    family: str = _law_option("family", "the paper's law, or a baseline: LOS / integral LOS / adaptive LOS guidance "
+                              "with PID or sliding-mode autopilots (docs/baselines.md)")
     virtual_rates: str = _law_option("virtual_rates", "Eq. 23 (eq23) or Xu et al.'s Eq. 47 (eq47)")
     cross_terms: str = _law_option("cross_terms", "corrected pairing (Eq. 27) or Eq. 29 as printed")
     regulator: str = _law_option("regulator", "shunting model Eq. 28 (bio) or (B/A) e (linear)")
@@ -64,6 +66,37 @@ class Controller:
                                           params=("virtual_velocity_max",))
     model: dict = setting(None, checks.optional(_vehicle_overrides), "",
                           "vehicle parameters of the controller's model only (model mismatch)")
+    # the baseline families (docs/baselines.md §5: how the defaults were chosen)
+    lookahead: tuple = setting((10.0, 10.0), vector(2, **POSITIVE), "m", "LOS lookahead distances Delta_h, Delta_v",
+                               params=("los_delta_h", "los_delta_v"))
+    ilos_kappa: tuple = setting((0.5, 0.5), vector(2, **POSITIVE), "", "integral LOS gains kappa_h, kappa_v",
+                                params=("ilos_kappa_h", "ilos_kappa_v"))
+    alos_gamma: tuple = setting((0.002, 0.002), vector(2, **POSITIVE), "1/(m s)",
+                                "adaptive LOS adaptation gains gamma_h, gamma_v", params=("alos_gamma_h", "alos_gamma_v"))
+    speed_gain: float = setting(0.2, number(**POSITIVE), "1/s", "along-track speed law gain k_s", params=("speed_k",))
+    speed_saturation: float = setting(5.0, number(**POSITIVE), "m", "along-track error where the speed law saturates",
+                                      params=("speed_delta",))
+    pid_surge: tuple = setting((1.0, 0.1), vector(2, **NONNEGATIVE), "1/s, 1/s^2", "PI surge Kp, Ki",
+                               params=("pid_kp_u", "pid_ki_u"))
+    pid_pitch: tuple = setting((1.0, 2.0, 0.1), vector(3, **NONNEGATIVE), "1/s^2, 1/s, 1/s^3", "PID pitch Kp, Kd, Ki",
+                               params=("pid_kp_theta", "pid_kd_theta", "pid_ki_theta"))
+    pid_heading: tuple = setting((1.0, 2.0, 0.1), vector(3, **NONNEGATIVE), "1/s^2, 1/s, 1/s^3",
+                                 "PID heading Kp, Kd, Ki", params=("pid_kp_psi", "pid_kd_psi", "pid_ki_psi"))
+    smc_lambda: tuple = setting((1.0, 1.0), vector(2, **POSITIVE), "1/s", "sliding surfaces' lambda (pitch, heading)",
+                                params=("smc_lambda_theta", "smc_lambda_psi"))
+    smc_kd: tuple = setting((1.0, 1.0), vector(2, **NONNEGATIVE), "1/s", "sliding-mode K_d (pitch, heading)",
+                            params=("smc_kd_theta", "smc_kd_psi"))
+    smc_switching: tuple = setting((0.05, 0.05), vector(2, **NONNEGATIVE), "rad/s^2",
+                                   "sliding-mode switching gains K_sigma (pitch, heading)",
+                                   params=("smc_k_theta", "smc_k_psi"))
+    smc_boundary: tuple = setting((0.1, 0.1), vector(2, **POSITIVE), "rad/s",
+                                  "sliding-mode boundary layers phi (pitch, heading)",
+                                  params=("smc_phi_theta", "smc_phi_psi"))
+    reference_omega: tuple = setting((1.0, 1.0), vector(2, **POSITIVE), "rad/s",
+                                     "reference models' natural frequencies (pitch, heading)",
+                                     params=("ref_omega_theta", "ref_omega_psi"))
+    reference_zeta: tuple = setting((1.0, 1.0), vector(2, **POSITIVE), "", "reference models' damping (pitch, heading)",
+                                    params=("ref_zeta_theta", "ref_zeta_psi"))
 
     def check(self, where):
         for j, (b, d) in enumerate(zip(self.B, self.D)):
@@ -80,7 +113,17 @@ class Controller:
         derived = ("virtual_velocity_limit", "environment", "plant", "inputs")
         options = {name: getattr(self, name) for name in _LAW if name not in derived}
         options["virtual_velocity_limit"] = "smooth" if math.isfinite(self.virtual_velocity_max) else "none"
+        if self.family != "paper":  # a baseline: the paper's law's own options do not apply (docs/baselines.md)
+            options.update({name: _LAW[name][0] for name in self.paper_law_options()})
         return options
+
+    def paper_law_options(self):
+        """The options of the paper's law alone that this section sets away from their defaults (a baseline
+        family ignores them: its law description names them)."""
+        options = {name: getattr(self, name) for name in ("virtual_rates", "cross_terms", "regulator", "derivatives",
+                                                           "rate_error", "position_coupling", "velocity_feedforward")}
+        options["virtual_velocity_limit"] = "smooth" if math.isfinite(self.virtual_velocity_max) else "none"
+        return {k: v for k, v in options.items() if v != _LAW[k][0]}
 
 
 def variant_for(options):

@@ -30,6 +30,11 @@ class InitialCommon:
                             states=("xf_q", "xf_q_dot", "xf_r", "xf_r_dot"))
     actuator: tuple = setting((0.0,) * 3, vector(3), "N, N m, N m", "actuator outputs (when [actuators] is on)",
                               states=("tau_act_u", "tau_act_q", "tau_act_r"))
+    baseline: tuple = setting((0.0,) * 7, vector(7), "mixed",
+                              "a baseline's integrators int_u, int_theta, int_psi, ILOS states ilos_y, ilos_z (m) and "
+                              "ALOS crab angles crab_h, crab_v (rad); its reference models start at rest at the initial "
+                              "attitude (docs/baselines.md §3)",
+                              states=("int_u", "int_theta", "int_psi", "ilos_y", "ilos_z", "crab_h", "crab_v"))
 
 
 _KEYS = tuple(p.initial_keys for p in plants.all_types() if p.initial_keys is not None)

@@ -138,6 +138,8 @@ class Scenario:
     def law_description(self):
         """One line naming the generated law a scenario runs and how it departs from the paper's."""
         o = self.law_options
+        if o["family"] != "paper":
+            return self._baseline_description()
         law = (f"Eq. {23 if o['virtual_rates'] == 'eq23' else 47}, {o['cross_terms']} cross terms, "
                f"{o['regulator']} regulator")
         departures = self.departures()
@@ -152,6 +154,19 @@ class Scenario:
             return f"law {self.variant} ({law}): the paper's own law, no departures"
         return (f"law {self.variant} ({law}), NOT the paper's own law: departures {', '.join(departures)} "
                 "(docs/default_scenario.md)")
+
+    def _baseline_description(self):
+        guidance, autopilot = self.law_options["family"].split("_")
+        names = {"los": "LOS", "ilos": "integral LOS", "alos": "adaptive LOS", "pid": "PI surge and PID pitch and heading",
+                 "smc": "PI surge and integral sliding-mode pitch and heading"}
+        law = f"{names[guidance]} guidance, along-track speed law, {names[autopilot]} autopilots"
+        plant = self.plant_type.describe(self)
+        if plant:
+            law += f"; {plant}"
+        ignored = self.controller.paper_law_options()
+        if ignored:
+            law += f"; the paper's law's options {', '.join(f'{k}={v}' for k, v in ignored.items())} do not apply"
+        return f"law {self.variant} ({law}): a baseline, not the paper's law (docs/baselines.md)"
 
     @property
     def model_vehicle(self):
@@ -176,8 +191,12 @@ class Scenario:
         return _in_layout_order(values, self.layouts.param, "parameter")
 
     def initial_state(self):
-        """The initial state in the order of the manifest's state layout of the variant's family."""
-        return _in_layout_order(checks.entries(self.initial, "states"), self.layouts.state, "state")
+        """The initial state in the order of the manifest's state layout of the variant's family; a baseline's
+        reference models at rest at the initial attitude (docs/baselines.md §3)."""
+        values = checks.entries(self.initial, "states")
+        values.update(psi_ref=values["psi"], theta_ref=values["theta"], psi_ref_rate=0.0, psi_ref_acc=0.0,
+                      theta_ref_rate=0.0, theta_ref_acc=0.0)
+        return _in_layout_order(values, self.layouts.state, "state")
 
     def exo(self, t):
         """The exogenous signal at times ``t``: (len(t), len(EXO)).

@@ -24,6 +24,8 @@ controller       Eq. (29), (52): designs, implicit law, G, F, det(I - G),
                  command filters (twin of the law in ``derivation/controller.py``)
 closed_loop      closed loop, Eq. (35); the closed loop as simulated
                  (twin of ``derivation/closed_loop.py``)
+baseline         docs/baselines.md §1-4: LOS / integral LOS / adaptive LOS guidance,
+                 PID and sliding-mode autopilots (twin of ``derivation/baseline.py``)
 lyapunov         Eq. (14)-(46)
 checks_model, checks_proof, errata
                  the errata as data with computed checks
@@ -31,6 +33,7 @@ numeric          lambdify / random-point helpers
 
 Everything heavy is built lazily on first call and cached.
 """
+from .baseline import BaselineDesign
 from .closed_loop import closed_loop_rhs, error_dynamics, printed_eq35, recorded_quantities, simulation_rhs
 from .controller import LAW_FAMILIES, REGULATORS, Design, command_filter_rhs, control_law, decoupling_closed_form
 from .errata import ERRATA, Erratum, report_markdown, run_checks
@@ -45,7 +48,7 @@ __all__ = [
     "jet_at", "plant_rhs", "controller_model_rhs", "regulator_rhs",
     "estimator_rhs", "total_derivative", "rotation", "f_terms",
     "error_variables", "xu_virtual_controls", "control_law",
-    "decoupling_closed_form", "LAW_FAMILIES", "REGULATORS", "Design",
+    "decoupling_closed_form", "LAW_FAMILIES", "REGULATORS", "Design", "BaselineDesign",
     "command_filter_rhs", "closed_loop_rhs", "error_dynamics",
     "printed_eq35", "simulation_rhs", "recorded_quantities", "lyapunov",
     "ERRATA", "Erratum", "run_checks", "report_markdown",

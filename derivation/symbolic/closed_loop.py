@@ -58,7 +58,7 @@ __all__ = ["estimation_errors", "model_mismatch", "mismatch_of",
            "closed_loop_rhs", "error_dynamics", "printed_eq35",
            "error_vector", "applied_inputs", "demanded_inputs", "actuator_rhs",
            "seen_by_controller", "simulation_rhs", "recorded_lyapunov",
-           "recorded_quantities"]
+           "loop_quantities", "recorded_quantities", "path_frame_errors"]
 
 
 def estimation_errors():
@@ -344,8 +344,50 @@ def recorded_lyapunov(design="corrected"):
     return V
 
 
+def loop_quantities(environment="still"):
+    """The recorded quantities that are the same for every law, in the loop ``environment``.
+
+    Returns
+    -------
+    dict
+        The true tracking errors ``e_x, e_y, e_z, e_theta, e_psi`` (docs/law.md §1), ``E``,
+        ``e_psi_wrapped`` (``e_psi`` wrapped to (-pi, pi], as recorded), ``theta_d, psi_d, v_t,
+        v_p``, ``tau_applied`` (:func:`applied_inputs` of the symbols ``tau``), ``tau_demand``,
+        the disturbance, the current (earth and body frame), the relative velocity, the measured
+        state and ``track_errors`` (:func:`path_frame_errors`, docs/baselines.md §1.1).
+    """
+    s = symbols()
+    ev = error_variables()
+    ref = reference_quantities()
+    out = {k: ev[k] for k in ("e_x", "e_y", "e_z", "e_theta", "e_psi")}  # the true tracking errors
+    out.update({k: ref[k] for k in ("theta_d", "psi_d", "v_t", "v_p")})
+    out["e_psi_wrapped"] = sp.atan2(sp.sin(ev["e_psi"]), sp.cos(ev["e_psi"]))
+    out["tau_applied"] = sp.Matrix(applied_inputs(environment=environment))
+    out["tau_demand"] = sp.Matrix(demanded_inputs())
+    out["E"] = sp.sqrt(ev["e_x"]**2 + ev["e_y"]**2 + ev["e_z"]**2)
+    out["disturbance"] = sp.Matrix(s.omega)
+    out["current"] = sp.Matrix(s.current)
+    if environment == "ocean":
+        nu_c = rotation().T * sp.Matrix(s.current)
+        out["measured"] = sp.Matrix([sp.Piecewise((m, s.measuring > sp.Rational(1, 2)), (x, True))
+                                     for m, x in zip(s.measured, s.plant_state)])
+    else:
+        nu_c = sp.zeros(3, 1)
+        out["measured"] = sp.Matrix(s.plant_state)
+    out["current_body"] = nu_c
+    out["relative_velocity"] = sp.Matrix([s.u - nu_c[0], s.v - nu_c[1], s.w - nu_c[2]])
+    out["track_errors"] = path_frame_errors()
+    return out
+
+
 def recorded_quantities(design="corrected"):
     """Every quantity the simulation records or integrates, for one design.
+
+    Parameters
+    ----------
+    design : str or .controller.Design
+        A law family (the paper's design) or a design (a baseline's:
+        :func:`.baseline.recorded_quantities`).
 
     Returns
     -------
@@ -355,13 +397,10 @@ def recorded_quantities(design="corrected"):
         :func:`.controller.control_law` (``e_x .. e_r``, ``u_d .. beta_d``,
         ``u_d_dot .. beta_d_dot``, ``q_d_dot_used``, ``r_d_dot_used``,
         ``G``, ``det``, ``tau``), as the controller sees them, except the
-        tracking errors ``e_x, e_y, e_z, e_theta, e_psi``, ``E`` which are
-        the true ones; ``e_psi_wrapped`` (``e_psi`` wrapped to (-pi, pi], as
-        recorded; docs/law.md §1), ``tau_applied`` (:func:`applied_inputs`
-        of the symbols ``tau``), ``tau_demand``, ``V5``
-        (:func:`recorded_lyapunov`), ``theta_d, psi_d, v_t, v_p``, the
-        current (earth and body frame), the relative velocity, the
-        disturbance, the measured state and ``rhs`` (:func:`simulation_rhs`).
+        tracking errors which are the true ones (:func:`loop_quantities`, with
+        the other quantities that are the same for every law); ``V5``
+        (:func:`recorded_lyapunov`), ``attitude_commands`` (``theta_d, psi_d``)
+        and ``rhs`` (:func:`simulation_rhs`, the baselines' states at rest).
         Quantities that contain ``tau`` are to be evaluated at the solved
         ``tau``.
     """
@@ -371,27 +410,26 @@ def recorded_quantities(design="corrected"):
     law = control_law(design)
     ref = reference_quantities()
     seen = lambda e: seen_by_controller(e, design)  # noqa: E731
-    out = {k: ev[k] for k in ("e_x", "e_y", "e_z", "e_theta", "e_psi")}  # the true tracking errors
+    out = loop_quantities(design.environment)
     out.update({k: seen(ev[k]) for k in ("e_alpha", "e_beta", "alpha_d", "beta_d", "alpha_d_dot", "beta_d_dot")})
     out.update({k: seen(sp.ImmutableMatrix(law[k]) if isinstance(law[k], sp.MatrixBase) else law[k])
                 for k in ("e_u", "e_q", "e_r", "u_d", "q_d", "r_d", "u_d_dot", "q_d_dot", "r_d_dot",
                           "q_d_dot_used", "r_d_dot_used", "G", "det", "tau")})
-    out.update({k: ref[k] for k in ("theta_d", "psi_d", "v_t", "v_p")})
-    out["e_psi_wrapped"] = sp.atan2(sp.sin(ev["e_psi"]), sp.cos(ev["e_psi"]))
-    out["tau_applied"] = sp.Matrix(applied_inputs(environment=design.environment))
-    out["tau_demand"] = sp.Matrix(demanded_inputs())
     out["V5"] = recorded_lyapunov(design)
-    out["E"] = sp.sqrt(ev["e_x"]**2 + ev["e_y"]**2 + ev["e_z"]**2)
-    out["disturbance"] = sp.Matrix(s.omega)
-    out["current"] = sp.Matrix(s.current)
-    if design.environment == "ocean":
-        nu_c = rotation().T * sp.Matrix(s.current)
-        out["measured"] = sp.Matrix([sp.Piecewise((m, s.measuring > sp.Rational(1, 2)), (x, True))
-                                     for m, x in zip(s.measured, s.plant_state)])
-    else:
-        nu_c = sp.zeros(3, 1)
-        out["measured"] = sp.Matrix(s.plant_state)
-    out["current_body"] = nu_c
-    out["relative_velocity"] = sp.Matrix([s.u - nu_c[0], s.v - nu_c[1], s.w - nu_c[2]])
-    out["rhs"] = simulation_rhs(design)
+    out["attitude_commands"] = sp.Matrix([ref["theta_d"], ref["psi_d"]])
+    # the baselines' states are integrated in every variant; the paper's law leaves them where they start
+    out["rhs"] = {**simulation_rhs(design), **{b: sp.Integer(0) for b in s.baseline}}
     return out
+
+
+def path_frame_errors():
+    """``(e_along, e_cross, e_vertical)`` of the true position: ``p - p_d`` on the unit tangent
+    ``t = p_d' / |p_d'|``, the horizontal normal ``n = (-y_d', x_d', 0) / v_t`` (to starboard) and
+    ``t x n`` (below the path) (docs/baselines.md §1.1)."""
+    s = symbols()
+    xd1, yd1, zd1 = s.jet[1]
+    v_t = sp.sqrt(xd1**2 + yd1**2)
+    tangent = sp.Matrix([xd1, yd1, zd1]) / sp.sqrt(xd1**2 + yd1**2 + zd1**2)
+    normal = sp.Matrix([-yd1, xd1, 0]) / v_t
+    error = sp.Matrix([s.x - s.x_d, s.y - s.y_d, s.z - s.z_d])
+    return sp.Matrix([tangent.dot(error), normal.dot(error), tangent.cross(normal).dot(error)])

@@ -221,6 +221,23 @@ def random_points(n=200, seed=0, paper=False, angle_error_max=None,
     p["measuring"] = (U(0, 1) < 0.5).astype(float)
     for name in STATE_NAMES[:10]:
         p[f"meas_{name}"] = p[name] + U(-0.2, 0.2)
+    # the baselines (docs/baselines.md): their states and gains
+    for name, (a, b) in (("int_u", (-2, 2)), ("int_theta", (-1, 1)), ("int_psi", (-1, 1)), ("ilos_y", (-5, 5)),
+                         ("ilos_z", (-5, 5)), ("crab_h", (-0.4, 0.4)), ("crab_v", (-0.4, 0.4)),
+                         ("psi_ref", (-np.pi, np.pi)), ("psi_ref_rate", (-0.5, 0.5)), ("psi_ref_acc", (-0.5, 0.5)),
+                         ("theta_ref", (-1, 1)), ("theta_ref_rate", (-0.5, 0.5)), ("theta_ref_acc", (-0.5, 0.5))):
+        p[name] = U(a, b)
+    for name, (a, b) in (("los_delta", (2, 30)), ("ilos_kappa", (0.1, 2)), ("alos_gamma", (1e-4, 0.05))):
+        for plane in "hv":
+            p[f"{name}_{plane}"] = U(a, b)
+    p["speed_k"], p["speed_delta"] = U(0.05, 1), U(1, 20)
+    for name in ("pid_kp_u", "pid_ki_u", "pid_kp_theta", "pid_kd_theta", "pid_ki_theta", "pid_kp_psi", "pid_kd_psi",
+                 "pid_ki_psi"):
+        p[name] = U(0.01, 3)
+    for axis in ("theta", "psi"):
+        p[f"smc_lambda_{axis}"], p[f"smc_kd_{axis}"] = U(0.05, 2), U(0, 2)
+        p[f"smc_k_{axis}"], p[f"smc_phi_{axis}"] = U(0, 0.5), U(0.02, 1)
+        p[f"ref_omega_{axis}"], p[f"ref_zeta_{axis}"] = U(0.05, 2), U(0.5, 1.5)
     if paper:
         for k, v in paper_values().items():
             p[k] = np.full(n, v)

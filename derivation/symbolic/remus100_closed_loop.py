@@ -1,10 +1,11 @@
-"""SymPy twin of the paper's law on the REMUS 100 (``derivation.closed_loop.remus100_closed_loop``).
+"""SymPy twin of the paper's law or a baseline on the REMUS 100 (``derivation.closed_loop.remus100_closed_loop``).
 
 Assembled from the two independent SymPy derivations, never from the CasADi builder:
 
 * the law, its regulator, estimator and command filters on the 5-DOF state
   ``x, y, z, theta, psi, u, v, w, q, r`` (:func:`.closed_loop.recorded_quantities`
-  of the design: the controller's model is the ``m11 ..`` symbols);
+  of the design, or a baseline's :func:`.baseline.recorded_quantities`,
+  docs/baselines.md: the controller's model is the ``m11 ..`` symbols);
 * the six-DOF plant of :mod:`.remus100` (``M nu' = b`` and the kinematics), its
   parameters renamed ``plant_<name>``, its current the exogenous ``current_n ..``;
 * the inputs (docs/remus100.md §5, docs/remus100_study.md §1): the demand of
@@ -30,7 +31,8 @@ import sympy as sp
 
 from ..layout import REMUS100_ACTUATOR_PARAMS, REMUS100_ACTUATOR_STATES, REMUS100_PARAMS
 from . import remus100 as SR
-from .closed_loop import applied_inputs, demanded_inputs, recorded_lyapunov, recorded_quantities
+from .baseline import BaselineDesign, recorded_quantities_of
+from .closed_loop import applied_inputs, demanded_inputs, recorded_lyapunov
 from .controller import Design, as_design
 from .numeric import ARG_NAMES as PAPER_ARG_NAMES
 from .symbols import symbols
@@ -52,7 +54,8 @@ PLANT_STATES = SR.STATE_NAMES
 
 @dataclass(frozen=True)
 class Remus100Design:
-    """The paper's law (a :class:`.controller.Design`) on the REMUS 100 with ``inputs`` "forces" or "fins"."""
+    """The paper's law (a :class:`.controller.Design`) or a baseline (a :class:`.baseline.BaselineDesign`,
+    docs/baselines.md) on the REMUS 100 with ``inputs`` "forces" or "fins"."""
 
     law: Design = Design()
     inputs: str = "forces"
@@ -60,8 +63,13 @@ class Remus100Design:
     def __post_init__(self):
         if self.inputs not in INPUTS:
             raise ValueError(f"inputs={self.inputs!r}; allowed: {INPUTS}")
-        if as_design(self.law).environment != "still":
+        if _law(self.law).environment != "still":
             raise ValueError("the REMUS 100 loop has no sensors or force actuators: environment='still'")
+
+
+def _law(law):
+    """The law of a design: a :class:`.baseline.BaselineDesign` as it is, else :func:`.controller.as_design`."""
+    return law if isinstance(law, BaselineDesign) else as_design(law)
 
 
 def _renaming():
@@ -87,17 +95,17 @@ def quantities(design):
     dict
         The controller's quantities of :func:`.closed_loop.recorded_quantities`
         (errors, virtual controls, their rates, G, det, tau, V5 with the plant's
-        masses ``M_11, M_55, M_66``), and ``tau_demand``, ``tau_applied``
+        masses ``M_11, M_55, M_66``, NaN for a baseline), and ``tau_demand``, ``tau_applied``
         (X, M, N of the forces applied), ``allocation``, ``actuator_command``,
         ``produced`` (6), ``U_r``, ``current_body``, ``relative_velocity``,
         ``M`` (6x6) and ``b`` (6) with ``M nu' = b``, ``kinematics`` (6),
         ``controller_rhs`` (state symbol -> rate: regulator, estimates,
-        filters), ``actuator_rhs`` (3). Expressions containing ``tau_u ..``
+        filters, baseline states), ``actuator_rhs`` (3). Expressions containing ``tau_u ..``
         are evaluated at the solved law.
     """
     s = symbols()
-    law = as_design(design.law)
-    q = dict(recorded_quantities(law))
+    law = _law(design.law)
+    q = dict(recorded_quantities_of(law))
     rename = _renaming()
     nu_r = SR.relative_velocity()  # in SR's current symbols: renamed below
     lim = applied_inputs(environment="still")  # the demand within +-tau_max
@@ -128,7 +136,8 @@ def quantities(design):
     M = plant(M)
     masses = {s.plant_m11: M[0, 0], s.plant_m55: M[4, 4], s.plant_m66: M[5, 5]}
     out = {k: q[k] for k in q if k not in ("rhs", "tau_applied", "current_body", "relative_velocity", "measured")}
-    out["V5"] = recorded_lyapunov(law).xreplace(masses)
+    # a baseline has no Lyapunov function of the paper's errors (docs/baselines.md §4)
+    out["V5"] = sp.nan if isinstance(law, BaselineDesign) else recorded_lyapunov(law).xreplace(masses)
     out["tau_demand"] = sp.Matrix(demanded_inputs())
     out["tau_applied"] = plant(sp.Matrix([produced[0], produced[4], produced[5]]))
     out["allocation"] = plant(sp.Matrix(alloc))
@@ -138,7 +147,7 @@ def quantities(design):
     out["current_body"] = plant(nu_c)
     out["relative_velocity"] = plant(nu_r[0:3, 0])
     out["M"], out["b"], out["kinematics"] = M, plant(b), kin
-    out["controller_rhs"] = {k: v for k, v in q["rhs"].items() if k in s.S + s.what + s.filter}
+    out["controller_rhs"] = {k: v for k, v in q["rhs"].items() if k in s.S + s.what + s.filter + s.baseline}
     out["actuator_rhs"] = plant(sp.Matrix(act_rhs))
     return out
 

@@ -29,7 +29,7 @@ import sympy as sp
 __all__ = [
     "STATE_NAMES", "JET_NAMES", "DISTURBANCE_NAMES", "VEHICLE_NAMES",
     "PLANT_NAMES", "GAIN_NAMES", "OPTION_NAMES", "LIMIT_NAMES", "HOLD_NAMES",
-    "INPUT_NAMES", "symbols", "paper_values", "t",
+    "INPUT_NAMES", "BASELINE_STATE_NAMES", "BASELINE_GAIN_NAMES", "symbols", "paper_values", "t",
 ]
 
 #: Plant state (Eq. 3-4), regulator outputs (Eq. 28), disturbance estimates
@@ -72,6 +72,18 @@ LIMIT_NAMES = ("tau_max_u", "tau_max_q", "tau_max_r")
 HOLD_NAMES = ("hold", "tau_hold_u", "tau_hold_q", "tau_hold_r",
               "measuring") + tuple(f"meas_{n}" for n in STATE_NAMES[:10])
 INPUT_NAMES = ("tau_u", "tau_q", "tau_r")
+#: The baseline controllers' states and gains (docs/baselines.md): integrators, ILOS states, ALOS
+#: crab-angle estimates, reference models; lookahead distances, guidance, speed-law and autopilot gains.
+BASELINE_STATE_NAMES = ("int_u", "int_theta", "int_psi", "ilos_y", "ilos_z", "crab_h", "crab_v",
+                        "psi_ref", "psi_ref_rate", "psi_ref_acc", "theta_ref", "theta_ref_rate", "theta_ref_acc")
+BASELINE_GAIN_NAMES = (
+    "los_delta_h", "los_delta_v", "ilos_kappa_h", "ilos_kappa_v", "alos_gamma_h", "alos_gamma_v",
+    "speed_k", "speed_delta",
+    "pid_kp_u", "pid_ki_u", "pid_kp_theta", "pid_kd_theta", "pid_ki_theta", "pid_kp_psi", "pid_kd_psi", "pid_ki_psi",
+    "smc_lambda_theta", "smc_lambda_psi", "smc_kd_theta", "smc_kd_psi", "smc_k_theta", "smc_k_psi",
+    "smc_phi_theta", "smc_phi_psi",
+    "ref_omega_theta", "ref_omega_psi", "ref_zeta_theta", "ref_zeta_psi",
+)
 
 #: Time (only for references given as functions of time).
 t = sp.Symbol("t", real=True)
@@ -79,7 +91,7 @@ t = sp.Symbol("t", real=True)
 _ALL = STATE_NAMES + JET_NAMES + DISTURBANCE_NAMES + VEHICLE_NAMES \
     + GAIN_NAMES + INPUT_NAMES + PLANT_NAMES + OPTION_NAMES + LIMIT_NAMES \
     + HOLD_NAMES + CURRENT_NAMES + CURRENT_RATE_NAMES + CURRENT_ACCELERATION_NAMES + NOISE_NAMES \
-    + ACTUATOR_NAMES + SEEN_NAMES
+    + ACTUATOR_NAMES + SEEN_NAMES + BASELINE_STATE_NAMES + BASELINE_GAIN_NAMES
 _SYMS = {name: sp.Symbol(name, real=True) for name in _ALL}
 _SYMS["t"] = t
 
@@ -122,6 +134,7 @@ def symbols():
     s.gains = tuple(_SYMS[n] for n in GAIN_NAMES)
     s.tau_max = tuple(_SYMS[n] for n in LIMIT_NAMES)
     s.tau_hold = tuple(_SYMS[n] for n in HOLD_NAMES[1:4])
+    s.baseline = tuple(_SYMS[n] for n in BASELINE_STATE_NAMES)
     return s
 
 

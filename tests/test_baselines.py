@@ -1,0 +1,108 @@
+"""The baseline controller families (docs/baselines.md): LOS closed forms, the scenarios, bad input.
+
+The SymPy twin of every baseline variant is held against the generated code in
+tests/test_crosscheck.py; here the closed loop is held against what LOS guidance must do on a
+straight line (docs/baselines.md §6): the cross-track (vertical-track) error of plain LOS in a
+constant current across (along) the path settles at Delta V_c / U, and integral and adaptive LOS
+remove it.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import auvsim
+from auvsim.exceptions import ScenarioError
+
+U = 1.0  # m/s, the reference's speed
+T_FINAL = 1500.0
+
+
+def _straight_line(family, current=None, lookahead=(10.0, 10.0)):
+    """A run of ``family`` along a straight line north at depth 10 m, started on it at speed, in a constant
+    ``current`` (the [current] keys) and no disturbance force."""
+    sc = auvsim.load_scenario("paper_los_pid").updated({
+        "controller": {"family": family, "lookahead": list(lookahead)},
+        "reference": {"type": "waypoints", "points": [[0.0, 0.0, 10.0], [5000.0, 0.0, 10.0]], "speed": U,
+                      "initial_blend_time": 0.0},
+        "initial": {"position": [0.0, 0.0, 10.0], "attitude_deg": [0.0, 0.0], "velocity": [U, 0.0, 0.0, 0.0, 0.0]},
+        "disturbance": {"constant": [0.0] * 5},
+        "current": {"type": "constant", **current} if current else {"type": "none"},
+        "integrator": {"t_final": T_FINAL},
+        "output": {"record_every": 100},
+    })
+    ds = auvsim.simulate(sc)
+    assert ds.attrs["completed"], ds.attrs.get("event")
+    return ds
+
+
+def _settled(ds, name):
+    """The last value of ``name``, checked to have stopped moving (the steady state the closed form is of)."""
+    values = ds[name].values
+    assert abs(values[-1] - values[-51]) < 1e-6, f"{name} still moves: {values[-51]} -> {values[-1]}"
+    return values[-1]
+
+
+@pytest.mark.parametrize("family", ["los_pid", "ilos_pid", "alos_smc"])
+def test_in_still_water_every_los_law_converges_to_the_line(family):
+    ds = _straight_line(family)
+    for name in ("e_cross", "e_vertical", "e_along"):
+        assert abs(_settled(ds, name)) < 1e-6, name
+
+
+@pytest.mark.parametrize("speed, lookahead", [(0.3, 10.0), (0.2, 6.0)])
+def test_plain_los_keeps_the_cross_current_offset_delta_vc_over_u(speed, lookahead):
+    """A current V_c across the path: in the steady state the heading crabs by atan(V_c / U) against it,
+    and LOS holds that heading only at e_cross = Delta_h V_c / U (docs/baselines.md §6)."""
+    ds = _straight_line("los_pid", {"speed": speed, "direction_deg": 90.0}, (lookahead, 10.0))
+    assert _settled(ds, "e_cross") == pytest.approx(lookahead * speed / U, rel=1e-6)
+    assert _settled(ds, "psi") == pytest.approx(-math.atan(speed / U), rel=1e-6)
+    assert abs(_settled(ds, "e_along")) < 1e-6  # the speed law keeps the reference's timing
+
+
+def test_plain_los_keeps_the_vertical_current_offset():
+    ds = _straight_line("los_pid", {"speed": 0.1, "direction_deg": 0.0, "vertical_deg": 90.0}, (10.0, 8.0))
+    assert _settled(ds, "e_vertical") == pytest.approx(8.0 * 0.1 / U, rel=1e-6)
+    assert _settled(ds, "theta") == pytest.approx(math.atan(0.1 / U), rel=1e-6)
+
+
+@pytest.mark.parametrize("family", ["ilos_pid", "alos_smc"])
+def test_integral_and_adaptive_los_remove_the_current_offset(family):
+    ds = _straight_line(family, {"speed": 0.3, "direction_deg": 90.0, "vertical_deg": 10.0})
+    for name in ("e_cross", "e_vertical", "e_along"):
+        assert abs(_settled(ds, name)) < 1e-5, name
+    if family == "alos_smc":  # the crab-angle estimate is the heading's offset from the path
+        assert _settled(ds, "crab_h") == pytest.approx(math.atan2(0.3 * math.cos(math.radians(10.0)), U), rel=1e-5)
+
+
+@pytest.mark.parametrize("name", ["paper_los_pid", "paper_ilos_pid", "paper_alos_smc", "remus100_fins_los_pid"])
+def test_the_builtin_baselines_fly_the_paper_scenario(name):
+    sc = auvsim.load_scenario(name)
+    ds = auvsim.simulate(sc.updated({"integrator": {"t_final": 300.0}}))
+    assert ds.attrs["completed"]
+    assert ds.attrs["variant"].endswith(sc.controller.family)
+    assert "a baseline, not the paper's law" in ds.attrs["law"]
+    assert np.all(np.isnan(ds["V5"].values))  # no Lyapunov function of the paper's errors
+    assert np.all(ds["decoupling_det"].values == 1.0)  # an explicit law
+
+
+def test_a_baseline_ignores_the_paper_laws_options_and_says_so():
+    """So that ``[compare] "controller.family"`` pairs every family over paper_remedied's conditions."""
+    sc = auvsim.load_scenario("paper_remedied").updated({"controller": {"family": "ilos_pid"}})
+    assert sc.variant == "ilos_pid"
+    assert "the paper's law's options derivatives=filtered, position_coupling=normalized" in sc.law_description()
+    assert sc.variant == auvsim.load_scenario("paper_ilos_pid").variant
+
+
+@pytest.mark.parametrize("changes, message", [
+    ({"family": "pid"}, r"controller\.family: is 'pid' \(allowed: paper, los_pid, ilos_pid, alos_smc\)"),
+    ({"family": "los_pid", "lookahead": [10.0]}, r"controller\.lookahead: "),
+    ({"family": "los_pid", "pid_heading": [1.0, 2.0]}, r"controller\.pid_heading: "),
+    ({"family": "los_pid", "lookahead": [0.0, 10.0]}, r"controller\.lookahead"),
+])
+def test_bad_baseline_input_names_the_key(changes, message):
+    with pytest.raises(ScenarioError, match=message):
+        auvsim.load_scenario("paper_exact").updated({"controller": changes})
