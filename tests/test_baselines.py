@@ -106,3 +106,14 @@ def test_a_baseline_ignores_the_paper_laws_options_and_says_so():
 def test_bad_baseline_input_names_the_key(changes, message):
     with pytest.raises(ScenarioError, match=message):
         auvsim.load_scenario("paper_exact").updated({"controller": changes})
+
+
+def test_the_paired_figures_name_each_metrics_declared_units():
+    """The paired figure of a family comparison labels its axes with the metrics' declared units (the time
+    beyond a limit was labelled N by the prefix of its name)."""
+    from auvsim.campaign import analysis, report  # noqa: PLC0415
+
+    units = {name: report._unit(name) for name in analysis.PAIRED_METRICS}
+    assert units["tau_u_time_beyond_limit_s"] == "s" and units["tau_q_peak_commanded"] == "N m"
+    assert units["cross_track_rms"] == units["corner_E_max_worst"] == "m"
+    assert all(units.values()), units

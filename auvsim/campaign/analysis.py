@@ -18,7 +18,11 @@ RIGHT_ANGLE_CORNERS = ("b", "c", "d", "e", "f")
 #: Metrics compared between two settings (lower is better for every one of them).
 PAIRED_METRICS = ("e_u_peak", "e_q_peak", "e_r_peak", "e_u_peak_at_corners", "e_q_peak_at_corners",
                   "e_r_peak_at_corners", "tau_u_peak_commanded", "tau_q_peak_commanded", "tau_r_peak_commanded",
-                  "corner_E_max_worst")
+                  "corner_E_max_worst",
+                  # the path-frame errors and the inputs' cost, for comparing controller families (docs/baselines.md)
+                  "cross_track_rms", "cross_track_peak_at_corners", "vertical_track_rms", "E_rms",
+                  "tau_u_rms_applied", "tau_q_rms_applied", "tau_r_rms_applied",
+                  "tau_u_time_beyond_limit_s", "tau_q_time_beyond_limit_s", "tau_r_time_beyond_limit_s")
 
 
 def worst_corner_error(ds, corners=RIGHT_ANGLE_CORNERS):

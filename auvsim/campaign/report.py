@@ -21,6 +21,7 @@ import numpy as np  # noqa: E402
 import tomli_w  # noqa: E402
 
 from .. import files, formatting  # noqa: E402
+from ..core import metrics as core_metrics  # noqa: E402
 from ..formatting import markdown_cell, toml_ready  # noqa: E402
 from ..outputs.plots import DPI, plain  # noqa: E402
 from . import analysis  # noqa: E402
@@ -232,13 +233,13 @@ def _figure_distributions(ds, campaign, folder):
     return _save(fig, folder, "distributions")
 
 
-#: Units of the metrics by name prefix (for the axes of the paired figure).
-_UNITS = (("e_u", "m/s"), ("e_q", "rad/s"), ("e_r", "rad/s"), ("tau_u", "N"), ("tau_q", "N m"), ("tau_r", "N m"),
-          ("corner_E", "m"), ("E_", "m"), ("theta", "deg"))
-
-
 def _unit(name):
-    return next((u for prefix, u in _UNITS if name.startswith(prefix)), "")
+    """The units of a campaign metric (for the axes of the paired figure): its declaration's
+    (``auvsim.core.metrics.METRIC_INFO``); the derived worst corner error is in metres."""
+    if name == "corner_E_max_worst":
+        return "m"
+    units = core_metrics.METRIC_INFO.get(name, ("",))[0]
+    return "" if units in ("", "1") else units
 
 
 def _figure_paired(p, campaign, s, folder):

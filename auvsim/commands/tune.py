@@ -191,6 +191,9 @@ def convergence_figure(result, path):
         if relative and _normalisable(start["terms"][name]):
             a.plot(it, [h["terms"][name] / start["terms"][name] for h in result.history], "--",
                    label=f"{name} (start {start['terms'][name]:.4g})")
+    drawn = np.concatenate([line.get_ydata() for line in a.get_lines()])
+    if np.all(drawn > 0) and drawn.max() > 20 * drawn.min():  # one term grown 1000-fold flattens the others
+        a.set_yscale("log")
     a.set_xlabel("L-BFGS-B iteration")
     a.set_ylabel("value / value at the start" if relative else "value")
     a.set_title(f"{result.objective.describe()}", fontsize=10)

@@ -215,12 +215,14 @@ def crosscheck_results(n=200):
         worst = r["worst"]
         generated = "" if variant in layout.GENERATED_VARIANTS else " (not generated)"
         c = r["coverage"]
+        switched = (f"{c['projected estimates']} projected estimates" if "projected estimates" in c
+                    else f"{c['stopped integrators']} integrators stopped by the anti-windup")  # a baseline
         out.append(CheckResult(
             "casadi-sympy", f"CasADi vs SymPy, {variant}{generated}",
             worst < CROSSCHECK_RTOL and r["points"] >= 0.9 * n,
             f"{r['points']} random points ({r['skipped']} with |det| < 1e-2 skipped; pitch up to "
             f"{c['max |pitch| deg']:.0f} deg, {c['saturated inputs (not held)']} saturated inputs, "
-            f"{c['projected estimates']} projected estimates, {c['held points']} held): worst relative "
+            f"{switched}, {c['held points']} held): worst relative "
             f"difference {worst:.1e}", {k: f"{v:.1e}" for k, v in r["errors"].items()},
             time.perf_counter() - t0))
     return out
