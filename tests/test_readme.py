@@ -242,6 +242,11 @@ def _scan(d):
     return len(faithful["runs"]), math.ceil(t_end * 10) / 10  # the paper's gains and 200 draws; "past 2.6 s"
 
 
+def _baselines():
+    """docs/baselines/summary.json: the numbers of docs/baselines.md §7 (examples/baselines_summary.py)."""
+    return json.loads((REPO / "docs" / "baselines" / "summary.json").read_text())
+
+
 def _build_minutes(d):
     return True  # a timing, its machine and date named (README: "measured on ..."); not asserted
 
@@ -310,6 +315,23 @@ CHECKS = (
           r" paired conditions; none of (\d+) gain sets takes\s+the faithful exact law past ([\d.]+) s",
           lambda d: (*_tuned_gain()(d), *_bio_pairs(d), *_scan(d))),
     Check(r"t, the (\d+) states of the paper's\s+vehicle", lambda d: len(auvsim.STATE_NAMES)),
+    Check(r"holds every corner within 2 m in ([\d.]+) % of the conditions",
+          lambda d: 100 * _baselines()["paired"]["paper"]["within_2m_at_b_f"]),
+    Check(r"tuned alike, its worst corner is ([\d.]+) m against ([\d.]+) m",
+          lambda d: tuple(_baselines()["tuned"][f]["after"]["corner_E_max_b_f"]["mean"] for f in ("paper", "los_pid"))),
+    Check(r"They complete (100) % \(the paper's law ([\d.]+) %\)",
+          lambda d: tuple(100 * _baselines()["paired"][f]["completed"] for f in ("los_pid", "paper"))),
+    Check(r"peak surge force of (\d+) N against (\d+) N and no time beyond the input limits \(([\d.]+) s\)",
+          lambda d: (_baselines()["paired"]["los_pid"]["tau_u_peak_commanded_median"],
+                     _baselines()["paired"]["paper"]["tau_u_peak_commanded_median"],
+                     _baselines()["paired"]["paper"]["time_beyond_limits_median"])),
+    Check(r"at the corners\*\* \(([\d.]+) m\s+against ([\d.]+) m and ([\d.]+) m at 0.5 m/s\)",
+          lambda d: tuple(_baselines()["currents"]["constant"][f]["0.5"]["worst_corner_E_median"]
+                          for f in ("paper", "ilos_pid", "alos_smc"))),
+    Check(r"Paired over (\d+) conditions, and with every family tuned alike",
+          lambda d: _baselines()["paired"]["los_pid"]["runs"]),
+    Check(r"In currents up to ([\d.]+) m/s the paper's estimator",
+          lambda d: max(float(s) for s in _baselines()["currents"]["constant"]["paper"])),
     Check(r"the baseline controllers' (\d+) states", lambda d: len(auvsim.manifest.STATE.group_names("baseline"))),
     Check(r"\(-O2, hidden symbol visibility", lambda d: True if "'optimization=2'" in (REPO / "meson.build").read_text()
           else None),
