@@ -117,6 +117,11 @@ def law_option_values():
     return {name: tuple(values) for name, values in load()["law_options"].items()}
 
 
+def baseline_gains_used(family):
+    """The gains a baseline family reads (``derivation.layout.BASELINE_GAINS_USED``, docs/baselines.md)."""
+    return tuple(load()["baseline_gains_used"][family])
+
+
 def variant_names():
     return tuple(load()["variants"])
 

@@ -224,6 +224,17 @@ BASELINE_PARAMS = (
     "ref_omega_theta", "ref_omega_psi", "ref_zeta_theta", "ref_zeta_psi",
 )
 
+#: The gains each baseline family reads (``derivation.baseline``; tests/test_baselines.py holds the generated
+#: functions to it): what ``auvsim tune`` may tune for it.
+_LOS_PID = ("los_delta_h", "los_delta_v", "speed_k", "speed_delta", "pid_kp_u", "pid_ki_u", "pid_kp_theta",
+            "pid_kd_theta", "pid_ki_theta", "pid_kp_psi", "pid_kd_psi", "pid_ki_psi")
+BASELINE_GAINS_USED = {
+    "los_pid": _LOS_PID,
+    "ilos_pid": _LOS_PID + ("ilos_kappa_h", "ilos_kappa_v"),
+    "alos_smc": ("los_delta_h", "los_delta_v", "alos_gamma_h", "alos_gamma_v", "speed_k", "speed_delta", "pid_kp_u",
+                 "pid_ki_u") + tuple(n for n in BASELINE_PARAMS if n.startswith(("smc_", "ref_"))),
+}
+
 #: The plant and the controller's internal model have separate vehicle
 #: parameters so that model mismatch needs no regeneration.
 PARAM = VectorLayout.from_groups(

@@ -2,12 +2,18 @@
 
     auvsim campaign examples/campaigns/baselines_paired.toml --out baselines_paired
     auvsim campaign examples/campaigns/baselines_currents.toml --out baselines_currents
-    python examples/baselines_summary.py --paired baselines_paired --currents baselines_currents
+    for f in paper los_pid ilos_pid alos_smc; do
+        auvsim campaign examples/campaigns/baselines_tuned_$f.toml --out baselines_tuned_$f; done
+    python examples/baselines_summary.py --paired baselines_paired --currents baselines_currents \
+        --tuned baselines_tuned_paper baselines_tuned_los_pid baselines_tuned_ilos_pid baselines_tuned_alos_smc
 
 Per family: completion, the worst corner error at b-f (median, 95 % quantile, the share of the runs
 that complete with it within 2 m), the cross-track RMS, the peak commands and the time beyond the
 limits (medians); in currents, the medians per current type and speed.  The tuned families' validation
-numbers are read from the tuning folders (``docs/tuning/q1_remedied``, ``docs/baselines/tuned_*``).
+numbers are read from the tuning folders (``docs/tuning/q1_remedied``, ``docs/baselines/tuned_*``), and,
+from the four ``baselines_tuned_*`` campaigns (the same 500 conditions at each family's tuned gains), the
+same numbers and the paired differences of the worst corner error from the paper's law (median, 95 %
+bootstrap interval), after checking that the campaigns drew the same conditions.
 """
 
 from __future__ import annotations
@@ -70,8 +76,30 @@ def tuned_summary():
     out = {}
     for family, folder in TUNINGS.items():
         validation = json.loads((folder / "metrics.json").read_text())["validation"]
-        out[family] = {when: {k: {"mean": v["mean"], "worst": v["worst"]} for k, v in validation[when]["metrics"].items()}
+        out[family] = {when: {k: {"mean": v["mean"], "worst": v["worst"], "runs": v["runs"]}
+                              for k, v in validation[when]["metrics"].items()}
                        | {"objective": validation[when]["objective"]} for when in ("before", "after")}
+    return out
+
+
+def tuned_campaigns_summary(folders):
+    """The families at their tuned gains over the same conditions (one campaign each), paired by condition."""
+    sets = [xr.open_dataset(Path(f) / "campaign.nc") for f in folders]
+    varied = [k for k in sets[0].coords if "." in k]
+    for ds in sets[1:]:
+        for k in varied:
+            if not np.array_equal(ds[k].values, sets[0][k].values):
+                raise SystemExit(f"the campaigns drew other conditions ({k}): give the baselines_tuned_* campaigns")
+    out = {}
+    paper = analysis.worst_corner_error(sets[0])
+    for family, ds in zip(FAMILIES, sets):
+        out[family] = family_summary(ds, np.ones(ds.sizes["run"], dtype=bool))
+        if family != "paper":
+            diff = analysis.worst_corner_error(ds) - paper
+            finite = diff[np.isfinite(diff)]
+            out[family]["worst_corner_E_minus_paper"] = {
+                "median": float(np.median(finite)), "interval": analysis.bootstrap_interval(finite, np.median),
+                "pairs": int(finite.size), "smaller_than_paper": float(np.mean(finite < 0))}
     return out
 
 
@@ -79,10 +107,14 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--paired", required=True, help="folder of the baselines_paired campaign")
     parser.add_argument("--currents", required=True, help="folder of the baselines_currents campaign")
+    parser.add_argument("--tuned", nargs=4, metavar="FOLDER",
+                        help="the baselines_tuned_{paper,los_pid,ilos_pid,alos_smc} campaign folders, in that order")
     parser.add_argument("--out", default=str(REPO / "docs" / "baselines" / "summary.json"))
     args = parser.parse_args(argv)
     summary = {"paired": paired_summary(args.paired), "currents": currents_summary(args.currents),
                "tuned": tuned_summary()}
+    if args.tuned:
+        summary["tuned_campaigns"] = tuned_campaigns_summary(args.tuned)
     files.write_text_atomic(Path(args.out), json.dumps(summary, indent=1) + "\n")
     print(f"wrote {args.out}")
 

@@ -117,3 +117,38 @@ def test_the_paired_figures_name_each_metrics_declared_units():
     assert units["tau_u_time_beyond_limit_s"] == "s" and units["tau_q_peak_commanded"] == "N m"
     assert units["cross_track_rms"] == units["corner_E_max_worst"] == "m"
     assert all(units.values()), units
+
+
+def test_each_baseline_reads_exactly_the_gains_the_manifest_names():
+    """``layout.BASELINE_GAINS_USED`` (what ``auvsim tune`` accepts for a family) against the CasADi closed loop;
+    the paper's law reads no baseline gain and a baseline none of the paper's."""
+    import casadi as ca  # noqa: PLC0415
+
+    from derivation import closed_loop, layout  # noqa: PLC0415
+    from derivation.controller import LawOptions  # noqa: PLC0415
+
+    def read(family, names):
+        cl = closed_loop.build_closed_loop(LawOptions(family=family))
+        return {n for n in names if ca.depends_on(cl.x_dot, cl.p[layout.PARAM.index(n)])}
+
+    for family, used in layout.BASELINE_GAINS_USED.items():
+        assert read(family, layout.BASELINE_PARAMS) == set(used), family
+        assert read(family, layout.CONTROLLER_PARAMS) == set(), family
+    assert read("paper", layout.BASELINE_PARAMS) == set()
+    assert auvsim.manifest.baseline_gains_used("alos_smc") == layout.BASELINE_GAINS_USED["alos_smc"]
+
+
+@pytest.mark.parametrize("scenario, name", [("paper_los_pid", "k4"), ("paper_los_pid", "smc_lambda_psi"),
+                                            ("paper_remedied", "los_delta_h")])
+def test_tune_refuses_a_gain_the_family_does_not_read(scenario, name):
+    from auvsim.exceptions import ArgumentError  # noqa: PLC0415
+    from auvsim.tune import objectives, optimize  # noqa: PLC0415
+
+    with pytest.raises(ArgumentError, match=rf"--params: {name} is not used by the '\w+' family"):
+        optimize.tune(auvsim.load_scenario(scenario), (name,), objectives.parse("corner_pnorm"))
+
+
+def test_a_baseline_on_the_remus_ideal_forces_names_the_key():
+    with pytest.raises(ScenarioError, match=r"plant\.inputs: is 'forces', but a baseline family \(los_pid\) flies "
+                                            r"the REMUS 100 through its fins only"):
+        auvsim.load_scenario("remus100").updated({"controller": {"family": "los_pid"}})

@@ -125,6 +125,19 @@ def _plain(value):
     return value
 
 
+#: The velocity errors of the paired metrics: e_u, e_q, e_r mean other things for another controller family
+#: (docs/baselines.md §4), so a comparison of families leaves them out.
+VELOCITY_ERROR_METRICS = tuple(n for n in PAIRED_METRICS if n.startswith(("e_u", "e_q", "e_r")))
+
+
+def paired_metrics(campaign):
+    """The metrics a campaign's settings are paired on: :data:`PAIRED_METRICS`, without the velocity errors
+    when its settings compare controller families."""
+    if any(key == "controller.family" for key, _ in campaign.compare):
+        return tuple(n for n in PAIRED_METRICS if n not in VELOCITY_ERROR_METRICS)
+    return PAIRED_METRICS
+
+
 def paired(ds, setting_a, setting_b, names=PAIRED_METRICS, seed=0):
     """Paired differences a - b over the conditions run under both settings.
 

@@ -183,7 +183,7 @@ def paired_sections(ds, campaign, plan, metric_label, metric_values):
     histograms and the scatter of the main metric's difference."""
     sections = []
     for s in range(1, plan.n_settings):
-        p = analysis.paired(ds, s, 0)
+        p = analysis.paired(ds, s, 0, names=analysis.paired_metrics(campaign))
         rows = [dict(name=name, pairs=v["pairs"], dropped=v["dropped"], median=format_number(v["median"]),
                      median_interval=format_interval(v["median_interval"]),
                      relative_median=format_number(100 * v["relative_median"]), mean=format_number(v["mean"]),

@@ -148,7 +148,7 @@ def _paired(ds, campaign, plan, folder):
     tables and the figures' paths."""
     summaries, lines, paths = {}, ["", "## Paired comparison", ""], []
     for s in range(1, plan.n_settings):
-        p = analysis.paired(ds, s, 0)
+        p = analysis.paired(ds, s, 0, names=analysis.paired_metrics(campaign))
         summaries[f"{s}-0"] = {k: {kk: vv for kk, vv in v.items() if kk != "differences"} for k, v in p.items()}
         first, second = (markdown_cell(setting_label(campaign, i)) for i in (s, 0))
         lines += [f"Differences ({first}) - ({second}) per condition, over the same conditions (negative: "

@@ -192,7 +192,7 @@ def convergence_figure(result, path):
             a.plot(it, [h["terms"][name] / start["terms"][name] for h in result.history], "--",
                    label=f"{name} (start {start['terms'][name]:.4g})")
     drawn = np.concatenate([line.get_ydata() for line in a.get_lines()])
-    if np.all(drawn > 0) and drawn.max() > 20 * drawn.min():  # one term grown 1000-fold flattens the others
+    if np.all(drawn > 0) and drawn.max() > 20 * drawn.min():  # a term grown 20-fold or more flattens the others
         a.set_yscale("log")
     a.set_xlabel("L-BFGS-B iteration")
     a.set_ylabel("value / value at the start" if relative else "value")

@@ -247,6 +247,10 @@ def from_dict(raw, source="<dict>", folder=None):
         top.fail(f"expected a table of sections, got {type(raw).__name__}")
     raw = tables.resolve_base(raw, source, Path(folder) if folder is not None else Path.cwd())
     sc = Scenario(**parse(raw, top), source=source, raw=copy.deepcopy(raw))
+    if sc.variant is None and sc.controller.family != "paper" and sc.plant.model == "remus100":
+        top.at("plant").at("inputs").fail(
+            f"is {sc.plant.inputs!r}, but a baseline family ({sc.controller.family}) flies the REMUS 100 through its "
+            "fins only (docs/baselines.md)", '"fins"')
     if sc.variant is None:
         generated = "; ".join(f"{n} ({_describe(v['options'])})" for n, v in manifest.load()["variants"].items())
         top.at("controller").fail(f"no generated variant has {_describe(sc.law_options)}", generated)

@@ -52,6 +52,31 @@ def parameter_keys():
     return out
 
 
+def family_uses(sc, name):
+    """Whether the controller family of ``sc`` reads the parameter ``name``: the paper's law its gains and
+    constants, a baseline the gains of its entry in the manifest's ``baseline_gains_used``; every family
+    the input limits and the controller's model."""
+    family = sc.controller.family
+    if name in manifest.PARAM.group_names("baseline"):
+        return family != "paper" and name in manifest.baseline_gains_used(family)
+    return family == "paper" or name not in manifest.PARAM.group_names("controller")
+
+
+def _checked_arguments(sc, names, maxiter, ftol):
+    """The tuned ``names`` (:func:`_checked_names`, each read by the family of ``sc``), with ``maxiter`` and
+    ``ftol`` checked."""
+    names = _checked_names(names)
+    if isinstance(maxiter, bool) or not isinstance(maxiter, (int, np.integer)) or maxiter < 1:
+        raise ArgumentError(f"maxiter must be a positive integer, got {maxiter!r}")
+    if not isinstance(ftol, (int, float, np.floating)) or not 0 < ftol < 1:
+        raise ArgumentError(f"ftol must be a number in (0, 1) (a relative reduction), got {ftol!r}")
+    unused = [n for n in names if not family_uses(sc, n)]
+    if unused:
+        raise ArgumentError(f"--params: {', '.join(unused)} {'is' if len(unused) == 1 else 'are'} not used by the "
+                            f"{sc.controller.family!r} family of {sc.name!r}: its gradient is zero")
+    return names
+
+
 def parse_params(text):
     """Parameter names from ``"k1,k2,A_u"`` (checked against the tunable names)."""
     keys = parameter_keys()
@@ -258,11 +283,7 @@ def tune(sc, names, objective, *, bounds=None, scenarios=None, maxiter=30, ftol=
     """
     from scipy.optimize import minimize  # noqa: PLC0415
 
-    names = _checked_names(names)
-    if isinstance(maxiter, bool) or not isinstance(maxiter, (int, np.integer)) or maxiter < 1:
-        raise ArgumentError(f"maxiter must be a positive integer, got {maxiter!r}")
-    if not isinstance(ftol, (int, float, np.floating)) or not 0 < ftol < 1:
-        raise ArgumentError(f"ftol must be a number in (0, 1) (a relative reduction), got {ftol!r}")
+    names = _checked_arguments(sc, names, maxiter, ftol)
     started = time.perf_counter()
     p0 = sc.param_vector()
     theta0 = np.array([p0[manifest.PARAM.index(n)] for n in names])
