@@ -2,10 +2,13 @@
 
     auvsim campaign examples/campaigns/baselines_paired.toml --out baselines_paired
     auvsim campaign examples/campaigns/baselines_currents.toml --out baselines_currents
+    auvsim campaign examples/campaigns/baselines_remus100.toml --out baselines_remus100
+    auvsim campaign examples/campaigns/baselines_sensors.toml --out baselines_sensors
     for f in paper los_pid ilos_pid alos_smc; do
         auvsim campaign examples/campaigns/baselines_tuned_$f.toml --out baselines_tuned_$f; done
     python examples/baselines_summary.py --paired baselines_paired --currents baselines_currents \
-        --tuned baselines_tuned_paper baselines_tuned_los_pid baselines_tuned_ilos_pid baselines_tuned_alos_smc
+        --tuned baselines_tuned_paper baselines_tuned_los_pid baselines_tuned_ilos_pid baselines_tuned_alos_smc \
+        --remus baselines_remus100 --sensors baselines_sensors
 
 Per family: completion, the worst corner error at b-f (median, 95 % quantile, the share of the runs
 that complete with it within 2 m), the cross-track RMS, the peak commands and the time beyond the
@@ -103,18 +106,53 @@ def tuned_campaigns_summary(folders):
     return out
 
 
+def remus_summary(folder):
+    """Question 4: per family, with the fins' time in saturation (medians)."""
+    ds = xr.open_dataset(Path(folder) / "campaign.nc")
+    family = ds["controller.family"].values
+    out = {}
+    for f in FAMILIES:
+        mask = family == f
+        out[f] = family_summary(ds, mask) | {
+            f"{a}_time_saturated_median": _median(ds[f"{a}_time_saturated_s"].values[mask].astype(float))
+            for a in ("n", "delta_s", "delta_r")}
+    return out
+
+
+def sensors_summary(folder):
+    """Question 5: per position-fix noise and family, with the events that ended runs."""
+    ds = xr.open_dataset(Path(folder) / "campaign.nc")
+    family, noise = ds["controller.family"].values, ds["sensors.position_std"].values
+    out = {}
+    for level in np.unique(noise).tolist():
+        out[level] = {}
+        for f in FAMILIES:
+            mask = (family == f) & (noise == level)
+            events = [e for e in ds["event"].values[mask].tolist() if e]
+            out[level][f] = family_summary(ds, mask) | {
+                "E_rms_median": _median(ds["E_rms"].values[mask].astype(float)), "events": sorted(set(events)),
+                "event_times": sorted(float(t) for t in ds["event_time"].values[mask] if np.isfinite(t))}
+    return out
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--paired", required=True, help="folder of the baselines_paired campaign")
     parser.add_argument("--currents", required=True, help="folder of the baselines_currents campaign")
     parser.add_argument("--tuned", nargs=4, metavar="FOLDER",
                         help="the baselines_tuned_{paper,los_pid,ilos_pid,alos_smc} campaign folders, in that order")
+    parser.add_argument("--remus", metavar="FOLDER", help="the baselines_remus100 campaign folder")
+    parser.add_argument("--sensors", metavar="FOLDER", help="the baselines_sensors campaign folder")
     parser.add_argument("--out", default=str(REPO / "docs" / "baselines" / "summary.json"))
     args = parser.parse_args(argv)
     summary = {"paired": paired_summary(args.paired), "currents": currents_summary(args.currents),
                "tuned": tuned_summary()}
     if args.tuned:
         summary["tuned_campaigns"] = tuned_campaigns_summary(args.tuned)
+    if args.remus:
+        summary["remus100"] = remus_summary(args.remus)
+    if args.sensors:
+        summary["sensors"] = sensors_summary(args.sensors)
     files.write_text_atomic(Path(args.out), json.dumps(summary, indent=1) + "\n")
     print(f"wrote {args.out}")
 

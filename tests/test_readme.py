@@ -334,6 +334,11 @@ CHECKS = (
                        for f in ("paper", "ilos_pid", "alos_smc")), 0.5,
                      round(_baselines()["currents"]["constant"]["paper"]["0.5"]["completed"] * 8),
                      _baselines()["currents"]["constant"]["paper"]["0.5"]["runs"])),
+    Check(r"no navigation filter the paper's law loses (\d+) of (\d+) runs, they none",
+          lambda d: (sum(round(v["paper"]["runs"] * (1 - v["paper"]["completed"])) for v in _baselines()["sensors"].values()),
+                     sum(v["paper"]["runs"] for v in _baselines()["sensors"].values()))
+          if all(v[f]["completed"] == 1 for v in _baselines()["sensors"].values() for f in ("los_pid", "ilos_pid", "alos_smc"))
+          else None),
     Check(r"Paired over (\d+) conditions, and with every family tuned alike",
           lambda d: _baselines()["paired"]["los_pid"]["runs"]),
     Check(r"In currents up to ([\d.]+) m/s the paper's law beats",
