@@ -13,10 +13,10 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
 import time
 from pathlib import Path
+
+import common
 
 import auvsim
 from auvsim import files
@@ -27,13 +27,6 @@ PAIRS = {
     "paper": ("paper_remedied", ("paper_los_pid", "paper_ilos_pid", "paper_alos_smc")),
     "remus100_fins": ("remus100_fins_rounded", ("remus100_fins_los_pid",)),
 }
-
-
-def _cpu():
-    for line in Path("/proc/cpuinfo").read_text().splitlines():
-        if line.startswith("model name"):
-            return line.split(":", 1)[1].strip()
-    return platform.processor()
 
 
 def measure(rounds):
@@ -51,12 +44,11 @@ def measure(rounds):
     ratios = {b: [tb / tl for tb, tl in zip(times[b], times[law])]
               for law, baselines in PAIRS.values() for b in baselines}
     return {
-        "machine": {"cpu": _cpu(), "cores": os.cpu_count(), "python": platform.python_version(),
-                    "date": time.strftime("%Y-%m-%d %H:%M")},
+        "machine": common.machine(),
         "rounds": rounds,
         "pairs": {plant: {"law": law, "baselines": list(baselines)} for plant, (law, baselines) in PAIRS.items()},
         "seconds": times,
-        "ratio_to_the_paper_law": {b: {"median": sorted(r)[len(r) // 2], "min": min(r), "max": max(r)}
+        "ratio_to_the_paper_law": {b: {"median": common.median(r), "min": min(r), "max": max(r)}
                                    for b, r in ratios.items()},
     }
 

@@ -24,12 +24,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import platform
 import statistics
 import subprocess
 import sys
-import time
 from pathlib import Path
+
+import common
 
 WORKLOADS = ("import", "simulate", "metrics", "batch", "gradient", "adjoint")
 
@@ -83,17 +83,6 @@ def run(python, what):
     return float(done.stdout.split()[-1])
 
 
-def machine():
-    model = ""
-    try:
-        model = next(line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
-                     if line.startswith("model name"))
-    except (OSError, StopIteration):
-        pass
-    return {"cpu": model or platform.processor(), "cores": __import__("os").cpu_count(),
-            "python": platform.python_version(), "date": time.strftime("%Y-%m-%d %H:%M")}
-
-
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--before", required=True, help="the Python of the first install")
@@ -108,7 +97,7 @@ def main(argv=None):
             for side in order:
                 seconds[what][side].append(run(getattr(args, side), what))
         print(f"round {r + 1}/{args.rounds} done", file=sys.stderr)
-    record = {"machine": machine(), "rounds": args.rounds, "before": args.before, "after": args.after, "workloads": {}}
+    record = {"machine": common.machine(), "rounds": args.rounds, "before": args.before, "after": args.after, "workloads": {}}
     print(f"{'workload':10s} {'before [s]':>11s} {'after [s]':>10s} {'after / before':>15s}  (medians; ratio per round)")
     for what in WORKLOADS:
         b, a = seconds[what]["before"], seconds[what]["after"]

@@ -3,9 +3,13 @@ the median, the log line and the interleaved rounds."""
 
 from __future__ import annotations
 
+import contextlib
 import gc
+import os
+import platform
 import statistics
 import time
+from pathlib import Path
 
 import auvsim
 
@@ -63,6 +67,22 @@ def batch_scenarios(n, t_final=None):
             changes["integrator"] = {"t_final": t_final}
         out.append(scenario(changes))
     return out
+
+
+def cpu_model():
+    """The CPU's model name (``/proc/cpuinfo``; ``platform.processor()`` where there is none): the machine a
+    timing names."""
+    with contextlib.suppress(OSError):
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    return platform.processor()
+
+
+def machine():
+    """The machine, Python and date a timing is measured on."""
+    return {"cpu": cpu_model(), "cores": os.cpu_count(), "python": platform.python_version(),
+            "date": time.strftime("%Y-%m-%d %H:%M")}
 
 
 def median(values):

@@ -82,19 +82,13 @@ def tree_state():
 
 
 def machine_info():
-    cpu = ""
-    with contextlib.suppress(OSError):
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
     commit = ""
     with contextlib.suppress(Exception):
         commit = subprocess.run(["git", "-C", str(REPO), "rev-parse", "HEAD"], capture_output=True,
                                 text=True).stdout.strip()
     gcc = subprocess.run(["gcc", "--version"], capture_output=True, text=True).stdout.splitlines()[0]
     return {
-        "cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(),
+        "cpu": common.cpu_model(), "cores": os.cpu_count(), "python": platform.python_version(),
         "platform": platform.platform(), "numpy": np.__version__, "scipy": scipy.__version__,
         "casadi": ca.__version__, "gcc": gcc, "commit": commit,
         "date": time.strftime("%Y-%m-%d %H:%M:%S %Z"),

@@ -201,8 +201,8 @@ def build_baseline(state, jet, vehicle, gains, tau_max, options):
     return dict(
         e_x=e_body[0], e_y=e_body[1], e_z=e_body[2], e_theta=theta - theta_p, e_psi=psi - psi_p,
         e=ca.sqrt(1 + ca.sumsqr(e_body)),
-        e_u=e_u, e_q=e_q, e_r=e_r, e_alpha=nan, e_beta=nan, alpha_d=nan, beta_d=nan,
-        alpha_d_dot=nan, beta_d_dot=nan,
+        **{name: nan for name in UNDEFINED},
+        e_u=e_u, e_q=e_q, e_r=e_r,
         u_d=u_los, q_d=q_target, r_d=r_target, u_d_dot=u_los_dot,
         q_d_dot=q_acc, r_d_dot=r_acc, q_d_dot_used=q_acc, r_d_dot_used=r_acc,
         theta_d=theta_p, psi_d=psi_p, v_t=v_t, v_p=v_p,

@@ -195,9 +195,9 @@ def _scalars(q):
 def _lyapunov(q, state, gains, disturbance, mass, options):
     """V5 (Eq. 14, 20, 26, 32, 39 with the weights c_i/(2 m_ii) of docs/law.md §7), in the controller's
     errors; the S term only where S is the regulator. ``mass``: the plant's m_11, m_55, m_66 by axis.
-    NaN for a baseline family, which has no Lyapunov function of these errors."""
-    if options.family != "paper":
-        return ca.SX(float("nan"))
+    A law that gives its own (a baseline's NaN: ``baseline.UNDEFINED``) keeps it."""
+    if "V5" in q:
+        return q["V5"]
     V = 0.5 * (q["e_x"] ** 2 + q["e_y"] ** 2 + q["e_z"] ** 2)
     V += 0.5 * (q["e_alpha"] ** 2 + q["e_beta"] ** 2)
     V += 0.5 * (q["e_u"] ** 2 + q["e_q"] ** 2 + q["e_r"] ** 2)

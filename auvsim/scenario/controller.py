@@ -14,6 +14,10 @@ from .vehicle import Vehicle
 _LAW = manifest.law_option_values()
 #: The options whose first value is the paper's own law (the others choose between compared laws).
 _PAPER_OPTIONS = ("derivatives", "rate_error", "position_coupling", "velocity_feedforward", "virtual_velocity_limit")
+#: The options that are no key of [controller]: derived from one, or set by [plant] and the water.
+_NOT_KEYS = ("virtual_velocity_limit", "environment", "plant", "inputs")
+#: The options of the paper's law alone (a baseline family ignores them).
+_PAPER_LAW = tuple(n for n in _LAW if n not in ("family", "environment", "plant", "inputs"))
 
 
 def _law_option(name, doc):
@@ -110,9 +114,7 @@ class Controller:
         A finite ``virtual_velocity_max`` needs the structural limit; with inf
         either variant computes the same law (the limit is then the identity).
         """
-        derived = ("virtual_velocity_limit", "environment", "plant", "inputs")
-        options = {name: getattr(self, name) for name in _LAW if name not in derived}
-        options["virtual_velocity_limit"] = "smooth" if math.isfinite(self.virtual_velocity_max) else "none"
+        options = self._section_options()
         if self.family != "paper":  # a baseline: the paper's law's own options do not apply (docs/baselines.md)
             options.update({name: _LAW[name][0] for name in self.paper_law_options()})
         return options
@@ -120,10 +122,15 @@ class Controller:
     def paper_law_options(self):
         """The options of the paper's law alone that this section sets away from their defaults (a baseline
         family ignores them: its law description names them)."""
-        options = {name: getattr(self, name) for name in ("virtual_rates", "cross_terms", "regulator", "derivatives",
-                                                           "rate_error", "position_coupling", "velocity_feedforward")}
+        options = self._section_options()
+        return {k: options[k] for k in _PAPER_LAW if options[k] != _LAW[k][0]}
+
+    def _section_options(self):
+        """The structural options this section sets, as written (``virtual_velocity_limit`` from
+        ``virtual_velocity_max``)."""
+        options = {name: getattr(self, name) for name in _LAW if name not in _NOT_KEYS}
         options["virtual_velocity_limit"] = "smooth" if math.isfinite(self.virtual_velocity_max) else "none"
-        return {k: v for k, v in options.items() if v != _LAW[k][0]}
+        return options
 
 
 def variant_for(options):

@@ -136,13 +136,16 @@ class Scenario:
         return out
 
     def law_description(self):
-        """One line naming the generated law a scenario runs and how it departs from the paper's."""
+        """One line naming the generated law a scenario runs and how it departs from the paper's (a baseline:
+        which baseline, and the paper's law's options it ignores)."""
         o = self.law_options
-        if o["family"] != "paper":
-            return self._baseline_description()
-        law = (f"Eq. {23 if o['virtual_rates'] == 'eq23' else 47}, {o['cross_terms']} cross terms, "
-               f"{o['regulator']} regulator")
-        departures = self.departures()
+        baseline = o["family"] != "paper"
+        if baseline:
+            guidance, autopilot = o["family"].split("_")
+            law = f"{_GUIDANCE_NAMES[guidance]} guidance, along-track speed law, {_AUTOPILOT_NAMES[autopilot]} autopilots"
+        else:
+            law = (f"Eq. {23 if o['virtual_rates'] == 'eq23' else 47}, {o['cross_terms']} cross terms, "
+                   f"{o['regulator']} regulator")
         plant = self.plant_type.describe(self)
         if plant:
             law += f"; {plant}"
@@ -150,23 +153,16 @@ class Scenario:
             water = [w for w, on in (("current", self.current.type != "none"), ("sensors", self.sensors.enabled),
                                      ("actuators", self.actuators.enabled)) if on]
             law += f"; ocean loop: {', '.join(water)} (docs/environment.md)"
+        if baseline:
+            ignored = self.controller.paper_law_options()
+            if ignored:
+                law += f"; the paper's law's options {', '.join(f'{k}={v}' for k, v in ignored.items())} do not apply"
+            return f"law {self.variant} ({law}): a baseline, not the paper's law (docs/baselines.md)"
+        departures = self.departures()
         if not departures:
             return f"law {self.variant} ({law}): the paper's own law, no departures"
         return (f"law {self.variant} ({law}), NOT the paper's own law: departures {', '.join(departures)} "
                 "(docs/default_scenario.md)")
-
-    def _baseline_description(self):
-        guidance, autopilot = self.law_options["family"].split("_")
-        names = {"los": "LOS", "ilos": "integral LOS", "alos": "adaptive LOS", "pid": "PI surge and PID pitch and heading",
-                 "smc": "PI surge and integral sliding-mode pitch and heading"}
-        law = f"{names[guidance]} guidance, along-track speed law, {names[autopilot]} autopilots"
-        plant = self.plant_type.describe(self)
-        if plant:
-            law += f"; {plant}"
-        ignored = self.controller.paper_law_options()
-        if ignored:
-            law += f"; the paper's law's options {', '.join(f'{k}={v}' for k, v in ignored.items())} do not apply"
-        return f"law {self.variant} ({law}): a baseline, not the paper's law (docs/baselines.md)"
 
     @property
     def model_vehicle(self):
@@ -227,6 +223,12 @@ class Scenario:
             return from_dict(tables.merged(self.raw, changes, Where(self.source, "")), source=self.source)
         except RecursionError:  # tables nested thousands deep (a scenario needs four levels)
             raise ScenarioError(self.source, "", "the changes nest tables too deeply", "a few levels") from None
+
+
+#: The baselines' parts as the law description names them (docs/baselines.md).
+_GUIDANCE_NAMES = {"los": "LOS", "ilos": "integral LOS", "alos": "adaptive LOS"}
+_AUTOPILOT_NAMES = {"pid": "PI surge and PID pitch and heading",
+                    "smc": "PI surge and integral sliding-mode pitch and heading"}
 
 
 def _in_layout_order(values, vector_layout, what):
