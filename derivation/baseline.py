@@ -33,7 +33,8 @@ from .controller import TimeDerivative, reference_quantities
 from .layout import BASELINE_STATES, JET
 
 #: The families of this builder: (guidance, autopilot).
-FAMILIES = {"los_pid": ("los", "pid"), "ilos_pid": ("ilos", "pid"), "alos_smc": ("alos", "smc")}
+FAMILIES = {"los_pid": ("los", "pid"), "ilos_pid": ("ilos", "pid"), "alos_smc": ("alos", "smc"),
+            "pvs_autopilots": ("los", "pvs")}
 #: Recorded quantities of the paper's law that a baseline does not have (recorded as NaN).
 UNDEFINED = ("alpha_d", "beta_d", "e_alpha", "e_beta", "alpha_d_dot", "beta_d_dot", "V5")
 
@@ -82,6 +83,44 @@ def reference_model(command, angle, rate, acc, omega, zeta):
     return ca.vertcat(rate, acc, jerk)
 
 
+def _sat(x):
+    """``min(max(x, -1), 1)``: the boundary layer of PVS's ``integralSMC``."""
+    return ca.fmin(ca.fmax(x, -1), 1)
+
+
+def pvs_autopilots(s, g, z_cmd, psi_cmd):
+    """PythonVehicleSimulator's REMUS 100 depth and heading autopilots on the fins (docs/baselines.md §2.5).
+
+    Returns ``(delta_s, delta_r, theta_d, rates, outputs)``: the stern-plane and rudder commands, the
+    depth loop's pitch command, the rates of the states it moves (``depth_cmd_filtered``,
+    ``int_depth``, ``int_theta``, ``int_psi`` and the heading reference model) and ``e_r``, ``r_t``,
+    ``r_t_dot``.
+    """
+    z, theta = s["z"], s["theta"]
+    # depth -> pitch -> stern planes (PVS remus100.py l.460-470)
+    z_f = s["depth_cmd_filtered"]
+    theta_d = g["pvs_kp_z"] * ((z - z_f) + s["int_depth"] / g["pvs_t_z"])
+    e_theta = ssa(theta - theta_d)
+    delta_s = (g["pvs_kp_theta"] * e_theta + g["pvs_kd_theta"] * s["q"] + g["pvs_ki_theta"] * s["int_theta"]
+               + g["pvs_k_w"] * s["w"])
+    # heading: integral SMC on the Nomoto model (PVS control.py integralSMC), rate-limited reference model
+    rate, acc = s["psi_ref_rate"], s["psi_ref_acc"]
+    reference = reference_model(psi_cmd, s["psi_ref"], rate, acc, g["pvs_ref_omega"], g["pvs_ref_zeta"])
+    limited = ca.logic_and(ca.fabs(rate) >= g["pvs_r_max"], acc * rate > 0)
+    lam = g["pvs_lambda"]
+    e_psi = ssa(s["psi"] - s["psi_ref"])
+    e_r = s["r"] - rate
+    sigma = e_r + 2 * lam * e_psi + lam**2 * s["int_psi"]
+    r_r = rate - 2 * lam * e_psi - lam**2 * s["int_psi"]
+    r_r_dot = acc - 2 * lam * e_r - lam**2 * e_psi
+    delta_r = (g["pvs_nomoto_t"] * r_r_dot + r_r - g["pvs_kd"] * sigma
+               - g["pvs_k_sigma"] * _sat(sigma / g["pvs_phi"])) / g["pvs_nomoto_k"]
+    rates = dict(depth_cmd_filtered=g["pvs_omega_z"] * (z_cmd - z_f), int_depth=z - z_f, int_theta=e_theta,
+                 int_psi=e_psi, psi_ref=reference[0], psi_ref_rate=ca.if_else(limited, 0, reference[1]),
+                 psi_ref_acc=reference[2])
+    return delta_s, delta_r, theta_d, rates, dict(e_r=e_r, r_t=rate, r_t_dot=acc)
+
+
 def _anti_windup(error, tau, tau_max):
     """The integrator's rate: ``error``, or 0 where ``|tau| > tau_max`` and integrating would push
     ``tau`` further (the integral enters ``tau`` with a minus sign)."""
@@ -113,7 +152,9 @@ def build_baseline(state, jet, vehicle, gains, tau_max, options):
     dict of SX
         The keys of :func:`derivation.controller.build_controller` (docs/baselines.md §4 says what
         each means for a baseline; :data:`UNDEFINED` are NaN), ``baseline_dot`` (the rates of
-        ``layout.BASELINE_STATES``), ``track_errors`` and ``attitude_commands``.
+        ``layout.BASELINE_STATES``), ``track_errors`` and ``attitude_commands``; for
+        ``pvs_autopilots`` also ``fin_commands`` (tau_u, delta_s, delta_r), whose ``tau`` the REMUS
+        loop computes from the actuators (docs/baselines.md §2.5).
 
     Notes
     -----
@@ -162,39 +203,50 @@ def build_baseline(state, jet, vehicle, gains, tau_max, options):
     tau_u = m11 * (u_los_dot - f_u - regulated_u)
 
     zero = ca.SX(0)
-    ref_dot = {n: zero for n in BASELINE_STATES[7:]}
-    if autopilot == "pid":  # §2.2: PID on the guidance commands, their rates fed to the D terms
-        q_target, r_target = rate(theta_cmd), ca.cos(theta) * rate(psi_cmd)
-        e_theta_ap, e_psi_ap = theta - theta_cmd, ssa(psi - psi_cmd)
-        e_q, e_r = s["q"] - q_target, s["r"] - r_target
-        regulated_q = g["pid_kp_theta"] * e_theta_ap + g["pid_kd_theta"] * e_q + g["pid_ki_theta"] * s["int_theta"]
-        regulated_r = g["pid_kp_psi"] * e_psi_ap + g["pid_kd_psi"] * e_r + g["pid_ki_psi"] * s["int_psi"]
-        q_acc = r_acc = zero  # no acceleration feedforward
-    else:  # §2.3: integral sliding mode behind the reference models
-        psi_ref = reference_model(psi_cmd, s["psi_ref"], s["psi_ref_rate"], s["psi_ref_acc"], g["ref_omega_psi"],
-                                  g["ref_zeta_psi"])
-        theta_ref = reference_model(theta_cmd, s["theta_ref"], s["theta_ref_rate"], s["theta_ref_acc"],
-                                    g["ref_omega_theta"], g["ref_zeta_theta"])
-        ref_dot.update(zip(BASELINE_STATES[7:], [psi_ref[i] for i in range(3)] + [theta_ref[i] for i in range(3)]))
-        q_target, r_target = s["theta_ref_rate"], s["psi_ref_rate"]
-        q_acc, r_acc = s["theta_ref_acc"], s["psi_ref_acc"]
-        e_theta_ap, e_psi_ap = theta - s["theta_ref"], ssa(psi - s["psi_ref"])
-        e_q, e_r = s["q"] - q_target, s["r"] - r_target
-        lam_q, lam_r = g["smc_lambda_theta"], g["smc_lambda_psi"]
-        s_q = e_q + 2 * lam_q * e_theta_ap + lam_q**2 * s["int_theta"]
-        s_r = e_r + 2 * lam_r * e_psi_ap + lam_r**2 * s["int_psi"]
-        # Fossen (2021) eq. (16.479): the surface's rate cancelled, then -K_d s - K_s sat(s / phi) (tanh here)
-        regulated_q = (2 * lam_q * e_q + lam_q**2 * e_theta_ap + g["smc_kd_theta"] * s_q
-                       + g["smc_k_theta"] * ca.tanh(s_q / g["smc_phi_theta"]))
-        regulated_r = (2 * lam_r * e_r + lam_r**2 * e_psi_ap + g["smc_kd_psi"] * s_r
-                       + g["smc_k_psi"] * ca.tanh(s_r / g["smc_phi_psi"]))
-    tau_q = m55 * (q_acc - f_q - regulated_q)
-    tau_r = m66 * (r_acc - f_r - regulated_r)
-    tau = ca.vertcat(tau_u, tau_q, tau_r)
-
-    baseline_dot = dict(ref_dot, **guidance_rates)
-    baseline_dot.update(int_u=_anti_windup(e_u, tau_u, tau_max[0]), int_theta=_anti_windup(e_theta_ap, tau_q, tau_max[1]),
-                        int_psi=_anti_windup(e_psi_ap, tau_r, tau_max[2]))
+    baseline_dot = {n: zero for n in BASELINE_STATES}
+    baseline_dot.update(guidance_rates, int_u=_anti_windup(e_u, tau_u, tau_max[0]))
+    fin_commands = None
+    if autopilot == "pvs":  # §2.5: PVS's autopilots command the fins; the loop makes them forces
+        delta_s, delta_r, theta_cmd, pvs_rates, pvs = pvs_autopilots(s, g, jet[JET.index("z_d")], psi_cmd)
+        baseline_dot.update(pvs_rates)
+        fin_commands = ca.vertcat(tau_u, delta_s, delta_r)
+        nan = ca.SX(float("nan"))
+        tau = ca.vertcat(tau_u, nan, nan)  # replaced by the commanded actuators' forces in the REMUS loop
+        e_q, e_r, q_target, r_target, q_acc, r_acc = s["q"], pvs["e_r"], zero, pvs["r_t"], zero, pvs["r_t_dot"]
+        regulated_q, regulated_r = delta_s, delta_r
+    else:
+        if autopilot == "pid":  # §2.2: PID on the guidance commands, their rates fed to the D terms
+            q_target, r_target = rate(theta_cmd), ca.cos(theta) * rate(psi_cmd)
+            e_theta_ap, e_psi_ap = theta - theta_cmd, ssa(psi - psi_cmd)
+            e_q, e_r = s["q"] - q_target, s["r"] - r_target
+            regulated_q = (g["pid_kp_theta"] * e_theta_ap + g["pid_kd_theta"] * e_q
+                           + g["pid_ki_theta"] * s["int_theta"])
+            regulated_r = g["pid_kp_psi"] * e_psi_ap + g["pid_kd_psi"] * e_r + g["pid_ki_psi"] * s["int_psi"]
+            q_acc = r_acc = zero  # no acceleration feedforward
+        else:  # §2.3: integral sliding mode behind the reference models
+            psi_ref = reference_model(psi_cmd, s["psi_ref"], s["psi_ref_rate"], s["psi_ref_acc"], g["ref_omega_psi"],
+                                      g["ref_zeta_psi"])
+            theta_ref = reference_model(theta_cmd, s["theta_ref"], s["theta_ref_rate"], s["theta_ref_acc"],
+                                        g["ref_omega_theta"], g["ref_zeta_theta"])
+            baseline_dot.update(zip(BASELINE_STATES[7:13], [psi_ref[i] for i in range(3)]
+                                    + [theta_ref[i] for i in range(3)]))
+            q_target, r_target = s["theta_ref_rate"], s["psi_ref_rate"]
+            q_acc, r_acc = s["theta_ref_acc"], s["psi_ref_acc"]
+            e_theta_ap, e_psi_ap = theta - s["theta_ref"], ssa(psi - s["psi_ref"])
+            e_q, e_r = s["q"] - q_target, s["r"] - r_target
+            lam_q, lam_r = g["smc_lambda_theta"], g["smc_lambda_psi"]
+            s_q = e_q + 2 * lam_q * e_theta_ap + lam_q**2 * s["int_theta"]
+            s_r = e_r + 2 * lam_r * e_psi_ap + lam_r**2 * s["int_psi"]
+            # Fossen (2021) eq. (16.479): the surface's rate cancelled, then -K_d s - K_s sat(s / phi) (tanh here)
+            regulated_q = (2 * lam_q * e_q + lam_q**2 * e_theta_ap + g["smc_kd_theta"] * s_q
+                           + g["smc_k_theta"] * ca.tanh(s_q / g["smc_phi_theta"]))
+            regulated_r = (2 * lam_r * e_r + lam_r**2 * e_psi_ap + g["smc_kd_psi"] * s_r
+                           + g["smc_k_psi"] * ca.tanh(s_r / g["smc_phi_psi"]))
+        tau_q = m55 * (q_acc - f_q - regulated_q)
+        tau_r = m66 * (r_acc - f_r - regulated_r)
+        tau = ca.vertcat(tau_u, tau_q, tau_r)
+        baseline_dot.update(int_theta=_anti_windup(e_theta_ap, tau_q, tau_max[1]),
+                            int_psi=_anti_windup(e_psi_ap, tau_r, tau_max[2]))
 
     e_body = ca.mtimes(R.T, position - jet[JET.slice("p_d0")])
     nan = ca.SX(float("nan"))
@@ -211,4 +263,5 @@ def build_baseline(state, jet, vehicle, gains, tau_max, options):
         S_dot=ca.SX.zeros(3), what_dot=ca.SX.zeros(3), filter_dot=ca.SX.zeros(4),
         baseline_dot=ca.vertcat(*(baseline_dot[n] for n in BASELINE_STATES)),
         track_errors=track, attitude_commands=ca.vertcat(theta_cmd, psi_cmd),
+        **({} if fin_commands is None else {"fin_commands": fin_commands}),
     )

@@ -212,6 +212,23 @@ def _clip(value, bound):
     return ca.fmin(ca.fmax(value, -bound), bound)
 
 
+def _fin_commands(q, params, nu_r, plant, magnitude):
+    """The actuator commands of a law that gives fin angles (``q["fin_commands"]``: tau_u, delta_s,
+    delta_r; docs/baselines.md §2.5), before and after the magnitude limits; sets ``q["tau"]`` to the
+    forces (X, M, N) that the limited commands produce at the relative velocity ``nu_r``.
+
+    The shaft speed is ``pvs_rpm`` where it is positive, else the propeller speed of the allocation
+    for tau_u with the fins' drag at their commanded angles (``remus100.propeller_speed``)."""
+    tau_u, delta_s, delta_r = (q["fin_commands"][i] for i in range(3))
+    n = ca.if_else(params["pvs_rpm"] > 0, params["pvs_rpm"],
+                   remus100.propeller_speed(tau_u, delta_s, delta_r, nu_r, plant))
+    allocation = ca.vertcat(n, delta_s, delta_r)
+    command = _clip(allocation, magnitude)
+    forces = remus100.actuator_forces(command[0], command[2], command[1], nu_r, plant)
+    q["tau"] = ca.vertcat(forces[0], forces[4], forces[5])
+    return allocation, command
+
+
 def remus100_closed_loop(options):
     """The paper's law on the REMUS 100 six-DOF plant (docs/remus100.md, docs/remus100_study.md §1).
 
@@ -264,15 +281,19 @@ def remus100_closed_loop(options):
     q = build_law(state, jet, vehicle_model, params, tau_max, options)
     _scalars(q)
 
-    # Zero-order hold of the command, the limits of Assumption 1, then the actuators.
-    tau_hold = _clip(q["tau"], tau_max)
-    demand = ca.if_else(hold[HOLD.index("hold")] > 0.5, hold[HOLD.slice("tau")], q["tau"])
-    limited = _clip(demand, tau_max)
     x_plant = x[X.slice("plant")]
     nu_r = remus100.relative_velocity(x_plant, current)
-    allocation = ca.vertcat(*remus100.allocation(limited[0], limited[1], limited[2], nu_r, plant))
     magnitude = ca.vertcat(params["n_max"], params["delta_s_max"], params["delta_r_max"])
-    command = _clip(allocation, magnitude)
+    if "fin_commands" in q:  # a law that commands the actuators itself (docs/baselines.md §2.5): no allocation
+        allocation, command = _fin_commands(q, params, nu_r, plant, magnitude)
+        tau_hold = demand = limited = q["tau"]  # no hold: sampled control is refused for such a law
+    else:
+        # Zero-order hold of the command, the limits of Assumption 1, then the allocation.
+        tau_hold = _clip(q["tau"], tau_max)
+        demand = ca.if_else(hold[HOLD.index("hold")] > 0.5, hold[HOLD.slice("tau")], q["tau"])
+        limited = _clip(demand, tau_max)
+        allocation = ca.vertcat(*remus100.allocation(limited[0], limited[1], limited[2], nu_r, plant))
+        command = _clip(allocation, magnitude)
     act = x[X.slice("actuator")]
     if options.inputs == "fins":
         T = ca.vertcat(params["T_n"], params["T_delta_s"], params["T_delta_r"])

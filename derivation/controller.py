@@ -24,7 +24,7 @@ from .layout import JET, JET_LEVELS
 #: writes them into ``generated/manifest.json`` and the runtime (scenario
 #: validation) reads them from there.  The first value is the default.
 LAW_OPTION_VALUES = {
-    "family": ("paper", "los_pid", "ilos_pid", "alos_smc"),
+    "family": ("paper", "los_pid", "ilos_pid", "alos_smc", "pvs_autopilots"),
     "virtual_rates": ("eq23", "eq47"),
     "cross_terms": ("corrected", "printed"),
     "regulator": ("bio", "linear"),
@@ -49,11 +49,12 @@ class LawOptions:
 
     Parameters
     ----------
-    family : {"paper", "los_pid", "ilos_pid", "alos_smc"}
+    family : {"paper", "los_pid", "ilos_pid", "alos_smc", "pvs_autopilots"}
         The controller: the paper's backstepping law (every option below), or a
         baseline of ``derivation.baseline`` (docs/baselines.md): LOS, integral
         LOS or adaptive LOS guidance with the along-track speed law, and PID or
-        integral sliding-mode autopilots. The paper's law's own options
+        integral sliding-mode autopilots; "pvs_autopilots", PythonVehicleSimulator's
+        REMUS 100 autopilots on the fins (REMUS 100 with ``inputs="fins"`` only). The paper's law's own options
         (``virtual_rates`` .. ``virtual_velocity_limit``) keep their defaults in a
         baseline; ``environment``, ``plant`` and ``inputs`` apply to every family.
     virtual_rates : {"eq23", "eq47"}
@@ -132,6 +133,9 @@ class LawOptions:
             if changed:
                 raise ValueError(f"LawOptions {', '.join(changed)} are options of the paper's law, not of "
                                  f"family={self.family!r}")
+        if self.family == "pvs_autopilots" and (self.plant, self.inputs) != ("remus100", "fins"):
+            raise ValueError("LawOptions.family='pvs_autopilots' commands the REMUS 100's fins: it needs "
+                             "plant='remus100', inputs='fins'")
         if self.plant == "paper" and self.inputs != "forces":
             raise ValueError(f"LawOptions.inputs={self.inputs!r} needs plant='remus100' (the paper's vehicle has "
                              "generalised forces only)")

@@ -146,7 +146,9 @@ ACTUATOR_STATES = ("tau_act_u", "tau_act_q", "tau_act_r")
 #: heading and the pitch (angle, rate, acceleration).  Integrated in every variant; in the paper's law
 #: and in a family that does not use one, they stay where they start.
 BASELINE_STATES = ("int_u", "int_theta", "int_psi", "ilos_y", "ilos_z", "crab_h", "crab_v",
-                   "psi_ref", "psi_ref_rate", "psi_ref_acc", "theta_ref", "theta_ref_rate", "theta_ref_acc")
+                   "psi_ref", "psi_ref_rate", "psi_ref_acc", "theta_ref", "theta_ref_rate", "theta_ref_acc",
+                   # PythonVehicleSimulator's depth autopilot (pvs_autopilots): the low-passed depth command, its integral
+                   "depth_cmd_filtered", "int_depth")
 STATE = VectorLayout.from_groups(
     ("position", POSITION), ("attitude", ATTITUDE), ("velocity", VELOCITY),
     ("regulator", REGULATOR_STATES), ("estimate", ESTIMATE_STATES), ("filter", FILTER_STATES),
@@ -222,6 +224,11 @@ BASELINE_PARAMS = (
     "smc_lambda_theta", "smc_lambda_psi", "smc_kd_theta", "smc_kd_psi", "smc_k_theta", "smc_k_psi",
     "smc_phi_theta", "smc_phi_psi",
     "ref_omega_theta", "ref_omega_psi", "ref_zeta_theta", "ref_zeta_psi",
+    # PythonVehicleSimulator's REMUS 100 autopilots on the fins (family pvs_autopilots, docs/baselines.md §2.5;
+    # their defaults, PVS's, are cited in auvsim/scenario/controller.py)
+    "pvs_omega_z", "pvs_kp_z", "pvs_t_z", "pvs_kp_theta", "pvs_kd_theta", "pvs_ki_theta", "pvs_k_w",
+    "pvs_nomoto_t", "pvs_nomoto_k", "pvs_lambda", "pvs_kd", "pvs_k_sigma", "pvs_phi",
+    "pvs_ref_omega", "pvs_ref_zeta", "pvs_r_max", "pvs_rpm",
 )
 
 #: The gains each baseline family reads (``derivation.baseline``; tests/test_baselines.py holds the generated
@@ -233,6 +240,8 @@ BASELINE_GAINS_USED = {
     "ilos_pid": _LOS_PID + ("ilos_kappa_h", "ilos_kappa_v"),
     "alos_smc": ("los_delta_h", "los_delta_v", "alos_gamma_h", "alos_gamma_v", "speed_k", "speed_delta", "pid_kp_u",
                  "pid_ki_u") + tuple(n for n in BASELINE_PARAMS if n.startswith(("smc_", "ref_"))),
+    "pvs_autopilots": ("los_delta_h", "speed_k", "speed_delta", "pid_kp_u", "pid_ki_u")
+    + tuple(n for n in BASELINE_PARAMS if n.startswith("pvs_")),
 }
 
 #: The plant and the controller's internal model have separate vehicle
@@ -464,4 +473,6 @@ GENERATED_VARIANTS = {
        for family in ("los_pid", "ilos_pid", "alos_smc")
        for prefix, suffix, options in (("", "", {}), ("", "_ocean", dict(environment="ocean")),
                                        ("remus100_fins_", "", dict(plant="remus100", inputs="fins")))},
+    # PythonVehicleSimulator's REMUS 100 autopilots, on the fins directly (docs/baselines.md §2.5)
+    "remus100_fins_pvs_autopilots": dict(family="pvs_autopilots", plant="remus100", inputs="fins"),
 }

@@ -414,6 +414,13 @@ def allocation(tau_u, tau_q, tau_r, nu_r, params):
     k_s_floor = half_rho * ca.fmax(u ** 2 + w ** 2, floor) * params["A_stern"] * params["CL_stern"]
     delta_r = tau_r / (-params["x_rudder"] * k_r_floor)
     delta_s = tau_q / (params["x_stern"] * k_s_floor)
+    return propeller_speed(tau_u, delta_s, delta_r, nu_r, params), delta_s, delta_r
+
+
+def propeller_speed(tau_u, delta_s, delta_r, nu_r, params):
+    """The shaft speed [rpm] whose thrust, with the drag of the fins at ``delta_s, delta_r``, gives the
+    surge force ``tau_u`` at the relative velocity ``nu_r`` (the propeller part of :func:`allocation`,
+    docs/remus100.md §5.2)."""
     k_r, k_s = fin_lift_gains(nu_r, params)
     fin_drag = -k_r * delta_r ** 2 - k_s * delta_s ** 2
     thrust = (tau_u - fin_drag) / (1 - params["t_prop"])
@@ -424,7 +431,7 @@ def allocation(tau_u, tau_q, tau_r, nu_r, params):
     forward = (-b + ca.sqrt(ca.fmax(disc, 0))) / (2 * a)
     reverse = -ca.sqrt(ca.fmax(-thrust, 0) / a)
     n_s = ca.if_else(disc >= 0, forward, reverse)
-    return 60 * n_s, delta_s, delta_r
+    return 60 * n_s
 
 
 # --- the paper's 5-DOF parameters --------------------------------------------------------------

@@ -141,6 +141,7 @@ extern "C" {
 #define casadi_s4 CASADI_PREFIX(s4)
 #define casadi_s5 CASADI_PREFIX(s5)
 #define casadi_s6 CASADI_PREFIX(s6)
+#define casadi_s7 CASADI_PREFIX(s7)
 #define casadi_sign CASADI_PREFIX(sign)
 #define casadi_sq CASADI_PREFIX(sq)
 
@@ -203,15 +204,16 @@ CASADI_SYMBOL_EXPORT void auvsim_generated_casadi_version(int* major, int* minor
 CASADI_SYMBOL_EXPORT int auvsim_generated_casadi_int_size(void) { return (int) sizeof(casadi_int); }
 CASADI_SYMBOL_EXPORT int auvsim_generated_casadi_real_size(void) { return (int) sizeof(casadi_real); }
 
-static const casadi_int casadi_s0[3] = {36, 1, 1};
-static const casadi_int casadi_s1[3] = {98, 1, 1};
-static const casadi_int casadi_s2[3] = {15, 1, 1};
-static const casadi_int casadi_s3[3] = {1, 1, 1};
-static const casadi_int casadi_s4[3] = {32, 1, 1};
-static const casadi_int casadi_s5[3] = {7, 1, 1};
-static const casadi_int casadi_s6[3] = {73, 1, 1};
+static const casadi_int casadi_s0[3] = {38, 1, 1};
+static const casadi_int casadi_s1[3] = {36, 1, 1};
+static const casadi_int casadi_s2[3] = {115, 1, 1};
+static const casadi_int casadi_s3[3] = {15, 1, 1};
+static const casadi_int casadi_s4[3] = {1, 1, 1};
+static const casadi_int casadi_s5[3] = {32, 1, 1};
+static const casadi_int casadi_s6[3] = {7, 1, 1};
+static const casadi_int casadi_s7[3] = {73, 1, 1};
 
-/* auvsim_alos_smc_rhs:(x[36],exo[36],p[98],hold[15])->(x_dot[36]) */
+/* auvsim_alos_smc_rhs:(x[38],exo[36],p[115],hold[15])->(x_dot[38]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -650,22 +652,22 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[0]!=0) res[0][25]=a24;
   if (res[0]!=0) res[0][26]=a20;
   if (res[0]!=0) res[0][27]=a20;
-  a20=arg[2]? arg[2][74] : 0;
-  a24=arg[2]? arg[2][70] : 0;
-  a20=(a20*a24);
-  a44=(a28*a41);
-  a19=(a36*a39);
-  a44=(a44-a19);
-  a20=(a20*a44);
-  a19=casadi_sq(a24);
+  a24=arg[2]? arg[2][74] : 0;
+  a44=arg[2]? arg[2][70] : 0;
+  a24=(a24*a44);
+  a19=(a28*a41);
+  a46=(a36*a39);
+  a19=(a19-a46);
+  a24=(a24*a19);
   a46=casadi_sq(a44);
-  a19=(a19+a46);
-  a19=sqrt(a19);
-  a20=(a20/a19);
-  if (res[0]!=0) res[0][28]=a20;
-  a20=arg[2]? arg[2][75] : 0;
-  a19=arg[2]? arg[2][71] : 0;
-  a20=(a20*a19);
+  a02=casadi_sq(a19);
+  a46=(a46+a02);
+  a46=sqrt(a46);
+  a24=(a24/a46);
+  if (res[0]!=0) res[0][28]=a24;
+  a24=arg[2]? arg[2][75] : 0;
+  a46=arg[2]? arg[2][71] : 0;
+  a24=(a24*a46);
   a28=(a28*a12);
   a28=(a28*a39);
   a36=(a36*a12);
@@ -673,22 +675,22 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a28=(a28+a36);
   a34=(a34*a42);
   a28=(a28+a34);
-  a20=(a20*a28);
-  a34=casadi_sq(a19);
+  a24=(a24*a28);
+  a34=casadi_sq(a46);
   a42=casadi_sq(a28);
   a34=(a34+a42);
   a34=sqrt(a34);
-  a20=(a20/a34);
-  if (res[0]!=0) res[0][29]=a20;
+  a24=(a24/a34);
+  if (res[0]!=0) res[0][29]=a24;
   if (res[0]!=0) res[0][30]=a18;
   if (res[0]!=0) res[0][31]=a23;
-  a20=arg[2]? arg[2][95] : 0;
-  a34=casadi_sq(a20);
-  a42=(a20*a34);
+  a24=arg[2]? arg[2][95] : 0;
+  a34=casadi_sq(a24);
+  a42=(a24*a34);
   a36=arg[0]? arg[0][28] : 0;
-  a44=(a44/a24);
-  a44=atan(a44);
-  a36=(a36+a44);
+  a19=(a19/a44);
+  a19=atan(a19);
+  a36=(a36+a19);
   a01=(a01-a36);
   a01=(a01-a40);
   a40=sin(a01);
@@ -698,9 +700,9 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a40=arg[2]? arg[2][97] : 0;
   a40=(2.*a40);
   a40=(a40+a38);
-  a20=(a40*a20);
-  a20=(a20*a23);
-  a42=(a42-a20);
+  a24=(a40*a24);
+  a24=(a24*a23);
+  a42=(a42-a24);
   a40=(a40*a34);
   a40=(a40*a18);
   a42=(a42-a40);
@@ -711,7 +713,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a40=casadi_sq(a42);
   a18=(a42*a40);
   a34=arg[0]? arg[0][29] : 0;
-  a28=(a28/a19);
+  a28=(a28/a46);
   a28=atan(a28);
   a34=(a34+a28);
   a34=(a34-a33);
@@ -730,6 +732,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a29=(a29*a26);
   a18=(a18-a29);
   if (res[0]!=0) res[0][35]=a18;
+  if (res[0]!=0) res[0][36]=a20;
+  if (res[0]!=0) res[0][37]=a20;
   return 0;
 }
 
@@ -780,9 +784,9 @@ CASADI_SYMBOL_EXPORT const char* auvsim_alos_smc_rhs_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_alos_smc_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
@@ -810,7 +814,7 @@ CASADI_SYMBOL_EXPORT int auvsim_alos_smc_rhs_work_bytes(casadi_int *sz_arg, casa
   return 0;
 }
 
-/* auvsim_alos_smc_step:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32]) */
+/* auvsim_alos_smc_step:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32]) */
 static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -2674,6 +2678,10 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a002=(a002*a046);
   a117=(a117+a002);
   if (res[0]!=0) res[0][35]=a117;
+  a117=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a117;
+  a117=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a117;
   if (res[1]!=0) res[1][0]=a058;
   if (res[1]!=0) res[1][1]=a029;
   if (res[1]!=0) res[1][2]=a130;
@@ -2791,12 +2799,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_alos_smc_step_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_alos_smc_step_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -2804,7 +2812,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_alos_smc_step_sparsity_in(casadi_i
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_alos_smc_step_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
+    case 1: return casadi_s5;
     default: return 0;
   }
 }
@@ -2825,7 +2833,7 @@ CASADI_SYMBOL_EXPORT int auvsim_alos_smc_step_work_bytes(casadi_int *sz_arg, cas
   return 0;
 }
 
-/* auvsim_alos_smc_control:(x[36],exo[36],p[98],hold[15])->(y[7]) */
+/* auvsim_alos_smc_control:(x[38],exo[36],p[115],hold[15])->(y[7]) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -3177,16 +3185,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_alos_smc_control_name_out(casadi_int i) 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_alos_smc_control_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_alos_smc_control_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s5;
+    case 0: return casadi_s6;
     default: return 0;
   }
 }
@@ -3207,7 +3215,7 @@ CASADI_SYMBOL_EXPORT int auvsim_alos_smc_control_work_bytes(casadi_int *sz_arg, 
   return 0;
 }
 
-/* auvsim_alos_smc_outputs:(x[36],exo[36],p[98],hold[15])->(y[73]) */
+/* auvsim_alos_smc_outputs:(x[38],exo[36],p[115],hold[15])->(y[73]) */
 static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -3701,16 +3709,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_alos_smc_outputs_name_out(casadi_int i) 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_alos_smc_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_alos_smc_outputs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -3731,7 +3739,7 @@ CASADI_SYMBOL_EXPORT int auvsim_alos_smc_outputs_work_bytes(casadi_int *sz_arg, 
   return 0;
 }
 
-/* auvsim_alos_smc_step_record:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32],y[73]) */
+/* auvsim_alos_smc_step_record:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32],y[73]) */
 static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -5596,6 +5604,10 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a002=(a002*a218);
   a002=(a129+a002);
   if (res[0]!=0) res[0][35]=a002;
+  a002=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a002;
+  a002=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a002;
   if (res[1]!=0) res[1][0]=a060;
   if (res[1]!=0) res[1][1]=a052;
   if (res[1]!=0) res[1][2]=a148;
@@ -5796,12 +5808,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_alos_smc_step_record_name_out(casadi_int
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_alos_smc_step_record_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -5809,8 +5821,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_alos_smc_step_record_sparsity_in(c
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_alos_smc_step_record_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
-    case 2: return casadi_s6;
+    case 1: return casadi_s5;
+    case 2: return casadi_s7;
     default: return 0;
   }
 }
@@ -5831,7 +5843,7 @@ CASADI_SYMBOL_EXPORT int auvsim_alos_smc_step_record_work_bytes(casadi_int *sz_a
   return 0;
 }
 
-/* auvsim_alos_smc_aux:(x[36],exo[36],p[98],hold[15])->(aux[32]) */
+/* auvsim_alos_smc_aux:(x[38],exo[36],p[115],hold[15])->(aux[32]) */
 static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -6273,16 +6285,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_alos_smc_aux_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_alos_smc_aux_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_alos_smc_aux_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s4;
+    case 0: return casadi_s5;
     default: return 0;
   }
 }
@@ -6303,7 +6315,7 @@ CASADI_SYMBOL_EXPORT int auvsim_alos_smc_aux_work_bytes(casadi_int *sz_arg, casa
   return 0;
 }
 
-/* auvsim_alos_smc_ocean_rhs:(x[36],exo[36],p[98],hold[15])->(x_dot[36]) */
+/* auvsim_alos_smc_ocean_rhs:(x[38],exo[36],p[115],hold[15])->(x_dot[38]) */
 static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -6947,22 +6959,22 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[0]!=0) res[0][25]=a30;
   if (res[0]!=0) res[0][26]=a24;
   if (res[0]!=0) res[0][27]=a24;
-  a24=arg[2]? arg[2][74] : 0;
-  a30=arg[2]? arg[2][70] : 0;
-  a24=(a24*a30);
-  a04=(a48*a63);
-  a16=(a08*a00);
-  a04=(a04-a16);
-  a24=(a24*a04);
-  a16=casadi_sq(a30);
+  a30=arg[2]? arg[2][74] : 0;
+  a04=arg[2]? arg[2][70] : 0;
+  a30=(a30*a04);
+  a16=(a48*a63);
+  a66=(a08*a00);
+  a16=(a16-a66);
+  a30=(a30*a16);
   a66=casadi_sq(a04);
-  a16=(a16+a66);
-  a16=sqrt(a16);
-  a24=(a24/a16);
-  if (res[0]!=0) res[0][28]=a24;
-  a24=arg[2]? arg[2][75] : 0;
-  a16=arg[2]? arg[2][71] : 0;
-  a24=(a24*a16);
+  a36=casadi_sq(a16);
+  a66=(a66+a36);
+  a66=sqrt(a66);
+  a30=(a30/a66);
+  if (res[0]!=0) res[0][28]=a30;
+  a30=arg[2]? arg[2][75] : 0;
+  a66=arg[2]? arg[2][71] : 0;
+  a30=(a30*a66);
   a48=(a48*a61);
   a48=(a48*a00);
   a08=(a08*a61);
@@ -6970,22 +6982,22 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a48=(a48+a08);
   a54=(a54*a25);
   a48=(a48+a54);
-  a24=(a24*a48);
-  a54=casadi_sq(a16);
+  a30=(a30*a48);
+  a54=casadi_sq(a66);
   a25=casadi_sq(a48);
   a54=(a54+a25);
   a54=sqrt(a54);
-  a24=(a24/a54);
-  if (res[0]!=0) res[0][29]=a24;
+  a30=(a30/a54);
+  if (res[0]!=0) res[0][29]=a30;
   if (res[0]!=0) res[0][30]=a05;
   if (res[0]!=0) res[0][31]=a21;
-  a24=arg[2]? arg[2][95] : 0;
-  a54=casadi_sq(a24);
-  a25=(a24*a54);
+  a30=arg[2]? arg[2][95] : 0;
+  a54=casadi_sq(a30);
+  a25=(a30*a54);
   a08=arg[0]? arg[0][28] : 0;
-  a04=(a04/a30);
-  a04=atan(a04);
-  a08=(a08+a04);
+  a16=(a16/a04);
+  a16=atan(a16);
+  a08=(a08+a16);
   a47=(a47-a08);
   a47=(a47-a22);
   a22=sin(a47);
@@ -6995,9 +7007,9 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a22=arg[2]? arg[2][97] : 0;
   a22=(2.*a22);
   a22=(a22+a42);
-  a24=(a22*a24);
-  a24=(a24*a21);
-  a25=(a25-a24);
+  a30=(a22*a30);
+  a30=(a30*a21);
+  a25=(a25-a30);
   a22=(a22*a54);
   a22=(a22*a05);
   a25=(a25-a22);
@@ -7008,7 +7020,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a22=casadi_sq(a25);
   a05=(a25*a22);
   a54=arg[0]? arg[0][29] : 0;
-  a48=(a48/a16);
+  a48=(a48/a66);
   a48=atan(a48);
   a54=(a54+a48);
   a54=(a54-a53);
@@ -7027,6 +7039,8 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a17=(a17*a23);
   a05=(a05-a17);
   if (res[0]!=0) res[0][35]=a05;
+  if (res[0]!=0) res[0][36]=a24;
+  if (res[0]!=0) res[0][37]=a24;
   return 0;
 }
 
@@ -7077,9 +7091,9 @@ CASADI_SYMBOL_EXPORT const char* auvsim_alos_smc_ocean_rhs_name_out(casadi_int i
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_alos_smc_ocean_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
@@ -7107,7 +7121,7 @@ CASADI_SYMBOL_EXPORT int auvsim_alos_smc_ocean_rhs_work_bytes(casadi_int *sz_arg
   return 0;
 }
 
-/* auvsim_alos_smc_ocean_step:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32]) */
+/* auvsim_alos_smc_ocean_step:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32]) */
 static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -9701,6 +9715,10 @@ static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a002=(a002*a071);
   a153=(a153+a002);
   if (res[0]!=0) res[0][35]=a153;
+  a153=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a153;
+  a153=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a153;
   if (res[1]!=0) res[1][0]=a059;
   if (res[1]!=0) res[1][1]=a041;
   if (res[1]!=0) res[1][2]=a151;
@@ -9841,12 +9859,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_alos_smc_ocean_step_name_out(casadi_int 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_alos_smc_ocean_step_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -9854,7 +9872,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_alos_smc_ocean_step_sparsity_in(ca
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_alos_smc_ocean_step_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
+    case 1: return casadi_s5;
     default: return 0;
   }
 }
@@ -9875,7 +9893,7 @@ CASADI_SYMBOL_EXPORT int auvsim_alos_smc_ocean_step_work_bytes(casadi_int *sz_ar
   return 0;
 }
 
-/* auvsim_alos_smc_ocean_control:(x[36],exo[36],p[98],hold[15])->(y[7]) */
+/* auvsim_alos_smc_ocean_control:(x[38],exo[36],p[115],hold[15])->(y[7]) */
 static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -10271,16 +10289,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_alos_smc_ocean_control_name_out(casadi_i
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_alos_smc_ocean_control_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_alos_smc_ocean_control_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s5;
+    case 0: return casadi_s6;
     default: return 0;
   }
 }
@@ -10301,7 +10319,7 @@ CASADI_SYMBOL_EXPORT int auvsim_alos_smc_ocean_control_work_bytes(casadi_int *sz
   return 0;
 }
 
-/* auvsim_alos_smc_ocean_outputs:(x[36],exo[36],p[98],hold[15])->(y[73]) */
+/* auvsim_alos_smc_ocean_outputs:(x[38],exo[36],p[115],hold[15])->(y[73]) */
 static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -10894,16 +10912,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_alos_smc_ocean_outputs_name_out(casadi_i
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_alos_smc_ocean_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_alos_smc_ocean_outputs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -10924,7 +10942,7 @@ CASADI_SYMBOL_EXPORT int auvsim_alos_smc_ocean_outputs_work_bytes(casadi_int *sz
   return 0;
 }
 
-/* auvsim_alos_smc_ocean_step_record:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32],y[73]) */
+/* auvsim_alos_smc_ocean_step_record:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32],y[73]) */
 static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -13520,6 +13538,10 @@ static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a002=(a002*a295);
   a002=(a169+a002);
   if (res[0]!=0) res[0][35]=a002;
+  a002=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a002;
+  a002=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a002;
   if (res[1]!=0) res[1][0]=a057;
   if (res[1]!=0) res[1][1]=a044;
   if (res[1]!=0) res[1][2]=a167;
@@ -13743,12 +13765,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_alos_smc_ocean_step_record_name_out(casa
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_alos_smc_ocean_step_record_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -13756,8 +13778,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_alos_smc_ocean_step_record_sparsit
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_alos_smc_ocean_step_record_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
-    case 2: return casadi_s6;
+    case 1: return casadi_s5;
+    case 2: return casadi_s7;
     default: return 0;
   }
 }
@@ -13778,7 +13800,7 @@ CASADI_SYMBOL_EXPORT int auvsim_alos_smc_ocean_step_record_work_bytes(casadi_int
   return 0;
 }
 
-/* auvsim_alos_smc_ocean_aux:(x[36],exo[36],p[98],hold[15])->(aux[32]) */
+/* auvsim_alos_smc_ocean_aux:(x[38],exo[36],p[115],hold[15])->(aux[32]) */
 static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -14304,16 +14326,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_alos_smc_ocean_aux_name_out(casadi_int i
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_alos_smc_ocean_aux_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_alos_smc_ocean_aux_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s4;
+    case 0: return casadi_s5;
     default: return 0;
   }
 }
@@ -14334,7 +14356,7 @@ CASADI_SYMBOL_EXPORT int auvsim_alos_smc_ocean_aux_work_bytes(casadi_int *sz_arg
   return 0;
 }
 
-/* auvsim_exact_bio_rhs:(x[36],exo[36],p[98],hold[15])->(x_dot[36]) */
+/* auvsim_exact_bio_rhs:(x[38],exo[36],p[115],hold[15])->(x_dot[38]) */
 static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -15628,6 +15650,8 @@ static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][33]=a038;
   if (res[0]!=0) res[0][34]=a038;
   if (res[0]!=0) res[0][35]=a038;
+  if (res[0]!=0) res[0][36]=a038;
+  if (res[0]!=0) res[0][37]=a038;
   return 0;
 }
 
@@ -15678,9 +15702,9 @@ CASADI_SYMBOL_EXPORT const char* auvsim_exact_bio_rhs_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_bio_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
@@ -15708,7 +15732,7 @@ CASADI_SYMBOL_EXPORT int auvsim_exact_bio_rhs_work_bytes(casadi_int *sz_arg, cas
   return 0;
 }
 
-/* auvsim_exact_bio_step:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32]) */
+/* auvsim_exact_bio_step:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32]) */
 static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -20601,6 +20625,10 @@ static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][34]=a069;
   a069=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a069;
+  a069=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a069;
+  a069=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a069;
   if (res[1]!=0) res[1][0]=a146;
   if (res[1]!=0) res[1][1]=a115;
   if (res[1]!=0) res[1][2]=a004;
@@ -20725,12 +20753,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_exact_bio_step_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_bio_step_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -20738,7 +20766,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_bio_step_sparsity_in(casadi_
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_bio_step_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
+    case 1: return casadi_s5;
     default: return 0;
   }
 }
@@ -20759,7 +20787,7 @@ CASADI_SYMBOL_EXPORT int auvsim_exact_bio_step_work_bytes(casadi_int *sz_arg, ca
   return 0;
 }
 
-/* auvsim_exact_bio_control:(x[36],exo[36],p[98],hold[15])->(y[7]) */
+/* auvsim_exact_bio_control:(x[38],exo[36],p[115],hold[15])->(y[7]) */
 static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -21867,16 +21895,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_exact_bio_control_name_out(casadi_int i)
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_bio_control_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_bio_control_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s5;
+    case 0: return casadi_s6;
     default: return 0;
   }
 }
@@ -21897,7 +21925,7 @@ CASADI_SYMBOL_EXPORT int auvsim_exact_bio_control_work_bytes(casadi_int *sz_arg,
   return 0;
 }
 
-/* auvsim_exact_bio_outputs:(x[36],exo[36],p[98],hold[15])->(y[73]) */
+/* auvsim_exact_bio_outputs:(x[38],exo[36],p[115],hold[15])->(y[73]) */
 static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -23335,16 +23363,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_exact_bio_outputs_name_out(casadi_int i)
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_bio_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_bio_outputs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -23365,7 +23393,7 @@ CASADI_SYMBOL_EXPORT int auvsim_exact_bio_outputs_work_bytes(casadi_int *sz_arg,
   return 0;
 }
 
-/* auvsim_exact_bio_step_record:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32],y[73]) */
+/* auvsim_exact_bio_step_record:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32],y[73]) */
 static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -28267,6 +28295,10 @@ static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][34]=a364;
   a364=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a364;
+  a364=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a364;
+  a364=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a364;
   if (res[1]!=0) res[1][0]=a154;
   if (res[1]!=0) res[1][1]=a123;
   if (res[1]!=0) res[1][2]=a160;
@@ -28660,12 +28692,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_exact_bio_step_record_name_out(casadi_in
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_bio_step_record_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -28673,8 +28705,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_bio_step_record_sparsity_in(
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_bio_step_record_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
-    case 2: return casadi_s6;
+    case 1: return casadi_s5;
+    case 2: return casadi_s7;
     default: return 0;
   }
 }
@@ -28695,7 +28727,7 @@ CASADI_SYMBOL_EXPORT int auvsim_exact_bio_step_record_work_bytes(casadi_int *sz_
   return 0;
 }
 
-/* auvsim_exact_bio_aux:(x[36],exo[36],p[98],hold[15])->(aux[32]) */
+/* auvsim_exact_bio_aux:(x[38],exo[36],p[115],hold[15])->(aux[32]) */
 static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -29895,16 +29927,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_exact_bio_aux_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_bio_aux_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_bio_aux_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s4;
+    case 0: return casadi_s5;
     default: return 0;
   }
 }
@@ -29925,7 +29957,7 @@ CASADI_SYMBOL_EXPORT int auvsim_exact_bio_aux_work_bytes(casadi_int *sz_arg, cas
   return 0;
 }
 
-/* auvsim_exact_bio_ocean_rhs:(x[36],exo[36],p[98],hold[15])->(x_dot[36]) */
+/* auvsim_exact_bio_ocean_rhs:(x[38],exo[36],p[115],hold[15])->(x_dot[38]) */
 static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -31425,6 +31457,8 @@ static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][33]=a045;
   if (res[0]!=0) res[0][34]=a045;
   if (res[0]!=0) res[0][35]=a045;
+  if (res[0]!=0) res[0][36]=a045;
+  if (res[0]!=0) res[0][37]=a045;
   return 0;
 }
 
@@ -31475,9 +31509,9 @@ CASADI_SYMBOL_EXPORT const char* auvsim_exact_bio_ocean_rhs_name_out(casadi_int 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_bio_ocean_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
@@ -31505,7 +31539,7 @@ CASADI_SYMBOL_EXPORT int auvsim_exact_bio_ocean_rhs_work_bytes(casadi_int *sz_ar
   return 0;
 }
 
-/* auvsim_exact_bio_ocean_step:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32]) */
+/* auvsim_exact_bio_ocean_step:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32]) */
 static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -37135,6 +37169,10 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][34]=a167;
   a167=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a167;
+  a167=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a167;
+  a167=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a167;
   if (res[1]!=0) res[1][0]=a188;
   if (res[1]!=0) res[1][1]=a041;
   if (res[1]!=0) res[1][2]=a119;
@@ -37287,12 +37325,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_exact_bio_ocean_step_name_out(casadi_int
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_bio_ocean_step_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -37300,7 +37338,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_bio_ocean_step_sparsity_in(c
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_bio_ocean_step_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
+    case 1: return casadi_s5;
     default: return 0;
   }
 }
@@ -37321,7 +37359,7 @@ CASADI_SYMBOL_EXPORT int auvsim_exact_bio_ocean_step_work_bytes(casadi_int *sz_a
   return 0;
 }
 
-/* auvsim_exact_bio_ocean_control:(x[36],exo[36],p[98],hold[15])->(y[7]) */
+/* auvsim_exact_bio_ocean_control:(x[38],exo[36],p[115],hold[15])->(y[7]) */
 static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -38473,16 +38511,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_exact_bio_ocean_control_name_out(casadi_
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_bio_ocean_control_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_bio_ocean_control_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s5;
+    case 0: return casadi_s6;
     default: return 0;
   }
 }
@@ -38503,7 +38541,7 @@ CASADI_SYMBOL_EXPORT int auvsim_exact_bio_ocean_control_work_bytes(casadi_int *s
   return 0;
 }
 
-/* auvsim_exact_bio_ocean_outputs:(x[36],exo[36],p[98],hold[15])->(y[73]) */
+/* auvsim_exact_bio_ocean_outputs:(x[38],exo[36],p[115],hold[15])->(y[73]) */
 static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -40048,16 +40086,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_exact_bio_ocean_outputs_name_out(casadi_
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_bio_ocean_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_bio_ocean_outputs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -40078,7 +40116,7 @@ CASADI_SYMBOL_EXPORT int auvsim_exact_bio_ocean_outputs_work_bytes(casadi_int *s
   return 0;
 }
 
-/* auvsim_exact_bio_ocean_step_record:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32],y[73]) */
+/* auvsim_exact_bio_ocean_step_record:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32],y[73]) */
 static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -45718,6 +45756,10 @@ static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][34]=a177;
   a177=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a177;
+  a177=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a177;
+  a177=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a177;
   if (res[1]!=0) res[1][0]=a199;
   if (res[1]!=0) res[1][1]=a044;
   if (res[1]!=0) res[1][2]=a159;
@@ -46143,12 +46185,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_exact_bio_ocean_step_record_name_out(cas
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_bio_ocean_step_record_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -46156,8 +46198,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_bio_ocean_step_record_sparsi
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_bio_ocean_step_record_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
-    case 2: return casadi_s6;
+    case 1: return casadi_s5;
+    case 2: return casadi_s7;
     default: return 0;
   }
 }
@@ -46178,7 +46220,7 @@ CASADI_SYMBOL_EXPORT int auvsim_exact_bio_ocean_step_record_work_bytes(casadi_in
   return 0;
 }
 
-/* auvsim_exact_bio_ocean_aux:(x[36],exo[36],p[98],hold[15])->(aux[32]) */
+/* auvsim_exact_bio_ocean_aux:(x[38],exo[36],p[115],hold[15])->(aux[32]) */
 static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -47475,16 +47517,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_exact_bio_ocean_aux_name_out(casadi_int 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_bio_ocean_aux_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_bio_ocean_aux_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s4;
+    case 0: return casadi_s5;
     default: return 0;
   }
 }
@@ -47505,7 +47547,7 @@ CASADI_SYMBOL_EXPORT int auvsim_exact_bio_ocean_aux_work_bytes(casadi_int *sz_ar
   return 0;
 }
 
-/* auvsim_exact_linear_rhs:(x[36],exo[36],p[98],hold[15])->(x_dot[36]) */
+/* auvsim_exact_linear_rhs:(x[38],exo[36],p[115],hold[15])->(x_dot[38]) */
 static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -48805,6 +48847,8 @@ static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][33]=a023;
   if (res[0]!=0) res[0][34]=a023;
   if (res[0]!=0) res[0][35]=a023;
+  if (res[0]!=0) res[0][36]=a023;
+  if (res[0]!=0) res[0][37]=a023;
   return 0;
 }
 
@@ -48855,9 +48899,9 @@ CASADI_SYMBOL_EXPORT const char* auvsim_exact_linear_rhs_name_out(casadi_int i) 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_linear_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
@@ -48885,7 +48929,7 @@ CASADI_SYMBOL_EXPORT int auvsim_exact_linear_rhs_work_bytes(casadi_int *sz_arg, 
   return 0;
 }
 
-/* auvsim_exact_linear_step:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32]) */
+/* auvsim_exact_linear_step:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32]) */
 static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -53793,6 +53837,10 @@ static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][34]=a069;
   a069=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a069;
+  a069=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a069;
+  a069=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a069;
   if (res[1]!=0) res[1][0]=a147;
   if (res[1]!=0) res[1][1]=a116;
   if (res[1]!=0) res[1][2]=a004;
@@ -53917,12 +53965,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_exact_linear_step_name_out(casadi_int i)
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_linear_step_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -53930,7 +53978,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_linear_step_sparsity_in(casa
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_linear_step_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
+    case 1: return casadi_s5;
     default: return 0;
   }
 }
@@ -53951,7 +53999,7 @@ CASADI_SYMBOL_EXPORT int auvsim_exact_linear_step_work_bytes(casadi_int *sz_arg,
   return 0;
 }
 
-/* auvsim_exact_linear_control:(x[36],exo[36],p[98],hold[15])->(y[7]) */
+/* auvsim_exact_linear_control:(x[38],exo[36],p[115],hold[15])->(y[7]) */
 static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -55078,16 +55126,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_exact_linear_control_name_out(casadi_int
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_linear_control_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_linear_control_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s5;
+    case 0: return casadi_s6;
     default: return 0;
   }
 }
@@ -55108,7 +55156,7 @@ CASADI_SYMBOL_EXPORT int auvsim_exact_linear_control_work_bytes(casadi_int *sz_a
   return 0;
 }
 
-/* auvsim_exact_linear_outputs:(x[36],exo[36],p[98],hold[15])->(y[73]) */
+/* auvsim_exact_linear_outputs:(x[38],exo[36],p[115],hold[15])->(y[73]) */
 static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -56542,16 +56590,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_exact_linear_outputs_name_out(casadi_int
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_linear_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_linear_outputs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -56572,7 +56620,7 @@ CASADI_SYMBOL_EXPORT int auvsim_exact_linear_outputs_work_bytes(casadi_int *sz_a
   return 0;
 }
 
-/* auvsim_exact_linear_step_record:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32],y[73]) */
+/* auvsim_exact_linear_step_record:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32],y[73]) */
 static int casadi_f28(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -61489,6 +61537,10 @@ static int casadi_f28(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][34]=a367;
   a367=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a367;
+  a367=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a367;
+  a367=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a367;
   if (res[1]!=0) res[1][0]=a156;
   if (res[1]!=0) res[1][1]=a125;
   if (res[1]!=0) res[1][2]=a054;
@@ -61872,12 +61924,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_exact_linear_step_record_name_out(casadi
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_linear_step_record_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -61885,8 +61937,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_linear_step_record_sparsity_
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_linear_step_record_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
-    case 2: return casadi_s6;
+    case 1: return casadi_s5;
+    case 2: return casadi_s7;
     default: return 0;
   }
 }
@@ -61907,7 +61959,7 @@ CASADI_SYMBOL_EXPORT int auvsim_exact_linear_step_record_work_bytes(casadi_int *
   return 0;
 }
 
-/* auvsim_exact_linear_aux:(x[36],exo[36],p[98],hold[15])->(aux[32]) */
+/* auvsim_exact_linear_aux:(x[38],exo[36],p[115],hold[15])->(aux[32]) */
 static int casadi_f29(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -63116,16 +63168,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_exact_linear_aux_name_out(casadi_int i) 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_linear_aux_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_linear_aux_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s4;
+    case 0: return casadi_s5;
     default: return 0;
   }
 }
@@ -63146,7 +63198,7 @@ CASADI_SYMBOL_EXPORT int auvsim_exact_linear_aux_work_bytes(casadi_int *sz_arg, 
   return 0;
 }
 
-/* auvsim_filtered_bio_rhs:(x[36],exo[36],p[98],hold[15])->(x_dot[36]) */
+/* auvsim_filtered_bio_rhs:(x[38],exo[36],p[115],hold[15])->(x_dot[38]) */
 static int casadi_f30(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -63777,6 +63829,8 @@ static int casadi_f30(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][33]=a48;
   if (res[0]!=0) res[0][34]=a48;
   if (res[0]!=0) res[0][35]=a48;
+  if (res[0]!=0) res[0][36]=a48;
+  if (res[0]!=0) res[0][37]=a48;
   return 0;
 }
 
@@ -63827,9 +63881,9 @@ CASADI_SYMBOL_EXPORT const char* auvsim_filtered_bio_rhs_name_out(casadi_int i) 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_filtered_bio_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
@@ -63857,7 +63911,7 @@ CASADI_SYMBOL_EXPORT int auvsim_filtered_bio_rhs_work_bytes(casadi_int *sz_arg, 
   return 0;
 }
 
-/* auvsim_filtered_bio_step:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32]) */
+/* auvsim_filtered_bio_step:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32]) */
 static int casadi_f31(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -66180,6 +66234,10 @@ static int casadi_f31(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][34]=a101;
   a101=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a101;
+  a101=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a101;
+  a101=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a101;
   if (res[1]!=0) res[1][0]=a063;
   if (res[1]!=0) res[1][1]=a029;
   if (res[1]!=0) res[1][2]=a137;
@@ -66304,12 +66362,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_filtered_bio_step_name_out(casadi_int i)
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_filtered_bio_step_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -66317,7 +66375,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_filtered_bio_step_sparsity_in(casa
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_filtered_bio_step_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
+    case 1: return casadi_s5;
     default: return 0;
   }
 }
@@ -66338,7 +66396,7 @@ CASADI_SYMBOL_EXPORT int auvsim_filtered_bio_step_work_bytes(casadi_int *sz_arg,
   return 0;
 }
 
-/* auvsim_filtered_bio_control:(x[36],exo[36],p[98],hold[15])->(y[7]) */
+/* auvsim_filtered_bio_control:(x[38],exo[36],p[115],hold[15])->(y[7]) */
 static int casadi_f32(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -66719,16 +66777,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_filtered_bio_control_name_out(casadi_int
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_filtered_bio_control_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_filtered_bio_control_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s5;
+    case 0: return casadi_s6;
     default: return 0;
   }
 }
@@ -66749,7 +66807,7 @@ CASADI_SYMBOL_EXPORT int auvsim_filtered_bio_control_work_bytes(casadi_int *sz_a
   return 0;
 }
 
-/* auvsim_filtered_bio_outputs:(x[36],exo[36],p[98],hold[15])->(y[73]) */
+/* auvsim_filtered_bio_outputs:(x[38],exo[36],p[115],hold[15])->(y[73]) */
 static int casadi_f33(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -67899,16 +67957,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_filtered_bio_outputs_name_out(casadi_int
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_filtered_bio_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_filtered_bio_outputs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -67929,7 +67987,7 @@ CASADI_SYMBOL_EXPORT int auvsim_filtered_bio_outputs_work_bytes(casadi_int *sz_a
   return 0;
 }
 
-/* auvsim_filtered_bio_step_record:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32],y[73]) */
+/* auvsim_filtered_bio_step_record:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32],y[73]) */
 static int casadi_f34(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -70262,6 +70320,10 @@ static int casadi_f34(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][34]=a002;
   a002=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a002;
+  a002=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a002;
+  a002=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a002;
   if (res[1]!=0) res[1][0]=a067;
   if (res[1]!=0) res[1][1]=a123;
   if (res[1]!=0) res[1][2]=a200;
@@ -71024,12 +71086,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_filtered_bio_step_record_name_out(casadi
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_filtered_bio_step_record_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -71037,8 +71099,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_filtered_bio_step_record_sparsity_
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_filtered_bio_step_record_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
-    case 2: return casadi_s6;
+    case 1: return casadi_s5;
+    case 2: return casadi_s7;
     default: return 0;
   }
 }
@@ -71059,7 +71121,7 @@ CASADI_SYMBOL_EXPORT int auvsim_filtered_bio_step_record_work_bytes(casadi_int *
   return 0;
 }
 
-/* auvsim_filtered_bio_aux:(x[36],exo[36],p[98],hold[15])->(aux[32]) */
+/* auvsim_filtered_bio_aux:(x[38],exo[36],p[115],hold[15])->(aux[32]) */
 static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -71597,16 +71659,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_filtered_bio_aux_name_out(casadi_int i) 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_filtered_bio_aux_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_filtered_bio_aux_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s4;
+    case 0: return casadi_s5;
     default: return 0;
   }
 }
@@ -71627,7 +71689,7 @@ CASADI_SYMBOL_EXPORT int auvsim_filtered_bio_aux_work_bytes(casadi_int *sz_arg, 
   return 0;
 }
 
-/* auvsim_ilos_pid_rhs:(x[36],exo[36],p[98],hold[15])->(x_dot[36]) */
+/* auvsim_ilos_pid_rhs:(x[38],exo[36],p[115],hold[15])->(x_dot[38]) */
 static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -72141,6 +72203,8 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][33]=a20;
   if (res[0]!=0) res[0][34]=a20;
   if (res[0]!=0) res[0][35]=a20;
+  if (res[0]!=0) res[0][36]=a20;
+  if (res[0]!=0) res[0][37]=a20;
   return 0;
 }
 
@@ -72191,9 +72255,9 @@ CASADI_SYMBOL_EXPORT const char* auvsim_ilos_pid_rhs_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_ilos_pid_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
@@ -72221,7 +72285,7 @@ CASADI_SYMBOL_EXPORT int auvsim_ilos_pid_rhs_work_bytes(casadi_int *sz_arg, casa
   return 0;
 }
 
-/* auvsim_ilos_pid_step:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32]) */
+/* auvsim_ilos_pid_step:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32]) */
 static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -74071,6 +74135,10 @@ static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][34]=a135;
   a135=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a135;
+  a135=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a135;
+  a135=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a135;
   if (res[1]!=0) res[1][0]=a058;
   if (res[1]!=0) res[1][1]=a075;
   if (res[1]!=0) res[1][2]=a047;
@@ -74188,12 +74256,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_ilos_pid_step_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_ilos_pid_step_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -74201,7 +74269,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_ilos_pid_step_sparsity_in(casadi_i
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_ilos_pid_step_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
+    case 1: return casadi_s5;
     default: return 0;
   }
 }
@@ -74222,7 +74290,7 @@ CASADI_SYMBOL_EXPORT int auvsim_ilos_pid_step_work_bytes(casadi_int *sz_arg, cas
   return 0;
 }
 
-/* auvsim_ilos_pid_control:(x[36],exo[36],p[98],hold[15])->(y[7]) */
+/* auvsim_ilos_pid_control:(x[38],exo[36],p[115],hold[15])->(y[7]) */
 static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -74640,16 +74708,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_ilos_pid_control_name_out(casadi_int i) 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_ilos_pid_control_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_ilos_pid_control_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s5;
+    case 0: return casadi_s6;
     default: return 0;
   }
 }
@@ -74670,7 +74738,7 @@ CASADI_SYMBOL_EXPORT int auvsim_ilos_pid_control_work_bytes(casadi_int *sz_arg, 
   return 0;
 }
 
-/* auvsim_ilos_pid_outputs:(x[36],exo[36],p[98],hold[15])->(y[73]) */
+/* auvsim_ilos_pid_outputs:(x[38],exo[36],p[115],hold[15])->(y[73]) */
 static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -75208,16 +75276,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_ilos_pid_outputs_name_out(casadi_int i) 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_ilos_pid_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_ilos_pid_outputs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -75238,7 +75306,7 @@ CASADI_SYMBOL_EXPORT int auvsim_ilos_pid_outputs_work_bytes(casadi_int *sz_arg, 
   return 0;
 }
 
-/* auvsim_ilos_pid_step_record:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32],y[73]) */
+/* auvsim_ilos_pid_step_record:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32],y[73]) */
 static int casadi_f40(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -77090,6 +77158,10 @@ static int casadi_f40(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][34]=a149;
   a149=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a149;
+  a149=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a149;
+  a149=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a149;
   if (res[1]!=0) res[1][0]=a060;
   if (res[1]!=0) res[1][1]=a080;
   if (res[1]!=0) res[1][2]=a041;
@@ -77290,12 +77362,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_ilos_pid_step_record_name_out(casadi_int
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_ilos_pid_step_record_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -77303,8 +77375,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_ilos_pid_step_record_sparsity_in(c
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_ilos_pid_step_record_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
-    case 2: return casadi_s6;
+    case 1: return casadi_s5;
+    case 2: return casadi_s7;
     default: return 0;
   }
 }
@@ -77325,7 +77397,7 @@ CASADI_SYMBOL_EXPORT int auvsim_ilos_pid_step_record_work_bytes(casadi_int *sz_a
   return 0;
 }
 
-/* auvsim_ilos_pid_aux:(x[36],exo[36],p[98],hold[15])->(aux[32]) */
+/* auvsim_ilos_pid_aux:(x[38],exo[36],p[115],hold[15])->(aux[32]) */
 static int casadi_f41(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -77822,16 +77894,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_ilos_pid_aux_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_ilos_pid_aux_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_ilos_pid_aux_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s4;
+    case 0: return casadi_s5;
     default: return 0;
   }
 }
@@ -77852,7 +77924,7 @@ CASADI_SYMBOL_EXPORT int auvsim_ilos_pid_aux_work_bytes(casadi_int *sz_arg, casa
   return 0;
 }
 
-/* auvsim_ilos_pid_ocean_rhs:(x[36],exo[36],p[98],hold[15])->(x_dot[36]) */
+/* auvsim_ilos_pid_ocean_rhs:(x[38],exo[36],p[115],hold[15])->(x_dot[38]) */
 static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -78571,6 +78643,8 @@ static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][33]=a24;
   if (res[0]!=0) res[0][34]=a24;
   if (res[0]!=0) res[0][35]=a24;
+  if (res[0]!=0) res[0][36]=a24;
+  if (res[0]!=0) res[0][37]=a24;
   return 0;
 }
 
@@ -78621,9 +78695,9 @@ CASADI_SYMBOL_EXPORT const char* auvsim_ilos_pid_ocean_rhs_name_out(casadi_int i
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_ilos_pid_ocean_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
@@ -78651,7 +78725,7 @@ CASADI_SYMBOL_EXPORT int auvsim_ilos_pid_ocean_rhs_work_bytes(casadi_int *sz_arg
   return 0;
 }
 
-/* auvsim_ilos_pid_ocean_step:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32]) */
+/* auvsim_ilos_pid_ocean_step:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32]) */
 static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -81232,6 +81306,10 @@ static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][34]=a173;
   a173=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a173;
+  a173=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a173;
+  a173=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a173;
   if (res[1]!=0) res[1][0]=a088;
   if (res[1]!=0) res[1][1]=a041;
   if (res[1]!=0) res[1][2]=a162;
@@ -81372,12 +81450,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_ilos_pid_ocean_step_name_out(casadi_int 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_ilos_pid_ocean_step_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -81385,7 +81463,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_ilos_pid_ocean_step_sparsity_in(ca
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_ilos_pid_ocean_step_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
+    case 1: return casadi_s5;
     default: return 0;
   }
 }
@@ -81406,7 +81484,7 @@ CASADI_SYMBOL_EXPORT int auvsim_ilos_pid_ocean_step_work_bytes(casadi_int *sz_ar
   return 0;
 }
 
-/* auvsim_ilos_pid_ocean_control:(x[36],exo[36],p[98],hold[15])->(y[7]) */
+/* auvsim_ilos_pid_ocean_control:(x[38],exo[36],p[115],hold[15])->(y[7]) */
 static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -81868,16 +81946,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_ilos_pid_ocean_control_name_out(casadi_i
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_ilos_pid_ocean_control_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_ilos_pid_ocean_control_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s5;
+    case 0: return casadi_s6;
     default: return 0;
   }
 }
@@ -81898,7 +81976,7 @@ CASADI_SYMBOL_EXPORT int auvsim_ilos_pid_ocean_control_work_bytes(casadi_int *sz
   return 0;
 }
 
-/* auvsim_ilos_pid_ocean_outputs:(x[36],exo[36],p[98],hold[15])->(y[73]) */
+/* auvsim_ilos_pid_ocean_outputs:(x[38],exo[36],p[115],hold[15])->(y[73]) */
 static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -82534,16 +82612,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_ilos_pid_ocean_outputs_name_out(casadi_i
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_ilos_pid_ocean_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_ilos_pid_ocean_outputs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -82564,7 +82642,7 @@ CASADI_SYMBOL_EXPORT int auvsim_ilos_pid_ocean_outputs_work_bytes(casadi_int *sz
   return 0;
 }
 
-/* auvsim_ilos_pid_ocean_step_record:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32],y[73]) */
+/* auvsim_ilos_pid_ocean_step_record:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32],y[73]) */
 static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -85147,6 +85225,10 @@ static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][34]=a191;
   a191=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a191;
+  a191=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a191;
+  a191=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a191;
   if (res[1]!=0) res[1][0]=a093;
   if (res[1]!=0) res[1][1]=a044;
   if (res[1]!=0) res[1][2]=a180;
@@ -85370,12 +85452,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_ilos_pid_ocean_step_record_name_out(casa
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_ilos_pid_ocean_step_record_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -85383,8 +85465,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_ilos_pid_ocean_step_record_sparsit
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_ilos_pid_ocean_step_record_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
-    case 2: return casadi_s6;
+    case 1: return casadi_s5;
+    case 2: return casadi_s7;
     default: return 0;
   }
 }
@@ -85405,7 +85487,7 @@ CASADI_SYMBOL_EXPORT int auvsim_ilos_pid_ocean_step_record_work_bytes(casadi_int
   return 0;
 }
 
-/* auvsim_ilos_pid_ocean_aux:(x[36],exo[36],p[98],hold[15])->(aux[32]) */
+/* auvsim_ilos_pid_ocean_aux:(x[38],exo[36],p[115],hold[15])->(aux[32]) */
 static int casadi_f47(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -85994,16 +86076,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_ilos_pid_ocean_aux_name_out(casadi_int i
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_ilos_pid_ocean_aux_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_ilos_pid_ocean_aux_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s4;
+    case 0: return casadi_s5;
     default: return 0;
   }
 }
@@ -86024,7 +86106,7 @@ CASADI_SYMBOL_EXPORT int auvsim_ilos_pid_ocean_aux_work_bytes(casadi_int *sz_arg
   return 0;
 }
 
-/* auvsim_los_pid_rhs:(x[36],exo[36],p[98],hold[15])->(x_dot[36]) */
+/* auvsim_los_pid_rhs:(x[38],exo[36],p[115],hold[15])->(x_dot[38]) */
 static int casadi_f48(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -86512,6 +86594,8 @@ static int casadi_f48(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][33]=a20;
   if (res[0]!=0) res[0][34]=a20;
   if (res[0]!=0) res[0][35]=a20;
+  if (res[0]!=0) res[0][36]=a20;
+  if (res[0]!=0) res[0][37]=a20;
   return 0;
 }
 
@@ -86562,9 +86646,9 @@ CASADI_SYMBOL_EXPORT const char* auvsim_los_pid_rhs_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_los_pid_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
@@ -86592,7 +86676,7 @@ CASADI_SYMBOL_EXPORT int auvsim_los_pid_rhs_work_bytes(casadi_int *sz_arg, casad
   return 0;
 }
 
-/* auvsim_los_pid_step:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32]) */
+/* auvsim_los_pid_step:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32]) */
 static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -88331,6 +88415,10 @@ static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][34]=a102;
   a102=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a102;
+  a102=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a102;
+  a102=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a102;
   if (res[1]!=0) res[1][0]=a058;
   if (res[1]!=0) res[1][1]=a075;
   if (res[1]!=0) res[1][2]=a074;
@@ -88448,12 +88536,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_los_pid_step_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_los_pid_step_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -88461,7 +88549,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_los_pid_step_sparsity_in(casadi_in
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_los_pid_step_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
+    case 1: return casadi_s5;
     default: return 0;
   }
 }
@@ -88482,7 +88570,7 @@ CASADI_SYMBOL_EXPORT int auvsim_los_pid_step_work_bytes(casadi_int *sz_arg, casa
   return 0;
 }
 
-/* auvsim_los_pid_control:(x[36],exo[36],p[98],hold[15])->(y[7]) */
+/* auvsim_los_pid_control:(x[38],exo[36],p[115],hold[15])->(y[7]) */
 static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -88874,16 +88962,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_los_pid_control_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_los_pid_control_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_los_pid_control_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s5;
+    case 0: return casadi_s6;
     default: return 0;
   }
 }
@@ -88904,7 +88992,7 @@ CASADI_SYMBOL_EXPORT int auvsim_los_pid_control_work_bytes(casadi_int *sz_arg, c
   return 0;
 }
 
-/* auvsim_los_pid_outputs:(x[36],exo[36],p[98],hold[15])->(y[73]) */
+/* auvsim_los_pid_outputs:(x[38],exo[36],p[115],hold[15])->(y[73]) */
 static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -89416,16 +89504,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_los_pid_outputs_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_los_pid_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_los_pid_outputs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -89446,7 +89534,7 @@ CASADI_SYMBOL_EXPORT int auvsim_los_pid_outputs_work_bytes(casadi_int *sz_arg, c
   return 0;
 }
 
-/* auvsim_los_pid_step_record:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32],y[73]) */
+/* auvsim_los_pid_step_record:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32],y[73]) */
 static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -91187,6 +91275,10 @@ static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][34]=a117;
   a117=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a117;
+  a117=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a117;
+  a117=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a117;
   if (res[1]!=0) res[1][0]=a060;
   if (res[1]!=0) res[1][1]=a080;
   if (res[1]!=0) res[1][2]=a038;
@@ -91387,12 +91479,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_los_pid_step_record_name_out(casadi_int 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_los_pid_step_record_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -91400,8 +91492,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_los_pid_step_record_sparsity_in(ca
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_los_pid_step_record_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
-    case 2: return casadi_s6;
+    case 1: return casadi_s5;
+    case 2: return casadi_s7;
     default: return 0;
   }
 }
@@ -91422,7 +91514,7 @@ CASADI_SYMBOL_EXPORT int auvsim_los_pid_step_record_work_bytes(casadi_int *sz_ar
   return 0;
 }
 
-/* auvsim_los_pid_aux:(x[36],exo[36],p[98],hold[15])->(aux[32]) */
+/* auvsim_los_pid_aux:(x[38],exo[36],p[115],hold[15])->(aux[32]) */
 static int casadi_f53(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -91893,16 +91985,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_los_pid_aux_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_los_pid_aux_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_los_pid_aux_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s4;
+    case 0: return casadi_s5;
     default: return 0;
   }
 }
@@ -91923,7 +92015,7 @@ CASADI_SYMBOL_EXPORT int auvsim_los_pid_aux_work_bytes(casadi_int *sz_arg, casad
   return 0;
 }
 
-/* auvsim_los_pid_ocean_rhs:(x[36],exo[36],p[98],hold[15])->(x_dot[36]) */
+/* auvsim_los_pid_ocean_rhs:(x[38],exo[36],p[115],hold[15])->(x_dot[38]) */
 static int casadi_f54(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -92616,6 +92708,8 @@ static int casadi_f54(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][33]=a24;
   if (res[0]!=0) res[0][34]=a24;
   if (res[0]!=0) res[0][35]=a24;
+  if (res[0]!=0) res[0][36]=a24;
+  if (res[0]!=0) res[0][37]=a24;
   return 0;
 }
 
@@ -92666,9 +92760,9 @@ CASADI_SYMBOL_EXPORT const char* auvsim_los_pid_ocean_rhs_name_out(casadi_int i)
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_los_pid_ocean_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
@@ -92696,7 +92790,7 @@ CASADI_SYMBOL_EXPORT int auvsim_los_pid_ocean_rhs_work_bytes(casadi_int *sz_arg,
   return 0;
 }
 
-/* auvsim_los_pid_ocean_step:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32]) */
+/* auvsim_los_pid_ocean_step:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32]) */
 static int casadi_f55(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -95166,6 +95260,10 @@ static int casadi_f55(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][34]=a145;
   a145=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a145;
+  a145=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a145;
+  a145=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a145;
   if (res[1]!=0) res[1][0]=a088;
   if (res[1]!=0) res[1][1]=a041;
   if (res[1]!=0) res[1][2]=a158;
@@ -95306,12 +95404,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_los_pid_ocean_step_name_out(casadi_int i
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_los_pid_ocean_step_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -95319,7 +95417,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_los_pid_ocean_step_sparsity_in(cas
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_los_pid_ocean_step_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
+    case 1: return casadi_s5;
     default: return 0;
   }
 }
@@ -95340,7 +95438,7 @@ CASADI_SYMBOL_EXPORT int auvsim_los_pid_ocean_step_work_bytes(casadi_int *sz_arg
   return 0;
 }
 
-/* auvsim_los_pid_ocean_control:(x[36],exo[36],p[98],hold[15])->(y[7]) */
+/* auvsim_los_pid_ocean_control:(x[38],exo[36],p[115],hold[15])->(y[7]) */
 static int casadi_f56(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -95776,16 +95874,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_los_pid_ocean_control_name_out(casadi_in
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_los_pid_ocean_control_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_los_pid_ocean_control_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s5;
+    case 0: return casadi_s6;
     default: return 0;
   }
 }
@@ -95806,7 +95904,7 @@ CASADI_SYMBOL_EXPORT int auvsim_los_pid_ocean_control_work_bytes(casadi_int *sz_
   return 0;
 }
 
-/* auvsim_los_pid_ocean_outputs:(x[36],exo[36],p[98],hold[15])->(y[73]) */
+/* auvsim_los_pid_ocean_outputs:(x[38],exo[36],p[115],hold[15])->(y[73]) */
 static int casadi_f57(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -96416,16 +96514,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_los_pid_ocean_outputs_name_out(casadi_in
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_los_pid_ocean_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_los_pid_ocean_outputs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -96446,7 +96544,7 @@ CASADI_SYMBOL_EXPORT int auvsim_los_pid_ocean_outputs_work_bytes(casadi_int *sz_
   return 0;
 }
 
-/* auvsim_los_pid_ocean_step_record:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32],y[73]) */
+/* auvsim_los_pid_ocean_step_record:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32],y[73]) */
 static int casadi_f58(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -98918,6 +99016,10 @@ static int casadi_f58(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][34]=a153;
   a153=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a153;
+  a153=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a153;
+  a153=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a153;
   if (res[1]!=0) res[1][0]=a093;
   if (res[1]!=0) res[1][1]=a044;
   if (res[1]!=0) res[1][2]=a176;
@@ -99141,12 +99243,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_los_pid_ocean_step_record_name_out(casad
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_los_pid_ocean_step_record_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -99154,8 +99256,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_los_pid_ocean_step_record_sparsity
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_los_pid_ocean_step_record_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
-    case 2: return casadi_s6;
+    case 1: return casadi_s5;
+    case 2: return casadi_s7;
     default: return 0;
   }
 }
@@ -99176,7 +99278,7 @@ CASADI_SYMBOL_EXPORT int auvsim_los_pid_ocean_step_record_work_bytes(casadi_int 
   return 0;
 }
 
-/* auvsim_los_pid_ocean_aux:(x[36],exo[36],p[98],hold[15])->(aux[32]) */
+/* auvsim_los_pid_ocean_aux:(x[38],exo[36],p[115],hold[15])->(aux[32]) */
 static int casadi_f59(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -99739,16 +99841,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_los_pid_ocean_aux_name_out(casadi_int i)
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_los_pid_ocean_aux_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_los_pid_ocean_aux_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s4;
+    case 0: return casadi_s5;
     default: return 0;
   }
 }
@@ -99769,7 +99871,7 @@ CASADI_SYMBOL_EXPORT int auvsim_los_pid_ocean_aux_work_bytes(casadi_int *sz_arg,
   return 0;
 }
 
-/* auvsim_printed_bio_rhs:(x[36],exo[36],p[98],hold[15])->(x_dot[36]) */
+/* auvsim_printed_bio_rhs:(x[38],exo[36],p[115],hold[15])->(x_dot[38]) */
 static int casadi_f60(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -101063,6 +101165,8 @@ static int casadi_f60(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][33]=a038;
   if (res[0]!=0) res[0][34]=a038;
   if (res[0]!=0) res[0][35]=a038;
+  if (res[0]!=0) res[0][36]=a038;
+  if (res[0]!=0) res[0][37]=a038;
   return 0;
 }
 
@@ -101113,9 +101217,9 @@ CASADI_SYMBOL_EXPORT const char* auvsim_printed_bio_rhs_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_printed_bio_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
@@ -101143,7 +101247,7 @@ CASADI_SYMBOL_EXPORT int auvsim_printed_bio_rhs_work_bytes(casadi_int *sz_arg, c
   return 0;
 }
 
-/* auvsim_printed_bio_step:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32]) */
+/* auvsim_printed_bio_step:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32]) */
 static int casadi_f61(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -106036,6 +106140,10 @@ static int casadi_f61(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][34]=a069;
   a069=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a069;
+  a069=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a069;
+  a069=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a069;
   if (res[1]!=0) res[1][0]=a146;
   if (res[1]!=0) res[1][1]=a115;
   if (res[1]!=0) res[1][2]=a004;
@@ -106160,12 +106268,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_printed_bio_step_name_out(casadi_int i) 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_printed_bio_step_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -106173,7 +106281,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_printed_bio_step_sparsity_in(casad
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_printed_bio_step_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
+    case 1: return casadi_s5;
     default: return 0;
   }
 }
@@ -106194,7 +106302,7 @@ CASADI_SYMBOL_EXPORT int auvsim_printed_bio_step_work_bytes(casadi_int *sz_arg, 
   return 0;
 }
 
-/* auvsim_printed_bio_control:(x[36],exo[36],p[98],hold[15])->(y[7]) */
+/* auvsim_printed_bio_control:(x[38],exo[36],p[115],hold[15])->(y[7]) */
 static int casadi_f62(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -107302,16 +107410,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_printed_bio_control_name_out(casadi_int 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_printed_bio_control_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_printed_bio_control_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s5;
+    case 0: return casadi_s6;
     default: return 0;
   }
 }
@@ -107332,7 +107440,7 @@ CASADI_SYMBOL_EXPORT int auvsim_printed_bio_control_work_bytes(casadi_int *sz_ar
   return 0;
 }
 
-/* auvsim_printed_bio_outputs:(x[36],exo[36],p[98],hold[15])->(y[73]) */
+/* auvsim_printed_bio_outputs:(x[38],exo[36],p[115],hold[15])->(y[73]) */
 static int casadi_f63(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -108770,16 +108878,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_printed_bio_outputs_name_out(casadi_int 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_printed_bio_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_printed_bio_outputs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -108800,7 +108908,7 @@ CASADI_SYMBOL_EXPORT int auvsim_printed_bio_outputs_work_bytes(casadi_int *sz_ar
   return 0;
 }
 
-/* auvsim_printed_bio_step_record:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32],y[73]) */
+/* auvsim_printed_bio_step_record:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32],y[73]) */
 static int casadi_f64(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -113702,6 +113810,10 @@ static int casadi_f64(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][34]=a364;
   a364=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a364;
+  a364=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a364;
+  a364=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a364;
   if (res[1]!=0) res[1][0]=a154;
   if (res[1]!=0) res[1][1]=a123;
   if (res[1]!=0) res[1][2]=a174;
@@ -114095,12 +114207,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_printed_bio_step_record_name_out(casadi_
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_printed_bio_step_record_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -114108,8 +114220,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_printed_bio_step_record_sparsity_i
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_printed_bio_step_record_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
-    case 2: return casadi_s6;
+    case 1: return casadi_s5;
+    case 2: return casadi_s7;
     default: return 0;
   }
 }
@@ -114130,7 +114242,7 @@ CASADI_SYMBOL_EXPORT int auvsim_printed_bio_step_record_work_bytes(casadi_int *s
   return 0;
 }
 
-/* auvsim_printed_bio_aux:(x[36],exo[36],p[98],hold[15])->(aux[32]) */
+/* auvsim_printed_bio_aux:(x[38],exo[36],p[115],hold[15])->(aux[32]) */
 static int casadi_f65(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -115330,16 +115442,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_printed_bio_aux_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_printed_bio_aux_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_printed_bio_aux_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s4;
+    case 0: return casadi_s5;
     default: return 0;
   }
 }
@@ -115360,7 +115472,7 @@ CASADI_SYMBOL_EXPORT int auvsim_printed_bio_aux_work_bytes(casadi_int *sz_arg, c
   return 0;
 }
 
-/* auvsim_remedy_bio_rhs:(x[36],exo[36],p[98],hold[15])->(x_dot[36]) */
+/* auvsim_remedy_bio_rhs:(x[38],exo[36],p[115],hold[15])->(x_dot[38]) */
 static int casadi_f66(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -116026,6 +116138,8 @@ static int casadi_f66(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][33]=a38;
   if (res[0]!=0) res[0][34]=a38;
   if (res[0]!=0) res[0][35]=a38;
+  if (res[0]!=0) res[0][36]=a38;
+  if (res[0]!=0) res[0][37]=a38;
   return 0;
 }
 
@@ -116076,9 +116190,9 @@ CASADI_SYMBOL_EXPORT const char* auvsim_remedy_bio_rhs_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_bio_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
@@ -116106,7 +116220,7 @@ CASADI_SYMBOL_EXPORT int auvsim_remedy_bio_rhs_work_bytes(casadi_int *sz_arg, ca
   return 0;
 }
 
-/* auvsim_remedy_bio_step:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32]) */
+/* auvsim_remedy_bio_step:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32]) */
 static int casadi_f67(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -118578,6 +118692,10 @@ static int casadi_f67(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][34]=a099;
   a099=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a099;
+  a099=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a099;
+  a099=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a099;
   if (res[1]!=0) res[1][0]=a063;
   if (res[1]!=0) res[1][1]=a029;
   if (res[1]!=0) res[1][2]=a142;
@@ -118702,12 +118820,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_remedy_bio_step_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_bio_step_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -118715,7 +118833,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_bio_step_sparsity_in(casadi
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_bio_step_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
+    case 1: return casadi_s5;
     default: return 0;
   }
 }
@@ -118736,7 +118854,7 @@ CASADI_SYMBOL_EXPORT int auvsim_remedy_bio_step_work_bytes(casadi_int *sz_arg, c
   return 0;
 }
 
-/* auvsim_remedy_bio_control:(x[36],exo[36],p[98],hold[15])->(y[7]) */
+/* auvsim_remedy_bio_control:(x[38],exo[36],p[115],hold[15])->(y[7]) */
 static int casadi_f68(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -119129,16 +119247,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_remedy_bio_control_name_out(casadi_int i
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_bio_control_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_bio_control_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s5;
+    case 0: return casadi_s6;
     default: return 0;
   }
 }
@@ -119159,7 +119277,7 @@ CASADI_SYMBOL_EXPORT int auvsim_remedy_bio_control_work_bytes(casadi_int *sz_arg
   return 0;
 }
 
-/* auvsim_remedy_bio_outputs:(x[36],exo[36],p[98],hold[15])->(y[73]) */
+/* auvsim_remedy_bio_outputs:(x[38],exo[36],p[115],hold[15])->(y[73]) */
 static int casadi_f69(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -120535,16 +120653,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_remedy_bio_outputs_name_out(casadi_int i
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_bio_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_bio_outputs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -120565,7 +120683,7 @@ CASADI_SYMBOL_EXPORT int auvsim_remedy_bio_outputs_work_bytes(casadi_int *sz_arg
   return 0;
 }
 
-/* auvsim_remedy_bio_step_record:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32],y[73]) */
+/* auvsim_remedy_bio_step_record:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32],y[73]) */
 static int casadi_f70(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -123049,6 +123167,10 @@ static int casadi_f70(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][34]=a002;
   a002=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a002;
+  a002=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a002;
+  a002=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a002;
   if (res[1]!=0) res[1][0]=a067;
   if (res[1]!=0) res[1][1]=a123;
   if (res[1]!=0) res[1][2]=a205;
@@ -124001,12 +124123,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_remedy_bio_step_record_name_out(casadi_i
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_bio_step_record_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -124014,8 +124136,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_bio_step_record_sparsity_in
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_bio_step_record_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
-    case 2: return casadi_s6;
+    case 1: return casadi_s5;
+    case 2: return casadi_s7;
     default: return 0;
   }
 }
@@ -124036,7 +124158,7 @@ CASADI_SYMBOL_EXPORT int auvsim_remedy_bio_step_record_work_bytes(casadi_int *sz
   return 0;
 }
 
-/* auvsim_remedy_bio_aux:(x[36],exo[36],p[98],hold[15])->(aux[32]) */
+/* auvsim_remedy_bio_aux:(x[38],exo[36],p[115],hold[15])->(aux[32]) */
 static int casadi_f71(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -124607,16 +124729,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_remedy_bio_aux_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_bio_aux_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_bio_aux_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s4;
+    case 0: return casadi_s5;
     default: return 0;
   }
 }
@@ -124637,7 +124759,7 @@ CASADI_SYMBOL_EXPORT int auvsim_remedy_bio_aux_work_bytes(casadi_int *sz_arg, ca
   return 0;
 }
 
-/* auvsim_remedy_bio_ocean_rhs:(x[36],exo[36],p[98],hold[15])->(x_dot[36]) */
+/* auvsim_remedy_bio_ocean_rhs:(x[38],exo[36],p[115],hold[15])->(x_dot[38]) */
 static int casadi_f72(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -125507,6 +125629,8 @@ static int casadi_f72(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][33]=a45;
   if (res[0]!=0) res[0][34]=a45;
   if (res[0]!=0) res[0][35]=a45;
+  if (res[0]!=0) res[0][36]=a45;
+  if (res[0]!=0) res[0][37]=a45;
   return 0;
 }
 
@@ -125557,9 +125681,9 @@ CASADI_SYMBOL_EXPORT const char* auvsim_remedy_bio_ocean_rhs_name_out(casadi_int
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_bio_ocean_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
@@ -125587,7 +125711,7 @@ CASADI_SYMBOL_EXPORT int auvsim_remedy_bio_ocean_rhs_work_bytes(casadi_int *sz_a
   return 0;
 }
 
-/* auvsim_remedy_bio_ocean_step:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32]) */
+/* auvsim_remedy_bio_ocean_step:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32]) */
 static int casadi_f73(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -128790,6 +128914,10 @@ static int casadi_f73(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][34]=a098;
   a098=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a098;
+  a098=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a098;
+  a098=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a098;
   if (res[1]!=0) res[1][0]=a106;
   if (res[1]!=0) res[1][1]=a041;
   if (res[1]!=0) res[1][2]=a162;
@@ -128942,12 +129070,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_remedy_bio_ocean_step_name_out(casadi_in
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_bio_ocean_step_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -128955,7 +129083,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_bio_ocean_step_sparsity_in(
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_bio_ocean_step_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
+    case 1: return casadi_s5;
     default: return 0;
   }
 }
@@ -128976,7 +129104,7 @@ CASADI_SYMBOL_EXPORT int auvsim_remedy_bio_ocean_step_work_bytes(casadi_int *sz_
   return 0;
 }
 
-/* auvsim_remedy_bio_ocean_control:(x[36],exo[36],p[98],hold[15])->(y[7]) */
+/* auvsim_remedy_bio_ocean_control:(x[38],exo[36],p[115],hold[15])->(y[7]) */
 static int casadi_f74(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -129413,16 +129541,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_remedy_bio_ocean_control_name_out(casadi
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_bio_ocean_control_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_bio_ocean_control_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s5;
+    case 0: return casadi_s6;
     default: return 0;
   }
 }
@@ -129443,7 +129571,7 @@ CASADI_SYMBOL_EXPORT int auvsim_remedy_bio_ocean_control_work_bytes(casadi_int *
   return 0;
 }
 
-/* auvsim_remedy_bio_ocean_outputs:(x[36],exo[36],p[98],hold[15])->(y[73]) */
+/* auvsim_remedy_bio_ocean_outputs:(x[38],exo[36],p[115],hold[15])->(y[73]) */
 static int casadi_f75(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -130928,16 +131056,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_remedy_bio_ocean_outputs_name_out(casadi
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_bio_ocean_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_bio_ocean_outputs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -130958,7 +131086,7 @@ CASADI_SYMBOL_EXPORT int auvsim_remedy_bio_ocean_outputs_work_bytes(casadi_int *
   return 0;
 }
 
-/* auvsim_remedy_bio_ocean_step_record:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32],y[73]) */
+/* auvsim_remedy_bio_ocean_step_record:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32],y[73]) */
 static int casadi_f76(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -134173,6 +134301,10 @@ static int casadi_f76(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][34]=a177;
   a177=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a177;
+  a177=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a177;
+  a177=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a177;
   if (res[1]!=0) res[1][0]=a113;
   if (res[1]!=0) res[1][1]=a044;
   if (res[1]!=0) res[1][2]=a227;
@@ -135159,12 +135291,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_remedy_bio_ocean_step_record_name_out(ca
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_bio_ocean_step_record_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -135172,8 +135304,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_bio_ocean_step_record_spars
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_bio_ocean_step_record_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
-    case 2: return casadi_s6;
+    case 1: return casadi_s5;
+    case 2: return casadi_s7;
     default: return 0;
   }
 }
@@ -135194,7 +135326,7 @@ CASADI_SYMBOL_EXPORT int auvsim_remedy_bio_ocean_step_record_work_bytes(casadi_i
   return 0;
 }
 
-/* auvsim_remedy_bio_ocean_aux:(x[36],exo[36],p[98],hold[15])->(aux[32]) */
+/* auvsim_remedy_bio_ocean_aux:(x[38],exo[36],p[115],hold[15])->(aux[32]) */
 static int casadi_f77(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -135862,16 +135994,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_remedy_bio_ocean_aux_name_out(casadi_int
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_bio_ocean_aux_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_bio_ocean_aux_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s4;
+    case 0: return casadi_s5;
     default: return 0;
   }
 }
@@ -135892,7 +136024,7 @@ CASADI_SYMBOL_EXPORT int auvsim_remedy_bio_ocean_aux_work_bytes(casadi_int *sz_a
   return 0;
 }
 
-/* auvsim_remedy_linear_rhs:(x[36],exo[36],p[98],hold[15])->(x_dot[36]) */
+/* auvsim_remedy_linear_rhs:(x[38],exo[36],p[115],hold[15])->(x_dot[38]) */
 static int casadi_f78(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -136564,6 +136696,8 @@ static int casadi_f78(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][33]=a23;
   if (res[0]!=0) res[0][34]=a23;
   if (res[0]!=0) res[0][35]=a23;
+  if (res[0]!=0) res[0][36]=a23;
+  if (res[0]!=0) res[0][37]=a23;
   return 0;
 }
 
@@ -136614,9 +136748,9 @@ CASADI_SYMBOL_EXPORT const char* auvsim_remedy_linear_rhs_name_out(casadi_int i)
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_linear_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
@@ -136644,7 +136778,7 @@ CASADI_SYMBOL_EXPORT int auvsim_remedy_linear_rhs_work_bytes(casadi_int *sz_arg,
   return 0;
 }
 
-/* auvsim_remedy_linear_step:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32]) */
+/* auvsim_remedy_linear_step:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32]) */
 static int casadi_f79(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -139128,6 +139262,10 @@ static int casadi_f79(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][34]=a100;
   a100=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a100;
+  a100=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a100;
+  a100=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a100;
   if (res[1]!=0) res[1][0]=a063;
   if (res[1]!=0) res[1][1]=a036;
   if (res[1]!=0) res[1][2]=a128;
@@ -139252,12 +139390,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_remedy_linear_step_name_out(casadi_int i
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_linear_step_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -139265,7 +139403,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_linear_step_sparsity_in(cas
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_linear_step_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
+    case 1: return casadi_s5;
     default: return 0;
   }
 }
@@ -139286,7 +139424,7 @@ CASADI_SYMBOL_EXPORT int auvsim_remedy_linear_step_work_bytes(casadi_int *sz_arg
   return 0;
 }
 
-/* auvsim_remedy_linear_control:(x[36],exo[36],p[98],hold[15])->(y[7]) */
+/* auvsim_remedy_linear_control:(x[38],exo[36],p[115],hold[15])->(y[7]) */
 static int casadi_f80(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -139785,16 +139923,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_remedy_linear_control_name_out(casadi_in
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_linear_control_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_linear_control_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s5;
+    case 0: return casadi_s6;
     default: return 0;
   }
 }
@@ -139815,7 +139953,7 @@ CASADI_SYMBOL_EXPORT int auvsim_remedy_linear_control_work_bytes(casadi_int *sz_
   return 0;
 }
 
-/* auvsim_remedy_linear_outputs:(x[36],exo[36],p[98],hold[15])->(y[73]) */
+/* auvsim_remedy_linear_outputs:(x[38],exo[36],p[115],hold[15])->(y[73]) */
 static int casadi_f81(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -141187,16 +141325,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_remedy_linear_outputs_name_out(casadi_in
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_linear_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_linear_outputs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -141217,7 +141355,7 @@ CASADI_SYMBOL_EXPORT int auvsim_remedy_linear_outputs_work_bytes(casadi_int *sz_
   return 0;
 }
 
-/* auvsim_remedy_linear_step_record:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32],y[73]) */
+/* auvsim_remedy_linear_step_record:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32],y[73]) */
 static int casadi_f82(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -143713,6 +143851,10 @@ static int casadi_f82(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][34]=a002;
   a002=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a002;
+  a002=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a002;
+  a002=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a002;
   if (res[1]!=0) res[1][0]=a067;
   if (res[1]!=0) res[1][1]=a125;
   if (res[1]!=0) res[1][2]=a260;
@@ -144655,12 +144797,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_remedy_linear_step_record_name_out(casad
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_linear_step_record_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -144668,8 +144810,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_linear_step_record_sparsity
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_linear_step_record_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
-    case 2: return casadi_s6;
+    case 1: return casadi_s5;
+    case 2: return casadi_s7;
     default: return 0;
   }
 }
@@ -144690,7 +144832,7 @@ CASADI_SYMBOL_EXPORT int auvsim_remedy_linear_step_record_work_bytes(casadi_int 
   return 0;
 }
 
-/* auvsim_remedy_linear_aux:(x[36],exo[36],p[98],hold[15])->(aux[32]) */
+/* auvsim_remedy_linear_aux:(x[38],exo[36],p[115],hold[15])->(aux[32]) */
 static int casadi_f83(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -145270,16 +145412,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_remedy_linear_aux_name_out(casadi_int i)
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_linear_aux_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_linear_aux_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s4;
+    case 0: return casadi_s5;
     default: return 0;
   }
 }
@@ -145300,7 +145442,7 @@ CASADI_SYMBOL_EXPORT int auvsim_remedy_linear_aux_work_bytes(casadi_int *sz_arg,
   return 0;
 }
 
-/* auvsim_remedy_linear_ocean_rhs:(x[36],exo[36],p[98],hold[15])->(x_dot[36]) */
+/* auvsim_remedy_linear_ocean_rhs:(x[38],exo[36],p[115],hold[15])->(x_dot[38]) */
 static int casadi_f84(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -146176,6 +146318,8 @@ static int casadi_f84(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][33]=a26;
   if (res[0]!=0) res[0][34]=a26;
   if (res[0]!=0) res[0][35]=a26;
+  if (res[0]!=0) res[0][36]=a26;
+  if (res[0]!=0) res[0][37]=a26;
   return 0;
 }
 
@@ -146226,9 +146370,9 @@ CASADI_SYMBOL_EXPORT const char* auvsim_remedy_linear_ocean_rhs_name_out(casadi_
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_linear_ocean_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
@@ -146256,7 +146400,7 @@ CASADI_SYMBOL_EXPORT int auvsim_remedy_linear_ocean_rhs_work_bytes(casadi_int *s
   return 0;
 }
 
-/* auvsim_remedy_linear_ocean_step:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32]) */
+/* auvsim_remedy_linear_ocean_step:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32]) */
 static int casadi_f85(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -149471,6 +149615,10 @@ static int casadi_f85(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][34]=a120;
   a120=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a120;
+  a120=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a120;
+  a120=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a120;
   if (res[1]!=0) res[1][0]=a106;
   if (res[1]!=0) res[1][1]=a041;
   if (res[1]!=0) res[1][2]=a158;
@@ -149623,12 +149771,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_remedy_linear_ocean_step_name_out(casadi
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_linear_ocean_step_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -149636,7 +149784,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_linear_ocean_step_sparsity_
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_linear_ocean_step_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
+    case 1: return casadi_s5;
     default: return 0;
   }
 }
@@ -149657,7 +149805,7 @@ CASADI_SYMBOL_EXPORT int auvsim_remedy_linear_ocean_step_work_bytes(casadi_int *
   return 0;
 }
 
-/* auvsim_remedy_linear_ocean_control:(x[36],exo[36],p[98],hold[15])->(y[7]) */
+/* auvsim_remedy_linear_ocean_control:(x[38],exo[36],p[115],hold[15])->(y[7]) */
 static int casadi_f86(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -150200,16 +150348,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_remedy_linear_ocean_control_name_out(cas
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_linear_ocean_control_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_linear_ocean_control_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s5;
+    case 0: return casadi_s6;
     default: return 0;
   }
 }
@@ -150230,7 +150378,7 @@ CASADI_SYMBOL_EXPORT int auvsim_remedy_linear_ocean_control_work_bytes(casadi_in
   return 0;
 }
 
-/* auvsim_remedy_linear_ocean_outputs:(x[36],exo[36],p[98],hold[15])->(y[73]) */
+/* auvsim_remedy_linear_ocean_outputs:(x[38],exo[36],p[115],hold[15])->(y[73]) */
 static int casadi_f87(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -151710,16 +151858,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_remedy_linear_ocean_outputs_name_out(cas
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_linear_ocean_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_linear_ocean_outputs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -151740,7 +151888,7 @@ CASADI_SYMBOL_EXPORT int auvsim_remedy_linear_ocean_outputs_work_bytes(casadi_in
   return 0;
 }
 
-/* auvsim_remedy_linear_ocean_step_record:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32],y[73]) */
+/* auvsim_remedy_linear_ocean_step_record:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32],y[73]) */
 static int casadi_f88(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -154968,6 +155116,10 @@ static int casadi_f88(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][34]=a179;
   a179=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a179;
+  a179=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a179;
+  a179=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a179;
   if (res[1]!=0) res[1][0]=a113;
   if (res[1]!=0) res[1][1]=a044;
   if (res[1]!=0) res[1][2]=a254;
@@ -155944,12 +156096,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_remedy_linear_ocean_step_record_name_out
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_linear_ocean_step_record_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -155957,8 +156109,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_linear_ocean_step_record_sp
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_linear_ocean_step_record_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
-    case 2: return casadi_s6;
+    case 1: return casadi_s5;
+    case 2: return casadi_s7;
     default: return 0;
   }
 }
@@ -155979,7 +156131,7 @@ CASADI_SYMBOL_EXPORT int auvsim_remedy_linear_ocean_step_record_work_bytes(casad
   return 0;
 }
 
-/* auvsim_remedy_linear_ocean_aux:(x[36],exo[36],p[98],hold[15])->(aux[32]) */
+/* auvsim_remedy_linear_ocean_aux:(x[38],exo[36],p[115],hold[15])->(aux[32]) */
 static int casadi_f89(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -156656,16 +156808,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_remedy_linear_ocean_aux_name_out(casadi_
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_linear_ocean_aux_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_linear_ocean_aux_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s4;
+    case 0: return casadi_s5;
     default: return 0;
   }
 }
@@ -156686,7 +156838,7 @@ CASADI_SYMBOL_EXPORT int auvsim_remedy_linear_ocean_aux_work_bytes(casadi_int *s
   return 0;
 }
 
-/* auvsim_xu_bio_rhs:(x[36],exo[36],p[98],hold[15])->(x_dot[36]) */
+/* auvsim_xu_bio_rhs:(x[38],exo[36],p[115],hold[15])->(x_dot[38]) */
 static int casadi_f90(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -157996,6 +158148,8 @@ static int casadi_f90(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][33]=a038;
   if (res[0]!=0) res[0][34]=a038;
   if (res[0]!=0) res[0][35]=a038;
+  if (res[0]!=0) res[0][36]=a038;
+  if (res[0]!=0) res[0][37]=a038;
   return 0;
 }
 
@@ -158046,9 +158200,9 @@ CASADI_SYMBOL_EXPORT const char* auvsim_xu_bio_rhs_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_xu_bio_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
@@ -158076,7 +158230,7 @@ CASADI_SYMBOL_EXPORT int auvsim_xu_bio_rhs_work_bytes(casadi_int *sz_arg, casadi
   return 0;
 }
 
-/* auvsim_xu_bio_step:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32]) */
+/* auvsim_xu_bio_step:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32]) */
 static int casadi_f91(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -163033,6 +163187,10 @@ static int casadi_f91(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][34]=a069;
   a069=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a069;
+  a069=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a069;
+  a069=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a069;
   if (res[1]!=0) res[1][0]=a146;
   if (res[1]!=0) res[1][1]=a115;
   if (res[1]!=0) res[1][2]=a004;
@@ -163157,12 +163315,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_xu_bio_step_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_xu_bio_step_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -163170,7 +163328,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_xu_bio_step_sparsity_in(casadi_int
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_xu_bio_step_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
+    case 1: return casadi_s5;
     default: return 0;
   }
 }
@@ -163191,7 +163349,7 @@ CASADI_SYMBOL_EXPORT int auvsim_xu_bio_step_work_bytes(casadi_int *sz_arg, casad
   return 0;
 }
 
-/* auvsim_xu_bio_control:(x[36],exo[36],p[98],hold[15])->(y[7]) */
+/* auvsim_xu_bio_control:(x[38],exo[36],p[115],hold[15])->(y[7]) */
 static int casadi_f92(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -164315,16 +164473,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_xu_bio_control_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_xu_bio_control_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_xu_bio_control_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s5;
+    case 0: return casadi_s6;
     default: return 0;
   }
 }
@@ -164345,7 +164503,7 @@ CASADI_SYMBOL_EXPORT int auvsim_xu_bio_control_work_bytes(casadi_int *sz_arg, ca
   return 0;
 }
 
-/* auvsim_xu_bio_outputs:(x[36],exo[36],p[98],hold[15])->(y[73]) */
+/* auvsim_xu_bio_outputs:(x[38],exo[36],p[115],hold[15])->(y[73]) */
 static int casadi_f93(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -165801,16 +165959,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_xu_bio_outputs_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_xu_bio_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_xu_bio_outputs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -165831,7 +165989,7 @@ CASADI_SYMBOL_EXPORT int auvsim_xu_bio_outputs_work_bytes(casadi_int *sz_arg, ca
   return 0;
 }
 
-/* auvsim_xu_bio_step_record:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32],y[73]) */
+/* auvsim_xu_bio_step_record:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32],y[73]) */
 static int casadi_f94(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -170798,6 +170956,10 @@ static int casadi_f94(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][34]=a372;
   a372=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a372;
+  a372=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a372;
+  a372=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a372;
   if (res[1]!=0) res[1][0]=a160;
   if (res[1]!=0) res[1][1]=a123;
   if (res[1]!=0) res[1][2]=a233;
@@ -171193,12 +171355,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_xu_bio_step_record_name_out(casadi_int i
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_xu_bio_step_record_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -171206,8 +171368,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_xu_bio_step_record_sparsity_in(cas
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_xu_bio_step_record_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
-    case 2: return casadi_s6;
+    case 1: return casadi_s5;
+    case 2: return casadi_s7;
     default: return 0;
   }
 }
@@ -171228,7 +171390,7 @@ CASADI_SYMBOL_EXPORT int auvsim_xu_bio_step_record_work_bytes(casadi_int *sz_arg
   return 0;
 }
 
-/* auvsim_xu_bio_aux:(x[36],exo[36],p[98],hold[15])->(aux[32]) */
+/* auvsim_xu_bio_aux:(x[38],exo[36],p[115],hold[15])->(aux[32]) */
 static int casadi_f95(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -172444,16 +172606,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_xu_bio_aux_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_xu_bio_aux_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_xu_bio_aux_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s4;
+    case 0: return casadi_s5;
     default: return 0;
   }
 }
@@ -172474,7 +172636,7 @@ CASADI_SYMBOL_EXPORT int auvsim_xu_bio_aux_work_bytes(casadi_int *sz_arg, casadi
   return 0;
 }
 
-/* auvsim_xu_remedy_bio_rhs:(x[36],exo[36],p[98],hold[15])->(x_dot[36]) */
+/* auvsim_xu_remedy_bio_rhs:(x[38],exo[36],p[115],hold[15])->(x_dot[38]) */
 static int casadi_f96(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -173142,6 +173304,8 @@ static int casadi_f96(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][33]=a38;
   if (res[0]!=0) res[0][34]=a38;
   if (res[0]!=0) res[0][35]=a38;
+  if (res[0]!=0) res[0][36]=a38;
+  if (res[0]!=0) res[0][37]=a38;
   return 0;
 }
 
@@ -173192,9 +173356,9 @@ CASADI_SYMBOL_EXPORT const char* auvsim_xu_remedy_bio_rhs_name_out(casadi_int i)
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_xu_remedy_bio_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
@@ -173222,7 +173386,7 @@ CASADI_SYMBOL_EXPORT int auvsim_xu_remedy_bio_rhs_work_bytes(casadi_int *sz_arg,
   return 0;
 }
 
-/* auvsim_xu_remedy_bio_step:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32]) */
+/* auvsim_xu_remedy_bio_step:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32]) */
 static int casadi_f97(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -175702,6 +175866,10 @@ static int casadi_f97(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][34]=a099;
   a099=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a099;
+  a099=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a099;
+  a099=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a099;
   if (res[1]!=0) res[1][0]=a063;
   if (res[1]!=0) res[1][1]=a029;
   if (res[1]!=0) res[1][2]=a143;
@@ -175826,12 +175994,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_xu_remedy_bio_step_name_out(casadi_int i
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_xu_remedy_bio_step_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -175839,7 +176007,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_xu_remedy_bio_step_sparsity_in(cas
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_xu_remedy_bio_step_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
+    case 1: return casadi_s5;
     default: return 0;
   }
 }
@@ -175860,7 +176028,7 @@ CASADI_SYMBOL_EXPORT int auvsim_xu_remedy_bio_step_work_bytes(casadi_int *sz_arg
   return 0;
 }
 
-/* auvsim_xu_remedy_bio_control:(x[36],exo[36],p[98],hold[15])->(y[7]) */
+/* auvsim_xu_remedy_bio_control:(x[38],exo[36],p[115],hold[15])->(y[7]) */
 static int casadi_f98(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -176253,16 +176421,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_xu_remedy_bio_control_name_out(casadi_in
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_xu_remedy_bio_control_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_xu_remedy_bio_control_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s5;
+    case 0: return casadi_s6;
     default: return 0;
   }
 }
@@ -176283,7 +176451,7 @@ CASADI_SYMBOL_EXPORT int auvsim_xu_remedy_bio_control_work_bytes(casadi_int *sz_
   return 0;
 }
 
-/* auvsim_xu_remedy_bio_outputs:(x[36],exo[36],p[98],hold[15])->(y[73]) */
+/* auvsim_xu_remedy_bio_outputs:(x[38],exo[36],p[115],hold[15])->(y[73]) */
 static int casadi_f99(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -177675,16 +177843,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_xu_remedy_bio_outputs_name_out(casadi_in
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_xu_remedy_bio_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_xu_remedy_bio_outputs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -177705,7 +177873,7 @@ CASADI_SYMBOL_EXPORT int auvsim_xu_remedy_bio_outputs_work_bytes(casadi_int *sz_
   return 0;
 }
 
-/* auvsim_xu_remedy_bio_step_record:(x[36],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h)->(x_next[36],aux[32],y[73]) */
+/* auvsim_xu_remedy_bio_step_record:(x[38],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h)->(x_next[38],aux[32],y[73]) */
 static int casadi_f100(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -180198,6 +180366,10 @@ static int casadi_f100(const casadi_real** arg, casadi_real** res, casadi_int* i
   if (res[0]!=0) res[0][34]=a002;
   a002=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a002;
+  a002=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a002;
+  a002=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a002;
   if (res[1]!=0) res[1][0]=a067;
   if (res[1]!=0) res[1][1]=a123;
   if (res[1]!=0) res[1][2]=a205;
@@ -181164,12 +181336,12 @@ CASADI_SYMBOL_EXPORT const char* auvsim_xu_remedy_bio_step_record_name_out(casad
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_xu_remedy_bio_step_record_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    case 5: return casadi_s2;
-    case 6: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    case 4: return casadi_s2;
+    case 5: return casadi_s3;
+    case 6: return casadi_s4;
     default: return 0;
   }
 }
@@ -181177,8 +181349,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_xu_remedy_bio_step_record_sparsity
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_xu_remedy_bio_step_record_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s4;
-    case 2: return casadi_s6;
+    case 1: return casadi_s5;
+    case 2: return casadi_s7;
     default: return 0;
   }
 }
@@ -181199,7 +181371,7 @@ CASADI_SYMBOL_EXPORT int auvsim_xu_remedy_bio_step_record_work_bytes(casadi_int 
   return 0;
 }
 
-/* auvsim_xu_remedy_bio_aux:(x[36],exo[36],p[98],hold[15])->(aux[32]) */
+/* auvsim_xu_remedy_bio_aux:(x[38],exo[36],p[115],hold[15])->(aux[32]) */
 static int casadi_f101(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -181772,16 +181944,16 @@ CASADI_SYMBOL_EXPORT const char* auvsim_xu_remedy_bio_aux_name_out(casadi_int i)
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_xu_remedy_bio_aux_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s1;
-    case 3: return casadi_s2;
+    case 1: return casadi_s1;
+    case 2: return casadi_s2;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_xu_remedy_bio_aux_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s4;
+    case 0: return casadi_s5;
     default: return 0;
   }
 }

@@ -2,9 +2,9 @@
 #ifndef AUVSIM_REGISTRY_H
 #define AUVSIM_REGISTRY_H
 /* Sizes of the paper family's vectors (each variant's own are read from its generated functions). */
-#define AUVSIM_NX 36
+#define AUVSIM_NX 38
 #define AUVSIM_NEXO 36
-#define AUVSIM_NP 98
+#define AUVSIM_NP 115
 #define AUVSIM_NHOLD 15
 #define AUVSIM_NAUX 32
 #define AUVSIM_NCONTROL 7
@@ -38,6 +38,7 @@
     X(remus100_fins_exact_bio) \
     X(remus100_fins_ilos_pid) \
     X(remus100_fins_los_pid) \
+    X(remus100_fins_pvs_autopilots) \
     X(remus100_fins_remedy_bio) \
     X(remus100_remedy_bio) \
     X(xu_bio) \

@@ -557,6 +557,114 @@ int auvsim_remus100_fins_los_pid_aux_work_bytes(casadi_int *sz_arg, casadi_int* 
 #define auvsim_remus100_fins_los_pid_aux_SZ_RES 1
 #define auvsim_remus100_fins_los_pid_aux_SZ_IW 0
 #define auvsim_remus100_fins_los_pid_aux_SZ_W 0
+int auvsim_remus100_fins_pvs_autopilots_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_remus100_fins_pvs_autopilots_rhs_checkout(void);
+void auvsim_remus100_fins_pvs_autopilots_rhs_release(int mem);
+void auvsim_remus100_fins_pvs_autopilots_rhs_incref(void);
+void auvsim_remus100_fins_pvs_autopilots_rhs_decref(void);
+casadi_int auvsim_remus100_fins_pvs_autopilots_rhs_n_in(void);
+casadi_int auvsim_remus100_fins_pvs_autopilots_rhs_n_out(void);
+casadi_real auvsim_remus100_fins_pvs_autopilots_rhs_default_in(casadi_int i);
+const char* auvsim_remus100_fins_pvs_autopilots_rhs_name_in(casadi_int i);
+const char* auvsim_remus100_fins_pvs_autopilots_rhs_name_out(casadi_int i);
+const casadi_int* auvsim_remus100_fins_pvs_autopilots_rhs_sparsity_in(casadi_int i);
+const casadi_int* auvsim_remus100_fins_pvs_autopilots_rhs_sparsity_out(casadi_int i);
+int auvsim_remus100_fins_pvs_autopilots_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_remus100_fins_pvs_autopilots_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_remus100_fins_pvs_autopilots_rhs_SZ_ARG 4
+#define auvsim_remus100_fins_pvs_autopilots_rhs_SZ_RES 1
+#define auvsim_remus100_fins_pvs_autopilots_rhs_SZ_IW 0
+#define auvsim_remus100_fins_pvs_autopilots_rhs_SZ_W 0
+int auvsim_remus100_fins_pvs_autopilots_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_remus100_fins_pvs_autopilots_step_checkout(void);
+void auvsim_remus100_fins_pvs_autopilots_step_release(int mem);
+void auvsim_remus100_fins_pvs_autopilots_step_incref(void);
+void auvsim_remus100_fins_pvs_autopilots_step_decref(void);
+casadi_int auvsim_remus100_fins_pvs_autopilots_step_n_in(void);
+casadi_int auvsim_remus100_fins_pvs_autopilots_step_n_out(void);
+casadi_real auvsim_remus100_fins_pvs_autopilots_step_default_in(casadi_int i);
+const char* auvsim_remus100_fins_pvs_autopilots_step_name_in(casadi_int i);
+const char* auvsim_remus100_fins_pvs_autopilots_step_name_out(casadi_int i);
+const casadi_int* auvsim_remus100_fins_pvs_autopilots_step_sparsity_in(casadi_int i);
+const casadi_int* auvsim_remus100_fins_pvs_autopilots_step_sparsity_out(casadi_int i);
+int auvsim_remus100_fins_pvs_autopilots_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_remus100_fins_pvs_autopilots_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_remus100_fins_pvs_autopilots_step_SZ_ARG 7
+#define auvsim_remus100_fins_pvs_autopilots_step_SZ_RES 2
+#define auvsim_remus100_fins_pvs_autopilots_step_SZ_IW 0
+#define auvsim_remus100_fins_pvs_autopilots_step_SZ_W 0
+int auvsim_remus100_fins_pvs_autopilots_control(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_remus100_fins_pvs_autopilots_control_checkout(void);
+void auvsim_remus100_fins_pvs_autopilots_control_release(int mem);
+void auvsim_remus100_fins_pvs_autopilots_control_incref(void);
+void auvsim_remus100_fins_pvs_autopilots_control_decref(void);
+casadi_int auvsim_remus100_fins_pvs_autopilots_control_n_in(void);
+casadi_int auvsim_remus100_fins_pvs_autopilots_control_n_out(void);
+casadi_real auvsim_remus100_fins_pvs_autopilots_control_default_in(casadi_int i);
+const char* auvsim_remus100_fins_pvs_autopilots_control_name_in(casadi_int i);
+const char* auvsim_remus100_fins_pvs_autopilots_control_name_out(casadi_int i);
+const casadi_int* auvsim_remus100_fins_pvs_autopilots_control_sparsity_in(casadi_int i);
+const casadi_int* auvsim_remus100_fins_pvs_autopilots_control_sparsity_out(casadi_int i);
+int auvsim_remus100_fins_pvs_autopilots_control_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_remus100_fins_pvs_autopilots_control_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_remus100_fins_pvs_autopilots_control_SZ_ARG 4
+#define auvsim_remus100_fins_pvs_autopilots_control_SZ_RES 1
+#define auvsim_remus100_fins_pvs_autopilots_control_SZ_IW 0
+#define auvsim_remus100_fins_pvs_autopilots_control_SZ_W 0
+int auvsim_remus100_fins_pvs_autopilots_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_remus100_fins_pvs_autopilots_outputs_checkout(void);
+void auvsim_remus100_fins_pvs_autopilots_outputs_release(int mem);
+void auvsim_remus100_fins_pvs_autopilots_outputs_incref(void);
+void auvsim_remus100_fins_pvs_autopilots_outputs_decref(void);
+casadi_int auvsim_remus100_fins_pvs_autopilots_outputs_n_in(void);
+casadi_int auvsim_remus100_fins_pvs_autopilots_outputs_n_out(void);
+casadi_real auvsim_remus100_fins_pvs_autopilots_outputs_default_in(casadi_int i);
+const char* auvsim_remus100_fins_pvs_autopilots_outputs_name_in(casadi_int i);
+const char* auvsim_remus100_fins_pvs_autopilots_outputs_name_out(casadi_int i);
+const casadi_int* auvsim_remus100_fins_pvs_autopilots_outputs_sparsity_in(casadi_int i);
+const casadi_int* auvsim_remus100_fins_pvs_autopilots_outputs_sparsity_out(casadi_int i);
+int auvsim_remus100_fins_pvs_autopilots_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_remus100_fins_pvs_autopilots_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_remus100_fins_pvs_autopilots_outputs_SZ_ARG 4
+#define auvsim_remus100_fins_pvs_autopilots_outputs_SZ_RES 1
+#define auvsim_remus100_fins_pvs_autopilots_outputs_SZ_IW 0
+#define auvsim_remus100_fins_pvs_autopilots_outputs_SZ_W 0
+int auvsim_remus100_fins_pvs_autopilots_step_record(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_remus100_fins_pvs_autopilots_step_record_checkout(void);
+void auvsim_remus100_fins_pvs_autopilots_step_record_release(int mem);
+void auvsim_remus100_fins_pvs_autopilots_step_record_incref(void);
+void auvsim_remus100_fins_pvs_autopilots_step_record_decref(void);
+casadi_int auvsim_remus100_fins_pvs_autopilots_step_record_n_in(void);
+casadi_int auvsim_remus100_fins_pvs_autopilots_step_record_n_out(void);
+casadi_real auvsim_remus100_fins_pvs_autopilots_step_record_default_in(casadi_int i);
+const char* auvsim_remus100_fins_pvs_autopilots_step_record_name_in(casadi_int i);
+const char* auvsim_remus100_fins_pvs_autopilots_step_record_name_out(casadi_int i);
+const casadi_int* auvsim_remus100_fins_pvs_autopilots_step_record_sparsity_in(casadi_int i);
+const casadi_int* auvsim_remus100_fins_pvs_autopilots_step_record_sparsity_out(casadi_int i);
+int auvsim_remus100_fins_pvs_autopilots_step_record_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_remus100_fins_pvs_autopilots_step_record_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_remus100_fins_pvs_autopilots_step_record_SZ_ARG 7
+#define auvsim_remus100_fins_pvs_autopilots_step_record_SZ_RES 3
+#define auvsim_remus100_fins_pvs_autopilots_step_record_SZ_IW 0
+#define auvsim_remus100_fins_pvs_autopilots_step_record_SZ_W 0
+int auvsim_remus100_fins_pvs_autopilots_aux(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_remus100_fins_pvs_autopilots_aux_checkout(void);
+void auvsim_remus100_fins_pvs_autopilots_aux_release(int mem);
+void auvsim_remus100_fins_pvs_autopilots_aux_incref(void);
+void auvsim_remus100_fins_pvs_autopilots_aux_decref(void);
+casadi_int auvsim_remus100_fins_pvs_autopilots_aux_n_in(void);
+casadi_int auvsim_remus100_fins_pvs_autopilots_aux_n_out(void);
+casadi_real auvsim_remus100_fins_pvs_autopilots_aux_default_in(casadi_int i);
+const char* auvsim_remus100_fins_pvs_autopilots_aux_name_in(casadi_int i);
+const char* auvsim_remus100_fins_pvs_autopilots_aux_name_out(casadi_int i);
+const casadi_int* auvsim_remus100_fins_pvs_autopilots_aux_sparsity_in(casadi_int i);
+const casadi_int* auvsim_remus100_fins_pvs_autopilots_aux_sparsity_out(casadi_int i);
+int auvsim_remus100_fins_pvs_autopilots_aux_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_remus100_fins_pvs_autopilots_aux_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_remus100_fins_pvs_autopilots_aux_SZ_ARG 4
+#define auvsim_remus100_fins_pvs_autopilots_aux_SZ_RES 1
+#define auvsim_remus100_fins_pvs_autopilots_aux_SZ_IW 0
+#define auvsim_remus100_fins_pvs_autopilots_aux_SZ_W 0
 int auvsim_remus100_fins_remedy_bio_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int auvsim_remus100_fins_remedy_bio_rhs_checkout(void);
 void auvsim_remus100_fins_remedy_bio_rhs_release(int mem);

@@ -39,6 +39,7 @@ extern "C" {
 #define casadi_fmin CASADI_PREFIX(fmin)
 #define casadi_s0 CASADI_PREFIX(s0)
 #define casadi_s1 CASADI_PREFIX(s1)
+#define casadi_s10 CASADI_PREFIX(s10)
 #define casadi_s2 CASADI_PREFIX(s2)
 #define casadi_s3 CASADI_PREFIX(s3)
 #define casadi_s4 CASADI_PREFIX(s4)
@@ -105,18 +106,19 @@ CASADI_SYMBOL_EXPORT void auvsim_sensitivity_alos_smc_casadi_version(int* major,
 CASADI_SYMBOL_EXPORT int auvsim_sensitivity_alos_smc_casadi_int_size(void) { return (int) sizeof(casadi_int); }
 CASADI_SYMBOL_EXPORT int auvsim_sensitivity_alos_smc_casadi_real_size(void) { return (int) sizeof(casadi_real); }
 
-static const casadi_int casadi_s0[3] = {42, 1, 1};
+static const casadi_int casadi_s0[3] = {44, 1, 1};
 static const casadi_int casadi_s1[3] = {36, 1, 1};
-static const casadi_int casadi_s2[3] = {98, 1, 1};
+static const casadi_int casadi_s2[3] = {115, 1, 1};
 static const casadi_int casadi_s3[3] = {15, 1, 1};
 static const casadi_int casadi_s4[3] = {1, 1, 1};
 static const casadi_int casadi_s5[3] = {8, 1, 1};
 static const casadi_int casadi_s6[3] = {32, 1, 1};
 static const casadi_int casadi_s7[3] = {757, 1, 1};
-static const casadi_int casadi_s8[3] = {7, 1, 1};
-static const casadi_int casadi_s9[3] = {123, 1, 1};
+static const casadi_int casadi_s8[3] = {38, 1, 1};
+static const casadi_int casadi_s9[3] = {7, 1, 1};
+static const casadi_int casadi_s10[3] = {123, 1, 1};
 
-/* auvsim_alos_smc_sens_nominal:(xa[42],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h,cp[8])->(xa_next[42],aux[32],partials[757]) */
+/* auvsim_alos_smc_sens_nominal:(xa[44],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h,cp[8])->(xa_next[44],aux[32],partials[757]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -2019,6 +2021,10 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a370=(a188+a370);
   if (res[0]!=0) res[0][35]=a370;
   a370=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a370;
+  a370=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a370;
+  a370=arg[0]? arg[0][38] : 0;
   a467=(a007*a067);
   a202=(a060*a070);
   a467=(a467+a202);
@@ -2098,8 +2104,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a632=(a632+a638);
   a632=(a002*a632);
   a370=(a370+a632);
-  if (res[0]!=0) res[0][36]=a370;
-  a370=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][38]=a370;
+  a370=arg[0]? arg[0][39] : 0;
   a632=9.9999999999999995e-07;
   a641=(a202+a632);
   a642=arg[7]? arg[7][0] : 0;
@@ -2118,8 +2124,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a643=(a643+a632);
   a643=(a002*a643);
   a370=(a370+a643);
-  if (res[0]!=0) res[0][37]=a370;
-  a370=arg[0]? arg[0][38] : 0;
+  if (res[0]!=0) res[0][39]=a370;
+  a370=arg[0]? arg[0][40] : 0;
   a643=arg[7]? arg[7][1] : 0;
   a632=sqrt(a641);
   a644=arg[7]? arg[7][2] : 0;
@@ -2145,8 +2151,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a648=(a648+a644);
   a648=(a002*a648);
   a370=(a370+a648);
-  if (res[0]!=0) res[0][38]=a370;
-  a370=arg[0]? arg[0][39] : 0;
+  if (res[0]!=0) res[0][40]=a370;
+  a370=arg[0]? arg[0][41] : 0;
   a648=arg[7]? arg[7][3] : 0;
   a652=(a105/a648);
   a653=casadi_sq(a652);
@@ -2189,8 +2195,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a653=(a653+a658);
   a653=(a002*a653);
   a370=(a370+a653);
-  if (res[0]!=0) res[0][39]=a370;
-  a370=arg[0]? arg[0][40] : 0;
+  if (res[0]!=0) res[0][41]=a370;
+  a370=arg[0]? arg[0][42] : 0;
   a653=1.0000000000000001e+300;
   a658=(a102<a653);
   a659=(a658?a102:0);
@@ -2310,8 +2316,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a663=(a663+a675);
   a663=(a002*a663);
   a370=(a370+a663);
-  if (res[0]!=0) res[0][40]=a370;
-  a370=arg[0]? arg[0][41] : 0;
+  if (res[0]!=0) res[0][42]=a370;
+  a370=arg[0]? arg[0][43] : 0;
   a663=3.;
   a675=arg[7]? arg[7][7] : 0;
   a675=(1./a675);
@@ -2324,7 +2330,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a663=(a663+a675);
   a663=(a002*a663);
   a370=(a370+a663);
-  if (res[0]!=0) res[0][41]=a370;
+  if (res[0]!=0) res[0][43]=a370;
   if (res[1]!=0) res[1][0]=a066;
   if (res[1]!=0) res[1][1]=a105;
   if (res[1]!=0) res[1][2]=a216;
@@ -3606,7 +3612,7 @@ CASADI_SYMBOL_EXPORT int auvsim_alos_smc_sens_nominal_work_bytes(casadi_int *sz_
   return 0;
 }
 
-/* auvsim_alos_smc_control_nominal:(x[36],exo[36],p[98],hold[15])->(y[7],partials[123]) */
+/* auvsim_alos_smc_control_nominal:(x[38],exo[36],p[115],hold[15])->(y[7],partials[123]) */
 static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -4138,7 +4144,7 @@ CASADI_SYMBOL_EXPORT const char* auvsim_alos_smc_control_nominal_name_out(casadi
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_alos_smc_control_nominal_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s1;
+    case 0: return casadi_s8;
     case 1: return casadi_s1;
     case 2: return casadi_s2;
     case 3: return casadi_s3;
@@ -4148,8 +4154,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_alos_smc_control_nominal_sparsity_
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_alos_smc_control_nominal_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s8;
-    case 1: return casadi_s9;
+    case 0: return casadi_s9;
+    case 1: return casadi_s10;
     default: return 0;
   }
 }
@@ -4170,7 +4176,7 @@ CASADI_SYMBOL_EXPORT int auvsim_alos_smc_control_nominal_work_bytes(casadi_int *
   return 0;
 }
 
-/* auvsim_alos_smc_aug_step:(xa[42],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h,cp[8])->(xa_next[42],aux[32]) */
+/* auvsim_alos_smc_aug_step:(xa[44],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h,cp[8])->(xa_next[44],aux[32]) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -6038,6 +6044,10 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a120=(a120+a048);
   if (res[0]!=0) res[0][35]=a120;
   a120=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a120;
+  a120=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a120;
+  a120=arg[0]? arg[0][38] : 0;
   a007=(a007*a061);
   a054=(a054*a064);
   a007=(a007+a054);
@@ -6117,8 +6127,8 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a073=(a073+a223);
   a073=(a002*a073);
   a120=(a120+a073);
-  if (res[0]!=0) res[0][36]=a120;
-  a120=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][38]=a120;
+  a120=arg[0]? arg[0][39] : 0;
   a073=9.9999999999999995e-07;
   a172=(a007+a073);
   a222=arg[7]? arg[7][0] : 0;
@@ -6137,8 +6147,8 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a065=(a065+a222);
   a065=(a002*a065);
   a120=(a120+a065);
-  if (res[0]!=0) res[0][37]=a120;
-  a120=arg[0]? arg[0][38] : 0;
+  if (res[0]!=0) res[0][39]=a120;
+  a120=arg[0]? arg[0][40] : 0;
   a065=arg[7]? arg[7][1] : 0;
   a172=sqrt(a172);
   a222=arg[7]? arg[7][2] : 0;
@@ -6164,8 +6174,8 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a172=(a172+a065);
   a172=(a002*a172);
   a120=(a120+a172);
-  if (res[0]!=0) res[0][38]=a120;
-  a120=arg[0]? arg[0][39] : 0;
+  if (res[0]!=0) res[0][40]=a120;
+  a120=arg[0]? arg[0][41] : 0;
   a172=arg[7]? arg[7][3] : 0;
   a065=(a030/a172);
   a065=casadi_sq(a065);
@@ -6208,8 +6218,8 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a065=(a065+a034);
   a065=(a002*a065);
   a120=(a120+a065);
-  if (res[0]!=0) res[0][39]=a120;
-  a120=arg[0]? arg[0][40] : 0;
+  if (res[0]!=0) res[0][41]=a120;
+  a120=arg[0]? arg[0][42] : 0;
   a065=1.0000000000000001e+300;
   a034=(a045<a065);
   a045=(a034?a045:0);
@@ -6329,8 +6339,8 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a144=(a144+a034);
   a144=(a002*a144);
   a120=(a120+a144);
-  if (res[0]!=0) res[0][40]=a120;
-  a120=arg[0]? arg[0][41] : 0;
+  if (res[0]!=0) res[0][42]=a120;
+  a120=arg[0]? arg[0][43] : 0;
   a144=3.;
   a034=arg[7]? arg[7][7] : 0;
   a034=(1./a034);
@@ -6343,7 +6353,7 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a144=(a144+a034);
   a002=(a002*a144);
   a120=(a120+a002);
-  if (res[0]!=0) res[0][41]=a120;
+  if (res[0]!=0) res[0][43]=a120;
   if (res[1]!=0) res[1][0]=a060;
   if (res[1]!=0) res[1][1]=a030;
   if (res[1]!=0) res[1][2]=a133;
@@ -6479,7 +6489,7 @@ CASADI_SYMBOL_EXPORT int auvsim_alos_smc_aug_step_work_bytes(casadi_int *sz_arg,
   return 0;
 }
 
-/* auvsim_alos_smc_adj_step:(xa[42],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h,cp[8],lam[42])->(lam_xa[42],lam_hold[15],lam_p[98]) */
+/* auvsim_alos_smc_adj_step:(xa[44],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h,cp[8],lam[44])->(lam_xa[44],lam_hold[15],lam_p[115]) */
 static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -6770,7 +6780,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a090=arg[6]? arg[6][0] : 0;
   a091=6.;
   a091=(a090/a091);
-  a092=arg[8]? arg[8][40] : 0;
+  a092=arg[8]? arg[8][42] : 0;
   a093=(a091*a092);
   a094=(a082*a093);
   a089=(a089*a094);
@@ -6799,7 +6809,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a107=arg[7]? arg[7][3] : 0;
   a108=(a100/a107);
   a108=(2.*a108);
-  a109=arg[8]? arg[8][39] : 0;
+  a109=arg[8]? arg[8][41] : 0;
   a110=(a091*a109);
   a108=(a108*a110);
   a108=(a108/a107);
@@ -6880,7 +6890,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a133=(a131-a132);
   a133=(a127*a133);
   a133=exp(a133);
-  a134=arg[8]? arg[8][38] : 0;
+  a134=arg[8]? arg[8][40] : 0;
   a135=(a091*a134);
   a133=(a133*a135);
   a133=(a127*a133);
@@ -6891,11 +6901,11 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a136=(a131-a031);
   a129=pow(a129,a136);
   a129=(a131*a129);
-  a137=arg[8]? arg[8][37] : 0;
+  a137=arg[8]? arg[8][39] : 0;
   a138=(a091*a137);
   a129=(a129*a138);
   a133=(a133+a129);
-  a129=arg[8]? arg[8][36] : 0;
+  a129=arg[8]? arg[8][38] : 0;
   a139=(a091*a129);
   a133=(a133+a139);
   a126=(a126*a133);
@@ -11854,13 +11864,17 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a389=(a097?a025:0);
   a617=(a617+a389);
   if (res[0]!=0) res[0][35]=a617;
-  if (res[0]!=0) res[0][36]=a129;
-  if (res[0]!=0) res[0][37]=a137;
-  if (res[0]!=0) res[0][38]=a134;
-  if (res[0]!=0) res[0][39]=a109;
-  if (res[0]!=0) res[0][40]=a092;
-  a092=arg[8]? arg[8][41] : 0;
-  if (res[0]!=0) res[0][41]=a092;
+  a617=arg[8]? arg[8][36] : 0;
+  if (res[0]!=0) res[0][36]=a617;
+  a617=arg[8]? arg[8][37] : 0;
+  if (res[0]!=0) res[0][37]=a617;
+  if (res[0]!=0) res[0][38]=a129;
+  if (res[0]!=0) res[0][39]=a137;
+  if (res[0]!=0) res[0][40]=a134;
+  if (res[0]!=0) res[0][41]=a109;
+  if (res[0]!=0) res[0][42]=a092;
+  a092=arg[8]? arg[8][43] : 0;
+  if (res[0]!=0) res[0][43]=a092;
   if (res[1]!=0) res[1][0]=a330;
   a593=(a593+a604);
   a593=(a593+a539);
@@ -13054,209 +13068,209 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[2]!=0) res[2][83]=a330;
   if (res[2]!=0) res[2][84]=a330;
   if (res[2]!=0) res[2][85]=a330;
-  a330=(a038*a803);
-  a629=(a675*a699);
-  a330=(a330+a629);
-  a330=(-a330);
-  a330=(2.*a330);
+  a629=(a038*a803);
+  a080=(a675*a699);
+  a629=(a629+a080);
+  a629=(-a629);
+  a629=(2.*a629);
   a803=(a679*a803);
-  a629=(a038*a699);
-  a803=(a803+a629);
+  a080=(a038*a699);
+  a803=(a803+a080);
   a803=(a222*a803);
-  a330=(a330-a803);
+  a629=(a629-a803);
   a803=(a519*a795);
-  a629=(a242*a135);
-  a803=(a803+a629);
+  a080=(a242*a135);
+  a803=(a803+a080);
   a803=(a222*a803);
-  a330=(a330-a803);
+  a629=(a629-a803);
   a795=(a242*a795);
   a803=(a513*a135);
   a795=(a795+a803);
   a795=(-a795);
   a795=(2.*a795);
-  a330=(a330+a795);
+  a629=(a629+a795);
   a795=(a402*a537);
   a803=(a195*a794);
   a795=(a795+a803);
   a795=(a222*a795);
-  a330=(a330-a795);
+  a629=(a629-a795);
   a537=(a195*a537);
   a795=(a396*a794);
   a537=(a537+a795);
   a537=(-a537);
   a537=(2.*a537);
-  a330=(a330+a537);
+  a629=(a629+a537);
   a537=(a230*a118);
   a795=(a227*a775);
   a537=(a537+a795);
   a537=(a222*a537);
-  a330=(a330-a537);
+  a629=(a629-a537);
   a118=(a227*a118);
   a537=(a224*a775);
   a118=(a118+a537);
   a118=(-a118);
   a118=(2.*a118);
-  a330=(a330+a118);
+  a629=(a629+a118);
   a679=(a679*a808);
   a118=(a038*a706);
   a679=(a679+a118);
   a679=(a222*a679);
   a679=(-a679);
   a679=(a097?a679:0);
-  a330=(a330+a679);
+  a629=(a629+a679);
   a038=(a038*a808);
   a675=(a675*a706);
   a038=(a038+a675);
   a038=(-a038);
   a038=(2.*a038);
   a038=(a097?a038:0);
-  a330=(a330+a038);
+  a629=(a629+a038);
   a519=(a519*a888);
   a038=(a242*a825);
   a519=(a519+a038);
   a519=(a222*a519);
   a519=(-a519);
   a519=(a097?a519:0);
-  a330=(a330+a519);
+  a629=(a629+a519);
   a242=(a242*a888);
   a513=(a513*a825);
   a242=(a242+a513);
   a242=(-a242);
   a242=(2.*a242);
   a242=(a097?a242:0);
-  a330=(a330+a242);
+  a629=(a629+a242);
   a402=(a402*a554);
   a242=(a195*a140);
   a402=(a402+a242);
   a402=(a222*a402);
   a402=(-a402);
   a402=(a097?a402:0);
-  a330=(a330+a402);
+  a629=(a629+a402);
   a195=(a195*a554);
   a396=(a396*a140);
   a195=(a195+a396);
   a195=(-a195);
   a195=(2.*a195);
   a195=(a097?a195:0);
-  a330=(a330+a195);
+  a629=(a629+a195);
   a230=(a230*a231);
   a195=(a227*a025);
   a230=(a230+a195);
   a222=(a222*a230);
   a222=(-a222);
   a222=(a097?a222:0);
-  a330=(a330+a222);
+  a629=(a629+a222);
   a227=(a227*a231);
   a224=(a224*a025);
   a227=(a227+a224);
   a227=(-a227);
   a227=(2.*a227);
   a227=(a097?a227:0);
-  a330=(a330+a227);
-  if (res[2]!=0) res[2][86]=a330;
-  a330=(a722*a839);
+  a629=(a629+a227);
+  if (res[2]!=0) res[2][86]=a629;
+  a629=(a722*a839);
   a227=(a720*a746);
-  a330=(a330+a227);
-  a330=(-a330);
-  a330=(2.*a330);
+  a629=(a629+a227);
+  a629=(-a629);
+  a629=(2.*a629);
   a839=(a726*a839);
   a227=(a722*a746);
   a839=(a839+a227);
   a839=(a173*a839);
-  a330=(a330-a839);
+  a629=(a629-a839);
   a839=(a480*a143);
   a227=(a476*a834);
   a839=(a839+a227);
   a839=(a173*a839);
-  a330=(a330-a839);
+  a629=(a629-a839);
   a143=(a476*a143);
   a839=(a472*a834);
   a143=(a143+a839);
   a143=(-a143);
   a143=(2.*a143);
-  a330=(a330+a143);
+  a629=(a629+a143);
   a143=(a442*a000);
   a839=(a438*a574);
   a143=(a143+a839);
   a143=(a173*a143);
-  a330=(a330-a143);
+  a629=(a629-a143);
   a000=(a438*a000);
   a143=(a434*a574);
   a000=(a000+a143);
   a000=(-a000);
   a000=(2.*a000);
-  a330=(a330+a000);
+  a629=(a629+a000);
   a000=(a183*a497);
   a143=(a180*a731);
   a000=(a000+a143);
   a000=(a173*a000);
-  a330=(a330-a000);
+  a629=(a629-a000);
   a497=(a180*a497);
   a000=(a175*a731);
   a497=(a497+a000);
   a497=(-a497);
   a497=(2.*a497);
-  a330=(a330+a497);
+  a629=(a629+a497);
   a726=(a726*a844);
   a497=(a722*a753);
   a726=(a726+a497);
   a726=(a173*a726);
   a726=(-a726);
   a726=(a097?a726:0);
-  a330=(a330+a726);
+  a629=(a629+a726);
   a722=(a722*a844);
   a720=(a720*a753);
   a722=(a722+a720);
   a722=(-a722);
   a722=(2.*a722);
   a722=(a097?a722:0);
-  a330=(a330+a722);
+  a629=(a629+a722);
   a480=(a480*a040);
   a722=(a476*a858);
   a480=(a480+a722);
   a480=(a173*a480);
   a480=(-a480);
   a480=(a097?a480:0);
-  a330=(a330+a480);
+  a629=(a629+a480);
   a476=(a476*a040);
   a472=(a472*a858);
   a476=(a476+a472);
   a476=(-a476);
   a476=(2.*a476);
   a476=(a097?a476:0);
-  a330=(a330+a476);
+  a629=(a629+a476);
   a442=(a442*a864);
   a476=(a438*a487);
   a442=(a442+a476);
   a442=(a173*a442);
   a442=(-a442);
   a442=(a097?a442:0);
-  a330=(a330+a442);
+  a629=(a629+a442);
   a438=(a438*a864);
   a434=(a434*a487);
   a438=(a438+a434);
   a438=(-a438);
   a438=(2.*a438);
   a438=(a097?a438:0);
-  a330=(a330+a438);
+  a629=(a629+a438);
   a183=(a183*a184);
   a438=(a180*a317);
   a183=(a183+a438);
   a173=(a173*a183);
   a173=(-a173);
   a173=(a097?a173:0);
-  a330=(a330+a173);
+  a629=(a629+a173);
   a180=(a180*a184);
   a175=(a175*a317);
   a180=(a180+a175);
   a180=(-a180);
   a180=(2.*a180);
   a180=(a097?a180:0);
-  a330=(a330+a180);
-  if (res[2]!=0) res[2][87]=a330;
-  a330=(a226*a706);
-  a330=(-a330);
-  a330=(a097?a330:0);
+  a629=(a629+a180);
+  if (res[2]!=0) res[2][87]=a629;
+  a629=(a226*a706);
+  a629=(-a629);
+  a629=(a097?a629:0);
   a226=(a226*a699);
   a180=(a516*a135);
   a226=(a226+a180);
@@ -13264,23 +13278,23 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a226=(a226+a180);
   a180=(a229*a775);
   a226=(a226+a180);
-  a330=(a330-a226);
+  a629=(a629-a226);
   a516=(a516*a825);
   a516=(-a516);
   a516=(a097?a516:0);
-  a330=(a330+a516);
+  a629=(a629+a516);
   a399=(a399*a140);
   a399=(-a399);
   a399=(a097?a399:0);
-  a330=(a330+a399);
+  a629=(a629+a399);
   a229=(a229*a025);
   a229=(-a229);
   a229=(a097?a229:0);
-  a330=(a330+a229);
-  if (res[2]!=0) res[2][88]=a330;
-  a330=(a723*a753);
-  a330=(-a330);
-  a330=(a097?a330:0);
+  a629=(a629+a229);
+  if (res[2]!=0) res[2][88]=a629;
+  a629=(a723*a753);
+  a629=(-a629);
+  a629=(a097?a629:0);
   a723=(a723*a746);
   a229=(a477*a834);
   a723=(a723+a229);
@@ -13288,20 +13302,20 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a723=(a723+a229);
   a229=(a182*a731);
   a723=(a723+a229);
-  a330=(a330-a723);
+  a629=(a629-a723);
   a477=(a477*a858);
   a477=(-a477);
   a477=(a097?a477:0);
-  a330=(a330+a477);
+  a629=(a629+a477);
   a439=(a439*a487);
   a439=(-a439);
   a439=(a097?a439:0);
-  a330=(a330+a439);
+  a629=(a629+a439);
   a182=(a182*a317);
   a182=(-a182);
   a182=(a097?a182:0);
-  a330=(a330+a182);
-  if (res[2]!=0) res[2][89]=a330;
+  a629=(a629+a182);
+  if (res[2]!=0) res[2][89]=a629;
   a706=(a681*a706);
   a706=(-a706);
   a706=(a097?a706:0);
@@ -13546,6 +13560,23 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a417=(2.*a417);
   a719=(a719+a417);
   if (res[2]!=0) res[2][97]=a719;
+  if (res[2]!=0) res[2][98]=a330;
+  if (res[2]!=0) res[2][99]=a330;
+  if (res[2]!=0) res[2][100]=a330;
+  if (res[2]!=0) res[2][101]=a330;
+  if (res[2]!=0) res[2][102]=a330;
+  if (res[2]!=0) res[2][103]=a330;
+  if (res[2]!=0) res[2][104]=a330;
+  if (res[2]!=0) res[2][105]=a330;
+  if (res[2]!=0) res[2][106]=a330;
+  if (res[2]!=0) res[2][107]=a330;
+  if (res[2]!=0) res[2][108]=a330;
+  if (res[2]!=0) res[2][109]=a330;
+  if (res[2]!=0) res[2][110]=a330;
+  if (res[2]!=0) res[2][111]=a330;
+  if (res[2]!=0) res[2][112]=a330;
+  if (res[2]!=0) res[2][113]=a330;
+  if (res[2]!=0) res[2][114]=a330;
   return 0;
 }
 
@@ -13640,7 +13671,7 @@ CASADI_SYMBOL_EXPORT int auvsim_alos_smc_adj_step_work_bytes(casadi_int *sz_arg,
   return 0;
 }
 
-/* auvsim_alos_smc_adj_control:(x[36],exo[36],p[98],hold[15],mu[7])->(y[7],lam_x[36],lam_hold[15],lam_p[98]) */
+/* auvsim_alos_smc_adj_control:(x[38],exo[36],p[115],hold[15],mu[7])->(y[7],lam_x[38],lam_hold[15],lam_p[115]) */
 static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -14254,6 +14285,8 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[1]!=0) res[1][33]=a076;
   if (res[1]!=0) res[1][34]=a020;
   if (res[1]!=0) res[1][35]=a037;
+  if (res[1]!=0) res[1][36]=a088;
+  if (res[1]!=0) res[1][37]=a088;
   if (res[2]!=0) res[2][0]=a088;
   if (res[2]!=0) res[2][1]=a088;
   if (res[2]!=0) res[2][2]=a088;
@@ -14456,6 +14489,23 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[3]!=0) res[3][95]=a088;
   if (res[3]!=0) res[3][96]=a088;
   if (res[3]!=0) res[3][97]=a088;
+  if (res[3]!=0) res[3][98]=a088;
+  if (res[3]!=0) res[3][99]=a088;
+  if (res[3]!=0) res[3][100]=a088;
+  if (res[3]!=0) res[3][101]=a088;
+  if (res[3]!=0) res[3][102]=a088;
+  if (res[3]!=0) res[3][103]=a088;
+  if (res[3]!=0) res[3][104]=a088;
+  if (res[3]!=0) res[3][105]=a088;
+  if (res[3]!=0) res[3][106]=a088;
+  if (res[3]!=0) res[3][107]=a088;
+  if (res[3]!=0) res[3][108]=a088;
+  if (res[3]!=0) res[3][109]=a088;
+  if (res[3]!=0) res[3][110]=a088;
+  if (res[3]!=0) res[3][111]=a088;
+  if (res[3]!=0) res[3][112]=a088;
+  if (res[3]!=0) res[3][113]=a088;
+  if (res[3]!=0) res[3][114]=a088;
   return 0;
 }
 
@@ -14509,19 +14559,19 @@ CASADI_SYMBOL_EXPORT const char* auvsim_alos_smc_adj_control_name_out(casadi_int
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_alos_smc_adj_control_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s1;
+    case 0: return casadi_s8;
     case 1: return casadi_s1;
     case 2: return casadi_s2;
     case 3: return casadi_s3;
-    case 4: return casadi_s8;
+    case 4: return casadi_s9;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_alos_smc_adj_control_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s8;
-    case 1: return casadi_s1;
+    case 0: return casadi_s9;
+    case 1: return casadi_s8;
     case 2: return casadi_s3;
     case 3: return casadi_s2;
     default: return 0;

@@ -2497,6 +2497,8 @@ void auvsim_alos_smc_sens_tangent_avx2(const double *restrict n, const auvsim_la
   t369 = AUVSIM_B(n[398]) * t369;
   t163 = s0[AUVSIM_AT(35)] + t369;
   r0[AUVSIM_AT(35)] = t163;
+  r0[AUVSIM_AT(36)] = s0[AUVSIM_AT(36)];
+  r0[AUVSIM_AT(37)] = s0[AUVSIM_AT(37)];
   t7 = AUVSIM_B(n[0]) * s0[AUVSIM_AT(0)];
   t679 = AUVSIM_B(n[662]) * t679;
   t7 = t7 - t679;
@@ -2639,8 +2641,8 @@ void auvsim_alos_smc_sens_tangent_avx2(const double *restrict n, const auvsim_la
   t637 = t637 + t640;
   t631 = t631 + t637;
   t631 = AUVSIM_B(n[398]) * t631;
-  t163 = s0[AUVSIM_AT(36)] + t631;
-  r0[AUVSIM_AT(36)] = t163;
+  t163 = s0[AUVSIM_AT(38)] + t631;
+  r0[AUVSIM_AT(38)] = t163;
   t641 = AUVSIM_B(n[686]) * t467;
   t172 = AUVSIM_B(n[687]) * t154;
   t172 = AUVSIM_B(2.) * t172;
@@ -2651,8 +2653,8 @@ void auvsim_alos_smc_sens_tangent_avx2(const double *restrict n, const auvsim_la
   t642 = AUVSIM_B(n[689]) * t637;
   t641 = t641 + t642;
   t641 = AUVSIM_B(n[398]) * t641;
-  t163 = s0[AUVSIM_AT(37)] + t641;
-  r0[AUVSIM_AT(37)] = t163;
+  t163 = s0[AUVSIM_AT(39)] + t641;
+  r0[AUVSIM_AT(39)] = t163;
   t467 = t467 / AUVSIM_B(n[690]);
   t467 = AUVSIM_B(n[691]) * t467;
   t645 = AUVSIM_B(n[692]) * t467;
@@ -2671,8 +2673,8 @@ void auvsim_alos_smc_sens_tangent_avx2(const double *restrict n, const auvsim_la
   t644 = AUVSIM_B(n[698]) * t643;
   t645 = t645 + t644;
   t645 = AUVSIM_B(n[398]) * t645;
-  t163 = s0[AUVSIM_AT(38)] + t645;
-  r0[AUVSIM_AT(38)] = t163;
+  t163 = s0[AUVSIM_AT(40)] + t645;
+  r0[AUVSIM_AT(40)] = t163;
   t27 = t27 / AUVSIM_B(n[699]);
   t652 = AUVSIM_B(n[700]) * t27;
   t179 = t179 / AUVSIM_B(n[701]);
@@ -2711,8 +2713,8 @@ void auvsim_alos_smc_sens_tangent_avx2(const double *restrict n, const auvsim_la
   t563 = t563 + t612;
   t652 = t652 + t563;
   t652 = AUVSIM_B(n[398]) * t652;
-  t163 = s0[AUVSIM_AT(39)] + t652;
-  r0[AUVSIM_AT(39)] = t163;
+  t163 = s0[AUVSIM_AT(41)] + t652;
+  r0[AUVSIM_AT(41)] = t163;
   t652 = AUVSIM_B(n[714]) * t42;
   t42 = -s2[AUVSIM_AT(60)];
   t42 = n[715] != 0 ? t42 : AUVSIM_ZERO;
@@ -2868,9 +2870,9 @@ void auvsim_alos_smc_sens_tangent_avx2(const double *restrict n, const auvsim_la
   t658 = t658 + t653;
   t662 = t662 + t658;
   t2 = AUVSIM_B(n[398]) * t662;
-  t163 = s0[AUVSIM_AT(40)] + t2;
-  r0[AUVSIM_AT(40)] = t163;
-  r0[AUVSIM_AT(41)] = s0[AUVSIM_AT(41)];
+  t163 = s0[AUVSIM_AT(42)] + t2;
+  r0[AUVSIM_AT(42)] = t163;
+  r0[AUVSIM_AT(43)] = s0[AUVSIM_AT(43)];
 }
 
 __attribute__((target("avx2")))
@@ -5734,6 +5736,8 @@ void auvsim_alos_smc_sens_tangent_generic(const double *restrict n, const auvsim
     t369 = AUVSIM_B(n[398]) * t369;
     t163 = s0[AUVSIM_AT(35)] + t369;
     r0[AUVSIM_AT(35)] = t163;
+    r0[AUVSIM_AT(36)] = s0[AUVSIM_AT(36)];
+    r0[AUVSIM_AT(37)] = s0[AUVSIM_AT(37)];
     t7 = AUVSIM_B(n[0]) * s0[AUVSIM_AT(0)];
     t679 = AUVSIM_B(n[662]) * t679;
     t7 = t7 - t679;
@@ -5876,8 +5880,8 @@ void auvsim_alos_smc_sens_tangent_generic(const double *restrict n, const auvsim
     t637 = t637 + t640;
     t631 = t631 + t637;
     t631 = AUVSIM_B(n[398]) * t631;
-    t163 = s0[AUVSIM_AT(36)] + t631;
-    r0[AUVSIM_AT(36)] = t163;
+    t163 = s0[AUVSIM_AT(38)] + t631;
+    r0[AUVSIM_AT(38)] = t163;
     t641 = AUVSIM_B(n[686]) * t467;
     t172 = AUVSIM_B(n[687]) * t154;
     t172 = AUVSIM_B(2.) * t172;
@@ -5888,8 +5892,8 @@ void auvsim_alos_smc_sens_tangent_generic(const double *restrict n, const auvsim
     t642 = AUVSIM_B(n[689]) * t637;
     t641 = t641 + t642;
     t641 = AUVSIM_B(n[398]) * t641;
-    t163 = s0[AUVSIM_AT(37)] + t641;
-    r0[AUVSIM_AT(37)] = t163;
+    t163 = s0[AUVSIM_AT(39)] + t641;
+    r0[AUVSIM_AT(39)] = t163;
     t467 = t467 / AUVSIM_B(n[690]);
     t467 = AUVSIM_B(n[691]) * t467;
     t645 = AUVSIM_B(n[692]) * t467;
@@ -5908,8 +5912,8 @@ void auvsim_alos_smc_sens_tangent_generic(const double *restrict n, const auvsim
     t644 = AUVSIM_B(n[698]) * t643;
     t645 = t645 + t644;
     t645 = AUVSIM_B(n[398]) * t645;
-    t163 = s0[AUVSIM_AT(38)] + t645;
-    r0[AUVSIM_AT(38)] = t163;
+    t163 = s0[AUVSIM_AT(40)] + t645;
+    r0[AUVSIM_AT(40)] = t163;
     t27 = t27 / AUVSIM_B(n[699]);
     t652 = AUVSIM_B(n[700]) * t27;
     t179 = t179 / AUVSIM_B(n[701]);
@@ -5948,8 +5952,8 @@ void auvsim_alos_smc_sens_tangent_generic(const double *restrict n, const auvsim
     t563 = t563 + t612;
     t652 = t652 + t563;
     t652 = AUVSIM_B(n[398]) * t652;
-    t163 = s0[AUVSIM_AT(39)] + t652;
-    r0[AUVSIM_AT(39)] = t163;
+    t163 = s0[AUVSIM_AT(41)] + t652;
+    r0[AUVSIM_AT(41)] = t163;
     t652 = AUVSIM_B(n[714]) * t42;
     t42 = -s2[AUVSIM_AT(60)];
     t42 = n[715] != 0 ? t42 : AUVSIM_ZERO;
@@ -6105,9 +6109,9 @@ void auvsim_alos_smc_sens_tangent_generic(const double *restrict n, const auvsim
     t658 = t658 + t653;
     t662 = t662 + t658;
     t2 = AUVSIM_B(n[398]) * t662;
-    t163 = s0[AUVSIM_AT(40)] + t2;
-    r0[AUVSIM_AT(40)] = t163;
-    r0[AUVSIM_AT(41)] = s0[AUVSIM_AT(41)];
+    t163 = s0[AUVSIM_AT(42)] + t2;
+    r0[AUVSIM_AT(42)] = t163;
+    r0[AUVSIM_AT(43)] = s0[AUVSIM_AT(43)];
   }
 }
 

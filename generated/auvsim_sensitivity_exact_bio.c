@@ -39,6 +39,7 @@ extern "C" {
 #define casadi_fmin CASADI_PREFIX(fmin)
 #define casadi_s0 CASADI_PREFIX(s0)
 #define casadi_s1 CASADI_PREFIX(s1)
+#define casadi_s10 CASADI_PREFIX(s10)
 #define casadi_s2 CASADI_PREFIX(s2)
 #define casadi_s3 CASADI_PREFIX(s3)
 #define casadi_s4 CASADI_PREFIX(s4)
@@ -105,18 +106,19 @@ CASADI_SYMBOL_EXPORT void auvsim_sensitivity_exact_bio_casadi_version(int* major
 CASADI_SYMBOL_EXPORT int auvsim_sensitivity_exact_bio_casadi_int_size(void) { return (int) sizeof(casadi_int); }
 CASADI_SYMBOL_EXPORT int auvsim_sensitivity_exact_bio_casadi_real_size(void) { return (int) sizeof(casadi_real); }
 
-static const casadi_int casadi_s0[3] = {42, 1, 1};
+static const casadi_int casadi_s0[3] = {44, 1, 1};
 static const casadi_int casadi_s1[3] = {36, 1, 1};
-static const casadi_int casadi_s2[3] = {98, 1, 1};
+static const casadi_int casadi_s2[3] = {115, 1, 1};
 static const casadi_int casadi_s3[3] = {15, 1, 1};
 static const casadi_int casadi_s4[3] = {1, 1, 1};
 static const casadi_int casadi_s5[3] = {8, 1, 1};
 static const casadi_int casadi_s6[3] = {32, 1, 1};
 static const casadi_int casadi_s7[3] = {1543, 1, 1};
-static const casadi_int casadi_s8[3] = {7, 1, 1};
-static const casadi_int casadi_s9[3] = {321, 1, 1};
+static const casadi_int casadi_s8[3] = {38, 1, 1};
+static const casadi_int casadi_s9[3] = {7, 1, 1};
+static const casadi_int casadi_s10[3] = {321, 1, 1};
 
-/* auvsim_exact_bio_sens_nominal:(xa[42],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h,cp[8])->(xa_next[42],aux[32],partials[1543]) */
+/* auvsim_exact_bio_sens_nominal:(xa[44],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h,cp[8])->(xa_next[44],aux[32],partials[1543]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0000, a0001, a0002, a0003, a0004, a0005, a0006, a0007, a0008, a0009, a0010, a0011;
   casadi_real a0012, a0013, a0014, a0015, a0016, a0017, a0018, a0019, a0020, a0021, a0022, a0023;
@@ -5106,6 +5108,10 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a1367=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a1367;
   a1367=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a1367;
+  a1367=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a1367;
+  a1367=arg[0]? arg[0][38] : 0;
   a0878=(2.*a0434);
   a0878=(a0072+a0878);
   a1371=(2.*a0788);
@@ -5113,8 +5119,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a0878=(a0878+a1101);
   a0878=(a0002*a0878);
   a1367=(a1367+a0878);
-  if (res[0]!=0) res[0][36]=a1367;
-  a1367=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][38]=a1367;
+  a1367=arg[0]? arg[0][39] : 0;
   a0878=9.9999999999999995e-07;
   a1371=(a0072+a0878);
   a1369=arg[7]? arg[7][0] : 0;
@@ -5133,8 +5139,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a0502=(a0502+a0878);
   a0502=(a0002*a0502);
   a1367=(a1367+a0502);
-  if (res[0]!=0) res[0][37]=a1367;
-  a1367=arg[0]? arg[0][38] : 0;
+  if (res[0]!=0) res[0][39]=a1367;
+  a1367=arg[0]? arg[0][40] : 0;
   a0502=arg[7]? arg[7][1] : 0;
   a0878=sqrt(a1371);
   a1373=arg[7]? arg[7][2] : 0;
@@ -5160,8 +5166,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a1377=(a1377+a1373);
   a1377=(a0002*a1377);
   a1367=(a1367+a1377);
-  if (res[0]!=0) res[0][38]=a1367;
-  a1367=arg[0]? arg[0][39] : 0;
+  if (res[0]!=0) res[0][40]=a1367;
+  a1367=arg[0]? arg[0][41] : 0;
   a1377=arg[7]? arg[7][3] : 0;
   a1381=(a0136/a1377);
   a1382=casadi_sq(a1381);
@@ -5204,8 +5210,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a1382=(a1382+a1387);
   a1382=(a0002*a1382);
   a1367=(a1367+a1382);
-  if (res[0]!=0) res[0][39]=a1367;
-  a1367=arg[0]? arg[0][40] : 0;
+  if (res[0]!=0) res[0][41]=a1367;
+  a1367=arg[0]? arg[0][42] : 0;
   a1382=1.0000000000000001e+300;
   a1387=(a0133<a1382);
   a1388=casadi_fabs(a0130);
@@ -5337,8 +5343,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a1394=(a1394+a1419);
   a1394=(a0002*a1394);
   a1367=(a1367+a1394);
-  if (res[0]!=0) res[0][40]=a1367;
-  a1367=arg[0]? arg[0][41] : 0;
+  if (res[0]!=0) res[0][42]=a1367;
+  a1367=arg[0]? arg[0][43] : 0;
   a1394=casadi_fabs(a0361);
   a1419=arg[7]? arg[7][7] : 0;
   a1394=(a1394/a1419);
@@ -5367,7 +5373,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a1402=(a1402+a1428);
   a1402=(a0002*a1402);
   a1367=(a1367+a1402);
-  if (res[0]!=0) res[0][41]=a1367;
+  if (res[0]!=0) res[0][43]=a1367;
   if (res[1]!=0) res[1][0]=a0361;
   if (res[1]!=0) res[1][1]=a0136;
   if (res[1]!=0) res[1][2]=a0391;
@@ -7698,7 +7704,7 @@ CASADI_SYMBOL_EXPORT int auvsim_exact_bio_sens_nominal_work_bytes(casadi_int *sz
   return 0;
 }
 
-/* auvsim_exact_bio_control_nominal:(x[36],exo[36],p[98],hold[15])->(y[7],partials[321]) */
+/* auvsim_exact_bio_control_nominal:(x[38],exo[36],p[115],hold[15])->(y[7],partials[321]) */
 static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -9237,7 +9243,7 @@ CASADI_SYMBOL_EXPORT const char* auvsim_exact_bio_control_nominal_name_out(casad
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_bio_control_nominal_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s1;
+    case 0: return casadi_s8;
     case 1: return casadi_s1;
     case 2: return casadi_s2;
     case 3: return casadi_s3;
@@ -9247,8 +9253,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_bio_control_nominal_sparsity
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_bio_control_nominal_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s8;
-    case 1: return casadi_s9;
+    case 0: return casadi_s9;
+    case 1: return casadi_s10;
     default: return 0;
   }
 }
@@ -9269,7 +9275,7 @@ CASADI_SYMBOL_EXPORT int auvsim_exact_bio_control_nominal_work_bytes(casadi_int 
   return 0;
 }
 
-/* auvsim_exact_bio_aug_step:(xa[42],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h,cp[8])->(xa_next[42],aux[32]) */
+/* auvsim_exact_bio_aug_step:(xa[44],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h,cp[8])->(xa_next[44],aux[32]) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -14164,6 +14170,10 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a071=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a071;
   a071=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a071;
+  a071=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a071;
+  a071=arg[0]? arg[0][38] : 0;
   a074=(2.*a076);
   a074=(a069+a074);
   a185=(2.*a231);
@@ -14171,8 +14181,8 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a074=(a074+a121);
   a074=(a002*a074);
   a071=(a071+a074);
-  if (res[0]!=0) res[0][36]=a071;
-  a071=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][38]=a071;
+  a071=arg[0]? arg[0][39] : 0;
   a074=9.9999999999999995e-07;
   a185=(a069+a074);
   a255=arg[7]? arg[7][0] : 0;
@@ -14191,8 +14201,8 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a016=(a016+a255);
   a016=(a002*a016);
   a071=(a071+a016);
-  if (res[0]!=0) res[0][37]=a071;
-  a071=arg[0]? arg[0][38] : 0;
+  if (res[0]!=0) res[0][39]=a071;
+  a071=arg[0]? arg[0][40] : 0;
   a016=arg[7]? arg[7][1] : 0;
   a185=sqrt(a185);
   a255=arg[7]? arg[7][2] : 0;
@@ -14218,8 +14228,8 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a185=(a185+a016);
   a185=(a002*a185);
   a071=(a071+a185);
-  if (res[0]!=0) res[0][38]=a071;
-  a071=arg[0]? arg[0][39] : 0;
+  if (res[0]!=0) res[0][40]=a071;
+  a071=arg[0]? arg[0][41] : 0;
   a185=arg[7]? arg[7][3] : 0;
   a016=(a117/a185);
   a016=casadi_sq(a016);
@@ -14262,8 +14272,8 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a016=(a016+a034);
   a016=(a002*a016);
   a071=(a071+a016);
-  if (res[0]!=0) res[0][39]=a071;
-  a071=arg[0]? arg[0][40] : 0;
+  if (res[0]!=0) res[0][41]=a071;
+  a071=arg[0]? arg[0][42] : 0;
   a016=1.0000000000000001e+300;
   a034=(a118<a016);
   a142=casadi_fabs(a049);
@@ -14395,8 +14405,8 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a033=(a033+a034);
   a033=(a002*a033);
   a071=(a071+a033);
-  if (res[0]!=0) res[0][40]=a071;
-  a071=arg[0]? arg[0][41] : 0;
+  if (res[0]!=0) res[0][42]=a071;
+  a071=arg[0]? arg[0][43] : 0;
   a033=casadi_fabs(a148);
   a034=arg[7]? arg[7][7] : 0;
   a033=(a033/a034);
@@ -14425,7 +14435,7 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a033=(a033+a093);
   a002=(a002*a033);
   a071=(a071+a002);
-  if (res[0]!=0) res[0][41]=a071;
+  if (res[0]!=0) res[0][43]=a071;
   if (res[1]!=0) res[1][0]=a148;
   if (res[1]!=0) res[1][1]=a117;
   if (res[1]!=0) res[1][2]=a004;
@@ -14583,7 +14593,7 @@ CASADI_SYMBOL_EXPORT int auvsim_exact_bio_aug_step_work_bytes(casadi_int *sz_arg
   return 0;
 }
 
-/* auvsim_exact_bio_adj_step:(xa[42],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h,cp[8],lam[42])->(lam_xa[42],lam_hold[15],lam_p[98]) */
+/* auvsim_exact_bio_adj_step:(xa[44],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h,cp[8],lam[44])->(lam_xa[44],lam_hold[15],lam_p[115]) */
 static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0000, a0001, a0002, a0003, a0004, a0005, a0006, a0007, a0008, a0009, a0010, a0011;
   casadi_real a0012, a0013, a0014, a0015, a0016, a0017, a0018, a0019, a0020, a0021, a0022, a0023;
@@ -15799,7 +15809,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a0316=arg[6]? arg[6][0] : 0;
   a0317=6.;
   a0317=(a0316/a0317);
-  a0318=arg[8]? arg[8][40] : 0;
+  a0318=arg[8]? arg[8][42] : 0;
   a0319=(a0317*a0318);
   a0320=(a0309*a0319);
   a0315=(a0315*a0320);
@@ -15828,7 +15838,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a0333=arg[7]? arg[7][5] : 0;
   a0334=(a0326/a0333);
   a0334=(2.*a0334);
-  a0335=arg[8]? arg[8][39] : 0;
+  a0335=arg[8]? arg[8][41] : 0;
   a0336=(a0317*a0335);
   a0334=(a0334*a0336);
   a0334=(a0334/a0333);
@@ -15850,7 +15860,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a0345=(a0345/a0346);
   a0343=casadi_fmax(a0342,a0343);
   a0343=(2.*a0343);
-  a0346=arg[8]? arg[8][41] : 0;
+  a0346=arg[8]? arg[8][43] : 0;
   a0347=(a0317*a0346);
   a0343=(a0343*a0347);
   a0345=(a0345*a0343);
@@ -16406,7 +16416,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a0458=(a0430-a0407);
   a0458=(a0413*a0458);
   a0458=exp(a0458);
-  a0416=arg[8]? arg[8][38] : 0;
+  a0416=arg[8]? arg[8][40] : 0;
   a0429=(a0317*a0416);
   a0458=(a0458*a0429);
   a0458=(a0413*a0458);
@@ -16417,12 +16427,12 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a0433=(a0430-a0022);
   a0026=pow(a0026,a0433);
   a0026=(a0430*a0026);
-  a0428=arg[8]? arg[8][37] : 0;
+  a0428=arg[8]? arg[8][39] : 0;
   a0427=(a0317*a0428);
   a0026=(a0026*a0427);
   a0458=(a0458+a0026);
   a0479=(a0479+a0458);
-  a0458=arg[8]? arg[8][36] : 0;
+  a0458=arg[8]? arg[8][38] : 0;
   a0026=(a0317*a0458);
   a0479=(a0479+a0026);
   a0419=(a0018*a0479);
@@ -33414,12 +33424,16 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[0]!=0) res[0][34]=a1644;
   a1644=arg[8]? arg[8][35] : 0;
   if (res[0]!=0) res[0][35]=a1644;
-  if (res[0]!=0) res[0][36]=a0458;
-  if (res[0]!=0) res[0][37]=a0428;
-  if (res[0]!=0) res[0][38]=a0416;
-  if (res[0]!=0) res[0][39]=a0335;
-  if (res[0]!=0) res[0][40]=a0318;
-  if (res[0]!=0) res[0][41]=a0346;
+  a1644=arg[8]? arg[8][36] : 0;
+  if (res[0]!=0) res[0][36]=a1644;
+  a1644=arg[8]? arg[8][37] : 0;
+  if (res[0]!=0) res[0][37]=a1644;
+  if (res[0]!=0) res[0][38]=a0458;
+  if (res[0]!=0) res[0][39]=a0428;
+  if (res[0]!=0) res[0][40]=a0416;
+  if (res[0]!=0) res[0][41]=a0335;
+  if (res[0]!=0) res[0][42]=a0318;
+  if (res[0]!=0) res[0][43]=a0346;
   if (res[1]!=0) res[1][0]=a0342;
   a1571=(a1571+a1698);
   a1571=(a1571+a0336);
@@ -35994,6 +36008,23 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[2]!=0) res[2][95]=a0342;
   if (res[2]!=0) res[2][96]=a0342;
   if (res[2]!=0) res[2][97]=a0342;
+  if (res[2]!=0) res[2][98]=a0342;
+  if (res[2]!=0) res[2][99]=a0342;
+  if (res[2]!=0) res[2][100]=a0342;
+  if (res[2]!=0) res[2][101]=a0342;
+  if (res[2]!=0) res[2][102]=a0342;
+  if (res[2]!=0) res[2][103]=a0342;
+  if (res[2]!=0) res[2][104]=a0342;
+  if (res[2]!=0) res[2][105]=a0342;
+  if (res[2]!=0) res[2][106]=a0342;
+  if (res[2]!=0) res[2][107]=a0342;
+  if (res[2]!=0) res[2][108]=a0342;
+  if (res[2]!=0) res[2][109]=a0342;
+  if (res[2]!=0) res[2][110]=a0342;
+  if (res[2]!=0) res[2][111]=a0342;
+  if (res[2]!=0) res[2][112]=a0342;
+  if (res[2]!=0) res[2][113]=a0342;
+  if (res[2]!=0) res[2][114]=a0342;
   return 0;
 }
 
@@ -36088,7 +36119,7 @@ CASADI_SYMBOL_EXPORT int auvsim_exact_bio_adj_step_work_bytes(casadi_int *sz_arg
   return 0;
 }
 
-/* auvsim_exact_bio_adj_control:(x[36],exo[36],p[98],hold[15],mu[7])->(y[7],lam_x[36],lam_hold[15],lam_p[98]) */
+/* auvsim_exact_bio_adj_control:(x[38],exo[36],p[115],hold[15],mu[7])->(y[7],lam_x[38],lam_hold[15],lam_p[115]) */
 static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -38677,6 +38708,8 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[1]!=0) res[1][33]=a236;
   if (res[1]!=0) res[1][34]=a236;
   if (res[1]!=0) res[1][35]=a236;
+  if (res[1]!=0) res[1][36]=a236;
+  if (res[1]!=0) res[1][37]=a236;
   if (res[2]!=0) res[2][0]=a236;
   if (res[2]!=0) res[2][1]=a236;
   if (res[2]!=0) res[2][2]=a236;
@@ -38968,6 +39001,23 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[3]!=0) res[3][95]=a236;
   if (res[3]!=0) res[3][96]=a236;
   if (res[3]!=0) res[3][97]=a236;
+  if (res[3]!=0) res[3][98]=a236;
+  if (res[3]!=0) res[3][99]=a236;
+  if (res[3]!=0) res[3][100]=a236;
+  if (res[3]!=0) res[3][101]=a236;
+  if (res[3]!=0) res[3][102]=a236;
+  if (res[3]!=0) res[3][103]=a236;
+  if (res[3]!=0) res[3][104]=a236;
+  if (res[3]!=0) res[3][105]=a236;
+  if (res[3]!=0) res[3][106]=a236;
+  if (res[3]!=0) res[3][107]=a236;
+  if (res[3]!=0) res[3][108]=a236;
+  if (res[3]!=0) res[3][109]=a236;
+  if (res[3]!=0) res[3][110]=a236;
+  if (res[3]!=0) res[3][111]=a236;
+  if (res[3]!=0) res[3][112]=a236;
+  if (res[3]!=0) res[3][113]=a236;
+  if (res[3]!=0) res[3][114]=a236;
   return 0;
 }
 
@@ -39021,19 +39071,19 @@ CASADI_SYMBOL_EXPORT const char* auvsim_exact_bio_adj_control_name_out(casadi_in
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_bio_adj_control_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s1;
+    case 0: return casadi_s8;
     case 1: return casadi_s1;
     case 2: return casadi_s2;
     case 3: return casadi_s3;
-    case 4: return casadi_s8;
+    case 4: return casadi_s9;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_exact_bio_adj_control_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s8;
-    case 1: return casadi_s1;
+    case 0: return casadi_s9;
+    case 1: return casadi_s8;
     case 2: return casadi_s3;
     case 3: return casadi_s2;
     default: return 0;

@@ -8026,14 +8026,16 @@ void auvsim_exact_bio_sens_tangent_avx2(const double *restrict n, const auvsim_l
   r0[AUVSIM_AT(33)] = s0[AUVSIM_AT(33)];
   r0[AUVSIM_AT(34)] = s0[AUVSIM_AT(34)];
   r0[AUVSIM_AT(35)] = s0[AUVSIM_AT(35)];
+  r0[AUVSIM_AT(36)] = s0[AUVSIM_AT(36)];
+  r0[AUVSIM_AT(37)] = s0[AUVSIM_AT(37)];
   t597 = AUVSIM_B(2.) * t354;
   t597 = t1468 + t597;
   t1328 = AUVSIM_B(2.) * t749;
   t597 = t597 + t1328;
   t597 = t597 + t158;
   t597 = AUVSIM_B(n[820]) * t597;
-  t179 = s0[AUVSIM_AT(36)] + t597;
-  r0[AUVSIM_AT(36)] = t179;
+  t179 = s0[AUVSIM_AT(38)] + t597;
+  r0[AUVSIM_AT(38)] = t179;
   t1371 = AUVSIM_B(n[1459]) * t1468;
   t434 = AUVSIM_B(n[1460]) * t354;
   t434 = AUVSIM_B(2.) * t434;
@@ -8044,8 +8046,8 @@ void auvsim_exact_bio_sens_tangent_avx2(const double *restrict n, const auvsim_l
   t1369 = AUVSIM_B(n[1462]) * t158;
   t1371 = t1371 + t1369;
   t1371 = AUVSIM_B(n[820]) * t1371;
-  t179 = s0[AUVSIM_AT(37)] + t1371;
-  r0[AUVSIM_AT(37)] = t179;
+  t179 = s0[AUVSIM_AT(39)] + t1371;
+  r0[AUVSIM_AT(39)] = t179;
   t1468 = t1468 / AUVSIM_B(n[1463]);
   t1468 = AUVSIM_B(n[1464]) * t1468;
   t1374 = AUVSIM_B(n[1465]) * t1468;
@@ -8064,8 +8066,8 @@ void auvsim_exact_bio_sens_tangent_avx2(const double *restrict n, const auvsim_l
   t1373 = AUVSIM_B(n[1471]) * t502;
   t1374 = t1374 + t1373;
   t1374 = AUVSIM_B(n[820]) * t1374;
-  t179 = s0[AUVSIM_AT(38)] + t1374;
-  r0[AUVSIM_AT(38)] = t179;
+  t179 = s0[AUVSIM_AT(40)] + t1374;
+  r0[AUVSIM_AT(40)] = t179;
   t27 = t27 / AUVSIM_B(n[1472]);
   t1381 = AUVSIM_B(n[1473]) * t27;
   t379 = t379 / AUVSIM_B(n[1474]);
@@ -8104,8 +8106,8 @@ void auvsim_exact_bio_sens_tangent_avx2(const double *restrict n, const auvsim_l
   t1162 = t1162 + t1362;
   t1381 = t1381 + t1162;
   t1381 = AUVSIM_B(n[820]) * t1381;
-  t179 = s0[AUVSIM_AT(39)] + t1381;
-  r0[AUVSIM_AT(39)] = t179;
+  t179 = s0[AUVSIM_AT(41)] + t1381;
+  r0[AUVSIM_AT(41)] = t179;
   t1381 = AUVSIM_B(n[1487]) * t52;
   t52 = -s2[AUVSIM_AT(60)];
   t52 = n[1488] != 0 ? t52 : AUVSIM_ZERO;
@@ -8261,8 +8263,8 @@ void auvsim_exact_bio_sens_tangent_avx2(const double *restrict n, const auvsim_l
   t1387 = t1387 + t1382;
   t1393 = t1393 + t1387;
   t1393 = AUVSIM_B(n[820]) * t1393;
-  t179 = s0[AUVSIM_AT(40)] + t1393;
-  r0[AUVSIM_AT(40)] = t179;
+  t179 = s0[AUVSIM_AT(42)] + t1393;
+  r0[AUVSIM_AT(42)] = t179;
   t1394 = AUVSIM_B(n[1530]) * t185;
   t1394 = t1394 / AUVSIM_B(n[1531]);
   t1393 = AUVSIM_B(n[1532]) * t1394;
@@ -8285,8 +8287,8 @@ void auvsim_exact_bio_sens_tangent_avx2(const double *restrict n, const auvsim_l
   t1428 = AUVSIM_B(n[1542]) * t1426;
   t1402 = t1402 + t1428;
   t2 = AUVSIM_B(n[820]) * t1402;
-  t179 = s0[AUVSIM_AT(41)] + t2;
-  r0[AUVSIM_AT(41)] = t179;
+  t179 = s0[AUVSIM_AT(43)] + t2;
+  r0[AUVSIM_AT(43)] = t179;
 }
 
 __attribute__((target("avx2")))
@@ -18048,14 +18050,16 @@ void auvsim_exact_bio_sens_tangent_generic(const double *restrict n, const auvsi
     r0[AUVSIM_AT(33)] = s0[AUVSIM_AT(33)];
     r0[AUVSIM_AT(34)] = s0[AUVSIM_AT(34)];
     r0[AUVSIM_AT(35)] = s0[AUVSIM_AT(35)];
+    r0[AUVSIM_AT(36)] = s0[AUVSIM_AT(36)];
+    r0[AUVSIM_AT(37)] = s0[AUVSIM_AT(37)];
     t597 = AUVSIM_B(2.) * t354;
     t597 = t1468 + t597;
     t1328 = AUVSIM_B(2.) * t749;
     t597 = t597 + t1328;
     t597 = t597 + t158;
     t597 = AUVSIM_B(n[820]) * t597;
-    t179 = s0[AUVSIM_AT(36)] + t597;
-    r0[AUVSIM_AT(36)] = t179;
+    t179 = s0[AUVSIM_AT(38)] + t597;
+    r0[AUVSIM_AT(38)] = t179;
     t1371 = AUVSIM_B(n[1459]) * t1468;
     t434 = AUVSIM_B(n[1460]) * t354;
     t434 = AUVSIM_B(2.) * t434;
@@ -18066,8 +18070,8 @@ void auvsim_exact_bio_sens_tangent_generic(const double *restrict n, const auvsi
     t1369 = AUVSIM_B(n[1462]) * t158;
     t1371 = t1371 + t1369;
     t1371 = AUVSIM_B(n[820]) * t1371;
-    t179 = s0[AUVSIM_AT(37)] + t1371;
-    r0[AUVSIM_AT(37)] = t179;
+    t179 = s0[AUVSIM_AT(39)] + t1371;
+    r0[AUVSIM_AT(39)] = t179;
     t1468 = t1468 / AUVSIM_B(n[1463]);
     t1468 = AUVSIM_B(n[1464]) * t1468;
     t1374 = AUVSIM_B(n[1465]) * t1468;
@@ -18086,8 +18090,8 @@ void auvsim_exact_bio_sens_tangent_generic(const double *restrict n, const auvsi
     t1373 = AUVSIM_B(n[1471]) * t502;
     t1374 = t1374 + t1373;
     t1374 = AUVSIM_B(n[820]) * t1374;
-    t179 = s0[AUVSIM_AT(38)] + t1374;
-    r0[AUVSIM_AT(38)] = t179;
+    t179 = s0[AUVSIM_AT(40)] + t1374;
+    r0[AUVSIM_AT(40)] = t179;
     t27 = t27 / AUVSIM_B(n[1472]);
     t1381 = AUVSIM_B(n[1473]) * t27;
     t379 = t379 / AUVSIM_B(n[1474]);
@@ -18126,8 +18130,8 @@ void auvsim_exact_bio_sens_tangent_generic(const double *restrict n, const auvsi
     t1162 = t1162 + t1362;
     t1381 = t1381 + t1162;
     t1381 = AUVSIM_B(n[820]) * t1381;
-    t179 = s0[AUVSIM_AT(39)] + t1381;
-    r0[AUVSIM_AT(39)] = t179;
+    t179 = s0[AUVSIM_AT(41)] + t1381;
+    r0[AUVSIM_AT(41)] = t179;
     t1381 = AUVSIM_B(n[1487]) * t52;
     t52 = -s2[AUVSIM_AT(60)];
     t52 = n[1488] != 0 ? t52 : AUVSIM_ZERO;
@@ -18283,8 +18287,8 @@ void auvsim_exact_bio_sens_tangent_generic(const double *restrict n, const auvsi
     t1387 = t1387 + t1382;
     t1393 = t1393 + t1387;
     t1393 = AUVSIM_B(n[820]) * t1393;
-    t179 = s0[AUVSIM_AT(40)] + t1393;
-    r0[AUVSIM_AT(40)] = t179;
+    t179 = s0[AUVSIM_AT(42)] + t1393;
+    r0[AUVSIM_AT(42)] = t179;
     t1394 = AUVSIM_B(n[1530]) * t185;
     t1394 = t1394 / AUVSIM_B(n[1531]);
     t1393 = AUVSIM_B(n[1532]) * t1394;
@@ -18307,8 +18311,8 @@ void auvsim_exact_bio_sens_tangent_generic(const double *restrict n, const auvsi
     t1428 = AUVSIM_B(n[1542]) * t1426;
     t1402 = t1402 + t1428;
     t2 = AUVSIM_B(n[820]) * t1402;
-    t179 = s0[AUVSIM_AT(41)] + t2;
-    r0[AUVSIM_AT(41)] = t179;
+    t179 = s0[AUVSIM_AT(43)] + t2;
+    r0[AUVSIM_AT(43)] = t179;
   }
 }
 

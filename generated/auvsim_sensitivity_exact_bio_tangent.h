@@ -12,13 +12,13 @@
 typedef double auvsim_lanes __attribute__((vector_size(32), may_alias));
 typedef double auvsim_lanes_half __attribute__((vector_size(16), may_alias));
 #endif
-/* auvsim_exact_bio_sens_tangent: seeds Sa (42), Shold (15), dp (98); outputs Sa_next (42); 1543 partials */
+/* auvsim_exact_bio_sens_tangent: seeds Sa (44), Shold (15), dp (115); outputs Sa_next (44); 1543 partials */
 #define auvsim_exact_bio_sens_tangent_partials 1543
 void auvsim_exact_bio_sens_tangent_generic(const double *restrict n, const auvsim_lanes *const *restrict s_in, auvsim_lanes *const *restrict r_out);
 #if AUVSIM_HAVE_AVX2
 void auvsim_exact_bio_sens_tangent_avx2(const double *restrict n, const auvsim_lanes *const *restrict s_in, auvsim_lanes *const *restrict r_out);
 #endif
-/* auvsim_exact_bio_control_tangent: seeds Sx (36), Shold (15), dp (98); outputs Sy (7); 321 partials */
+/* auvsim_exact_bio_control_tangent: seeds Sx (38), Shold (15), dp (115); outputs Sy (7); 321 partials */
 #define auvsim_exact_bio_control_tangent_partials 321
 void auvsim_exact_bio_control_tangent_generic(const double *restrict n, const auvsim_lanes *const *restrict s_in, auvsim_lanes *const *restrict r_out);
 #if AUVSIM_HAVE_AVX2

@@ -39,6 +39,7 @@ extern "C" {
 #define casadi_fmin CASADI_PREFIX(fmin)
 #define casadi_s0 CASADI_PREFIX(s0)
 #define casadi_s1 CASADI_PREFIX(s1)
+#define casadi_s10 CASADI_PREFIX(s10)
 #define casadi_s2 CASADI_PREFIX(s2)
 #define casadi_s3 CASADI_PREFIX(s3)
 #define casadi_s4 CASADI_PREFIX(s4)
@@ -105,18 +106,19 @@ CASADI_SYMBOL_EXPORT void auvsim_sensitivity_ilos_pid_casadi_version(int* major,
 CASADI_SYMBOL_EXPORT int auvsim_sensitivity_ilos_pid_casadi_int_size(void) { return (int) sizeof(casadi_int); }
 CASADI_SYMBOL_EXPORT int auvsim_sensitivity_ilos_pid_casadi_real_size(void) { return (int) sizeof(casadi_real); }
 
-static const casadi_int casadi_s0[3] = {42, 1, 1};
+static const casadi_int casadi_s0[3] = {44, 1, 1};
 static const casadi_int casadi_s1[3] = {36, 1, 1};
-static const casadi_int casadi_s2[3] = {98, 1, 1};
+static const casadi_int casadi_s2[3] = {115, 1, 1};
 static const casadi_int casadi_s3[3] = {15, 1, 1};
 static const casadi_int casadi_s4[3] = {1, 1, 1};
 static const casadi_int casadi_s5[3] = {8, 1, 1};
 static const casadi_int casadi_s6[3] = {32, 1, 1};
 static const casadi_int casadi_s7[3] = {748, 1, 1};
-static const casadi_int casadi_s8[3] = {7, 1, 1};
-static const casadi_int casadi_s9[3] = {158, 1, 1};
+static const casadi_int casadi_s8[3] = {38, 1, 1};
+static const casadi_int casadi_s9[3] = {7, 1, 1};
+static const casadi_int casadi_s10[3] = {158, 1, 1};
 
-/* auvsim_ilos_pid_sens_nominal:(xa[42],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h,cp[8])->(xa_next[42],aux[32],partials[748]) */
+/* auvsim_ilos_pid_sens_nominal:(xa[44],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h,cp[8])->(xa_next[44],aux[32],partials[748]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -2007,6 +2009,10 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a185=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a185;
   a185=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a185;
+  a185=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a185;
+  a185=arg[0]? arg[0][38] : 0;
   a635=(a007*a067);
   a636=(a060*a070);
   a635=(a635+a636);
@@ -2086,8 +2092,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a643=(a643+a649);
   a643=(a002*a643);
   a185=(a185+a643);
-  if (res[0]!=0) res[0][36]=a185;
-  a185=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][38]=a185;
+  a185=arg[0]? arg[0][39] : 0;
   a643=9.9999999999999995e-07;
   a652=(a636+a643);
   a653=arg[7]? arg[7][0] : 0;
@@ -2106,8 +2112,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a654=(a654+a643);
   a654=(a002*a654);
   a185=(a185+a654);
-  if (res[0]!=0) res[0][37]=a185;
-  a185=arg[0]? arg[0][38] : 0;
+  if (res[0]!=0) res[0][39]=a185;
+  a185=arg[0]? arg[0][40] : 0;
   a654=arg[7]? arg[7][1] : 0;
   a643=sqrt(a652);
   a655=arg[7]? arg[7][2] : 0;
@@ -2133,8 +2139,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a659=(a659+a655);
   a659=(a002*a659);
   a185=(a185+a659);
-  if (res[0]!=0) res[0][38]=a185;
-  a185=arg[0]? arg[0][39] : 0;
+  if (res[0]!=0) res[0][40]=a185;
+  a185=arg[0]? arg[0][41] : 0;
   a659=arg[7]? arg[7][3] : 0;
   a663=(a110/a659);
   a664=casadi_sq(a663);
@@ -2177,8 +2183,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a664=(a664+a669);
   a664=(a002*a664);
   a185=(a185+a664);
-  if (res[0]!=0) res[0][39]=a185;
-  a185=arg[0]? arg[0][40] : 0;
+  if (res[0]!=0) res[0][41]=a185;
+  a185=arg[0]? arg[0][42] : 0;
   a664=1.0000000000000001e+300;
   a669=(a107<a664);
   a670=(a669?a107:0);
@@ -2298,8 +2304,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a674=(a674+a686);
   a674=(a002*a674);
   a185=(a185+a674);
-  if (res[0]!=0) res[0][40]=a185;
-  a185=arg[0]? arg[0][41] : 0;
+  if (res[0]!=0) res[0][42]=a185;
+  a185=arg[0]? arg[0][43] : 0;
   a674=3.;
   a686=arg[7]? arg[7][7] : 0;
   a686=(1./a686);
@@ -2312,7 +2318,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a674=(a674+a686);
   a674=(a002*a674);
   a185=(a185+a674);
-  if (res[0]!=0) res[0][41]=a185;
+  if (res[0]!=0) res[0][43]=a185;
   if (res[1]!=0) res[1][0]=a066;
   if (res[1]!=0) res[1][1]=a110;
   if (res[1]!=0) res[1][2]=a240;
@@ -3591,7 +3597,7 @@ CASADI_SYMBOL_EXPORT int auvsim_ilos_pid_sens_nominal_work_bytes(casadi_int *sz_
   return 0;
 }
 
-/* auvsim_ilos_pid_control_nominal:(x[36],exo[36],p[98],hold[15])->(y[7],partials[158]) */
+/* auvsim_ilos_pid_control_nominal:(x[38],exo[36],p[115],hold[15])->(y[7],partials[158]) */
 static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -4242,7 +4248,7 @@ CASADI_SYMBOL_EXPORT const char* auvsim_ilos_pid_control_nominal_name_out(casadi
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_ilos_pid_control_nominal_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s1;
+    case 0: return casadi_s8;
     case 1: return casadi_s1;
     case 2: return casadi_s2;
     case 3: return casadi_s3;
@@ -4252,8 +4258,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_ilos_pid_control_nominal_sparsity_
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_ilos_pid_control_nominal_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s8;
-    case 1: return casadi_s9;
+    case 0: return casadi_s9;
+    case 1: return casadi_s10;
     default: return 0;
   }
 }
@@ -4274,7 +4280,7 @@ CASADI_SYMBOL_EXPORT int auvsim_ilos_pid_control_nominal_work_bytes(casadi_int *
   return 0;
 }
 
-/* auvsim_ilos_pid_aug_step:(xa[42],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h,cp[8])->(xa_next[42],aux[32]) */
+/* auvsim_ilos_pid_aug_step:(xa[44],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h,cp[8])->(xa_next[44],aux[32]) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -6127,6 +6133,10 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a138=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a138;
   a138=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a138;
+  a138=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a138;
+  a138=arg[0]? arg[0][38] : 0;
   a007=(a007*a061);
   a054=(a054*a064);
   a007=(a007+a054);
@@ -6206,8 +6216,8 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a086=(a086+a221);
   a086=(a002*a086);
   a138=(a138+a086);
-  if (res[0]!=0) res[0][36]=a138;
-  a138=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][38]=a138;
+  a138=arg[0]? arg[0][39] : 0;
   a086=9.9999999999999995e-07;
   a162=(a007+a086);
   a220=arg[7]? arg[7][0] : 0;
@@ -6226,8 +6236,8 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a065=(a065+a220);
   a065=(a002*a065);
   a138=(a138+a065);
-  if (res[0]!=0) res[0][37]=a138;
-  a138=arg[0]? arg[0][38] : 0;
+  if (res[0]!=0) res[0][39]=a138;
+  a138=arg[0]? arg[0][40] : 0;
   a065=arg[7]? arg[7][1] : 0;
   a162=sqrt(a162);
   a220=arg[7]? arg[7][2] : 0;
@@ -6253,8 +6263,8 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a162=(a162+a065);
   a162=(a002*a162);
   a138=(a138+a162);
-  if (res[0]!=0) res[0][38]=a138;
-  a138=arg[0]? arg[0][39] : 0;
+  if (res[0]!=0) res[0][40]=a138;
+  a138=arg[0]? arg[0][41] : 0;
   a162=arg[7]? arg[7][3] : 0;
   a065=(a077/a162);
   a065=casadi_sq(a065);
@@ -6297,8 +6307,8 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a065=(a065+a034);
   a065=(a002*a065);
   a138=(a138+a065);
-  if (res[0]!=0) res[0][39]=a138;
-  a138=arg[0]? arg[0][40] : 0;
+  if (res[0]!=0) res[0][41]=a138;
+  a138=arg[0]? arg[0][42] : 0;
   a065=1.0000000000000001e+300;
   a034=(a078<a065);
   a078=(a034?a078:0);
@@ -6418,8 +6428,8 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a136=(a136+a034);
   a136=(a002*a136);
   a138=(a138+a136);
-  if (res[0]!=0) res[0][40]=a138;
-  a138=arg[0]? arg[0][41] : 0;
+  if (res[0]!=0) res[0][42]=a138;
+  a138=arg[0]? arg[0][43] : 0;
   a136=3.;
   a034=arg[7]? arg[7][7] : 0;
   a034=(1./a034);
@@ -6432,7 +6442,7 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a136=(a136+a034);
   a002=(a002*a136);
   a138=(a138+a002);
-  if (res[0]!=0) res[0][41]=a138;
+  if (res[0]!=0) res[0][43]=a138;
   if (res[1]!=0) res[1][0]=a060;
   if (res[1]!=0) res[1][1]=a077;
   if (res[1]!=0) res[1][2]=a049;
@@ -6568,7 +6578,7 @@ CASADI_SYMBOL_EXPORT int auvsim_ilos_pid_aug_step_work_bytes(casadi_int *sz_arg,
   return 0;
 }
 
-/* auvsim_ilos_pid_adj_step:(xa[42],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h,cp[8],lam[42])->(lam_xa[42],lam_hold[15],lam_p[98]) */
+/* auvsim_ilos_pid_adj_step:(xa[44],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h,cp[8],lam[44])->(lam_xa[44],lam_hold[15],lam_p[115]) */
 static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -6836,7 +6846,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a091=arg[6]? arg[6][0] : 0;
   a092=6.;
   a092=(a091/a092);
-  a093=arg[8]? arg[8][40] : 0;
+  a093=arg[8]? arg[8][42] : 0;
   a094=(a092*a093);
   a095=(a083*a094);
   a090=(a090*a095);
@@ -6866,7 +6876,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a108=arg[7]? arg[7][4] : 0;
   a109=(a101/a108);
   a109=(2.*a109);
-  a110=arg[8]? arg[8][39] : 0;
+  a110=arg[8]? arg[8][41] : 0;
   a111=(a092*a110);
   a109=(a109*a111);
   a109=(a109/a108);
@@ -7282,7 +7292,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a273=(a271-a272);
   a273=(a260*a273);
   a273=exp(a273);
-  a274=arg[8]? arg[8][38] : 0;
+  a274=arg[8]? arg[8][40] : 0;
   a275=(a092*a274);
   a273=(a273*a275);
   a273=(a260*a273);
@@ -7293,11 +7303,11 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a276=(a271-a018);
   a269=pow(a269,a276);
   a269=(a271*a269);
-  a277=arg[8]? arg[8][37] : 0;
+  a277=arg[8]? arg[8][39] : 0;
   a278=(a092*a277);
   a269=(a269*a278);
   a273=(a273+a269);
-  a269=arg[8]? arg[8][36] : 0;
+  a269=arg[8]? arg[8][38] : 0;
   a279=(a092*a269);
   a273=(a273+a279);
   a261=(a261*a273);
@@ -12166,13 +12176,17 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[0]!=0) res[0][34]=a718;
   a718=arg[8]? arg[8][35] : 0;
   if (res[0]!=0) res[0][35]=a718;
-  if (res[0]!=0) res[0][36]=a269;
-  if (res[0]!=0) res[0][37]=a277;
-  if (res[0]!=0) res[0][38]=a274;
-  if (res[0]!=0) res[0][39]=a110;
-  if (res[0]!=0) res[0][40]=a093;
-  a093=arg[8]? arg[8][41] : 0;
-  if (res[0]!=0) res[0][41]=a093;
+  a718=arg[8]? arg[8][36] : 0;
+  if (res[0]!=0) res[0][36]=a718;
+  a718=arg[8]? arg[8][37] : 0;
+  if (res[0]!=0) res[0][37]=a718;
+  if (res[0]!=0) res[0][38]=a269;
+  if (res[0]!=0) res[0][39]=a277;
+  if (res[0]!=0) res[0][40]=a274;
+  if (res[0]!=0) res[0][41]=a110;
+  if (res[0]!=0) res[0][42]=a093;
+  a093=arg[8]? arg[8][43] : 0;
+  if (res[0]!=0) res[0][43]=a093;
   if (res[1]!=0) res[1][0]=a390;
   a753=(a753+a826);
   a753=(a753+a111);
@@ -13784,6 +13798,23 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[2]!=0) res[2][95]=a390;
   if (res[2]!=0) res[2][96]=a390;
   if (res[2]!=0) res[2][97]=a390;
+  if (res[2]!=0) res[2][98]=a390;
+  if (res[2]!=0) res[2][99]=a390;
+  if (res[2]!=0) res[2][100]=a390;
+  if (res[2]!=0) res[2][101]=a390;
+  if (res[2]!=0) res[2][102]=a390;
+  if (res[2]!=0) res[2][103]=a390;
+  if (res[2]!=0) res[2][104]=a390;
+  if (res[2]!=0) res[2][105]=a390;
+  if (res[2]!=0) res[2][106]=a390;
+  if (res[2]!=0) res[2][107]=a390;
+  if (res[2]!=0) res[2][108]=a390;
+  if (res[2]!=0) res[2][109]=a390;
+  if (res[2]!=0) res[2][110]=a390;
+  if (res[2]!=0) res[2][111]=a390;
+  if (res[2]!=0) res[2][112]=a390;
+  if (res[2]!=0) res[2][113]=a390;
+  if (res[2]!=0) res[2][114]=a390;
   return 0;
 }
 
@@ -13878,7 +13909,7 @@ CASADI_SYMBOL_EXPORT int auvsim_ilos_pid_adj_step_work_bytes(casadi_int *sz_arg,
   return 0;
 }
 
-/* auvsim_ilos_pid_adj_control:(x[36],exo[36],p[98],hold[15],mu[7])->(y[7],lam_x[36],lam_hold[15],lam_p[98]) */
+/* auvsim_ilos_pid_adj_control:(x[38],exo[36],p[115],hold[15],mu[7])->(y[7],lam_x[38],lam_hold[15],lam_p[115]) */
 static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -14623,6 +14654,8 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[1]!=0) res[1][33]=a113;
   if (res[1]!=0) res[1][34]=a113;
   if (res[1]!=0) res[1][35]=a113;
+  if (res[1]!=0) res[1][36]=a113;
+  if (res[1]!=0) res[1][37]=a113;
   if (res[2]!=0) res[2][0]=a113;
   if (res[2]!=0) res[2][1]=a113;
   if (res[2]!=0) res[2][2]=a113;
@@ -14843,6 +14876,23 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[3]!=0) res[3][95]=a113;
   if (res[3]!=0) res[3][96]=a113;
   if (res[3]!=0) res[3][97]=a113;
+  if (res[3]!=0) res[3][98]=a113;
+  if (res[3]!=0) res[3][99]=a113;
+  if (res[3]!=0) res[3][100]=a113;
+  if (res[3]!=0) res[3][101]=a113;
+  if (res[3]!=0) res[3][102]=a113;
+  if (res[3]!=0) res[3][103]=a113;
+  if (res[3]!=0) res[3][104]=a113;
+  if (res[3]!=0) res[3][105]=a113;
+  if (res[3]!=0) res[3][106]=a113;
+  if (res[3]!=0) res[3][107]=a113;
+  if (res[3]!=0) res[3][108]=a113;
+  if (res[3]!=0) res[3][109]=a113;
+  if (res[3]!=0) res[3][110]=a113;
+  if (res[3]!=0) res[3][111]=a113;
+  if (res[3]!=0) res[3][112]=a113;
+  if (res[3]!=0) res[3][113]=a113;
+  if (res[3]!=0) res[3][114]=a113;
   return 0;
 }
 
@@ -14896,19 +14946,19 @@ CASADI_SYMBOL_EXPORT const char* auvsim_ilos_pid_adj_control_name_out(casadi_int
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_ilos_pid_adj_control_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s1;
+    case 0: return casadi_s8;
     case 1: return casadi_s1;
     case 2: return casadi_s2;
     case 3: return casadi_s3;
-    case 4: return casadi_s8;
+    case 4: return casadi_s9;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_ilos_pid_adj_control_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s8;
-    case 1: return casadi_s1;
+    case 0: return casadi_s9;
+    case 1: return casadi_s8;
     case 2: return casadi_s3;
     case 3: return casadi_s2;
     default: return 0;

@@ -2408,6 +2408,8 @@ void auvsim_ilos_pid_sens_tangent_avx2(const double *restrict n, const auvsim_la
   r0[AUVSIM_AT(33)] = s0[AUVSIM_AT(33)];
   r0[AUVSIM_AT(34)] = s0[AUVSIM_AT(34)];
   r0[AUVSIM_AT(35)] = s0[AUVSIM_AT(35)];
+  r0[AUVSIM_AT(36)] = s0[AUVSIM_AT(36)];
+  r0[AUVSIM_AT(37)] = s0[AUVSIM_AT(37)];
   t7 = AUVSIM_B(n[0]) * s0[AUVSIM_AT(0)];
   t690 = AUVSIM_B(n[653]) * t690;
   t7 = t7 - t690;
@@ -2550,8 +2552,8 @@ void auvsim_ilos_pid_sens_tangent_avx2(const double *restrict n, const auvsim_la
   t648 = t648 + t651;
   t642 = t642 + t648;
   t642 = AUVSIM_B(n[431]) * t642;
-  t11 = s0[AUVSIM_AT(36)] + t642;
-  r0[AUVSIM_AT(36)] = t11;
+  t11 = s0[AUVSIM_AT(38)] + t642;
+  r0[AUVSIM_AT(38)] = t11;
   t652 = AUVSIM_B(n[677]) * t635;
   t640 = AUVSIM_B(n[678]) * t639;
   t640 = AUVSIM_B(2.) * t640;
@@ -2562,8 +2564,8 @@ void auvsim_ilos_pid_sens_tangent_avx2(const double *restrict n, const auvsim_la
   t653 = AUVSIM_B(n[680]) * t648;
   t652 = t652 + t653;
   t652 = AUVSIM_B(n[431]) * t652;
-  t11 = s0[AUVSIM_AT(37)] + t652;
-  r0[AUVSIM_AT(37)] = t11;
+  t11 = s0[AUVSIM_AT(39)] + t652;
+  r0[AUVSIM_AT(39)] = t11;
   t635 = t635 / AUVSIM_B(n[681]);
   t635 = AUVSIM_B(n[682]) * t635;
   t656 = AUVSIM_B(n[683]) * t635;
@@ -2582,8 +2584,8 @@ void auvsim_ilos_pid_sens_tangent_avx2(const double *restrict n, const auvsim_la
   t655 = AUVSIM_B(n[689]) * t654;
   t656 = t656 + t655;
   t656 = AUVSIM_B(n[431]) * t656;
-  t11 = s0[AUVSIM_AT(38)] + t656;
-  r0[AUVSIM_AT(38)] = t11;
+  t11 = s0[AUVSIM_AT(40)] + t656;
+  r0[AUVSIM_AT(40)] = t11;
   t27 = t27 / AUVSIM_B(n[690]);
   t663 = AUVSIM_B(n[691]) * t27;
   t192 = t192 / AUVSIM_B(n[692]);
@@ -2622,8 +2624,8 @@ void auvsim_ilos_pid_sens_tangent_avx2(const double *restrict n, const auvsim_la
   t580 = t580 + t627;
   t663 = t663 + t580;
   t663 = AUVSIM_B(n[431]) * t663;
-  t11 = s0[AUVSIM_AT(39)] + t663;
-  r0[AUVSIM_AT(39)] = t11;
+  t11 = s0[AUVSIM_AT(41)] + t663;
+  r0[AUVSIM_AT(41)] = t11;
   t663 = AUVSIM_B(n[705]) * t42;
   t42 = -s2[AUVSIM_AT(60)];
   t42 = n[706] != 0 ? t42 : AUVSIM_ZERO;
@@ -2779,9 +2781,9 @@ void auvsim_ilos_pid_sens_tangent_avx2(const double *restrict n, const auvsim_la
   t669 = t669 + t664;
   t673 = t673 + t669;
   t2 = AUVSIM_B(n[431]) * t673;
-  t11 = s0[AUVSIM_AT(40)] + t2;
-  r0[AUVSIM_AT(40)] = t11;
-  r0[AUVSIM_AT(41)] = s0[AUVSIM_AT(41)];
+  t11 = s0[AUVSIM_AT(42)] + t2;
+  r0[AUVSIM_AT(42)] = t11;
+  r0[AUVSIM_AT(43)] = s0[AUVSIM_AT(43)];
 }
 
 __attribute__((target("avx2")))
@@ -5631,6 +5633,8 @@ void auvsim_ilos_pid_sens_tangent_generic(const double *restrict n, const auvsim
     r0[AUVSIM_AT(33)] = s0[AUVSIM_AT(33)];
     r0[AUVSIM_AT(34)] = s0[AUVSIM_AT(34)];
     r0[AUVSIM_AT(35)] = s0[AUVSIM_AT(35)];
+    r0[AUVSIM_AT(36)] = s0[AUVSIM_AT(36)];
+    r0[AUVSIM_AT(37)] = s0[AUVSIM_AT(37)];
     t7 = AUVSIM_B(n[0]) * s0[AUVSIM_AT(0)];
     t690 = AUVSIM_B(n[653]) * t690;
     t7 = t7 - t690;
@@ -5773,8 +5777,8 @@ void auvsim_ilos_pid_sens_tangent_generic(const double *restrict n, const auvsim
     t648 = t648 + t651;
     t642 = t642 + t648;
     t642 = AUVSIM_B(n[431]) * t642;
-    t11 = s0[AUVSIM_AT(36)] + t642;
-    r0[AUVSIM_AT(36)] = t11;
+    t11 = s0[AUVSIM_AT(38)] + t642;
+    r0[AUVSIM_AT(38)] = t11;
     t652 = AUVSIM_B(n[677]) * t635;
     t640 = AUVSIM_B(n[678]) * t639;
     t640 = AUVSIM_B(2.) * t640;
@@ -5785,8 +5789,8 @@ void auvsim_ilos_pid_sens_tangent_generic(const double *restrict n, const auvsim
     t653 = AUVSIM_B(n[680]) * t648;
     t652 = t652 + t653;
     t652 = AUVSIM_B(n[431]) * t652;
-    t11 = s0[AUVSIM_AT(37)] + t652;
-    r0[AUVSIM_AT(37)] = t11;
+    t11 = s0[AUVSIM_AT(39)] + t652;
+    r0[AUVSIM_AT(39)] = t11;
     t635 = t635 / AUVSIM_B(n[681]);
     t635 = AUVSIM_B(n[682]) * t635;
     t656 = AUVSIM_B(n[683]) * t635;
@@ -5805,8 +5809,8 @@ void auvsim_ilos_pid_sens_tangent_generic(const double *restrict n, const auvsim
     t655 = AUVSIM_B(n[689]) * t654;
     t656 = t656 + t655;
     t656 = AUVSIM_B(n[431]) * t656;
-    t11 = s0[AUVSIM_AT(38)] + t656;
-    r0[AUVSIM_AT(38)] = t11;
+    t11 = s0[AUVSIM_AT(40)] + t656;
+    r0[AUVSIM_AT(40)] = t11;
     t27 = t27 / AUVSIM_B(n[690]);
     t663 = AUVSIM_B(n[691]) * t27;
     t192 = t192 / AUVSIM_B(n[692]);
@@ -5845,8 +5849,8 @@ void auvsim_ilos_pid_sens_tangent_generic(const double *restrict n, const auvsim
     t580 = t580 + t627;
     t663 = t663 + t580;
     t663 = AUVSIM_B(n[431]) * t663;
-    t11 = s0[AUVSIM_AT(39)] + t663;
-    r0[AUVSIM_AT(39)] = t11;
+    t11 = s0[AUVSIM_AT(41)] + t663;
+    r0[AUVSIM_AT(41)] = t11;
     t663 = AUVSIM_B(n[705]) * t42;
     t42 = -s2[AUVSIM_AT(60)];
     t42 = n[706] != 0 ? t42 : AUVSIM_ZERO;
@@ -6002,9 +6006,9 @@ void auvsim_ilos_pid_sens_tangent_generic(const double *restrict n, const auvsim
     t669 = t669 + t664;
     t673 = t673 + t669;
     t2 = AUVSIM_B(n[431]) * t673;
-    t11 = s0[AUVSIM_AT(40)] + t2;
-    r0[AUVSIM_AT(40)] = t11;
-    r0[AUVSIM_AT(41)] = s0[AUVSIM_AT(41)];
+    t11 = s0[AUVSIM_AT(42)] + t2;
+    r0[AUVSIM_AT(42)] = t11;
+    r0[AUVSIM_AT(43)] = s0[AUVSIM_AT(43)];
   }
 }
 

@@ -39,6 +39,7 @@ extern "C" {
 #define casadi_fmin CASADI_PREFIX(fmin)
 #define casadi_s0 CASADI_PREFIX(s0)
 #define casadi_s1 CASADI_PREFIX(s1)
+#define casadi_s10 CASADI_PREFIX(s10)
 #define casadi_s2 CASADI_PREFIX(s2)
 #define casadi_s3 CASADI_PREFIX(s3)
 #define casadi_s4 CASADI_PREFIX(s4)
@@ -105,18 +106,19 @@ CASADI_SYMBOL_EXPORT void auvsim_sensitivity_los_pid_casadi_version(int* major, 
 CASADI_SYMBOL_EXPORT int auvsim_sensitivity_los_pid_casadi_int_size(void) { return (int) sizeof(casadi_int); }
 CASADI_SYMBOL_EXPORT int auvsim_sensitivity_los_pid_casadi_real_size(void) { return (int) sizeof(casadi_real); }
 
-static const casadi_int casadi_s0[3] = {42, 1, 1};
+static const casadi_int casadi_s0[3] = {44, 1, 1};
 static const casadi_int casadi_s1[3] = {36, 1, 1};
-static const casadi_int casadi_s2[3] = {98, 1, 1};
+static const casadi_int casadi_s2[3] = {115, 1, 1};
 static const casadi_int casadi_s3[3] = {15, 1, 1};
 static const casadi_int casadi_s4[3] = {1, 1, 1};
 static const casadi_int casadi_s5[3] = {8, 1, 1};
 static const casadi_int casadi_s6[3] = {32, 1, 1};
 static const casadi_int casadi_s7[3] = {680, 1, 1};
-static const casadi_int casadi_s8[3] = {7, 1, 1};
-static const casadi_int casadi_s9[3] = {138, 1, 1};
+static const casadi_int casadi_s8[3] = {38, 1, 1};
+static const casadi_int casadi_s9[3] = {7, 1, 1};
+static const casadi_int casadi_s10[3] = {138, 1, 1};
 
-/* auvsim_los_pid_sens_nominal:(xa[42],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h,cp[8])->(xa_next[42],aux[32],partials[680]) */
+/* auvsim_los_pid_sens_nominal:(xa[44],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h,cp[8])->(xa_next[44],aux[32],partials[680]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -1892,6 +1894,10 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a177=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a177;
   a177=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a177;
+  a177=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a177;
+  a177=arg[0]? arg[0][38] : 0;
   a579=(a007*a067);
   a580=(a060*a070);
   a579=(a579+a580);
@@ -1971,8 +1977,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a587=(a587+a593);
   a587=(a002*a587);
   a177=(a177+a587);
-  if (res[0]!=0) res[0][36]=a177;
-  a177=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][38]=a177;
+  a177=arg[0]? arg[0][39] : 0;
   a587=9.9999999999999995e-07;
   a596=(a580+a587);
   a597=arg[7]? arg[7][0] : 0;
@@ -1991,8 +1997,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a598=(a598+a587);
   a598=(a002*a598);
   a177=(a177+a598);
-  if (res[0]!=0) res[0][37]=a177;
-  a177=arg[0]? arg[0][38] : 0;
+  if (res[0]!=0) res[0][39]=a177;
+  a177=arg[0]? arg[0][40] : 0;
   a598=arg[7]? arg[7][1] : 0;
   a587=sqrt(a596);
   a599=arg[7]? arg[7][2] : 0;
@@ -2018,8 +2024,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a603=(a603+a599);
   a603=(a002*a603);
   a177=(a177+a603);
-  if (res[0]!=0) res[0][38]=a177;
-  a177=arg[0]? arg[0][39] : 0;
+  if (res[0]!=0) res[0][40]=a177;
+  a177=arg[0]? arg[0][41] : 0;
   a603=arg[7]? arg[7][3] : 0;
   a607=(a110/a603);
   a608=casadi_sq(a607);
@@ -2062,8 +2068,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a608=(a608+a613);
   a608=(a002*a608);
   a177=(a177+a608);
-  if (res[0]!=0) res[0][39]=a177;
-  a177=arg[0]? arg[0][40] : 0;
+  if (res[0]!=0) res[0][41]=a177;
+  a177=arg[0]? arg[0][42] : 0;
   a608=1.0000000000000001e+300;
   a613=(a107<a608);
   a614=(a613?a107:0);
@@ -2183,8 +2189,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a618=(a618+a630);
   a618=(a002*a618);
   a177=(a177+a618);
-  if (res[0]!=0) res[0][40]=a177;
-  a177=arg[0]? arg[0][41] : 0;
+  if (res[0]!=0) res[0][42]=a177;
+  a177=arg[0]? arg[0][43] : 0;
   a618=3.;
   a630=arg[7]? arg[7][7] : 0;
   a630=(1./a630);
@@ -2197,7 +2203,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a618=(a618+a630);
   a618=(a002*a618);
   a177=(a177+a618);
-  if (res[0]!=0) res[0][41]=a177;
+  if (res[0]!=0) res[0][43]=a177;
   if (res[1]!=0) res[1][0]=a066;
   if (res[1]!=0) res[1][1]=a110;
   if (res[1]!=0) res[1][2]=a224;
@@ -3374,7 +3380,7 @@ CASADI_SYMBOL_EXPORT int auvsim_los_pid_sens_nominal_work_bytes(casadi_int *sz_a
   return 0;
 }
 
-/* auvsim_los_pid_control_nominal:(x[36],exo[36],p[98],hold[15])->(y[7],partials[138]) */
+/* auvsim_los_pid_control_nominal:(x[38],exo[36],p[115],hold[15])->(y[7],partials[138]) */
 static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -3967,7 +3973,7 @@ CASADI_SYMBOL_EXPORT const char* auvsim_los_pid_control_nominal_name_out(casadi_
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_los_pid_control_nominal_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s1;
+    case 0: return casadi_s8;
     case 1: return casadi_s1;
     case 2: return casadi_s2;
     case 3: return casadi_s3;
@@ -3977,8 +3983,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_los_pid_control_nominal_sparsity_i
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_los_pid_control_nominal_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s8;
-    case 1: return casadi_s9;
+    case 0: return casadi_s9;
+    case 1: return casadi_s10;
     default: return 0;
   }
 }
@@ -3999,7 +4005,7 @@ CASADI_SYMBOL_EXPORT int auvsim_los_pid_control_nominal_work_bytes(casadi_int *s
   return 0;
 }
 
-/* auvsim_los_pid_aug_step:(xa[42],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h,cp[8])->(xa_next[42],aux[32]) */
+/* auvsim_los_pid_aug_step:(xa[44],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h,cp[8])->(xa_next[44],aux[32]) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -5741,6 +5747,10 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a105=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a105;
   a105=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a105;
+  a105=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a105;
+  a105=arg[0]? arg[0][38] : 0;
   a007=(a007*a061);
   a054=(a054*a064);
   a007=(a007+a054);
@@ -5820,8 +5830,8 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a086=(a086+a211);
   a086=(a002*a086);
   a105=(a105+a086);
-  if (res[0]!=0) res[0][36]=a105;
-  a105=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][38]=a105;
+  a105=arg[0]? arg[0][39] : 0;
   a086=9.9999999999999995e-07;
   a154=(a007+a086);
   a210=arg[7]? arg[7][0] : 0;
@@ -5840,8 +5850,8 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a065=(a065+a210);
   a065=(a002*a065);
   a105=(a105+a065);
-  if (res[0]!=0) res[0][37]=a105;
-  a105=arg[0]? arg[0][38] : 0;
+  if (res[0]!=0) res[0][39]=a105;
+  a105=arg[0]? arg[0][40] : 0;
   a065=arg[7]? arg[7][1] : 0;
   a154=sqrt(a154);
   a210=arg[7]? arg[7][2] : 0;
@@ -5867,8 +5877,8 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a154=(a154+a065);
   a154=(a002*a154);
   a105=(a105+a154);
-  if (res[0]!=0) res[0][38]=a105;
-  a105=arg[0]? arg[0][39] : 0;
+  if (res[0]!=0) res[0][40]=a105;
+  a105=arg[0]? arg[0][41] : 0;
   a154=arg[7]? arg[7][3] : 0;
   a065=(a077/a154);
   a065=casadi_sq(a065);
@@ -5911,8 +5921,8 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a065=(a065+a034);
   a065=(a002*a065);
   a105=(a105+a065);
-  if (res[0]!=0) res[0][39]=a105;
-  a105=arg[0]? arg[0][40] : 0;
+  if (res[0]!=0) res[0][41]=a105;
+  a105=arg[0]? arg[0][42] : 0;
   a065=1.0000000000000001e+300;
   a034=(a078<a065);
   a078=(a034?a078:0);
@@ -6032,8 +6042,8 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a053=(a053+a034);
   a053=(a002*a053);
   a105=(a105+a053);
-  if (res[0]!=0) res[0][40]=a105;
-  a105=arg[0]? arg[0][41] : 0;
+  if (res[0]!=0) res[0][42]=a105;
+  a105=arg[0]? arg[0][43] : 0;
   a053=3.;
   a034=arg[7]? arg[7][7] : 0;
   a034=(1./a034);
@@ -6046,7 +6056,7 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a053=(a053+a034);
   a002=(a002*a053);
   a105=(a105+a002);
-  if (res[0]!=0) res[0][41]=a105;
+  if (res[0]!=0) res[0][43]=a105;
   if (res[1]!=0) res[1][0]=a060;
   if (res[1]!=0) res[1][1]=a077;
   if (res[1]!=0) res[1][2]=a076;
@@ -6182,7 +6192,7 @@ CASADI_SYMBOL_EXPORT int auvsim_los_pid_aug_step_work_bytes(casadi_int *sz_arg, 
   return 0;
 }
 
-/* auvsim_los_pid_adj_step:(xa[42],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h,cp[8],lam[42])->(lam_xa[42],lam_hold[15],lam_p[98]) */
+/* auvsim_los_pid_adj_step:(xa[44],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h,cp[8],lam[44])->(lam_xa[44],lam_hold[15],lam_p[115]) */
 static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -6429,7 +6439,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a082=arg[6]? arg[6][0] : 0;
   a083=6.;
   a083=(a082/a083);
-  a084=arg[8]? arg[8][40] : 0;
+  a084=arg[8]? arg[8][42] : 0;
   a085=(a083*a084);
   a086=(a074*a085);
   a081=(a081*a086);
@@ -6459,7 +6469,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a099=arg[7]? arg[7][4] : 0;
   a100=(a092/a099);
   a100=(2.*a100);
-  a101=arg[8]? arg[8][39] : 0;
+  a101=arg[8]? arg[8][41] : 0;
   a102=(a083*a101);
   a100=(a100*a102);
   a100=(a100/a099);
@@ -6838,7 +6848,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a247=(a245-a246);
   a247=(a234*a247);
   a247=exp(a247);
-  a248=arg[8]? arg[8][38] : 0;
+  a248=arg[8]? arg[8][40] : 0;
   a249=(a083*a248);
   a247=(a247*a249);
   a247=(a234*a247);
@@ -6849,11 +6859,11 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a250=(a245-a018);
   a243=pow(a243,a250);
   a243=(a245*a243);
-  a251=arg[8]? arg[8][37] : 0;
+  a251=arg[8]? arg[8][39] : 0;
   a252=(a083*a251);
   a243=(a243*a252);
   a247=(a247+a243);
-  a243=arg[8]? arg[8][36] : 0;
+  a243=arg[8]? arg[8][38] : 0;
   a253=(a083*a243);
   a247=(a247+a253);
   a235=(a235*a247);
@@ -11438,13 +11448,17 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[0]!=0) res[0][34]=a644;
   a644=arg[8]? arg[8][35] : 0;
   if (res[0]!=0) res[0][35]=a644;
-  if (res[0]!=0) res[0][36]=a243;
-  if (res[0]!=0) res[0][37]=a251;
-  if (res[0]!=0) res[0][38]=a248;
-  if (res[0]!=0) res[0][39]=a101;
-  if (res[0]!=0) res[0][40]=a084;
-  a084=arg[8]? arg[8][41] : 0;
-  if (res[0]!=0) res[0][41]=a084;
+  a644=arg[8]? arg[8][36] : 0;
+  if (res[0]!=0) res[0][36]=a644;
+  a644=arg[8]? arg[8][37] : 0;
+  if (res[0]!=0) res[0][37]=a644;
+  if (res[0]!=0) res[0][38]=a243;
+  if (res[0]!=0) res[0][39]=a251;
+  if (res[0]!=0) res[0][40]=a248;
+  if (res[0]!=0) res[0][41]=a101;
+  if (res[0]!=0) res[0][42]=a084;
+  a084=arg[8]? arg[8][43] : 0;
+  if (res[0]!=0) res[0][43]=a084;
   if (res[1]!=0) res[1][0]=a357;
   a679=(a679+a742);
   a679=(a679+a102);
@@ -12864,6 +12878,23 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[2]!=0) res[2][95]=a357;
   if (res[2]!=0) res[2][96]=a357;
   if (res[2]!=0) res[2][97]=a357;
+  if (res[2]!=0) res[2][98]=a357;
+  if (res[2]!=0) res[2][99]=a357;
+  if (res[2]!=0) res[2][100]=a357;
+  if (res[2]!=0) res[2][101]=a357;
+  if (res[2]!=0) res[2][102]=a357;
+  if (res[2]!=0) res[2][103]=a357;
+  if (res[2]!=0) res[2][104]=a357;
+  if (res[2]!=0) res[2][105]=a357;
+  if (res[2]!=0) res[2][106]=a357;
+  if (res[2]!=0) res[2][107]=a357;
+  if (res[2]!=0) res[2][108]=a357;
+  if (res[2]!=0) res[2][109]=a357;
+  if (res[2]!=0) res[2][110]=a357;
+  if (res[2]!=0) res[2][111]=a357;
+  if (res[2]!=0) res[2][112]=a357;
+  if (res[2]!=0) res[2][113]=a357;
+  if (res[2]!=0) res[2][114]=a357;
   return 0;
 }
 
@@ -12958,7 +12989,7 @@ CASADI_SYMBOL_EXPORT int auvsim_los_pid_adj_step_work_bytes(casadi_int *sz_arg, 
   return 0;
 }
 
-/* auvsim_los_pid_adj_control:(x[36],exo[36],p[98],hold[15],mu[7])->(y[7],lam_x[36],lam_hold[15],lam_p[98]) */
+/* auvsim_los_pid_adj_control:(x[38],exo[36],p[115],hold[15],mu[7])->(y[7],lam_x[38],lam_hold[15],lam_p[115]) */
 static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -13650,6 +13681,8 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[1]!=0) res[1][33]=a105;
   if (res[1]!=0) res[1][34]=a105;
   if (res[1]!=0) res[1][35]=a105;
+  if (res[1]!=0) res[1][36]=a105;
+  if (res[1]!=0) res[1][37]=a105;
   if (res[2]!=0) res[2][0]=a105;
   if (res[2]!=0) res[2][1]=a105;
   if (res[2]!=0) res[2][2]=a105;
@@ -13849,6 +13882,23 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[3]!=0) res[3][95]=a105;
   if (res[3]!=0) res[3][96]=a105;
   if (res[3]!=0) res[3][97]=a105;
+  if (res[3]!=0) res[3][98]=a105;
+  if (res[3]!=0) res[3][99]=a105;
+  if (res[3]!=0) res[3][100]=a105;
+  if (res[3]!=0) res[3][101]=a105;
+  if (res[3]!=0) res[3][102]=a105;
+  if (res[3]!=0) res[3][103]=a105;
+  if (res[3]!=0) res[3][104]=a105;
+  if (res[3]!=0) res[3][105]=a105;
+  if (res[3]!=0) res[3][106]=a105;
+  if (res[3]!=0) res[3][107]=a105;
+  if (res[3]!=0) res[3][108]=a105;
+  if (res[3]!=0) res[3][109]=a105;
+  if (res[3]!=0) res[3][110]=a105;
+  if (res[3]!=0) res[3][111]=a105;
+  if (res[3]!=0) res[3][112]=a105;
+  if (res[3]!=0) res[3][113]=a105;
+  if (res[3]!=0) res[3][114]=a105;
   return 0;
 }
 
@@ -13902,19 +13952,19 @@ CASADI_SYMBOL_EXPORT const char* auvsim_los_pid_adj_control_name_out(casadi_int 
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_los_pid_adj_control_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s1;
+    case 0: return casadi_s8;
     case 1: return casadi_s1;
     case 2: return casadi_s2;
     case 3: return casadi_s3;
-    case 4: return casadi_s8;
+    case 4: return casadi_s9;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_los_pid_adj_control_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s8;
-    case 1: return casadi_s1;
+    case 0: return casadi_s9;
+    case 1: return casadi_s8;
     case 2: return casadi_s3;
     case 3: return casadi_s2;
     default: return 0;

@@ -2201,6 +2201,8 @@ void auvsim_los_pid_sens_tangent_avx2(const double *restrict n, const auvsim_lan
   r0[AUVSIM_AT(33)] = s0[AUVSIM_AT(33)];
   r0[AUVSIM_AT(34)] = s0[AUVSIM_AT(34)];
   r0[AUVSIM_AT(35)] = s0[AUVSIM_AT(35)];
+  r0[AUVSIM_AT(36)] = s0[AUVSIM_AT(36)];
+  r0[AUVSIM_AT(37)] = s0[AUVSIM_AT(37)];
   t7 = AUVSIM_B(n[0]) * s0[AUVSIM_AT(0)];
   t634 = AUVSIM_B(n[585]) * t634;
   t7 = t7 - t634;
@@ -2343,8 +2345,8 @@ void auvsim_los_pid_sens_tangent_avx2(const double *restrict n, const auvsim_lan
   t592 = t592 + t595;
   t586 = t586 + t592;
   t586 = AUVSIM_B(n[395]) * t586;
-  t89 = s0[AUVSIM_AT(36)] + t586;
-  r0[AUVSIM_AT(36)] = t89;
+  t89 = s0[AUVSIM_AT(38)] + t586;
+  r0[AUVSIM_AT(38)] = t89;
   t596 = AUVSIM_B(n[609]) * t579;
   t584 = AUVSIM_B(n[610]) * t583;
   t584 = AUVSIM_B(2.) * t584;
@@ -2355,8 +2357,8 @@ void auvsim_los_pid_sens_tangent_avx2(const double *restrict n, const auvsim_lan
   t597 = AUVSIM_B(n[612]) * t592;
   t596 = t596 + t597;
   t596 = AUVSIM_B(n[395]) * t596;
-  t89 = s0[AUVSIM_AT(37)] + t596;
-  r0[AUVSIM_AT(37)] = t89;
+  t89 = s0[AUVSIM_AT(39)] + t596;
+  r0[AUVSIM_AT(39)] = t89;
   t579 = t579 / AUVSIM_B(n[613]);
   t579 = AUVSIM_B(n[614]) * t579;
   t600 = AUVSIM_B(n[615]) * t579;
@@ -2375,8 +2377,8 @@ void auvsim_los_pid_sens_tangent_avx2(const double *restrict n, const auvsim_lan
   t599 = AUVSIM_B(n[621]) * t598;
   t600 = t600 + t599;
   t600 = AUVSIM_B(n[395]) * t600;
-  t89 = s0[AUVSIM_AT(38)] + t600;
-  r0[AUVSIM_AT(38)] = t89;
+  t89 = s0[AUVSIM_AT(40)] + t600;
+  r0[AUVSIM_AT(40)] = t89;
   t27 = t27 / AUVSIM_B(n[622]);
   t607 = AUVSIM_B(n[623]) * t27;
   t184 = t184 / AUVSIM_B(n[624]);
@@ -2415,8 +2417,8 @@ void auvsim_los_pid_sens_tangent_avx2(const double *restrict n, const auvsim_lan
   t536 = t536 + t571;
   t607 = t607 + t536;
   t607 = AUVSIM_B(n[395]) * t607;
-  t89 = s0[AUVSIM_AT(39)] + t607;
-  r0[AUVSIM_AT(39)] = t89;
+  t89 = s0[AUVSIM_AT(41)] + t607;
+  r0[AUVSIM_AT(41)] = t89;
   t607 = AUVSIM_B(n[637]) * t42;
   t42 = -s2[AUVSIM_AT(60)];
   t42 = n[638] != 0 ? t42 : AUVSIM_ZERO;
@@ -2572,9 +2574,9 @@ void auvsim_los_pid_sens_tangent_avx2(const double *restrict n, const auvsim_lan
   t613 = t613 + t608;
   t617 = t617 + t613;
   t2 = AUVSIM_B(n[395]) * t617;
-  t89 = s0[AUVSIM_AT(40)] + t2;
-  r0[AUVSIM_AT(40)] = t89;
-  r0[AUVSIM_AT(41)] = s0[AUVSIM_AT(41)];
+  t89 = s0[AUVSIM_AT(42)] + t2;
+  r0[AUVSIM_AT(42)] = t89;
+  r0[AUVSIM_AT(43)] = s0[AUVSIM_AT(43)];
 }
 
 __attribute__((target("avx2")))
@@ -5170,6 +5172,8 @@ void auvsim_los_pid_sens_tangent_generic(const double *restrict n, const auvsim_
     r0[AUVSIM_AT(33)] = s0[AUVSIM_AT(33)];
     r0[AUVSIM_AT(34)] = s0[AUVSIM_AT(34)];
     r0[AUVSIM_AT(35)] = s0[AUVSIM_AT(35)];
+    r0[AUVSIM_AT(36)] = s0[AUVSIM_AT(36)];
+    r0[AUVSIM_AT(37)] = s0[AUVSIM_AT(37)];
     t7 = AUVSIM_B(n[0]) * s0[AUVSIM_AT(0)];
     t634 = AUVSIM_B(n[585]) * t634;
     t7 = t7 - t634;
@@ -5312,8 +5316,8 @@ void auvsim_los_pid_sens_tangent_generic(const double *restrict n, const auvsim_
     t592 = t592 + t595;
     t586 = t586 + t592;
     t586 = AUVSIM_B(n[395]) * t586;
-    t89 = s0[AUVSIM_AT(36)] + t586;
-    r0[AUVSIM_AT(36)] = t89;
+    t89 = s0[AUVSIM_AT(38)] + t586;
+    r0[AUVSIM_AT(38)] = t89;
     t596 = AUVSIM_B(n[609]) * t579;
     t584 = AUVSIM_B(n[610]) * t583;
     t584 = AUVSIM_B(2.) * t584;
@@ -5324,8 +5328,8 @@ void auvsim_los_pid_sens_tangent_generic(const double *restrict n, const auvsim_
     t597 = AUVSIM_B(n[612]) * t592;
     t596 = t596 + t597;
     t596 = AUVSIM_B(n[395]) * t596;
-    t89 = s0[AUVSIM_AT(37)] + t596;
-    r0[AUVSIM_AT(37)] = t89;
+    t89 = s0[AUVSIM_AT(39)] + t596;
+    r0[AUVSIM_AT(39)] = t89;
     t579 = t579 / AUVSIM_B(n[613]);
     t579 = AUVSIM_B(n[614]) * t579;
     t600 = AUVSIM_B(n[615]) * t579;
@@ -5344,8 +5348,8 @@ void auvsim_los_pid_sens_tangent_generic(const double *restrict n, const auvsim_
     t599 = AUVSIM_B(n[621]) * t598;
     t600 = t600 + t599;
     t600 = AUVSIM_B(n[395]) * t600;
-    t89 = s0[AUVSIM_AT(38)] + t600;
-    r0[AUVSIM_AT(38)] = t89;
+    t89 = s0[AUVSIM_AT(40)] + t600;
+    r0[AUVSIM_AT(40)] = t89;
     t27 = t27 / AUVSIM_B(n[622]);
     t607 = AUVSIM_B(n[623]) * t27;
     t184 = t184 / AUVSIM_B(n[624]);
@@ -5384,8 +5388,8 @@ void auvsim_los_pid_sens_tangent_generic(const double *restrict n, const auvsim_
     t536 = t536 + t571;
     t607 = t607 + t536;
     t607 = AUVSIM_B(n[395]) * t607;
-    t89 = s0[AUVSIM_AT(39)] + t607;
-    r0[AUVSIM_AT(39)] = t89;
+    t89 = s0[AUVSIM_AT(41)] + t607;
+    r0[AUVSIM_AT(41)] = t89;
     t607 = AUVSIM_B(n[637]) * t42;
     t42 = -s2[AUVSIM_AT(60)];
     t42 = n[638] != 0 ? t42 : AUVSIM_ZERO;
@@ -5541,9 +5545,9 @@ void auvsim_los_pid_sens_tangent_generic(const double *restrict n, const auvsim_
     t613 = t613 + t608;
     t617 = t617 + t613;
     t2 = AUVSIM_B(n[395]) * t617;
-    t89 = s0[AUVSIM_AT(40)] + t2;
-    r0[AUVSIM_AT(40)] = t89;
-    r0[AUVSIM_AT(41)] = s0[AUVSIM_AT(41)];
+    t89 = s0[AUVSIM_AT(42)] + t2;
+    r0[AUVSIM_AT(42)] = t89;
+    r0[AUVSIM_AT(43)] = s0[AUVSIM_AT(43)];
   }
 }
 

@@ -39,6 +39,7 @@ extern "C" {
 #define casadi_fmin CASADI_PREFIX(fmin)
 #define casadi_s0 CASADI_PREFIX(s0)
 #define casadi_s1 CASADI_PREFIX(s1)
+#define casadi_s10 CASADI_PREFIX(s10)
 #define casadi_s2 CASADI_PREFIX(s2)
 #define casadi_s3 CASADI_PREFIX(s3)
 #define casadi_s4 CASADI_PREFIX(s4)
@@ -105,18 +106,19 @@ CASADI_SYMBOL_EXPORT void auvsim_sensitivity_remedy_bio_casadi_version(int* majo
 CASADI_SYMBOL_EXPORT int auvsim_sensitivity_remedy_bio_casadi_int_size(void) { return (int) sizeof(casadi_int); }
 CASADI_SYMBOL_EXPORT int auvsim_sensitivity_remedy_bio_casadi_real_size(void) { return (int) sizeof(casadi_real); }
 
-static const casadi_int casadi_s0[3] = {42, 1, 1};
+static const casadi_int casadi_s0[3] = {44, 1, 1};
 static const casadi_int casadi_s1[3] = {36, 1, 1};
-static const casadi_int casadi_s2[3] = {98, 1, 1};
+static const casadi_int casadi_s2[3] = {115, 1, 1};
 static const casadi_int casadi_s3[3] = {15, 1, 1};
 static const casadi_int casadi_s4[3] = {1, 1, 1};
 static const casadi_int casadi_s5[3] = {8, 1, 1};
 static const casadi_int casadi_s6[3] = {32, 1, 1};
 static const casadi_int casadi_s7[3] = {956, 1, 1};
-static const casadi_int casadi_s8[3] = {7, 1, 1};
-static const casadi_int casadi_s9[3] = {133, 1, 1};
+static const casadi_int casadi_s8[3] = {38, 1, 1};
+static const casadi_int casadi_s9[3] = {7, 1, 1};
+static const casadi_int casadi_s10[3] = {133, 1, 1};
 
-/* auvsim_remedy_bio_sens_nominal:(xa[42],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h,cp[8])->(xa_next[42],aux[32],partials[956]) */
+/* auvsim_remedy_bio_sens_nominal:(xa[44],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h,cp[8])->(xa_next[44],aux[32],partials[956]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -2642,6 +2644,10 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a368=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a368;
   a368=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a368;
+  a368=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a368;
+  a368=arg[0]? arg[0][38] : 0;
   a362=(2.*a268);
   a362=(a072+a362);
   a794=(2.*a498);
@@ -2649,8 +2655,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a362=(a362+a688);
   a362=(a002*a362);
   a368=(a368+a362);
-  if (res[0]!=0) res[0][36]=a368;
-  a368=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][38]=a368;
+  a368=arg[0]? arg[0][39] : 0;
   a362=9.9999999999999995e-07;
   a794=(a072+a362);
   a635=arg[7]? arg[7][0] : 0;
@@ -2669,8 +2675,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a434=(a434+a362);
   a434=(a002*a434);
   a368=(a368+a434);
-  if (res[0]!=0) res[0][37]=a368;
-  a368=arg[0]? arg[0][38] : 0;
+  if (res[0]!=0) res[0][39]=a368;
+  a368=arg[0]? arg[0][40] : 0;
   a434=arg[7]? arg[7][1] : 0;
   a362=sqrt(a794);
   a097=arg[7]? arg[7][2] : 0;
@@ -2696,8 +2702,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a659=(a659+a097);
   a659=(a002*a659);
   a368=(a368+a659);
-  if (res[0]!=0) res[0][38]=a368;
-  a368=arg[0]? arg[0][39] : 0;
+  if (res[0]!=0) res[0][40]=a368;
+  a368=arg[0]? arg[0][41] : 0;
   a659=arg[7]? arg[7][3] : 0;
   a467=(a119/a659);
   a318=casadi_sq(a467);
@@ -2740,8 +2746,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a318=(a318+a853);
   a318=(a002*a318);
   a368=(a368+a318);
-  if (res[0]!=0) res[0][39]=a368;
-  a368=arg[0]? arg[0][40] : 0;
+  if (res[0]!=0) res[0][41]=a368;
+  a368=arg[0]? arg[0][42] : 0;
   a318=1.0000000000000001e+300;
   a853=(a116<a318);
   a854=casadi_fabs(a113);
@@ -2873,8 +2879,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a860=(a860+a885);
   a860=(a002*a860);
   a368=(a368+a860);
-  if (res[0]!=0) res[0][40]=a368;
-  a368=arg[0]? arg[0][41] : 0;
+  if (res[0]!=0) res[0][42]=a368;
+  a368=arg[0]? arg[0][43] : 0;
   a860=3.;
   a885=arg[7]? arg[7][7] : 0;
   a885=(1./a885);
@@ -2887,7 +2893,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a860=(a860+a885);
   a860=(a002*a860);
   a368=(a368+a860);
-  if (res[0]!=0) res[0][41]=a368;
+  if (res[0]!=0) res[0][43]=a368;
   if (res[1]!=0) res[1][0]=a070;
   if (res[1]!=0) res[1][1]=a119;
   if (res[1]!=0) res[1][2]=a225;
@@ -4503,7 +4509,7 @@ CASADI_SYMBOL_EXPORT int auvsim_remedy_bio_sens_nominal_work_bytes(casadi_int *s
   return 0;
 }
 
-/* auvsim_remedy_bio_control_nominal:(x[36],exo[36],p[98],hold[15])->(y[7],partials[133]) */
+/* auvsim_remedy_bio_control_nominal:(x[38],exo[36],p[115],hold[15])->(y[7],partials[133]) */
 static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -5089,7 +5095,7 @@ CASADI_SYMBOL_EXPORT const char* auvsim_remedy_bio_control_nominal_name_out(casa
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_bio_control_nominal_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s1;
+    case 0: return casadi_s8;
     case 1: return casadi_s1;
     case 2: return casadi_s2;
     case 3: return casadi_s3;
@@ -5099,8 +5105,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_bio_control_nominal_sparsit
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_bio_control_nominal_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s8;
-    case 1: return casadi_s9;
+    case 0: return casadi_s9;
+    case 1: return casadi_s10;
     default: return 0;
   }
 }
@@ -5121,7 +5127,7 @@ CASADI_SYMBOL_EXPORT int auvsim_remedy_bio_control_nominal_work_bytes(casadi_int
   return 0;
 }
 
-/* auvsim_remedy_bio_aug_step:(xa[42],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h,cp[8])->(xa_next[42],aux[32]) */
+/* auvsim_remedy_bio_aug_step:(xa[44],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h,cp[8])->(xa_next[44],aux[32]) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -7595,6 +7601,10 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a101=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a101;
   a101=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a101;
+  a101=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a101;
+  a101=arg[0]? arg[0][38] : 0;
   a006=(2.*a181);
   a006=(a067+a006);
   a208=(2.*a246);
@@ -7602,8 +7612,8 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a006=(a006+a120);
   a006=(a002*a006);
   a101=(a101+a006);
-  if (res[0]!=0) res[0][36]=a101;
-  a101=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][38]=a101;
+  a101=arg[0]? arg[0][39] : 0;
   a006=9.9999999999999995e-07;
   a208=(a067+a006);
   a053=arg[7]? arg[7][0] : 0;
@@ -7622,8 +7632,8 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a118=(a118+a053);
   a118=(a002*a118);
   a101=(a101+a118);
-  if (res[0]!=0) res[0][37]=a101;
-  a101=arg[0]? arg[0][38] : 0;
+  if (res[0]!=0) res[0][39]=a101;
+  a101=arg[0]? arg[0][40] : 0;
   a118=arg[7]? arg[7][1] : 0;
   a208=sqrt(a208);
   a053=arg[7]? arg[7][2] : 0;
@@ -7649,8 +7659,8 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a208=(a208+a118);
   a208=(a002*a208);
   a101=(a101+a208);
-  if (res[0]!=0) res[0][38]=a101;
-  a101=arg[0]? arg[0][39] : 0;
+  if (res[0]!=0) res[0][40]=a101;
+  a101=arg[0]? arg[0][41] : 0;
   a208=arg[7]? arg[7][3] : 0;
   a118=(a030/a208);
   a118=casadi_sq(a118);
@@ -7693,8 +7703,8 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a118=(a118+a034);
   a118=(a002*a118);
   a101=(a101+a118);
-  if (res[0]!=0) res[0][39]=a101;
-  a101=arg[0]? arg[0][40] : 0;
+  if (res[0]!=0) res[0][41]=a101;
+  a101=arg[0]? arg[0][42] : 0;
   a118=1.0000000000000001e+300;
   a034=(a038<a118);
   a099=casadi_fabs(a049);
@@ -7826,8 +7836,8 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a033=(a033+a034);
   a033=(a002*a033);
   a101=(a101+a033);
-  if (res[0]!=0) res[0][40]=a101;
-  a101=arg[0]? arg[0][41] : 0;
+  if (res[0]!=0) res[0][42]=a101;
+  a101=arg[0]? arg[0][43] : 0;
   a033=3.;
   a034=arg[7]? arg[7][7] : 0;
   a034=(1./a034);
@@ -7840,7 +7850,7 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a033=(a033+a034);
   a002=(a002*a033);
   a101=(a101+a002);
-  if (res[0]!=0) res[0][41]=a101;
+  if (res[0]!=0) res[0][43]=a101;
   if (res[1]!=0) res[1][0]=a065;
   if (res[1]!=0) res[1][1]=a030;
   if (res[1]!=0) res[1][2]=a144;
@@ -7998,7 +8008,7 @@ CASADI_SYMBOL_EXPORT int auvsim_remedy_bio_aug_step_work_bytes(casadi_int *sz_ar
   return 0;
 }
 
-/* auvsim_remedy_bio_adj_step:(xa[42],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h,cp[8],lam[42])->(lam_xa[42],lam_hold[15],lam_p[98]) */
+/* auvsim_remedy_bio_adj_step:(xa[44],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h,cp[8],lam[44])->(lam_xa[44],lam_hold[15],lam_p[115]) */
 static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0000, a0001, a0002, a0003, a0004, a0005, a0006, a0007, a0008, a0009, a0010, a0011;
   casadi_real a0012, a0013, a0014, a0015, a0016, a0017, a0018, a0019, a0020, a0021, a0022, a0023;
@@ -8360,7 +8370,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a0101=arg[6]? arg[6][0] : 0;
   a0102=6.;
   a0102=(a0101/a0102);
-  a0103=arg[8]? arg[8][40] : 0;
+  a0103=arg[8]? arg[8][42] : 0;
   a0104=(a0102*a0103);
   a0105=(a0094*a0104);
   a0100=(a0100*a0105);
@@ -8389,7 +8399,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a0117=arg[7]? arg[7][3] : 0;
   a0118=(a0091/a0117);
   a0118=(2.*a0118);
-  a0119=arg[8]? arg[8][39] : 0;
+  a0119=arg[8]? arg[8][41] : 0;
   a0120=(a0102*a0119);
   a0118=(a0118*a0120);
   a0118=(a0118/a0117);
@@ -8651,7 +8661,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a0241=(a0239-a0240);
   a0241=(a0237*a0241);
   a0241=exp(a0241);
-  a0242=arg[8]? arg[8][38] : 0;
+  a0242=arg[8]? arg[8][40] : 0;
   a0243=(a0102*a0242);
   a0241=(a0241*a0243);
   a0241=(a0237*a0241);
@@ -8662,12 +8672,12 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a0244=(a0239-a0027);
   a0028=pow(a0028,a0244);
   a0028=(a0239*a0028);
-  a0245=arg[8]? arg[8][37] : 0;
+  a0245=arg[8]? arg[8][39] : 0;
   a0246=(a0102*a0245);
   a0028=(a0028*a0246);
   a0241=(a0241+a0028);
   a0185=(a0185+a0241);
-  a0241=arg[8]? arg[8][36] : 0;
+  a0241=arg[8]? arg[8][38] : 0;
   a0028=(a0102*a0241);
   a0185=(a0185+a0028);
   a0247=(a0021*a0185);
@@ -15639,13 +15649,17 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[0]!=0) res[0][34]=a0944;
   a0944=arg[8]? arg[8][35] : 0;
   if (res[0]!=0) res[0][35]=a0944;
-  if (res[0]!=0) res[0][36]=a0241;
-  if (res[0]!=0) res[0][37]=a0245;
-  if (res[0]!=0) res[0][38]=a0242;
-  if (res[0]!=0) res[0][39]=a0119;
-  if (res[0]!=0) res[0][40]=a0103;
-  a0103=arg[8]? arg[8][41] : 0;
-  if (res[0]!=0) res[0][41]=a0103;
+  a0944=arg[8]? arg[8][36] : 0;
+  if (res[0]!=0) res[0][36]=a0944;
+  a0944=arg[8]? arg[8][37] : 0;
+  if (res[0]!=0) res[0][37]=a0944;
+  if (res[0]!=0) res[0][38]=a0241;
+  if (res[0]!=0) res[0][39]=a0245;
+  if (res[0]!=0) res[0][40]=a0242;
+  if (res[0]!=0) res[0][41]=a0119;
+  if (res[0]!=0) res[0][42]=a0103;
+  a0103=arg[8]? arg[8][43] : 0;
+  if (res[0]!=0) res[0][43]=a0103;
   if (res[1]!=0) res[1][0]=a0341;
   a0782=(a0782+a0855);
   a0782=(a0782+a0762);
@@ -17025,6 +17039,23 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[2]!=0) res[2][95]=a0341;
   if (res[2]!=0) res[2][96]=a0341;
   if (res[2]!=0) res[2][97]=a0341;
+  if (res[2]!=0) res[2][98]=a0341;
+  if (res[2]!=0) res[2][99]=a0341;
+  if (res[2]!=0) res[2][100]=a0341;
+  if (res[2]!=0) res[2][101]=a0341;
+  if (res[2]!=0) res[2][102]=a0341;
+  if (res[2]!=0) res[2][103]=a0341;
+  if (res[2]!=0) res[2][104]=a0341;
+  if (res[2]!=0) res[2][105]=a0341;
+  if (res[2]!=0) res[2][106]=a0341;
+  if (res[2]!=0) res[2][107]=a0341;
+  if (res[2]!=0) res[2][108]=a0341;
+  if (res[2]!=0) res[2][109]=a0341;
+  if (res[2]!=0) res[2][110]=a0341;
+  if (res[2]!=0) res[2][111]=a0341;
+  if (res[2]!=0) res[2][112]=a0341;
+  if (res[2]!=0) res[2][113]=a0341;
+  if (res[2]!=0) res[2][114]=a0341;
   return 0;
 }
 
@@ -17119,7 +17150,7 @@ CASADI_SYMBOL_EXPORT int auvsim_remedy_bio_adj_step_work_bytes(casadi_int *sz_ar
   return 0;
 }
 
-/* auvsim_remedy_bio_adj_control:(x[36],exo[36],p[98],hold[15],mu[7])->(y[7],lam_x[36],lam_hold[15],lam_p[98]) */
+/* auvsim_remedy_bio_adj_control:(x[38],exo[36],p[115],hold[15],mu[7])->(y[7],lam_x[38],lam_hold[15],lam_p[115]) */
 static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -17926,6 +17957,8 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[1]!=0) res[1][33]=a104;
   if (res[1]!=0) res[1][34]=a104;
   if (res[1]!=0) res[1][35]=a104;
+  if (res[1]!=0) res[1][36]=a104;
+  if (res[1]!=0) res[1][37]=a104;
   if (res[2]!=0) res[2][0]=a104;
   if (res[2]!=0) res[2][1]=a104;
   if (res[2]!=0) res[2][2]=a104;
@@ -18090,6 +18123,23 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[3]!=0) res[3][95]=a104;
   if (res[3]!=0) res[3][96]=a104;
   if (res[3]!=0) res[3][97]=a104;
+  if (res[3]!=0) res[3][98]=a104;
+  if (res[3]!=0) res[3][99]=a104;
+  if (res[3]!=0) res[3][100]=a104;
+  if (res[3]!=0) res[3][101]=a104;
+  if (res[3]!=0) res[3][102]=a104;
+  if (res[3]!=0) res[3][103]=a104;
+  if (res[3]!=0) res[3][104]=a104;
+  if (res[3]!=0) res[3][105]=a104;
+  if (res[3]!=0) res[3][106]=a104;
+  if (res[3]!=0) res[3][107]=a104;
+  if (res[3]!=0) res[3][108]=a104;
+  if (res[3]!=0) res[3][109]=a104;
+  if (res[3]!=0) res[3][110]=a104;
+  if (res[3]!=0) res[3][111]=a104;
+  if (res[3]!=0) res[3][112]=a104;
+  if (res[3]!=0) res[3][113]=a104;
+  if (res[3]!=0) res[3][114]=a104;
   return 0;
 }
 
@@ -18143,19 +18193,19 @@ CASADI_SYMBOL_EXPORT const char* auvsim_remedy_bio_adj_control_name_out(casadi_i
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_bio_adj_control_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s1;
+    case 0: return casadi_s8;
     case 1: return casadi_s1;
     case 2: return casadi_s2;
     case 3: return casadi_s3;
-    case 4: return casadi_s8;
+    case 4: return casadi_s9;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_bio_adj_control_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s8;
-    case 1: return casadi_s1;
+    case 0: return casadi_s9;
+    case 1: return casadi_s8;
     case 2: return casadi_s3;
     case 3: return casadi_s2;
     default: return 0;

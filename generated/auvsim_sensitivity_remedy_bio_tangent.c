@@ -3724,14 +3724,16 @@ void auvsim_remedy_bio_sens_tangent_avx2(const double *restrict n, const auvsim_
   r0[AUVSIM_AT(33)] = s0[AUVSIM_AT(33)];
   r0[AUVSIM_AT(34)] = s0[AUVSIM_AT(34)];
   r0[AUVSIM_AT(35)] = s0[AUVSIM_AT(35)];
+  r0[AUVSIM_AT(36)] = s0[AUVSIM_AT(36)];
+  r0[AUVSIM_AT(37)] = s0[AUVSIM_AT(37)];
   t367 = AUVSIM_B(2.) * t61;
   t367 = t918 + t367;
   t809 = AUVSIM_B(2.) * t436;
   t367 = t367 + t809;
   t367 = t367 + t201;
   t367 = AUVSIM_B(n[503]) * t367;
-  t912 = s0[AUVSIM_AT(36)] + t367;
-  r0[AUVSIM_AT(36)] = t912;
+  t912 = s0[AUVSIM_AT(38)] + t367;
+  r0[AUVSIM_AT(38)] = t912;
   t794 = AUVSIM_B(n[885]) * t918;
   t268 = AUVSIM_B(n[886]) * t61;
   t268 = AUVSIM_B(2.) * t268;
@@ -3742,8 +3744,8 @@ void auvsim_remedy_bio_sens_tangent_avx2(const double *restrict n, const auvsim_
   t635 = AUVSIM_B(n[888]) * t201;
   t794 = t794 + t635;
   t794 = AUVSIM_B(n[503]) * t794;
-  t912 = s0[AUVSIM_AT(37)] + t794;
-  r0[AUVSIM_AT(37)] = t912;
+  t912 = s0[AUVSIM_AT(39)] + t794;
+  r0[AUVSIM_AT(39)] = t912;
   t918 = t918 / AUVSIM_B(n[889]);
   t918 = AUVSIM_B(n[890]) * t918;
   t745 = AUVSIM_B(n[891]) * t918;
@@ -3762,8 +3764,8 @@ void auvsim_remedy_bio_sens_tangent_avx2(const double *restrict n, const auvsim_
   t97 = AUVSIM_B(n[897]) * t434;
   t745 = t745 + t97;
   t745 = AUVSIM_B(n[503]) * t745;
-  t912 = s0[AUVSIM_AT(38)] + t745;
-  r0[AUVSIM_AT(38)] = t912;
+  t912 = s0[AUVSIM_AT(40)] + t745;
+  r0[AUVSIM_AT(40)] = t912;
   t27 = t27 / AUVSIM_B(n[898]);
   t467 = AUVSIM_B(n[899]) * t27;
   t189 = t189 / AUVSIM_B(n[900]);
@@ -3802,8 +3804,8 @@ void auvsim_remedy_bio_sens_tangent_avx2(const double *restrict n, const auvsim_
   t732 = t732 + t820;
   t467 = t467 + t732;
   t467 = AUVSIM_B(n[503]) * t467;
-  t912 = s0[AUVSIM_AT(39)] + t467;
-  r0[AUVSIM_AT(39)] = t912;
+  t912 = s0[AUVSIM_AT(41)] + t467;
+  r0[AUVSIM_AT(41)] = t912;
   t467 = AUVSIM_B(n[913]) * t52;
   t52 = -s2[AUVSIM_AT(60)];
   t52 = n[914] != 0 ? t52 : AUVSIM_ZERO;
@@ -3959,9 +3961,9 @@ void auvsim_remedy_bio_sens_tangent_avx2(const double *restrict n, const auvsim_
   t853 = t853 + t318;
   t859 = t859 + t853;
   t2 = AUVSIM_B(n[503]) * t859;
-  t912 = s0[AUVSIM_AT(40)] + t2;
-  r0[AUVSIM_AT(40)] = t912;
-  r0[AUVSIM_AT(41)] = s0[AUVSIM_AT(41)];
+  t912 = s0[AUVSIM_AT(42)] + t2;
+  r0[AUVSIM_AT(42)] = t912;
+  r0[AUVSIM_AT(43)] = s0[AUVSIM_AT(43)];
 }
 
 __attribute__((target("avx2")))
@@ -8165,14 +8167,16 @@ void auvsim_remedy_bio_sens_tangent_generic(const double *restrict n, const auvs
     r0[AUVSIM_AT(33)] = s0[AUVSIM_AT(33)];
     r0[AUVSIM_AT(34)] = s0[AUVSIM_AT(34)];
     r0[AUVSIM_AT(35)] = s0[AUVSIM_AT(35)];
+    r0[AUVSIM_AT(36)] = s0[AUVSIM_AT(36)];
+    r0[AUVSIM_AT(37)] = s0[AUVSIM_AT(37)];
     t367 = AUVSIM_B(2.) * t61;
     t367 = t918 + t367;
     t809 = AUVSIM_B(2.) * t436;
     t367 = t367 + t809;
     t367 = t367 + t201;
     t367 = AUVSIM_B(n[503]) * t367;
-    t912 = s0[AUVSIM_AT(36)] + t367;
-    r0[AUVSIM_AT(36)] = t912;
+    t912 = s0[AUVSIM_AT(38)] + t367;
+    r0[AUVSIM_AT(38)] = t912;
     t794 = AUVSIM_B(n[885]) * t918;
     t268 = AUVSIM_B(n[886]) * t61;
     t268 = AUVSIM_B(2.) * t268;
@@ -8183,8 +8187,8 @@ void auvsim_remedy_bio_sens_tangent_generic(const double *restrict n, const auvs
     t635 = AUVSIM_B(n[888]) * t201;
     t794 = t794 + t635;
     t794 = AUVSIM_B(n[503]) * t794;
-    t912 = s0[AUVSIM_AT(37)] + t794;
-    r0[AUVSIM_AT(37)] = t912;
+    t912 = s0[AUVSIM_AT(39)] + t794;
+    r0[AUVSIM_AT(39)] = t912;
     t918 = t918 / AUVSIM_B(n[889]);
     t918 = AUVSIM_B(n[890]) * t918;
     t745 = AUVSIM_B(n[891]) * t918;
@@ -8203,8 +8207,8 @@ void auvsim_remedy_bio_sens_tangent_generic(const double *restrict n, const auvs
     t97 = AUVSIM_B(n[897]) * t434;
     t745 = t745 + t97;
     t745 = AUVSIM_B(n[503]) * t745;
-    t912 = s0[AUVSIM_AT(38)] + t745;
-    r0[AUVSIM_AT(38)] = t912;
+    t912 = s0[AUVSIM_AT(40)] + t745;
+    r0[AUVSIM_AT(40)] = t912;
     t27 = t27 / AUVSIM_B(n[898]);
     t467 = AUVSIM_B(n[899]) * t27;
     t189 = t189 / AUVSIM_B(n[900]);
@@ -8243,8 +8247,8 @@ void auvsim_remedy_bio_sens_tangent_generic(const double *restrict n, const auvs
     t732 = t732 + t820;
     t467 = t467 + t732;
     t467 = AUVSIM_B(n[503]) * t467;
-    t912 = s0[AUVSIM_AT(39)] + t467;
-    r0[AUVSIM_AT(39)] = t912;
+    t912 = s0[AUVSIM_AT(41)] + t467;
+    r0[AUVSIM_AT(41)] = t912;
     t467 = AUVSIM_B(n[913]) * t52;
     t52 = -s2[AUVSIM_AT(60)];
     t52 = n[914] != 0 ? t52 : AUVSIM_ZERO;
@@ -8400,9 +8404,9 @@ void auvsim_remedy_bio_sens_tangent_generic(const double *restrict n, const auvs
     t853 = t853 + t318;
     t859 = t859 + t853;
     t2 = AUVSIM_B(n[503]) * t859;
-    t912 = s0[AUVSIM_AT(40)] + t2;
-    r0[AUVSIM_AT(40)] = t912;
-    r0[AUVSIM_AT(41)] = s0[AUVSIM_AT(41)];
+    t912 = s0[AUVSIM_AT(42)] + t2;
+    r0[AUVSIM_AT(42)] = t912;
+    r0[AUVSIM_AT(43)] = s0[AUVSIM_AT(43)];
   }
 }
 

@@ -39,6 +39,7 @@ extern "C" {
 #define casadi_fmin CASADI_PREFIX(fmin)
 #define casadi_s0 CASADI_PREFIX(s0)
 #define casadi_s1 CASADI_PREFIX(s1)
+#define casadi_s10 CASADI_PREFIX(s10)
 #define casadi_s2 CASADI_PREFIX(s2)
 #define casadi_s3 CASADI_PREFIX(s3)
 #define casadi_s4 CASADI_PREFIX(s4)
@@ -105,18 +106,19 @@ CASADI_SYMBOL_EXPORT void auvsim_sensitivity_remedy_linear_casadi_version(int* m
 CASADI_SYMBOL_EXPORT int auvsim_sensitivity_remedy_linear_casadi_int_size(void) { return (int) sizeof(casadi_int); }
 CASADI_SYMBOL_EXPORT int auvsim_sensitivity_remedy_linear_casadi_real_size(void) { return (int) sizeof(casadi_real); }
 
-static const casadi_int casadi_s0[3] = {42, 1, 1};
+static const casadi_int casadi_s0[3] = {44, 1, 1};
 static const casadi_int casadi_s1[3] = {36, 1, 1};
-static const casadi_int casadi_s2[3] = {98, 1, 1};
+static const casadi_int casadi_s2[3] = {115, 1, 1};
 static const casadi_int casadi_s3[3] = {15, 1, 1};
 static const casadi_int casadi_s4[3] = {1, 1, 1};
 static const casadi_int casadi_s5[3] = {8, 1, 1};
 static const casadi_int casadi_s6[3] = {32, 1, 1};
 static const casadi_int casadi_s7[3] = {974, 1, 1};
-static const casadi_int casadi_s8[3] = {7, 1, 1};
-static const casadi_int casadi_s9[3] = {183, 1, 1};
+static const casadi_int casadi_s8[3] = {38, 1, 1};
+static const casadi_int casadi_s9[3] = {7, 1, 1};
+static const casadi_int casadi_s10[3] = {183, 1, 1};
 
-/* auvsim_remedy_linear_sens_nominal:(xa[42],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h,cp[8])->(xa_next[42],aux[32],partials[974]) */
+/* auvsim_remedy_linear_sens_nominal:(xa[44],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h,cp[8])->(xa_next[44],aux[32],partials[974]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -2658,6 +2660,10 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a383=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a383;
   a383=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a383;
+  a383=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a383;
+  a383=arg[0]? arg[0][38] : 0;
   a382=(2.*a309);
   a382=(a072+a382);
   a753=(2.*a508);
@@ -2665,8 +2671,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a382=(a382+a676);
   a382=(a002*a382);
   a383=(a383+a382);
-  if (res[0]!=0) res[0][36]=a383;
-  a383=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][38]=a383;
+  a383=arg[0]? arg[0][39] : 0;
   a382=9.9999999999999995e-07;
   a753=(a072+a382);
   a615=arg[7]? arg[7][0] : 0;
@@ -2685,8 +2691,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a438=(a438+a382);
   a438=(a002*a438);
   a383=(a383+a438);
-  if (res[0]!=0) res[0][37]=a383;
-  a383=arg[0]? arg[0][38] : 0;
+  if (res[0]!=0) res[0][39]=a383;
+  a383=arg[0]? arg[0][40] : 0;
   a438=arg[7]? arg[7][1] : 0;
   a382=sqrt(a753);
   a437=arg[7]? arg[7][2] : 0;
@@ -2712,8 +2718,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a647=(a647+a437);
   a647=(a002*a647);
   a383=(a383+a647);
-  if (res[0]!=0) res[0][38]=a383;
-  a383=arg[0]? arg[0][39] : 0;
+  if (res[0]!=0) res[0][40]=a383;
+  a383=arg[0]? arg[0][41] : 0;
   a647=arg[7]? arg[7][3] : 0;
   a477=(a122/a647);
   a349=casadi_sq(a477);
@@ -2756,8 +2762,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a349=(a349+a859);
   a349=(a002*a349);
   a383=(a383+a349);
-  if (res[0]!=0) res[0][39]=a383;
-  a383=arg[0]? arg[0][40] : 0;
+  if (res[0]!=0) res[0][41]=a383;
+  a383=arg[0]? arg[0][42] : 0;
   a349=1.0000000000000001e+300;
   a859=(a119<a349);
   a860=casadi_fabs(a116);
@@ -2889,8 +2895,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a866=(a866+a891);
   a866=(a002*a866);
   a383=(a383+a866);
-  if (res[0]!=0) res[0][40]=a383;
-  a383=arg[0]? arg[0][41] : 0;
+  if (res[0]!=0) res[0][42]=a383;
+  a383=arg[0]? arg[0][43] : 0;
   a866=3.;
   a891=arg[7]? arg[7][7] : 0;
   a891=(1./a891);
@@ -2903,7 +2909,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a866=(a866+a891);
   a866=(a002*a866);
   a383=(a383+a866);
-  if (res[0]!=0) res[0][41]=a383;
+  if (res[0]!=0) res[0][43]=a383;
   if (res[1]!=0) res[1][0]=a070;
   if (res[1]!=0) res[1][1]=a122;
   if (res[1]!=0) res[1][2]=a266;
@@ -4540,7 +4546,7 @@ CASADI_SYMBOL_EXPORT int auvsim_remedy_linear_sens_nominal_work_bytes(casadi_int
   return 0;
 }
 
-/* auvsim_remedy_linear_control_nominal:(x[36],exo[36],p[98],hold[15])->(y[7],partials[183]) */
+/* auvsim_remedy_linear_control_nominal:(x[38],exo[36],p[115],hold[15])->(y[7],partials[183]) */
 static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -5302,7 +5308,7 @@ CASADI_SYMBOL_EXPORT const char* auvsim_remedy_linear_control_nominal_name_out(c
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_linear_control_nominal_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s1;
+    case 0: return casadi_s8;
     case 1: return casadi_s1;
     case 2: return casadi_s2;
     case 3: return casadi_s3;
@@ -5312,8 +5318,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_linear_control_nominal_spar
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_linear_control_nominal_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s8;
-    case 1: return casadi_s9;
+    case 0: return casadi_s9;
+    case 1: return casadi_s10;
     default: return 0;
   }
 }
@@ -5334,7 +5340,7 @@ CASADI_SYMBOL_EXPORT int auvsim_remedy_linear_control_nominal_work_bytes(casadi_
   return 0;
 }
 
-/* auvsim_remedy_linear_aug_step:(xa[42],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h,cp[8])->(xa_next[42],aux[32]) */
+/* auvsim_remedy_linear_aug_step:(xa[44],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h,cp[8])->(xa_next[44],aux[32]) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -7820,6 +7826,10 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a102=arg[0]? arg[0][35] : 0;
   if (res[0]!=0) res[0][35]=a102;
   a102=arg[0]? arg[0][36] : 0;
+  if (res[0]!=0) res[0][36]=a102;
+  a102=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][37]=a102;
+  a102=arg[0]? arg[0][38] : 0;
   a037=(2.*a159);
   a037=(a067+a037);
   a183=(2.*a212);
@@ -7827,8 +7837,8 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a037=(a037+a156);
   a037=(a002*a037);
   a102=(a102+a037);
-  if (res[0]!=0) res[0][36]=a102;
-  a102=arg[0]? arg[0][37] : 0;
+  if (res[0]!=0) res[0][38]=a102;
+  a102=arg[0]? arg[0][39] : 0;
   a037=9.9999999999999995e-07;
   a183=(a067+a037);
   a185=arg[7]? arg[7][0] : 0;
@@ -7847,8 +7857,8 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a096=(a096+a185);
   a096=(a002*a096);
   a102=(a102+a096);
-  if (res[0]!=0) res[0][37]=a102;
-  a102=arg[0]? arg[0][38] : 0;
+  if (res[0]!=0) res[0][39]=a102;
+  a102=arg[0]? arg[0][40] : 0;
   a096=arg[7]? arg[7][1] : 0;
   a183=sqrt(a183);
   a185=arg[7]? arg[7][2] : 0;
@@ -7874,8 +7884,8 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a183=(a183+a096);
   a183=(a002*a183);
   a102=(a102+a183);
-  if (res[0]!=0) res[0][38]=a102;
-  a102=arg[0]? arg[0][39] : 0;
+  if (res[0]!=0) res[0][40]=a102;
+  a102=arg[0]? arg[0][41] : 0;
   a183=arg[7]? arg[7][3] : 0;
   a096=(a038/a183);
   a096=casadi_sq(a096);
@@ -7918,8 +7928,8 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a096=(a096+a034);
   a096=(a002*a096);
   a102=(a102+a096);
-  if (res[0]!=0) res[0][39]=a102;
-  a102=arg[0]? arg[0][40] : 0;
+  if (res[0]!=0) res[0][41]=a102;
+  a102=arg[0]? arg[0][42] : 0;
   a096=1.0000000000000001e+300;
   a034=(a072<a096);
   a100=casadi_fabs(a049);
@@ -8051,8 +8061,8 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a033=(a033+a034);
   a033=(a002*a033);
   a102=(a102+a033);
-  if (res[0]!=0) res[0][40]=a102;
-  a102=arg[0]? arg[0][41] : 0;
+  if (res[0]!=0) res[0][42]=a102;
+  a102=arg[0]? arg[0][43] : 0;
   a033=3.;
   a034=arg[7]? arg[7][7] : 0;
   a034=(1./a034);
@@ -8065,7 +8075,7 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a033=(a033+a034);
   a002=(a002*a033);
   a102=(a102+a002);
-  if (res[0]!=0) res[0][41]=a102;
+  if (res[0]!=0) res[0][43]=a102;
   if (res[1]!=0) res[1][0]=a065;
   if (res[1]!=0) res[1][1]=a038;
   if (res[1]!=0) res[1][2]=a130;
@@ -8223,7 +8233,7 @@ CASADI_SYMBOL_EXPORT int auvsim_remedy_linear_aug_step_work_bytes(casadi_int *sz
   return 0;
 }
 
-/* auvsim_remedy_linear_adj_step:(xa[42],exo0[36],exo_half[36],exo1[36],p[98],hold[15],h,cp[8],lam[42])->(lam_xa[42],lam_hold[15],lam_p[98]) */
+/* auvsim_remedy_linear_adj_step:(xa[44],exo0[36],exo_half[36],exo1[36],p[115],hold[15],h,cp[8],lam[44])->(lam_xa[44],lam_hold[15],lam_p[115]) */
 static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0000, a0001, a0002, a0003, a0004, a0005, a0006, a0007, a0008, a0009, a0010, a0011;
   casadi_real a0012, a0013, a0014, a0015, a0016, a0017, a0018, a0019, a0020, a0021, a0022, a0023;
@@ -8628,7 +8638,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a0124=arg[6]? arg[6][0] : 0;
   a0125=6.;
   a0125=(a0124/a0125);
-  a0126=arg[8]? arg[8][40] : 0;
+  a0126=arg[8]? arg[8][42] : 0;
   a0127=(a0125*a0126);
   a0128=(a0117*a0127);
   a0123=(a0123*a0128);
@@ -8657,7 +8667,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a0140=arg[7]? arg[7][4] : 0;
   a0141=(a0102/a0140);
   a0141=(2.*a0141);
-  a0142=arg[8]? arg[8][39] : 0;
+  a0142=arg[8]? arg[8][41] : 0;
   a0143=(a0125*a0142);
   a0141=(a0141*a0143);
   a0141=(a0141/a0140);
@@ -9113,7 +9123,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a0298=(a0296-a0297);
   a0298=(a0270*a0298);
   a0298=exp(a0298);
-  a0299=arg[8]? arg[8][38] : 0;
+  a0299=arg[8]? arg[8][40] : 0;
   a0300=(a0125*a0299);
   a0298=(a0298*a0300);
   a0298=(a0270*a0298);
@@ -9124,12 +9134,12 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a0301=(a0296-a0056);
   a0060=pow(a0060,a0301);
   a0060=(a0296*a0060);
-  a0302=arg[8]? arg[8][37] : 0;
+  a0302=arg[8]? arg[8][39] : 0;
   a0303=(a0125*a0302);
   a0060=(a0060*a0303);
   a0298=(a0298+a0060);
   a0150=(a0150+a0298);
-  a0298=arg[8]? arg[8][36] : 0;
+  a0298=arg[8]? arg[8][38] : 0;
   a0060=(a0125*a0298);
   a0150=(a0150+a0060);
   a0304=(a0092*a0150);
@@ -16531,13 +16541,17 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[0]!=0) res[0][34]=a0970;
   a0970=arg[8]? arg[8][35] : 0;
   if (res[0]!=0) res[0][35]=a0970;
-  if (res[0]!=0) res[0][36]=a0298;
-  if (res[0]!=0) res[0][37]=a0302;
-  if (res[0]!=0) res[0][38]=a0299;
-  if (res[0]!=0) res[0][39]=a0142;
-  if (res[0]!=0) res[0][40]=a0126;
-  a0126=arg[8]? arg[8][41] : 0;
-  if (res[0]!=0) res[0][41]=a0126;
+  a0970=arg[8]? arg[8][36] : 0;
+  if (res[0]!=0) res[0][36]=a0970;
+  a0970=arg[8]? arg[8][37] : 0;
+  if (res[0]!=0) res[0][37]=a0970;
+  if (res[0]!=0) res[0][38]=a0298;
+  if (res[0]!=0) res[0][39]=a0302;
+  if (res[0]!=0) res[0][40]=a0299;
+  if (res[0]!=0) res[0][41]=a0142;
+  if (res[0]!=0) res[0][42]=a0126;
+  a0126=arg[8]? arg[8][43] : 0;
+  if (res[0]!=0) res[0][43]=a0126;
   if (res[1]!=0) res[1][0]=a0442;
   a0847=(a0847+a1025);
   a0847=(a0847+a1042);
@@ -18153,6 +18167,23 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[2]!=0) res[2][95]=a0442;
   if (res[2]!=0) res[2][96]=a0442;
   if (res[2]!=0) res[2][97]=a0442;
+  if (res[2]!=0) res[2][98]=a0442;
+  if (res[2]!=0) res[2][99]=a0442;
+  if (res[2]!=0) res[2][100]=a0442;
+  if (res[2]!=0) res[2][101]=a0442;
+  if (res[2]!=0) res[2][102]=a0442;
+  if (res[2]!=0) res[2][103]=a0442;
+  if (res[2]!=0) res[2][104]=a0442;
+  if (res[2]!=0) res[2][105]=a0442;
+  if (res[2]!=0) res[2][106]=a0442;
+  if (res[2]!=0) res[2][107]=a0442;
+  if (res[2]!=0) res[2][108]=a0442;
+  if (res[2]!=0) res[2][109]=a0442;
+  if (res[2]!=0) res[2][110]=a0442;
+  if (res[2]!=0) res[2][111]=a0442;
+  if (res[2]!=0) res[2][112]=a0442;
+  if (res[2]!=0) res[2][113]=a0442;
+  if (res[2]!=0) res[2][114]=a0442;
   return 0;
 }
 
@@ -18247,7 +18278,7 @@ CASADI_SYMBOL_EXPORT int auvsim_remedy_linear_adj_step_work_bytes(casadi_int *sz
   return 0;
 }
 
-/* auvsim_remedy_linear_adj_control:(x[36],exo[36],p[98],hold[15],mu[7])->(y[7],lam_x[36],lam_hold[15],lam_p[98]) */
+/* auvsim_remedy_linear_adj_control:(x[38],exo[36],p[115],hold[15],mu[7])->(y[7],lam_x[38],lam_hold[15],lam_p[115]) */
 static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -19335,6 +19366,8 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[1]!=0) res[1][33]=a127;
   if (res[1]!=0) res[1][34]=a127;
   if (res[1]!=0) res[1][35]=a127;
+  if (res[1]!=0) res[1][36]=a127;
+  if (res[1]!=0) res[1][37]=a127;
   if (res[2]!=0) res[2][0]=a127;
   if (res[2]!=0) res[2][1]=a127;
   if (res[2]!=0) res[2][2]=a127;
@@ -19538,6 +19571,23 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[3]!=0) res[3][95]=a127;
   if (res[3]!=0) res[3][96]=a127;
   if (res[3]!=0) res[3][97]=a127;
+  if (res[3]!=0) res[3][98]=a127;
+  if (res[3]!=0) res[3][99]=a127;
+  if (res[3]!=0) res[3][100]=a127;
+  if (res[3]!=0) res[3][101]=a127;
+  if (res[3]!=0) res[3][102]=a127;
+  if (res[3]!=0) res[3][103]=a127;
+  if (res[3]!=0) res[3][104]=a127;
+  if (res[3]!=0) res[3][105]=a127;
+  if (res[3]!=0) res[3][106]=a127;
+  if (res[3]!=0) res[3][107]=a127;
+  if (res[3]!=0) res[3][108]=a127;
+  if (res[3]!=0) res[3][109]=a127;
+  if (res[3]!=0) res[3][110]=a127;
+  if (res[3]!=0) res[3][111]=a127;
+  if (res[3]!=0) res[3][112]=a127;
+  if (res[3]!=0) res[3][113]=a127;
+  if (res[3]!=0) res[3][114]=a127;
   return 0;
 }
 
@@ -19591,19 +19641,19 @@ CASADI_SYMBOL_EXPORT const char* auvsim_remedy_linear_adj_control_name_out(casad
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_linear_adj_control_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s1;
+    case 0: return casadi_s8;
     case 1: return casadi_s1;
     case 2: return casadi_s2;
     case 3: return casadi_s3;
-    case 4: return casadi_s8;
+    case 4: return casadi_s9;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* auvsim_remedy_linear_adj_control_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s8;
-    case 1: return casadi_s1;
+    case 0: return casadi_s9;
+    case 1: return casadi_s8;
     case 2: return casadi_s3;
     case 3: return casadi_s2;
     default: return 0;

@@ -3769,14 +3769,16 @@ void auvsim_remedy_linear_sens_tangent_avx2(const double *restrict n, const auvs
   r0[AUVSIM_AT(33)] = s0[AUVSIM_AT(33)];
   r0[AUVSIM_AT(34)] = s0[AUVSIM_AT(34)];
   r0[AUVSIM_AT(35)] = s0[AUVSIM_AT(35)];
+  r0[AUVSIM_AT(36)] = s0[AUVSIM_AT(36)];
+  r0[AUVSIM_AT(37)] = s0[AUVSIM_AT(37)];
   t179 = AUVSIM_B(2.) * t256;
   t179 = t924 + t179;
   t766 = AUVSIM_B(2.) * t452;
   t179 = t179 + t766;
   t179 = t179 + t321;
   t179 = AUVSIM_B(n[524]) * t179;
-  t901 = s0[AUVSIM_AT(36)] + t179;
-  r0[AUVSIM_AT(36)] = t901;
+  t901 = s0[AUVSIM_AT(38)] + t179;
+  r0[AUVSIM_AT(38)] = t901;
   t753 = AUVSIM_B(n[903]) * t924;
   t309 = AUVSIM_B(n[904]) * t256;
   t309 = AUVSIM_B(2.) * t309;
@@ -3787,8 +3789,8 @@ void auvsim_remedy_linear_sens_tangent_avx2(const double *restrict n, const auvs
   t615 = AUVSIM_B(n[906]) * t321;
   t753 = t753 + t615;
   t753 = AUVSIM_B(n[524]) * t753;
-  t901 = s0[AUVSIM_AT(37)] + t753;
-  r0[AUVSIM_AT(37)] = t901;
+  t901 = s0[AUVSIM_AT(39)] + t753;
+  r0[AUVSIM_AT(39)] = t901;
   t924 = t924 / AUVSIM_B(n[907]);
   t924 = AUVSIM_B(n[908]) * t924;
   t716 = AUVSIM_B(n[909]) * t924;
@@ -3807,8 +3809,8 @@ void auvsim_remedy_linear_sens_tangent_avx2(const double *restrict n, const auvs
   t437 = AUVSIM_B(n[915]) * t438;
   t716 = t716 + t437;
   t716 = AUVSIM_B(n[524]) * t716;
-  t901 = s0[AUVSIM_AT(38)] + t716;
-  r0[AUVSIM_AT(38)] = t901;
+  t901 = s0[AUVSIM_AT(40)] + t716;
+  r0[AUVSIM_AT(40)] = t901;
   t27 = t27 / AUVSIM_B(n[916]);
   t477 = AUVSIM_B(n[917]) * t27;
   t211 = t211 / AUVSIM_B(n[918]);
@@ -3847,8 +3849,8 @@ void auvsim_remedy_linear_sens_tangent_avx2(const double *restrict n, const auvs
   t713 = t713 + t787;
   t477 = t477 + t713;
   t477 = AUVSIM_B(n[524]) * t477;
-  t901 = s0[AUVSIM_AT(39)] + t477;
-  r0[AUVSIM_AT(39)] = t901;
+  t901 = s0[AUVSIM_AT(41)] + t477;
+  r0[AUVSIM_AT(41)] = t901;
   t477 = AUVSIM_B(n[931]) * t52;
   t52 = -s2[AUVSIM_AT(60)];
   t52 = n[932] != 0 ? t52 : AUVSIM_ZERO;
@@ -4004,9 +4006,9 @@ void auvsim_remedy_linear_sens_tangent_avx2(const double *restrict n, const auvs
   t859 = t859 + t349;
   t865 = t865 + t859;
   t2 = AUVSIM_B(n[524]) * t865;
-  t901 = s0[AUVSIM_AT(40)] + t2;
-  r0[AUVSIM_AT(40)] = t901;
-  r0[AUVSIM_AT(41)] = s0[AUVSIM_AT(41)];
+  t901 = s0[AUVSIM_AT(42)] + t2;
+  r0[AUVSIM_AT(42)] = t901;
+  r0[AUVSIM_AT(43)] = s0[AUVSIM_AT(43)];
 }
 
 __attribute__((target("avx2")))
@@ -8462,14 +8464,16 @@ void auvsim_remedy_linear_sens_tangent_generic(const double *restrict n, const a
     r0[AUVSIM_AT(33)] = s0[AUVSIM_AT(33)];
     r0[AUVSIM_AT(34)] = s0[AUVSIM_AT(34)];
     r0[AUVSIM_AT(35)] = s0[AUVSIM_AT(35)];
+    r0[AUVSIM_AT(36)] = s0[AUVSIM_AT(36)];
+    r0[AUVSIM_AT(37)] = s0[AUVSIM_AT(37)];
     t179 = AUVSIM_B(2.) * t256;
     t179 = t924 + t179;
     t766 = AUVSIM_B(2.) * t452;
     t179 = t179 + t766;
     t179 = t179 + t321;
     t179 = AUVSIM_B(n[524]) * t179;
-    t901 = s0[AUVSIM_AT(36)] + t179;
-    r0[AUVSIM_AT(36)] = t901;
+    t901 = s0[AUVSIM_AT(38)] + t179;
+    r0[AUVSIM_AT(38)] = t901;
     t753 = AUVSIM_B(n[903]) * t924;
     t309 = AUVSIM_B(n[904]) * t256;
     t309 = AUVSIM_B(2.) * t309;
@@ -8480,8 +8484,8 @@ void auvsim_remedy_linear_sens_tangent_generic(const double *restrict n, const a
     t615 = AUVSIM_B(n[906]) * t321;
     t753 = t753 + t615;
     t753 = AUVSIM_B(n[524]) * t753;
-    t901 = s0[AUVSIM_AT(37)] + t753;
-    r0[AUVSIM_AT(37)] = t901;
+    t901 = s0[AUVSIM_AT(39)] + t753;
+    r0[AUVSIM_AT(39)] = t901;
     t924 = t924 / AUVSIM_B(n[907]);
     t924 = AUVSIM_B(n[908]) * t924;
     t716 = AUVSIM_B(n[909]) * t924;
@@ -8500,8 +8504,8 @@ void auvsim_remedy_linear_sens_tangent_generic(const double *restrict n, const a
     t437 = AUVSIM_B(n[915]) * t438;
     t716 = t716 + t437;
     t716 = AUVSIM_B(n[524]) * t716;
-    t901 = s0[AUVSIM_AT(38)] + t716;
-    r0[AUVSIM_AT(38)] = t901;
+    t901 = s0[AUVSIM_AT(40)] + t716;
+    r0[AUVSIM_AT(40)] = t901;
     t27 = t27 / AUVSIM_B(n[916]);
     t477 = AUVSIM_B(n[917]) * t27;
     t211 = t211 / AUVSIM_B(n[918]);
@@ -8540,8 +8544,8 @@ void auvsim_remedy_linear_sens_tangent_generic(const double *restrict n, const a
     t713 = t713 + t787;
     t477 = t477 + t713;
     t477 = AUVSIM_B(n[524]) * t477;
-    t901 = s0[AUVSIM_AT(39)] + t477;
-    r0[AUVSIM_AT(39)] = t901;
+    t901 = s0[AUVSIM_AT(41)] + t477;
+    r0[AUVSIM_AT(41)] = t901;
     t477 = AUVSIM_B(n[931]) * t52;
     t52 = -s2[AUVSIM_AT(60)];
     t52 = n[932] != 0 ? t52 : AUVSIM_ZERO;
@@ -8697,9 +8701,9 @@ void auvsim_remedy_linear_sens_tangent_generic(const double *restrict n, const a
     t859 = t859 + t349;
     t865 = t865 + t859;
     t2 = AUVSIM_B(n[524]) * t865;
-    t901 = s0[AUVSIM_AT(40)] + t2;
-    r0[AUVSIM_AT(40)] = t901;
-    r0[AUVSIM_AT(41)] = s0[AUVSIM_AT(41)];
+    t901 = s0[AUVSIM_AT(42)] + t2;
+    r0[AUVSIM_AT(42)] = t901;
+    r0[AUVSIM_AT(43)] = s0[AUVSIM_AT(43)];
   }
 }
 

@@ -98,7 +98,7 @@ def test_a_baseline_ignores_the_paper_laws_options_and_says_so():
 
 
 @pytest.mark.parametrize("changes, message", [
-    ({"family": "pid"}, r"controller\.family: is 'pid' \(allowed: paper, los_pid, ilos_pid, alos_smc\)"),
+    ({"family": "pid"}, r"controller\.family: is 'pid' \(allowed: paper, los_pid, ilos_pid, alos_smc, pvs_autopilots\)"),
     ({"family": "los_pid", "lookahead": [10.0]}, r"controller\.lookahead: "),
     ({"family": "los_pid", "pid_heading": [1.0, 2.0]}, r"controller\.pid_heading: "),
     ({"family": "los_pid", "lookahead": [0.0, 10.0]}, r"controller\.lookahead"),
@@ -128,8 +128,12 @@ def test_each_baseline_reads_exactly_the_gains_the_manifest_names():
     from derivation.controller import LawOptions  # noqa: PLC0415
 
     def read(family, names):
-        cl = closed_loop.build_closed_loop(LawOptions(family=family))
-        return {n for n in names if ca.depends_on(cl.x_dot, cl.p[layout.PARAM.index(n)])}
+        if family == "pvs_autopilots":  # the REMUS 100's fins only (docs/baselines.md §2.5)
+            cl = closed_loop.remus100_closed_loop(LawOptions(family=family, plant="remus100", inputs="fins"))
+            param = layout.REMUS100_PARAM
+        else:
+            cl, param = closed_loop.build_closed_loop(LawOptions(family=family)), layout.PARAM
+        return {n for n in names if ca.depends_on(cl.x_dot, cl.p[param.index(n)])}
 
     for family, used in layout.BASELINE_GAINS_USED.items():
         assert read(family, layout.BASELINE_PARAMS) == set(used), family

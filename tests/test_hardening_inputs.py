@@ -141,8 +141,8 @@ def test_kept_trajectories_that_do_not_fit_are_refused_with_an_interval_that_fit
 
 
 @pytest.mark.parametrize("argv, words", [
-    (["--max-record-mb", "1e-9"], "below the smallest record of a run (2.7 kB"),
-    (["--max-record-mb", "1"], "needs 144.6 MB of memory (limit 1.0 MB"),
+    (["--max-record-mb", "1e-9"], "below the smallest record of a run (2.8 kB"),
+    (["--max-record-mb", "1"], "needs 147.2 MB of memory (limit 1.0 MB"),
 ])
 def test_record_limits_say_what_fits(tmp_path, capsys, argv, words):
     _one_line_error(capsys, ["run", "--out", str(tmp_path / "o"), "--no-progress", *argv], words)

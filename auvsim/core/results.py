@@ -115,6 +115,8 @@ VARIABLES = {
     "theta_ref": ("rad", "baseline: pitch reference model output"),
     "theta_ref_rate": ("rad/s", "baseline: pitch reference model rate"),
     "theta_ref_acc": ("rad/s^2", "baseline: pitch reference model acceleration"),
+    "depth_cmd_filtered": ("m", "pvs_autopilots: the low-passed depth command z_f"),
+    "int_depth": ("m s", "pvs_autopilots: integral of the depth error z - z_f"),
 }
 
 

@@ -41,7 +41,8 @@ class Controller:
 
     SECTION: ClassVar[str] = "controller"
     family: str = _law_option("family", "the paper's law, or a baseline: LOS / integral LOS / adaptive LOS guidance "
-                              "with PID or sliding-mode autopilots (docs/baselines.md)")
+                              "with PID or sliding-mode autopilots, or PythonVehicleSimulator's REMUS 100 "
+                              "autopilots on the fins (docs/baselines.md)")
     virtual_rates: str = _law_option("virtual_rates", "Eq. 23 (eq23) or Xu et al.'s Eq. 47 (eq47)")
     cross_terms: str = _law_option("cross_terms", "corrected pairing (Eq. 27) or Eq. 29 as printed")
     regulator: str = _law_option("regulator", "shunting model Eq. 28 (bio) or (B/A) e (linear)")
@@ -101,6 +102,27 @@ class Controller:
                                      params=("ref_omega_theta", "ref_omega_psi"))
     reference_zeta: tuple = setting((1.0, 1.0), vector(2, **POSITIVE), "", "reference models' damping (pitch, heading)",
                                     params=("ref_zeta_theta", "ref_zeta_psi"))
+    # PythonVehicleSimulator's REMUS 100 autopilots (family pvs_autopilots, docs/baselines.md §2.5); the defaults
+    # are PVS's, vehicles/remus100.py at commit c717e07, line numbers in the docs' table
+    depth_autopilot: tuple = setting((0.02, 0.1, 100.0), vector(3, **POSITIVE), "rad/s, rad/m, s",
+                                     "PVS depth loop: command low-pass omega_z, Kp_z, integral time T_z (l.234-236)",
+                                     params=("pvs_omega_z", "pvs_kp_z", "pvs_t_z"))
+    pitch_autopilot: tuple = setting((5.0, 2.0, 0.3, 5.0), vector(4, **NONNEGATIVE), "1, s, 1/s, s/m",
+                                     "PVS pitch PID to the stern planes: Kp, Kd, Ki, heave-velocity gain K_w "
+                                     "(l.237-240)",
+                                     params=("pvs_kp_theta", "pvs_kd_theta", "pvs_ki_theta", "pvs_k_w"))
+    nomoto: tuple = setting((1.0, 0.25), vector(2, **POSITIVE), "s, 1/s",
+                            "Nomoto model of the PVS heading SMC: T, K = r_max / delta_max (l.206, 211-212)",
+                            params=("pvs_nomoto_t", "pvs_nomoto_k"))
+    heading_smc: tuple = setting((0.1, 0.5, 0.05, 0.1), vector(4, **POSITIVE), "1/s, 1, rad/s, rad/s",
+                                 "PVS heading integral SMC: lambda, K_d, K_sigma, boundary layer phi_b (l.226-229)",
+                                 params=("pvs_lambda", "pvs_kd", "pvs_k_sigma", "pvs_phi"))
+    heading_reference: tuple = setting((0.1, 1.0, math.radians(5.0)), vector(3, **POSITIVE), "rad/s, 1, rad/s",
+                                       "PVS heading reference model: omega, zeta, rate limit r_max (l.218-220)",
+                                       params=("pvs_ref_omega", "pvs_ref_zeta", "pvs_r_max"))
+    propeller_rpm: float = setting(0.0, number(**NONNEGATIVE), "rpm",
+                                   "pvs_autopilots' constant shaft speed (PVS's step command, 1525 rpm in its "
+                                   "demonstration); 0: the along-track speed law sets it", params=("pvs_rpm",))
 
     def check(self, where):
         for j, (b, d) in enumerate(zip(self.B, self.D)):

@@ -141,8 +141,7 @@ class Scenario:
         o = self.law_options
         baseline = o["family"] != "paper"
         if baseline:
-            guidance, autopilot = o["family"].split("_")
-            law = f"{_GUIDANCE_NAMES[guidance]} guidance, along-track speed law, {_AUTOPILOT_NAMES[autopilot]} autopilots"
+            law = _FAMILY_NAMES[o["family"]]
         else:
             law = (f"Eq. {23 if o['virtual_rates'] == 'eq23' else 47}, {o['cross_terms']} cross terms, "
                    f"{o['regulator']} regulator")
@@ -188,10 +187,11 @@ class Scenario:
 
     def initial_state(self):
         """The initial state in the order of the manifest's state layout of the variant's family; a baseline's
-        reference models at rest at the initial attitude (docs/baselines.md §3)."""
+        reference models at rest at the initial attitude, the depth command's filter at the initial depth
+        (docs/baselines.md §3)."""
         values = checks.entries(self.initial, "states")
         values.update(psi_ref=values["psi"], theta_ref=values["theta"], psi_ref_rate=0.0, psi_ref_acc=0.0,
-                      theta_ref_rate=0.0, theta_ref_acc=0.0)
+                      theta_ref_rate=0.0, theta_ref_acc=0.0, depth_cmd_filtered=values["z"], int_depth=0.0)
         return _in_layout_order(values, self.layouts.state, "state")
 
     def exo(self, t):
@@ -225,10 +225,15 @@ class Scenario:
             raise ScenarioError(self.source, "", "the changes nest tables too deeply", "a few levels") from None
 
 
-#: The baselines' parts as the law description names them (docs/baselines.md).
-_GUIDANCE_NAMES = {"los": "LOS", "ilos": "integral LOS", "alos": "adaptive LOS"}
-_AUTOPILOT_NAMES = {"pid": "PI surge and PID pitch and heading",
-                    "smc": "PI surge and integral sliding-mode pitch and heading"}
+#: The baselines as the law description names them (docs/baselines.md).
+_FAMILY_NAMES = {
+    "los_pid": "LOS guidance, along-track speed law, PI surge and PID pitch and heading autopilots",
+    "ilos_pid": "integral LOS guidance, along-track speed law, PI surge and PID pitch and heading autopilots",
+    "alos_smc": "adaptive LOS guidance, along-track speed law, PI surge and integral sliding-mode pitch and heading "
+                "autopilots",
+    "pvs_autopilots": "LOS heading guidance, PythonVehicleSimulator's REMUS 100 depth and heading autopilots on the "
+                      "fins",
+}
 
 
 def _in_layout_order(values, vector_layout, what):
@@ -249,6 +254,8 @@ def from_dict(raw, source="<dict>", folder=None):
         top.fail(f"expected a table of sections, got {type(raw).__name__}")
     raw = tables.resolve_base(raw, source, Path(folder) if folder is not None else Path.cwd())
     sc = Scenario(**parse(raw, top), source=source, raw=copy.deepcopy(raw))
+    if sc.controller.family == "pvs_autopilots":
+        _check_pvs_autopilots(sc, top)
     if sc.variant is None and sc.controller.family != "paper" and sc.plant.model == "remus100":
         top.at("plant").at("inputs").fail(
             f"is {sc.plant.inputs!r}, but a baseline family ({sc.controller.family}) flies the REMUS 100 through its "
@@ -257,6 +264,19 @@ def from_dict(raw, source="<dict>", folder=None):
         generated = "; ".join(f"{n} ({_describe(v['options'])})" for n, v in manifest.load()["variants"].items())
         top.at("controller").fail(f"no generated variant has {_describe(sc.law_options)}", generated)
     return dataclasses.replace(sc, trajectory=reference.build_trajectory(sc, top.at("reference")))
+
+
+def _check_pvs_autopilots(sc, top):
+    """PythonVehicleSimulator's autopilots command the REMUS 100's fins, continuously (docs/baselines.md §2.5)."""
+    if (sc.plant.model, sc.plant.inputs) != ("remus100", "fins"):
+        top.at("controller").at("family").fail(
+            f"is 'pvs_autopilots', which commands the REMUS 100's fins, but the plant is {sc.plant.model!r} with "
+            f"inputs {sc.plant.inputs!r} (docs/baselines.md §2.5)",
+            'a family of the plant (paper, los_pid, ilos_pid, alos_smc), or [plant] model = "remus100", inputs = "fins"')
+    if sc.integrator.sample_period is not None:
+        top.at("integrator").at("sample_period").fail(
+            f"is {sc.integrator.sample_period:g} s, but family 'pvs_autopilots' commands the fins continuously "
+            "(no zero-order hold of fin commands; docs/baselines.md §2.5)", "no sample_period")
 
 
 def defaults():
