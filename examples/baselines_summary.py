@@ -111,7 +111,7 @@ def remus_summary(folder):
     ds = xr.open_dataset(Path(folder) / "campaign.nc")
     family = ds["controller.family"].values
     out = {}
-    for f in FAMILIES:
+    for f in FAMILIES + ("pvs_autopilots",):  # PVS's REMUS 100 autopilots fly the REMUS only
         mask = family == f
         out[f] = family_summary(ds, mask) | {
             f"{a}_time_saturated_median": _median(ds[f"{a}_time_saturated_s"].values[mask].astype(float))
