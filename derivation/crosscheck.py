@@ -22,6 +22,11 @@ The baselines (``LawOptions.family`` other than "paper", docs/baselines.md) have
 baseline does not have (``baseline.NAN_OUTPUTS``, docs/baselines.md §4) are NaN on both sides and
 agree where both are NaN.
 
+``pvs_autopilots`` (PythonVehicleSimulator's autopilots on the REMUS 100's fins, docs/baselines.md
+§2.5) exists only on the REMUS 100 with ``inputs="fins"``: its twin is
+``Remus100Design(law=BaselineDesign("pvs_autopilots"), inputs="fins")``, whose allocation is the
+family's own (n, delta_s, delta_r) and whose tau the forces of its limited commands.
+
 The REMUS 100 variants (``LawOptions.plant = "remus100"``) have the twin
 :class:`derivation.symbolic.remus100_closed_loop.Remus100Design`: the same
 SymPy law on the 5-DOF part of the state, the SymPy six-DOF plant, the
@@ -115,7 +120,10 @@ def sympy_design(options):
     if options.plant not in PLANT_TWINS:
         raise NoTwin(f"LawOptions.plant={options.plant!r} has no SymPy twin")
     if options.plant == "remus100":
-        law = sympy_design(dataclasses.replace(options, plant="paper", inputs="forces"))
+        # the law's twin is that of the same options on the paper's vehicle; a baseline's reads only its family
+        # and loop (pvs_autopilots has no paper-vehicle options: LawOptions refuses them)
+        law = (baseline_design(options) if options.family != "paper"
+               else sympy_design(dataclasses.replace(options, plant="paper", inputs="forces")))
         return remus_twin.Remus100Design(law=law, inputs=options.inputs)
     if options.family != "paper":
         return baseline_design(options)
@@ -358,7 +366,28 @@ def coverage(point, values, family="paper"):
     if family != "paper":  # a baseline's estimates are at rest: their projection is not reached
         del out["projected estimates"]
         out |= _baseline_coverage(point, values)
+    if family == baseline_twin.PVS:
+        out |= _pvs_coverage(point, values)
     return out
+
+
+def _pvs_coverage(point, values):
+    """The switches of ``pvs_autopilots`` (docs/baselines.md §2.5): the heading reference model's rate limit
+    (``|psi_ref_rate| >= r_max`` and ``psi_ref_acc psi_ref_rate > 0``), the sliding mode's ``sat(sigma / phi)``
+    saturated or linear, the constant shaft speed or the speed law; the point's own values (the controller's
+    states), not the CasADi ones."""
+    rate, acc = point["psi_ref_rate"], point["psi_ref_acc"]
+    limited = (np.abs(rate) >= point["pvs_r_max"]) & (acc * rate > 0)
+    lam = point["pvs_lambda"]
+    e_psi = np.arctan2(np.sin(point["psi"] - point["psi_ref"]), np.cos(point["psi"] - point["psi_ref"]))
+    sigma = point["r"] - rate + 2 * lam * e_psi + lam ** 2 * point["int_psi"]
+    ratio = np.abs(sigma / point["pvs_phi"])
+    constant = point["pvs_rpm"] > 0
+    return {
+        "rate limit active / inactive": (int(np.sum(limited)), int(np.sum(~limited))),
+        "sat saturated / linear": (int(np.sum(ratio > 1)), int(np.sum(ratio < 1))),
+        "constant rpm / speed law": (int(np.sum(constant)), int(np.sum(~constant))),
+    }
 
 
 def _baseline_coverage(point, values):

@@ -41,7 +41,9 @@ def test_every_generated_variant_has_a_sympy_twin():
 def test_every_option_value_has_a_twin():
     for name, values in LAW_OPTION_VALUES.items():
         plant = {"plant": "remus100"} if name == "inputs" else {}  # the paper's vehicle has forces only
-        designs = {crosscheck.sympy_design(LawOptions(**{name: v, **plant})) for v in values}
+        fins = {"plant": "remus100", "inputs": "fins"}  # pvs_autopilots commands the REMUS's fins only
+        designs = {crosscheck.sympy_design(LawOptions(**{name: v, **(fins if v == "pvs_autopilots" else plant)}))
+                   for v in values}
         assert len(designs) == len(values), name
     assert crosscheck.sympy_design(LawOptions()) == sym.Design()  # the paper's, corrected
 

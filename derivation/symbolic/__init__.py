@@ -25,7 +25,8 @@ controller       Eq. (29), (52): designs, implicit law, G, F, det(I - G),
 closed_loop      closed loop, Eq. (35); the closed loop as simulated
                  (twin of ``derivation/closed_loop.py``)
 baseline         docs/baselines.md §1-4: LOS / integral LOS / adaptive LOS guidance,
-                 PID and sliding-mode autopilots (twin of ``derivation/baseline.py``)
+                 PID and sliding-mode autopilots, PythonVehicleSimulator's REMUS 100
+                 autopilots on the fins (twin of ``derivation/baseline.py``)
 lyapunov         Eq. (14)-(46)
 checks_model, checks_proof, errata
                  the errata as data with computed checks

@@ -13,7 +13,12 @@ docs/baselines.md §1-§4 alone:
   the inertia of the controller's model (``m11, m55, m66``, the ``f_u, f_q, f_r`` of
   :func:`.model.f_terms`), with no disturbance estimate;
 * the conditional-integration anti-windup of the three integrators (§2.4);
-* the recorded outputs as §4 defines them for a baseline (:data:`NAN_OUTPUTS` are NaN).
+* the recorded outputs as §4 defines them for a baseline (:data:`NAN_OUTPUTS` are NaN);
+* PythonVehicleSimulator's REMUS 100 autopilots on the fins (``pvs_autopilots``, §2.5): the depth
+  low-pass and PI giving a pitch command, the pitch PID on the stern planes, the integral sliding mode
+  on a Nomoto model behind the rate-limited heading reference model on the rudder, and the speed law
+  with the PI surge for the propeller (:func:`pvs_autopilots`). They command the fins directly:
+  the generalised forces are those of :mod:`.remus100_closed_loop`, the only loop of this family.
 
 The rates of the commands (``u_cmd'``, ``theta_cmd'``, ``psi_cmd'``) are total time derivatives
 along the controller's model with zero model force (:func:`.model.controller_model_rhs` at
@@ -40,15 +45,19 @@ from .model import (
 from .reference import reference_quantities
 from .symbols import symbols
 
-__all__ = ["BASELINE_FAMILIES", "GUIDANCE", "AUTOPILOTS", "NAN_OUTPUTS", "BaselineDesign", "ssa",
+__all__ = ["BASELINE_FAMILIES", "GUIDANCE", "AUTOPILOTS", "NAN_OUTPUTS", "PVS", "BaselineDesign", "ssa",
            "track_errors", "guidance", "speed_command", "command_rates", "anti_windup", "autopilots",
-           "controller_rhs", "recorded_quantities", "recorded_quantities_of"]
+           "pvs_depth_loop", "pvs_autopilots", "sat", "controller_rhs", "recorded_quantities",
+           "recorded_quantities_of"]
 
+#: The family of PythonVehicleSimulator's REMUS 100 autopilots on the fins (docs/baselines.md §2.5).
+PVS = "pvs_autopilots"
 #: The baseline controller families (docs/baselines.md, table).
-BASELINE_FAMILIES = ("los_pid", "ilos_pid", "alos_smc")
-#: Each family's guidance (§1.2-1.3) and autopilots of pitch and heading (§2.2-2.3).
-GUIDANCE = {"los_pid": "los", "ilos_pid": "ilos", "alos_smc": "alos"}
-AUTOPILOTS = {"los_pid": "pid", "ilos_pid": "pid", "alos_smc": "smc"}
+BASELINE_FAMILIES = ("los_pid", "ilos_pid", "alos_smc", PVS)
+#: Each family's guidance (§1.2-1.3; ``pvs_autopilots``: LOS in heading, the reference's depth, §2.5) and
+#: autopilots of pitch and heading (§2.2-2.3, §2.5).
+GUIDANCE = {"los_pid": "los", "ilos_pid": "ilos", "alos_smc": "alos", PVS: "los"}
+AUTOPILOTS = {"los_pid": "pid", "ilos_pid": "pid", "alos_smc": "smc", PVS: "pvs"}
 #: The recorded outputs a baseline does not have (docs/baselines.md §4): NaN.
 NAN_OUTPUTS = ("alpha_d", "beta_d", "e_alpha", "e_beta", "alpha_d_dot", "beta_d_dot", "V5")
 
@@ -59,8 +68,10 @@ class BaselineDesign:
 
     Parameters
     ----------
-    family : {"los_pid", "ilos_pid", "alos_smc"}
-        :data:`BASELINE_FAMILIES`.
+    family : {"los_pid", "ilos_pid", "alos_smc", "pvs_autopilots"}
+        :data:`BASELINE_FAMILIES`. ``pvs_autopilots`` commands the REMUS 100's fins directly
+        (docs/baselines.md §2.5): its loop is :class:`.remus100_closed_loop.Remus100Design` with
+        ``inputs="fins"``, in still water (the REMUS loop's environment).
     environment : {"still", "ocean"}
         The closed loop, as :class:`.controller.Design`: still water and the true state, or the
         plant in a current, the controller on the measured state and first-order actuators.
@@ -73,6 +84,9 @@ class BaselineDesign:
         for name, allowed in (("family", BASELINE_FAMILIES), ("environment", ("still", "ocean"))):
             if getattr(self, name) not in allowed:
                 raise ValueError(f"BaselineDesign.{name}={getattr(self, name)!r}; allowed: {allowed}")
+        if self.family == PVS and self.environment != "still":
+            raise ValueError(f"BaselineDesign.family={PVS!r} exists only on the REMUS 100 with its fins "
+                             "(docs/baselines.md §2.5): environment='still'")
 
 
 def ssa(a):
@@ -126,13 +140,33 @@ def _guidance(kind):
     return theta_cmd, psi_cmd, rates
 
 
+def pvs_depth_loop():
+    """PythonVehicleSimulator's depth autopilot, the outer loop of the depth -> pitch cascade
+    (docs/baselines.md §2.5): the depth command ``z_cmd = z_d`` (the reference's depth), low-passed
+    to ``z_f`` (state ``depth_cmd_filtered``), ``z_f' = omega_z (z_cmd - z_f)``, the integral
+    ``int_depth' = z - z_f`` and the pitch command ``theta_d = Kp_z ((z - z_f) + int_depth / T_z)``.
+
+    Returns
+    -------
+    tuple
+        ``(theta_d, rates)``, ``rates`` the dict ``{depth_cmd_filtered: .., int_depth: ..}``; plain
+        symbols.
+    """
+    s = symbols()
+    z_f = s.depth_cmd_filtered
+    theta_d = s.pvs_kp_z * ((s.z - z_f) + s.int_depth / s.pvs_t_z)
+    return theta_d, {z_f: s.pvs_omega_z * (s.z_d - z_f), s.int_depth: s.z - z_f}
+
+
 def guidance(family):
     """The pitch and heading commands of a family and the rates of its guidance states.
 
     LOS: ``psi_cmd = psi_p - atan(e_cross / Delta_h)``, ``theta_cmd = theta_p + atan(e_vertical /
     Delta_v)``; integral LOS: the track errors plus ``kappa`` times the states ``ilos_y``,
     ``ilos_z``; adaptive LOS: the crab-angle estimates ``crab_h`` (subtracted from the heading)
-    and ``crab_v`` (added to the pitch) (docs/baselines.md §1.2-1.3).
+    and ``crab_v`` (added to the pitch) (docs/baselines.md §1.2-1.3). ``pvs_autopilots`` (§2.5):
+    the LOS heading command, and as the pitch command the depth loop's ``theta_d``
+    (:func:`pvs_depth_loop`, whose states are its "guidance states" here).
 
     Returns
     -------
@@ -141,6 +175,8 @@ def guidance(family):
         guidance state -> rate (empty for LOS).
     """
     theta_cmd, psi_cmd, rates = _guidance(GUIDANCE[family])
+    if family == PVS:
+        theta_cmd, rates = pvs_depth_loop()
     return theta_cmd, psi_cmd, dict(rates)
 
 
@@ -226,6 +262,45 @@ def _smc(family, f_q, f_r):
             "regulated_q": reg_q, "regulated_r": reg_r, "reference_rhs": reference}
 
 
+def sat(x):
+    """``sat(x) = min(max(x, -1), 1)`` (docs/baselines.md §2.5; PVS's ``integralSMC``)."""
+    return sp.Min(sp.Max(x, -1), 1)
+
+
+def _pvs(family, f_q, f_r):
+    """PythonVehicleSimulator's REMUS 100 autopilots on the fins (docs/baselines.md §2.5): the fin angles.
+
+    No model compensation (``f_q``, ``f_r`` are not read): the pitch PID of the depth cascade gives the
+    stern planes, the integral sliding mode on the Nomoto model ``r' = (K delta_r - r) / T`` behind the
+    rate-limited heading reference model gives the rudder.
+    """
+    s = symbols()
+    theta_d, psi_cmd, _ = guidance(family)
+    # depth -> pitch -> stern planes
+    e_theta = ssa(s.theta - theta_d)
+    delta_s = s.pvs_kp_theta * e_theta + s.pvs_kd_theta * s.q + s.pvs_ki_theta * s.int_theta + s.pvs_k_w * s.w
+    # heading: integral sliding mode on the Nomoto model
+    lam = s.pvs_lambda
+    e_psi = ssa(s.psi - s.psi_ref)
+    e_r = s.r - s.psi_ref_rate
+    sigma = e_r + 2 * lam * e_psi + lam**2 * s.int_psi
+    r_r = s.psi_ref_rate - 2 * lam * e_psi - lam**2 * s.int_psi
+    r_r_dot = s.psi_ref_acc - 2 * lam * e_r - lam**2 * e_psi
+    delta_r = (s.pvs_nomoto_t * r_r_dot + r_r - s.pvs_kd * sigma - s.pvs_k_sigma * sat(sigma / s.pvs_phi)) \
+        / s.pvs_nomoto_k
+    # the reference model of §2.3, its rate stopped where it would push beyond +-r_max
+    reference = _reference_model(psi_cmd, s.psi_ref, s.psi_ref_rate, s.psi_ref_acc, s.pvs_ref_omega,
+                                 s.pvs_ref_zeta)
+    limited = sp.And(sp.Abs(s.psi_ref_rate) >= s.pvs_r_max, s.psi_ref_acc * s.psi_ref_rate > 0)
+    reference[s.psi_ref_rate] = sp.Piecewise((sp.Integer(0), limited), (s.psi_ref_acc, True))
+    return {"delta_s": delta_s, "delta_r": delta_r, "e_theta": e_theta, "e_psi": e_psi, "sigma": sigma,
+            "r_r": r_r, "r_r_dot": r_r_dot, "theta_cmd": theta_d,
+            # PVS's pitch loop has no rate target; the heading's is the reference model's rate (§2.5, §4)
+            "q_d": sp.Integer(0), "r_d": s.psi_ref_rate, "e_q": s.q, "e_r": e_r,
+            "q_d_dot": sp.Integer(0), "r_d_dot": s.psi_ref_acc,
+            "regulated_q": delta_s, "regulated_r": delta_r, "reference_rhs": reference}
+
+
 @lru_cache(maxsize=None)
 def _autopilots(family):
     s = symbols()
@@ -236,7 +311,17 @@ def _autopilots(family):
     reg_u = s.pid_kp_u * e_u + s.pid_ki_u * s.int_u
     out = {"tau_u": s.m11 * (u_cmd_dot - f_u - reg_u), "u_d": u_cmd, "u_d_dot": u_cmd_dot, "e_u": e_u,
            "regulated_u": reg_u}
-    out.update((_smc if AUTOPILOTS[family] == "smc" else _pid)(family, f_q, f_r))
+    out.update({"smc": _smc, "pid": _pid, "pvs": _pvs}[AUTOPILOTS[family]](family, f_q, f_r))
+    if family == PVS:
+        # the fins are commanded directly: the generalised forces are the REMUS loop's
+        # (.remus100_closed_loop), from these commands through the actuator maps
+        out["commands"] = sp.ImmutableMatrix([out["tau_u"], out["delta_s"], out["delta_r"]])
+        out["tau"] = sp.ImmutableMatrix([sp.nan] * 3)
+        # the surge integrator as every baseline's (§2.4, against the PI surge's own command); PVS's
+        # integrators have no anti-windup (§2.5)
+        out["integrator_rhs"] = {s.int_u: anti_windup(e_u, out["tau_u"], s.tau_max_u),
+                                 s.int_theta: out["e_theta"], s.int_psi: out["e_psi"]}
+        return out
     out["tau"] = sp.ImmutableMatrix([out["tau_u"], out["tau_q"], out["tau_r"]])
     integrators = ((s.int_u, e_u), (s.int_theta, out["e_theta"]), (s.int_psi, out["e_psi"]))
     out["integrator_rhs"] = {i: anti_windup(e, tau, t_max)
@@ -259,9 +344,34 @@ def autopilots(family):
         targets), ``u_d_dot`` (u_cmd'), ``q_d_dot, r_d_dot`` (the fed-forward acceleration, 0 for
         PID), ``e_u, e_q, e_r`` (rate errors), ``e_theta, e_psi`` (the autopilots' attitude
         errors), ``regulated_u, regulated_q, regulated_r`` (the corrective accelerations),
-        ``reference_rhs`` and ``integrator_rhs`` (state -> rate).
+        ``reference_rhs`` and ``integrator_rhs`` (state -> rate). ``pvs_autopilots``:
+        :func:`pvs_autopilots`.
     """
     return dict(_autopilots(family))
+
+
+def pvs_autopilots():
+    """PythonVehicleSimulator's REMUS 100 autopilots on the fins (docs/baselines.md §2.5), in plain symbols.
+
+    Depth -> pitch -> stern planes: ``theta_d`` of :func:`pvs_depth_loop`, ``e_theta = ssa(theta -
+    theta_d)``, ``delta_s = Kp_theta e_theta + Kd_theta q + Ki_theta int_theta + K_w w``,
+    ``int_theta' = e_theta``. Heading: ``e_psi = ssa(psi - psi_ref)``, ``e_r = r - psi_ref_rate``,
+    ``sigma = e_r + 2 lambda e_psi + lambda^2 int_psi``, ``r_r = psi_ref_rate - 2 lambda e_psi -
+    lambda^2 int_psi``, ``r_r' = psi_ref_acc - 2 lambda e_r - lambda^2 e_psi``, ``delta_r = (T r_r' +
+    r_r - K_d sigma - K_sigma sat(sigma / phi)) / K``, ``int_psi' = e_psi``, behind the reference model
+    of §2.3 on the LOS heading command whose ``psi_ref_rate' = 0`` where ``|psi_ref_rate| >= r_max``
+    and ``psi_ref_acc psi_ref_rate > 0``. Surge: the speed law and PI surge of §1.4, §2.1 (``tau_u``,
+    ``int_u`` with the anti-windup of §2.4). No anti-windup on PVS's integrators.
+
+    Returns
+    -------
+    dict
+        The keys of :func:`autopilots` (``tau`` NaN: the forces are the REMUS loop's), plus
+        ``commands`` (``tau_u, delta_s, delta_r``: the surge force for the propeller's allocation,
+        the stern-plane and rudder angles as commanded, unlimited), ``delta_s``, ``delta_r``,
+        ``sigma``, ``r_r``, ``r_r_dot`` and ``theta_cmd`` (the depth loop's ``theta_d``).
+    """
+    return autopilots(PVS)
 
 
 def controller_rhs(design):
@@ -287,6 +397,8 @@ def _quantities(design):
     theta_cmd, psi_cmd, _ = guidance(design.family)
     seen = lambda e: seen_by_controller(e, design)  # noqa: E731
     out = loop_quantities(design.environment)
+    if design.family == PVS:
+        return _pvs_quantities(design, law, out)
     out.update({k: seen(law[k]) for k in ("e_u", "e_q", "e_r", "u_d", "q_d", "r_d", "u_d_dot", "q_d_dot",
                                          "r_d_dot", "tau", "regulated_u", "regulated_q", "regulated_r")})
     out["q_d_dot_used"], out["r_d_dot_used"] = out["q_d_dot"], out["r_d_dot"]
@@ -298,6 +410,26 @@ def _quantities(design):
     rhs = dict(plant(applied_inputs(environment=design.environment), own_parameters=True))
     rhs.update({k: sp.Integer(0) for k in s.S + s.what + s.filter})
     rhs.update(actuator_rhs(environment=design.environment))
+    rhs.update(controller_rhs(design))
+    out["rhs"] = rhs
+    return out
+
+
+def _pvs_quantities(design, law, out):
+    """The controller's part of the ``pvs_autopilots`` loop (docs/baselines.md §2.5, §4): its loop is the
+    REMUS 100's with its fins (:mod:`.remus100_closed_loop`), which adds the plant, the allocation of the
+    commands and the forces (``tau`` is NaN here)."""
+    s = symbols()
+    theta_cmd, psi_cmd, _ = guidance(design.family)
+    out.update({k: law[k] for k in ("e_u", "e_q", "e_r", "u_d", "q_d", "r_d", "u_d_dot", "q_d_dot", "r_d_dot",
+                                    "tau", "commands", "regulated_u", "regulated_q", "regulated_r")})
+    out["q_d_dot_used"], out["r_d_dot_used"] = out["q_d_dot"], out["r_d_dot"]
+    out["G"] = sp.ImmutableMatrix.zeros(3, 3)
+    out["det"] = sp.Integer(1)
+    out.update({k: sp.nan for k in NAN_OUTPUTS})
+    out["attitude_commands"] = sp.ImmutableMatrix([theta_cmd, psi_cmd])
+    # only the controller's states: the plant is the REMUS 100's
+    rhs = {k: sp.Integer(0) for k in s.S + s.what + s.filter}
     rhs.update(controller_rhs(design))
     out["rhs"] = rhs
     return out
@@ -322,7 +454,9 @@ def recorded_quantities(design):
         :data:`NAN_OUTPUTS`; ``rhs`` over every state: the plant driven by the applied inputs, the
         actuators, the baseline states (:func:`controller_rhs`) and the paper's regulator,
         estimates and command filters at rest. ``tau_applied`` is in the symbols ``tau``: evaluate
-        at ``tau``.
+        at ``tau``. ``pvs_autopilots`` (docs/baselines.md §2.5): ``commands`` (``tau_u, delta_s,
+        delta_r``), ``tau`` NaN, ``theta_cmd`` the depth loop's ``theta_d``, and ``rhs`` over the
+        controller's states only (its plant, allocation and forces are :mod:`.remus100_closed_loop`'s).
     """
     if not isinstance(design, BaselineDesign):
         raise TypeError(f"not a BaselineDesign: {design!r}")

@@ -127,7 +127,8 @@ def random_points(n=200, seed=0, paper=False, angle_error_max=None,
         input limits ``tau_max_i`` infinite at about a quarter of the
         points and finite (often active) elsewhere; the hold on at about a
         quarter of the points. The draws of the paper's symbols come first,
-        so adding symbols at the end keeps them.
+        so adding symbols at the end keeps them; the states and gains of
+        ``pvs_autopilots`` come from a stream of their own (:func:`_pvs_draws`).
 
     Notes
     -----
@@ -238,6 +239,7 @@ def random_points(n=200, seed=0, paper=False, angle_error_max=None,
         p[f"smc_lambda_{axis}"], p[f"smc_kd_{axis}"] = U(0.05, 2), U(0, 2)
         p[f"smc_k_{axis}"], p[f"smc_phi_{axis}"] = U(0, 0.5), U(0.02, 1)
         p[f"ref_omega_{axis}"], p[f"ref_zeta_{axis}"] = U(0.05, 2), U(0.5, 1.5)
+    p.update(_pvs_draws(n, seed))
     if paper:
         for k, v in paper_values().items():
             p[k] = np.full(n, v)
@@ -245,6 +247,31 @@ def random_points(n=200, seed=0, paper=False, angle_error_max=None,
                 p[f"plant_{k}"] = np.full(n, v)
     for k, v in fixed.items():
         p[k] = np.broadcast_to(np.asarray(v, dtype=float), (n,)).copy()
+    return p
+
+
+#: PythonVehicleSimulator's REMUS 100 autopilot defaults (docs/baselines.md §2.5, table); the sample draws each
+#: gain within a factor 0.5-2 of it.
+PVS_DEFAULTS = dict(pvs_omega_z=0.02, pvs_kp_z=0.1, pvs_t_z=100.0, pvs_kp_theta=5.0, pvs_kd_theta=2.0,
+                    pvs_ki_theta=0.3, pvs_k_w=5.0, pvs_nomoto_t=1.0, pvs_nomoto_k=0.25, pvs_lambda=0.1, pvs_kd=0.5,
+                    pvs_k_sigma=0.05, pvs_phi=0.1, pvs_ref_omega=0.1, pvs_ref_zeta=1.0, pvs_r_max=np.radians(5.0))
+
+
+def _pvs_draws(n, seed):
+    """The states and gains of ``pvs_autopilots`` (docs/baselines.md §2.5), from their own stream.
+
+    A separate generator (spawned from ``seed``) so that the draws of every other symbol stay as they
+    were before the family existed. With ``psi_ref_rate`` in (-0.5, 0.5) (drawn with the other baselines)
+    and ``pvs_r_max`` in (0.044, 0.17) rad/s, the rate limit of the heading's reference model is active
+    at about 40 % of the points and inactive at the others; ``pvs_rpm`` is 0 (the speed law drives the
+    propeller) at about half of the points and 500-1600 rpm at the others.
+    """
+    rng = np.random.default_rng(np.random.SeedSequence(entropy=seed, spawn_key=(2500,)))
+    U = lambda a, b: rng.uniform(a, b, n)  # noqa: E731
+    p = {"depth_cmd_filtered": U(-5, 60), "int_depth": U(-200, 200)}
+    for name, default in PVS_DEFAULTS.items():
+        p[name] = default * np.exp(U(np.log(0.5), np.log(2.0)))
+    p["pvs_rpm"] = np.where(U(0, 1) < 0.5, 0.0, U(500, 1600))
     return p
 
 

@@ -15,7 +15,11 @@ Assembled from the two independent SymPy derivations, never from the CasADi buil
   ``sympy.solve``) at the relative velocity, limited to ``+-n_max``,
   ``+-delta_max``, driving the actuator states ``a' = Min(Max((c - a) / T,
   -rate), rate)``, whose forces :func:`.remus100.actuator_forces` are applied;
-  the disturbance ``omega`` as the forces ``(X, Y, Z, M, N)``.
+  the disturbance ``omega`` as the forces ``(X, Y, Z, M, N)``;
+* PythonVehicleSimulator's autopilots (``pvs_autopilots``, docs/baselines.md §2.5, fins only) command
+  the fins directly: the allocation is their ``(n, delta_s, delta_r)`` (:func:`pvs_allocation`),
+  limited and driving the same actuators; their ``tau`` is the ``(X, M, N)`` that the limited commands
+  produce at the relative velocity, and the zero-order hold of the demand does not apply.
 
 The mass matrix is solved numerically at each point (NumPy), as in
 tests/test_remus100.py; every other quantity is a SymPy expression, evaluated by
@@ -31,13 +35,13 @@ import sympy as sp
 
 from ..layout import REMUS100_ACTUATOR_PARAMS, REMUS100_ACTUATOR_STATES, REMUS100_PARAMS
 from . import remus100 as SR
-from .baseline import BaselineDesign, recorded_quantities_of
+from .baseline import PVS, BaselineDesign, recorded_quantities_of
 from .closed_loop import applied_inputs, demanded_inputs, recorded_lyapunov
 from .controller import Design, as_design
 from .numeric import ARG_NAMES as PAPER_ARG_NAMES
 from .symbols import symbols
 
-__all__ = ["Remus100Design", "INPUTS", "ARG_NAMES", "quantities", "evaluate"]
+__all__ = ["Remus100Design", "INPUTS", "ARG_NAMES", "quantities", "evaluate", "propeller_speed", "pvs_allocation"]
 
 #: How the law's demand reaches the plant.
 INPUTS = ("forces", "fins")
@@ -65,6 +69,13 @@ class Remus100Design:
             raise ValueError(f"inputs={self.inputs!r}; allowed: {INPUTS}")
         if _law(self.law).environment != "still":
             raise ValueError("the REMUS 100 loop has no sensors or force actuators: environment='still'")
+        if _is_pvs(self.law) and self.inputs != "fins":
+            raise ValueError(f"the baseline {PVS!r} commands the REMUS 100's fins (docs/baselines.md §2.5): "
+                             f"inputs='fins', not {self.inputs!r}")
+
+
+def _is_pvs(law):
+    return isinstance(law, BaselineDesign) and law.family == PVS
 
 
 def _law(law):
@@ -86,6 +97,68 @@ def _min_max(value, bound):
     return sp.Min(sp.Max(value, -bound), bound)
 
 
+def propeller_speed(thrust, nu_r):
+    """The shaft speed [rpm] whose thrust is ``thrust`` at the relative velocity ``nu_r`` (docs/remus100.md
+    §5.2 step 3), in :mod:`.remus100`'s parameter symbols.
+
+    ``a n^2 + b n = T`` with ``a = rho D^4 KT_0``, ``b = rho D^3 (KT_max - KT_0) V_a / J_max``,
+    ``V_a = wake_factor U_r`` (n in rev/s): the larger root ``(-b + sqrt(b^2 + 4 a T)) / (2 a)`` where it
+    is real, else the reversing branch ``-sqrt(-T / a)``. Written here in closed form (the fins
+    variants' :func:`.remus100.allocation` solves the same equation with ``sympy.solve``; tested equal).
+    """
+    P = SR.P
+    D, rho = P["D_prop"], P["rho"]
+    U = sp.sqrt(nu_r[0] ** 2 + nu_r[1] ** 2 + nu_r[2] ** 2)
+    a = rho * D ** 4 * P["KT_0"]
+    b = rho * D ** 3 * (P["KT_max"] - P["KT_0"]) * P["wake_factor"] * U / P["J_max"]
+    disc = b ** 2 + 4 * a * thrust
+    n_rps = sp.Piecewise(((-b + sp.sqrt(disc)) / (2 * a), disc >= 0), (-sp.sqrt(-thrust / a), True))
+    return 60 * n_rps
+
+
+def pvs_allocation(tau_u, delta_s, delta_r, rpm, nu_r):
+    """What ``pvs_autopilots`` asks of the actuators (docs/baselines.md §2.5), in :mod:`.remus100`'s symbols.
+
+    The fin angles as commanded; the shaft speed ``rpm`` where ``rpm > 0`` (PVS's constant command), else
+    :func:`propeller_speed` of ``T = (tau_u - X_fins) / (1 - t_prop)``, ``X_fins = -k_r delta_r^2 -
+    k_s delta_s^2`` the fins' drag at the commanded (unlimited) angles, the fin gains at the relative
+    velocity ``nu_r`` (as :func:`.remus100.actuator_forces`, no speed floor).
+
+    Returns
+    -------
+    sympy.Matrix
+        ``(n [rpm], delta_s, delta_r)``, unlimited.
+    """
+    u, v, w = nu_r[0], nu_r[1], nu_r[2]
+    X_r, X_s, _, _ = SR._fins(delta_r, delta_s, u ** 2 + v ** 2, u ** 2 + w ** 2)
+    thrust = (tau_u - X_r - X_s) / (1 - SR.P["t_prop"])
+    n = sp.Piecewise((rpm, rpm > 0), (propeller_speed(thrust, nu_r), True))
+    return sp.Matrix([n, delta_s, delta_r])
+
+
+def _commanded_forces(n, delta_s, delta_r, nu_r):
+    """``(X, M, N)`` that the commands ``(n [rpm], delta_s, delta_r)`` produce at the relative velocity
+    ``nu_r`` (docs/remus100.md §5.1), in the closed loop's symbols (``plant_<name>``): ``X = (1 - t_prop)
+    T(n) + X_r + X_s``, ``M = x_stern k_s delta_s``, ``N = -x_rudder k_r delta_r``, ``T(n) = rho D^4
+    (KT_0 |n| n + (KT_max - KT_0) / J_max (V_a / D) max(n, 0))`` (n in rev/s), ``V_a = wake_factor U_r``.
+
+    The same maps as :func:`.remus100.actuator_forces` (tested equal), written without its ``Piecewise``
+    on ``n > 0`` and with ``Abs`` and ``Max`` left unevaluated: the commands here are the limited
+    ``Min(Max(..))`` of the law's expressions, which SymPy would otherwise try to simplify for minutes.
+    """
+    P = {k: _SYMS[f"plant_{k}"] for k in REMUS100_PARAMS}
+    u, v, w = nu_r[0], nu_r[1], nu_r[2]
+    n_p = n / 60
+    D, rho = P["D_prop"], P["rho"]
+    V_a = P["wake_factor"] * sp.sqrt(u ** 2 + v ** 2 + w ** 2)
+    thrust = rho * D ** 4 * (P["KT_0"] * sp.Abs(n_p, evaluate=False) * n_p
+                             + (P["KT_max"] - P["KT_0"]) / P["J_max"] * (V_a / D) * sp.Max(n_p, 0, evaluate=False))
+    k_r = sp.Rational(1, 2) * rho * (u ** 2 + v ** 2) * P["A_rudder"] * P["CL_rudder"]
+    k_s = sp.Rational(1, 2) * rho * (u ** 2 + w ** 2) * P["A_stern"] * P["CL_stern"]
+    return sp.Matrix([(1 - P["t_prop"]) * thrust - k_r * delta_r ** 2 - k_s * delta_s ** 2,
+                      P["x_stern"] * k_s * delta_s, -P["x_rudder"] * k_r * delta_r])
+
+
 @lru_cache(maxsize=None)
 def quantities(design):
     """Every recorded quantity and the right-hand side of the REMUS 100 closed loop.
@@ -101,19 +174,28 @@ def quantities(design):
         ``M`` (6x6) and ``b`` (6) with ``M nu' = b``, ``kinematics`` (6),
         ``controller_rhs`` (state symbol -> rate: regulator, estimates,
         filters, baseline states), ``actuator_rhs`` (3). Expressions containing ``tau_u ..``
-        are evaluated at the solved law.
+        are evaluated at the solved law. ``pvs_autopilots`` (docs/baselines.md §2.5): ``allocation``
+        is :func:`pvs_allocation` of the family's commands, ``tau`` and ``tau_demand`` the ``(X, M, N)``
+        of the limited commands at the relative velocity (no hold); nothing is in the symbols ``tau``.
     """
     s = symbols()
     law = _law(design.law)
     q = dict(recorded_quantities_of(law))
     rename = _renaming()
     nu_r = SR.relative_velocity()  # in SR's current symbols: renamed below
-    lim = applied_inputs(environment="still")  # the demand within +-tau_max
-    # the allocation at the relative velocity, of the limited demand
-    alloc = [e.xreplace({SR.S.u: nu_r[0], SR.S.v: nu_r[1], SR.S.w: nu_r[2],
-                         SR.S.tau_u: lim[0], SR.S.tau_q: lim[1], SR.S.tau_r: lim[2]})
-             for e in SR.allocation()]
     bounds = [_SYMS[n] for n in ("n_max", "delta_s_max", "delta_r_max")]
+    if _is_pvs(law):
+        # the family's own commands (docs/baselines.md §2.5): no demand of forces, no hold
+        commands = q["commands"]
+        clash = set().union(*(sp.sympify(c).free_symbols for c in commands)) & set(rename)
+        assert not clash, f"the law's symbols clash with the REMUS 100's parameters: {sorted(map(str, clash))}"
+        alloc = list(pvs_allocation(*commands, s.pvs_rpm, nu_r))
+    else:
+        lim = applied_inputs(environment="still")  # the demand within +-tau_max
+        # the allocation at the relative velocity, of the limited demand
+        alloc = [e.xreplace({SR.S.u: nu_r[0], SR.S.v: nu_r[1], SR.S.w: nu_r[2],
+                             SR.S.tau_u: lim[0], SR.S.tau_q: lim[1], SR.S.tau_r: lim[2]})
+                 for e in SR.allocation()]
     command = [_min_max(a, b) for a, b in zip(alloc, bounds)]
     act = [_SYMS[n] for n in REMUS100_ACTUATOR_STATES]
     if design.inputs == "fins":
@@ -139,6 +221,11 @@ def quantities(design):
     # a baseline has no Lyapunov function of the paper's errors (docs/baselines.md §4)
     out["V5"] = sp.nan if isinstance(law, BaselineDesign) else recorded_lyapunov(law).xreplace(masses)
     out["tau_demand"] = sp.Matrix(demanded_inputs())
+    if _is_pvs(law):
+        # the forces the limited commands produce at the relative velocity: the family's command and
+        # its demand (no hold: sampled control is refused for this family)
+        out["tau"] = _commanded_forces(*(plant(c) for c in command), plant(nu_r))
+        out["tau_demand"] = out["tau"]
     out["tau_applied"] = plant(sp.Matrix([produced[0], produced[4], produced[5]]))
     out["allocation"] = plant(sp.Matrix(alloc))
     out["actuator_command"] = plant(sp.Matrix(command))
@@ -149,6 +236,12 @@ def quantities(design):
     out["M"], out["b"], out["kinematics"] = M, plant(b), kin
     out["controller_rhs"] = {k: v for k, v in q["rhs"].items() if k in s.S + s.what + s.filter + s.baseline}
     out["actuator_rhs"] = plant(sp.Matrix(act_rhs))
+    if _is_pvs(law):
+        leaked = {k for k, v in out.items() if isinstance(v, (sp.Basic, sp.MatrixBase))
+                  and sp.sympify(v).free_symbols & set(s.tau)}
+        leaked |= {"controller_rhs"} if any(sp.sympify(v).free_symbols & set(s.tau)
+                                            for v in out["controller_rhs"].values()) else set()
+        assert not leaked, f"{PVS}: quantities in the symbols tau: {sorted(leaked)}"
     return out
 
 

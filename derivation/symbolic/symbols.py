@@ -75,7 +75,10 @@ INPUT_NAMES = ("tau_u", "tau_q", "tau_r")
 #: The baseline controllers' states and gains (docs/baselines.md): integrators, ILOS states, ALOS
 #: crab-angle estimates, reference models; lookahead distances, guidance, speed-law and autopilot gains.
 BASELINE_STATE_NAMES = ("int_u", "int_theta", "int_psi", "ilos_y", "ilos_z", "crab_h", "crab_v",
-                        "psi_ref", "psi_ref_rate", "psi_ref_acc", "theta_ref", "theta_ref_rate", "theta_ref_acc")
+                        "psi_ref", "psi_ref_rate", "psi_ref_acc", "theta_ref", "theta_ref_rate", "theta_ref_acc",
+                        # PythonVehicleSimulator's depth autopilot (pvs_autopilots, docs/baselines.md §2.5): the
+                        # low-passed depth command z_f and the integral of z - z_f
+                        "depth_cmd_filtered", "int_depth")
 BASELINE_GAIN_NAMES = (
     "los_delta_h", "los_delta_v", "ilos_kappa_h", "ilos_kappa_v", "alos_gamma_h", "alos_gamma_v",
     "speed_k", "speed_delta",
@@ -83,6 +86,13 @@ BASELINE_GAIN_NAMES = (
     "smc_lambda_theta", "smc_lambda_psi", "smc_kd_theta", "smc_kd_psi", "smc_k_theta", "smc_k_psi",
     "smc_phi_theta", "smc_phi_psi",
     "ref_omega_theta", "ref_omega_psi", "ref_zeta_theta", "ref_zeta_psi",
+    # PythonVehicleSimulator's REMUS 100 autopilots on the fins (pvs_autopilots, docs/baselines.md §2.5): depth
+    # low-pass and PI (omega_z, Kp_z, T_z), pitch PID on the stern planes (Kp, Kd, Ki, K_w), the Nomoto model
+    # (T, K), the heading's integral sliding mode (lambda, K_d, K_sigma, phi), its rate-limited reference model
+    # (omega, zeta, r_max in rad/s) and the constant shaft speed (rpm; 0: the speed law)
+    "pvs_omega_z", "pvs_kp_z", "pvs_t_z", "pvs_kp_theta", "pvs_kd_theta", "pvs_ki_theta", "pvs_k_w",
+    "pvs_nomoto_t", "pvs_nomoto_k", "pvs_lambda", "pvs_kd", "pvs_k_sigma", "pvs_phi",
+    "pvs_ref_omega", "pvs_ref_zeta", "pvs_r_max", "pvs_rpm",
 )
 
 #: Time (only for references given as functions of time).
