@@ -329,6 +329,36 @@ def test_the_continuity_deadline_leaves_a_callers_alarm_alone():
         signal.signal(signal.SIGALRM, previous)
 
 
+def test_the_continuity_deadline_holds_when_sympy_swallows_one_alarm(monkeypatch):
+    """mpmath's from_float has a bare ``except:``: an alarm that landed in it was lost, the one-shot deadline
+    never came again, and a CI run hung for minutes in SymPy's continuity proof. The deadline repeats."""
+    import sympy as sp
+    import sympy.calculus.util as util
+
+    from auvsim.signals import expressions
+
+    swallowed = []
+
+    def slow_proof(expr, symbol, interval):
+        stop = time.perf_counter() + 20.0
+        while time.perf_counter() < stop:
+            try:
+                while time.perf_counter() < stop:
+                    pass
+            except BaseException:  # noqa: BLE001  (what a bare except in a library does)
+                swallowed.append(1)
+                if len(swallowed) > 1:
+                    raise
+        return interval  # "continuous": what a lost deadline would end in, 20 s late
+
+    monkeypatch.setattr(util, "continuous_domain", slow_proof)
+    started = time.perf_counter()
+    t = sp.Symbol("t", real=True)
+    assert expressions.discontinuity(t, 0.0, 1.0, deadline_s=0.2) is None
+    assert time.perf_counter() - started < 5.0 and len(swallowed) == 2
+    assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
+
+
 def test_a_lazy_module_whose_first_import_failed_imports_next_time(tmp_path, monkeypatch):
     """importlib's LazyLoader kept a half-loaded module after a Ctrl-C in its first import: every later use
     raised AttributeError.  auvsim.lazy.module imports through importlib each time."""

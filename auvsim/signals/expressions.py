@@ -166,18 +166,28 @@ def discontinuity(expr, t0, t1, variable="t", deadline_s=CONTINUITY_DEADLINE_S):
     symbol = sp.Symbol(variable, real=True)
     interval = sp.Interval(float(t0), float(t1))
 
+    active = [True]
+
     def expired(signum, frame):
-        raise _Deadline
+        if active[0]:
+            raise _Deadline
 
     previous = signal.signal(signal.SIGALRM, expired)
-    signal.setitimer(signal.ITIMER_REAL, deadline_s)
+    # Repeating: one alarm can be swallowed (mpmath's from_float has a bare ``except:``, and an alarm that
+    # lands in it was lost, and SymPy ran on for minutes); the next, 0.1 s later, ends the proof.
+    signal.setitimer(signal.ITIMER_REAL, deadline_s, 0.1)
     try:
-        domain = continuous_domain(expr, symbol, interval)
-        missing = interval - domain
-        first = None if missing.is_empty else float(missing.inf)
+        try:
+            domain = continuous_domain(expr, symbol, interval)
+            missing = interval - domain
+            first = None if missing.is_empty else float(missing.inf)
+        finally:
+            active[0] = False
+            signal.setitimer(signal.ITIMER_REAL, 0)
     except (_Deadline, NotImplementedError, ValueError, TypeError, AttributeError, RecursionError):
         return None
     finally:
+        active[0] = False
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, previous)
     if first is None:
