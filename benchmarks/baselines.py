@@ -25,7 +25,7 @@ from auvsim.core import simulation
 #: (the paper's law, the baselines) per plant: built-in scenarios in the same setting.
 PAIRS = {
     "paper": ("paper_remedied", ("paper_los_pid", "paper_ilos_pid", "paper_alos_smc")),
-    "remus100_fins": ("remus100_fins_rounded", ("remus100_fins_los_pid",)),
+    "remus100_fins": ("remus100_fins_rounded", ("remus100_fins_los_pid", "remus100_fins_pvs_autopilots")),
 }
 
 
@@ -56,8 +56,10 @@ def measure(rounds):
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=7)
-    parser.add_argument("--out", default="docs/baselines_performance.json")
+    parser.add_argument("--out", default=str(Path(__file__).resolve().parent.parent / "docs" / "baselines_performance.json"))
     args = parser.parse_args(argv)
+    if not Path(args.out).parent.is_dir():  # checked before the work, not after it
+        parser.error(f"--out {args.out}: no folder {Path(args.out).parent}")
     result = measure(args.rounds)
     files.write_text_atomic(Path(args.out), json.dumps(result, indent=1) + "\n")
     for b, r in result["ratio_to_the_paper_law"].items():
