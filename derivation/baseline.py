@@ -121,11 +121,22 @@ def pvs_autopilots(s, g, z_cmd, psi_cmd):
     return delta_s, delta_r, theta_d, rates, dict(e_r=e_r, r_t=rate, r_t_dot=acc)
 
 
-def _anti_windup(error, tau, tau_max):
-    """The integrator's rate: ``error``, or 0 where ``|tau| > tau_max`` and integrating would push
-    ``tau`` further (the integral enters ``tau`` with a minus sign)."""
-    pushing = ca.logic_and(ca.fabs(tau) > tau_max, tau * error < 0)
-    return ca.if_else(pushing, 0, error)
+def _anti_windup(error, tau, tau_max, saturated=None):
+    """The integrator's rate: ``error``, or 0 where ``|tau| > tau_max`` (or the actuator that delivers
+    ``tau`` is ``saturated``, on the REMUS 100's fins) and integrating would push ``tau`` further (the
+    integral enters ``tau`` with a minus sign) (docs/baselines.md §2.4)."""
+    beyond = ca.fabs(tau) > tau_max
+    if saturated is not None:
+        beyond = ca.logic_or(beyond, saturated)
+    return ca.if_else(ca.logic_and(beyond, tau * error < 0), 0, error)
+
+
+def integrator_rates(q, tau_max, saturated):
+    """The rates of int_u, int_theta, int_psi with the anti-windup that also sees the actuators'
+    saturation (``saturated``: the flags of the propeller, stern planes and rudder, the actuators of
+    tau_u, tau_q, tau_r; docs/baselines.md §2.4)."""
+    errors, tau = q["integrator_errors"], q["tau"]
+    return ca.vertcat(*(_anti_windup(errors[j], tau[j], tau_max[j], saturated[j]) for j in range(3)))
 
 
 def build_baseline(state, jet, vehicle, gains, tau_max, options):
@@ -263,5 +274,6 @@ def build_baseline(state, jet, vehicle, gains, tau_max, options):
         S_dot=ca.SX.zeros(3), what_dot=ca.SX.zeros(3), filter_dot=ca.SX.zeros(4),
         baseline_dot=ca.vertcat(*(baseline_dot[n] for n in BASELINE_STATES)),
         track_errors=track, attitude_commands=ca.vertcat(theta_cmd, psi_cmd),
-        **({} if fin_commands is None else {"fin_commands": fin_commands}),
+        **({"integrator_errors": ca.vertcat(e_u, e_theta_ap, e_psi_ap)} if fin_commands is None
+           else {"fin_commands": fin_commands}),
     )

@@ -294,6 +294,10 @@ def remus100_closed_loop(options):
         limited = _clip(demand, tau_max)
         allocation = ca.vertcat(*remus100.allocation(limited[0], limited[1], limited[2], nu_r, plant))
         command = _clip(allocation, magnitude)
+    saturated = [ca.fabs(allocation[j]) > magnitude[j] for j in range(3)]
+    if "integrator_errors" in q and options.inputs == "fins":  # a baseline's anti-windup sees the fins too
+        rates = baseline.integrator_rates(q, tau_max, saturated)
+        q["baseline_dot"] = ca.vertcat(rates, q["baseline_dot"][3:])
     act = x[X.slice("actuator")]
     if options.inputs == "fins":
         T = ca.vertcat(params["T_n"], params["T_delta_s"], params["T_delta_r"])
@@ -336,7 +340,7 @@ def remus100_closed_loop(options):
         current=current, current_body=nu_c, relative_velocity=nu_r[0:3], disturbance=omega,
         current_speed=ca.sqrt(ca.sumsqr(current)),
         allocation=allocation, actuator_command=command, actuator_output=act, produced=produced,
-        saturated=ca.vertcat(*(ca.if_else(ca.fabs(allocation[j]) > magnitude[j], 1, 0) for j in range(3))),
+        saturated=ca.vertcat(*(ca.if_else(flag, 1, 0) for flag in saturated)),
         U_r=remus100.speed(nu_r),
         track_errors=baseline.path_frame_errors(x[X.slice("position")], jet),
     )

@@ -330,7 +330,8 @@ def remus100_sympy_values(design, point):
     vectors = layout.FAMILY_LAYOUTS["remus100"]
     tau_of, values_of = _remus100_functions(design)
     tau = tau_of(point)[:, 0, :]
-    values = values_of(dict(point, tau_u=tau[0], tau_q=tau[1], tau_r=tau[2]))
+    point = dict(point, tau_u=tau[0], tau_q=tau[1], tau_r=tau[2])
+    values = values_of(remus_twin.saturation_flags(design, point))
     n_out = len(vectors["output"])
     out = dict(zip(vectors["output"].names, values[:n_out]))
     out["G"] = values[n_out:n_out + 9].reshape(3, 3, -1)

@@ -48,6 +48,11 @@ INPUTS = ("forces", "fins")
 #: The REMUS 100 closed loop's symbols that the paper's derivation does not have.
 EXTRA_NAMES = ("phi", "p") + tuple(f"plant_{n}" for n in REMUS100_PARAMS) + REMUS100_ACTUATOR_STATES \
     + REMUS100_ACTUATOR_PARAMS
+#: Whether the propeller, stern planes and rudder are asked beyond their magnitude (1) or not (0): the
+#: flags a baseline's anti-windup reads on the fins (docs/baselines.md §2.4). Own symbols, computed by
+#: :func:`saturation_flags` from the allocation, so that the rates are not Piecewise in Abs(allocation).
+SATURATION_FLAGS = ("saturated_n", "saturated_delta_s", "saturated_delta_r")
+EXTRA_NAMES += SATURATION_FLAGS
 #: Argument order of :func:`evaluate`'s compiled functions.
 ARG_NAMES = tuple(PAPER_ARG_NAMES) + tuple(n for n in EXTRA_NAMES if n not in PAPER_ARG_NAMES)
 _SYMS = {**symbols().all, **{n: sp.Symbol(n, real=True) for n in EXTRA_NAMES}}
@@ -235,6 +240,10 @@ def quantities(design):
     out["relative_velocity"] = plant(nu_r[0:3, 0])
     out["M"], out["b"], out["kinematics"] = M, plant(b), kin
     out["controller_rhs"] = {k: v for k, v in q["rhs"].items() if k in s.S + s.what + s.filter + s.baseline}
+    if isinstance(law, BaselineDesign) and not _is_pvs(law) and design.inputs == "fins":
+        # the anti-windup also stops where the axis's actuator saturates (docs/baselines.md §2.4)
+        for name, flag in zip(("int_u", "int_theta", "int_psi"), SATURATION_FLAGS):
+            out["controller_rhs"][_SYMS[name]] = _gated(out["controller_rhs"][_SYMS[name]], _SYMS[flag])
     out["actuator_rhs"] = plant(sp.Matrix(act_rhs))
     if _is_pvs(law):
         leaked = {k for k, v in out.items() if isinstance(v, (sp.Basic, sp.MatrixBase))
@@ -243,6 +252,25 @@ def quantities(design):
                                             for v in out["controller_rhs"].values()) else set()
         assert not leaked, f"{PVS}: quantities in the symbols tau: {sorted(leaked)}"
     return out
+
+
+def _gated(rate, flag):
+    """A conditional-integration rate ``Piecewise((0, beyond & pushing), (e, True))`` that also stops
+    where ``flag`` is 1 and integrating pushes (docs/baselines.md §2.4)."""
+    (zero, condition), (error, _) = rate.args
+    pushing = [c for c in condition.args if isinstance(c, sp.StrictLessThan) and c.rhs == 0]  # tau e < 0
+    if len(pushing) != 1:
+        raise ValueError(f"not a conditional integration: {rate}")
+    return sp.Piecewise((zero, sp.And(sp.Or(condition, sp.Eq(flag, 1)), pushing[0])), (error, True))
+
+
+def saturation_flags(design, point):
+    """``point`` with the :data:`SATURATION_FLAGS` of its allocation (1 where |allocation| > the actuator's
+    magnitude), from this twin's own allocation."""
+    alloc = evaluate(design, ("allocation",), point)["allocation"]
+    limits = [np.asarray(point[n], dtype=float) for n in ("n_max", "delta_s_max", "delta_r_max")]
+    flags = {f: (np.abs(a) > m).astype(float) for f, a, m in zip(SATURATION_FLAGS, alloc, limits)}
+    return dict(point, **flags)
 
 
 @lru_cache(maxsize=None)
