@@ -26,6 +26,8 @@ The law is explicit: the commanded tau never depends on tau (G = 0).
 
 from __future__ import annotations
 
+import math
+
 import casadi as ca
 
 from . import model
@@ -40,8 +42,13 @@ UNDEFINED = ("alpha_d", "beta_d", "e_alpha", "e_beta", "alpha_d_dot", "beta_d_do
 
 
 def ssa(angle):
-    """The smallest signed angle, wrapped to (-pi, pi] (Fossen 2021, §12.1; ``ssa`` of MSS)."""
-    return ca.atan2(ca.sin(angle), ca.cos(angle))
+    """The smallest signed angle, wrapped to [-pi, pi) (Fossen 2021, §12.1; ``ssa`` of MSS).
+
+    ``a - 2 pi floor((a + pi) / (2 pi))``: ``a`` itself, exactly, for |a| < pi (but within a rounding
+    of +-pi), where MSS's ``atan2(sin a, cos a)`` rounds; one floor where that takes three library calls
+    (docs/baselines.md §8). The SymPy twin keeps atan2(sin, cos): the same angle."""
+    two_pi = 2 * math.pi
+    return angle - two_pi * ca.floor((angle + math.pi) / two_pi)
 
 
 def path_frame_errors(position, jet):

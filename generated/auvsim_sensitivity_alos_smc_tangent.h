@@ -12,14 +12,14 @@
 typedef double auvsim_lanes __attribute__((vector_size(32), may_alias));
 typedef double auvsim_lanes_half __attribute__((vector_size(16), may_alias));
 #endif
-/* auvsim_alos_smc_sens_tangent: seeds Sa (44), Shold (15), dp (115); outputs Sa_next (44); 757 partials */
-#define auvsim_alos_smc_sens_tangent_partials 757
+/* auvsim_alos_smc_sens_tangent: seeds Sa (44), Shold (15), dp (115); outputs Sa_next (44); 733 partials */
+#define auvsim_alos_smc_sens_tangent_partials 733
 void auvsim_alos_smc_sens_tangent_generic(const double *restrict n, const auvsim_lanes *const *restrict s_in, auvsim_lanes *const *restrict r_out);
 #if AUVSIM_HAVE_AVX2
 void auvsim_alos_smc_sens_tangent_avx2(const double *restrict n, const auvsim_lanes *const *restrict s_in, auvsim_lanes *const *restrict r_out);
 #endif
-/* auvsim_alos_smc_control_tangent: seeds Sx (38), Shold (15), dp (115); outputs Sy (7); 123 partials */
-#define auvsim_alos_smc_control_tangent_partials 123
+/* auvsim_alos_smc_control_tangent: seeds Sx (38), Shold (15), dp (115); outputs Sy (7); 121 partials */
+#define auvsim_alos_smc_control_tangent_partials 121
 void auvsim_alos_smc_control_tangent_generic(const double *restrict n, const auvsim_lanes *const *restrict s_in, auvsim_lanes *const *restrict r_out);
 #if AUVSIM_HAVE_AVX2
 void auvsim_alos_smc_control_tangent_avx2(const double *restrict n, const auvsim_lanes *const *restrict s_in, auvsim_lanes *const *restrict r_out);

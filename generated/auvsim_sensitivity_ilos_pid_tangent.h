@@ -12,14 +12,14 @@
 typedef double auvsim_lanes __attribute__((vector_size(32), may_alias));
 typedef double auvsim_lanes_half __attribute__((vector_size(16), may_alias));
 #endif
-/* auvsim_ilos_pid_sens_tangent: seeds Sa (44), Shold (15), dp (115); outputs Sa_next (44); 748 partials */
-#define auvsim_ilos_pid_sens_tangent_partials 748
+/* auvsim_ilos_pid_sens_tangent: seeds Sa (44), Shold (15), dp (115); outputs Sa_next (44); 740 partials */
+#define auvsim_ilos_pid_sens_tangent_partials 740
 void auvsim_ilos_pid_sens_tangent_generic(const double *restrict n, const auvsim_lanes *const *restrict s_in, auvsim_lanes *const *restrict r_out);
 #if AUVSIM_HAVE_AVX2
 void auvsim_ilos_pid_sens_tangent_avx2(const double *restrict n, const auvsim_lanes *const *restrict s_in, auvsim_lanes *const *restrict r_out);
 #endif
-/* auvsim_ilos_pid_control_tangent: seeds Sx (38), Shold (15), dp (115); outputs Sy (7); 158 partials */
-#define auvsim_ilos_pid_control_tangent_partials 158
+/* auvsim_ilos_pid_control_tangent: seeds Sx (38), Shold (15), dp (115); outputs Sy (7); 156 partials */
+#define auvsim_ilos_pid_control_tangent_partials 156
 void auvsim_ilos_pid_control_tangent_generic(const double *restrict n, const auvsim_lanes *const *restrict s_in, auvsim_lanes *const *restrict r_out);
 #if AUVSIM_HAVE_AVX2
 void auvsim_ilos_pid_control_tangent_avx2(const double *restrict n, const auvsim_lanes *const *restrict s_in, auvsim_lanes *const *restrict r_out);

@@ -12,14 +12,14 @@
 typedef double auvsim_lanes __attribute__((vector_size(32), may_alias));
 typedef double auvsim_lanes_half __attribute__((vector_size(16), may_alias));
 #endif
-/* auvsim_los_pid_sens_tangent: seeds Sa (44), Shold (15), dp (115); outputs Sa_next (44); 680 partials */
-#define auvsim_los_pid_sens_tangent_partials 680
+/* auvsim_los_pid_sens_tangent: seeds Sa (44), Shold (15), dp (115); outputs Sa_next (44); 672 partials */
+#define auvsim_los_pid_sens_tangent_partials 672
 void auvsim_los_pid_sens_tangent_generic(const double *restrict n, const auvsim_lanes *const *restrict s_in, auvsim_lanes *const *restrict r_out);
 #if AUVSIM_HAVE_AVX2
 void auvsim_los_pid_sens_tangent_avx2(const double *restrict n, const auvsim_lanes *const *restrict s_in, auvsim_lanes *const *restrict r_out);
 #endif
-/* auvsim_los_pid_control_tangent: seeds Sx (38), Shold (15), dp (115); outputs Sy (7); 138 partials */
-#define auvsim_los_pid_control_tangent_partials 138
+/* auvsim_los_pid_control_tangent: seeds Sx (38), Shold (15), dp (115); outputs Sy (7); 136 partials */
+#define auvsim_los_pid_control_tangent_partials 136
 void auvsim_los_pid_control_tangent_generic(const double *restrict n, const auvsim_lanes *const *restrict s_in, auvsim_lanes *const *restrict r_out);
 #if AUVSIM_HAVE_AVX2
 void auvsim_los_pid_control_tangent_avx2(const double *restrict n, const auvsim_lanes *const *restrict s_in, auvsim_lanes *const *restrict r_out);
