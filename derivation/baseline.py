@@ -220,7 +220,7 @@ def build_baseline(state, jet, vehicle, gains, tau_max, options):
     regulated_u = g["pid_kp_u"] * e_u + g["pid_ki_u"] * s["int_u"]
     tau_u = m11 * (u_los_dot - f_u - regulated_u)
 
-    zero = ca.SX(0)
+    zero, nan = ca.SX(0), ca.SX(float("nan"))
     baseline_dot = {n: zero for n in BASELINE_STATES}
     baseline_dot.update(guidance_rates, int_u=_anti_windup(e_u, tau_u, tau_max[0]))
     fin_commands = None
@@ -228,7 +228,6 @@ def build_baseline(state, jet, vehicle, gains, tau_max, options):
         delta_s, delta_r, theta_cmd, pvs_rates, pvs = pvs_autopilots(s, g, jet[JET.index("z_d")], psi_cmd)
         baseline_dot.update(pvs_rates)
         fin_commands = ca.vertcat(tau_u, delta_s, delta_r)
-        nan = ca.SX(float("nan"))
         tau = ca.vertcat(tau_u, nan, nan)  # replaced by the commanded actuators' forces in the REMUS loop
         e_q, e_r, q_target, r_target, q_acc, r_acc = s["q"], pvs["e_r"], zero, pvs["r_t"], zero, pvs["r_t_dot"]
         regulated_q, regulated_r = delta_s, delta_r
@@ -267,7 +266,6 @@ def build_baseline(state, jet, vehicle, gains, tau_max, options):
                             int_psi=_anti_windup(e_psi_ap, tau_r, tau_max[2]))
 
     e_body = ca.mtimes(R.T, position - jet[JET.slice("p_d0")])
-    nan = ca.SX(float("nan"))
     return dict(
         e_x=e_body[0], e_y=e_body[1], e_z=e_body[2], e_theta=theta - theta_p, e_psi=psi - psi_p,
         e=ca.sqrt(1 + ca.sumsqr(e_body)),

@@ -272,7 +272,8 @@ def _check_pvs_autopilots(sc, top):
         top.at("controller").at("family").fail(
             f"is 'pvs_autopilots', which commands the REMUS 100's fins, but the plant is {sc.plant.model!r} with "
             f"inputs {sc.plant.inputs!r} (docs/baselines.md §2.5)",
-            'a family of the plant (paper, los_pid, ilos_pid, alos_smc), or [plant] model = "remus100", inputs = "fins"')
+            f"a family of the plant ({', '.join(f for f in _LAW['family'] if f != 'pvs_autopilots')}), or [plant] "
+            'model = "remus100", inputs = "fins"')
     if sc.integrator.sample_period is not None:
         top.at("integrator").at("sample_period").fail(
             f"is {sc.integrator.sample_period:g} s, but family 'pvs_autopilots' commands the fins continuously "

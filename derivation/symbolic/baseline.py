@@ -209,12 +209,15 @@ def command_rates(family):
     return _rates(family)
 
 
-def anti_windup(rate, tau, tau_max):
-    """Conditional integration (docs/baselines.md §2.4): ``0`` where ``|tau| > tau_max`` and
+def anti_windup(rate, tau, tau_max, saturated=None):
+    """Conditional integration (docs/baselines.md §2.4): ``0`` where ``|tau| > tau_max`` (or the flag
+    ``saturated`` is 1: the axis's actuator asked beyond its magnitude, on the REMUS 100's fins) and
     ``tau * rate < 0`` (integrating would push the command further beyond its limit), else
     ``rate``; ``tau`` is the axis's commanded (unlimited) input."""
-    beyond = sp.And(sp.Abs(tau) > tau_max, tau * rate < 0)
-    return sp.Piecewise((sp.Integer(0), beyond), (rate, True))
+    beyond = sp.Abs(tau) > tau_max
+    if saturated is not None:
+        beyond = sp.Or(beyond, sp.Eq(saturated, 1))
+    return sp.Piecewise((sp.Integer(0), sp.And(beyond, tau * rate < 0)), (rate, True))
 
 
 def _pid(family, f_q, f_r):
@@ -319,13 +322,15 @@ def _autopilots(family):
         out["tau"] = sp.ImmutableMatrix([sp.nan] * 3)
         # the surge integrator as every baseline's (§2.4, against the PI surge's own command); PVS's
         # integrators have no anti-windup (§2.5)
-        out["integrator_rhs"] = {s.int_u: anti_windup(e_u, out["tau_u"], s.tau_max_u),
+        out["windup"] = {s.int_u: (e_u, out["tau_u"], s.tau_max_u)}
+        out["integrator_rhs"] = {s.int_u: anti_windup(*out["windup"][s.int_u]),
                                  s.int_theta: out["e_theta"], s.int_psi: out["e_psi"]}
         return out
     out["tau"] = sp.ImmutableMatrix([out["tau_u"], out["tau_q"], out["tau_r"]])
     integrators = ((s.int_u, e_u), (s.int_theta, out["e_theta"]), (s.int_psi, out["e_psi"]))
-    out["integrator_rhs"] = {i: anti_windup(e, tau, t_max)
-                             for (i, e), tau, t_max in zip(integrators, out["tau"], s.tau_max)}
+    # the integrators with anti-windup: state -> (rate, the axis's command, its limit)
+    out["windup"] = {i: (e, tau, t_max) for (i, e), tau, t_max in zip(integrators, out["tau"], s.tau_max)}
+    out["integrator_rhs"] = {i: anti_windup(*args) for i, args in out["windup"].items()}
     return out
 
 
@@ -344,7 +349,8 @@ def autopilots(family):
         targets), ``u_d_dot`` (u_cmd'), ``q_d_dot, r_d_dot`` (the fed-forward acceleration, 0 for
         PID), ``e_u, e_q, e_r`` (rate errors), ``e_theta, e_psi`` (the autopilots' attitude
         errors), ``regulated_u, regulated_q, regulated_r`` (the corrective accelerations),
-        ``reference_rhs`` and ``integrator_rhs`` (state -> rate). ``pvs_autopilots``:
+        ``reference_rhs`` and ``integrator_rhs`` (state -> rate), ``windup`` (the integrators with
+        anti-windup: state -> the arguments of :func:`anti_windup`). ``pvs_autopilots``:
         :func:`pvs_autopilots`.
     """
     return dict(_autopilots(family))
@@ -374,17 +380,20 @@ def pvs_autopilots():
     return autopilots(PVS)
 
 
-def controller_rhs(design):
+def controller_rhs(design, saturated=None):
     """The rates of the baseline states (docs/baselines.md §1-§3), on the state the controller sees.
 
     The integrators (with anti-windup), the family's guidance states and (``alos_smc``) its
-    reference models; every other baseline state stays where it starts.
+    reference models; every other baseline state stays where it starts. ``saturated`` (integrator
+    state -> flag symbol): the anti-windup of those integrators also stops where the flag is 1 (the
+    REMUS 100's fins, docs/baselines.md §2.4).
     """
     s = symbols()
     law = autopilots(design.family)
     _, _, guidance_rates = guidance(design.family)
     rhs = {b: sp.Integer(0) for b in s.baseline}
     rhs.update(law["integrator_rhs"])
+    rhs.update({i: anti_windup(*law["windup"][i], flag) for i, flag in (saturated or {}).items()})
     rhs.update(guidance_rates)
     rhs.update(law["reference_rhs"])
     return {k: seen_by_controller(sp.sympify(v), design) for k, v in rhs.items()}

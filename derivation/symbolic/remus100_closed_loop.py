@@ -36,6 +36,7 @@ import sympy as sp
 from ..layout import REMUS100_ACTUATOR_PARAMS, REMUS100_ACTUATOR_STATES, REMUS100_PARAMS
 from . import remus100 as SR
 from .baseline import PVS, BaselineDesign, recorded_quantities_of
+from .baseline import controller_rhs as baseline_controller_rhs  # the name controller_rhs is a key here
 from .closed_loop import applied_inputs, demanded_inputs, recorded_lyapunov
 from .controller import Design, as_design
 from .numeric import ARG_NAMES as PAPER_ARG_NAMES
@@ -242,8 +243,8 @@ def quantities(design):
     out["controller_rhs"] = {k: v for k, v in q["rhs"].items() if k in s.S + s.what + s.filter + s.baseline}
     if isinstance(law, BaselineDesign) and not _is_pvs(law) and design.inputs == "fins":
         # the anti-windup also stops where the axis's actuator saturates (docs/baselines.md §2.4)
-        for name, flag in zip(("int_u", "int_theta", "int_psi"), SATURATION_FLAGS):
-            out["controller_rhs"][_SYMS[name]] = _gated(out["controller_rhs"][_SYMS[name]], _SYMS[flag])
+        flags = {_SYMS[name]: _SYMS[flag] for name, flag in zip(("int_u", "int_theta", "int_psi"), SATURATION_FLAGS)}
+        out["controller_rhs"].update(baseline_controller_rhs(law, saturated=flags))
     out["actuator_rhs"] = plant(sp.Matrix(act_rhs))
     if _is_pvs(law):
         leaked = {k for k, v in out.items() if isinstance(v, (sp.Basic, sp.MatrixBase))
@@ -252,16 +253,6 @@ def quantities(design):
                                             for v in out["controller_rhs"].values()) else set()
         assert not leaked, f"{PVS}: quantities in the symbols tau: {sorted(leaked)}"
     return out
-
-
-def _gated(rate, flag):
-    """A conditional-integration rate ``Piecewise((0, beyond & pushing), (e, True))`` that also stops
-    where ``flag`` is 1 and integrating pushes (docs/baselines.md §2.4)."""
-    (zero, condition), (error, _) = rate.args
-    pushing = [c for c in condition.args if isinstance(c, sp.StrictLessThan) and c.rhs == 0]  # tau e < 0
-    if len(pushing) != 1:
-        raise ValueError(f"not a conditional integration: {rate}")
-    return sp.Piecewise((zero, sp.And(sp.Or(condition, sp.Eq(flag, 1)), pushing[0])), (error, True))
 
 
 def saturation_flags(design, point):
