@@ -100,7 +100,9 @@ def test_depth_and_heading_follow_pvs_in_its_current():
                     "checkout (PVS is not on PyPI)")
 def test_the_stored_reference_is_pvs_own_output():
     """Where a PVS checkout is given, its files are those the reference was made with, and running them gives
-    the stored trajectory bit for bit."""
+    the stored trajectory to rounding. Not bit for bit: PVS's matrix products go through NumPy's BLAS, whose
+    kernel the CPU chooses (measured: identical with this machine's, 1.9e-15 relative with OpenBLAS's
+    Prescott and Sandybridge kernels, OPENBLAS_CORETYPE)."""
     import importlib.util  # noqa: PLC0415
 
     spec = importlib.util.spec_from_file_location("make_pvs", REFERENCE.with_name("make_pvs_remus100_autopilots.py"))
@@ -111,7 +113,8 @@ def test_the_stored_reference_is_pvs_own_output():
     for name, digest in zip(ref["files"], ref["sha256"]):
         assert hashlib.sha256((package / str(name)).read_bytes()).hexdigest() == digest, name
     t, still_run = make.run(os.environ["AUVSIM_PVS_DIR"], 0.0)
-    assert np.array_equal(t, ref["t"]) and np.array_equal(still_run, ref["still"])
+    assert np.array_equal(t, ref["t"])
+    assert np.all(np.abs(still_run - ref["still"]) <= 1e-12 * np.maximum(1.0, np.abs(ref["still"])))
 
 
 @pytest.mark.parametrize("changes, message", [
