@@ -203,8 +203,15 @@ def added_mass_coriolis(params, nu_r):
 # --- hydrodynamic and hydrostatic loads ------------------------------------------------------
 
 def speed(nu_r):
-    """Speed through the water ``U_r = |(u_r, v_r, w_r)|``."""
-    return ca.sqrt(nu_r[0] ** 2 + nu_r[1] ** 2 + nu_r[2] ** 2)
+    """Speed through the water ``U_r = |(u_r, v_r, w_r)|``.
+
+    At rest (where the REMUS's runs start) the value is 0 by a branch of its own, whose derivative
+    is 0: sqrt's is infinite there, and the forward sensitivities (derivation/sensitivity.py) would
+    take 0 times it, NaN.  Every use multiplies ``U_r`` by a velocity or by itself, so 0 is the
+    derivative of the terms at rest; elsewhere value and derivative are sqrt's, bit for bit.
+    """
+    squared = nu_r[0] ** 2 + nu_r[1] ** 2 + nu_r[2] ** 2
+    return ca.if_else(squared > 0, ca.sqrt(squared), 0)
 
 
 def linear_damping(params, nu_r):
@@ -217,12 +224,13 @@ def linear_damping(params, nu_r):
 def lift_drag(params, nu_r):
     """Hull lift and drag in the vertical plane (6) (MSS forceLiftDrag.m, coeffLiftDrag.m).
 
-    ``alpha = atan2(w_r, u_r)``, ``C_L = CL_alpha alpha``, ``C_D = CD_0 + CD_induced C_L^2``,
+    ``alpha = atan2(w_r, u_r)`` (0 at rest), ``C_L = CL_alpha alpha``, ``C_D = CD_0 + CD_induced C_L^2``,
     forces ``1/2 rho U_r^2 S_hull C`` in flow axes turned into body axes; no moment. Written for
     forward motion (u_r > 0), as Fossen's.
     """
     u, w = nu_r[0], nu_r[2]
-    alpha = ca.atan2(w, u)
+    # atan2(0, 0) = 0 by a branch whose derivative is 0 (atan2's is 0/0 there); the forces vanish with U_r^2
+    alpha = ca.if_else(u ** 2 + w ** 2 > 0, ca.atan2(w, u), 0)
     CL = params["CL_alpha"] * alpha
     CD = params["CD_0"] + params["CD_induced"] * CL ** 2
     dyn = 0.5 * params["rho"] * speed(nu_r) ** 2 * params["S_hull"]

@@ -274,6 +274,25 @@ def test_a_vehicle_at_rest_in_the_water_drifts_with_a_steady_current(cas):
     assert np.max(np.abs(x_dot[0:3] - v_c)) < 1e-15 and np.max(np.abs(x_dot[3:])) < 1e-15
 
 
+def test_the_derivative_at_rest_is_finite_and_the_differences_agree():
+    """At rest in still water (where the REMUS's runs start) the plant's Jacobian is finite and equals
+    central differences: sqrt and atan2, whose derivatives are infinite and 0/0 there, take their
+    value 0 on branches of their own (``remus100.speed``, ``lift_drag``), and every term they enter
+    vanishes with U_r^2 or a velocity (the forward sensitivities of derivation/sensitivity.py took
+    0 times infinity, NaN, before)."""
+    s, p = ca.SX.sym("s", 12), ca.SX.sym("p", len(layout.REMUS100_PARAMS))
+    params = R.named(p)
+    rhs = R.rhs(s, ZERO3, ZERO3, ca.DM.zeros(6), params)
+    f = ca.Function("f", [s, p], [rhs, ca.jacobian(rhs, s)])
+    rest = np.r_[1.0, 2.0, 3.0, 0.0, 0.05, 0.7, np.zeros(6)]
+    _, jac = (np.asarray(a) for a in f(rest, P0))
+    assert np.all(np.isfinite(jac))
+    eps = 1e-7
+    fd = np.column_stack([(np.asarray(f(rest + eps * e, P0)[0]) - np.asarray(f(rest - eps * e, P0)[0])).ravel()
+                          / (2 * eps) for e in np.eye(12)])
+    assert np.max(np.abs(fd - jac)) <= 1e-6 * max(1.0, np.max(np.abs(jac))), np.max(np.abs(fd - jac))
+
+
 def test_a_neutrally_buoyant_hull_at_rest_in_accelerating_water_follows_it(cas):
     """The Froude-Krylov force (issue 22): in water that accelerates uniformly, the pressure gradient that
     accelerates it pushes the hull with rho V a_c, so a neutrally buoyant hull with its CG at the CB,
