@@ -66,9 +66,12 @@ from .controller import LawOptions
 LANES = tangent_c.LANES
 
 #: Variants with sensitivity kernels: the default scenario's law (remedy_bio), its linear twin
-#: (the regulator comparison of docs/tuning.md §5), the faithful exact law (paper_exact) and the baselines on the
-#: paper's vehicle (docs/baselines.md §7: every family tuned with the same effort).
-SENSITIVITY_VARIANTS = ("exact_bio", "remedy_bio", "remedy_linear", "los_pid", "ilos_pid", "alos_smc")
+#: (the regulator comparison of docs/tuning.md §5), the faithful exact law (paper_exact), and every family
+#: on the paper's vehicle and on the REMUS 100 with its fins (docs/baselines.md §7: every family tuned
+#: with the same effort).
+SENSITIVITY_VARIANTS = ("exact_bio", "remedy_bio", "remedy_linear", "los_pid", "ilos_pid", "alos_smc",
+                        "remus100_fins_remedy_bio", "remus100_fins_los_pid", "remus100_fins_ilos_pid",
+                        "remus100_fins_alos_smc", "remus100_fins_pvs_autopilots")
 
 #: Kinds of the CasADi-generated sensitivity functions, in generation order (auvsim/tune/_sensitivity.c).
 SENSITIVITY_KINDS = ("sens_nominal", "control_nominal", "aug_step", "adj_step", "adj_control")
@@ -172,17 +175,19 @@ def build_sensitivity_functions(name, options, directions=1, cse=True):
     rhs, aux_of, control = fs["rhs"], fs["aux"], fs["control"]
     cl = build_closed_loop(options)
     cp = ca.SX.sym("cp", len(COST_PARAMS))
+    vectors = cl.layouts  # the variant's family (layout.FAMILY_LAYOUTS)
+    STATE, EXO, PARAM, HOLD = (vectors[k] for k in ("state", "exo", "param", "hold"))
     opts = {"cse": cse}
     prefix = f"{layout.PROJECT_PREFIX}_{name}"
     cost_rate = ca.Function(f"{prefix}_cost_rate", [cl.x, cl.exo, cl.p, cl.hold, cp],
                             [ca.densify(cost_rates(cl, cp))], ["x", "exo", "p", "hold", "cp"], ["c_dot"], opts)
 
-    nx, nc = len(layout.STATE), len(COST)
+    nx, nc = len(STATE), len(COST)
     xa = ca.SX.sym("xa", nx + nc)
     x0 = xa[:nx]
-    e0, e1, e2 = (ca.SX.sym(n, len(layout.EXO)) for n in ("exo0", "exo_half", "exo1"))
-    p = ca.SX.sym("p", len(layout.PARAM))
-    hold = ca.SX.sym("hold", len(layout.HOLD))
+    e0, e1, e2 = (ca.SX.sym(n, len(EXO)) for n in ("exo0", "exo_half", "exo1"))
+    p = ca.SX.sym("p", len(PARAM))
+    hold = ca.SX.sym("hold", len(HOLD))
     h = ca.SX.sym("h")
     # the stages of derivation.closed_loop.build_functions' step, and the costs at the same stages
     k1 = rhs(x0, e0, p, hold)
@@ -201,8 +206,8 @@ def build_sensitivity_functions(name, options, directions=1, cse=True):
                             ["xa", "exo0", "exo_half", "exo1", "p", "hold", "h", "cp"], ["xa_next"], opts)
 
     Sa = ca.SX.sym("Sa", nx + nc, directions)
-    Shold = ca.SX.sym("Shold", len(layout.HOLD), directions)
-    dp = ca.SX.sym("dp", len(layout.PARAM), directions)
+    Shold = ca.SX.sym("Shold", len(HOLD), directions)
+    dp = ca.SX.sym("dp", len(PARAM), directions)
     Sa_next = ca.jtimes(xa_next, ca.vertcat(xa, hold, p), ca.vertcat(Sa, Shold, dp))
     sens_step = ca.Function(
         f"{prefix}_sens_step", [xa, Sa, e0, e1, e2, p, hold, Shold, h, dp, cp],
@@ -212,7 +217,7 @@ def build_sensitivity_functions(name, options, directions=1, cse=True):
 
     x = ca.SX.sym("x", nx)
     Sx = ca.SX.sym("Sx", nx, directions)
-    exo = ca.SX.sym("exo", len(layout.EXO))
+    exo = ca.SX.sym("exo", len(EXO))
     y = control(x, exo, p, hold)
     Sy = ca.jtimes(y, ca.vertcat(x, hold, p), ca.vertcat(Sx, Shold, dp))
     sens_control = ca.Function(
@@ -221,7 +226,7 @@ def build_sensitivity_functions(name, options, directions=1, cse=True):
 
     # reverse mode, for the adjoint sweep (docs/tuning.md §8): the augmented step alone, and the
     # transposed Jacobian of the step and of the control times a vector (CasADi's reverse AD)
-    nxa, nhold = nx + nc, len(layout.HOLD)
+    nxa, nhold = nx + nc, len(HOLD)
     aug_step = ca.Function(f"{prefix}_aug_step", [xa, e0, e1, e2, p, hold, h, cp], [xa_next, ca.densify(aux)],
                            ["xa", "exo0", "exo_half", "exo1", "p", "hold", "h", "cp"], ["xa_next", "aux"], opts)
     lam = ca.SX.sym("lam", nxa)

@@ -13,6 +13,16 @@
 #include "auvsim_sensitivity_remedy_bio_tangent.h"
 #include "auvsim_sensitivity_remedy_linear.h"
 #include "auvsim_sensitivity_remedy_linear_tangent.h"
+#include "auvsim_sensitivity_remus100_fins_alos_smc.h"
+#include "auvsim_sensitivity_remus100_fins_alos_smc_tangent.h"
+#include "auvsim_sensitivity_remus100_fins_ilos_pid.h"
+#include "auvsim_sensitivity_remus100_fins_ilos_pid_tangent.h"
+#include "auvsim_sensitivity_remus100_fins_los_pid.h"
+#include "auvsim_sensitivity_remus100_fins_los_pid_tangent.h"
+#include "auvsim_sensitivity_remus100_fins_pvs_autopilots.h"
+#include "auvsim_sensitivity_remus100_fins_pvs_autopilots_tangent.h"
+#include "auvsim_sensitivity_remus100_fins_remedy_bio.h"
+#include "auvsim_sensitivity_remus100_fins_remedy_bio_tangent.h"
 #define AUVSIM_SENS_LANES 4
 #define AUVSIM_SENS_NCOST 6
 #define AUVSIM_SENS_NCOST_PARAMS 8
@@ -24,5 +34,10 @@
     X(los_pid) \
     X(remedy_bio) \
     X(remedy_linear) \
+    X(remus100_fins_alos_smc) \
+    X(remus100_fins_ilos_pid) \
+    X(remus100_fins_los_pid) \
+    X(remus100_fins_pvs_autopilots) \
+    X(remus100_fins_remedy_bio) \
 
 #endif

@@ -78,7 +78,8 @@ def test_integral_and_adaptive_los_remove_the_current_offset(family):
         assert _settled(ds, "crab_h") == pytest.approx(math.atan2(0.3 * math.cos(math.radians(10.0)), U), rel=1e-5)
 
 
-@pytest.mark.parametrize("name", ["paper_los_pid", "paper_ilos_pid", "paper_alos_smc", "remus100_fins_los_pid"])
+@pytest.mark.parametrize("name", ["paper_los_pid", "paper_ilos_pid", "paper_alos_smc", "remus100_fins_los_pid",
+                                  "remus100_fins_ilos_pid", "remus100_fins_alos_smc"])
 def test_the_builtin_baselines_fly_the_paper_scenario(name):
     sc = auvsim.load_scenario(name)
     ds = auvsim.simulate(sc.updated({"integrator": {"t_final": 300.0}}))

@@ -12,6 +12,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 import pytest
+from sensitivity_scenarios import sensitivity_scenario
 
 import auvsim
 from auvsim import manifest
@@ -239,11 +240,13 @@ def _builds():
 
 @pytest.mark.parametrize("variant", sensitivity.variant_names())
 @pytest.mark.parametrize("kind", ["sens_tangent", "control_tangent"])
-def test_tangent_kernels_compiled_against_casadi(short, kind, variant):
+def test_tangent_kernels_compiled_against_casadi(kind, variant):
     """Each lane of a compiled tangent kernel, fed the compiled nominal kernel's partials, gives the
     one-direction CasADi JVP it was split from (derivation/tangent_c.py) at seeded random points,
-    bit for bit, and both builds give the same bits; for every variant with kernels (the layouts
-    are the family's, so the default scenario's values serve all)."""
+    bit for bit, and both builds give the same bits; for every variant with kernels, at points near
+    the start of a scenario that flies it (in its family's layouts)."""
+    short = sensitivity_scenario(variant)
+    vectors = short.layouts
     rng = np.random.default_rng(np.random.SeedSequence(1600))
     vi = sensitivity.variant_names().index(variant)
     fs = sensitivity.casadi_functions(variant)
@@ -254,10 +257,10 @@ def test_tangent_kernels_compiled_against_casadi(short, kind, variant):
     exo = short.exo([0.0, 0.005, 0.01])
     lanes = sensitivity.LANES
     for trial in range(3):
-        x = short.initial_state() + rng.normal(0, 0.2, len(manifest.STATE))
+        x = short.initial_state() + rng.normal(0, 0.2, len(vectors.state))
         values = {"xa": np.r_[x, rng.uniform(0, 1, len(sensitivity.COST))], "x": x, "exo0": exo[0], "exo": exo[0],
-                  "exo_half": exo[1], "exo1": exo[2], "p": short.param_vector() * rng.uniform(0.8, 1.2, len(manifest.PARAM)),
-                  "hold": np.r_[1.0, rng.normal(0, 50, len(manifest.HOLD) - 1)], "h": np.array([0.01]),
+                  "exo_half": exo[1], "exo1": exo[2], "p": short.param_vector() * rng.uniform(0.8, 1.2, len(vectors.param)),
+                  "hold": np.r_[1.0, rng.normal(0, 50, len(vectors.hold) - 1)], "h": np.array([0.01]),
                   "cp": objectives.cost_parameters(OBJECTIVE, short)}
         inputs = [np.ascontiguousarray(values[nominal.name_in(i)]) for i in range(nominal.n_in())]
         outputs = [np.empty(nominal.numel_out(j)) for j in range(nominal.n_out())]
@@ -416,10 +419,14 @@ def test_adjoint_chunks_and_weights(short):
         objectives.value_and_gradient(OBJECTIVE, short, PARAMS, mode="backward")
 
 
+@pytest.mark.parametrize("variant", ["remedy_bio", "remus100_fins_remedy_bio", "remus100_fins_pvs_autopilots"])
 @pytest.mark.parametrize("kind", ["sens_nominal", "control_nominal", "aug_step", "adj_step", "adj_control"])
-def test_reverse_kernels_compiled_against_casadi(short, kind):
+def test_reverse_kernels_compiled_against_casadi(kind, variant):
     """The generated C of the reverse-mode kernels and of the forward mode's nominal kernels against
-    the same CasADi functions, at seeded random points (state, hold, parameters and adjoint seeds)."""
+    the same CasADi functions, at seeded random points (state, hold, parameters and adjoint seeds), on
+    both plants."""
+    short = sensitivity_scenario(variant)
+    vectors = short.layouts
     rng = np.random.default_rng(np.random.SeedSequence(1500))
     vi = sensitivity.variant_names().index(short.variant)
     f = sensitivity.casadi_functions(short.variant)[kind]
@@ -432,13 +439,13 @@ def test_reverse_kernels_compiled_against_casadi(short, kind):
             if name.startswith("exo"):
                 inputs.append(np.ascontiguousarray(exo[{"exo0": 0, "exo_half": 1, "exo1": 2, "exo": 3}[name]]))
             elif name == "p":
-                inputs.append(short.param_vector() * rng.uniform(0.8, 1.2, len(manifest.PARAM)))
+                inputs.append(short.param_vector() * rng.uniform(0.8, 1.2, len(vectors.param)))
             elif name == "h":
                 inputs.append(np.array([0.01]))
             elif name == "cp":
                 inputs.append(objectives.cost_parameters(OBJECTIVE, short))
             elif name in ("xa", "x"):
-                x = short.initial_state() + rng.normal(0, 0.2, len(manifest.STATE))
+                x = short.initial_state() + rng.normal(0, 0.2, len(vectors.state))
                 inputs.append(np.r_[x, rng.uniform(0, 1, len(sensitivity.COST))] if name == "xa" else x)
             elif name == "hold":
                 inputs.append(np.r_[1.0, rng.normal(0, 50, f.size1_in(i) - 1)])

@@ -17,7 +17,7 @@ import sys
 
 import numpy as np
 
-from .. import checks, files, formatting, interrupts, manifest, scenario
+from .. import checks, files, formatting, interrupts, scenario
 from ..exceptions import ArgumentError
 from ..lazy import module
 from ..tune import objectives
@@ -78,7 +78,7 @@ def main(args):
                         (args.maxiter, "--maxiter"), (args.threads, "--threads")):
         _positive_int(value, name)
     p0 = sc.param_vector()
-    theta0 = np.array([p0[manifest.PARAM.index(n)] for n in names])
+    theta0 = np.array([p0[sc.layouts.param.index(n)] for n in names])
     bounds = tune.parse_bounds(args.bounds, names, theta0)
     objectives.cost_parameters(objective, sc)  # checks the settings
     out = files.check_folder(args.out)

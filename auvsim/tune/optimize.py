@@ -56,10 +56,10 @@ def family_uses(sc, name):
     """Whether the controller family of ``sc`` reads the parameter ``name``: the paper's law its gains and
     constants, a baseline the gains of its entry in the manifest's ``baseline_gains_used``; every family
     the input limits and the controller's model."""
-    family = sc.controller.family
-    if name in manifest.PARAM.group_names("baseline"):
+    family, params = sc.controller.family, sc.layouts.param
+    if name in params.group_names("baseline"):
         return family != "paper" and name in manifest.baseline_gains_used(family)
-    return family == "paper" or name not in manifest.PARAM.group_names("controller")
+    return family == "paper" or name not in params.group_names("controller")
 
 
 def _checked_arguments(sc, names, maxiter, ftol):
@@ -203,7 +203,7 @@ class Problem:
 
     def evaluate(self, theta, pool=None):
         def one(i):
-            p = sensitivity.apply_parameters(self.base_p[i], self.names, theta)
+            p = sensitivity.apply_parameters(self.base_p[i], self.names, theta, self.scenarios[i].layouts.param)
             threads = self.threads if len(self.scenarios) == 1 else 1
             return objectives.value_and_gradient(self.objective, self.scenarios[i], self.names, p=p, threads=threads,
                                                  mode=self.gradient)
@@ -286,7 +286,7 @@ def tune(sc, names, objective, *, bounds=None, scenarios=None, maxiter=30, ftol=
     names = _checked_arguments(sc, names, maxiter, ftol)
     started = time.perf_counter()
     p0 = sc.param_vector()
-    theta0 = np.array([p0[manifest.PARAM.index(n)] for n in names])
+    theta0 = np.array([p0[sc.layouts.param.index(n)] for n in names])
     if bounds is None:
         bounds = parse_bounds("", names, theta0)
     problem = Problem(scenarios or [sc], names, objective, threads=threads, gradient=gradient)

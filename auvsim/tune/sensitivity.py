@@ -8,7 +8,7 @@ horizon in chunks, like :func:`auvsim.core.simulation.run_loop` drives the plain
 rollout: the same exogenous rows (:class:`auvsim.core.exogenous.ExoRows`), the
 same zero-order hold and the same events.  The tuned parameters theta are
 seeds: ``dp`` (d p / d theta) has a column per parameter, so any subset of
-the parameter layout (``manifest.PARAM``) is chosen at run time.  At each step the
+the parameter layout (the family's, ``sc.layouts.param``) is chosen at run time.  At each step the
 C loop computes the nominal step once and the tangents of ``LANES`` directions per
 call of a vectorised kernel (docs/tuning.md §9).  With several threads the
 parameters are split into groups of whole vectors of lanes; the groups advance
@@ -83,34 +83,41 @@ def check_supported(sc):
                             "loop only")
 
 
-def seed_matrix(names):
-    """d p / d theta for the parameters ``names``: (len(names), len(PARAM)), one row per parameter.
+def seed_matrix(names, param_layout=None):
+    """d p / d theta for the parameters ``names``: (len(names), len(param_layout)), one row per parameter.
 
-    A tied parameter (:data:`TIED`) has ones at every entry it sets.
+    ``param_layout`` is the parameter layout of the variant's family (default: the paper's,
+    ``manifest.PARAM``; a scenario's is ``sc.layouts.param``).  A tied parameter (:data:`TIED`)
+    has ones at every entry it sets.
     """
-    rows = np.zeros((len(names), len(manifest.PARAM)))
+    param_layout = param_layout or manifest.PARAM
+    rows = np.zeros((len(names), len(param_layout)))
     for i, name in enumerate(names):
-        check_parameter_name(name)
+        check_parameter_name(name, param_layout)
         for entry in TIED.get(name, (name,)):
-            rows[i, manifest.PARAM.index(entry)] = 1.0
+            rows[i, param_layout.index(entry)] = 1.0
     return rows
 
 
-def check_parameter_name(name):
+def check_parameter_name(name, param_layout=None):
+    """Raise :class:`ArgumentError` unless ``name`` can be tuned in ``param_layout`` (default: the paper's)."""
+    param_layout = param_layout or manifest.PARAM
     if name in FOLLOWERS:
         raise ArgumentError(f"parameter {name!r} is tied to {FOLLOWERS[name]!r} (D_j = B_j, Eq. 36-38): "
                             f"use {FOLLOWERS[name]!r}, which sets both")
-    if name not in manifest.PARAM.names:
-        raise ArgumentError(f"unknown parameter {name!r}; parameters: {', '.join(manifest.PARAM.names)}")
+    if name not in param_layout.names:
+        raise ArgumentError(f"unknown parameter {name!r}; parameters: {', '.join(param_layout.names)}")
 
 
-def apply_parameters(p, names, values):
-    """A copy of the parameter vector ``p`` with ``names`` set to ``values`` (tied entries too)."""
+def apply_parameters(p, names, values, param_layout=None):
+    """A copy of the parameter vector ``p`` (in ``param_layout``, default the paper's) with ``names`` set to
+    ``values`` (tied entries too)."""
+    param_layout = param_layout or manifest.PARAM
     out = np.array(p, dtype=float)
     for name, value in zip(names, values):
-        check_parameter_name(name)
+        check_parameter_name(name, param_layout)
         for entry in TIED.get(name, (name,)):
-            out[manifest.PARAM.index(entry)] = float(value)
+            out[param_layout.index(entry)] = float(value)
     return out
 
 
@@ -163,10 +170,11 @@ class CasadiKernels:
                      step0, **rows):
         exogenous.check_row_arguments(rows, "sens_rollout")
         fs = casadi_functions(variant_names()[variant], directions)
+        vectors = manifest.variant_layouts(variant_names()[variant])
         step, control = fs["sens_step"], fs["sens_control"]
-        nxa, nx, nhold, cp = len(xa), len(manifest.STATE), len(hold), cost_params
+        nxa, nx, nhold, cp = len(xa), len(vectors.state), len(hold), cost_params
         exo = whole_rows(rows, 2 * n_steps + 1)
-        s = dict(zip(manifest.LOOP.names, np.asarray(settings, dtype=float).tolist()))
+        s = dict(zip(vectors.loop.names, np.asarray(settings, dtype=float).tolist()))
         h, theta_index, det_index = s["h"], int(s["theta_index"]), int(s["det_index"])
         theta_limit, theta_domain, det_threshold, det_sign_change = (s["theta_limit"], s["theta_domain"],
                                                                      s["det_threshold"], s["det_sign_change"])
@@ -305,7 +313,8 @@ class _Setup:
         if self.cp.shape != (len(COST_PARAMS),):
             raise ArgumentError(f"cost_params needs {len(COST_PARAMS)} values ({', '.join(COST_PARAMS.names)})")
         self.p = np.ascontiguousarray(sc.param_vector() if p is None else p, dtype=float)
-        self.seeds = seed_matrix(self.params)
+        self.layouts = sc.layouts  # the vectors of the variant's family
+        self.seeds = seed_matrix(self.params, self.layouts.param)
         self.run = sc.run_inputs
         self.h = sc.integrator.h
         self.n_total = self.run.n_steps
@@ -313,7 +322,7 @@ class _Setup:
         if self.snaps[0] < 0 or self.snaps[-1] > self.n_total:
             raise ArgumentError(f"snapshot steps must lie in 0..{self.n_total}")
         self.vi = variant_names().index(sc.variant)
-        self.nx, self.nc = len(manifest.STATE), len(COST)
+        self.nx, self.nc = len(self.layouts.state), len(COST)
         self.nxa = self.nx + self.nc
         self.x0 = np.r_[self.run.initial_state, np.zeros(self.nc)]
 
@@ -378,7 +387,8 @@ def run(scenario, params, cost_params, *, p=None, snapshot_steps=(), threads=1, 
     ----------
     scenario : Scenario or str
     params : sequence of str
-        Names of the parameter layout (``manifest.PARAM``; a tied name sets its followers too).
+        Names of the parameter layout of the scenario's family (``sc.layouts.param``; a tied name sets its
+        followers too).
     cost_params : array_like (len(COST_PARAMS),)
         Settings of the cost integrands (:func:`auvsim.tune.objectives.cost_parameters`).
     p : array_like, optional
@@ -404,7 +414,7 @@ def run(scenario, params, cost_params, *, p=None, snapshot_steps=(), threads=1, 
     for cols in direction_groups(len(params), threads):
         nd = len(cols)
         groups.append(_Group(cols, x0.copy(), np.zeros((nd, nxa)), u.run.initial_hold.copy(),
-                             np.zeros((nd, len(manifest.HOLD))), np.ascontiguousarray(seeds[cols]), np.zeros(1)))
+                             np.zeros((nd, len(u.layouts.hold))), np.ascontiguousarray(seeds[cols]), np.zeros(1)))
     costs = np.empty((len(snaps), nc))
     dcosts = np.empty((len(snaps), nc, len(params)))
 
@@ -486,7 +496,7 @@ def adjoint(scenario, params, cost_params, weights_of, *, p=None, snapshot_steps
     u = _Setup(scenario, params, cost_params, p, snapshot_steps)
     kernels = get_kernels("compiled")
     sc, snaps, nx = u.sc, u.snaps, u.nx
-    nhold = len(manifest.HOLD)
+    nhold = len(u.layouts.hold)
     traj = np.empty((u.n_total, u.nxa))
     held = np.empty((u.n_total, nhold))
     prior = np.empty((u.n_total, nhold))
@@ -510,7 +520,7 @@ def adjoint(scenario, params, cost_params, weights_of, *, p=None, snapshot_steps
     weights = np.asarray(weights, dtype=float)
     if weights.shape != costs.shape:
         raise ArgumentError(f"weights_of gave weights of shape {weights.shape}; expected {costs.shape}")
-    lam_xa, lam_hold, grad_p = np.zeros(u.nxa), np.zeros(nhold), np.zeros(len(manifest.PARAM))
+    lam_xa, lam_hold, grad_p = np.zeros(u.nxa), np.zeros(nhold), np.zeros(len(u.layouts.param))
 
     def seed(at):
         # snapshots after an event hold the costs of the last accepted state (xa after `step` steps)
