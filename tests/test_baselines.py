@@ -157,3 +157,13 @@ def test_a_baseline_on_the_remus_ideal_forces_names_the_key():
     with pytest.raises(ScenarioError, match=r"plant\.inputs: is 'forces', but a baseline family \(los_pid\) flies "
                                             r"the REMUS 100 through its fins only"):
         auvsim.load_scenario("remus100").updated({"controller": {"family": "los_pid"}})
+
+
+@pytest.mark.parametrize("name, bound_deg", [("paper_alos_smc", 5.72), ("remus100_fins_alos_smc", 8.95)])
+def test_the_sliding_modes_neglected_cos_theta_is_small_after_the_start(name, bound_deg):
+    """docs/baselines.md §2.3 keeps PVS's yaw-rate error r - psi_ref' (no 1 / cos(theta)) on the strength of
+    |theta| after the shaped start: below the bound stated there, so 1 - cos(theta) < 0.5 % and 1.2 %."""
+    ds = auvsim.simulate(auvsim.load_scenario(name))
+    after = np.abs(ds["theta"].values[ds["time"].values > 100.0])
+    assert np.degrees(after.max()) < bound_deg
+    assert 1 - math.cos(math.radians(bound_deg)) < {"paper_alos_smc": 0.005, "remus100_fins_alos_smc": 0.0122}[name]
