@@ -122,6 +122,12 @@ def baseline_gains_used(family):
     return tuple(load()["baseline_gains_used"][family])
 
 
+def params_read(variant):
+    """The parameters a generated variant's closed loop reads (its right-hand side or its control output
+    depends on them; ``derivation/codegen.py``): what ``auvsim tune`` may tune for it."""
+    return tuple(load()["variants"][variant]["params_read"])
+
+
 def variant_names():
     return tuple(load()["variants"])
 

@@ -108,6 +108,15 @@ def _layouts(family):
     return {name: vector.as_manifest() for name, vector in layout.FAMILY_LAYOUTS[family].items()}
 
 
+def _params_read(name, fs):
+    """The parameters variant ``name``'s closed loop reads: those its right-hand side or its control output
+    depends on structurally (what ``auvsim tune`` may tune for it: any other has a zero gradient)."""
+    family = layout.FAMILY_LAYOUTS[LawOptions(**layout.GENERATED_VARIANTS[name]).plant]
+    x, exo, p, hold = (ca.SX.sym(k, len(family[k])) for k in ("state", "exo", "param", "hold"))
+    read = ca.jacobian_sparsity(ca.vertcat(fs["rhs"](x, exo, p, hold), fs["control"](x, exo, p, hold)), p)
+    return [family["param"].names[j] for j in sorted(set(read.get_col()))]
+
+
 def _manifest(functions, source_hashes):
     return {
         "generator": "derivation.codegen",
@@ -129,6 +138,7 @@ def _manifest(functions, source_hashes):
                 "family": LawOptions(**layout.GENERATED_VARIANTS[name]).plant,
                 "options": dataclasses.asdict(LawOptions(**layout.GENERATED_VARIANTS[name])),
                 "functions": {kind: c_source.describe(f) for kind, f in fs.items()},
+                "params_read": _params_read(name, fs),
             }
             for name, fs in functions.items()
         },

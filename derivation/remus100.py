@@ -207,8 +207,11 @@ def speed(nu_r):
 
     At rest (where the REMUS's runs start) the value is 0 by a branch of its own, whose derivative
     is 0: sqrt's is infinite there, and the forward sensitivities (derivation/sensitivity.py) would
-    take 0 times it, NaN.  Every use multiplies ``U_r`` by a velocity or by itself, so 0 is the
-    derivative of the terms at rest; elsewhere value and derivative are sqrt's, bit for bit.
+    take 0 times it, NaN.  |.| has no derivative at 0; 0 is its central one (the mean of the
+    one-sided slopes along any direction), which is what central differences of the loads give
+    (``U_r^2`` and ``U_r u_r`` are differentiable there with derivative 0; the propeller's advance
+    term, linear in ``U_r``, has central difference 0); elsewhere value and derivative are sqrt's,
+    bit for bit.
     """
     squared = nu_r[0] ** 2 + nu_r[1] ** 2 + nu_r[2] ** 2
     return ca.if_else(squared > 0, ca.sqrt(squared), 0)

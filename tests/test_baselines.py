@@ -10,6 +10,7 @@ remove it.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -17,6 +18,7 @@ import pytest
 import auvsim
 from auvsim.exceptions import ScenarioError
 
+REPO = Path(__file__).resolve().parent.parent
 U = 1.0  # m/s, the reference's speed
 T_FINAL = 1500.0
 
@@ -159,11 +161,13 @@ def test_a_baseline_on_the_remus_ideal_forces_names_the_key():
         auvsim.load_scenario("remus100").updated({"controller": {"family": "los_pid"}})
 
 
-@pytest.mark.parametrize("name, bound_deg", [("paper_alos_smc", 5.72), ("remus100_fins_alos_smc", 8.95)])
-def test_the_sliding_modes_neglected_cos_theta_is_small_after_the_start(name, bound_deg):
+@pytest.mark.parametrize("name, bound_deg, bound_cos", [("paper_alos_smc", 5.72, 0.005),
+                                                        ("remus100_fins_alos_smc", 8.95, 0.0122)])
+def test_the_sliding_modes_neglected_cos_theta_is_small_after_the_start(name, bound_deg, bound_cos):
     """docs/baselines.md §2.3 keeps PVS's yaw-rate error r - psi_ref' (no 1 / cos(theta)) on the strength of
-    |theta| after the shaped start: below the bound stated there, so 1 - cos(theta) < 0.5 % and 1.2 %."""
+    |theta| after the shaped start: below the bounds stated there (degrees, and 1 - cos(theta))."""
     ds = auvsim.simulate(auvsim.load_scenario(name))
-    after = np.abs(ds["theta"].values[ds["time"].values > 100.0])
-    assert np.degrees(after.max()) < bound_deg
-    assert 1 - math.cos(math.radians(bound_deg)) < {"paper_alos_smc": 0.005, "remus100_fins_alos_smc": 0.0122}[name]
+    peak = np.max(np.abs(ds["theta"].values[ds["time"].values > 100.0]))
+    assert np.degrees(peak) < bound_deg
+    assert 1 - math.cos(peak) < bound_cos
+    assert f"below {bound_deg:g} deg on `{name}`" in " ".join((REPO / "docs" / "baselines.md").read_text().split())

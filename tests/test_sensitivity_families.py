@@ -91,3 +91,49 @@ def test_a_remus_gain_is_found_in_the_remus_layout():
     assert seeds[1, sc.layouts.param.index("B_u")] == seeds[1, sc.layouts.param.index("D_u")] == 1
     p = sensitivity.apply_parameters(sc.param_vector(), ("pid_kp_psi",), (7.5,), sc.layouts.param)
     assert p[sc.layouts.param.index("pid_kp_psi")] == 7.5
+
+
+def test_one_tuning_iteration_on_the_remus():
+    """``auvsim tune``'s optimiser on a REMUS scenario: the start is the scenario's own values (read in its
+    layout), the tuned scenario holds the tuned values where the REMUS's runs read them."""
+    from auvsim.tune import optimize  # noqa: PLC0415
+
+    sc = sensitivity_scenario("remus100_fins_los_pid", 30.0)
+    names = ("pid_kp_psi", "los_delta_h")
+    result = optimize.tune(sc, names, objectives.parse("tracking"), maxiter=1, threads=1)
+    np.testing.assert_array_equal(result.theta0, [sc.controller.pid_heading[0], sc.controller.lookahead[0]])
+    assert result.best.value <= result.start.value and np.any(result.theta != result.theta0)
+    tuned = sc.updated(optimize.scenario_changes(names, result.theta, sc))
+    p = tuned.param_vector()
+    np.testing.assert_array_equal([p[tuned.layouts.param.index(n)] for n in names], result.theta)
+
+
+@pytest.mark.parametrize("variant, name, message", [
+    ("remus100_fins_pvs_autopilots", "model_m66", r"model_m66 is not used by the 'pvs_autopilots' family"),
+    ("remus100_fins_los_pid", "k4", r"k4 is not used by the 'los_pid' family"),
+    ("remus100_fins_los_pid", "n_max", r"'n_max' is not a tunable parameter"),
+])
+def test_the_remus_tuning_refuses_what_it_cannot_tune(variant, name, message):
+    """A parameter the variant's loop does not read (the manifest's ``params_read``) has a zero gradient; a
+    parameter of the plant is not the controller's to tune."""
+    from auvsim.exceptions import ArgumentError  # noqa: PLC0415
+    from auvsim.tune import optimize  # noqa: PLC0415
+
+    with pytest.raises(ArgumentError, match=message):
+        optimize.tune(sensitivity_scenario(variant, 30.0), (name,), objectives.parse("tracking"), maxiter=1)
+
+
+def test_params_read_is_what_the_loop_depends_on():
+    """The manifest's ``params_read`` (derivation/codegen.py) against the CasADi closed loop, on both plants."""
+    import casadi as ca  # noqa: PLC0415
+
+    from derivation import closed_loop, layout  # noqa: PLC0415
+    from derivation.controller import LawOptions  # noqa: PLC0415
+
+    for variant, reads, skips in (("remedy_bio", "k4", "los_delta_h"), ("los_pid", "los_delta_h", "k4"),
+                                  ("remus100_fins_pvs_autopilots", "pvs_lambda", "model_m66")):
+        cl = closed_loop.build_closed_loop(LawOptions(**layout.GENERATED_VARIANTS[variant]))
+        names = cl.layouts["param"].names
+        read = {n for i, n in enumerate(names) if ca.depends_on(cl.x_dot, cl.p[i])}
+        assert set(auvsim.manifest.params_read(variant)) == read, variant  # the control reads nothing else
+        assert reads in read and skips not in read

@@ -67,7 +67,7 @@ def main(args):
     sc = scenario.load_scenario(args.scenario)
     if args.t_final is not None:
         sc = sc.updated({"integrator": {"t_final": args.t_final}})
-    names = tune.parse_params(args.params)
+    names = tune.parse_params(args.params, sc.layouts.param)
     objective = objectives.parse(args.objective, p_norm=args.p_norm, lse_beta=args.lse_beta,
                                  det_margin=args.det_margin)
     if not 0 < args.ftol < 1:  # a relative reduction (1e308 overflowed L-BFGS-B's factr = ftol / eps)

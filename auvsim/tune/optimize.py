@@ -53,19 +53,15 @@ def parameter_keys():
 
 
 def family_uses(sc, name):
-    """Whether the controller family of ``sc`` reads the parameter ``name``: the paper's law its gains and
-    constants, a baseline the gains of its entry in the manifest's ``baseline_gains_used``; every family
-    the input limits and the controller's model."""
-    family, params = sc.controller.family, sc.layouts.param
-    if name in params.group_names("baseline"):
-        return family != "paper" and name in manifest.baseline_gains_used(family)
-    return family == "paper" or name not in params.group_names("controller")
+    """Whether the variant of ``sc`` reads the parameter ``name`` (the manifest's ``params_read``: its closed
+    loop depends on it structurally), so that its gradient can be other than zero."""
+    return name in manifest.params_read(sc.variant)
 
 
 def _checked_arguments(sc, names, maxiter, ftol):
     """The tuned ``names`` (:func:`_checked_names`, each read by the family of ``sc``), with ``maxiter`` and
     ``ftol`` checked."""
-    names = _checked_names(names)
+    names = _checked_names(names, sc.layouts.param)
     if isinstance(maxiter, bool) or not isinstance(maxiter, (int, np.integer)) or maxiter < 1:
         raise ArgumentError(f"maxiter must be a positive integer, got {maxiter!r}")
     if not isinstance(ftol, (int, float, np.floating)) or not 0 < ftol < 1:
@@ -77,14 +73,15 @@ def _checked_arguments(sc, names, maxiter, ftol):
     return names
 
 
-def parse_params(text):
-    """Parameter names from ``"k1,k2,A_u"`` (checked against the tunable names)."""
+def parse_params(text, param_layout=None):
+    """Parameter names from ``"k1,k2,A_u"`` (checked against the tunable names of ``param_layout``, the
+    scenario's family's parameter layout; default the paper's)."""
     keys = parameter_keys()
     names = tuple(n.strip() for n in str(text).split(",") if n.strip())
     if not names:
         raise ArgumentError("--params: expected comma-separated parameter names, e.g. k1,k2,A_u")
     for n in names:
-        sensitivity.check_parameter_name(n)
+        sensitivity.check_parameter_name(n, param_layout)
         if n not in keys:
             raise ArgumentError(f"--params: {n!r} is not a tunable parameter; tunable: {', '.join(keys)}")
     if len(set(names)) != len(names):
@@ -92,13 +89,13 @@ def parse_params(text):
     return names
 
 
-def _checked_names(names):
+def _checked_names(names, param_layout=None):
     """``names`` of :func:`tune` as a tuple of tunable parameter names (a string is refused: it would be
     iterated by character)."""
     if isinstance(names, str) or not all(isinstance(n, str) for n in names):
         raise ArgumentError(f"names must be a sequence of parameter names such as ('k1', 'k2'), got {names!r} "
                             "(parse_params('k1,k2') reads a comma-separated string)")
-    return parse_params(",".join(names))
+    return parse_params(",".join(names), param_layout)
 
 
 def parse_bounds(text, names, theta0):
