@@ -171,3 +171,51 @@ def test_the_sliding_modes_neglected_cos_theta_is_small_after_the_start(name, bo
     assert np.degrees(peak) < bound_deg
     assert 1 - math.cos(peak) < bound_cos
     assert f"below {bound_deg:g} deg on `{name}`" in " ".join((REPO / "docs" / "baselines.md").read_text().split())
+
+
+REMUS_FAMILIES = ("paper", "los_pid", "ilos_pid", "alos_smc", "pvs_autopilots")
+
+
+@pytest.mark.parametrize("family", REMUS_FAMILIES)
+def test_the_remus_tunings_hold_what_docs_baselines_says(family):
+    """docs/baselines.md §7.4: each family's two tunings on the REMUS (auvsim tune's folder, the coordinate
+    search's), the scenarios they wrote, and the one question 4's tuned campaign flies (summary.json)."""
+    import json  # noqa: PLC0415
+
+    from auvsim.tune import optimize  # noqa: PLC0415
+
+    folder = REPO / "docs" / "baselines"
+    lbfgsb = json.loads((folder / f"tuned_remus100_{family}" / "history.json").read_text())
+    scan = json.loads((folder / f"scanned_remus100_{family}" / "scan.json").read_text())
+    assert scan["params"] == lbfgsb["params"] and scan["start_objective"] == lbfgsb["history"][0]["value"]
+    best = min(scan["evaluations"], key=lambda e: e["objective"])
+    assert best["k"] == scan["best"] and best["objective"] == scan["best_objective"]
+    assert len(scan["evaluations"]) <= scan["budget"] + 1
+    for name, theta in ((f"tuned_remus100_{family}/tuned.toml", lbfgsb["theta"]),
+                        (f"scanned_remus100_{family}/scanned.toml", scan["best"])):
+        sc = auvsim.load_scenario(str(folder / name))
+        assert sc.controller.family == family and sc.plant.model == "remus100"
+        p = sc.param_vector()
+        np.testing.assert_allclose([p[sc.layouts.param.index(n)] for n in scan["params"]], theta, rtol=1e-15)
+        assert all(optimize.family_uses(sc, n) for n in scan["params"])
+    summary = json.loads((folder / "summary.json").read_text())["remus100_tunings"][family]
+    flown = "lbfgsb" if lbfgsb["history"][-1]["value"] <= scan["best_objective"] else "scan"
+    assert summary["flown"] == flown
+    base = (REPO / "examples" / "campaigns" / f"baselines_remus100_tuned_{family}.toml").read_text()
+    assert (f"tuned_remus100_{family}/tuned.toml" if flown == "lbfgsb" else f"scanned_remus100_{family}/scanned.toml") in base
+
+
+def test_the_paper_laws_scanned_objective_reproduces():
+    """The coordinate search's best point for the paper's law on the REMUS (examples/remus100_scan.py): its
+    objective over the 6 training starts, recomputed."""
+    import json  # noqa: PLC0415
+
+    from auvsim.tune import objectives, optimize  # noqa: PLC0415
+
+    scan = json.loads((REPO / "docs" / "baselines" / "scanned_remus100_paper" / "scan.json").read_text())
+    sc = auvsim.load_scenario(str(REPO / "docs" / "baselines" / "scanned_remus100_paper" / "scanned.toml"))
+    training = optimize.conditions(sc, REPO / scan["conditions"], samples=scan["samples"])
+    objective = objectives.parse(scan["objective"])
+    value = np.mean([objectives.value_and_gradient(objective, c, ("k4",)).value for c in training])
+    assert value == pytest.approx(scan["best_objective"], rel=1e-9)
+    assert scan["best_objective"] < 0.8 * scan["start_objective"]

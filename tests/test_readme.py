@@ -242,6 +242,18 @@ def _scan(d):
     return len(faithful["runs"]), math.ceil(t_end * 10) / 10  # the paper's gains and 200 draws; "past 2.6 s"
 
 
+def _remus_tuned_claim():
+    """README's REMUS sentence: the paper's law and the best LOS baseline at their REMUS tunings (question 4)."""
+    tuned = _baselines()["remus100_tuned_campaigns"]
+    best = min(("los_pid", "ilos_pid", "alos_smc", "pvs_autopilots"), key=lambda f: tuned[f]["worst_corner_E_median"])
+    horizon = auvsim.load_scenario("remus100_fins_rounded").integrator.t_final
+    if any(tuned[f]["worst_corner_E_minus_paper"]["smaller_than_paper"] > 0 for f in tuned if f != "paper"):
+        return None  # "holds them closer" must hold in every start
+    return (tuned["paper"]["worst_corner_E_median"], tuned[best]["worst_corner_E_median"],
+            100 * tuned["paper"]["delta_r_time_saturated_median"] / horizon,
+            100 * tuned[best]["delta_r_time_saturated_median"] / horizon)
+
+
 def _baselines():
     """docs/baselines/summary.json: the numbers of docs/baselines.md §7 (examples/baselines_summary.py)."""
     return json.loads((REPO / "docs" / "baselines" / "summary.json").read_text())
@@ -339,6 +351,9 @@ CHECKS = (
                      sum(v["paper"]["runs"] for v in _baselines()["sensors"].values()))
           if all(v[f]["completed"] == 1 for v in _baselines()["sensors"].values() for f in ("los_pid", "ilos_pid", "alos_smc"))
           else None),
+    Check(r"every family tuned alike, it holds them at ([\d.]+) m against ([\d.]+) m for the best\s+baseline, with its "
+          r"rudder saturated (\d+) % of the run against (\d+) %",
+          lambda d: _remus_tuned_claim()),
     Check(r"Paired over (\d+) conditions, and with every family tuned alike",
           lambda d: _baselines()["paired"]["los_pid"]["runs"]),
     Check(r"In currents up to ([\d.]+) m/s the paper's law beats",

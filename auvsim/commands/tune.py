@@ -206,6 +206,10 @@ def convergence_figure(result, path):
         scale = t0 if _normalisable(t0) else 1.0
         b.plot(it, [h["theta"][n] / scale for h in result.history], style, ms=3, color=colours[i % len(colours)],
                label=n)
+    drawn = np.concatenate([line.get_ydata() for line in b.get_lines()])
+    if np.all(np.isfinite(drawn)) and np.ptp(drawn) < 0.1:  # parameters that barely moved: no offset axis
+        b.set_ylim(np.min(drawn) - 0.05, np.max(drawn) + 0.05)
+    b.ticklabel_format(axis="y", useOffset=False)
     b.set_xlabel("L-BFGS-B iteration")
     b.set_ylabel("parameter / start value")
     b.set_title("parameters")
