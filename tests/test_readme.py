@@ -266,7 +266,7 @@ def _build_minutes(d):
 CHECKS = (
     Check(r"the generated C \(about (\d+ \d{3}) lines\)",
           lambda d: sum(len(p.read_text().splitlines()) for p in (REPO / "generated").glob("*.c")), slack=20000),
-    Check(r"(2)-(3) minutes on two cores \(measured on a (2)-core Intel Xeon VM at (2\.0) GHz, 2026-12-21\)",
+    Check(r"about (3) minutes on two cores \((170) s, measured on a (2)-core AMD EPYC VM, 2026-12-24,",
           _build_minutes),
     Check(r"compressed NetCDF, ([\d.]+) MB for the default run recorded\s+every step, (\d+ \d{3}) samples",
           lambda d: ((d.folder / "out" / "result.nc").stat().st_size / 1e6, d.result.sizes["time"])),
