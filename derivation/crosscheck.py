@@ -463,3 +463,42 @@ def compare(variant, n=200, seed=0):
         errors[f"x_dot[{group}]"] = numeric.max_rel_error(a["x_dot"][rows][:, keep], b["x_dot"][rows][:, keep])
     return {"errors": errors, "worst": max(errors.values()), "points": int(keep.sum()),
             "skipped": int((~keep).sum()), "coverage": coverage(point, a, options.family)}
+
+
+def compare_navigation(n=50, seed=0):
+    """The navigation filter's model (derivation/navigation.py, docs/navigation.md) against its SymPy twin
+    (derivation/symbolic/navigation.py): df/dx, df/dw and every dh_k/dx at ``n`` seeded random points
+    (states of both signs, pitch within +-1.2 rad, heading in (-pi, pi), noise nonzero), relative to
+    max(1, |b|) per matrix.
+
+    Returns
+    -------
+    dict
+        ``errors`` (Jacobian -> worst relative difference), ``worst``, ``points``.
+    """
+    from . import navigation as nav  # noqa: PLC0415
+    from .symbolic import navigation as nav_twin  # noqa: PLC0415
+
+    x, u, w = (ca.SX.sym(name, size) for name, size in (("x", len(nav.NAV_STATES)), ("u", len(nav.NAV_INPUTS)),
+                                                          ("w", len(nav.NAV_NOISE))))
+    f = nav.kinematic_rates(x, u, w)
+    cas = {"f_x": ca.jacobian(f, x), "f_w": ca.jacobian(f, w)}
+    cas.update({f"h_{k}": ca.jacobian(h(x), x) for k, (h, _) in nav.kinematic_model().measurements.items()})
+    cas_fn = ca.Function("navigation_jacobians", [x, u, w], list(cas.values()))
+    twin = nav_twin.jacobians()
+    if set(twin) != set(cas):
+        raise NoTwin(f"navigation Jacobians without a twin: {sorted(set(cas) ^ set(twin))}")
+    symbols = (*nav_twin.STATE, *nav_twin.INPUT, *nav_twin.NOISE)
+    twin_fn = {k: sp.lambdify(symbols, m, "numpy") for k, m in twin.items()}
+    rng = np.random.default_rng(np.random.SeedSequence(seed))
+    errors = dict.fromkeys(cas, 0.0)
+    for _ in range(n):
+        xv = rng.normal(0, 1, len(nav.NAV_STATES))
+        xv[nav.NAV_STATES.index("theta")] = rng.uniform(-1.2, 1.2)  # away from psi' = r / cos(theta)'s pole
+        xv[nav.NAV_STATES.index("psi")] = rng.uniform(-np.pi, np.pi)
+        uv, wv = rng.normal(0, 0.3, len(nav.NAV_INPUTS)), rng.normal(0, 0.1, len(nav.NAV_NOISE))
+        for k, got in zip(cas, cas_fn(xv, uv, wv)):
+            want = np.asarray(twin_fn[k](*xv, *uv, *wv), dtype=float)
+            err = float(np.max(np.abs(np.asarray(got) - want)) / max(1.0, np.max(np.abs(want))))
+            errors[k] = max(errors[k], err)
+    return {"errors": errors, "worst": max(errors.values()), "points": n}

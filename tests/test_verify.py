@@ -41,12 +41,14 @@ def test_verify_passes_and_writes_the_report(tmp_path, capsys):
     assert set(layout.GENERATED_VARIANTS) >= {"exact_bio", "exact_linear", "printed_bio", "xu_bio", "filtered_bio",
                                               "remedy_bio", "remedy_linear", "xu_remedy_bio"}
     for name in expected + ["V5-dot along the trajectory", "Eq. (35) along the trajectory",
-                            "virtual-control derivatives along trajectories"]:
+                            "virtual-control derivatives along trajectories",
+                            "navigation filter: model Jacobians, CasADi vs SymPy"]:
         assert f"| {name} | pass |" in text, name
     # no timings, so that a second run leaves the committed report unchanged
     passed = int(re.search(r"^All checks: (\d+) passed, 0 failed\.$", text, flags=re.M).group(1))
     # the progress bar's total, known before the checks run, is the number the summary counts
-    assert passed == len(verify._errata_tasks()) + len(verify.crosscheck_variants()) + verify.TRAJECTORY_CHECKS
+    assert passed == (len(verify._errata_tasks()) + len(verify.crosscheck_variants()) + verify.TRAJECTORY_CHECKS
+                      + verify.NAVIGATION_CHECKS)
     assert not re.search(r"S[P]EC", text)  # cites the paper and docs/, not the old sheet
     # the committed report is the one these checks produce
     committed = (REPO / "docs" / "errata.md").read_text()
@@ -80,6 +82,8 @@ def test_the_progress_bar_counts_the_checks_the_summary_counts(tmp_path, monkeyp
     monkeypatch.setattr(verify, "_errata_tasks", lambda: [lambda i=i: ({"key": i}, result(i)) for i in range(5)])
     monkeypatch.setattr(verify, "crosscheck_results", lambda n: [result(i) for i in range(len(verify.crosscheck_variants()))])
     monkeypatch.setattr(verify, "trajectory_checks", lambda: [result(i) for i in range(verify.TRAJECTORY_CHECKS)])
+    monkeypatch.setattr(verify, "navigation_checks", lambda: [result(i) for i in range(verify.NAVIGATION_CHECKS)])
     monkeypatch.setattr(verify, "_markdown", lambda rows, results: "x\n")
     results, _ = verify.run(out=str(tmp_path / "e.md"), progress=True)
-    assert bars[0].total == bars[0].n == len(results) == 5 + len(verify.crosscheck_variants()) + 3
+    assert bars[0].total == bars[0].n == len(results) == (5 + len(verify.crosscheck_variants()) + 3
+                                                           + verify.NAVIGATION_CHECKS)

@@ -138,6 +138,8 @@ def trajectory_point(ds, scenario):
 
 #: The checks :func:`trajectory_checks` gives (the progress bar's total is known before they run).
 TRAJECTORY_CHECKS = 3
+#: Checks of the navigation filter's model (:func:`navigation_checks`).
+NAVIGATION_CHECKS = 1
 
 
 def trajectory_checks():
@@ -228,6 +230,19 @@ def crosscheck_results(n=200):
     return out
 
 
+def navigation_checks():
+    """The navigation filter's model Jacobians, CasADi against SymPy (docs/navigation.md §3)."""
+    from derivation import crosscheck  # noqa: PLC0415
+
+    t0 = time.perf_counter()
+    r = crosscheck.compare_navigation(n=50, seed=2400)
+    return [CheckResult(
+        "navigation", "navigation filter: model Jacobians, CasADi vs SymPy", r["worst"] < CROSSCHECK_RTOL,
+        f"df/dx, df/dw and dh/dx of {len(r['errors']) - 2} measurements at {r['points']} random points: worst "
+        f"relative difference {r['worst']:.1e}", {k: f"{v:.1e}" for k, v in r["errors"].items()},
+        time.perf_counter() - t0)]
+
+
 def _errata_tasks():
     from derivation.symbolic import errata  # noqa: PLC0415
 
@@ -294,10 +309,11 @@ def _crosscheck_table(results):
 def run(out="docs/errata.md", progress=True, crosscheck_points=200):
     """Run every check, write the report, return (results, path)."""
     tasks = [("errata", t) for t in _errata_tasks()]
-    tasks += [("casadi-sympy", lambda: crosscheck_results(crosscheck_points)), ("trajectory", trajectory_checks)]
+    tasks += [("casadi-sympy", lambda: crosscheck_results(crosscheck_points)), ("trajectory", trajectory_checks),
+              ("navigation", navigation_checks)]
     errata_rows, results = [], []
     # the bar counts checks, as the summary does: a group task advances it by the checks it gives
-    total = len(tasks) - 2 + len(crosscheck_variants()) + TRAJECTORY_CHECKS
+    total = len(tasks) - 3 + len(crosscheck_variants()) + TRAJECTORY_CHECKS + NAVIGATION_CHECKS
     with tqdm(total=total, desc="verify", unit="check", disable=not progress) as bar:
         for group, task in tasks:
             value = task()

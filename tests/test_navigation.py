@@ -1,0 +1,133 @@
+"""The navigation filter's EKF (derivation/navigation.py, docs/navigation.md).
+
+Held against: the SymPy twin of its model's Jacobians (derivation/symbolic/navigation.py) at random
+points, central differences of its discrete step, and, with linear dynamics and measurements, a Kalman
+filter written here in NumPy (the textbook form, P+ = (I - K H) P, not Joseph's).
+"""
+
+import math
+
+import casadi as ca
+import numpy as np
+import pytest
+import sympy as sp
+from scipy.stats import chi2
+
+from derivation import navigation as N
+from derivation.symbolic import navigation as SN
+
+
+@pytest.fixture(scope="module")
+def ekf():
+    return N.build_ekf(N.kinematic_model())
+
+
+def _random_point(rng):
+    x = rng.normal(0, 1, len(N.NAV_STATES))
+    x[3] = rng.uniform(-1.2, 1.2)  # pitch away from +-90 deg, where psi' = r / cos(theta) is singular
+    x[4] = rng.uniform(-math.pi, math.pi)
+    return x, rng.normal(0, 0.3, len(N.NAV_INPUTS))
+
+
+def test_the_jacobians_match_the_sympy_twin(monkeypatch):
+    """derivation.crosscheck.compare_navigation (also a check of `auvsim verify`), and it fails on a wrong twin."""
+    from derivation import crosscheck  # noqa: PLC0415
+
+    r = crosscheck.compare_navigation(n=50, seed=2400)
+    assert r["worst"] < 1e-13 and set(r["errors"]) >= {"f_x", "f_w", "h_water_velocity"}, r
+    wrong = SN.rates
+
+    def rates():  # psi' without 1 / cos(theta): the comparison must see it
+        f = wrong()
+        return f.subs(sp.cos(SN.STATE[3]), 1)
+
+    monkeypatch.setattr(SN, "rates", rates)
+    assert crosscheck.compare_navigation(n=5, seed=2400)["errors"]["f_x"] > 1e-3
+
+
+def test_predict_propagates_the_covariance_through_the_steps_jacobian(ekf):
+    """P' = A P A^T with A the central differences of the mean's discrete step (no process noise)."""
+    rng = np.random.default_rng(np.random.SeedSequence(2401))
+    x, u = _random_point(rng)
+    dt = 0.05
+    G = rng.normal(0, 1, (12, 12))
+    P = G @ G.T / 12 + np.eye(12) * 1e-3
+    mean = lambda v: np.asarray(ekf["predict"](v, P, u, dt, np.zeros(9))[0]).ravel()  # noqa: E731
+    eps = 1e-6
+    A = np.column_stack([(mean(x + eps * e) - mean(x - eps * e)) / (2 * eps) for e in np.eye(12)])
+    _, P_next = ekf["predict"](x, P, u, dt, np.zeros(9))
+    np.testing.assert_allclose(np.asarray(P_next), A @ P @ A.T, rtol=1e-7, atol=1e-9)
+
+
+def _linear_model(rng):
+    F = 0.9 * np.eye(4) + 0.05 * rng.normal(0, 1, (4, 4))  # stable: the state stays of order 1
+    B = rng.normal(0, 1, (4, 1))
+    L = rng.normal(0, 1, (4, 2))
+    H = {"a": rng.normal(0, 1, (2, 4)), "b": rng.normal(0, 1, (1, 4))}
+    fm = N.FilterModel(nx=4, nu=1, nw=2, step=lambda x, u, w, dt: ca.mtimes(F, x) + ca.mtimes(B, u) + ca.mtimes(L, w),
+                       measurements={k: ((lambda Hk: lambda x: ca.mtimes(Hk, x))(Hk), ()) for k, Hk in H.items()})
+    return fm, F, B, L, H
+
+
+def test_with_linear_dynamics_it_is_the_kalman_filter():
+    rng = np.random.default_rng(np.random.SeedSequence(2402))
+    fm, F, B, L, H = _linear_model(rng)
+    ekf = N.build_ekf(fm, prefix="linear")
+    dt, Qc = 0.1, np.array([0.3, 0.05])
+    R = {"a": np.array([0.2, 0.4]), "b": np.array([0.1])}
+    x, P = rng.normal(0, 1, 4), np.eye(4)
+    xk, Pk = x.copy(), P.copy()
+    for k in range(200):
+        u = rng.normal(0, 1, 1)
+        x, P = (np.asarray(a) for a in ekf["predict"](x, P, u, dt, Qc))
+        x = x.ravel()
+        xk = F @ xk + B @ u
+        Pk = F @ Pk @ F.T + L @ np.diag(Qc / dt) @ L.T
+        for name in ("a", "b") if k % 3 == 0 else ("a",):
+            z = H[name] @ xk + rng.normal(0, 1, H[name].shape[0])
+            x, P, y, nis, accepted = (np.asarray(a) for a in ekf[f"update_{name}"](x, P, z, R[name], 1e300))
+            x = x.ravel()
+            S = H[name] @ Pk @ H[name].T + np.diag(R[name])
+            K = Pk @ H[name].T @ np.linalg.inv(S)
+            innovation = z - H[name] @ xk
+            np.testing.assert_allclose(y.ravel(), innovation, rtol=1e-12, atol=1e-12)
+            assert nis.item() == pytest.approx(innovation @ np.linalg.solve(S, innovation), rel=1e-12)
+            assert accepted.item() == 1.0
+            xk = xk + K @ innovation
+            Pk = (np.eye(4) - K @ H[name]) @ Pk
+        np.testing.assert_allclose(x, xk, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(P, Pk, rtol=1e-12, atol=1e-12)
+    assert np.all(np.linalg.eigvalsh(P) > 0) and np.array_equal(P, P.T)
+
+
+def test_an_outlier_fix_is_gated(ekf):
+    """A 50 m position fix fails the chi-square gate: the estimate and covariance stay; a fix at 1 sigma passes."""
+    x = np.array([10.0, 20.0, 5.0, 0.05, 0.3, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+    P = np.diag([1.0, 1.0, 0.1, 1e-4, 1e-4, 0.01, 0.01, 0.01, 1e-6, 1e-6, 0.01, 0.01])
+    gate = chi2.ppf(0.9973, 2)
+    R = np.array([0.25, 0.25])
+    x_new, P_new, _, nis, accepted = ekf["update_position"](x, P, [60.0, 20.0], R, gate)
+    assert float(accepted) == 0.0 and float(nis) > gate
+    np.testing.assert_array_equal(np.asarray(x_new).ravel(), x)
+    np.testing.assert_array_equal(np.asarray(P_new), P)
+    x_new, P_new, _, nis, accepted = ekf["update_position"](x, P, [11.0, 20.0], R, gate)
+    assert float(accepted) == 1.0 and float(nis) < gate
+    assert 10.0 < float(x_new[0]) < 11.0 and float(P_new[0, 0]) < 1.0
+
+
+def test_the_heading_innovation_is_wrapped(ekf):
+    x = np.array([0.0, 0.0, 0.0, 0.0, math.pi - 0.01, 1.0, 0, 0, 0, 0, 0, 0])
+    P = np.eye(12) * 1e-2
+    _, _, y, _, _ = ekf["update_attitude"](x, P, [0.0, -math.pi + 0.01], [1e-4, 1e-4], 1e300)
+    assert float(y[1]) == pytest.approx(0.02, abs=1e-12)  # across +-pi, not -2 pi + 0.02
+
+
+def test_the_current_is_seen_only_by_the_water_track(ekf):
+    """H of the bottom-track velocity has no current column; the water track's has (docs/navigation.md §2)."""
+    x = ca.SX.sym("x", 12)
+    fm = N.kinematic_model()
+    current = [N.NAV_STATES.index("c_n"), N.NAV_STATES.index("c_e")]
+    for name, (h, _) in fm.measurements.items():
+        sparsity = ca.jacobian_sparsity(h(x), x)
+        reads = set(sparsity.get_col())
+        assert bool(reads & set(current)) == (name == "water_velocity"), name
