@@ -1,0 +1,1 @@
+"""The navigation filter at run time (docs/navigation.md): :mod:`.replay` runs it over a recorded run."""
