@@ -59,3 +59,66 @@ def test_the_replay_refuses_what_it_cannot_use():
     short = sc.updated({"integrator": {"t_final": 2.0}})
     with pytest.raises(ArgumentError, match="record_every=1"):
         R.replay(auvsim.simulate(short, record_every=10), short)
+
+
+def test_a_run_flown_on_raw_measurements_chatters_within_a_gyro_period():
+    """docs/navigation.md §4's table, why a replay over a run flown on the raw measurements is not the
+    filter's consistency test: the yaw rate's change within one 0.05 s gyro period (median and largest)
+    and the largest |q|, with the defaults' noise and with noise-free sensors, as the page states them."""
+    import re  # noqa: PLC0415
+    from pathlib import Path  # noqa: PLC0415
+
+    page = (Path(__file__).resolve().parent.parent / "docs" / "navigation.md").read_text()
+    for label, sensors in (("defaults' noise", {}), ("noise-free sensors", ZERO_NOISE)):
+        row = re.search(rf"^\| {label} \| ([\d.]+) rad/s \(([\d.]+)\) \| ([\d.]+) rad/s \|$", page, re.M)
+        assert row, label
+        _, ds = _run(3, **sensors)
+        r, q = ds["r"].values, ds["q"].values
+        change = np.array([np.ptp(r[i:i + 5]) for i in range(0, len(r) - 5, 5)])
+        for stated, value in zip(row.groups(), (np.median(change), change.max(), np.abs(q).max())):
+            digits = len(stated.split(".")[1])
+            assert round(value, digits) == float(stated), (label, stated, value)
+    assert float(re.search(r"defaults' noise \| ([\d.]+)", page).group(1)) > 10 * 0.0019
+
+
+def test_the_measured_table_of_docs_navigation():
+    """docs/navigation.md §4's table (the filter is not yet consistent): every number recomputed, to the digits
+    the page gives."""
+    import re  # noqa: PLC0415
+    from pathlib import Path  # noqa: PLC0415
+
+    page = (Path(__file__).resolve().parent.parent / "docs" / "navigation.md").read_text()
+    table = page.split("| quantity | seed 3 | seed 4 | consistent value |")[1].split("\n\n")[0]
+    rows = {m.group(1): (m.group(2), m.group(3)) for m in re.finditer(r"^\| ([^|]+) \| ([^|]+) \| ([^|]+) \|", table, re.M)}
+    for column, seed in enumerate((3, 4)):
+        sc, ds = _run(seed)
+        r = R.replay(ds, sc)
+        raw = np.column_stack([ds[f"meas_{n}"].values for n in ("x", "y")])[::5][:len(r.time)]
+        values = {
+            "position RMS, fused (x, y)": np.sqrt(np.mean((r.estimate[:, :2] - r.truth[:, :2]) ** 2, axis=0)),
+            "position RMS, raw fix (x, y)": np.sqrt(np.mean((raw - r.truth[:, :2]) ** 2, axis=0)),
+            **{f"{g} NIS mean ({len(R.UPDATES[g])} dof)": [r.nis[g].mean()] for g in R.UPDATES},
+            "attitude fixes accepted by the 99.73 % gate": [100 * r.accepted["attitude"].mean()],
+            "NEES mean (8 dof)": [r.nees.mean()],
+        }
+        assert set(values) == set(rows), set(values) ^ set(rows)
+        for name, computed in values.items():
+            stated = re.findall(r"[\d.]+", rows[name][column])
+            assert len(stated) == len(computed), name
+            for text, value in zip(stated, computed):
+                digits = len(text.split(".")[1]) if "." in text else 0
+                assert round(float(value), digits) == float(text), (name, seed, text, value)
+
+
+def test_what_docs_navigation_says_breaks_the_attitude_channel(monkeypatch):
+    """docs/navigation.md §4: with velocity_walk = 0.05 the position fixes are gated out (1.3 % accepted); the
+    attitude channel's NIS is the same without the other updates (32.1) and worse without the biases (205)."""
+    sc, ds = _run(3)
+    narrow = R.replay(ds, sc, R.default_noise(sc.sensors, velocity_walk=0.05))
+    assert round(100 * narrow.accepted["position"].mean(), 1) == 1.3
+    noise = R.default_noise(sc.sensors)
+    monkeypatch.setattr(R, "UPDATES", {"attitude": R.UPDATES["attitude"]})
+    assert round(R.replay(ds, sc, noise).nis["attitude"].mean(), 1) == 32.1
+    sc, ds = _run(3, attitude_bias_std=[0.0, 0.0], rates_bias_std=[0.0, 0.0])
+    monkeypatch.undo()
+    assert round(R.replay(ds, sc).nis["attitude"].mean()) == 205

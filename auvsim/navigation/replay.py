@@ -40,11 +40,12 @@ class NoiseModel:
     gate_probability: float = 0.9973
 
 
-def default_noise(sensors, velocity_walk=0.05):
+def default_noise(sensors, velocity_walk=0.5):
     """Noise derived from ``[sensors]``: each measurement's variance is its white noise's plus its bias's (the
     filter does not model the Gauss-Markov biases); the gyros' white noise of std sigma sampled at f is a
     PSD sigma^2 / f, their bias a random walk of PSD 2 sigma_b^2 / tau (the Gauss-Markov process's); the
-    velocity a random walk of ``velocity_walk`` m/s per sqrt(s); the current one of 1e-3 m/s per sqrt(s)."""
+    velocity a random walk of ``velocity_walk`` m/s per sqrt(s) (at 0.05 the filter gates the position fixes
+    out, docs/navigation.md §4); the current one of 1e-3 m/s per sqrt(s)."""
     s = sensors
     gyro = [sd ** 2 / s.rates_rate_hz for sd in s.rates_std]
     bias = [2 * sb ** 2 / s.rates_bias_time for sb in s.rates_bias_std]
