@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import casadi as ca
 
 from . import model
+from .baseline import ssa
 
 #: The filter's state: position (earth, m), pitch and heading (rad), body velocity over the ground (m/s),
 #: the gyros' biases (rad/s) and the horizontal water current (earth, m/s).
@@ -44,11 +45,6 @@ NAV_MEASUREMENTS = {
     "velocity": (("u", "v", "w"), ()),                 # DVL bottom track: the velocity over the ground
     "water_velocity": (("u_r", "v_r", "w_r"), ()),     # DVL water track: the velocity through the water
 }
-
-
-def ssa(angle):
-    """The smallest signed angle, in [-pi, pi) (as derivation/baseline.py wraps)."""
-    return angle - 2 * ca.pi * ca.floor((angle + ca.pi) / (2 * ca.pi))
 
 
 @dataclass(frozen=True)

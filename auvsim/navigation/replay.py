@@ -21,12 +21,14 @@ from functools import lru_cache, reduce
 import numpy as np
 
 from ..exceptions import ArgumentError
+from ..signals.environment import SENSOR_GROUPS
 
-#: The sensor groups the filter updates with (docs/environment.md §3), and what each measures; the gyros'
-#: rates are its inputs.
-UPDATES = {"position": ("x", "y"), "depth": ("z",), "attitude": ("theta", "psi"), "velocity": ("u", "v", "w")}
-#: The states NEES is computed over: those whose truth the run records.
-KINEMATIC = ("x", "y", "z", "theta", "psi", "u", "v", "w")
+#: The sensor groups the filter updates with (docs/environment.md §3), and what each measures: every group
+#: but the gyros' rates, its inputs.
+UPDATES = {group: names for group, names in SENSOR_GROUPS.items() if group != "rates"}
+#: The states NEES is computed over: those the updates measure, whose truth the run records (the first eight
+#: of derivation.navigation.NAV_STATES).
+KINEMATIC = tuple(name for names in UPDATES.values() for name in names)
 
 
 @dataclass(frozen=True)
@@ -96,14 +98,15 @@ def replay(ds, sc, noise=None):
     base = reduce(math.gcd, period.values())
     ekf = _ekf()
     gates = {g: chi2.ppf(noise.gate_probability, len(names)) for g, names in UPDATES.items()}
-    meas = {n: ds[f"meas_{n}"].values for n in ("x", "y", "z", "theta", "psi", "u", "v", "w", "q", "r")}
+    meas = {n: ds[f"meas_{n}"].values for names in SENSOR_GROUPS.values() for n in names}
     truth_all = np.column_stack([ds[n].values for n in KINEMATIC])
     n = ds.sizes["time"]
-    x = np.array([meas[k][0] for k in KINEMATIC] + [0.0] * 4)
+    kin = [navigation.NAV_STATES.index(k) for k in KINEMATIC]
+    x = np.zeros(len(navigation.NAV_STATES))  # the first samples; biases and current at 0
+    x[kin] = [meas[k][0] for k in KINEMATIC]
     P = np.diag(noise.P0)
     dt = base * sc.integrator.h
-    index = {name: i for i, name in enumerate(navigation.NAV_STATES)}
-    kin = [index[k] for k in KINEMATIC]
+    heading = KINEMATIC.index("psi")
     times, est, pd, nees = [], [], [], []
     nis = {g: [] for g in UPDATES}
     accepted = {g: [] for g in UPDATES}
@@ -118,7 +121,7 @@ def replay(ds, sc, noise=None):
                 accepted[g].append(bool(float(a)))
                 update_time[g].append(t[i])
         e = x[kin] - truth_all[i]
-        e[4] = (e[4] + math.pi) % (2 * math.pi) - math.pi
+        e[heading] = (e[heading] + math.pi) % (2 * math.pi) - math.pi
         times.append(t[i])
         est.append(x.copy())
         pd.append(np.diag(P).copy())
