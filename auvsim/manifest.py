@@ -117,11 +117,6 @@ def law_option_values():
     return {name: tuple(values) for name, values in load()["law_options"].items()}
 
 
-def baseline_gains_used(family):
-    """The gains a baseline family reads (``derivation.layout.BASELINE_GAINS_USED``, docs/baselines.md)."""
-    return tuple(load()["baseline_gains_used"][family])
-
-
 def params_read(variant):
     """The parameters a generated variant's closed loop reads (its right-hand side or its control output
     depends on them; ``derivation/codegen.py``): what ``auvsim tune`` may tune for it."""

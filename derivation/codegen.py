@@ -131,8 +131,6 @@ def _manifest(functions, source_hashes):
             for family, source in FAMILY_SOURCES.items()
         },
         "law_options": {name: list(values) for name, values in LAW_OPTION_VALUES.items()},
-        # the gains each baseline family reads (what `auvsim tune` may tune for it; docs/baselines.md)
-        "baseline_gains_used": {family: list(names) for family, names in layout.BASELINE_GAINS_USED.items()},
         "variants": {
             name: {
                 "family": LawOptions(**layout.GENERATED_VARIANTS[name]).plant,

@@ -231,8 +231,8 @@ BASELINE_PARAMS = (
     "pvs_ref_omega", "pvs_ref_zeta", "pvs_r_max", "pvs_rpm",
 )
 
-#: The gains each baseline family reads (``derivation.baseline``; tests/test_baselines.py holds the generated
-#: functions to it): what ``auvsim tune`` may tune for it.
+#: The gains each baseline family reads (``derivation.baseline``, docs/baselines.md): tests/test_baselines.py
+#: holds the CasADi loop and the manifest's ``params_read`` (what ``auvsim tune`` may tune) to it.
 _LOS_PID = ("los_delta_h", "los_delta_v", "speed_k", "speed_delta", "pid_kp_u", "pid_ki_u", "pid_kp_theta",
             "pid_kd_theta", "pid_ki_theta", "pid_kp_psi", "pid_kd_psi", "pid_ki_psi")
 BASELINE_GAINS_USED = {

@@ -123,8 +123,9 @@ def test_the_paired_figures_name_each_metrics_declared_units():
 
 
 def test_each_baseline_reads_exactly_the_gains_the_manifest_names():
-    """``layout.BASELINE_GAINS_USED`` (what ``auvsim tune`` accepts for a family) against the CasADi closed loop;
-    the paper's law reads no baseline gain and a baseline none of the paper's."""
+    """``layout.BASELINE_GAINS_USED`` against the CasADi closed loop and against the baseline gains of every
+    generated variant's ``params_read`` (what ``auvsim tune`` accepts); the paper's law reads no baseline gain
+    and a baseline none of the paper's."""
     import casadi as ca  # noqa: PLC0415
 
     from derivation import closed_loop, layout  # noqa: PLC0415
@@ -142,7 +143,10 @@ def test_each_baseline_reads_exactly_the_gains_the_manifest_names():
         assert read(family, layout.BASELINE_PARAMS) == set(used), family
         assert read(family, layout.CONTROLLER_PARAMS) == set(), family
     assert read("paper", layout.BASELINE_PARAMS) == set()
-    assert auvsim.manifest.baseline_gains_used("alos_smc") == layout.BASELINE_GAINS_USED["alos_smc"]
+    for variant, options in layout.GENERATED_VARIANTS.items():
+        family = LawOptions(**options).family
+        read_by_tune = set(auvsim.manifest.params_read(variant)) & set(layout.BASELINE_PARAMS)
+        assert read_by_tune == set(layout.BASELINE_GAINS_USED.get(family, ())), variant
 
 
 @pytest.mark.parametrize("scenario, name", [("paper_los_pid", "k4"), ("paper_los_pid", "smc_lambda_psi"),
