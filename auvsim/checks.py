@@ -113,6 +113,22 @@ def choice(options):
     return check
 
 
+def subset(options):
+    """A list of distinct strings, each one of ``options``; a tuple in the given order."""
+
+    def check(value, where):
+        items = strings(value, where)
+        for i, item in enumerate(items):
+            if item not in options:
+                where.at(f"[{i}]").fail(f"is {item!r}", ", ".join(options))
+        if len(set(items)) != len(items):
+            where.fail(f"names a group twice: {list(items)}", "each of " + ", ".join(options) + " at most once")
+        return items
+
+    check.describe = lambda: "a list of distinct " + " | ".join(options)
+    return check
+
+
 def typed(kind, label):
     """A value of Python type ``kind`` (bool is not an int here)."""
 

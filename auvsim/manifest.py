@@ -112,6 +112,21 @@ def variant_layouts(variant):
     return family_layouts(family_of(variant))
 
 
+def navigation_layouts(family):
+    """The vectors of the navigation filter in the loop of ``family`` (``"filter"``, ``"record"``, ``"param"``:
+    derivation/layout.py ``navigation_layouts``), or None where the family has none."""
+    entry = load().get("navigation", {}).get(family)
+    if entry is None:
+        return None
+    return {name: VectorLayout.from_manifest(v) for name, v in entry["layouts"].items()}
+
+
+def navigation_filter_number(family):
+    """The loop setting ``navigation_filter`` of ``family``'s filter: its position among the generated
+    filters + 1 (the C loop's ``NAVIGATION_FILTERS``; 0 means off)."""
+    return tuple(load()["navigation"]).index(family) + 1
+
+
 def law_option_values():
     """Allowed values of every structural law option (the first is the default)."""
     return {name: tuple(values) for name, values in load()["law_options"].items()}

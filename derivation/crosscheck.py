@@ -479,16 +479,20 @@ def compare_navigation(n=50, seed=0):
     from . import navigation as nav  # noqa: PLC0415
     from .symbolic import navigation as nav_twin  # noqa: PLC0415
 
-    x, u, w = (ca.SX.sym(name, size) for name, size in (("x", len(nav.NAV_STATES)), ("u", len(nav.NAV_INPUTS)),
-                                                          ("w", len(nav.NAV_NOISE))))
-    f = nav.kinematic_rates(x, u, w)
+    x, u, w, k = (ca.SX.sym(name, size) for name, size in (("x", len(nav.NAV_STATES)), ("u", len(nav.NAV_INPUTS)),
+                                                             ("w", len(nav.NAV_NOISE)), ("k", len(nav.NAV_DECAY))))
+    f = nav.kinematic_rates(x, u, w, k)
     cas = {"f_x": ca.jacobian(f, x), "f_w": ca.jacobian(f, w)}
     cas.update({f"h_{k}": ca.jacobian(h(x), x) for k, (h, _) in nav.kinematic_model().measurements.items()})
-    cas_fn = ca.Function("navigation_jacobians", [x, u, w], list(cas.values()))
+    cas_fn = ca.Function("navigation_jacobians", [x, u, w, k], list(cas.values()))
     twin = nav_twin.jacobians()
+    for what, ours, theirs in (("states", nav.NAV_STATES, nav_twin.STATE), ("noises", nav.NAV_NOISE, nav_twin.NOISE),
+                               ("decay rates", nav.NAV_DECAY, nav_twin.DECAY)):
+        if tuple(map(str, theirs)) != tuple(ours):
+            raise NoTwin(f"the navigation twin's {what} {tuple(map(str, theirs))} are not the filter's {tuple(ours)}")
     if set(twin) != set(cas):
         raise NoTwin(f"navigation Jacobians without a twin: {sorted(set(cas) ^ set(twin))}")
-    symbols = (*nav_twin.STATE, *nav_twin.INPUT, *nav_twin.NOISE)
+    symbols = (*nav_twin.STATE, *nav_twin.INPUT, *nav_twin.NOISE, *nav_twin.DECAY)
     twin_fn = {k: sp.lambdify(symbols, m, "numpy") for k, m in twin.items()}
     rng = np.random.default_rng(np.random.SeedSequence(seed))
     errors = dict.fromkeys(cas, 0.0)
@@ -497,8 +501,9 @@ def compare_navigation(n=50, seed=0):
         xv[nav.NAV_STATES.index("theta")] = rng.uniform(-1.2, 1.2)  # away from psi' = r / cos(theta)'s pole
         xv[nav.NAV_STATES.index("psi")] = rng.uniform(-np.pi, np.pi)
         uv, wv = rng.normal(0, 0.3, len(nav.NAV_INPUTS)), rng.normal(0, 0.1, len(nav.NAV_NOISE))
-        for k, got in zip(cas, cas_fn(xv, uv, wv)):
-            want = np.asarray(twin_fn[k](*xv, *uv, *wv), dtype=float)
+        kv = rng.uniform(1e-3, 1.0, len(nav.NAV_DECAY))
+        for name, got in zip(cas, cas_fn(xv, uv, wv, kv)):
+            want = np.asarray(twin_fn[name](*xv, *uv, *wv, *kv), dtype=float)
             err = float(np.max(np.abs(np.asarray(got) - want)) / max(1.0, np.max(np.abs(want))))
-            errors[k] = max(errors[k], err)
+            errors[name] = max(errors[name], err)
     return {"errors": errors, "worst": max(errors.values()), "points": n}

@@ -334,12 +334,17 @@ LOOP_STEP = ("h",)
 LOOP_EVENTS = ("theta_index", "theta_limit", "theta_domain", "det_index", "det_threshold", "det_sign_change")
 LOOP_HOLD = ("hold_every", "hold_flag_index", "hold_tau_start", "control_tau_hold_start", "n_tau")
 LOOP_SENSORS = ("n_sensors", "sensor_hold_start", "sensor_state_start", "sensor_noise_start")
+#: The navigation filter (docs/navigation.md §5; every entry 0 with it off): which family's filter kernel
+#: (``NAVIGATION_FAMILIES`` position + 1), every how many steps it runs, and where the raw samples and the
+#: recorded part sit in its vector (``NAVIGATION_LAYOUTS[family]["filter"]``).
+LOOP_NAVIGATION = ("navigation_filter", "navigation_every", "navigation_raw_start", "navigation_record_start",
+                   "navigation_record_size")
 
 
 def loop_layout(plant_states):
     """The loop settings of a family whose plant states are ``plant_states`` (one sample period each)."""
     return VectorLayout.from_groups(("step", LOOP_STEP), ("events", LOOP_EVENTS), ("hold", LOOP_HOLD),
-                                    ("sensors", LOOP_SENSORS),
+                                    ("sensors", LOOP_SENSORS), ("navigation", LOOP_NAVIGATION),
                                     ("sensor_period", tuple(f"period_{n}" for n in plant_states)))
 
 
@@ -476,3 +481,66 @@ GENERATED_VARIANTS = {
     # PythonVehicleSimulator's REMUS 100 autopilots, on the fins directly (docs/baselines.md §2.5)
     "remus100_fins_pvs_autopilots": dict(family="pvs_autopilots", plant="remus100", inputs="fins"),
 }
+
+
+# --- the navigation filter (docs/navigation.md) ------------------------------------------------------
+#: The sensors' biases the filter estimates, each a first-order Gauss-Markov process (docs/environment.md §3,
+#: docs/navigation.md §1), by the plant state whose measurement it biases: the gyros' (q, r), the position
+#: fix's (x, y), the depth sensor's (z), the AHRS's (theta, psi) and the DVL's (u, v, w).
+NAV_BIASED = ("q", "r", "x", "y", "z", "theta", "psi", "u", "v", "w")
+#: The filter's state: position (earth, m), pitch and heading (rad), body velocity over the ground (m/s),
+#: the horizontal water current (earth, m/s) and the sensors' biases ``b_<state>`` (the unit of the state).
+NAV_STATES = ("x", "y", "z", "theta", "psi", "u", "v", "w", "c_n", "c_e") + tuple(f"b_{n}" for n in NAV_BIASED)
+#: The process inputs: the gyros' measured pitch and yaw rates (rad/s).
+NAV_INPUTS = ("q_m", "r_m")
+#: The process noise (white, power spectral densities ``Q_c``): gyro noise (rad/s), the velocity's random
+#: walk (acceleration, m/s^2), the current's (m/s^2) and the noise that drives each bias.
+NAV_NOISE = ("w_q", "w_r", "w_u", "w_v", "w_w", "w_cn", "w_ce") + tuple(f"w_b{n}" for n in NAV_BIASED)
+#: The process model's parameters: the decay rate 1 / tau of each bias (1/s).
+NAV_DECAY = tuple(f"k_b_{n}" for n in NAV_BIASED)
+#: The sensor groups the filter in the loop updates with, and the plant states each measures (the
+#: groups of auvsim.signals.environment.SENSOR_GROUPS but the gyros, which are its inputs).
+NAV_UPDATES = (("position", ("x", "y")), ("depth", ("z",)), ("attitude", ("theta", "psi")),
+               ("velocity", ("u", "v", "w")))
+NAV_GYROS = ("q", "r")
+NAV_MEASURED = tuple(n for _, names in NAV_UPDATES for n in names)
+
+
+def navigation_layouts(plant_states):
+    """The vectors of the filter in the loop of a family whose plant states are ``plant_states``.
+
+    - ``record``: what one filter instant leaves to record: the raw samples (``raw_*``, one per plant state),
+      the estimate after the updates (``nav_*``), its variances (``nav_var_*``) and the covariance of x and y
+      (``nav_cov_x_y``: with the variances, the horizontal error ellipse), the innovations
+      (``innov_*``), the NIS and the gate's decision (1 accepted, 0 rejected) per update group, NaN for a
+      group not updated at that instant, and the NEES over the measured states (``NAV_MEASURED``) against
+      the true state;
+    - ``filter``: the filter's vector that the loop carries between instants: whether it has started, the
+      last instant's mean and covariance (column-major), the raw samples the loop writes, the gyros' samples
+      of the last instant and its record;
+    - ``param``: its settings: the filter step (s), which update groups it fuses (1 or 0), the biases' decay
+      rates (1/s), the process noise's PSDs, the measurement variances, the gates (chi-square quantiles)
+      and the initial variances.
+    """
+    raw = tuple(f"raw_{n}" for n in plant_states)
+    record = VectorLayout.from_groups(
+        ("raw", raw), ("estimate", tuple(f"nav_{n}" for n in NAV_STATES)),
+        ("variance", tuple(f"nav_var_{n}" for n in NAV_STATES)), ("horizontal_covariance", ("nav_cov_x_y",)),
+        ("innovation", tuple(f"innov_{n}" for n in NAV_MEASURED)),
+        ("nis", tuple(f"nis_{g}" for g, _ in NAV_UPDATES)), ("accepted", tuple(f"accepted_{g}" for g, _ in NAV_UPDATES)),
+        ("nees", ("nees",)))
+    filter_vector = VectorLayout.from_groups(
+        ("started", ("nav_started",)), ("mean", tuple(f"mean_{n}" for n in NAV_STATES)),
+        ("covariance", tuple(f"P_{r}_{c}" for c in NAV_STATES for r in NAV_STATES)), ("raw", raw),
+        ("gyro", tuple(f"gyro_{n}" for n in NAV_GYROS)), ("record", tuple(f"last_{n}" for n in record.names)))
+    param = VectorLayout.from_groups(
+        ("step", ("nav_dt",)), ("fuse", tuple(f"fuse_{g}" for g, _ in NAV_UPDATES)), ("decay", NAV_DECAY),
+        ("process_noise", tuple(f"Qc_{n}" for n in NAV_NOISE)),
+        ("measurement_noise", tuple(f"R_{n}" for n in NAV_MEASURED)), ("gate", tuple(f"gate_{g}" for g, _ in NAV_UPDATES)),
+        ("initial_variance", tuple(f"P0_{n}" for n in NAV_STATES)))
+    return {"filter": filter_vector, "record": record, "param": param}
+
+
+#: The families that have the filter in their loop, and its vectors (``navigation_layouts``).
+NAVIGATION_LAYOUTS = {"paper": navigation_layouts(PLANT_STATES)}
+NAVIGATION_FAMILIES = tuple(sorted(NAVIGATION_LAYOUTS))  # sorted: the manifest's JSON keys are

@@ -3,4 +3,5 @@
 #define AUVSIM_FAMILIES_H
 #include "auvsim_generated.h"
 #include "auvsim_remus100.h"
+#include "auvsim_navigation.h"
 #endif

@@ -18,6 +18,11 @@
 #define AUVSIM_LOOP_SENSOR_HOLD_START 13
 #define AUVSIM_LOOP_SENSOR_STATE_START 14
 #define AUVSIM_LOOP_SENSOR_NOISE_START 15
-#define AUVSIM_LOOP_SENSOR_PERIOD 16  /* the first of one period per plant state */
-#define AUVSIM_LOOP_FIXED 16  /* entries before the periods */
+#define AUVSIM_LOOP_NAVIGATION_FILTER 16
+#define AUVSIM_LOOP_NAVIGATION_EVERY 17
+#define AUVSIM_LOOP_NAVIGATION_RAW_START 18
+#define AUVSIM_LOOP_NAVIGATION_RECORD_START 19
+#define AUVSIM_LOOP_NAVIGATION_RECORD_SIZE 20
+#define AUVSIM_LOOP_SENSOR_PERIOD 21  /* the first of one period per plant state */
+#define AUVSIM_LOOP_FIXED 21  /* entries before the periods */
 #endif

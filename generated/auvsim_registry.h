@@ -44,4 +44,9 @@
     X(xu_bio) \
     X(xu_remedy_bio) \
 
+/* X-macro over the families with a navigation filter (auvsim_navigation_<family>), in the order of
+ * the loop setting navigation_filter (its position + 1; 0: off). */
+#define AUVSIM_NAVIGATION_FILTERS(X) \
+    X(paper) \
+
 #endif

@@ -4,7 +4,7 @@ Run as ``python tests/cpu_fingerprint.py`` (in a subprocess whose ``NPY_DISABLE_
 switches off some of NumPy's SIMD dispatch targets); prints one JSON object: name -> SHA-256 of
 the bytes of a quantity, and the dispatch targets NumPy found enabled.  The scenarios cover every
 path by which NumPy computes a loop input: the shaped start, rounded corners and the blend of
-corner a, expressions, waves, currents, Gauss-Markov processes, sensor noise, the REMUS 100's
+corner a, expressions, waves, currents, Gauss-Markov processes, sensor noise, the navigation filter's noise, the REMUS 100's
 derived model, campaign designs and their distributions, a gradient and a few steps of tuning (whose optimiser calls BLAS).
 """
 
@@ -77,6 +77,7 @@ def scenarios():
         "profile_current": base.updated(PROFILE),
         "helix": auvsim.load_scenario("on_spiral"),
         "remus100_fins_rounded": auvsim.load_scenario("remus100_fins_rounded"),
+        "navigated": auvsim.load_scenario("paper_remedied_navigated"),
     }
 
 
@@ -90,6 +91,8 @@ def loop_inputs(out):
         n = int(round(60.0 / sc.integrator.h))
         out[f"{name}/exo_rows"] = digest(ExoRows(short, n).rows(0, n))
         out[f"{name}/parameters"] = digest(sc.param_vector(), sc.initial_state())
+        if sc.run_inputs.navigation is not None:  # the filter's noise and gates (SciPy's chi-square quantiles)
+            out[f"{name}/navigation_parameters"] = digest(sc.run_inputs.navigation.parameters)
         ds = auvsim.simulate(short, record_every=n, progress=False)
         out[f"{name}/run"] = digest(*(ds[v].values[-1] for v in sc.layouts.state.names))
         metrics = auvsim.core.simulation.simulate_metrics(short)

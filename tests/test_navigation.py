@@ -22,11 +22,22 @@ def ekf():
     return N.build_ekf(N.kinematic_model())
 
 
+NX, NW, NK = len(N.NAV_STATES), len(N.NAV_NOISE), len(N.NAV_DECAY)
+DECAY = np.full(NK, 1 / 300)
+
+
 def _random_point(rng):
-    x = rng.normal(0, 1, len(N.NAV_STATES))
-    x[3] = rng.uniform(-1.2, 1.2)  # pitch away from +-90 deg, where psi' = r / cos(theta) is singular
-    x[4] = rng.uniform(-math.pi, math.pi)
-    return x, rng.normal(0, 0.3, len(N.NAV_INPUTS))
+    x = rng.normal(0, 1, NX)
+    x[N.NAV_STATES.index("theta")] = rng.uniform(-1.2, 1.2)  # away from +-90 deg, where psi' = r / cos(theta) is singular
+    x[N.NAV_STATES.index("psi")] = rng.uniform(-math.pi, math.pi)
+    return x, rng.normal(0, 0.3, 2 * len(N.NAV_INPUTS))  # the gyros at the step's start and end
+
+
+def _state(**values):
+    x = np.zeros(NX)
+    for name, value in values.items():
+        x[N.NAV_STATES.index(name)] = value
+    return x
 
 
 def test_the_jacobians_match_the_sympy_twin(monkeypatch):
@@ -50,12 +61,12 @@ def test_predict_propagates_the_covariance_through_the_steps_jacobian(ekf):
     rng = np.random.default_rng(np.random.SeedSequence(2401))
     x, u = _random_point(rng)
     dt = 0.05
-    G = rng.normal(0, 1, (12, 12))
-    P = G @ G.T / 12 + np.eye(12) * 1e-3
-    mean = lambda v: np.asarray(ekf["predict"](v, P, u, dt, np.zeros(9))[0]).ravel()  # noqa: E731
+    G = rng.normal(0, 1, (NX, NX))
+    P = G @ G.T / NX + np.eye(NX) * 1e-3
+    mean = lambda v: np.asarray(ekf["predict"](v, P, u, dt, np.zeros(NW), DECAY)[0]).ravel()  # noqa: E731
     eps = 1e-6
-    A = np.column_stack([(mean(x + eps * e) - mean(x - eps * e)) / (2 * eps) for e in np.eye(12)])
-    _, P_next = ekf["predict"](x, P, u, dt, np.zeros(9))
+    A = np.column_stack([(mean(x + eps * e) - mean(x - eps * e)) / (2 * eps) for e in np.eye(NX)])
+    _, P_next = ekf["predict"](x, P, u, dt, np.zeros(NW), DECAY)
     np.testing.assert_allclose(np.asarray(P_next), A @ P @ A.T, rtol=1e-7, atol=1e-9)
 
 
@@ -64,7 +75,8 @@ def _linear_model(rng):
     B = rng.normal(0, 1, (4, 1))
     L = rng.normal(0, 1, (4, 2))
     H = {"a": rng.normal(0, 1, (2, 4)), "b": rng.normal(0, 1, (1, 4))}
-    fm = N.FilterModel(nx=4, nu=1, nw=2, step=lambda x, u, w, dt: ca.mtimes(F, x) + ca.mtimes(B, u) + ca.mtimes(L, w),
+    fm = N.FilterModel(nx=4, nu=1, nw=2,
+                       step=lambda x, u, w, dt, k: ca.mtimes(F, x) + ca.mtimes(B, u) + ca.mtimes(L, w),
                        measurements={k: ((lambda Hk: lambda x: ca.mtimes(Hk, x))(Hk), ()) for k, Hk in H.items()})
     return fm, F, B, L, H
 
@@ -79,7 +91,7 @@ def test_with_linear_dynamics_it_is_the_kalman_filter():
     xk, Pk = x.copy(), P.copy()
     for k in range(200):
         u = rng.normal(0, 1, 1)
-        x, P = (np.asarray(a) for a in ekf["predict"](x, P, u, dt, Qc))
+        x, P = (np.asarray(a) for a in ekf["predict"](x, P, u, dt, Qc, np.zeros(0)))
         x = x.ravel()
         xk = F @ xk + B @ u
         Pk = F @ Pk @ F.T + L @ np.diag(Qc / dt) @ L.T
@@ -102,8 +114,8 @@ def test_with_linear_dynamics_it_is_the_kalman_filter():
 
 def test_an_outlier_fix_is_gated(ekf):
     """A 50 m position fix fails the chi-square gate: the estimate and covariance stay; a fix at 1 sigma passes."""
-    x = np.array([10.0, 20.0, 5.0, 0.05, 0.3, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
-    P = np.diag([1.0, 1.0, 0.1, 1e-4, 1e-4, 0.01, 0.01, 0.01, 1e-6, 1e-6, 0.01, 0.01])
+    x = _state(x=10.0, y=20.0, z=5.0, theta=0.05, psi=0.3, u=1.0)
+    P = np.diag([{"x": 1.0, "y": 1.0, "z": 0.1, "theta": 1e-4, "psi": 1e-4}.get(n, 0.01) for n in N.NAV_STATES])
     gate = chi2.ppf(0.9973, 2)
     R = np.array([0.25, 0.25])
     x_new, P_new, _, nis, accepted = ekf["update_position"](x, P, [60.0, 20.0], R, gate)
@@ -116,18 +128,44 @@ def test_an_outlier_fix_is_gated(ekf):
 
 
 def test_the_heading_innovation_is_wrapped(ekf):
-    x = np.array([0.0, 0.0, 0.0, 0.0, math.pi - 0.01, 1.0, 0, 0, 0, 0, 0, 0])
-    P = np.eye(12) * 1e-2
+    x = _state(psi=math.pi - 0.01, u=1.0)
+    P = np.eye(NX) * 1e-2
     _, _, y, _, _ = ekf["update_attitude"](x, P, [0.0, -math.pi + 0.01], [1e-4, 1e-4], 1e300)
     assert float(y[1]) == pytest.approx(0.02, abs=1e-12)  # across +-pi, not -2 pi + 0.02
 
 
 def test_the_current_is_seen_only_by_the_water_track(ekf):
     """H of the bottom-track velocity has no current column; the water track's has (docs/navigation.md §2)."""
-    x = ca.SX.sym("x", 12)
+    x = ca.SX.sym("x", NX)
     fm = N.kinematic_model()
     current = [N.NAV_STATES.index("c_n"), N.NAV_STATES.index("c_e")]
     for name, (h, _) in fm.measurements.items():
         sparsity = ca.jacobian_sparsity(h(x), x)
         reads = set(sparsity.get_col())
         assert bool(reads & set(current)) == (name == "water_velocity"), name
+
+
+def test_each_sensor_sees_its_bias_and_the_start_correlates_them():
+    """h of a biased sensor is its state plus its bias (docs/navigation.md §1); at the start, the error of a
+    measured state (the first sample's noise and bias) and of its bias estimate (0) have covariance -Var(b)."""
+    x = ca.SX.sym("x", NX)
+    fm = N.kinematic_model()
+    for name, (h, _) in fm.measurements.items():
+        reads = set(ca.jacobian_sparsity(h(x), x).get_col())
+        components = {"water_velocity": ("u", "v", "w")}.get(name, N.NAV_MEASUREMENTS[name][0])
+        for c in components:
+            assert N.NAV_STATES.index(f"b_{c}") in reads, (name, c)
+    P0 = np.arange(1.0, NX + 1)
+    P = np.asarray(N.initial_covariance(P0))
+    i, j = N.NAV_STATES.index("psi"), N.NAV_STATES.index("b_psi")
+    assert P[i, j] == P[j, i] == -P0[j] and P[i, i] == P0[i]
+    b_q = N.NAV_STATES.index("b_q")  # the gyros' rates are no state: their biases start uncorrelated
+    assert np.count_nonzero(P[b_q]) == 1 and P[b_q, b_q] == P0[b_q]
+
+
+def test_a_bias_decays_as_its_gauss_markov_process(ekf):
+    """Without noise, b' = -k b: after one step b exp(-k dt) to RK4's accuracy."""
+    x = _state(b_x=0.4, u=1.0)
+    dt, k = 0.05, np.full(NK, 1 / 10)
+    x_next, _ = ekf["predict"](x, np.eye(NX), np.zeros(4), dt, np.zeros(NW), k)
+    assert float(x_next[N.NAV_STATES.index("b_x")]) == pytest.approx(0.4 * math.exp(-dt / 10), rel=1e-10)

@@ -2,8 +2,9 @@
 
 On the paper's default scenario with the typical sensor set of docs/environment.md §3: with noise-free
 sensors the estimate is the fixes at their instants (the filter's wiring to the loop's samples); with the
-defaults' noise the fused position is better than the raw fix. The filter's consistency is not yet
-asserted: docs/navigation.md §4 gives what was measured.
+defaults' noise the fused position is better than the raw fix; and docs/navigation.md §4's table, what
+the filter's two repairs (the sensors' biases as states, the gyros integrated as straight lines) did to the
+replayed filter's NIS and NEES, recomputed.
 """
 
 import numpy as np
@@ -28,7 +29,8 @@ def test_with_noise_free_sensors_the_estimate_is_each_fix():
     noise = R.default_noise(sc.sensors, velocity_walk=0.5)
     # a process noise far above the measurements' (and no gate): every update takes the fix
     noise = R.NoiseModel(Qc=noise.Qc + 1e-6, R={g: np.full(len(v), 1e-12) for g, v in noise.R.items()},
-                         P0=noise.P0 + 1e-6, gate_probability=1.0)
+                         P0=noise.P0 + 1e-6, decay=noise.decay, gate_probability=1.0)
+    noise = R.without_bias_states(noise, sc.sensors)  # noise-free sensors have no bias to estimate
     r = R.replay(ds, sc, noise)
     for group, names, tol in (("position", ("x", "y"), 1e-3), ("depth", ("z",), 1e-3),
                               ("attitude", ("theta", "psi"), 1e-4), ("velocity", ("u", "v", "w"), 1e-3)):
@@ -81,44 +83,33 @@ def test_a_run_flown_on_raw_measurements_chatters_within_a_gyro_period():
     assert float(re.search(r"defaults' noise \| ([\d.]+)", page).group(1)) > 10 * 0.0019
 
 
+#: docs/navigation.md §4's filters: the replayed filter as it is, and without one repair or both (the first filter).
+VARIANTS = {"the filter": ("linear", False), "gyro held over the step": ("held", False),
+            "no bias states": ("linear", True), "neither (the first filter)": ("held", True)}
+
+
 def test_the_measured_table_of_docs_navigation():
-    """docs/navigation.md §4's table (the filter is not yet consistent): every number recomputed, to the digits
-    the page gives."""
+    """docs/navigation.md §4's table: every number recomputed, to the digits the page gives."""
     import re  # noqa: PLC0415
     from pathlib import Path  # noqa: PLC0415
 
     page = (Path(__file__).resolve().parent.parent / "docs" / "navigation.md").read_text()
-    table = page.split("| quantity | seed 3 | seed 4 | consistent value |")[1].split("\n\n")[0]
-    rows = {m.group(1): (m.group(2), m.group(3)) for m in re.finditer(r"^\| ([^|]+) \| ([^|]+) \| ([^|]+) \|", table, re.M)}
-    for column, seed in enumerate((3, 4)):
-        sc, ds = _run(seed)
-        r = R.replay(ds, sc)
+    table = page.split("| replayed filter | seed | position RMS, fused (x, y) |")[1].split("\n\n")[0]
+    rows = re.findall(r"^\| ([^|]+) \| (\d) \| ([^|]+) \| ([^|]+) \| ([^|]+) \| ([^|]+) \| ([^|]+) \|$", table, re.M)
+    assert len(rows) == 2 * len(VARIANTS), rows
+    runs = {seed: _run(seed) for seed in (3, 4)}
+    for label, seed, *stated in rows:
+        sc, ds = runs[int(seed)]
+        gyro, unbiased = VARIANTS[label.strip()]
+        noise = R.default_noise(sc.sensors)
+        r = R.replay(ds, sc, R.without_bias_states(noise, sc.sensors) if unbiased else noise, gyro=gyro)
         raw = np.column_stack([ds[f"meas_{n}"].values for n in ("x", "y")])[::5][:len(r.time)]
-        values = {
-            "position RMS, fused (x, y)": np.sqrt(np.mean((r.estimate[:, :2] - r.truth[:, :2]) ** 2, axis=0)),
-            "position RMS, raw fix (x, y)": np.sqrt(np.mean((raw - r.truth[:, :2]) ** 2, axis=0)),
-            **{f"{g} NIS mean ({len(R.UPDATES[g])} dof)": [r.nis[g].mean()] for g in R.UPDATES},
-            "attitude fixes accepted by the 99.73 % gate": [100 * r.accepted["attitude"].mean()],
-            "NEES mean (8 dof)": [r.nees.mean()],
-        }
-        assert set(values) == set(rows), set(values) ^ set(rows)
-        for name, computed in values.items():
-            stated = re.findall(r"[\d.]+", rows[name][column])
-            assert len(stated) == len(computed), name
-            for text, value in zip(stated, computed):
-                digits = len(text.split(".")[1]) if "." in text else 0
-                assert round(float(value), digits) == float(text), (name, seed, text, value)
-
-
-def test_what_docs_navigation_says_breaks_the_attitude_channel(monkeypatch):
-    """docs/navigation.md §4: with velocity_walk = 0.05 the position fixes are gated out (1.3 % accepted); the
-    attitude channel's NIS is the same without the other updates (32.1) and worse without the biases (205)."""
-    sc, ds = _run(3)
-    narrow = R.replay(ds, sc, R.default_noise(sc.sensors, velocity_walk=0.05))
-    assert round(100 * narrow.accepted["position"].mean(), 1) == 1.3
-    noise = R.default_noise(sc.sensors)
-    monkeypatch.setattr(R, "UPDATES", {"attitude": R.UPDATES["attitude"]})
-    assert round(R.replay(ds, sc, noise).nis["attitude"].mean(), 1) == 32.1
-    sc, ds = _run(3, attitude_bias_std=[0.0, 0.0], rates_bias_std=[0.0, 0.0])
-    monkeypatch.undo()
-    assert round(R.replay(ds, sc).nis["attitude"].mean()) == 205
+        computed = [np.sqrt(np.mean((r.estimate[:, :2] - r.truth[:, :2]) ** 2, axis=0)),
+                    np.sqrt(np.mean((raw - r.truth[:, :2]) ** 2, axis=0)),
+                    [r.nis["position"].mean()], [r.nis["attitude"].mean()], [r.nees.mean()]]
+        for text, values in zip(stated, computed):
+            numbers = re.findall(r"[\d.]+", text)
+            assert len(numbers) == len(values), (label, text)
+            for number, value in zip(numbers, values):
+                digits = len(number.split(".")[1]) if "." in number else 0
+                assert round(float(value), digits) == float(number), (label, seed, number, value)

@@ -38,6 +38,11 @@ typedef struct {
 static const variant VARIANTS[] = {AUVSIM_VARIANTS(VARIANT_ENTRY)};
 #define N_VARIANTS ((int)(sizeof(VARIANTS) / sizeof(VARIANTS[0])))
 
+/* The navigation filters (one per family that has one; the loop setting navigation_filter - 1). */
+#define NAVIGATION_ENTRY(family) KERNEL(navigation, family),
+static const kernel NAVIGATION_FILTERS[] = {AUVSIM_NAVIGATION_FILTERS(NAVIGATION_ENTRY)};
+#define N_NAVIGATION ((Py_ssize_t)(sizeof(NAVIGATION_FILTERS) / sizeof(NAVIGATION_FILTERS[0])))
+
 
 static Py_ssize_t numel_in(const kernel *k, int i) { return (Py_ssize_t)sparsity_numel(k->sparsity_in(i)); }
 static Py_ssize_t numel_out(const kernel *k, int i) { return (Py_ssize_t)sparsity_numel(k->sparsity_out(i)); }
@@ -66,6 +71,7 @@ typedef struct {
     casadi_int *iw;
     casadi_real *w;
     double *x_next, *aux, *control;
+    double *nav_next, *fresh; /* the navigation filter's output and the sensors' fresh flags (NULL: no filter) */
 } workspace;
 
 static void workspace_free(workspace *ws) {
@@ -76,18 +82,24 @@ static void workspace_free(workspace *ws) {
     free(ws->x_next);
     free(ws->aux);
     free(ws->control);
+    free(ws->nav_next);
+    free(ws->fresh);
 }
 
-static int workspace_alloc(const variant *v, workspace *ws) {
+static void work_max(const kernel *k, casadi_int *n_arg, casadi_int *n_res, casadi_int *n_iw, casadi_int *n_w) {
+    casadi_int a, r, i, w;
+    k->work(&a, &r, &i, &w);
+    if (a > *n_arg) *n_arg = a;
+    if (r > *n_res) *n_res = r;
+    if (i > *n_iw) *n_iw = i;
+    if (w > *n_w) *n_w = w;
+}
+
+/* nav: the navigation filter of the run, or NULL. */
+static int workspace_alloc(const variant *v, const kernel *nav, workspace *ws) {
     casadi_int n_arg = 0, n_res = 0, n_iw = 0, n_w = 0;
-    for (int k = 0; k < N_KINDS; k++) {
-        casadi_int a, r, i, w;
-        v->k[k].work(&a, &r, &i, &w);
-        if (a > n_arg) n_arg = a;
-        if (r > n_res) n_res = r;
-        if (i > n_iw) n_iw = i;
-        if (w > n_w) n_w = w;
-    }
+    for (int k = 0; k < N_KINDS; k++) work_max(&v->k[k], &n_arg, &n_res, &n_iw, &n_w);
+    if (nav) work_max(nav, &n_arg, &n_res, &n_iw, &n_w);
     sizes s = variant_sizes(v);
     memset(ws, 0, sizeof(*ws));
     ws->arg = malloc(sizeof(*ws->arg) * (size_t)(n_arg + 1));
@@ -97,6 +109,14 @@ static int workspace_alloc(const variant *v, workspace *ws) {
     ws->x_next = malloc(sizeof(double) * (size_t)(s.nx + 1));
     ws->aux = malloc(sizeof(double) * (size_t)(s.naux + 1));
     ws->control = malloc(sizeof(double) * (size_t)(s.ncontrol + 1));
+    if (nav) {
+        ws->nav_next = malloc(sizeof(double) * (size_t)(numel_out(nav, 0) + 1));
+        ws->fresh = malloc(sizeof(double) * (size_t)(numel_in(nav, 1) + 1));
+        if (!ws->nav_next || !ws->fresh) {
+            workspace_free(ws);
+            return 0;
+        }
+    }
     if (ws->arg && ws->res && ws->iw && ws->w && ws->x_next && ws->aux && ws->control) return 1;
     workspace_free(ws);
     return 0;
@@ -237,17 +257,45 @@ static int monitor_ranges(PyObject *obj, Py_ssize_t naux, monitor *m) {
  * or abs(theta) >= theta_limit (accepted: the limit was reached).  The
  * auxiliary outputs at the start of every accepted step go into the monitor.
  */
+/* The navigation filter of a rollout (kernel NULL: none): its vector (updated in place), its settings and
+ * the rows its records go to (rec NULL: none). */
+typedef struct {
+    const kernel *k;
+    double *nav, *rec;
+    const double *np;
+    Py_ssize_t n_nav;
+} nav_run;
+
+/* At a filter instant: the fresh flags of the sensors sampled at this step, then the filter, which writes
+ * its estimate where the controller reads the measured state (the hold's measured group); the true state
+ * goes to its record's NEES only. */
+static void navigate(const nav_run *nr, const loop_settings *ls, workspace *ws, const double *x, double *hold,
+                     Py_ssize_t global) {
+    const sensors *se = &ls->se;
+    for (Py_ssize_t c = 0; c < se->n_channels; c++) {
+        Py_ssize_t period = (Py_ssize_t)se->periods[c];
+        ws->fresh[c] = period > 0 && global % period == 0 ? 1.0 : 0.0;
+    }
+    ws->arg[0] = nr->nav; ws->arg[1] = ws->fresh; ws->arg[2] = x + se->state_start; ws->arg[3] = nr->np;
+    ws->res[0] = ws->nav_next; ws->res[1] = hold + se->meas_start;
+    run_kernel(nr->k, ws);
+    memcpy(nr->nav, ws->nav_next, sizeof(double) * (size_t)nr->n_nav);
+}
+
 static rollout_result rollout_loop(const variant *v, const sizes *sz, workspace *ws, const loop_settings *ls,
                                    double *x, exo_rows *exo, const double *p, double *hold, double *det_prev,
                                    Py_ssize_t n_steps, Py_ssize_t step0, Py_ssize_t record_every, double *rec_x,
-                                   double *rec_y, Py_ssize_t rec_capacity, monitor *mon) {
+                                   double *rec_y, Py_ssize_t rec_capacity, monitor *mon, const nav_run *nr) {
     rollout_result out = {0, 0, EV_NONE};
     const checks *ck = &ls->ck;
     const sampling *sm = &ls->sm;
     const sensors *se = &ls->se;
+    const navigation *nv = &ls->nv;
     double h = ls->h;
     Py_ssize_t segment = 0;
     double *x_next = ws->x_next, *aux = ws->aux, *control = ws->control;
+    /* the sensors' samples: to the controller (the hold), or to the navigation filter */
+    double *samples = nr->k ? nr->nav + nv->raw_start : hold + se->meas_start;
     for (Py_ssize_t i = 0; i < n_steps; i++) {
         const double *e[3];
         exo_stage(exo, i, e);
@@ -255,9 +303,9 @@ static rollout_result rollout_loop(const variant *v, const sizes *sz, workspace 
         Py_ssize_t global = step0 + i;
         for (Py_ssize_t c = 0; c < se->n_channels; c++) {
             Py_ssize_t period = (Py_ssize_t)se->periods[c];
-            if (period > 0 && global % period == 0)
-                hold[se->meas_start + c] = x[se->state_start + c] + e0[se->noise_start + c];
+            if (period > 0 && global % period == 0) samples[c] = x[se->state_start + c] + e0[se->noise_start + c];
         }
+        if (nr->k && global % nv->every == 0) navigate(nr, ls, ws, x, hold, global);
         if (sm->every > 0 && global % sm->every == 0) {
             ws->arg[0] = x; ws->arg[1] = e0; ws->arg[2] = p; ws->arg[3] = hold;
             ws->res[0] = control;
@@ -274,6 +322,9 @@ static rollout_result rollout_loop(const variant *v, const sizes *sz, workspace 
             memcpy(rec_x + (size_t)out.n_recorded * (size_t)sz->nx, x, sizeof(double) * (size_t)sz->nx);
             ws->res[2] = rec_y + (size_t)out.n_recorded * (size_t)sz->ny;
             run_kernel(&v->k[K_STEP_RECORD], ws);
+            if (nr->rec)
+                memcpy(nr->rec + (size_t)out.n_recorded * (size_t)nv->record_size, nr->nav + nv->record_start,
+                       sizeof(double) * (size_t)nv->record_size);
             out.n_recorded++;
         } else {
             run_kernel(&v->k[K_STEP], ws);
@@ -295,7 +346,7 @@ PyDoc_STRVAR(rollout_doc,
 "rollout(*, variant, settings, p, x, hold, det_prev, n_steps, step0, record_every=2**62, rec_x=None,\n"
 "        rec_y=None, rows=None, jet=None, env=None, env_constant=False, blend_weights=None,\n"
 "        blend_offset=None, monitor_stats=None, monitor_counts=None, monitor_starts=None,\n"
-"        monitor_ranges=None)\n"
+"        monitor_ranges=None, navigation=None, navigation_parameters=None, rec_navigation=None)\n"
 "--\n\n"
 "Advance up to n_steps RK4 steps in C with the GIL released (keyword arguments only).\n\n"
 "settings: the run's loop settings (the manifest's layout `loop`: the step, the event checks, the\n"
@@ -308,6 +359,10 @@ PyDoc_STRVAR(rollout_doc,
 "monitor_starts (and optionally monitor_ranges, (lo, hi) x 4: statistic k only for the channels\n"
 "lo .. hi - 1) accumulate per segment (starting at the global steps monitor_starts) and auxiliary\n"
 "channel the max, min, sum and sum of squares, and the count of accepted steps, in place.\n"
+"With the settings' navigation_filter > 0, navigation (the filter's vector, updated in place) and\n"
+"navigation_parameters are required: the sensors' samples go to the filter, which runs every\n"
+"navigation_every steps and writes its estimate into the hold's measured group; rec_navigation, if\n"
+"given, gets the record part of the filter's vector at every recorded row.\n"
 "Returns (steps_done, event_code, n_recorded).");
 
 /* The monitor of a call: monitor_stats, monitor_counts, monitor_starts (all three or none) and ranges. */
@@ -331,18 +386,61 @@ static int monitor_open(buffer_set *bs, PyObject *ostats, PyObject *ocounts, PyO
 static char *rollout_keywords[] = {"variant", "settings", "p", "x", "hold", "det_prev", "n_steps", "step0",
                                    "record_every", "rec_x", "rec_y", "rows", "jet", "env", "env_constant",
                                    "blend_weights", "blend_offset", "monitor_stats", "monitor_counts",
-                                   "monitor_starts", "monitor_ranges", NULL};
+                                   "monitor_starts", "monitor_ranges", "navigation", "navigation_parameters",
+                                   "rec_navigation", NULL};
+
+/* The navigation filter of a call (docs/navigation.md §5), checked against the settings' positions;
+ * rec_navigation's rows may lower the record's capacity. */
+static int navigation_open(buffer_set *bs, const loop_settings *ls, PyObject *onav, PyObject *onp, PyObject *orec,
+                           Py_ssize_t *capacity, nav_run *nr) {
+    const navigation *nv = &ls->nv;
+    memset(nr, 0, sizeof(*nr));
+    if (nv->filter == 0) {
+        if (onav || onp || orec) {
+            PyErr_SetString(PyExc_TypeError, "navigation buffers given, but the loop settings have no navigation filter");
+            return 0;
+        }
+        return 1;
+    }
+    if (nv->filter > N_NAVIGATION) {
+        PyErr_Format(PyExc_ValueError, "loop settings: navigation_filter %zd out of range [0, %zd]", nv->filter,
+                     N_NAVIGATION);
+        return 0;
+    }
+    if (!onav || !onp) {
+        PyErr_SetString(PyExc_TypeError, "the loop settings' navigation filter needs navigation and navigation_parameters");
+        return 0;
+    }
+    nr->k = &NAVIGATION_FILTERS[nv->filter - 1];
+    nr->n_nav = numel_in(nr->k, 0);
+    if (numel_in(nr->k, 1) != ls->se.n_channels || numel_in(nr->k, 2) != ls->se.n_channels || nv->raw_start + ls->se.n_channels > nr->n_nav ||
+        nv->record_start + nv->record_size > nr->n_nav || nv->record_size < 1) {
+        PyErr_Format(PyExc_ValueError, "loop settings: the navigation filter's positions do not fit its vector of %zd "
+                     "(%zd sensor channels, the filter takes %zd)", nr->n_nav, ls->se.n_channels, numel_in(nr->k, 1));
+        return 0;
+    }
+    if (!(nr->nav = buffer_get(bs, onav, 1, nr->n_nav, "navigation")) ||
+        !(nr->np = buffer_get(bs, onp, 0, numel_in(nr->k, 3), "navigation_parameters")))
+        return 0;
+    if (orec) {
+        if (!(nr->rec = buffer_get(bs, orec, 1, 0, "rec_navigation"))) return 0;
+        Py_ssize_t rows = buffer_last_len(bs) / nv->record_size;
+        if (rows < *capacity) *capacity = rows;
+    }
+    return 1;
+}
 
 static PyObject *py_rollout(PyObject *self, PyObject *args, PyObject *kwargs) {
     PyObject *ovariant = NULL, *osettings = NULL, *op = NULL, *ox = NULL, *ohold = NULL, *odet = NULL, *on = NULL,
              *ostep0 = NULL, *orx = NULL, *ory = NULL, *orows = NULL, *ojet = NULL, *oenv = NULL, *oweights = NULL,
-             *ooffset = NULL, *ostats = NULL, *ocounts = NULL, *ostarts = NULL, *oranges = NULL;
+             *ooffset = NULL, *ostats = NULL, *ocounts = NULL, *ostarts = NULL, *oranges = NULL, *onav = NULL,
+             *onp = NULL, *orecnav = NULL;
     Py_ssize_t record_every = (Py_ssize_t)1 << 62;
     int env_constant = 0;
-    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "|$OOOOOOOOnOOOOOpOOOOOO:rollout", rollout_keywords, &ovariant,
-                                     &osettings, &op, &ox, &ohold, &odet, &on, &ostep0, &record_every, &orx, &ory,
-                                     &orows, &ojet, &oenv, &env_constant, &oweights, &ooffset, &ostats, &ocounts,
-                                     &ostarts, &oranges))
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "|$OOOOOOOOnOOOOOpOOOOOOOOO:rollout", rollout_keywords,
+                                     &ovariant, &osettings, &op, &ox, &ohold, &odet, &on, &ostep0, &record_every,
+                                     &orx, &ory, &orows, &ojet, &oenv, &env_constant, &oweights, &ooffset, &ostats,
+                                     &ocounts, &ostarts, &oranges, &onav, &onp, &orecnav))
         return NULL;
     PyObject *const given[8] = {ovariant, osettings, op, ox, ohold, odet, on, ostep0};
     if (!required("rollout", 8, given, (const char *const *)rollout_keywords)) return NULL;
@@ -356,6 +454,9 @@ static PyObject *py_rollout(PyObject *self, PyObject *args, PyObject *kwargs) {
     ocounts = absent_if_none(ocounts);
     ostarts = absent_if_none(ostarts);
     oranges = absent_if_none(oranges);
+    onav = absent_if_none(onav);
+    onp = absent_if_none(onp);
+    orecnav = absent_if_none(orecnav);
     const variant *v = get_variant(vi < INT_MIN || vi > INT_MAX ? -1 : (int)vi);
     if (!v) return NULL;
     sizes sz = variant_sizes(v);
@@ -389,23 +490,27 @@ static PyObject *py_rollout(PyObject *self, PyObject *args, PyObject *kwargs) {
         Py_ssize_t cap_y = buffer_last_len(&bs) / sz.ny;
         capacity = cap_x < cap_y ? cap_x : cap_y;
     }
+    nav_run nr;
+    if (!navigation_open(&bs, &ls, onav, onp, orx ? orecnav : NULL, &capacity, &nr)) goto done;
     workspace ws;
-    if (!workspace_alloc(v, &ws)) {
+    if (!workspace_alloc(v, nr.k, &ws)) {
         PyErr_NoMemory();
         goto done;
     }
     mon.acc = malloc(sizeof(double) * (size_t)(4 * sz.naux + 1));
-    private_copy pc[3];
-    double *const callers[3] = {x, hold, det};
-    const Py_ssize_t lengths[3] = {sz.nx, sz.nhold, 1};
+    private_copy pc[4];
+    double *const callers[4] = {x, hold, det, nr.nav};
+    const Py_ssize_t lengths[4] = {sz.nx, sz.nhold, 1, nr.n_nav};
+    int n_private = nr.k ? 4 : 3;
     if (!mon.acc) PyErr_NoMemory();
-    if (mon.acc && private_open(pc, 3, callers, lengths)) {
+    if (mon.acc && private_open(pc, n_private, callers, lengths)) {
         rollout_result res;
+        if (nr.k) nr.nav = pc[3].local;
         Py_BEGIN_ALLOW_THREADS
         res = rollout_loop(v, &sz, &ws, &ls, pc[0].local, &ex, p, pc[1].local, pc[2].local, n_steps, step0,
-                           record_every, rec_x, rec_y, capacity, &mon);
+                           record_every, rec_x, rec_y, capacity, &mon, &nr);
         monitor_store(&mon);
-        private_close(pc, 3);
+        private_close(pc, n_private);
         Py_END_ALLOW_THREADS
         ret = Py_BuildValue("nin", res.steps_done, res.event, res.n_recorded);
     }

@@ -56,12 +56,20 @@ typedef struct {
     Py_ssize_t n_channels, meas_start, state_start, noise_start;
 } sensors;
 
+/* The navigation filter in the loop (docs/navigation.md §5; filter 0: off): kernel filter - 1 of the
+ * extension's filters runs every `every` steps; the sensors' samples go to nav[raw_start + c] instead of
+ * the hold, and nav[record_start .. + record_size) is what a recorded row keeps. */
+typedef struct {
+    Py_ssize_t filter, every, raw_start, record_start, record_size;
+} navigation;
+
 /* The loop settings of a run (derivation/layout.py LOOP, read by position: generated/auvsim_loop.h). */
 typedef struct {
     double h;
     checks ck;
     sampling sm;
     sensors se;
+    navigation nv;
 } loop_settings;
 
 /* The sizes a loop's settings are checked against. */
@@ -237,6 +245,20 @@ static int settings_read(buffer_set *bs, PyObject *obj, const loop_bounds *b, lo
          !settings_index(s, AUVSIM_LOOP_SENSOR_NOISE_START, 0, b->nexo - n_sensors, &out->se.noise_start,
                          "sensor_noise_start")))
         return 0;
+    navigation *nv = &out->nv;
+    if (!settings_index(s, AUVSIM_LOOP_NAVIGATION_FILTER, 0, 1 << 20, &nv->filter, "navigation_filter") ||
+        !settings_index(s, AUVSIM_LOOP_NAVIGATION_EVERY, 0, PY_SSIZE_T_MAX / 2, &nv->every, "navigation_every") ||
+        !settings_index(s, AUVSIM_LOOP_NAVIGATION_RAW_START, 0, PY_SSIZE_T_MAX / 2, &nv->raw_start,
+                        "navigation_raw_start") ||
+        !settings_index(s, AUVSIM_LOOP_NAVIGATION_RECORD_START, 0, PY_SSIZE_T_MAX / 2, &nv->record_start,
+                        "navigation_record_start") ||
+        !settings_index(s, AUVSIM_LOOP_NAVIGATION_RECORD_SIZE, 0, PY_SSIZE_T_MAX / 2, &nv->record_size,
+                        "navigation_record_size"))
+        return 0;
+    if (nv->filter > 0 && (nv->every < 1 || n_sensors == 0)) {
+        PyErr_SetString(PyExc_ValueError, "loop settings: a navigation filter needs navigation_every >= 1 and sensors");
+        return 0;
+    }
     for (Py_ssize_t c = 0; c < n_sensors; c++) {
         double period = out->se.periods[c];
         if (!(period >= 0.0 && period <= (double)(PY_SSIZE_T_MAX / 2)) || period != floor(period)) {

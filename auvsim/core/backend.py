@@ -61,6 +61,13 @@ def _casadi_functions(variant_index):
     return tuple(functions[k] for k in FUNCTION_KINDS)
 
 
+@lru_cache(maxsize=None)
+def _casadi_navigation(family):
+    from derivation.navigation import build_loop_filter  # noqa: PLC0415
+
+    return build_loop_filter(family)
+
+
 def _monitor_ranges(monitor, n_channels):
     """The (lo, hi) channel range of every statistic of a rollout's ``monitor``: all channels, or its
     optional fourth entry (the C loop's ``monitor_ranges``)."""
@@ -102,7 +109,7 @@ class CasadiBackend:
 
     def rollout(self, *, variant, settings, p, x, hold, det_prev, n_steps, step0, record_every=2**62, rec_x=None,
                 rec_y=None, monitor_stats=None, monitor_counts=None, monitor_starts=None, monitor_ranges=None,
-                **rows):
+                navigation=None, navigation_parameters=None, rec_navigation=None, **rows):
         check_row_arguments(rows, "rollout")
         _, step, control, outputs, _, _ = _casadi_functions(variant)
         exo = whole_rows(rows, 2 * n_steps + 1)
@@ -112,20 +119,37 @@ class CasadiBackend:
         hold_every, flag, tau_start = int(s["hold_every"]), int(s["hold_flag_index"]), int(s["hold_tau_start"])
         applied_start, ntau = int(s["control_tau_hold_start"]), int(s["n_tau"])
         sensors = loop.names[loop.slice("sensor_period")][:int(s["n_sensors"])]
+        nav_every = int(s["navigation_every"]) if s["navigation_filter"] > 0 else 0
+        if nav_every:  # the samples go to the filter, which writes its estimate into the hold (docs/navigation.md §5)
+            navigate = _casadi_navigation(manifest.family_of(manifest.variant_names()[variant]))
+            raw_start, record_start = int(s["navigation_raw_start"]), int(s["navigation_record_start"])
+            record = slice(record_start, record_start + int(s["navigation_record_size"]))
+            samples = navigation[raw_start:raw_start + len(sensors)]
+        else:
+            samples = hold[int(s["sensor_hold_start"]):int(s["sensor_hold_start"]) + len(sensors)]
+        measured = slice(int(s["sensor_hold_start"]), int(s["sensor_hold_start"]) + len(sensors))
         rec_x = np.empty((0, len(x))) if rec_x is None else rec_x
         rec_y = np.empty((0, 0)) if rec_y is None else rec_y
         n_rec, capacity, segment = 0, min(len(rec_x), len(rec_y)), 0
+        if nav_every and rec_navigation is not None:
+            capacity = min(capacity, len(rec_navigation))
         monitor = None if monitor_stats is None else (monitor_stats, monitor_counts, monitor_starts, monitor_ranges)
         if monitor is not None:
             ranges = _monitor_ranges(monitor, np.asarray(monitor[0]).size // (4 * len(monitor[2])))
         for i in range(n_steps):
             e0, e1, e2 = exo[2 * i], exo[2 * i + 1], exo[2 * i + 2]
             k = step0 + i
+            fresh = np.zeros(len(sensors))
             for c, name in enumerate(sensors):
                 period = int(s[name])
                 if period > 0 and k % period == 0:
-                    hold[int(s["sensor_hold_start"]) + c] = x[int(s["sensor_state_start"]) + c] + e0[
-                        int(s["sensor_noise_start"]) + c]
+                    samples[c] = x[int(s["sensor_state_start"]) + c] + e0[int(s["sensor_noise_start"]) + c]
+                    fresh[c] = 1.0
+            if nav_every and k % nav_every == 0:
+                truth = x[int(s["sensor_state_start"]):int(s["sensor_state_start"]) + len(sensors)]
+                nav_next, estimate = navigate(navigation, fresh, truth, navigation_parameters)
+                navigation[:] = np.asarray(nav_next).ravel()
+                hold[measured] = np.asarray(estimate).ravel()
             if hold_every > 0 and k % hold_every == 0:
                 y = np.asarray(control(x, e0, p, hold)).ravel()
                 hold[flag] = 1.0
@@ -133,6 +157,8 @@ class CasadiBackend:
             if k % record_every == 0 and n_rec < capacity:
                 rec_x[n_rec] = x
                 rec_y[n_rec] = np.asarray(outputs(x, e0, p, hold)).ravel()
+                if nav_every and rec_navigation is not None:
+                    rec_navigation[n_rec] = navigation[record]
                 n_rec += 1
             x_next, aux = step(x, e0, e1, e2, p, hold, h)
             x_next, aux = np.asarray(x_next).ravel(), np.asarray(aux).ravel()

@@ -123,17 +123,23 @@ VARIABLES = {
 VARIABLES.update({name: entry for plant in plants.all_types() for name, entry in plant.variables.items()})
 
 
-def make_dataset(time, states, outputs, state_names, output_names, reference_xyz, attrs, monitor=None):
+def make_dataset(time, states, outputs, state_names, output_names, reference_xyz, attrs, monitor=None,
+                 navigation=None):
     """Assemble the dataset of one run; ``attrs`` must be NetCDF-storable.
 
     The variables are views into the recorded arrays (no copies): a long
     run's memory is the record itself.  ``monitor`` (:class:`auvsim.core.monitor.Monitor`)
-    adds the online statistics that the metrics are computed from.
+    adds the online statistics that the metrics are computed from; ``navigation``, ``(rows, names)``,
+    the navigation filter's record (:func:`navigation_variable`).
     """
     data = {}
     columns = [(n, states[:, i]) for i, n in enumerate(state_names)]
     columns += [(n, outputs[:, i]) for i, n in enumerate(output_names)]
     columns += [(n, reference_xyz[:, i]) for i, n in enumerate(("x_d", "y_d", "z_d"))]
+    if navigation is not None:
+        rows, names = navigation
+        for i, n in enumerate(names):
+            data[n] = ("time", rows[:, i], dict(zip(("units", "long_name"), navigation_variable(n))))
     for name, values in columns:
         units, description = VARIABLES[name]
         data[name] = ("time", values, {"units": units, "long_name": description})
@@ -145,6 +151,42 @@ def make_dataset(time, states, outputs, state_names, output_names, reference_xyz
     ds = xr.Dataset(data, coords=coords)
     ds.attrs.update(attrs)
     return ds
+
+
+#: The units of the navigation filter's state entries (derivation.layout.NAV_STATES).
+_NAV_UNITS = {"x": "m", "y": "m", "z": "m", "theta": "rad", "psi": "rad", "u": "m/s", "v": "m/s", "w": "m/s",
+              "c_n": "m/s", "c_e": "m/s", "q": "rad/s", "r": "rad/s", "phi": "rad", "p": "rad/s"}
+
+
+def _nav_unit(entry):
+    """The unit of a filter state: a sensor's bias b_<state> has its state's."""
+    return _NAV_UNITS[entry[2:] if entry.startswith("b_") else entry]
+_NAV_GROUPS = {"position": "the position fix", "depth": "the depth", "attitude": "the AHRS attitude",
+               "velocity": "the DVL velocity"}
+
+
+def navigation_variable(name):
+    """(units, description) of a variable of the navigation filter's record (the manifest's navigation
+    ``record`` layout, docs/navigation.md §5)."""
+    if name == "nav_cov_x_y":
+        return "m^2", "the filter's covariance of x and y, after the updates"
+    kind, _, entry = name.partition("_")
+    if kind == "raw":
+        return _nav_unit(entry), f"sensor sample of {entry} (held between samples), before the filter"
+    if name.startswith("nav_var_"):
+        entry = name[len("nav_var_"):]
+        return f"({_nav_unit(entry)})^2", f"the filter's variance of {entry}, after the updates"
+    if kind == "nav":
+        return _nav_unit(entry), f"the filter's estimate of {entry}, after the updates"
+    if kind == "innov":
+        return _nav_unit(entry), f"innovation of {entry} (measurement - prediction; NaN: no update)"
+    if kind == "nis":
+        return "1", f"normalised innovation squared of {_NAV_GROUPS[entry]} (NaN: no update)"
+    if name == "nees":
+        return "1", "normalised estimation error squared of the measured states against the truth"
+    if kind == "accepted":
+        return "1", f"1 where the gate accepted {_NAV_GROUPS[entry]}, 0 where it rejected it (NaN: no update)"
+    raise KeyError(f"not a navigation record variable: {name!r}")
 
 
 #: HDF5 compression of every variable: zlib level 1 with byte shuffling halves the file (83 MB ->

@@ -68,9 +68,11 @@ class Recorder:
     untouched pages cost no memory.
     """
 
-    def __init__(self, n_rows, layouts=manifest.PAPER):
+    def __init__(self, n_rows, layouts=manifest.PAPER, navigation=None):
         self.x = np.empty((n_rows, len(layouts.state)))
         self.y = np.empty((n_rows, len(layouts.output)))
+        # the navigation filter's record (auvsim.scenario.run_inputs.NavigationInputs), where it is on
+        self.nav = None if navigation is None else np.empty((n_rows, len(navigation.layouts["record"])))
         self.index = np.empty(n_rows, dtype=np.int64)
         self.reference = np.empty((n_rows, 3))  # p_d at the recorded times, from the exo rows
         self.n = 0
@@ -84,21 +86,24 @@ class LoopState:
     hold: np.ndarray
     monitor: Monitor
     det_prev: np.ndarray = field(default_factory=lambda: np.zeros(1))
+    nav: np.ndarray | None = None  # the navigation filter's vector, where it is on
     step: int = 0
     stop: str | None = None
     wall: float = 0.0
 
 
-def row_bytes(layouts=manifest.PAPER):
-    """Bytes per recorded row: the state, the outputs, the reference position and the step index."""
-    return 8 * (len(layouts.state) + len(layouts.output) + 3 + 1)
+def row_bytes(layouts=manifest.PAPER, navigation=None):
+    """Bytes per recorded row: the state, the outputs, the reference position, the step index and the
+    navigation filter's record (``navigation``: the run's NavigationInputs, or None)."""
+    nav = 0 if navigation is None else len(navigation.layouts["record"])
+    return 8 * (len(layouts.state) + len(layouts.output) + 3 + 1 + nav)
 
 
 def record_bytes(sc, record_every=None):
     """Memory the record of a run of ``sc`` needs, in bytes (and about the size of its NetCDF file
     before compression)."""
     k = _check_positive_int(sc.output.record_every if record_every is None else record_every, "record_every")
-    return (sc.integrator.steps // k + 2) * row_bytes(sc.layouts)
+    return (sc.integrator.steps // k + 2) * row_bytes(sc.layouts, sc.run_inputs.navigation)
 
 
 #: Bytes per row of the shaped start's weights while they are computed (the times, x, the step's four
@@ -120,12 +125,12 @@ def check_record_size(sc, record_every=None):
     k = sc.output.record_every if record_every is None else record_every
     size = record_bytes(sc, k)
     limit = sc.output.max_record_mb * 1e6
-    smallest = 3 * row_bytes(sc.layouts)  # the first and the last rows, and the one where a run ends
+    smallest = 3 * row_bytes(sc.layouts, sc.run_inputs.navigation)  # the first and the last rows, and the one where a run ends
     if limit < smallest:
         raise RecordTooLarge(f"output.max_record_mb = {sc.output.max_record_mb:g} MB ({_size(limit)}) is below the "
                              f"smallest record of a run ({_size(smallest)}: its first and last rows); raise it")
     if size > limit:
-        rows = max(1, int(limit // row_bytes(sc.layouts)) - 2)
+        rows = max(1, int(limit // row_bytes(sc.layouts, sc.run_inputs.navigation)) - 2)
         proposal = max(k + 1, -(-sc.integrator.steps // rows))
         raise RecordTooLarge(
             f"recording every {k} step(s) of {sc.integrator.steps:,} steps needs {_size(size)} of memory "
@@ -181,12 +186,14 @@ def run_loop(sc, be, state, rec, rows, n_total, record_every, chunk_steps, progr
                 n = rows.chunk_length(state.step, min(chunk_steps, n_total - state.step))
                 exo = rows.chunk(state.step, n)
                 x, hold, det_prev = state.x.copy(), state.hold.copy(), state.det_prev.copy()
+                nav = None if state.nav is None else state.nav.copy()
+                navigation = {} if nav is None else run.navigation.arguments(nav, rec.nav[rec.n:])
                 monitor = state.monitor.buffers()
                 try:
                     done, code, n_rec = be.rollout(
                         **run.loop_arguments(), p=run.parameters, x=x, hold=hold, det_prev=det_prev, n_steps=n,
                         step0=state.step, record_every=record_every, rec_x=rec.x[rec.n:], rec_y=rec.y[rec.n:],
-                        **exo.arguments, **monitor)
+                        **exo.arguments, **monitor, **navigation)
                 except KeyboardInterrupt:  # raised by a backend before it changed anything
                     state.stop = events.INTERRUPTED
                     break
@@ -195,7 +202,7 @@ def run_loop(sc, be, state, rec, rows, n_total, record_every, chunk_steps, progr
                 rec.index[rec.n:rec.n + n_rec] = recorded
                 rec.reference[rec.n:rec.n + n_rec] = exo.jet_columns(2 * (recorded - state.step), reference_columns)
                 rec.n += n_rec
-                state.x, state.hold, state.det_prev = x, hold, det_prev
+                state.x, state.hold, state.det_prev, state.nav = x, hold, det_prev, nav
                 state.monitor.commit(monitor)
                 state.step += done
                 bar.update(done)
@@ -225,6 +232,9 @@ def final_record(sc, be, state, rec, rows):
         return
     rec.x[rec.n] = state.x
     be.evaluate(vi, manifest.KIND_INDEX["outputs"], [state.x, exo_end, p, state.hold], [rec.y[rec.n]])
+    if rec.nav is not None:  # the filter's last instant, as the hold's measured estimate is
+        F = sc.run_inputs.navigation.layouts["filter"]
+        rec.nav[rec.n] = state.nav[F.slice("record")]
     rec.index[rec.n] = state.step
     rec.reference[rec.n] = exo_end[_reference_columns(sc.layouts)]
     rec.n += 1
@@ -300,9 +310,30 @@ def simulate(scenario, *, t_final=None, record_every=None, progress=None, backen
     run = _execute(scenario, t_final, record_every, progress, backend, _check_positive_int(chunk_steps, "chunk_steps"))
     sc, rec, n = run.scenario, run.record, run.record.n
     layouts = sc.layouts
+    navigation = None
+    if rec.nav is not None:
+        navigation = (_navigation_rows(sc, rec, run.state), sc.run_inputs.navigation.layouts["record"].names)
     return results.make_dataset(sc.integrator.t_start + rec.index[:n] * sc.integrator.h, rec.x[:n], rec.y[:n],
                                 layouts.state.names, layouts.output.names, rec.reference[:n], run.attributes,
-                                monitor=run.state.monitor)
+                                monitor=run.state.monitor, navigation=navigation)
+
+
+#: The events whose step the loop rejected: it had run the navigation filter at that step's start.
+_REJECTED = (events.NON_FINITE, events.DECOUPLING, events.DIVERGED)
+
+
+def _navigation_rows(sc, rec, state):
+    """The navigation filter's recorded rows, the updates' innovations, NIS and gate decisions NaN on the rows
+    that are not filter instants (the loop records the last instant's, whose update is not that row's): the rows
+    between instants, and the last row unless the filter ran at its step (a step the loop then rejected)."""
+    rows = rec.nav[:rec.n]
+    R = sc.run_inputs.navigation.layouts["record"]
+    columns = [j for g in ("innovation", "nis", "accepted", "nees") for j in range(*R.slice(g).indices(len(R)))]
+    between = rec.index[:rec.n] % int(sc.run_inputs.setting("navigation_every")) != 0
+    if rec.index[rec.n - 1] == state.step and state.stop not in _REJECTED:
+        between[-1] = True
+    rows[np.ix_(between, columns)] = np.nan
+    return rows
 
 
 @dataclass
@@ -329,9 +360,10 @@ def _execute(scenario, t_final, record_every, progress, backend, chunk_steps, st
     rows = ExoRows(sc, n_total)
     if chunk_steps is None:  # metrics only: one call where the chunks cost no memory
         chunk_steps = METRICS_CHUNK_STEPS if rows.reads_in_place else DEFAULT_CHUNK_STEPS
+    navigation = sc.run_inputs.navigation
     state = LoopState(x=sc.run_inputs.initial_state.copy(), hold=sc.run_inputs.initial_hold.copy(),
-                      monitor=Monitor(sc, statistics))
-    rec = Recorder(n_total // k + 2, sc.layouts)
+                      monitor=Monitor(sc, statistics), nav=None if navigation is None else navigation.initial.copy())
+    rec = Recorder(n_total // k + 2, sc.layouts, navigation)
     run_loop(sc, be, state, rec, rows, n_total, k, chunk_steps, sys.stderr.isatty() if progress is None else progress)
     final_record(sc, be, state, rec, rows)
     event = event_of_run(sc, state, rec)

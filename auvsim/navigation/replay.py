@@ -8,8 +8,8 @@ normalised innovations squared (NIS) against their chi-square bands (Bar-Shalom,
 2001, Estimation with Applications to Tracking and Navigation, §5.4).
 
 The filter steps at the greatest common divisor of the sensors' sample periods (the gyros' 20 Hz with
-the defaults), with the gyros' latest sample as its input; at a sensor's instants it updates with that
-sensor's sample, after the prediction to that instant.
+the defaults): at each instant it predicts from the last one, with the gyros' samples of the two instants
+as its input, then updates with the sample of every sensor sampled at that instant.
 """
 
 from __future__ import annotations
@@ -22,40 +22,28 @@ import numpy as np
 
 from ..exceptions import ArgumentError
 from ..signals.environment import SENSOR_GROUPS
+from .noise import UPDATES, NoiseModel, gates, noise_model  # noqa: F401  (NoiseModel: the replay's API)
 
-#: The sensor groups the filter updates with (docs/environment.md §3), and what each measures: every group
-#: but the gyros' rates, its inputs.
-UPDATES = {group: names for group, names in SENSOR_GROUPS.items() if group != "rates"}
 #: The states NEES is computed over: those the updates measure, whose truth the run records (the first eight
 #: of derivation.navigation.NAV_STATES).
 KINEMATIC = tuple(name for names in UPDATES.values() for name in names)
 
 
-@dataclass(frozen=True)
-class NoiseModel:
-    """The filter's noise: process PSDs ``Qc`` (derivation.navigation.NAV_NOISE order), measurement variances
-    per group, the initial covariance's diagonal and the gate's probability."""
-
-    Qc: np.ndarray
-    R: dict
-    P0: np.ndarray
-    gate_probability: float = 0.9973
-
-
 def default_noise(sensors, velocity_walk=0.5):
-    """Noise derived from ``[sensors]``: each measurement's variance is its white noise's plus its bias's (the
-    filter does not model the Gauss-Markov biases); the gyros' white noise of std sigma sampled at f is a
-    PSD sigma^2 / f, their bias a random walk of PSD 2 sigma_b^2 / tau (the Gauss-Markov process's); the
-    velocity a random walk of ``velocity_walk`` m/s per sqrt(s) (at 0.05 the filter gates the position fixes
-    out, docs/navigation.md §4); the current one of 1e-3 m/s per sqrt(s)."""
-    s = sensors
-    gyro = [sd ** 2 / s.rates_rate_hz for sd in s.rates_std]
-    bias = [2 * sb ** 2 / s.rates_bias_time for sb in s.rates_bias_std]
-    Qc = np.array([*gyro, *[velocity_walk ** 2] * 3, *bias, 1e-6, 1e-6])
-    R = {g: np.array(getattr(s, f"{g}_std")) ** 2 + np.array(getattr(s, f"{g}_bias_std")) ** 2 for g in UPDATES}
-    P0 = np.array([*R["position"], *R["depth"], *R["attitude"], *R["velocity"], *[s ** 2 for s in s.rates_bias_std],
-                   0.25, 0.25])
-    return NoiseModel(Qc=Qc, R=R, P0=P0)
+    """:func:`auvsim.navigation.noise.noise_model` of ``[sensors]`` with the given velocity walk."""
+    return noise_model(sensors, velocity_walk=velocity_walk)
+
+
+def without_bias_states(noise, sensors):
+    """``noise`` as a filter that does not model the sensors' biases: the bias states held at 0 (no initial
+    variance, no noise) and each bias's variance added to its measurement's (docs/navigation.md §4's first
+    measurement, kept to show what it cost)."""
+    from derivation.layout import NAV_NOISE, NAV_STATES  # noqa: PLC0415
+
+    Qc = np.array([0.0 if n.startswith("w_b") and n not in ("w_bq", "w_br") else q for n, q in zip(NAV_NOISE, noise.Qc)])
+    P0 = np.array([0.0 if n.startswith("b_") and n not in ("b_q", "b_r") else v for n, v in zip(NAV_STATES, noise.P0)])
+    R = {g: noise.R[g] + np.array(getattr(sensors, f"{g}_bias_std")) ** 2 for g in noise.R}
+    return NoiseModel(Qc=Qc, R=R, P0=P0, decay=noise.decay, gate_probability=noise.gate_probability, fused=noise.fused)
 
 
 @lru_cache(maxsize=1)
@@ -80,10 +68,14 @@ class Replay:
     update_time: dict
 
 
-def replay(ds, sc, noise=None):
-    """Run the filter over the recorded run ``ds`` of scenario ``sc`` (recorded every step, ``[sensors]`` on)."""
-    from scipy.stats import chi2  # noqa: PLC0415
+def replay(ds, sc, noise=None, gyro="linear"):
+    """Run the filter over the recorded run ``ds`` of scenario ``sc`` (recorded every step, ``[sensors]`` on).
 
+    ``gyro``: how the prediction integrates the gyros' samples: ``"linear"`` (the filter's, a straight line
+    between the samples of two instants) or ``"held"`` (the first sample held over the step, the filter of
+    docs/navigation.md §4's first measurement, kept to show what it cost)."""
+    if gyro not in ("linear", "held"):
+        raise ArgumentError(f"gyro must be 'linear' or 'held', got {gyro!r}")
     from derivation import navigation  # noqa: PLC0415
 
     if not sc.sensors.enabled:
@@ -97,14 +89,16 @@ def replay(ds, sc, noise=None):
     period["rates"] = steps["q"]
     base = reduce(math.gcd, period.values())
     ekf = _ekf()
-    gates = {g: chi2.ppf(noise.gate_probability, len(names)) for g, names in UPDATES.items()}
-    meas = {n: ds[f"meas_{n}"].values for names in SENSOR_GROUPS.values() for n in names}
+    gate = gates(noise)
+    # the samples: the filter's raw record where the run had one in its loop, else what its controller saw
+    source = "raw" if "raw_x" in ds else "meas"
+    meas = {n: ds[f"{source}_{n}"].values for names in SENSOR_GROUPS.values() for n in names}
     truth_all = np.column_stack([ds[n].values for n in KINEMATIC])
     n = ds.sizes["time"]
     kin = [navigation.NAV_STATES.index(k) for k in KINEMATIC]
     x = np.zeros(len(navigation.NAV_STATES))  # the first samples; biases and current at 0
     x[kin] = [meas[k][0] for k in KINEMATIC]
-    P = np.diag(noise.P0)
+    P = np.asarray(navigation.initial_covariance(noise.P0))
     dt = base * sc.integrator.h
     heading = KINEMATIC.index("psi")
     times, est, pd, nees = [], [], [], []
@@ -112,10 +106,17 @@ def replay(ds, sc, noise=None):
     accepted = {g: [] for g in UPDATES}
     update_time = {g: [] for g in UPDATES}
     t = ds["time"].values
-    for i in range(0, n, base):
+    # the loop samples before a step: the last row holds an older sample, and is no instant of the filter
+    for i in range(0, n - 1, base):
+        if i > 0:  # from the last instant to this one, the gyros' samples of the two as straight lines
+            end = i if gyro == "linear" else i - base
+            rates = [meas["q"][i - base], meas["r"][i - base], meas["q"][end], meas["r"][end]]
+            x, P = ekf["predict"](x, P, rates, dt, noise.Qc, noise.decay)
+            x, P = np.asarray(x).ravel(), np.asarray(P)
         for g, names in UPDATES.items():
-            if i % period[g] == 0 and i < n - 1:  # the loop samples before a step: the last row holds an older sample
-                x, P, _, v, a = ekf[f"update_{g}"](x, P, [meas[k][i] for k in names], noise.R[g], gates[g])
+            # the first samples are the prior (as in the loop: derivation.navigation.build_loop_filter)
+            if g in noise.fused and i % period[g] == 0 and i > 0:
+                x, P, _, v, a = ekf[f"update_{g}"](x, P, [meas[k][i] for k in names], noise.R[g], gate[g])
                 x, P = np.asarray(x).ravel(), np.asarray(P)
                 nis[g].append(float(v))
                 accepted[g].append(bool(float(a)))
@@ -126,10 +127,6 @@ def replay(ds, sc, noise=None):
         est.append(x.copy())
         pd.append(np.diag(P).copy())
         nees.append(float(e @ np.linalg.solve(P[np.ix_(kin, kin)], e)))
-        if i + base < n:
-            gyro = [meas["q"][i], meas["r"][i]]
-            x, P = ekf["predict"](x, P, gyro, dt, noise.Qc)
-            x, P = np.asarray(x).ravel(), np.asarray(P)
     return Replay(time=np.array(times), estimate=np.array(est), truth=truth_all[::base][:len(times)],
                   P_diag=np.array(pd), nees=np.array(nees), nis={g: np.array(v) for g, v in nis.items()},
                   accepted={g: np.array(v) for g, v in accepted.items()},

@@ -23,6 +23,21 @@ THETA_DOMAIN = math.pi / 2
 
 
 @dataclass(frozen=True)
+class NavigationInputs:
+    """The navigation filter's part of a run (docs/navigation.md §5): its vectors' layouts (the manifest's
+    navigation ``filter``, ``record``, ``param``), its settings vector and its vector at step 0 (not started)."""
+
+    layouts: dict
+    parameters: np.ndarray
+    initial: np.ndarray
+
+    def arguments(self, nav, rec=None):
+        """The C loop's keyword arguments of the filter: its vector ``nav`` (updated in place), its settings and
+        the recorded rows ``rec`` (or None)."""
+        return {"navigation": nav, "navigation_parameters": self.parameters, "rec_navigation": rec}
+
+
+@dataclass(frozen=True)
 class RunInputs:
     """The loop's inputs of one run (read-only arrays; see the module's docstring).
 
@@ -40,6 +55,8 @@ class RunInputs:
         The parameter vector, the state and the hold at step 0.
     settings : ndarray
         The loop settings (layout ``layouts.loop``).
+    navigation : NavigationInputs or None
+        The navigation filter's vectors, where ``[navigation]`` is on.
     """
 
     variant: str
@@ -53,6 +70,7 @@ class RunInputs:
     initial_state: np.ndarray
     initial_hold: np.ndarray
     settings: np.ndarray
+    navigation: NavigationInputs | None = None
 
     def setting(self, name):
         """One entry of the loop settings by name (``"theta_limit"``, ``"hold_every"``, ...)."""
@@ -79,6 +97,8 @@ def loop_settings(sc):
         "hold_every": sc.integrator.hold_every, "hold_flag_index": L.hold.index("hold"), "hold_tau_start": tau.start,
         "control_tau_hold_start": L.control.slice("tau_hold").start, "n_tau": tau.stop - tau.start,
         "n_sensors": 0, "sensor_hold_start": 0, "sensor_state_start": 0, "sensor_noise_start": 0,
+        "navigation_filter": 0, "navigation_every": 0, "navigation_raw_start": 0, "navigation_record_start": 0,
+        "navigation_record_size": 0,
     }
     plant = L.state.group_names("plant")
     periods = dict.fromkeys(plant, 0)
@@ -86,6 +106,11 @@ def loop_settings(sc):
         values.update(n_sensors=len(plant), sensor_hold_start=L.hold.slice("measured").start,
                       sensor_state_start=L.state.slice("plant").start, sensor_noise_start=L.exo.slice("noise").start)
         periods.update({n: p for n, p in sc.sensors.periods(sc.integrator.h).items() if n in periods})
+    if sc.navigation.enabled:
+        F = manifest.navigation_layouts(L.family)["filter"]
+        values.update(navigation_filter=manifest.navigation_filter_number(L.family),
+                      navigation_every=sc.navigation.every(periods), navigation_raw_start=F.slice("raw").start,
+                      navigation_record_start=F.slice("record").start, navigation_record_size=len(F.group_names("record")))
     values.update({f"period_{n}": p for n, p in periods.items()})
     return np.array([float(values[n]) for n in L.loop.names])
 
@@ -102,4 +127,20 @@ def build(sc):
         array.setflags(write=False)
     return RunInputs(variant=sc.variant, variant_index=manifest.variant_index(sc.variant), layouts=L,
                      h=sc.integrator.h, t_start=sc.integrator.t_start, n_steps=sc.integrator.steps,
-                     hold_every=sc.integrator.hold_every, **arrays)
+                     hold_every=sc.integrator.hold_every, navigation=navigation_inputs(sc, arrays["settings"]),
+                     **arrays)
+
+
+def navigation_inputs(sc, settings):
+    """The :class:`NavigationInputs` of a scenario (None with ``[navigation]`` off)."""
+    if not sc.navigation.enabled:
+        return None
+    from ..navigation.noise import parameter_vector  # noqa: PLC0415
+
+    layouts = manifest.navigation_layouts(sc.layouts.family)
+    every = int(settings[sc.layouts.loop.index("navigation_every")])
+    parameters = parameter_vector(sc.navigation.noise(sc.sensors), every * sc.integrator.h, layouts["param"])
+    initial = np.zeros(len(layouts["filter"]))
+    for array in (parameters, initial):
+        array.setflags(write=False)
+    return NavigationInputs(layouts=layouts, parameters=parameters, initial=initial)

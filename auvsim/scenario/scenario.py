@@ -30,6 +30,7 @@ from . import reference, run_inputs, tables
 from .actuation import Actuators, Limits
 from .controller import _LAW, _PAPER_OPTIONS, Controller, _describe, variant_for
 from .initial import Initial
+from .navigation import Navigation
 from .plant import Plant
 from .reference import ReferenceSettings
 from .run import Events, Integrator, Output, ScenarioInfo
@@ -64,6 +65,7 @@ class Scenario:
     disturbance: Disturbance
     current: CurrentSettings
     sensors: Sensors
+    navigation: Navigation
     actuators: Actuators
     limits: Limits
     integrator: Integrator
@@ -150,6 +152,7 @@ class Scenario:
             law += f"; {plant}"
         if o["environment"] == "ocean":
             water = [w for w, on in (("current", self.current.type != "none"), ("sensors", self.sensors.enabled),
+                                                     ("navigation filter", self.navigation.enabled),
                                      ("actuators", self.actuators.enabled)) if on]
             law += f"; ocean loop: {', '.join(water)} (docs/environment.md)"
         if baseline:

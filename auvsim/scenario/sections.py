@@ -7,6 +7,7 @@ from . import reference, water
 from .actuation import Actuators, Limits
 from .controller import Controller
 from .initial import Initial
+from .navigation import Navigation
 from .plant import Plant
 from .reference import ReferenceSettings
 from .run import Events, Integrator, Output, ScenarioInfo
@@ -16,7 +17,7 @@ from .water import CurrentSettings, Disturbance
 
 #: Every section class in file order; [reference] and [current] are parsed by their ``type``.
 SECTIONS = (ScenarioInfo, Plant, Vehicle, Controller, ReferenceSettings, Initial, Disturbance, CurrentSettings, Sensors,
-            Actuators, Limits, Integrator, Events, Output)
+            Navigation, Actuators, Limits, Integrator, Events, Output)
 SECTION_NAMES = tuple(cls.SECTION for cls in SECTIONS)
 #: Sections whose ``type`` key chooses their settings class.
 _TAGGED = {ReferenceSettings: reference.parse, CurrentSettings: water.parse_current}
@@ -33,6 +34,7 @@ def parse(raw, top):
         parse_section = _TAGGED.get(cls, lambda given, where, cls=cls: checks.parse_section(cls, given, where))
         out[cls.SECTION] = parse_section(raw.get(cls.SECTION, {}), top.at(cls.SECTION))
     out["sensors"].check(top.at("sensors"), h=out["integrator"].h)
+    out["navigation"].check_sections(top.at("navigation"), out)
     if hasattr(out["current"], "check_horizon"):
         out["current"].check_horizon(out["integrator"].t_start, out["integrator"].t_final, top.at("current"))
     chosen = out["plant"].type

@@ -1,0 +1,114 @@
+"""The navigation filter in the compiled loop (docs/navigation.md §5): the controller reads its estimate.
+
+Held against two references that share no code with the C loop: the filter replayed in-process over the
+run's own raw samples (auvsim/navigation/replay.py, the CasADi functions of derivation/navigation.py called
+one update at a time), and the CasADi backend's loop (auvsim/core/backend.py). With ``[navigation]`` off the
+loop is the one it was: the stored references of the other tests hold it bit for bit.
+"""
+
+import numpy as np
+import pytest
+
+import auvsim
+from auvsim.exceptions import ScenarioError
+from auvsim.navigation import replay as R
+from derivation.layout import NAV_STATES
+
+
+def _scenario(t_final, seed=1, **navigation):
+    return auvsim.load_scenario("paper_remedied").updated(
+        {"sensors": {"enabled": True}, "navigation": {"enabled": True, **navigation},
+         "integrator": {"t_final": t_final}, "scenario": {"seed": seed}})
+
+
+@pytest.fixture(scope="module")
+def navigated():
+    sc = _scenario(120.0)
+    return sc, auvsim.simulate(sc, record_every=1)
+
+
+def test_the_loop_filter_is_the_replayed_filter(navigated):
+    """At every filter instant the loop's estimate, covariance and NIS are the replay's over the same samples."""
+    sc, ds = navigated
+    r = R.replay(ds, sc, sc.navigation.noise(sc.sensors))
+    every = int(sc.run_inputs.setting("navigation_every"))
+    # the last row is the end of the run, after the last instant, which the loop's record repeats
+    assert every == 5 and len(r.time) == len(ds["time"][::every]) - 1
+    estimate = np.column_stack([ds[f"nav_{n}"].values for n in NAV_STATES])[::every][:-1]
+    variance = np.column_stack([ds[f"nav_var_{n}"].values for n in NAV_STATES])[::every][:-1]
+    np.testing.assert_allclose(estimate, r.estimate, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(variance, r.P_diag, rtol=1e-9, atol=1e-15)
+    np.testing.assert_allclose(ds["nees"].values[::every][:-1], r.nees, rtol=1e-7)
+    for group in r.nis:
+        nis = ds[f"nis_{group}"].values
+        looped = nis[~np.isnan(nis)]
+        assert len(looped) == len(r.nis[group]) > 100
+        np.testing.assert_allclose(looped, r.nis[group], rtol=1e-7, atol=1e-12)
+    # what the controller read is the estimate (the rates less the estimated gyro biases)
+    for n in ("x", "y", "z", "theta", "psi", "u", "v", "w"):
+        np.testing.assert_array_equal(ds[f"meas_{n}"].values, ds[f"nav_{n}"].values)
+    np.testing.assert_array_equal(ds["meas_r"].values, ds["raw_r"].values - ds["nav_b_r"].values)
+
+
+def test_the_compiled_loop_is_the_casadi_loop():
+    sc = _scenario(1.0)
+    compiled, casadi = (auvsim.simulate(sc, record_every=1, backend=b) for b in ("compiled", "casadi"))
+    for name in ("x", "psi", "u", "meas_x", "meas_psi", "nav_var_x", "nis_attitude", "tau_q"):
+        np.testing.assert_allclose(compiled[name].values, casadi[name].values, rtol=1e-12, atol=1e-12,
+                                   err_msg=name)
+
+
+def test_the_filter_beats_the_raw_fixes(navigated):
+    """The paper's law on the filter's estimate tracks far better than on the raw samples (docs/navigation.md)."""
+    sc, ds = navigated
+    raw = auvsim.simulate(sc.updated({"navigation": {"enabled": False}}), record_every=1)
+    error = np.hypot(ds["meas_x"] - ds["x"], ds["meas_y"] - ds["y"])
+    fix_error = np.hypot(raw["meas_x"] - raw["x"], raw["meas_y"] - raw["y"])
+    assert float(np.sqrt((error ** 2).mean())) < 0.8 * float(np.sqrt((fix_error ** 2).mean()))
+    assert float(ds["E"].max()) < float(raw["E"].max())
+
+
+def test_the_record_names_its_units(navigated):
+    _, ds = navigated
+    assert ds["nav_var_psi"].attrs["units"] == "(rad)^2"
+    assert ds["nis_position"].attrs["units"] == "1"
+    assert "NaN: no update" in ds["innov_x"].attrs["long_name"]
+
+
+@pytest.mark.parametrize("change, key, message", [
+    ({"sensors": {"enabled": False}}, "navigation.enabled", "sensors.enabled is false"),
+    ({"sensors": {"position_std": [0.0, 0.5]}}, "navigation.fuse", "singular"),
+    ({"navigation": {"fuse": ["position", "gps"]}}, "navigation.fuse[1]", "'gps'"),
+    ({"navigation": {"fuse": ["depth", "depth"]}}, "navigation.fuse", "twice"),
+    ({"navigation": {"gate_probability": 0.0}}, "navigation.gate_probability", "> 0"),
+    ({"navigation": {"velocity_walk": -1.0}}, "navigation.velocity_walk", "> 0"),
+    ({"navigation": {"filter": "model_aided"}}, "navigation.filter", "kinematic"),
+    ({"sensors": {"position_rate_hz": 3.0}}, "sensors.position_rate_hz", "whole"),
+])
+def test_bad_navigation_settings_name_the_key(change, key, message):
+    with pytest.raises(ScenarioError, match=message) as info:
+        _scenario(1.0).updated(change)
+    assert key in str(info.value)
+
+
+def test_the_remus_has_no_filter_to_run():
+    with pytest.raises(ScenarioError, match="no navigation filter") as info:
+        auvsim.load_scenario("remus100").updated({"navigation": {"enabled": True}})
+    assert "navigation.enabled" in str(info.value)
+
+
+def test_the_estimate_does_not_depend_on_the_truth():
+    """The kernel's truth input reaches its record's NEES and nothing else (derivation/navigation.py)."""
+    import casadi as ca
+
+    from derivation import layout
+    from derivation.navigation import build_loop_filter
+
+    f = build_loop_filter("paper")
+    F = layout.NAVIGATION_LAYOUTS["paper"]["filter"]
+    nav, fresh, truth, p = (ca.SX.sym(n, f.numel_in(i)) for i, n in enumerate(("nav", "fresh", "truth", "np")))
+    nav_next, measured = f(nav, fresh, truth, p)
+    nees = F.index("last_nees")
+    reads = ca.jacobian_sparsity(ca.vertcat(nav_next, measured), truth)
+    rows = sorted(set(reads.T.get_col()))
+    assert rows == [nees]
