@@ -465,11 +465,17 @@ def compare(variant, n=200, seed=0):
             "skipped": int((~keep).sum()), "coverage": coverage(point, a, options.family)}
 
 
+#: Orders of magnitude of the paper's vehicle parameters (docs/model.md §4: masses of 100-300 kg, inertias and damping
+#: of tens, W GM_L of tens of N m), in layout.VEHICLE_PARAMS order: the random points of compare_navigation scale by them.
+MODEL_SCALE = np.array([200.0, 250.0, 250.0, 50.0, 50.0, 50.0, 100.0, 100.0, 200.0, 100.0, 200.0, 20.0, 20.0, 20.0, 20.0,
+                        30.0, 180.0])
+
+
 def compare_navigation(n=50, seed=0):
     """The navigation filter's model (derivation/navigation.py, docs/navigation.md) against its SymPy twin
-    (derivation/symbolic/navigation.py): df/dx, df/dw and every dh_k/dx at ``n`` seeded random points
-    (states of both signs, pitch within +-1.2 rad, heading in (-pi, pi), noise nonzero), relative to
-    max(1, |b|) per matrix.
+    (derivation/symbolic/navigation.py): f, df/dx and df/dw of the kinematic and the model-aided process and every
+    dh_k/dx at ``n`` seeded random points (states of both signs, pitch within +-1.2 rad, heading in (-pi, pi),
+    noise nonzero, the vehicle's parameters of their orders of magnitude), relative to max(1, |b|) per matrix.
 
     Returns
     -------
@@ -479,10 +485,13 @@ def compare_navigation(n=50, seed=0):
     from . import navigation as nav  # noqa: PLC0415
     from .symbolic import navigation as nav_twin  # noqa: PLC0415
 
-    x, u, w, k = (ca.SX.sym(name, size) for name, size in (("x", len(nav.NAV_STATES)), ("u", len(nav.NAV_INPUTS)),
-                                                             ("w", len(nav.NAV_NOISE)), ("k", len(nav.NAV_DECAY))))
+    x, u, w, k = (ca.SX.sym(name, size) for name, size in (
+        ("x", len(nav.NAV_STATES)), ("u", len(nav.NAV_INPUTS) + len(nav.NAV_FORCE)), ("w", len(nav.NAV_NOISE)),
+        ("k", len(nav.NAV_DECAY) + len(nav.NAV_MODEL))))
     f = nav.kinematic_rates(x, u, w, k)
-    cas = {"f_x": ca.jacobian(f, x), "f_w": ca.jacobian(f, w)}
+    fm = nav.model_aided_rates(x, u, w, k)
+    cas = {"f": f, "f_x": ca.jacobian(f, x), "f_w": ca.jacobian(f, w), "fm": fm, "fm_x": ca.jacobian(fm, x),
+           "fm_w": ca.jacobian(fm, w)}
     cas.update({f"h_{k}": ca.jacobian(h(x), x) for k, (h, _) in nav.kinematic_model().measurements.items()})
     cas_fn = ca.Function("navigation_jacobians", [x, u, w, k], list(cas.values()))
     twin = nav_twin.jacobians()
@@ -492,7 +501,9 @@ def compare_navigation(n=50, seed=0):
             raise NoTwin(f"the navigation twin's {what} {tuple(map(str, theirs))} are not the filter's {tuple(ours)}")
     if set(twin) != set(cas):
         raise NoTwin(f"navigation Jacobians without a twin: {sorted(set(cas) ^ set(twin))}")
-    symbols = (*nav_twin.STATE, *nav_twin.INPUT, *nav_twin.NOISE, *nav_twin.DECAY)
+    if tuple(f"model_{m}" for m in map(str, nav_twin.MODEL)) != tuple(nav.NAV_MODEL):
+        raise NoTwin(f"the navigation twin's model {nav_twin.MODEL} is not the filter's {nav.NAV_MODEL}")
+    symbols = (*nav_twin.STATE, *nav_twin.INPUT, nav_twin.FORCE, *nav_twin.NOISE, *nav_twin.DECAY, *nav_twin.MODEL)
     twin_fn = {k: sp.lambdify(symbols, m, "numpy") for k, m in twin.items()}
     rng = np.random.default_rng(np.random.SeedSequence(seed))
     errors = dict.fromkeys(cas, 0.0)
@@ -500,8 +511,9 @@ def compare_navigation(n=50, seed=0):
         xv = rng.normal(0, 1, len(nav.NAV_STATES))
         xv[nav.NAV_STATES.index("theta")] = rng.uniform(-1.2, 1.2)  # away from psi' = r / cos(theta)'s pole
         xv[nav.NAV_STATES.index("psi")] = rng.uniform(-np.pi, np.pi)
-        uv, wv = rng.normal(0, 0.3, len(nav.NAV_INPUTS)), rng.normal(0, 0.1, len(nav.NAV_NOISE))
-        kv = rng.uniform(1e-3, 1.0, len(nav.NAV_DECAY))
+        uv = np.append(rng.normal(0, 0.3, len(nav.NAV_INPUTS)), rng.normal(0, 100.0))  # the rates, the surge force
+        wv = rng.normal(0, 0.1, len(nav.NAV_NOISE))
+        kv = np.append(rng.uniform(1e-3, 1.0, len(nav.NAV_DECAY)), rng.uniform(0.5, 2.0, len(nav.NAV_MODEL)) * MODEL_SCALE)
         for name, got in zip(cas, cas_fn(xv, uv, wv, kv)):
             want = np.asarray(twin_fn[name](*xv, *uv, *wv, *kv), dtype=float)
             err = float(np.max(np.abs(np.asarray(got) - want)) / max(1.0, np.max(np.abs(want))))

@@ -335,10 +335,11 @@ LOOP_EVENTS = ("theta_index", "theta_limit", "theta_domain", "det_index", "det_t
 LOOP_HOLD = ("hold_every", "hold_flag_index", "hold_tau_start", "control_tau_hold_start", "n_tau")
 LOOP_SENSORS = ("n_sensors", "sensor_hold_start", "sensor_state_start", "sensor_noise_start")
 #: The navigation filter (docs/navigation.md §5; every entry 0 with it off): which family's filter kernel
-#: (``NAVIGATION_FAMILIES`` position + 1), every how many steps it runs, and where the raw samples and the
-#: recorded part sit in its vector (``NAVIGATION_LAYOUTS[family]["filter"]``).
+#: (``NAVIGATION_FAMILIES`` position + 1), every how many steps it runs, where the raw samples and the
+#: recorded part sit in its vector (``NAVIGATION_LAYOUTS[family]["filter"]``), which step-auxiliary channel is
+#: the applied surge force and where the filter's vector sums it (and counts the steps) between instants.
 LOOP_NAVIGATION = ("navigation_filter", "navigation_every", "navigation_raw_start", "navigation_record_start",
-                   "navigation_record_size")
+                   "navigation_record_size", "navigation_force_index", "navigation_force_start")
 
 
 def loop_layout(plant_states):
@@ -498,6 +499,10 @@ NAV_INPUTS = ("q_m", "r_m")
 NAV_NOISE = ("w_q", "w_r", "w_u", "w_v", "w_w", "w_cn", "w_ce") + tuple(f"w_b{n}" for n in NAV_BIASED)
 #: The process model's parameters: the decay rate 1 / tau of each bias (1/s).
 NAV_DECAY = tuple(f"k_b_{n}" for n in NAV_BIASED)
+#: The model-aided process's inputs besides the gyros: the surge force the vehicle applies (N), and its
+#: parameters besides the decay rates: the controller's model of the vehicle (``model_*``, docs/law.md §5).
+NAV_FORCE = ("tau_u",)
+NAV_MODEL = tuple(f"model_{n}" for n in VEHICLE_PARAMS)
 #: The sensor groups the filter in the loop updates with, and the plant states each measures (the
 #: groups of auvsim.signals.environment.SENSOR_GROUPS but the gyros, which are its inputs).
 NAV_UPDATES = (("position", ("x", "y")), ("depth", ("z",)), ("attitude", ("theta", "psi")),
@@ -517,10 +522,12 @@ def navigation_layouts(plant_states):
       the true state;
     - ``filter``: the filter's vector that the loop carries between instants: whether it has started, the
       last instant's mean and covariance (column-major), the raw samples the loop writes, the gyros' samples
-      of the last instant and its record;
-    - ``param``: its settings: the filter step (s), which update groups it fuses (1 or 0), the biases' decay
-      rates (1/s), the process noise's PSDs, the measurement variances, the gates (chi-square quantiles)
-      and the initial variances.
+      of the last instant, the sum of the surge forces the loop applied since then and their count, and
+      the last record;
+    - ``param``: its settings: the filter step (s), the process model (1: model-aided, 0: kinematic), which
+      update groups it fuses (1 or 0), the biases' decay rates (1/s), the controller's model of the vehicle,
+      the process noise's PSDs, the measurement variances, the gates (chi-square quantiles) and the initial
+      variances.
     """
     raw = tuple(f"raw_{n}" for n in plant_states)
     record = VectorLayout.from_groups(
@@ -532,9 +539,11 @@ def navigation_layouts(plant_states):
     filter_vector = VectorLayout.from_groups(
         ("started", ("nav_started",)), ("mean", tuple(f"mean_{n}" for n in NAV_STATES)),
         ("covariance", tuple(f"P_{r}_{c}" for c in NAV_STATES for r in NAV_STATES)), ("raw", raw),
-        ("gyro", tuple(f"gyro_{n}" for n in NAV_GYROS)), ("record", tuple(f"last_{n}" for n in record.names)))
+        ("gyro", tuple(f"gyro_{n}" for n in NAV_GYROS)), ("force", ("force_sum", "force_steps")),
+        ("record", tuple(f"last_{n}" for n in record.names)))
     param = VectorLayout.from_groups(
-        ("step", ("nav_dt",)), ("fuse", tuple(f"fuse_{g}" for g, _ in NAV_UPDATES)), ("decay", NAV_DECAY),
+        ("step", ("nav_dt",)), ("process", ("model_aided",)), ("fuse", tuple(f"fuse_{g}" for g, _ in NAV_UPDATES)),
+        ("decay", NAV_DECAY), ("model", NAV_MODEL),
         ("process_noise", tuple(f"Qc_{n}" for n in NAV_NOISE)),
         ("measurement_noise", tuple(f"R_{n}" for n in NAV_MEASURED)), ("gate", tuple(f"gate_{g}" for g, _ in NAV_UPDATES)),
         ("initial_variance", tuple(f"P0_{n}" for n in NAV_STATES)))

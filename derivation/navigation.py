@@ -30,7 +30,7 @@ import casadi as ca
 
 from . import layout, model
 from .baseline import ssa
-from .layout import NAV_BIASED, NAV_DECAY, NAV_INPUTS, NAV_NOISE, NAV_STATES
+from .layout import NAV_BIASED, NAV_DECAY, NAV_FORCE, NAV_INPUTS, NAV_MODEL, NAV_NOISE, NAV_STATES, VEHICLE_PARAMS
 
 #: Each measurement's components and which of them are angles (their innovation is wrapped to (-pi, pi]).
 NAV_MEASUREMENTS = {
@@ -122,16 +122,49 @@ def _named(x):
     return dict(zip(NAV_STATES, ca.vertsplit(x)))
 
 
-def kinematic_rates(x, u, w, k):
-    """Dead reckoning (docs/navigation.md §1): Eq. (3) with the gyros' rates less their biases; the velocity and
-    the current random walks; every bias a first-order Gauss-Markov process, b' = -k_b b + w_b."""
+def _rates(x, u, w, k, acceleration):
+    """Eq. (3) with the gyros' rates less their biases; the velocity's rate ``acceleration(s, q, r)`` plus its
+    noise; the current a random walk; every bias a first-order Gauss-Markov process, b' = -k_b b + w_b."""
     s = _named(x)
     noise = dict(zip(NAV_NOISE, ca.vertsplit(w)))
     q = u[0] - s["b_q"] + noise["w_q"]
     r = u[1] - s["b_r"] + noise["w_r"]
     pose = model.kinematics(s["theta"], s["psi"], ca.vertcat(s["u"], s["v"], s["w"], q, r))
+    nu_dot = acceleration(s, q, r)
     biases = [-k[j] * s[f"b_{n}"] + noise[f"w_b{n}"] for j, n in enumerate(NAV_BIASED)]
-    return ca.vertcat(pose, noise["w_u"], noise["w_v"], noise["w_w"], noise["w_cn"], noise["w_ce"], *biases)
+    return ca.vertcat(pose, nu_dot[0] + noise["w_u"], nu_dot[1] + noise["w_v"], nu_dot[2] + noise["w_w"],
+                      noise["w_cn"], noise["w_ce"], *biases)
+
+
+def kinematic_rates(x, u, w, k):
+    """Dead reckoning (docs/navigation.md §1): the velocity a random walk."""
+    return _rates(x, u, w, k, lambda s, q, r: (0, 0, 0))
+
+
+def model_aided_rates(x, u, w, k):
+    """The model-aided process (docs/navigation.md §1): the velocity's rate from the controller's model of the
+    vehicle, Eq. (4) in the estimated current (``model.dynamics_in_current``: the hydrodynamics on the velocity
+    through the water, a constant current), driven by the applied surge force ``u[2]``, with the gyros' rates;
+    its noise the model's error. ``k``: the decay rates, then the model (``layout.NAV_MODEL``)."""
+    dynamics = _model_acceleration()
+
+    def acceleration(s, q, r):
+        nu_dot = dynamics(ca.vertcat(s["theta"], s["psi"]), ca.vertcat(s["u"], s["v"], s["w"], q, r),
+                          ca.vertcat(s["c_n"], s["c_e"]), u[2], k[len(NAV_DECAY):])
+        return nu_dot[0], nu_dot[1], nu_dot[2]
+
+    return _rates(x, u, w, k, acceleration)
+
+
+def _model_acceleration():
+    """(u, v, w)' of Eq. (4) in a constant current, as a Function of (theta, psi), nu, (c_n, c_e), tau_u and the
+    vehicle (``model.dynamics_in_current`` differentiates its rotation with respect to symbols)."""
+    angles, nu, current, tau_u = ca.SX.sym("angles", 2), ca.SX.sym("nu", 5), ca.SX.sym("current", 2), ca.SX.sym("tau_u")
+    params = ca.SX.sym("vehicle", len(VEHICLE_PARAMS))
+    vehicle = dict(zip(VEHICLE_PARAMS, ca.vertsplit(params)))
+    nu_dot, _, _ = model.dynamics_in_current(vehicle, angles[0], angles[1], nu, ca.vertcat(tau_u, 0, 0),
+                                             ca.DM.zeros(5), ca.vertcat(current, 0), ca.DM.zeros(3), ca.DM.zeros(3))
+    return ca.Function("model_acceleration", [angles, nu, current, tau_u, params], [nu_dot[0:3]])
 
 
 def rk4(rates, x, u, w, dt, k):
@@ -160,15 +193,27 @@ def _water_velocity(x):
     return ca.vertcat(*(s[n] + s[f"b_{n}"] for n in ("u", "v", "w"))) - current_body
 
 
+def _measurements():
+    return {name: (_water_velocity if name == "water_velocity" else _biased(components), angles)
+            for name, (components, angles) in NAV_MEASUREMENTS.items()}
+
+
 def kinematic_model():
     """The AUV's dead-reckoning filter model (:class:`FilterModel` over :data:`NAV_STATES`, parameters
     :data:`NAV_DECAY`; its input the gyros' samples at the step's start and end, :data:`NAV_INPUTS` twice:
     sampled rates are integrated as straight lines between the samples, whose error is third order in the
     step where holding the first sample's is second order: docs/navigation.md §1)."""
-    measurements = {name: (_water_velocity if name == "water_velocity" else _biased(components), angles)
-                    for name, (components, angles) in NAV_MEASUREMENTS.items()}
     return FilterModel(nx=len(NAV_STATES), nu=2 * len(NAV_INPUTS), nw=len(NAV_NOISE), nk=len(NAV_DECAY),
-                       step=lambda x, u, w, dt, k: rk4(kinematic_rates, x, u, w, dt, k), measurements=measurements)
+                       step=lambda x, u, w, dt, k: rk4(kinematic_rates, x, u, w, dt, k), measurements=_measurements())
+
+
+def model_aided_model():
+    """The model-aided filter model: as :func:`kinematic_model`, the velocity's rate from the controller's model
+    (:func:`model_aided_rates`); its input the gyros' samples and the applied surge force at the step's start and
+    end (:data:`NAV_INPUTS` + :data:`NAV_FORCE`, twice), its parameters the decay rates and :data:`NAV_MODEL`."""
+    return FilterModel(nx=len(NAV_STATES), nu=2 * (len(NAV_INPUTS) + len(NAV_FORCE)), nw=len(NAV_NOISE),
+                       nk=len(NAV_DECAY) + len(NAV_MODEL),
+                       step=lambda x, u, w, dt, k: rk4(model_aided_rates, x, u, w, dt, k), measurements=_measurements())
 
 
 def initial_covariance(P0):
@@ -181,6 +226,31 @@ def initial_covariance(P0):
             i, j = NAV_STATES.index(n), NAV_STATES.index(f"b_{n}")
             P[i, j] = P[j, i] = -P0[j]
     return P
+
+
+def _predict_either(name, kinematic, model_aided):
+    """``predict(process, x, P, inputs, dt, Qc, k, prior, P0) -> (x, P)``: at ``process`` 0 (the first
+    instant) the prior, at 1 the kinematic prediction, at 2 the model-aided one, each a branch in the C.
+    ``inputs`` are the model-aided process's (the gyros and the force at both ends), ``k`` its parameters; the
+    kinematic prediction takes its part of them."""
+    mx = {n: ca.MX.sym(n, *shape) for n, shape in (
+        ("x", (kinematic.size1_in(0), 1)), ("P", kinematic.size_in(1)), ("inputs", (model_aided.numel_in(2), 1)),
+        ("dt", (1, 1)), ("Qc", (kinematic.numel_in(4), 1)), ("k", (model_aided.numel_in(5), 1)),
+        ("prior", (kinematic.size1_in(0), 1)), ("P0", kinematic.size_in(1)))}
+    args = [mx[n] for n in ("x", "P", "inputs", "dt", "Qc", "k", "prior", "P0")]
+    names = ["x", "P", "inputs", "dt", "Qc", "k", "prior", "P0"]
+    half = model_aided.numel_in(2) // 2  # (q, r, tau_u) at the start, then at the end
+    kinematic_inputs = ca.vertcat(mx["inputs"][0:2], mx["inputs"][half:half + 2])
+    branches = [
+        ca.Function(f"{name}_start", args, [mx["prior"], mx["P0"]], names, ["x_next", "P_next"]),
+        ca.Function(f"{name}_predict_kinematic", args,
+                    kinematic(mx["x"], mx["P"], kinematic_inputs, mx["dt"], mx["Qc"], mx["k"][:kinematic.numel_in(5)]),
+                    names, ["x_next", "P_next"]),
+    ]
+    default = ca.Function(f"{name}_predict_model_aided", args,
+                          model_aided(mx["x"], mx["P"], mx["inputs"], mx["dt"], mx["Qc"], mx["k"]), names,
+                          ["x_next", "P_next"])
+    return ca.Function.conditional(f"{name}_predict", branches, default)
 
 
 def build_loop_filter(family, prefix=layout.PROJECT_PREFIX):
@@ -214,28 +284,33 @@ def build_loop_filter(family, prefix=layout.PROJECT_PREFIX):
     p = ca.SX.sym("np", len(NP))
     name = f"{prefix}_navigation_{family}"
     ekf = build_ekf(kinematic_model(), prefix=name)
+    predict = _predict_either(name, ekf["predict"], build_ekf(model_aided_model(), prefix=f"{name}_model")["predict"])
     nx = len(NAV_STATES)
     raw = nav[F.slice("raw")]
     sample = {n: raw[i] for i, n in enumerate(plant_states)}
     started = nav[F.index("nav_started")] > 0.5
     gyro = ca.vertcat(*(sample[n] for n in layout.NAV_GYROS))
-    x_pred, P_pred = ekf["predict"](nav[F.slice("mean")], ca.reshape(nav[F.slice("covariance")], nx, nx),
-                                    ca.vertcat(nav[F.slice("gyro")], gyro), p[NP.index("nav_dt")],
-                                    p[NP.slice("process_noise")], p[NP.slice("decay")])
+    steps = nav[F.index("force_steps")]
+    force = nav[F.index("force_sum")] / ca.fmax(steps, 1)  # the mean applied surge force since the last instant
     prior = ca.vertcat(*(sample[n] if n in layout.NAV_MEASURED else 0 for n in NAV_STATES))
-    x = ca.if_else(started, x_pred, prior)
-    P = ca.if_else(started, P_pred, initial_covariance(p[NP.slice("initial_variance")]))
     flags = [ca.if_else(ca.logic_and(ca.logic_and(started, p[NP.index(f"fuse_{group}")] > 0.5),
                                      fresh[plant_states.index(names[0])] > 0.5), 1, 0)
              for group, names in layout.NAV_UPDATES]
-    begin = ca.Function(f"{name}_begin", [nav, fresh, p], [x, P, ca.vertcat(*flags)], ["nav", "fresh", "np"],
-                        ["x", "P", "fuse"], {"cse": True})
+    begin = ca.Function(f"{name}_begin", [nav, fresh, p],
+                        [ca.vertcat(nav[F.slice("gyro")], force, gyro, force), prior,
+                         initial_covariance(p[NP.slice("initial_variance")]), ca.vertcat(*flags),
+                         ca.if_else(started, 1 + p[NP.index("model_aided")], 0)],
+                        ["nav", "fresh", "np"], ["inputs", "prior", "P0", "fuse", "process"], {"cse": True})
 
-    # the updates, each evaluated only where its group is fused at this instant (a branch in the C)
+    # the prediction (none at the first instant; kinematic or model-aided) and the updates, each evaluated only
+    # where it applies at this instant (a branch in the C)
     X, PP = ca.MX.sym("x", nx), ca.MX.sym("P", nx, nx)
     NAV, FRESH, TRUTH, NPAR = (ca.MX.sym(n, len(v)) for n, v in (("nav", F.names), ("fresh", plant_states),
                                                                  ("truth", plant_states), ("np", NP.names)))
-    x, P, fuse = begin(NAV, FRESH, NPAR)
+    inputs, prior, P0, fuse, process = begin(NAV, FRESH, NPAR)
+    x, P = predict(process, NAV[F.slice("mean")], ca.reshape(NAV[F.slice("covariance")], nx, nx), inputs,
+                   NPAR[NP.index("nav_dt")], NPAR[NP.slice("process_noise")],
+                   ca.vertcat(NPAR[NP.slice("decay")], NPAR[NP.slice("model")]), prior, P0)
     RAW = NAV[F.slice("raw")]
     innovations, nis, accepted = [], [], []
     for j, (group, names) in enumerate(layout.NAV_UPDATES):
@@ -270,7 +345,7 @@ def build_loop_filter(family, prefix=layout.PROJECT_PREFIX):
                          ["x", "P", "raw", "truth"], ["measured", "estimate", "nees", "P_flat", "gyro"], {"cse": True})
     measured, estimate, nees, P_flat, gyro = finish(x, P, RAW, TRUTH)
     record = ca.vertcat(RAW, estimate, *innovations, *nis, *accepted, nees)
-    nav_next = ca.vertcat(1, x, P_flat, RAW, gyro, record)
+    nav_next = ca.vertcat(1, x, P_flat, RAW, gyro, 0, 0, record)
     if nav_next.numel() != len(F) or record.numel() != len(REC):
         raise ValueError(f"navigation {family}: the filter's vectors disagree with layout.NAVIGATION_LAYOUTS")
     return ca.Function(name, [NAV, FRESH, TRUTH, NPAR], [nav_next, measured], ["nav", "fresh", "truth", "np"],

@@ -23,6 +23,8 @@
 #define AUVSIM_LOOP_NAVIGATION_RAW_START 18
 #define AUVSIM_LOOP_NAVIGATION_RECORD_START 19
 #define AUVSIM_LOOP_NAVIGATION_RECORD_SIZE 20
-#define AUVSIM_LOOP_SENSOR_PERIOD 21  /* the first of one period per plant state */
-#define AUVSIM_LOOP_FIXED 21  /* entries before the periods */
+#define AUVSIM_LOOP_NAVIGATION_FORCE_INDEX 21
+#define AUVSIM_LOOP_NAVIGATION_FORCE_START 22
+#define AUVSIM_LOOP_SENSOR_PERIOD 23  /* the first of one period per plant state */
+#define AUVSIM_LOOP_FIXED 23  /* entries before the periods */
 #endif

@@ -31,10 +31,10 @@ const casadi_int* auvsim_navigation_paper_sparsity_in(casadi_int i);
 const casadi_int* auvsim_navigation_paper_sparsity_out(casadi_int i);
 int auvsim_navigation_paper_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int auvsim_navigation_paper_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define auvsim_navigation_paper_SZ_ARG 15
+#define auvsim_navigation_paper_SZ_ARG 27
 #define auvsim_navigation_paper_SZ_RES 13
 #define auvsim_navigation_paper_SZ_IW 0
-#define auvsim_navigation_paper_SZ_W 1336
+#define auvsim_navigation_paper_SZ_W 2905
 void auvsim_navigation_casadi_version(int* major, int* minor, int* patch);
 int auvsim_navigation_casadi_int_size(void);
 int auvsim_navigation_casadi_real_size(void);

@@ -45,7 +45,7 @@ def test_the_jacobians_match_the_sympy_twin(monkeypatch):
     from derivation import crosscheck  # noqa: PLC0415
 
     r = crosscheck.compare_navigation(n=50, seed=2400)
-    assert r["worst"] < 1e-13 and set(r["errors"]) >= {"f_x", "f_w", "h_water_velocity"}, r
+    assert r["worst"] < 1e-13 and set(r["errors"]) >= {"f", "f_x", "f_w", "fm", "fm_x", "fm_w", "h_water_velocity"}, r
     wrong = SN.rates
 
     def rates():  # psi' without 1 / cos(theta): the comparison must see it
@@ -54,6 +54,15 @@ def test_the_jacobians_match_the_sympy_twin(monkeypatch):
 
     monkeypatch.setattr(SN, "rates", rates)
     assert crosscheck.compare_navigation(n=5, seed=2400)["errors"]["f_x"] > 1e-3
+    monkeypatch.undo()
+    wrong_model = SN.model_aided_rates
+
+    def model_aided_rates():  # the surge force without its mass: the rates must see it
+        return wrong_model().subs(SN.FORCE, SN.FORCE * SN.MODEL[0])
+
+    monkeypatch.setattr(SN, "model_aided_rates", model_aided_rates)
+    errors = crosscheck.compare_navigation(n=5, seed=2400)["errors"]
+    assert errors["fm"] > 1e-3 and errors["f"] < 1e-13
 
 
 def test_predict_propagates_the_covariance_through_the_steps_jacobian(ekf):

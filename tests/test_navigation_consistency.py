@@ -27,37 +27,55 @@ def _script():
     return module
 
 
-def test_the_page_states_the_stored_result():
+def _sentence(text):
+    return text.replace("\n  ", " ").replace("\n", " ")
+
+
+@pytest.mark.parametrize("process", ["kinematic", "model_aided"])
+def test_the_page_states_the_stored_result(process):
     NC = _script()
-    assert NC.table(STORED) in PAGE
-    dr = STORED["dead_reckoning"]
-    assert f"at 600 s, {100 * dr['inside_2_sigma']:.0f} % of the runs lie inside their 2-sigma ellipse" in PAGE.replace("\n  ", " ")
-    assert f"The median error is {dr['error_median']:.2f} m, with a median sigma of {dr['sigma_median']:.2f} m" in \
-        PAGE.replace("\n  ", " ")
-    assert STORED["completed"] == STORED["runs"] == 100
-    assert f"median largest tracking error of {STORED['E_max_median']:.2f} m" in PAGE
-    ratios = STORED["normalised_error_squared"]
-    stated = re.search(r"e\^2 / P is\s+([\d.]+)-([\d.]+) for the velocity, ([\d.]+) for the depth and ([\d.]+)-([\d.]+) for",
-                       PAGE).groups()
-    velocity = [ratios[n] for n in "uvw"]
-    others = [ratios[n] for n in ("x", "y", "theta", "psi")]
-    computed = (min(velocity), max(velocity), ratios["z"], min(others), max(others))
-    assert [round(v, 2) for v in computed] == [float(s) for s in stated]
+    stored = STORED[process]
+    assert NC.table(stored) in PAGE
+    dr = stored["dead_reckoning"]
+    page = _sentence(PAGE)
+    assert f"{process}: at 600 s, {100 * dr['inside_2_sigma']:.0f} % of the runs lie inside their 2-sigma ellipse, " \
+        f"with a median error of {dr['error_median']:.2f} m and a median sigma of {dr['sigma_median']:.2f} m" in page
+    assert stored["completed"] == stored["runs"] == 100
+    assert f"{process}: all 100 runs complete, with a median largest tracking error of {stored['E_max_median']:.2f} m" \
+        in page
+    ratios = stored["normalised_error_squared"]
+    stated = re.search(rf"{process}, the mean of e\^2 / P per state: " + ", ".join(
+        rf"{n} (\d+\.\d\d)" for n in NC.STATES), page)
+    assert stated, process
+    assert [float(v) for v in stated.groups()] == [round(ratios[n], 2) for n in NC.STATES]
+
+
+def test_the_comparison_of_the_two_processes_states_the_stored_numbers():
+    k, m = STORED["kinematic"], STORED["model_aided"]
+    page = _sentence(PAGE)
+    assert f"{m['nis']['velocity']['mean']:.2f} of 3, against {k['nis']['velocity']['mean']:.2f}. " \
+           f"Its NEES, {m['nees']['mean']:.2f} of 8, is still below its band" in page
+    assert m["nees"]["mean"] < m["nees"]["band"][0]
+    ratios = m["normalised_error_squared"]
+    assert sorted(ratios, key=ratios.get)[:2] == ["w", "v"]  # "the states it is most unsure of are v and w"
 
 
 @pytest.mark.slow
-def test_ten_of_the_stored_runs_again_bit_for_bit():
+@pytest.mark.parametrize("process", ["kinematic", "model_aided"])
+def test_five_of_the_stored_runs_again_bit_for_bit(process):
     NC = _script()
-    for seed, ds in enumerate(NC.runs(10)):
-        assert NC.run_summary(seed, ds) == STORED["per_run"][seed], seed
+    for seed, ds in enumerate(NC.runs(5, filter=process)):
+        assert NC.run_summary(seed, ds) == STORED[process]["per_run"][seed], (process, seed)
 
 
-def test_a_few_short_runs_agree_with_the_table():
-    """Three runs of 200 s: the attitude NIS average inside its band, the NEES below its band's top (the filter is
-    not overconfident) and the velocity's NIS far below 3 (docs/navigation.md §5.4: it is conservative)."""
+@pytest.mark.parametrize("process", ["kinematic", "model_aided"])
+def test_a_few_short_runs_agree_with_the_table(process):
+    """Three runs of 200 s: the attitude NIS average inside its band and the NEES below its band's top (neither
+    process is overconfident); the velocity's NIS far below 3 with the kinematic process, near it with the
+    model-aided one (docs/navigation.md §5.4)."""
     NC = _script()
     nees, attitude, velocity = [], [], []
-    for ds in NC.runs(3, t_final=200.0, seed0=500):
+    for ds in NC.runs(3, t_final=200.0, seed0=500, filter=process):
         nees.append(np.nanmean(ds["nees"].values))
         attitude.append(ds["nis_attitude"].values[~np.isnan(ds["nis_attitude"].values)])
         velocity.append(ds["nis_velocity"].values[~np.isnan(ds["nis_velocity"].values)])
@@ -65,7 +83,8 @@ def test_a_few_short_runs_agree_with_the_table():
     lo, hi = NC.band(len(attitude), 2)
     assert lo <= attitude.mean() <= hi, (attitude.mean(), lo, hi)
     assert np.mean(nees) < NC.band(3, 8)[1]
-    assert np.concatenate(velocity).mean() < 0.5
+    velocity = np.concatenate(velocity).mean()
+    assert velocity < 0.5 if process == "kinematic" else 2.0 < velocity < 3.1, velocity
 
 
 def test_a_narrow_velocity_walk_locks_the_filter_out():
@@ -86,22 +105,29 @@ def test_a_narrow_velocity_walk_locks_the_filter_out():
 
 def test_the_cost_paragraph_states_the_benchmark():
     """docs/navigation.md §5.5 against docs/navigation_performance.json (benchmarks/navigation.py)."""
+    import statistics  # noqa: PLC0415
+
     perf = json.loads((REPO / "docs" / "navigation_performance.json").read_text())
-    r = perf["ratio_navigated_to_raw"]
-    text = PAGE.replace("\n", " ")
-    assert f"costs {r['median']:.2f} times the other (median of {perf['rounds']} rounds, {r['min']:.2f}-{r['max']:.2f})" \
-        in text
+    r, m = perf["ratio_navigated_to_raw"], perf["ratio_model_aided_to_raw"]
+    seconds = {k: statistics.median(v) for k, v in perf["seconds"].items()}
+    text = _sentence(PAGE)
+    assert f"costs {r['median']:.2f} times the other (median of {perf['rounds']} rounds, {r['min']:.2f}-{r['max']:.2f}), " \
+        f"{seconds['navigated']:.2f} s against {seconds['raw']:.2f} s" in text
+    assert f"with the model-aided process, {m['median']:.2f} times ({m['min']:.2f}-{m['max']:.2f}), " \
+        f"{seconds['model_aided']:.2f} s" in text
     assert f"with {perf['machine']['cores']} cores, {perf['machine']['date']}" in text
-    assert r["median"] <= 1.5
+    assert r["median"] <= 1.5 < m["median"]  # "the kinematic process meets it; the model-aided one does not"
 
 
 def test_the_kernel_sizes_the_cost_paragraph_names():
-    """docs/navigation.md §5.5: the prediction's operations (CasADi's count of the generated function) against one
+    """docs/navigation.md §5.5: the predictions' operations (CasADi's count of the generated functions) against one
     closed-loop RK4 step's (the manifest's)."""
     from derivation import navigation
 
-    predict = navigation.build_ekf(navigation.kinematic_model())["predict"].n_instructions()
+    counts = [navigation.build_ekf(m)["predict"].n_instructions()
+              for m in (navigation.kinematic_model(), navigation.model_aided_model())]
     step = json.loads((REPO / "generated" / "manifest.json").read_text())["variants"]["remedy_bio_ocean"]["functions"][
         "step"]["instructions"]
-    assert f"still {round(predict, -3):.0f} operations for the prediction alone" in PAGE.replace("\n", " ")
-    assert f"against {step} for one closed-loop RK4 step" in PAGE.replace("\n", " ")
+    assert f"still {round(counts[0], -3):.0f} operations for the kinematic prediction alone, {round(counts[1], -3):.0f} " \
+        f"for the model-aided one" in _sentence(PAGE)
+    assert f"against {step} for one closed-loop RK4 step" in _sentence(PAGE)

@@ -27,9 +27,17 @@ def navigated():
     return sc, auvsim.simulate(sc, record_every=1)
 
 
-def test_the_loop_filter_is_the_replayed_filter(navigated):
-    """At every filter instant the loop's estimate, covariance and NIS are the replay's over the same samples."""
-    sc, ds = navigated
+@pytest.fixture(scope="module")
+def model_aided():
+    sc = _scenario(120.0, filter="model_aided")
+    return sc, auvsim.simulate(sc, record_every=1)
+
+
+@pytest.mark.parametrize("run", ["navigated", "model_aided"])
+def test_the_loop_filter_is_the_replayed_filter(run, request):
+    """At every filter instant the loop's estimate, covariance and NIS are the replay's over the same samples, with
+    either process model (the model-aided one with the surge forces the run applied)."""
+    sc, ds = request.getfixturevalue(run)
     r = R.replay(ds, sc, sc.navigation.noise(sc.sensors))
     every = int(sc.run_inputs.setting("navigation_every"))
     # the last row is the end of the run, after the last instant, which the loop's record repeats
@@ -50,8 +58,9 @@ def test_the_loop_filter_is_the_replayed_filter(navigated):
     np.testing.assert_array_equal(ds["meas_r"].values, ds["raw_r"].values - ds["nav_b_r"].values)
 
 
-def test_the_compiled_loop_is_the_casadi_loop():
-    sc = _scenario(1.0)
+@pytest.mark.parametrize("process", ["kinematic", "model_aided"])
+def test_the_compiled_loop_is_the_casadi_loop(process):
+    sc = _scenario(1.0, filter=process)
     compiled, casadi = (auvsim.simulate(sc, record_every=1, backend=b) for b in ("compiled", "casadi"))
     for name in ("x", "psi", "u", "meas_x", "meas_psi", "nav_var_x", "nis_attitude", "tau_q"):
         np.testing.assert_allclose(compiled[name].values, casadi[name].values, rtol=1e-12, atol=1e-12,
@@ -82,7 +91,7 @@ def test_the_record_names_its_units(navigated):
     ({"navigation": {"fuse": ["depth", "depth"]}}, "navigation.fuse", "twice"),
     ({"navigation": {"gate_probability": 0.0}}, "navigation.gate_probability", "> 0"),
     ({"navigation": {"velocity_walk": -1.0}}, "navigation.velocity_walk", "> 0"),
-    ({"navigation": {"filter": "model_aided"}}, "navigation.filter", "kinematic"),
+    ({"navigation": {"filter": "model"}}, "navigation.filter", "model_aided"),
     ({"sensors": {"position_rate_hz": 3.0}}, "sensors.position_rate_hz", "whole"),
 ])
 def test_bad_navigation_settings_name_the_key(change, key, message):

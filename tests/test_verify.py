@@ -42,7 +42,7 @@ def test_verify_passes_and_writes_the_report(tmp_path, capsys):
                                               "remedy_bio", "remedy_linear", "xu_remedy_bio"}
     for name in expected + ["V5-dot along the trajectory", "Eq. (35) along the trajectory",
                             "virtual-control derivatives along trajectories",
-                            "navigation filter: model Jacobians, CasADi vs SymPy"]:
+                            "navigation filter: process models and Jacobians, CasADi vs SymPy"]:
         assert f"| {name} | pass |" in text, name
     # no timings, so that a second run leaves the committed report unchanged
     passed = int(re.search(r"^All checks: (\d+) passed, 0 failed\.$", text, flags=re.M).group(1))

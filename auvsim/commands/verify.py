@@ -231,16 +231,18 @@ def crosscheck_results(n=200):
 
 
 def navigation_checks():
-    """The navigation filter's model Jacobians, CasADi against SymPy (docs/navigation.md §3)."""
+    """The navigation filter's process models and measurement Jacobians, CasADi against SymPy (docs/navigation.md
+    §3)."""
     from derivation import crosscheck  # noqa: PLC0415
 
     t0 = time.perf_counter()
     r = crosscheck.compare_navigation(n=50, seed=2400)
+    measurements = sum(k.startswith("h_") for k in r["errors"])
     return [CheckResult(
-        "navigation", "navigation filter: model Jacobians, CasADi vs SymPy", r["worst"] < CROSSCHECK_RTOL,
-        f"df/dx, df/dw and dh/dx of {len(r['errors']) - 2} measurements at {r['points']} random points: worst "
-        f"relative difference {r['worst']:.1e}", {k: f"{v:.1e}" for k, v in r["errors"].items()},
-        time.perf_counter() - t0)]
+        "navigation", "navigation filter: process models and Jacobians, CasADi vs SymPy", r["worst"] < CROSSCHECK_RTOL,
+        f"f, df/dx and df/dw of the kinematic and the model-aided process, dh/dx of {measurements} measurements, at "
+        f"{r['points']} random points: worst relative difference {r['worst']:.1e}",
+        {k: f"{v:.1e}" for k, v in r["errors"].items()}, time.perf_counter() - t0)]
 
 
 def _errata_tasks():

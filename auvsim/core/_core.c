@@ -332,6 +332,10 @@ static rollout_result rollout_loop(const variant *v, const sizes *sz, workspace 
         out.event = rejected_step(ck, aux[ck->det_index], det_prev, x_next, sz->nx);
         if (out.event != EV_NONE) return out;
         monitor_add(mon, &segment, global, aux);
+        if (nr->k) { /* the applied surge force, for the model-aided prediction to the next instant */
+            nr->nav[nv->force_start] += aux[nv->force_index];
+            nr->nav[nv->force_start + 1] += 1.0;
+        }
         memcpy(x, x_next, sizeof(double) * (size_t)sz->nx);
         out.steps_done = i + 1;
         if (theta_limit_reached(ck, x)) {
@@ -414,7 +418,7 @@ static int navigation_open(buffer_set *bs, const loop_settings *ls, PyObject *on
     nr->k = &NAVIGATION_FILTERS[nv->filter - 1];
     nr->n_nav = numel_in(nr->k, 0);
     if (numel_in(nr->k, 1) != ls->se.n_channels || numel_in(nr->k, 2) != ls->se.n_channels || nv->raw_start + ls->se.n_channels > nr->n_nav ||
-        nv->record_start + nv->record_size > nr->n_nav || nv->record_size < 1) {
+        nv->record_start + nv->record_size > nr->n_nav || nv->record_size < 1 || nv->force_start + 2 > nr->n_nav) {
         PyErr_Format(PyExc_ValueError, "loop settings: the navigation filter's positions do not fit its vector of %zd "
                      "(%zd sensor channels, the filter takes %zd)", nr->n_nav, ls->se.n_channels, numel_in(nr->k, 1));
         return 0;

@@ -58,9 +58,11 @@ typedef struct {
 
 /* The navigation filter in the loop (docs/navigation.md §5; filter 0: off): kernel filter - 1 of the
  * extension's filters runs every `every` steps; the sensors' samples go to nav[raw_start + c] instead of
- * the hold, and nav[record_start .. + record_size) is what a recorded row keeps. */
+ * the hold, and nav[record_start .. + record_size) is what a recorded row keeps; after every accepted step
+ * the step-auxiliary channel force_index (the applied surge force) is added to nav[force_start] and the
+ * steps are counted in nav[force_start + 1], which the filter reads and clears. */
 typedef struct {
-    Py_ssize_t filter, every, raw_start, record_start, record_size;
+    Py_ssize_t filter, every, raw_start, record_start, record_size, force_index, force_start;
 } navigation;
 
 /* The loop settings of a run (derivation/layout.py LOOP, read by position: generated/auvsim_loop.h). */
@@ -253,7 +255,11 @@ static int settings_read(buffer_set *bs, PyObject *obj, const loop_bounds *b, lo
         !settings_index(s, AUVSIM_LOOP_NAVIGATION_RECORD_START, 0, PY_SSIZE_T_MAX / 2, &nv->record_start,
                         "navigation_record_start") ||
         !settings_index(s, AUVSIM_LOOP_NAVIGATION_RECORD_SIZE, 0, PY_SSIZE_T_MAX / 2, &nv->record_size,
-                        "navigation_record_size"))
+                        "navigation_record_size") ||
+        !settings_index(s, AUVSIM_LOOP_NAVIGATION_FORCE_INDEX, 0, b->naux - 1, &nv->force_index,
+                        "navigation_force_index") ||
+        !settings_index(s, AUVSIM_LOOP_NAVIGATION_FORCE_START, 0, PY_SSIZE_T_MAX / 2, &nv->force_start,
+                        "navigation_force_start"))
         return 0;
     if (nv->filter > 0 && (nv->every < 1 || n_sensors == 0)) {
         PyErr_SetString(PyExc_ValueError, "loop settings: a navigation filter needs navigation_every >= 1 and sensors");

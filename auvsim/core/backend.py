@@ -175,6 +175,9 @@ class CasadiBackend:
             det_prev[0] = det
             if monitor is not None:
                 segment = _monitor_add(monitor, ranges, segment, k, aux)
+            if nav_every:  # the applied surge force, for the model-aided prediction
+                navigation[int(s["navigation_force_start"])] += aux[int(s["navigation_force_index"])]
+                navigation[int(s["navigation_force_start"]) + 1] += 1.0
             x[:] = x_next
             if abs(x[theta_index]) >= s["theta_limit"]:
                 return i + 1, EV_THETA, n_rec

@@ -73,10 +73,13 @@ def gates(noise):
     return {g: float(chi2.ppf(noise.gate_probability, len(names))) for g, names in UPDATES.items()}
 
 
-def parameter_vector(noise, dt, param_layout):
+def parameter_vector(noise, dt, param_layout, model_aided=False, model=None):
     """The filter kernel's settings in ``param_layout`` (the manifest's navigation ``param``): the filter step
-    ``dt`` (s), the PSDs, the variances, the gates and the initial variances."""
-    values = {"nav_dt": dt}
+    ``dt`` (s), the process model, the groups fused, the decay rates, the controller's model of the vehicle
+    (``model``: the loop's parameters by name, whose ``model_*`` it takes; 0 without it), the PSDs, the
+    variances, the gates and the initial variances."""
+    values = {"nav_dt": dt, "model_aided": float(model_aided)}
+    values.update({n: float((model or {}).get(n, 0.0)) for n in param_layout.group_names("model")})
     values.update({f"fuse_{g}": float(g in noise.fused) for g in UPDATES})
     values.update({name: k for name, k in zip(param_layout.group_names("decay"), noise.decay)})
     values.update({name: q for name, q in zip(param_layout.group_names("process_noise"), noise.Qc)})

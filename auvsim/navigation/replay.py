@@ -46,11 +46,11 @@ def without_bias_states(noise, sensors):
     return NoiseModel(Qc=Qc, R=R, P0=P0, decay=noise.decay, gate_probability=noise.gate_probability, fused=noise.fused)
 
 
-@lru_cache(maxsize=1)
-def _ekf():
+@lru_cache(maxsize=2)
+def _ekf(process="kinematic"):
     from derivation import navigation  # noqa: PLC0415
 
-    return navigation.build_ekf(navigation.kinematic_model())
+    return navigation.build_ekf(navigation.kinematic_model() if process == "kinematic" else navigation.model_aided_model())
 
 
 @dataclass
@@ -84,11 +84,21 @@ def replay(ds, sc, noise=None, gyro="linear"):
     every = int(ds.attrs.get("record_every", 1))
     if every != 1:
         raise ArgumentError(f"the run was recorded every {every} steps; the filter needs every step (record_every=1)")
-    noise = noise or default_noise(sc.sensors)
+    if noise is None:
+        noise = sc.navigation.noise(sc.sensors) if sc.navigation.enabled else default_noise(sc.sensors)
+    process = sc.navigation.filter if sc.navigation.enabled else "kinematic"
     period = {g: steps[names[0]] for g, names in UPDATES.items()}
     period["rates"] = steps["q"]
     base = reduce(math.gcd, period.values())
-    ekf = _ekf()
+    ekf = _ekf(process)
+    if process == "model_aided":  # the controller's model and the applied surge force of every step
+        from derivation.layout import NAV_MODEL  # noqa: PLC0415
+
+        named = dict(zip(sc.layouts.param.names, sc.param_vector()))
+        k = np.concatenate([noise.decay, [named[n] for n in NAV_MODEL]])
+        force = ds["tau_u"].values
+    else:
+        k = noise.decay
     gate = gates(noise)
     # the samples: the filter's raw record where the run had one in its loop, else what its controller saw
     source = "raw" if "raw_x" in ds else "meas"
@@ -110,8 +120,11 @@ def replay(ds, sc, noise=None, gyro="linear"):
     for i in range(0, n - 1, base):
         if i > 0:  # from the last instant to this one, the gyros' samples of the two as straight lines
             end = i if gyro == "linear" else i - base
-            rates = [meas["q"][i - base], meas["r"][i - base], meas["q"][end], meas["r"][end]]
-            x, P = ekf["predict"](x, P, rates, dt, noise.Qc, noise.decay)
+            start, stop = [meas["q"][i - base], meas["r"][i - base]], [meas["q"][end], meas["r"][end]]
+            if process == "model_aided":  # the mean force the loop applied since the last instant, at both ends
+                mean = float(np.sum(force[i - base:i]) / base)
+                start, stop = start + [mean], stop + [mean]
+            x, P = ekf["predict"](x, P, start + stop, dt, noise.Qc, k)
             x, P = np.asarray(x).ravel(), np.asarray(P)
         for g, names in UPDATES.items():
             # the first samples are the prior (as in the loop: derivation.navigation.build_loop_filter)

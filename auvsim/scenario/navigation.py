@@ -19,10 +19,13 @@ class Navigation:
 
     SECTION: ClassVar[str] = "navigation"
     enabled: bool = setting(False, checks.BOOL, doc="the controller reads the navigation filter's estimate")
-    filter: str = setting("kinematic", checks.choice(("kinematic",)), "",
-                          "the process model: kinematic dead reckoning on the gyros (docs/navigation.md §1)")
+    filter: str = setting("kinematic", checks.choice(("kinematic", "model_aided")), "",
+                          "the process model: kinematic dead reckoning on the gyros, or the velocity from the "
+                          "controller's model driven by the applied surge force (docs/navigation.md §1)")
     velocity_walk: float = setting(0.5, number(**POSITIVE), "m/s/sqrt(s)",
-                                   "the body velocity's random walk in the filter's process model")
+                                   "kinematic: the body velocity's random walk")
+    model_error: float = setting(0.005, number(**POSITIVE), "m/s^2/sqrt(Hz)",
+                                 "model_aided: the white acceleration error of the model on u, v, w")
     current_walk: float = setting(1e-3, number(**POSITIVE), "m/s/sqrt(s)", "the water current's random walk")
     initial_current_std: float = setting(0.5, number(**POSITIVE), "m/s", "the current's initial standard deviation")
     fuse: tuple = setting(
@@ -55,7 +58,8 @@ class Navigation:
 
     def noise(self, sensors):
         """The filter's noise model (:func:`auvsim.navigation.noise.noise_model`)."""
-        return noise_model(sensors, velocity_walk=self.velocity_walk, current_walk=self.current_walk,
+        walk = self.velocity_walk if self.filter == "kinematic" else self.model_error
+        return noise_model(sensors, velocity_walk=walk, current_walk=self.current_walk,
                            initial_current_std=self.initial_current_std, gate_probability=self.gate_probability,
                            fused=self.fuse)
 

@@ -98,7 +98,7 @@ def loop_settings(sc):
         "control_tau_hold_start": L.control.slice("tau_hold").start, "n_tau": tau.stop - tau.start,
         "n_sensors": 0, "sensor_hold_start": 0, "sensor_state_start": 0, "sensor_noise_start": 0,
         "navigation_filter": 0, "navigation_every": 0, "navigation_raw_start": 0, "navigation_record_start": 0,
-        "navigation_record_size": 0,
+        "navigation_record_size": 0, "navigation_force_index": 0, "navigation_force_start": 0,
     }
     plant = L.state.group_names("plant")
     periods = dict.fromkeys(plant, 0)
@@ -110,7 +110,8 @@ def loop_settings(sc):
         F = manifest.navigation_layouts(L.family)["filter"]
         values.update(navigation_filter=manifest.navigation_filter_number(L.family),
                       navigation_every=sc.navigation.every(periods), navigation_raw_start=F.slice("raw").start,
-                      navigation_record_start=F.slice("record").start, navigation_record_size=len(F.group_names("record")))
+                      navigation_record_start=F.slice("record").start, navigation_record_size=len(F.group_names("record")),
+                      navigation_force_index=L.step_aux.index("tau_u"), navigation_force_start=F.index("force_sum"))
     values.update({f"period_{n}": p for n, p in periods.items()})
     return np.array([float(values[n]) for n in L.loop.names])
 
@@ -139,7 +140,9 @@ def navigation_inputs(sc, settings):
 
     layouts = manifest.navigation_layouts(sc.layouts.family)
     every = int(settings[sc.layouts.loop.index("navigation_every")])
-    parameters = parameter_vector(sc.navigation.noise(sc.sensors), every * sc.integrator.h, layouts["param"])
+    model = dict(zip(sc.layouts.param.names, sc.param_vector()))  # the controller's model: model_* (docs/law.md §5)
+    parameters = parameter_vector(sc.navigation.noise(sc.sensors), every * sc.integrator.h, layouts["param"],
+                                  model_aided=sc.navigation.filter == "model_aided", model=model)
     initial = np.zeros(len(layouts["filter"]))
     for array in (parameters, initial):
         array.setflags(write=False)
