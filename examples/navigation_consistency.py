@@ -1,9 +1,10 @@
 """The navigation filter's consistency over Monte Carlo runs (docs/navigation.md §5), into docs/navigation/.
 
-    python examples/navigation_consistency.py [--runs 100] [--out docs/navigation]   # ~2 min on 2 cores
+    python examples/navigation_consistency.py [--runs 100] [--out docs/navigation]   # ~5 min on 2 cores
 
 Runs ``paper_remedied_navigated`` (the typical sensors of docs/environment.md §3 and the filter in the loop)
-for ``--runs`` noise seeds over the whole 1600 s, recording every filter instant, and computes the checks of
+for ``--runs`` noise seeds over the whole 1600 s, with each process model (``navigation.filter``: kinematic and
+model-aided), recording every filter instant, and computes the checks of
 Bar-Shalom, Li and Kirubarajan (2001, Estimation with Applications to Tracking and Navigation, §5.4):
 
 - the NEES of the measured states (8 dof) averaged over the runs at each filter instant, against the
@@ -12,7 +13,8 @@ Bar-Shalom, Li and Kirubarajan (2001, Estimation with Applications to Tracking a
 - dead reckoning (``navigation.fuse`` without position): the fraction of runs whose horizontal position error
   at the end lies inside the filter's 2-sigma ellipse (86.5 % for a consistent filter).
 
-Writes ``consistency.json`` (every number, the bands and the machine) and ``consistency.png``; the page's
+Writes ``consistency.json`` (per process model every number and the bands; the machine) and ``consistency.png``;
+the page's
 numbers are read from the JSON by tests/test_navigation_consistency.py, which also reruns a few runs.
 """
 
@@ -20,7 +22,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
 from pathlib import Path
 
@@ -52,7 +53,8 @@ def machine():
 
 
 def runs(n, t_final=None, seed0=0, **navigation):
-    """Yield the datasets of ``n`` seeded runs of the navigated scenario, recorded at the filter's instants."""
+    """Yield the datasets of ``n`` seeded runs of the navigated scenario (with ``navigation``'s changes, such as
+    ``filter="model_aided"``), recorded at the filter's instants."""
     base = auvsim.load_scenario(SCENARIO)
     change = {"navigation": navigation} if navigation else {}
     if t_final is not None:
@@ -77,12 +79,17 @@ def run_summary(seed, ds):
             "nis_mean": {g: float(np.nanmean(v)) for g, v in nis.items()}}
 
 
-def consistency(n, t_final=None):
-    """NEES and NIS of ``n`` runs (module docstring), and what else the runs say (completion, tracking)."""
+#: The process models compared (``navigation.filter``).
+FILTERS = ("kinematic", "model_aided")
+
+
+def consistency(n, t_final=None, process="kinematic"):
+    """NEES and NIS of ``n`` runs (module docstring) with the ``process`` model, and what else the runs say
+    (completion, tracking)."""
     nees, nis, per_run = [], {g: [] for g in GROUPS}, []
     normalised = {n: [] for n in STATES}  # e_i^2 / P_ii per state: which states the filter is sure or unsure of
     completed, e_max, time_axis = 0, [], None
-    for seed, ds in enumerate(runs(n, t_final)):
+    for seed, ds in enumerate(runs(n, t_final, filter=process)):
         completed += int(ds.attrs["completed"])
         e_max.append(float(ds["E"].max()))
         value = ds["nees"].values
@@ -123,11 +130,11 @@ def consistency(n, t_final=None):
     return out, series
 
 
-def dead_reckoning(n, t_final=600.0):
+def dead_reckoning(n, t_final=600.0, process="kinematic"):
     """The runs' horizontal position errors at ``t_final`` without position fixes, against their 2-sigma
     ellipses: the fraction inside (86.5 % for a consistent filter) and the errors' and sigmas' scale."""
     inside, radius, sigma = [], [], []
-    for ds in runs(n, t_final, fuse=["depth", "attitude", "velocity"]):
+    for ds in runs(n, t_final, fuse=["depth", "attitude", "velocity"], filter=process):
         last = -1
         e = np.array([float(ds["nav_x"][last] - ds["x"][last]), float(ds["nav_y"][last] - ds["y"][last])])
         c = float(ds["nav_cov_x_y"][last])
@@ -156,38 +163,45 @@ def table(result):
     return "\n".join(lines)
 
 
-def figure(series, result, path):
+def figure(series, results, path):
+    """Per process model: the run-averaged NEES at every instant and over each second against its band, and the
+    per-state mean of e^2 / P."""
     import matplotlib  # noqa: PLC0415
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt  # noqa: PLC0415
 
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 4.4), gridspec_kw={"width_ratios": [2.2, 1]})
-    lo, hi = result["nees"]["band"]
-    t, average = np.asarray(series["time"]), np.asarray(series["nees_average"])
-    ax.plot(t, average, lw=0.3, color="C0", alpha=0.35, label=f"NEES averaged over {result['runs']} runs, every instant")
-    per_second = int(round(1.0 / (t[1] - t[0])))
-    m = len(average) // per_second * per_second
-    ax.plot(t[:m].reshape(-1, per_second).mean(axis=1), average[:m].reshape(-1, per_second).mean(axis=1), lw=1.4,
-            color="C0", label="its mean over each second")
-    ax.axhspan(lo, hi, color="C2", alpha=0.25, label=f"95 % band of the run average [{lo:.2f}, {hi:.2f}]")
-    ax.axhline(NEES_DOF, color="C2", lw=1, ls="--", label=f"consistent: {NEES_DOF} (dof)")
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("average NEES (x, y, z, theta, psi, u, v, w)")
-    ax.set_title(f"the filter's NEES: inside its band {100 * result['nees']['inside']:.0f} % of the instants, "
-                 f"below it {100 * result['nees']['below']:.0f} %", fontsize=10)
-    ax.set_ylim(0, 2 * hi)
-    ax.legend(loc="lower right", fontsize=8)
-    ax.grid(alpha=0.3)
-    ratios = result["normalised_error_squared"]
-    bx.bar(list(ratios), list(ratios.values()), color="C0")
-    bx.axhline(1.0, color="C2", ls="--", lw=1, label="consistent: 1")
-    bx.set_yscale("log")
-    bx.set_ylabel("mean e^2 / P")
-    bx.set_title("per state: error^2 over the filter's variance\n(below 1: more unsure than wrong)", fontsize=10)
-    bx.legend(fontsize=8)
-    bx.grid(alpha=0.3, axis="y")
-    fig.suptitle(f"{result['scenario']}: consistency of the navigation filter over {result['runs']} Monte Carlo runs",
+    fig, axes = plt.subplots(len(FILTERS), 2, figsize=(12, 4.0 * len(FILTERS)), gridspec_kw={"width_ratios": [2.2, 1]},
+                             squeeze=False)
+    for (ax, bx), process in zip(axes, FILTERS):
+        result = results[process]
+        lo, hi = result["nees"]["band"]
+        t, average = np.asarray(series[process]["time"]), np.asarray(series[process]["nees_average"])
+        ax.plot(t, average, lw=0.3, color="C0", alpha=0.35, label=f"NEES averaged over {result['runs']} runs, every instant")
+        per_second = int(round(1.0 / (t[1] - t[0])))
+        m = len(average) // per_second * per_second
+        ax.plot(t[:m].reshape(-1, per_second).mean(axis=1), average[:m].reshape(-1, per_second).mean(axis=1), lw=1.4,
+                color="C0", label="its mean over each second")
+        ax.axhspan(lo, hi, color="C2", alpha=0.25, label=f"95 % band of the run average [{lo:.2f}, {hi:.2f}]")
+        ax.axhline(NEES_DOF, color="C2", lw=1, ls="--", label=f"consistent: {NEES_DOF} (dof)")
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("average NEES (x, y, z, theta, psi, u, v, w)")
+        ax.set_title(f"{process} process: NEES inside its band {100 * result['nees']['inside']:.0f} % of the instants, "
+                     f"below {100 * result['nees']['below']:.0f} %, above {100 * result['nees']['above']:.0f} %",
+                     fontsize=10)
+        ax.set_ylim(0, 2 * hi)
+        ax.legend(loc="lower right", fontsize=8)
+        ax.grid(alpha=0.3)
+        ratios = result["normalised_error_squared"]
+        bx.bar(list(ratios), list(ratios.values()), color="C0")
+        bx.axhline(1.0, color="C2", ls="--", lw=1, label="consistent: 1")
+        bx.set_yscale("log")
+        bx.set_ylim(0.1, 3)
+        bx.set_ylabel("mean e^2 / P")
+        bx.set_title(f"{process}, per state: error^2 / variance\n(below 1: more unsure than wrong)", fontsize=10)
+        bx.legend(fontsize=8)
+        bx.grid(alpha=0.3, axis="y")
+    fig.suptitle(f"{SCENARIO}: consistency of the navigation filter over {results[FILTERS[0]]['runs']} Monte Carlo runs",
                  fontsize=11)
     fig.tight_layout()
     with files.atomic_path(path) as tmp:
@@ -203,16 +217,20 @@ def main(argv=None):
     out = Path(args.out)
     if not out.is_dir():
         parser.error(f"--out {out}: no such folder")
-    started = time.perf_counter()
-    result, series = consistency(args.runs)
-    result["dead_reckoning"] = dead_reckoning(args.runs)
-    result["wall_s"] = time.perf_counter() - started
-    result["scenario"] = SCENARIO
-    result["machine"] = machine()
-    files.write_text_atomic(out / "consistency.json", json.dumps(result, indent=1) + "\n")
-    figure(series, result, out / "consistency.png")
-    json.dump(result, sys.stdout, indent=1)
-    print()
+    results, series = {}, {}
+    for process in FILTERS:
+        started = time.perf_counter()
+        results[process], series[process] = consistency(args.runs, process=process)
+        results[process]["dead_reckoning"] = dead_reckoning(args.runs, process=process)
+        results[process]["wall_s"] = time.perf_counter() - started
+        results[process]["scenario"] = SCENARIO
+        results[process]["filter"] = process
+    results["machine"] = machine()
+    files.write_text_atomic(out / "consistency.json", json.dumps(results, indent=1) + "\n")
+    figure(series, results, out / "consistency.png")
+    for process in FILTERS:
+        print(process)
+        print(table(results[process]))
 
 
 if __name__ == "__main__":

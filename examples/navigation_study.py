@@ -1,0 +1,96 @@
+"""The navigation study: the typical sensor set with and without the filter, against perfect navigation
+(docs/navigation.md §7), into docs/navigation/study.json.
+
+    python examples/navigation_study.py --out navigation_study [--workers 2]   # ~3 min on 2 cores
+
+Runs (or resumes) ``examples/campaigns/navigation_sensors.toml`` (twenty noise seeds, the filter on and off,
+the paper's remedied law and the three baselines, paired) and ``navigation_perfect.toml`` (each family with
+perfect navigation) into ``OUT/<name>``, then writes, per family and navigation: the fraction of runs that
+complete, the median and 95 % quantile of the worst corner error at b-f over the completed runs, the fraction
+of all runs that complete within 2 m, and the perfect-navigation run's corner error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from auvsim import files
+
+HERE = Path(__file__).resolve().parent
+FAMILIES = ("paper", "los_pid", "ilos_pid", "alos_smc")
+CAMPAIGNS = ("navigation_sensors", "navigation_perfect")
+
+
+def run_all(out, workers):
+    from auvsim import campaign  # noqa: PLC0415
+
+    data = {}
+    for name in CAMPAIGNS:
+        spec = campaign.load(HERE / "campaigns" / f"{name}.toml")
+        print(f"{name}: {len(campaign.plan(spec).runs)} runs", file=sys.stderr, flush=True)
+        data[name] = campaign.run(spec, out / name, workers=workers, progress=False)
+    return data
+
+
+def summary(data):
+    """The study's numbers (module docstring) from the two campaigns' datasets."""
+    from auvsim.campaign import analysis  # noqa: PLC0415
+
+    sensors, perfect = data["navigation_sensors"], data["navigation_perfect"]
+    out = {}
+    for family in FAMILIES:
+        ref = perfect["controller.family"].values == family
+        reference = float(analysis.worst_corner_error(perfect)[ref][0])
+        entry = {"perfect_corner_error": reference, "perfect_completed": bool(perfect["completed"].values[ref][0])}
+        for navigated in (True, False):
+            mask = (sensors["controller.family"].values == family) & (sensors["navigation.enabled"].values == navigated)
+            completed = sensors["completed"].values[mask].astype(bool)
+            worst = analysis.worst_corner_error(sensors)[mask]
+            done = worst[completed & np.isfinite(worst)]
+            entry["filter" if navigated else "raw"] = {
+                "runs": int(mask.sum()), "completed": float(completed.mean()),
+                "corner_median": float(np.median(done)) if done.size else None,
+                "corner_q95": float(np.quantile(done, 0.95)) if done.size else None,
+                "within_2m": float(np.mean(completed & (worst <= 2.0))),
+            }
+        out[family] = entry
+    return out
+
+
+def table(result):
+    """The table of docs/navigation.md §7 (tests/test_navigation_study.py holds the page to it)."""
+    def corner(v):
+        return "-" if v is None else f"{v:.2f} m"
+
+    lines = ["| family | perfect navigation: corner error | navigation | completed | corner error, median (95 %) "
+             "| within 2 m |", "|---|---|---|---|---|---|"]
+    for family, e in result.items():
+        for key, label in (("filter", "filter"), ("raw", "raw samples")):
+            v = e[key]
+            lines.append(f"| {family} | {corner(e['perfect_corner_error'])} | {label} | {100 * v['completed']:.0f} % | "
+                         f"{corner(v['corner_median'])} ({corner(v['corner_q95'])}) | {100 * v['within_2m']:.0f} % |")
+    return "\n".join(lines)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", required=True, help="folder of the campaigns (created)")
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--json", default=str(HERE.parent / "docs" / "navigation" / "study.json"))
+    args = parser.parse_args(argv)
+    if not Path(args.json).parent.is_dir():
+        parser.error(f"--json {args.json}: no folder {Path(args.json).parent}")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    result = summary(run_all(out, args.workers))
+    files.write_text_atomic(Path(args.json), json.dumps(result, indent=1) + "\n")
+    print(table(result))
+
+
+if __name__ == "__main__":
+    main()
