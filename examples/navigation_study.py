@@ -4,10 +4,11 @@
     python examples/navigation_study.py --out navigation_study [--workers 2]   # ~3 min on 2 cores
 
 Runs (or resumes) ``examples/campaigns/navigation_sensors.toml`` (twenty noise seeds, the filter on and off,
-the paper's remedied law and the three baselines, paired) and ``navigation_perfect.toml`` (each family with
-perfect navigation) into ``OUT/<name>``, then writes, per family and navigation: the fraction of runs that
-complete, the median and 95 % quantile of the worst corner error at b-f over the completed runs, the fraction
-of all runs that complete within 2 m, and the perfect-navigation run's corner error.
+the position fix with and without its bias, the paper's remedied law and the three baselines, paired) and
+``navigation_perfect.toml`` (each family with perfect navigation) into ``OUT/<name>``, then writes, per family,
+sensor set and navigation: the fraction of runs that complete, the median and 95 % quantile of the worst corner
+error at b-f over the completed runs, the fraction of all runs that complete within 2 m, and the
+perfect-navigation run's corner error.
 """
 
 from __future__ import annotations
@@ -37,29 +38,42 @@ def run_all(out, workers):
     return data
 
 
+#: The position fix's bias std of the study's two sensor sets (navigation_sensors.toml), as the store keeps it.
+BIASES = {"typical": "0.5/0.5", "unbiased_fix": "0/0"}
+
+
 def summary(data):
     """The study's numbers (module docstring) from the two campaigns' datasets."""
     from auvsim.campaign import analysis  # noqa: PLC0415
 
     sensors, perfect = data["navigation_sensors"], data["navigation_perfect"]
+    worst = analysis.worst_corner_error(sensors)
+    # the store keeps a compared setting's values as text
+    family_of = sensors["controller.family"].values
+    navigation_of = sensors["navigation.enabled"].values.astype(str)
+    bias_of = sensors["sensors.position_bias_std"].values.astype(str)
     out = {}
     for family in FAMILIES:
         ref = perfect["controller.family"].values == family
-        reference = float(analysis.worst_corner_error(perfect)[ref][0])
-        entry = {"perfect_corner_error": reference, "perfect_completed": bool(perfect["completed"].values[ref][0])}
-        for navigated in (True, False):
-            mask = (sensors["controller.family"].values == family) & (sensors["navigation.enabled"].values == navigated)
-            completed = sensors["completed"].values[mask].astype(bool)
-            worst = analysis.worst_corner_error(sensors)[mask]
-            done = worst[completed & np.isfinite(worst)]
-            entry["filter" if navigated else "raw"] = {
-                "runs": int(mask.sum()), "completed": float(completed.mean()),
-                "corner_median": float(np.median(done)) if done.size else None,
-                "corner_q95": float(np.quantile(done, 0.95)) if done.size else None,
-                "within_2m": float(np.mean(completed & (worst <= 2.0))),
-            }
+        entry = {"perfect_corner_error": float(analysis.worst_corner_error(perfect)[ref][0]),
+                 "perfect_completed": bool(perfect["completed"].values[ref][0])}
+        for sensor_set, bias in BIASES.items():
+            for navigated in (True, False):
+                mask = (family_of == family) & (navigation_of == str(navigated)) & (bias_of == bias)
+                completed = sensors["completed"].values[mask].astype(bool)
+                done = worst[mask][completed & np.isfinite(worst[mask])]
+                entry[f"{sensor_set}_{'filter' if navigated else 'raw'}"] = {
+                    "runs": int(mask.sum()), "completed": float(completed.mean()),
+                    "corner_median": float(np.median(done)) if done.size else None,
+                    "corner_q95": float(np.quantile(done, 0.95)) if done.size else None,
+                    "within_2m": float(np.mean(completed & (worst[mask] <= 2.0))),
+                }
         out[family] = entry
     return out
+
+
+ROWS = (("typical_filter", "typical", "filter"), ("typical_raw", "typical", "raw samples"),
+        ("unbiased_fix_filter", "fix without bias", "filter"), ("unbiased_fix_raw", "fix without bias", "raw samples"))
 
 
 def table(result):
@@ -67,13 +81,14 @@ def table(result):
     def corner(v):
         return "-" if v is None else f"{v:.2f} m"
 
-    lines = ["| family | perfect navigation: corner error | navigation | completed | corner error, median (95 %) "
-             "| within 2 m |", "|---|---|---|---|---|---|"]
+    lines = ["| family | perfect navigation: corner error | sensors | navigation | completed | corner error, median "
+             "(95 %) | within 2 m |", "|---|---|---|---|---|---|---|"]
     for family, e in result.items():
-        for key, label in (("filter", "filter"), ("raw", "raw samples")):
+        for key, sensors, label in ROWS:
             v = e[key]
-            lines.append(f"| {family} | {corner(e['perfect_corner_error'])} | {label} | {100 * v['completed']:.0f} % | "
-                         f"{corner(v['corner_median'])} ({corner(v['corner_q95'])}) | {100 * v['within_2m']:.0f} % |")
+            lines.append(f"| {family} | {corner(e['perfect_corner_error'])} | {sensors} | {label} | "
+                         f"{100 * v['completed']:.0f} % | {corner(v['corner_median'])} ({corner(v['corner_q95'])}) | "
+                         f"{100 * v['within_2m']:.0f} % |")
     return "\n".join(lines)
 
 
