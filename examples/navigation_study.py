@@ -1,14 +1,16 @@
 """The navigation study: the typical sensor set with and without the filter, against perfect navigation
-(docs/navigation.md §7), into docs/navigation/study.json.
+(docs/navigation.md §6-7), into docs/navigation/study.json.
 
-    python examples/navigation_study.py --out navigation_study [--workers 2]   # ~3 min on 2 cores
+    python examples/navigation_study.py --out navigation_study [--workers 2]   # ~5 min on 2 cores
 
 Runs (or resumes) ``examples/campaigns/navigation_sensors.toml`` (twenty noise seeds, the filter on and off,
 the position fix with and without its bias, the paper's remedied law and the three baselines, paired) and
 ``navigation_perfect.toml`` (each family with perfect navigation) into ``OUT/<name>``, then writes, per family,
 sensor set and navigation: the fraction of runs that complete, the median and 95 % quantile of the worst corner
 error at b-f over the completed runs, the fraction of all runs that complete within 2 m, and the
-perfect-navigation run's corner error.
+perfect-navigation run's corner error; then the sweep of the fix's rate, noise and bias
+(``navigation_sweep.toml``) and the DVL lost (``navigation_dvl_loss.toml``), each cell's completion, median
+corner error and fraction within 2 m.
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ from auvsim import files
 
 HERE = Path(__file__).resolve().parent
 FAMILIES = ("paper", "los_pid", "ilos_pid", "alos_smc")
-CAMPAIGNS = ("navigation_sensors", "navigation_perfect")
+CAMPAIGNS = ("navigation_sensors", "navigation_perfect", "navigation_sweep", "navigation_dvl_loss")
 
 
 def run_all(out, workers):
@@ -77,7 +79,7 @@ ROWS = (("typical_filter", "typical", "filter"), ("typical_raw", "typical", "raw
 
 
 def table(result):
-    """The table of docs/navigation.md §7 (tests/test_navigation_study.py holds the page to it)."""
+    """The table of docs/navigation.md §6 (tests/test_navigation_study.py holds the page to it)."""
     def corner(v):
         return "-" if v is None else f"{v:.2f} m"
 
@@ -92,6 +94,58 @@ def table(result):
     return "\n".join(lines)
 
 
+def _runs(ds, mask):
+    """Completion, the median worst corner error of the completed runs and the fraction within 2 m, of ``mask``."""
+    from auvsim.campaign import analysis  # noqa: PLC0415
+
+    worst = analysis.worst_corner_error(ds)[mask]
+    completed = ds["completed"].values[mask].astype(bool)
+    done = worst[completed & np.isfinite(worst)]
+    return {"runs": int(mask.sum()), "completed": float(completed.mean()),
+            "corner_median": float(np.median(done)) if done.size else None,
+            "within_2m": float(np.mean(completed & (worst <= 2.0)))}
+
+
+def sweep_summary(ds):
+    """Per fix bias, noise and rate (navigation_sweep.toml): :func:`_runs` of the ten seeds."""
+    rate = ds["sensors.position_rate_hz"].values.astype(float)
+    noise = ds["sensors.position_std"].values.astype(str)
+    bias = ds["sensors.position_bias_std"].values.astype(str)
+    out = {}
+    for b in sorted(set(bias), reverse=True):
+        out[b] = {n: {f"{r:g}": _runs(ds, (bias == b) & (noise == n) & (rate == r)) for r in sorted(set(rate))}
+                  for n in sorted(set(noise), key=lambda v: float(v.split("/")[0]))}
+    return out
+
+
+def sweep_table(sweep, bias):
+    """One table of docs/navigation.md §7: rows the fix's noise, columns its rate; completed, median corner error,
+    within 2 m."""
+    rows = sweep[bias]
+    rates = list(next(iter(rows.values())))
+    lines = ["| fix noise \\ rate | " + " | ".join(f"{r} Hz" for r in rates) + " |",
+             "|---|" + "---|" * len(rates)]
+    for noise, cells in rows.items():
+        def cell(v):
+            corner = "-" if v["corner_median"] is None else f"{v['corner_median']:.2f} m"
+            return f"{100 * v['completed']:.0f} %, {corner}, {100 * v['within_2m']:.0f} %"
+        lines.append(f"| {noise.split('/')[0]} m | " + " | ".join(cell(cells[r]) for r in rates) + " |")
+    return "\n".join(lines)
+
+
+def dvl_loss_summary(ds):
+    family = ds["controller.family"].values
+    return {f: _runs(ds, family == f) for f in FAMILIES}
+
+
+def dvl_loss_table(result):
+    lines = ["| family | completed | corner error, median | within 2 m |", "|---|---|---|---|"]
+    for f, v in result.items():
+        corner = "-" if v["corner_median"] is None else f"{v['corner_median']:.2f} m"
+        lines.append(f"| {f} | {100 * v['completed']:.0f} % | {corner} | {100 * v['within_2m']:.0f} % |")
+    return "\n".join(lines)
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", required=True, help="folder of the campaigns (created)")
@@ -102,9 +156,15 @@ def main(argv=None):
         parser.error(f"--json {args.json}: no folder {Path(args.json).parent}")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    result = summary(run_all(out, args.workers))
+    data = run_all(out, args.workers)
+    result = {"typical": summary(data), "sweep": sweep_summary(data["navigation_sweep"]),
+              "dvl_loss": dvl_loss_summary(data["navigation_dvl_loss"])}
     files.write_text_atomic(Path(args.json), json.dumps(result, indent=1) + "\n")
-    print(table(result))
+    print(table(result["typical"]))
+    for bias in result["sweep"]:
+        print(f"fix bias {bias}")
+        print(sweep_table(result["sweep"], bias))
+    print(dvl_loss_table(result["dvl_loss"]))
 
 
 if __name__ == "__main__":

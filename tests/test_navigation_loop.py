@@ -121,3 +121,23 @@ def test_the_estimate_does_not_depend_on_the_truth():
     reads = ca.jacobian_sparsity(ca.vertcat(nav_next, measured), truth)
     rows = sorted(set(reads.T.get_col()))
     assert rows == [nees]
+
+
+def test_a_50_m_outlier_fix_is_gated(navigated):
+    """The issue's check: a 50 m USBL outlier is rejected and the estimate stays within its 3-sigma band of the
+    truth. The run's own raw record with one fix moved 50 m north, replayed (the replay is the loop's filter:
+    test_the_loop_filter_is_the_replayed_filter)."""
+    sc, ds = navigated
+    fixes = np.flatnonzero(np.diff(ds["raw_x"].values) != 0) + 1
+    at = fixes[len(fixes) // 2]
+    moved = ds.copy(deep=True)
+    moved["raw_x"].values[at:at + int(round(1.0 / (sc.sensors.position_rate_hz * sc.integrator.h)))] += 50.0
+    clean, r = R.replay(ds, sc, sc.navigation.noise(sc.sensors)), R.replay(moved, sc, sc.navigation.noise(sc.sensors))
+    instant = np.flatnonzero(np.isclose(r.update_time["position"], ds["time"].values[at]))
+    assert len(instant) == 1 and not r.accepted["position"][instant[0]] and clean.accepted["position"][instant[0]]
+    assert r.nis["position"][instant[0]] > 1000
+    j = NAV_STATES.index("x")
+    step = np.flatnonzero(np.isclose(r.time, ds["time"].values[at]))[0]
+    window = slice(step, step + 20)  # the outlier's instant and the second after it
+    error = np.abs(r.estimate[window, j] - r.truth[window, j])
+    assert np.all(error < 3 * np.sqrt(r.P_diag[window, j])), error

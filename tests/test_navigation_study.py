@@ -1,4 +1,4 @@
-"""docs/navigation.md §7 against docs/navigation/study.json (examples/navigation_study.py): the table, and every
+"""docs/navigation.md §6-7 against docs/navigation/study.json (examples/navigation_study.py): the table, and every
 number and claim of the text."""
 
 import importlib.util
@@ -7,7 +7,8 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
 PAGE = (REPO / "docs" / "navigation.md").read_text()
-STUDY = json.loads((REPO / "docs" / "navigation" / "study.json").read_text())
+STUDY = json.loads((REPO / "docs" / "navigation" / "study.json").read_text())["typical"]
+ALL = json.loads((REPO / "docs" / "navigation" / "study.json").read_text())
 
 
 def _script():
@@ -52,3 +53,33 @@ def test_the_baselines_page_quotes_the_study():
     assert round(20 * STUDY["paper"]["typical_filter"]["completed"]) == 20
     assert f"at a median {STUDY['paper']['typical_filter']['corner_median']:.2f} m, against {min(medians):.2f}-" \
            f"{max(medians):.2f} m for the baselines" in page
+
+
+def test_the_sweep_tables_and_their_claims():
+    NS = _script()
+    sweep, text = ALL["sweep"], _text()
+    for bias in ("0.5/0.5", "0/0"):
+        assert NS.sweep_table(sweep, bias) in PAGE
+    biased = [v for n in sweep["0.5/0.5"].values() for v in n.values()]
+    assert f"in more than {100 * max(v['within_2m'] for v in biased):.0f} % of the runs; the median corner errors are " \
+           f"{min(v['corner_median'] for v in biased):.2f}-{max(v['corner_median'] for v in biased):.2f} m" in text
+    clean = sweep["0/0"]
+    holds = {noise: [rate for rate, v in cells.items() if v["within_2m"] == 1.0] for noise, cells in clean.items()}
+    rates = list(clean["0.1/0.1"])
+    assert holds["0.1/0.1"] == rates                                # "0.1 m ... in every run at every rate"
+    assert holds["0.25/0.25"] == [r for r in rates if float(r) >= 1]  # "0.25 m from 1 Hz up"
+    assert holds["0.5/0.5"] == holds["1/1"] == ["5"]                 # "0.5 m and 1 m only at 5 Hz"
+    assert holds["2/2"] == []
+    assert f"in more than {100 * max(v['within_2m'] for v in clean['2/2'].values()):.0f} % of the runs" in text
+    early = {(b, n, r) for b in sweep for n, cells in sweep[b].items() for r, v in cells.items() if v["completed"] < 1}
+    assert {(n, r) for _, n, r in early} == {("2/2", "0.2"), ("2/2", "0.5")}  # "completion fails last"
+
+
+def test_the_dvl_loss_table_and_its_claims():
+    NS = _script()
+    dvl, text = ALL["dvl_loss"], _text()
+    assert NS.dvl_loss_table(dvl) in PAGE
+    assert f"it completes {round(10 * dvl['paper']['completed'])} of 10 runs" in text and dvl["paper"]["completed"] < 0.5
+    for f in ("los_pid", "ilos_pid", "alos_smc"):  # "complete all, with corner errors close to those with the DVL"
+        assert dvl[f]["completed"] == 1.0
+        assert abs(dvl[f]["corner_median"] - STUDY[f]["typical_filter"]["corner_median"]) < 0.3, f
