@@ -133,16 +133,23 @@ def sweep_table(sweep, bias):
     return "\n".join(lines)
 
 
+#: The process models the DVL-loss campaign compares (navigation_dvl_loss.toml).
+PROCESSES = ("kinematic", "model_aided")
+
+
 def dvl_loss_summary(ds):
-    family = ds["controller.family"].values
-    return {f: _runs(ds, family == f) for f in FAMILIES}
+    """Per process model and family (navigation_dvl_loss.toml): :func:`_runs` of the ten seeds."""
+    family, process = ds["controller.family"].values, ds["navigation.filter"].values.astype(str)
+    return {p: {f: _runs(ds, (family == f) & (process == p)) for f in FAMILIES} for p in PROCESSES}
 
 
 def dvl_loss_table(result):
-    lines = ["| family | completed | corner error, median | within 2 m |", "|---|---|---|---|"]
-    for f, v in result.items():
-        corner = "-" if v["corner_median"] is None else f"{v['corner_median']:.2f} m"
-        lines.append(f"| {f} | {100 * v['completed']:.0f} % | {corner} | {100 * v['within_2m']:.0f} % |")
+    lines = ["| family | filter | completed | corner error, median | within 2 m |", "|---|---|---|---|---|"]
+    for f in FAMILIES:
+        for p in PROCESSES:
+            v = result[p][f]
+            corner = "-" if v["corner_median"] is None else f"{v['corner_median']:.2f} m"
+            lines.append(f"| {f} | {p} | {100 * v['completed']:.0f} % | {corner} | {100 * v['within_2m']:.0f} % |")
     return "\n".join(lines)
 
 

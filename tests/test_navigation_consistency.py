@@ -52,12 +52,16 @@ def test_the_page_states_the_stored_result(process):
 
 def test_the_comparison_of_the_two_processes_states_the_stored_numbers():
     k, m = STORED["kinematic"], STORED["model_aided"]
-    page = _sentence(PAGE)
+    page = " ".join(PAGE.split())
     assert f"{m['nis']['velocity']['mean']:.2f} of 3, against {k['nis']['velocity']['mean']:.2f}. " \
            f"Its NEES, {m['nees']['mean']:.2f} of 8, is still below its band" in page
     assert m["nees"]["mean"] < m["nees"]["band"][0]
+    for g in ("position", "depth", "attitude"):  # "its position, depth and attitude NIS are inside their bands"
+        lo, hi = m["nis"][g]["band"]
+        assert lo <= m["nis"][g]["mean"] <= hi, g
     ratios = m["normalised_error_squared"]
-    assert sorted(ratios, key=ratios.get)[:2] == ["w", "v"]  # "the states it is most unsure of are v and w"
+    assert [n for n, v in ratios.items() if v > 1] == ["theta"]  # "pitch is now the one state it is surer of"
+    assert f"than it should be (e^2 / P of {ratios['theta']:.2f})" in page
 
 
 @pytest.mark.slow

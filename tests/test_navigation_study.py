@@ -79,7 +79,11 @@ def test_the_dvl_loss_table_and_its_claims():
     NS = _script()
     dvl, text = ALL["dvl_loss"], _text()
     assert NS.dvl_loss_table(dvl) in PAGE
-    assert f"it completes {round(10 * dvl['paper']['completed'])} of 10 runs" in text and dvl["paper"]["completed"] < 0.5
-    for f in ("los_pid", "ilos_pid", "alos_smc"):  # "complete all, with corner errors close to those with the DVL"
-        assert dvl[f]["completed"] == 1.0
-        assert abs(dvl[f]["corner_median"] - STUDY[f]["typical_filter"]["corner_median"]) < 0.3, f
+    kinematic, model_aided = dvl["kinematic"], dvl["model_aided"]
+    assert f"it completes {round(10 * kinematic['paper']['completed'])} of 10 runs" in text
+    assert kinematic["paper"]["completed"] < 0.5 and model_aided["paper"]["completed"] == 1.0
+    assert f"completes all ten**, at a median corner error of {model_aided['paper']['corner_median']:.2f} m" in text
+    for f in ("los_pid", "ilos_pid", "alos_smc"):  # "complete every run with either filter, close to with the DVL"
+        for process in (kinematic, model_aided):
+            assert process[f]["completed"] == 1.0
+            assert abs(process[f]["corner_median"] - STUDY[f]["typical_filter"]["corner_median"]) < 0.3, f

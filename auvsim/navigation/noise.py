@@ -54,7 +54,8 @@ def noise_model(sensors, velocity_walk=0.5, current_walk=1e-3, initial_current_s
     std = {n: getattr(s, f"{g}_std")[j] for g, names in SENSOR_GROUPS.items() for j, n in enumerate(names)}
     bias = {n: getattr(s, f"{g}_bias_std")[j] for g, names in SENSOR_GROUPS.items() for j, n in enumerate(names)}
     tau = {n: getattr(s, f"{BIAS_GROUP[n]}_bias_time") for n in NAV_BIASED}
-    Qc = np.array([*(std[n] ** 2 / s.rates_rate_hz for n in ("q", "r")), *[velocity_walk ** 2] * 3,
+    walk = np.broadcast_to(np.asarray(velocity_walk, dtype=float), (3,))  # one value, or one per axis u, v, w
+    Qc = np.array([*(std[n] ** 2 / s.rates_rate_hz for n in ("q", "r")), *(walk ** 2),
                    current_walk ** 2, current_walk ** 2, *(2 * bias[n] ** 2 / tau[n] for n in NAV_BIASED)])
     R = {g: np.array([std[n] ** 2 for n in names]) for g, names in UPDATES.items()}
     initial = {n: std[n] ** 2 + bias[n] ** 2 for names in UPDATES.values() for n in names}

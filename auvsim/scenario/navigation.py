@@ -8,7 +8,7 @@ from functools import reduce
 from typing import ClassVar
 
 from .. import checks, manifest
-from ..checks import POSITIVE, number, setting
+from ..checks import POSITIVE, number, setting, vector
 from ..navigation.noise import UPDATES, noise_model
 
 
@@ -24,7 +24,7 @@ class Navigation:
                           "controller's model driven by the applied surge force (docs/navigation.md §1)")
     velocity_walk: float = setting(0.5, number(**POSITIVE), "m/s/sqrt(s)",
                                    "kinematic: the body velocity's random walk")
-    model_error: float = setting(0.005, number(**POSITIVE), "m/s^2/sqrt(Hz)",
+    model_error: tuple = setting((0.005, 0.0015, 0.0005), vector(3, **POSITIVE), "m/s^2/sqrt(Hz)",
                                  "model_aided: the white acceleration error of the model on u, v, w")
     current_walk: float = setting(1e-3, number(**POSITIVE), "m/s/sqrt(s)", "the water current's random walk")
     initial_current_std: float = setting(0.5, number(**POSITIVE), "m/s", "the current's initial standard deviation")
