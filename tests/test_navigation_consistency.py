@@ -5,11 +5,11 @@ examples/navigation_consistency.py wrote; ten of its hundred runs are rerun here
 few short runs check, quickly, what the table says of the attitude channel and the NEES.
 """
 
-import importlib.util
 import json
 import re
 from pathlib import Path
 
+import example_scripts
 import numpy as np
 import pytest
 
@@ -21,10 +21,7 @@ STORED = json.loads((REPO / "docs" / "navigation" / "consistency.json").read_tex
 
 
 def _script():
-    spec = importlib.util.spec_from_file_location("navigation_consistency", REPO / "examples" / "navigation_consistency.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return example_scripts.load("navigation_consistency")
 
 
 def _sentence(text):

@@ -1,9 +1,10 @@
 """docs/navigation.md §6-7 against docs/navigation/study.json (examples/navigation_study.py): the table, and every
 number and claim of the text."""
 
-import importlib.util
 import json
 from pathlib import Path
+
+import example_scripts
 
 REPO = Path(__file__).resolve().parent.parent
 PAGE = (REPO / "docs" / "navigation.md").read_text()
@@ -12,10 +13,7 @@ ALL = json.loads((REPO / "docs" / "navigation" / "study.json").read_text())
 
 
 def _script():
-    spec = importlib.util.spec_from_file_location("navigation_study", REPO / "examples" / "navigation_study.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return example_scripts.load("navigation_study")
 
 
 def _text():
