@@ -32,13 +32,13 @@ from . import layout, model
 from .baseline import ssa
 from .layout import NAV_BIASED, NAV_DECAY, NAV_FORCE, NAV_INPUTS, NAV_MODEL, NAV_NOISE, NAV_STATES, VEHICLE_PARAMS
 
-#: Each measurement's components and which of them are angles (their innovation is wrapped to (-pi, pi]).
+#: Each measurement's components and which of them are angles (their innovation is wrapped to (-pi, pi]):
+#: the sensor groups of the loop (``layout.NAV_UPDATES``: the position fix, depth, AHRS and DVL bottom track,
+#: the velocity over the ground), whose heading is the one angle, and the DVL water track, the velocity through
+#: the water.
 NAV_MEASUREMENTS = {
-    "position": (("x", "y"), ()),
-    "depth": (("z",), ()),
-    "attitude": (("theta", "psi"), (1,)),
-    "velocity": (("u", "v", "w"), ()),                 # DVL bottom track: the velocity over the ground
-    "water_velocity": (("u_r", "v_r", "w_r"), ()),     # DVL water track: the velocity through the water
+    **{group: (names, tuple(i for i, n in enumerate(names) if n == "psi")) for group, names in layout.NAV_UPDATES},
+    "water_velocity": (("u_r", "v_r", "w_r"), ()),
 }
 
 
@@ -237,8 +237,8 @@ def _predict_either(name, kinematic, model_aided):
         ("x", (kinematic.size1_in(0), 1)), ("P", kinematic.size_in(1)), ("inputs", (model_aided.numel_in(2), 1)),
         ("dt", (1, 1)), ("Qc", (kinematic.numel_in(4), 1)), ("k", (model_aided.numel_in(5), 1)),
         ("prior", (kinematic.size1_in(0), 1)), ("P0", kinematic.size_in(1)))}
-    args = [mx[n] for n in ("x", "P", "inputs", "dt", "Qc", "k", "prior", "P0")]
-    names = ["x", "P", "inputs", "dt", "Qc", "k", "prior", "P0"]
+    names = list(mx)
+    args = [mx[n] for n in names]
     half = model_aided.numel_in(2) // 2  # (q, r, tau_u) at the start, then at the end
     kinematic_inputs = ca.vertcat(mx["inputs"][0:2], mx["inputs"][half:half + 2])
     branches = [

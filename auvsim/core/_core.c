@@ -266,16 +266,11 @@ typedef struct {
     Py_ssize_t n_nav;
 } nav_run;
 
-/* At a filter instant: the fresh flags of the sensors sampled at this step, then the filter, which writes
+/* At a filter instant (ws->fresh: the flags of the sensors sampled at this step), the filter, which writes
  * its estimate where the controller reads the measured state (the hold's measured group); the true state
  * goes to its record's NEES only. */
-static void navigate(const nav_run *nr, const loop_settings *ls, workspace *ws, const double *x, double *hold,
-                     Py_ssize_t global) {
+static void navigate(const nav_run *nr, const loop_settings *ls, workspace *ws, const double *x, double *hold) {
     const sensors *se = &ls->se;
-    for (Py_ssize_t c = 0; c < se->n_channels; c++) {
-        Py_ssize_t period = (Py_ssize_t)se->periods[c];
-        ws->fresh[c] = period > 0 && global % period == 0 ? 1.0 : 0.0;
-    }
     ws->arg[0] = nr->nav; ws->arg[1] = ws->fresh; ws->arg[2] = x + se->state_start; ws->arg[3] = nr->np;
     ws->res[0] = ws->nav_next; ws->res[1] = hold + se->meas_start;
     run_kernel(nr->k, ws);
@@ -294,8 +289,9 @@ static rollout_result rollout_loop(const variant *v, const sizes *sz, workspace 
     double h = ls->h;
     Py_ssize_t segment = 0;
     double *x_next = ws->x_next, *aux = ws->aux, *control = ws->control;
-    /* the sensors' samples: to the controller (the hold), or to the navigation filter */
+    /* the sensors' samples: to the controller (the hold), or to the navigation filter with their fresh flags */
     double *samples = nr->k ? nr->nav + nv->raw_start : hold + se->meas_start;
+    double *fresh = nr->k ? ws->fresh : NULL;
     for (Py_ssize_t i = 0; i < n_steps; i++) {
         const double *e[3];
         exo_stage(exo, i, e);
@@ -303,9 +299,11 @@ static rollout_result rollout_loop(const variant *v, const sizes *sz, workspace 
         Py_ssize_t global = step0 + i;
         for (Py_ssize_t c = 0; c < se->n_channels; c++) {
             Py_ssize_t period = (Py_ssize_t)se->periods[c];
-            if (period > 0 && global % period == 0) samples[c] = x[se->state_start + c] + e0[se->noise_start + c];
+            int due = period > 0 && global % period == 0;
+            if (due) samples[c] = x[se->state_start + c] + e0[se->noise_start + c];
+            if (fresh) fresh[c] = due ? 1.0 : 0.0;
         }
-        if (nr->k && global % nv->every == 0) navigate(nr, ls, ws, x, hold, global);
+        if (nr->k && global % nv->every == 0) navigate(nr, ls, ws, x, hold);
         if (sm->every > 0 && global % sm->every == 0) {
             ws->arg[0] = x; ws->arg[1] = e0; ws->arg[2] = p; ws->arg[3] = hold;
             ws->res[0] = control;

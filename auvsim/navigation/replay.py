@@ -1,8 +1,8 @@
 """The navigation filter replayed over a recorded run (docs/navigation.md §4).
 
 The EKF of ``derivation/navigation.py`` (its CasADi functions, in-process) is run on the measurements
-that a run with ``[sensors]`` on recorded (``meas_*``, the held samples of the loop's own seeded sensor
-processes), and compared with the run's true state. This is the reference the compiled filter is to be
+that a run with ``[sensors]`` on recorded (the filter's raw record ``raw_*`` where the filter was in the
+loop, else ``meas_*``, the held samples its controller read), and compared with the run's true state. This is the reference the compiled filter is to be
 held to, and the harness of its consistency checks: normalised estimation error squared (NEES) and
 normalised innovations squared (NIS) against their chi-square bands (Bar-Shalom, Li and Kirubarajan
 2001, Estimation with Applications to Tracking and Navigation, §5.4).
@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache, reduce
+from functools import lru_cache
 
 import numpy as np
 
@@ -40,8 +40,9 @@ def without_bias_states(noise, sensors):
     measurement, kept to show what it cost)."""
     from derivation.layout import NAV_NOISE, NAV_STATES  # noqa: PLC0415
 
-    Qc = np.array([0.0 if n.startswith("w_b") and n not in ("w_bq", "w_br") else q for n, q in zip(NAV_NOISE, noise.Qc)])
-    P0 = np.array([0.0 if n.startswith("b_") and n not in ("b_q", "b_r") else v for n, v in zip(NAV_STATES, noise.P0)])
+    measured = set(KINEMATIC)  # the biases of the measured states; the gyros' stay
+    Qc = np.array([0.0 if n.startswith("w_b") and n[3:] in measured else q for n, q in zip(NAV_NOISE, noise.Qc)])
+    P0 = np.array([0.0 if n.startswith("b_") and n[2:] in measured else v for n, v in zip(NAV_STATES, noise.P0)])
     R = {g: noise.R[g] + np.array(getattr(sensors, f"{g}_bias_std")) ** 2 for g in noise.R}
     return NoiseModel(Qc=Qc, R=R, P0=P0, decay=noise.decay, gate_probability=noise.gate_probability, fused=noise.fused)
 
@@ -55,7 +56,8 @@ def _ekf(process="kinematic"):
 
 @dataclass
 class Replay:
-    """The filter over a run: ``time`` (its instants), ``estimate`` and ``truth`` (len(time), 12 and 8),
+    """The filter over a run: ``time`` (its instants), ``estimate`` and ``truth`` (len(time) x the filter's states,
+    and x :data:`KINEMATIC`),
     ``P_diag``, ``nees`` (over :data:`KINEMATIC`), and per update group ``nis``, ``accepted`` and ``update_time``."""
 
     time: np.ndarray
@@ -88,8 +90,7 @@ def replay(ds, sc, noise=None, gyro="linear"):
         noise = sc.navigation.noise(sc.sensors) if sc.navigation.enabled else default_noise(sc.sensors)
     process = sc.navigation.filter if sc.navigation.enabled else "kinematic"
     period = {g: steps[names[0]] for g, names in UPDATES.items()}
-    period["rates"] = steps["q"]
-    base = reduce(math.gcd, period.values())
+    base = sc.navigation.every(steps)  # the loop's filter period: the gcd of the sample periods
     ekf = _ekf(process)
     if process == "model_aided":  # the controller's model and the applied surge force of every step
         from derivation.layout import NAV_MODEL  # noqa: PLC0415
