@@ -139,7 +139,9 @@ def test_each_run_equals_simulate_of_its_scenario(tmp_path, executor):
         want = _direct(c, run)
         got = ds.sel(run=run.run)
         for name, value in want.items():
-            if name == "corner_E_max":
+            if name in metrics.CORNER_METRICS:  # bitwise, corner by corner
+                for label, v in value.items():
+                    np.testing.assert_array_equal(float(got[name].sel(corner=label)), v, err_msg=f"{name} {label}")
                 continue
             if isinstance(value, str):
                 assert str(got[name].values) == value, name

@@ -175,12 +175,13 @@ def test_the_page_of_a_large_campaign_stays_under_its_bound(tmp_path, monkeypatc
     rng = np.random.default_rng(0)
     corners = tuple(label for label, _ in c.base_scenario().trajectory.corners)
     records = []
-    names = [k for k in metrics.METRIC_INFO if k not in ("completed", "event", "corner_E_max")]
+    names = [k for k in metrics.METRIC_INFO if k not in ("completed", "event", *metrics.CORNER_METRICS)]
     for r in plan.runs:  # made-up metrics with every outcome (the page's size does not depend on their values)
         done = rng.random() > 0.05
         flat = {k: float(rng.lognormal()) for k in names}
         flat.update(completed=done, event="" if done else "theta_limit",
-                    corner_E_max={label: float(rng.normal(1.9, 0.2)) if done else np.nan for label in corners})
+                    **{name: {label: float(rng.normal(1.9, 0.2)) if done else np.nan for label in corners}
+                       for name in metrics.CORNER_METRICS})
         records.append({"run": r.run, "metrics": flat, "status": "ok", "wall": 0.1})
     ds = store.metrics_dataset(records, corners).drop_vars("wall_time_s")
     store.add_design_coordinates(ds, plan)

@@ -269,8 +269,8 @@ def metrics_dataset(records, corners):
     """A Dataset (dimension ``run``) of the flat metrics of some runs; failed runs hold NaN and their status."""
     runs = np.array([r["run"] for r in records], dtype=np.int64)
     data = {}
-    names = [n for n in metrics.METRIC_INFO if n != "corner_E_max"]
-    for name in names:
+    per_corner = metrics.CORNER_METRICS
+    for name in (n for n in metrics.METRIC_INFO if n not in per_corner):
         units, doc = metrics.METRIC_INFO[name]
         values = [r["metrics"].get(name) if r["metrics"] else None for r in records]
         if name == "event":
@@ -280,13 +280,14 @@ def metrics_dataset(records, corners):
         else:
             column = np.array([np.nan if v is None else float(v) for v in values], dtype=float)
         data[name] = ("run", column, {"units": units, "long_name": doc})
-    corner_values = np.full((len(records), len(corners)), np.nan)
-    for i, r in enumerate(records):
-        for j, label in enumerate(corners):
-            if r["metrics"]:
-                corner_values[i, j] = r["metrics"]["corner_E_max"].get(label, np.nan)
-    units, doc = metrics.METRIC_INFO["corner_E_max"]
-    data["corner_E_max"] = (("run", "corner"), corner_values, {"units": units, "long_name": doc})
+    for name in per_corner:
+        corner_values = np.full((len(records), len(corners)), np.nan)
+        for i, r in enumerate(records):
+            if r["metrics"] and name in r["metrics"]:
+                for j, label in enumerate(corners):
+                    corner_values[i, j] = r["metrics"][name].get(label, np.nan)
+        units, doc = metrics.METRIC_INFO[name]
+        data[name] = (("run", "corner"), corner_values, {"units": units, "long_name": doc})
     data["status"] = ("run", np.array([r["status"] for r in records], dtype=object),
                       {"long_name": "'ok', or the error that stopped the run before it could start or finish"})
     data["wall_time_s"] = ("run", np.array([r["wall"] for r in records]), {"units": "s", "long_name": "wall time"})

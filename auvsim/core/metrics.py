@@ -90,6 +90,27 @@ class RunSummary:
         return value if scale == 1.0 else value * scale
 
 
+#: The plant states whose error (what the controller reads - truth) the monitor holds: meas_err_<name>.
+SEEN_STATES = ("x", "y", "z", "theta", "psi", "u", "v", "w", "q", "r")
+POSITION_ERRORS = tuple(f"meas_err_{n}" for n in "xyz")
+
+
+def _position_error_rms(run):
+    """sqrt(rms(e_x)^2 + rms(e_y)^2 + rms(e_z)^2) over the run, None where the plant has no such channels."""
+    if not all(run.monitor.has(c) for c in POSITION_ERRORS):
+        return None
+    values = [run.monitor.rms(c) for c in POSITION_ERRORS]
+    return None if any(v is None for v in values) else math.sqrt(sum(v * v for v in values))
+
+
+def _corner_position_error_peak(run, corner):
+    """The largest peak |error| of x, y and z in the corner's window (None if not reached or no channels)."""
+    if not all(run.monitor.has(c) for c in POSITION_ERRORS):
+        return None
+    values = [run.statistic(Statistic("peak", c, "corner", missing=None), corner) for c in POSITION_ERRORS]
+    return None if any(v is None for v in values) else max(values)
+
+
 def _units(name):
     return results.VARIABLES[name][0]
 
@@ -170,7 +191,23 @@ METRICS = (
                float(sum(r.monitor.counts))), reads={"sum": ("current_speed",)})),
     *(Metric(("environment", "measurement_error_rms", n), f"measurement_error_rms_{n}", _units(n),
              f"RMS of the measurement error of {n} (zero without sensors)", Statistic("rms", f"meas_err_{n}"))
-      for n in ("x", "y", "z", "theta", "psi", "u", "v", "w", "q", "r")),
+      for n in SEEN_STATES),
+    # what the controller reads minus the truth: the filter's error with [navigation] (docs/navigation.md §5.6)
+    Metric(("navigation", "position_error_rms"), "nav_position_error_rms", "m",
+           "RMS of the 3-D error of the position the controller reads (the filter's with [navigation], "
+           "the sensors' without, zero with perfect measurement; null for a plant without these channels)",
+           Value(lambda r: _position_error_rms(r), reads={"sumsq": POSITION_ERRORS})),
+    *(Metric(("navigation", "error_peak", n), f"nav_error_peak_{n}", _units(n),
+             f"peak |error| of the {n} the controller reads over the run", Statistic("peak", f"meas_err_{n}"))
+      for n in SEEN_STATES),
+    *(Metric(("navigation", "error_peak_at_corners", n), f"nav_error_peak_at_corners_{n}", _units(n),
+             f"peak |error| of the {n} the controller reads from the first corner on (NaN if not reached)",
+             Statistic("peak", f"meas_err_{n}", "from_first_corner", missing=None))
+      for n in SEEN_STATES),
+    Metric(("corners", "{corner}", "position_error_peak"), "corner_position_error_peak", "m",
+           "largest |error| of x, y or z the controller reads from each corner to the next (NaN if not reached)",
+           Value(lambda r, c: _corner_position_error_peak(r, c), reads={"max": POSITION_ERRORS,
+                                                                          "min": POSITION_ERRORS})),
 )
 
 
@@ -207,6 +244,7 @@ def __getattr__(name):
     """``METRIC_INFO`` and ``MONITOR_STATISTICS``, derived from the declarations when they are read.
 
     ``METRIC_INFO``: flat metric name -> (units, description), the variables of a campaign's result.
+    ``CORNER_METRICS``: the flat names of the metrics with one value per corner (``corner_E_max``, ...).
     ``MONITOR_STATISTICS``: what :func:`from_monitor` asks of a run's monitor, by statistic; a
     metrics-only run accumulates each statistic over the smallest range of channels that holds these
     (:func:`auvsim.core.monitor.statistic_ranges`), and asking its monitor for a statistic outside that
@@ -216,6 +254,8 @@ def __getattr__(name):
         return _metric_info(declared())
     if name == "MONITOR_STATISTICS":
         return _monitor_statistics(declared())
+    if name == "CORNER_METRICS":
+        return tuple(flat for m in declared() if m.per_corner for flat, *_ in _flats(m))
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 

@@ -263,6 +263,72 @@ def plant_figures(ds, scenario):
     return figures
 
 
+#: The navigation figure's panels: (label, [state entries], scale, units); errors of what the filter
+#: estimates (estimate - truth) with the filter's own 3-sigma band (docs/navigation.md §5.6).
+NAVIGATION_PANELS = (("horizontal position", ("x", "y"), 1.0, "m"), ("depth", ("z",), 1.0, "m"),
+                     ("pitch", ("theta",), 180.0 / math.pi, "deg"), ("heading", ("psi",), 180.0 / math.pi, "deg"),
+                     ("surge", ("u",), 1.0, "m/s"), ("sway, heave", ("v", "w"), 1.0, "m/s"))
+#: The estimated water current against the true one: (estimate, truth).
+NAVIGATION_CURRENT = (("c_n", "current_n"), ("c_e", "current_e"))
+
+
+def navigation_error(ds, entry):
+    """estimate - truth of a navigation state entry (heading wrapped to [-pi, pi)) and its 3 sigma."""
+    error = ds[f"nav_{entry}"].values - ds[entry].values
+    if entry == "psi":
+        error = np.mod(error + math.pi, 2.0 * math.pi) - math.pi
+    return error, 3.0 * np.sqrt(ds[f"nav_var_{entry}"].values)
+
+
+def navigation_instants(ds, scenario):
+    """The records of ``ds`` at the navigation filter's instants, and the filter's period in steps: its band
+    holds there; between them the loop holds the last estimate."""
+    every = float(scenario.run_inputs.setting("navigation_every"))
+    steps = np.rint((ds["time"].values - scenario.integrator.t_start) / scenario.integrator.h)
+    return ds.isel(time=np.flatnonzero(np.mod(steps, every) == 0)), every
+
+
+def navigation_figures(ds, scenario):
+    """The navigation filter's errors against its own 3-sigma bands, and its current against the truth
+    ({} for a run without the filter), at the recorded filter instants.  Each panel's legend gives the
+    fraction of those inside the band.  Between instants the controller reads the last estimate: the
+    run's ``navigation.error_peak`` metrics include that staleness, this figure does not."""
+    if "nav_x" not in ds:
+        return {}
+    ds, every = navigation_instants(ds, scenario)
+    t = ds["time"].values
+    corners, note = corners_to_mark(scenario)
+    panels = len(NAVIGATION_PANELS) + 1
+    fig, axes = plt.subplots(panels, 1, figsize=(10, 1.9 * panels + 0.8), sharex=True, layout="constrained")
+    colors = ("tab:blue", "tab:orange")
+    for ax, (label, entries, scale, units) in zip(axes, NAVIGATION_PANELS):
+        for entry, color in zip(entries, colors):
+            error, band = navigation_error(ds, entry)
+            inside = np.mean(np.abs(error) <= band)
+            ax.fill_between(t, -band * scale, band * scale, color=color, alpha=0.15, lw=0)
+            ax.plot(t, error * scale, color=color, lw=0.8, label=f"{entry}: {100 * inside:.1f} % within 3σ")
+        ax.axhline(0.0, color="0.5", lw=0.5)
+        ax.set_ylabel(f"{label}\nerror [{units}]", fontsize=8)
+        ax.grid(alpha=0.3)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+        _mark_corners(ax, corners, t[-1])
+    ax = axes[-1]
+    for (entry, truth), color in zip(NAVIGATION_CURRENT, colors):
+        band = 3.0 * np.sqrt(ds[f"nav_var_{entry}"].values)
+        estimate = ds[f"nav_{entry}"].values
+        ax.fill_between(t, estimate - band, estimate + band, color=color, alpha=0.15, lw=0)
+        ax.plot(t, estimate, color=color, lw=0.9, label=f"{entry} estimate ± 3σ")
+        ax.plot(t, ds[truth].values, color=color, lw=0.9, ls="--", label=f"{truth} (truth)")
+    ax.set_ylabel("water current\n[m/s]", fontsize=8)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    _mark_corners(ax, corners, t[-1])
+    axes[-1].set_xlabel("time [s]" + (f" ({note})" if note else ""))
+    fig.suptitle(_title(ds, f"Navigation ({scenario.navigation.filter} filter): estimate - truth at the filter's "
+                            f"instants (every {every * scenario.integrator.h:g} s), shaded: its 3σ"), fontsize=9)
+    return {"navigation": fig}
+
+
 def write_figures(ds, scenario, outdir):
     """Write every figure as PNG; return the paths.
 
@@ -276,7 +342,8 @@ def write_figures(ds, scenario, outdir):
         folder.mkdir(parents=True, exist_ok=True)
         path_for = folder.joinpath
     paths = []
-    figures = {**path_figures(ds, scenario), **time_figures(ds, scenario), **plant_figures(ds, scenario)}
+    figures = {**path_figures(ds, scenario), **time_figures(ds, scenario), **plant_figures(ds, scenario),
+               **navigation_figures(ds, scenario)}
     try:
         for name, fig in figures.items():
             interrupts.check()  # a stop request ends the figures here

@@ -26,7 +26,7 @@ from .decimation import (
     stride_indices,
 )
 from .html_page import PLOTLY_TEMPLATE
-from .plots import corners_to_mark
+from .plots import NAVIGATION_PANELS, corners_to_mark, navigation_error, navigation_instants
 
 #: At most this many corners get a panel (and a button); the page says so when there are more.
 MAX_CORNER_PANELS = 12
@@ -236,3 +236,51 @@ def corner_figure(ds, scenario, corners, max_points=MAX_CORNER_POINTS):
                       legend=dict(font=dict(size=10)))
     fig.update_annotations(font_size=12)
     return fig, step_used
+
+
+def navigation_figure(ds, scenario, corners, max_points=MAX_POINTS):
+    """The navigation filter's errors (estimate - truth) at its instants with its 3-sigma band, one row per
+    panel of :data:`.plots.NAVIGATION_PANELS` (plotly Figure), or None for a run without the filter."""
+    if "nav_x" not in ds:
+        return None
+    ds, every = navigation_instants(ds, scenario)
+    t = ds["time"].values
+    fine = [tuple(np.searchsorted(t, [tc - CORNER_BEFORE_S, tc + CORNER_AFTER_S])) for _, tc in corners]
+    fig = make_subplots(rows=len(NAVIGATION_PANELS), cols=1, shared_xaxes=True, vertical_spacing=0.02)
+    colors = ("#1f77b4", "#d62728")
+    fills = ("rgba(31,119,180,{})", "rgba(214,39,40,{})")
+    for r, (label, entries, scale, units) in enumerate(NAVIGATION_PANELS, start=1):
+        for k, entry in enumerate(entries):
+            error, band = navigation_error(ds, entry)
+            inside = float(np.mean(np.abs(error) <= band))
+            idx, _, _ = minmax_indices(error, max_points, fine)
+            x = _f32(t[idx])
+            # the band at a stride of its own, its largest (light) and least (dark) over each stride: the velocity's
+            # band saws between the DVL's samples, and drawn at the error's extremes it was stripes
+            stride, _ = stride_indices(len(t), max_points)
+            group = f"nav_{entry}"
+            for reduce, alpha, what in ((np.maximum, 0.12, "largest"), (np.minimum, 0.25, "least")):
+                bound = _f32(reduce.reduceat(band, stride) * scale)
+                fig.add_trace(go.Scatter(x=_f32(t[stride]), y=bound, mode="lines", line=dict(width=0),
+                                         legendgroup=group, showlegend=False, hoverinfo="skip"), row=r, col=1)
+                fig.add_trace(go.Scatter(x=_f32(t[stride]), y=-bound, mode="lines", line=dict(width=0),
+                                         fill="tonexty", fillcolor=fills[k].format(alpha), legendgroup=group,
+                                         name=f"{entry}: 3σ, its {what} per drawn interval", hoverinfo="skip"),
+                              row=r, col=1)
+            fig.add_trace(go.Scatter(x=x, y=_f32(error[idx] * scale), mode="lines", legendgroup=group,
+                                     name=f"{entry} error ({100 * inside:.1f} % within 3σ)",
+                                     line=dict(width=1.1, color=colors[k]), hovertemplate="%{y:.4g}"), row=r, col=1)
+        fig.update_yaxes(title_text=f"{label} [{units}]", title_font=dict(size=11), row=r, col=1)
+    for label, tc in corners:
+        fig.add_vline(x=tc, line=dict(color="#bbbbbb", width=1))
+        fig.add_annotation(x=tc, y=1.0, xref="x", yref="paper", text=label, showarrow=False, yanchor="bottom",
+                           font=dict(size=11, color="#555555"))
+    n = len(NAVIGATION_PANELS)
+    fig.update_xaxes(title_text="time [s]", row=n, col=1)
+    fig.update_layout(
+        template=PLOTLY_TEMPLATE, height=170 * n + 120, margin=dict(l=70, r=10, t=70, b=40), hovermode="x unified",
+        title=dict(text=f"Navigation ({scenario.navigation.filter} filter): estimate - truth at its instants (every "
+                        f"{every * scenario.integrator.h:g} s), shaded: the filter's own 3σ", x=0.01,
+                   font=dict(size=14)),
+        legend=dict(groupclick="togglegroup", font=dict(size=10)))
+    return fig

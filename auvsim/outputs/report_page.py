@@ -15,6 +15,8 @@ The page has, from the top:
   percentage of their limits) from :data:`.decimation.CORNER_BEFORE_S`
   before to :data:`.decimation.CORNER_AFTER_S` after it (at most
   :data:`.report_figures.MAX_CORNER_PANELS` corners);
+- for a run with the navigation filter, its errors (estimate - truth) at its
+  instants against its own 3-sigma band (docs/navigation.md §5.6);
 - the metrics table (:func:`auvsim.core.metrics.compute`) and the scenario as TOML.
 
 **Decimation.** A 1600-s run recorded every step has 160 001 samples per
@@ -90,10 +92,12 @@ def build_html(ds, scenario=None, metrics=None):
     path_fig, path_points, path_step = report_figures.path_figure(ds, scenario, corners)
     ts_fig, bins, points = report_figures.series_figure(ds, scenario, corners)
     corner_fig, corner_step = report_figures.corner_figure(ds, scenario, corners) if corners else (None, 0)
+    navigation_fig = report_figures.navigation_figure(ds, scenario, corners)
     dt = float(np.median(np.diff(t))) if len(t) > 1 else float(ds.attrs.get("h", 0.0))
     dec = Decimation(len(t), bins[0], bins[1], points, path_step, path_points, corner_step, dt)
     figures = {"path": html_page.figure(path_fig, "path3d"), "series": html_page.figure(ts_fig, "timeseries"),
-               "corners": html_page.figure(corner_fig, "corners") if corner_fig is not None else None}
+               "corners": html_page.figure(corner_fig, "corners") if corner_fig is not None else None,
+               "navigation": html_page.figure(navigation_fig, "navigation") if navigation_fig is not None else None}
     page = html_page.render("run.html", run=run_summary(ds, scenario, dt), event=event_summary(ds),
                             decimation=dec.sentences(), figures=figures, corner_note=corner_note,
                             metrics=metrics_tables(metrics) if metrics is not None else None,
