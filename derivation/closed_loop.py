@@ -116,14 +116,7 @@ def build_closed_loop(options=LawOptions()):
         x_seen = ca.if_else(measuring, hold[layout.HOLD.slice("measured")], x[layout.STATE.slice("plant")])
     else:
         x_seen = x[layout.STATE.slice("plant")]
-    keys = [k for k, v in q.items() if isinstance(v, (ca.SX, ca.DM)) or hasattr(v, "numel")]
-    shapes = {k: ca.SX(q[k]).shape for k in keys}
-    flat = ca.substitute(ca.vertcat(*(ca.vec(ca.SX(q[k])) for k in keys)), seen, x_seen)
-    q, offset = {}, 0
-    for k in keys:
-        rows, cols = shapes[k]
-        q[k] = ca.reshape(flat[offset:offset + rows * cols], rows, cols)
-        offset += rows * cols
+    q = _substituted(q, seen, x_seen)
     _scalars(q)
 
     # Zero-order hold of the command (within its limits), the actuators, then the limits.
@@ -185,6 +178,20 @@ def build_closed_loop(options=LawOptions()):
 #: Controller quantities that are 1x1 and are used as scalars.
 _SCALARS = ("e_x", "e_y", "e_z", "e_theta", "e_psi", "e", "e_u", "e_q", "e_r", "e_alpha", "e_beta", "u_d",
             "alpha_d", "beta_d", "q_d", "r_d", "theta_d", "psi_d", "v_t", "v_p", "decoupling_det")
+
+
+def _substituted(q, seen, x_seen):
+    """The law's expressions (``q``) with the symbols of the state it sees replaced by ``x_seen``, in one
+    substitution (its entries that are not expressions are kept as they are)."""
+    keys = [k for k, v in q.items() if isinstance(v, (ca.SX, ca.DM)) or hasattr(v, "numel")]
+    shapes = {k: ca.SX(q[k]).shape for k in keys}
+    flat = ca.substitute(ca.vertcat(*(ca.vec(ca.SX(q[k])) for k in keys)), seen, x_seen)
+    out, offset = {k: v for k, v in q.items() if k not in shapes}, 0
+    for k in keys:
+        rows, cols = shapes[k]
+        out[k] = ca.reshape(flat[offset:offset + rows * cols], rows, cols)
+        offset += rows * cols
+    return out
 
 
 def _scalars(q):
@@ -276,9 +283,16 @@ def remus100_closed_loop(options):
     current_rate = exo[EXO.slice("current_rate")]
     current_acceleration = exo[EXO.slice("current_acceleration")]
 
-    # The law on the 5-DOF part of the state (the builder reads its entries by name).
+    # The law on the 5-DOF part of the state (the builder reads its entries by name), built on symbols of the
+    # plant state it sees, then given the held measurement where the sensors are on, else the true state (an
+    # exact selection, as in the paper's loop).
     tau_max = ca.vertcat(*(params[n] for n in layout.LIMIT_PARAMS))
-    q = build_law(state, jet, vehicle_model, params, tau_max, options)
+    plant_names = X.group_names("plant")
+    seen = ca.SX.sym("seen", len(plant_names))
+    q = build_law(dict(state, **_named(seen, plant_names)), jet, vehicle_model, params, tau_max, options)
+    measuring = hold[HOLD.index("measuring")] > 0.5
+    x_seen = ca.if_else(measuring, hold[HOLD.slice("measured")], x[X.slice("plant")])
+    q = _substituted(q, seen, x_seen)
     _scalars(q)
 
     x_plant = x[X.slice("plant")]
@@ -343,6 +357,7 @@ def remus100_closed_loop(options):
         saturated=ca.vertcat(*(ca.if_else(flag, 1, 0) for flag in saturated)),
         U_r=remus100.speed(nu_r),
         track_errors=baseline.path_frame_errors(x[X.slice("position")], jet),
+        measured=x_seen, measurement_error=x_seen - x_plant,
     )
     return ClosedLoop(x=x, exo=exo, p=p, hold=hold, x_dot=x_dot, quantities=q, layouts=vectors)
 
@@ -371,8 +386,9 @@ def output_vector(cl, vector=None):
     # vector quantities named by the entries of a layout group
     for quantity, names in (("disturbance", layout.DISTURBANCE_NAMES), ("current", layout.CURRENT_NAMES),
                             ("current_body", ("current_u", "current_v", "current_w")),
-                            ("relative_velocity", ("u_r", "v_r", "w_r")), ("measured", layout.MEASURED),
-                            ("measurement_error", layout.STEP_AUX.group_names("measurement_error")),
+                            ("relative_velocity", ("u_r", "v_r", "w_r")),
+                            ("measured", cl.layouts["hold"].group_names("measured")),
+                            ("measurement_error", cl.layouts["step_aux"].group_names("measurement_error")),
                             ("allocation", layout.ALLOCATION_NAMES),
                             ("actuator_command", layout.ACTUATOR_COMMAND_NAMES),
                             ("actuator_output", layout.REMUS100_STEP_AUX.group_names("actuator_output")),

@@ -122,8 +122,9 @@ def sympy_design(options):
     if options.plant == "remus100":
         # the law's twin is that of the same options on the paper's vehicle; a baseline's reads only its family
         # and loop (pvs_autopilots has no paper-vehicle options: LawOptions refuses them)
-        law = (baseline_design(options) if options.family != "paper"
-               else sympy_design(dataclasses.replace(options, plant="paper", inputs="forces")))
+        # in the loop with sensors ("ocean"): the REMUS 100's law reads the held measurement where they are on
+        law = (baseline_design(options, environment="ocean") if options.family != "paper"
+               else sympy_design(dataclasses.replace(options, plant="paper", inputs="forces", environment="ocean")))
         return remus_twin.Remus100Design(law=law, inputs=options.inputs)
     if options.family != "paper":
         return baseline_design(options)
@@ -139,12 +140,13 @@ def sympy_design(options):
     return sym.Design(family=FAMILY_TWINS[pair], **values)
 
 
-def baseline_design(options):
+def baseline_design(options, environment=None):
     """The SymPy twin of a baseline family: a :class:`derivation.symbolic.baseline.BaselineDesign`
-    (docs/baselines.md; the paper's law's own options keep their defaults in a baseline)."""
+    (docs/baselines.md; the paper's law's own options keep their defaults in a baseline), in the loop
+    ``environment`` (default: that of ``options``)."""
     if options.family not in baseline_twin.BASELINE_FAMILIES:
         raise NoTwin(f"LawOptions.family={options.family!r} has no SymPy twin")
-    environment = OPTION_TWINS["environment"][1].get(options.environment)
+    environment = OPTION_TWINS["environment"][1].get(environment or options.environment)
     if environment is None:
         raise NoTwin(f"LawOptions.environment={options.environment!r} has no SymPy twin")
     return baseline_twin.BaselineDesign(family=options.family, environment=environment)
@@ -206,6 +208,10 @@ def remus100_sample(point, seed):
     for c, scale in zip("uqr", (60.0, 5.0, 5.0)):
         out[f"tau_hold_{c}"] = U(-scale, scale)
         out[f"tau_max_{c}"] = np.where(U(0, 1) < 0.25, np.inf, U(0.1, 1.5) * scale)
+    # the sensors sample roll and its rate too (the law does not read them); drawn last, so that the draws
+    # before keep their values
+    out["meas_phi"], out["meas_p"] = out["phi"] + U(-0.2, 0.2), out["p"] + U(-0.2, 0.2)
+    out["noise_phi"], out["noise_p"] = U(-0.1, 0.1), U(-0.1, 0.1)
     return out
 
 
@@ -329,6 +335,7 @@ def remus100_sympy_values(design, point):
     (``M nu' = b`` solved pointwise)."""
     vectors = layout.FAMILY_LAYOUTS["remus100"]
     tau_of, values_of = _remus100_functions(design)
+    point = seen_point(point)
     tau = tau_of(point)[:, 0, :]
     point = dict(point, tau_u=tau[0], tau_q=tau[1], tau_r=tau[2])
     values = values_of(remus_twin.saturation_flags(design, point))

@@ -412,8 +412,16 @@ REMUS100_PARAM = VectorLayout.from_groups(
     ("actuators", REMUS100_ACTUATOR_PARAMS),
     ("baseline", BASELINE_PARAMS),
 )
-#: The zero-order hold of the demanded generalised forces (no measurement: the REMUS loop has no sensors).
-REMUS100_HOLD = VectorLayout.from_groups(("flag", ("hold",)), ("tau", ("tau_hold_u", "tau_hold_q", "tau_hold_r")))
+#: The sensors' error of every plant state, roll and its rate too (docs/environment.md §3: the AHRS's roll
+#: and the gyro's roll rate are sampled with its pitch's and pitch rate's noise, docs/navigation.md §5.7).
+REMUS100_NOISE_NAMES = tuple(f"noise_{n}" for n in REMUS100_PLANT_STATES)
+REMUS100_EXO = VectorLayout.from_groups(*((g, EXO.group_names(g)) for g in EXO.groups if g != "noise"),
+                                        ("noise", REMUS100_NOISE_NAMES))
+REMUS100_MEASURED = tuple(f"meas_{n}" for n in REMUS100_PLANT_STATES)
+#: The zero-order hold of the demanded generalised forces, and the measured plant state the controller sees
+#: (flag > 0.5: the law reads the measurement instead of the true state), as in the paper's loop.
+REMUS100_HOLD = VectorLayout.from_groups(("flag", ("hold",)), ("tau", ("tau_hold_u", "tau_hold_q", "tau_hold_r")),
+                                         ("measurement_flag", ("measuring",)), ("measured", REMUS100_MEASURED))
 #: What the allocation asks of each actuator (unlimited), what it is driven to (within the magnitude
 #: limits), and the generalised forces the actuators produce on the plant.
 ALLOCATION_NAMES = tuple(f"{a}_alloc" for a in REMUS100_ACTUATOR_NAMES)
@@ -429,9 +437,10 @@ REMUS100_STEP_AUX = VectorLayout.from_groups(
     ("saturated", SATURATION_NAMES),  # 1 where the allocation asks beyond an actuator's magnitude limit
     ("speed", ("U_r",)),
     ("track_errors", TRACK_ERROR_NAMES),
+    ("measurement_error", tuple(f"meas_err_{n}" for n in REMUS100_PLANT_STATES)),  # what the law sees - truth
 )
 REMUS100_OUTPUT = VectorLayout.from_groups(
-    *((g, OUTPUT.group_names(g)) for g in OUTPUT.groups if g != "measured"),
+    *((g, REMUS100_MEASURED if g == "measured" else OUTPUT.group_names(g)) for g in OUTPUT.groups),
     ("allocation", ALLOCATION_NAMES),
     ("actuator_command", ACTUATOR_COMMAND_NAMES),
     ("produced", PRODUCED_NAMES),
@@ -443,7 +452,7 @@ REMUS100_LOOP = loop_layout(REMUS100_PLANT_STATES)
 #: Every layout of every variant family (``LawOptions.plant``), by the name the manifest gives it.
 FAMILY_LAYOUTS = {
     "paper": LAYOUTS,
-    "remus100": {"state": REMUS100_STATE, "jet": JET, "exo": EXO, "param": REMUS100_PARAM, "hold": REMUS100_HOLD,
+    "remus100": {"state": REMUS100_STATE, "jet": JET, "exo": REMUS100_EXO, "param": REMUS100_PARAM, "hold": REMUS100_HOLD,
                  "step_aux": REMUS100_STEP_AUX, "control": CONTROL, "output": REMUS100_OUTPUT,
                  "loop": REMUS100_LOOP},
 }
@@ -551,5 +560,5 @@ def navigation_layouts(plant_states):
 
 
 #: The families that have the filter in their loop, and its vectors (``navigation_layouts``).
-NAVIGATION_LAYOUTS = {"paper": navigation_layouts(PLANT_STATES)}
+NAVIGATION_LAYOUTS = {"paper": navigation_layouts(PLANT_STATES), "remus100": navigation_layouts(REMUS100_PLANT_STATES)}
 NAVIGATION_FAMILIES = tuple(sorted(NAVIGATION_LAYOUTS))  # sorted: the manifest's JSON keys are

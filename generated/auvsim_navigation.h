@@ -35,6 +35,24 @@ int auvsim_navigation_paper_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, c
 #define auvsim_navigation_paper_SZ_RES 13
 #define auvsim_navigation_paper_SZ_IW 0
 #define auvsim_navigation_paper_SZ_W 2905
+int auvsim_navigation_remus100(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int auvsim_navigation_remus100_checkout(void);
+void auvsim_navigation_remus100_release(int mem);
+void auvsim_navigation_remus100_incref(void);
+void auvsim_navigation_remus100_decref(void);
+casadi_int auvsim_navigation_remus100_n_in(void);
+casadi_int auvsim_navigation_remus100_n_out(void);
+casadi_real auvsim_navigation_remus100_default_in(casadi_int i);
+const char* auvsim_navigation_remus100_name_in(casadi_int i);
+const char* auvsim_navigation_remus100_name_out(casadi_int i);
+const casadi_int* auvsim_navigation_remus100_sparsity_in(casadi_int i);
+const casadi_int* auvsim_navigation_remus100_sparsity_out(casadi_int i);
+int auvsim_navigation_remus100_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int auvsim_navigation_remus100_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define auvsim_navigation_remus100_SZ_ARG 27
+#define auvsim_navigation_remus100_SZ_RES 13
+#define auvsim_navigation_remus100_SZ_IW 0
+#define auvsim_navigation_remus100_SZ_W 2907
 void auvsim_navigation_casadi_version(int* major, int* minor, int* patch);
 int auvsim_navigation_casadi_int_size(void);
 int auvsim_navigation_casadi_real_size(void);

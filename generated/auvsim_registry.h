@@ -48,5 +48,6 @@
  * the loop setting navigation_filter (its position + 1; 0: off). */
 #define AUVSIM_NAVIGATION_FILTERS(X) \
     X(paper) \
+    X(remus100) \
 
 #endif

@@ -12,14 +12,14 @@
 typedef double auvsim_lanes __attribute__((vector_size(32), may_alias));
 typedef double auvsim_lanes_half __attribute__((vector_size(16), may_alias));
 #endif
-/* auvsim_remus100_fins_alos_smc_sens_tangent: seeds Sa (46), Shold (4), dp (150); outputs Sa_next (46); 2531 partials */
-#define auvsim_remus100_fins_alos_smc_sens_tangent_partials 2531
+/* auvsim_remus100_fins_alos_smc_sens_tangent: seeds Sa (46), Shold (17), dp (150); outputs Sa_next (46); 2585 partials */
+#define auvsim_remus100_fins_alos_smc_sens_tangent_partials 2585
 void auvsim_remus100_fins_alos_smc_sens_tangent_generic(const double *restrict n, const auvsim_lanes *const *restrict s_in, auvsim_lanes *const *restrict r_out);
 #if AUVSIM_HAVE_AVX2
 void auvsim_remus100_fins_alos_smc_sens_tangent_avx2(const double *restrict n, const auvsim_lanes *const *restrict s_in, auvsim_lanes *const *restrict r_out);
 #endif
-/* auvsim_remus100_fins_alos_smc_control_tangent: seeds Sx (40), Shold (4), dp (150); outputs Sy (7); 121 partials */
-#define auvsim_remus100_fins_alos_smc_control_tangent_partials 121
+/* auvsim_remus100_fins_alos_smc_control_tangent: seeds Sx (40), Shold (17), dp (150); outputs Sy (7); 123 partials */
+#define auvsim_remus100_fins_alos_smc_control_tangent_partials 123
 void auvsim_remus100_fins_alos_smc_control_tangent_generic(const double *restrict n, const auvsim_lanes *const *restrict s_in, auvsim_lanes *const *restrict r_out);
 #if AUVSIM_HAVE_AVX2
 void auvsim_remus100_fins_alos_smc_control_tangent_avx2(const double *restrict n, const auvsim_lanes *const *restrict s_in, auvsim_lanes *const *restrict r_out);

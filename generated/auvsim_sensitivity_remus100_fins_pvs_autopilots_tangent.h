@@ -12,14 +12,14 @@
 typedef double auvsim_lanes __attribute__((vector_size(32), may_alias));
 typedef double auvsim_lanes_half __attribute__((vector_size(16), may_alias));
 #endif
-/* auvsim_remus100_fins_pvs_autopilots_sens_tangent: seeds Sa (46), Shold (4), dp (150); outputs Sa_next (46); 2352 partials */
-#define auvsim_remus100_fins_pvs_autopilots_sens_tangent_partials 2352
+/* auvsim_remus100_fins_pvs_autopilots_sens_tangent: seeds Sa (46), Shold (17), dp (150); outputs Sa_next (46); 2406 partials */
+#define auvsim_remus100_fins_pvs_autopilots_sens_tangent_partials 2406
 void auvsim_remus100_fins_pvs_autopilots_sens_tangent_generic(const double *restrict n, const auvsim_lanes *const *restrict s_in, auvsim_lanes *const *restrict r_out);
 #if AUVSIM_HAVE_AVX2
 void auvsim_remus100_fins_pvs_autopilots_sens_tangent_avx2(const double *restrict n, const auvsim_lanes *const *restrict s_in, auvsim_lanes *const *restrict r_out);
 #endif
-/* auvsim_remus100_fins_pvs_autopilots_control_tangent: seeds Sx (40), Shold (4), dp (150); outputs Sy (7); 192 partials */
-#define auvsim_remus100_fins_pvs_autopilots_control_tangent_partials 192
+/* auvsim_remus100_fins_pvs_autopilots_control_tangent: seeds Sx (40), Shold (17), dp (150); outputs Sy (7); 199 partials */
+#define auvsim_remus100_fins_pvs_autopilots_control_tangent_partials 199
 void auvsim_remus100_fins_pvs_autopilots_control_tangent_generic(const double *restrict n, const auvsim_lanes *const *restrict s_in, auvsim_lanes *const *restrict r_out);
 #if AUVSIM_HAVE_AVX2
 void auvsim_remus100_fins_pvs_autopilots_control_tangent_avx2(const double *restrict n, const auvsim_lanes *const *restrict s_in, auvsim_lanes *const *restrict r_out);

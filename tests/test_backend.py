@@ -159,9 +159,14 @@ def test_the_loop_settings_are_named_in_the_manifest_and_in_c(paper_exact):
         assert loop.names[:fixed] == manifest.LOOP.names[:fixed]
         assert loop.group_names("sensor_period") == tuple(f"period_{n}" for n in
                                                           manifest.family_layouts(family).state.group_names("plant"))
-        # the exogenous rows are built in the paper family's layouts (docs/extending.md §1)
-        assert manifest.family_layouts(family).exo == manifest.EXO
-        assert manifest.family_layouts(family).jet == manifest.JET
+        # the exogenous rows are the paper family's but for one sensor error per plant state (docs/extending.md §1)
+        L = manifest.family_layouts(family)
+        assert [(g, L.exo.group_names(g)) for g in L.exo.groups if g != "noise"] == \
+            [(g, manifest.EXO.group_names(g)) for g in manifest.EXO.groups if g != "noise"]
+        plant = L.state.group_names("plant")
+        assert L.exo.group_names("noise") == tuple(f"noise_{n}" for n in plant)
+        assert L.hold.group_names("measured") == tuple(f"meas_{n}" for n in plant)
+        assert L.jet == manifest.JET
     for i, name in enumerate(manifest.LOOP.names[:fixed]):
         assert f"#define AUVSIM_LOOP_{name.upper()} {i}\n" in header
     run = paper_exact.run_inputs

@@ -69,8 +69,11 @@ def test_twins_of_the_remedy():
         position_lyapunov="sqrt", feedforward=False, velocity_limit=True)
     assert crosscheck.twin("xu_remedy_bio").family == "xu"
     # the REMUS 100 variants: the same laws on the six-DOF plant
-    assert crosscheck.twin("remus100_remedy_bio") == Remus100Design(law=crosscheck.twin("remedy_bio"), inputs="forces")
-    assert crosscheck.twin("remus100_fins_exact_bio") == Remus100Design(law=crosscheck.twin("exact_bio"), inputs="fins")
+    # the law of the paper's loop with sensors ("_ocean": it reads them where they are on)
+    assert crosscheck.twin("remus100_remedy_bio") == Remus100Design(law=crosscheck.twin("remedy_bio_ocean"),
+                                                                    inputs="forces")
+    assert crosscheck.twin("remus100_fins_exact_bio") == Remus100Design(law=crosscheck.twin("exact_bio_ocean"),
+                                                                        inputs="fins")
 
 
 def test_twins_of_the_baselines():
@@ -78,8 +81,9 @@ def test_twins_of_the_baselines():
     for family in ("los_pid", "ilos_pid", "alos_smc"):
         assert crosscheck.twin(family) == BaselineDesign(family=family)
         assert crosscheck.twin(f"{family}_ocean") == BaselineDesign(family=family, environment="ocean")
-        assert crosscheck.twin(f"remus100_fins_{family}") == Remus100Design(law=BaselineDesign(family=family),
-                                                                             inputs="fins")
+        # the REMUS loop's law reads the sensors where they are on: the twin's "ocean"
+        assert crosscheck.twin(f"remus100_fins_{family}") == Remus100Design(
+            law=BaselineDesign(family=family, environment="ocean"), inputs="fins")
 
 
 def test_only_outputs_a_baseline_lacks_may_be_nan_on_both_sides():

@@ -15,8 +15,8 @@ from auvsim.navigation import replay as R
 from derivation.layout import NAV_STATES
 
 
-def _scenario(t_final, seed=1, **navigation):
-    return auvsim.load_scenario("paper_remedied").updated(
+def _scenario(t_final, seed=1, base="paper_remedied", **navigation):
+    return auvsim.load_scenario(base).updated(
         {"sensors": {"enabled": True}, "navigation": {"enabled": True, **navigation},
          "integrator": {"t_final": t_final}, "scenario": {"seed": seed}})
 
@@ -33,7 +33,14 @@ def model_aided():
     return sc, auvsim.simulate(sc, record_every=1)
 
 
-@pytest.mark.parametrize("run", ["navigated", "model_aided"])
+@pytest.fixture(scope="module")
+def remus100():
+    """The paper's law on the REMUS 100's fins with the sensors and the filter: roll and its rate pass through."""
+    sc = _scenario(120.0, base="remus100_fins")
+    return sc, auvsim.simulate(sc, record_every=1)
+
+
+@pytest.mark.parametrize("run", ["navigated", "model_aided", "remus100"])
 def test_the_loop_filter_is_the_replayed_filter(run, request):
     """At every filter instant the loop's estimate, covariance and NIS are the replay's over the same samples, with
     either process model (the model-aided one with the surge forces the run applied)."""
@@ -56,11 +63,16 @@ def test_the_loop_filter_is_the_replayed_filter(run, request):
     for n in ("x", "y", "z", "theta", "psi", "u", "v", "w"):
         np.testing.assert_array_equal(ds[f"meas_{n}"].values, ds[f"nav_{n}"].values)
     np.testing.assert_array_equal(ds["meas_r"].values, ds["raw_r"].values - ds["nav_b_r"].values)
+    if run == "remus100":  # the states the filter does not hold pass their samples, which are not the truth
+        for n in ("phi", "p"):
+            np.testing.assert_array_equal(ds[f"meas_{n}"].values, ds[f"raw_{n}"].values)
+            assert np.std(ds[f"meas_{n}"].values - ds[n].values) > 0
 
 
-@pytest.mark.parametrize("process", ["kinematic", "model_aided"])
-def test_the_compiled_loop_is_the_casadi_loop(process):
-    sc = _scenario(1.0, filter=process)
+@pytest.mark.parametrize(("base", "process"), [("paper_remedied", "kinematic"), ("paper_remedied", "model_aided"),
+                                               ("remus100_fins", "kinematic")])
+def test_the_compiled_loop_is_the_casadi_loop(base, process):
+    sc = _scenario(1.0, base=base, filter=process)
     compiled, casadi = (auvsim.simulate(sc, record_every=1, backend=b) for b in ("compiled", "casadi"))
     for name in ("x", "psi", "u", "meas_x", "meas_psi", "nav_var_x", "nis_attitude", "tau_q"):
         np.testing.assert_allclose(compiled[name].values, casadi[name].values, rtol=1e-12, atol=1e-12,
@@ -98,12 +110,6 @@ def test_bad_navigation_settings_name_the_key(change, key, message):
     with pytest.raises(ScenarioError, match=message) as info:
         _scenario(1.0).updated(change)
     assert key in str(info.value)
-
-
-def test_the_remus_has_no_filter_to_run():
-    with pytest.raises(ScenarioError, match="no navigation filter") as info:
-        auvsim.load_scenario("remus100").updated({"navigation": {"enabled": True}})
-    assert "navigation.enabled" in str(info.value)
 
 
 def test_the_estimate_does_not_depend_on_the_truth():

@@ -132,7 +132,8 @@ def test_metrics_of_a_remus_run(fins_run):
     assert a["roll_max_deg"] == pytest.approx(np.degrees(np.max(np.abs(ds["phi"].values))), rel=0.05)
     flat = metrics.flatten(m)
     assert set(metrics.METRIC_INFO) >= set(flat) >= {"roll_max_deg", "delta_r_time_saturated_s"}
-    assert m["environment"]["measurement_error_rms"] == {}
+    # no sensors: the law reads the true state (roll and its rate too, which it does not use)
+    assert m["environment"]["measurement_error_rms"] == dict.fromkeys(metrics.SEEN_STATES, 0.0)
     paper = metrics.compute(auvsim.simulate(short("paper_remedied", t_final=1.0)), short("paper_remedied"))
     assert "actuators" not in paper and "roll_max_deg" not in metrics.flatten(paper)
 
@@ -165,7 +166,6 @@ def test_the_builtin_limits_are_the_actuators_at_one_metre_per_second():
 
 BAD = {
     "vehicle": ({"plant": {"model": "remus100"}, "vehicle": {"m11": 30.0}}, "vehicle.m11", "does not use"),
-    "sensors": ({"plant": {"model": "remus100"}, "sensors": {"enabled": True}}, "sensors.enabled", "no sensors"),
     "actuators": ({"plant": {"model": "remus100"}, "actuators": {"enabled": True}}, "actuators.enabled", "fins"),
     "fins_on_paper": ({"plant": {"inputs": "fins"}}, "plant.inputs", "generalised forces only"),
     "parameters_on_paper": ({"plant": {"parameters": {"munk_factor": 1.0}}}, "plant.parameters", "model is"),

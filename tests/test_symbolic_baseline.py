@@ -99,6 +99,8 @@ def test_the_anti_windup_stops_only_beyond_the_limit_and_outward():
 # The NumPy formulas below are written from §2.5 here, independently of derivation/symbolic/baseline.py.
 
 PVS_DESIGN = B.BaselineDesign(family=B.PVS)
+#: On the REMUS 100 its law is that of the loop with sensors (it reads them where they are on).
+PVS_SEEING = B.BaselineDesign(family=B.PVS, environment="ocean")
 
 
 def _wrap(a):
@@ -224,10 +226,10 @@ def test_pvs_recorded_outputs():
 def test_pvs_exists_only_on_the_remus_fins():
     from derivation.symbolic.remus100_closed_loop import Remus100Design
     with pytest.raises(ValueError, match="environment"):
-        B.BaselineDesign(family=B.PVS, environment="ocean")
+        Remus100Design(law=B.BaselineDesign(family=B.PVS), inputs="fins")
     with pytest.raises(ValueError, match="fins"):
-        Remus100Design(law=PVS_DESIGN, inputs="forces")
-    Remus100Design(law=PVS_DESIGN, inputs="fins")
+        Remus100Design(law=PVS_SEEING, inputs="forces")
+    Remus100Design(law=PVS_SEEING, inputs="fins")
 
 
 def _remus_point(n, seed, **fixed):
@@ -241,6 +243,10 @@ def _remus_point(n, seed, **fixed):
         p[name] = np.zeros(n)
     p.update(n_max=np.full(n, 1525.0), delta_s_max=np.full(n, 0.35), delta_r_max=np.full(n, 0.35))
     p.update({k: np.broadcast_to(np.asarray(v, dtype=float), (n,)).copy() for k, v in fixed.items()})
+    # no sensors: the law sees the true state
+    p["measuring"] = np.zeros(n)
+    s = symbols()
+    p.update({seen.name: p[x.name] for seen, x in zip(s.seen, s.plant_state)})
     return p
 
 
@@ -265,7 +271,7 @@ def test_pvs_allocation_constant_rpm_and_speed_law():
     tau (and the demand, with the hold flag on or off) the (X, M, N) of the limited commands."""
     from derivation.symbolic.remus100_closed_loop import Remus100Design
     from derivation.symbolic.remus100_closed_loop import evaluate as remus_evaluate
-    design = Remus100Design(law=PVS_DESIGN, inputs="fins")
+    design = Remus100Design(law=PVS_SEEING, inputs="fins")
     law = B.pvs_autopilots()
     n = 60
     rpm = np.where(np.arange(n) % 2 == 0, 0.0, np.linspace(500, 1600, n))

@@ -32,7 +32,6 @@ from collections import OrderedDict
 
 import numpy as np
 
-from .. import manifest
 from ..signals import references
 from ..signals.environment import Environment
 
@@ -83,7 +82,8 @@ class ExoRows:
         traj = sc.trajectory
         self.shaped = traj if isinstance(traj, references.ShapedStart) else None
         self.base = self.shaped.base if self.shaped else traj
-        self.jet_columns = manifest.EXO.slice("jet")
+        self.exo = sc.layouts.exo  # the family's exogenous row (the REMUS 100's noise has roll and its rate)
+        self.jet_columns = self.exo.slice("jet")
         self.environment = Environment(sc, self.h / 2)
         self.cached = None
         if self.n_rows * references.JET_SIZE * 8 <= CACHE_ENTRY_BYTES:
@@ -161,7 +161,7 @@ class ExoRows:
         else:
             jet = self.cached[first:first + count]
             blend = None
-            offset, width = self.jet_columns.stop, len(manifest.EXO) - self.jet_columns.stop
+            offset, width = self.jet_columns.stop, len(self.exo) - self.jet_columns.stop
             if first < self.blended_rows:
                 if self.reads_in_place:  # the compiled loop adds the blend to the rows it reads
                     inside = min(count, self.blended_rows - first)
@@ -201,7 +201,7 @@ class ExoRows:
 
     def _compute(self, first, count):
         t = self.times(first, count)
-        out = np.empty((count, len(manifest.EXO)))
+        out = np.empty((count, len(self.exo)))
         if self.cached is not None:
             out[:, self.jet_columns] = self.cached[first:first + count]
         else:
@@ -243,7 +243,8 @@ class ExoChunk:
     def from_arguments(cls, arguments):
         """The chunk of a loop call's keyword arguments (the in-process backends' view of them)."""
         if arguments.get("rows") is not None:
-            return cls(0, full=np.asarray(arguments["rows"]).reshape(-1, len(manifest.EXO)))
+            rows = np.asarray(arguments["rows"])
+            return cls(0, full=rows.reshape(-1, rows.shape[-1]))
         blend = None
         if arguments.get("blend_weights") is not None:
             blend = (np.asarray(arguments["blend_weights"]), np.asarray(arguments["blend_offset"]))
@@ -270,8 +271,8 @@ class ExoChunk:
         rows = np.arange(start, start + count)
         if self.full is not None:
             return self.full[start:start + count].copy()
-        out = np.empty((count, len(manifest.EXO)))
         n_jet = self.jet.shape[1]
+        out = np.empty((count, n_jet + self.env.shape[-1]))
         out[:, :n_jet] = self.jet_rows(rows)
         out[:, n_jet:] = self.env if self.env.ndim == 1 else self.env[start:start + count]
         return out

@@ -153,6 +153,8 @@ def _actuator_metrics():
 def _variables():
     """Units and descriptions of the REMUS 100's recorded variables (docs/remus100.md)."""
     out = {"phi": ("rad", "roll angle (REMUS 100; not controlled)"), "p": ("rad/s", "roll rate (REMUS 100)")}
+    for n, unit in (("phi", "rad"), ("p", "rad/s")):  # sampled like pitch and its rate (docs/navigation.md §5.7)
+        out[f"meas_{n}"] = (unit, f"{n} as the sensors give it (measured when [sensors] is on; the laws do not read it)")
     for a, unit, desc in (("n", "rpm", "shaft speed"), ("delta_s", "rad", "stern-plane angle (> 0: nose down)"),
                           ("delta_r", "rad", "rudder angle (> 0: bow to starboard)")):
         for what, label in (("act", "actuator output (state):"),
@@ -187,11 +189,10 @@ class Remus100(PlantType):
                 "changes the paper's 5-DOF vehicle, which the remus100 plant does not use (it takes "
                 "[plant.parameters], and the controller's model from [plant] model_speed and [controller.model])",
                 "the defaults of [vehicle] with model = \"remus100\"")
-        for name in ("sensors", "actuators"):
-            if sections[name].enabled:
-                where.at(f"{name}.enabled").fail(
-                    "is true, but the remus100 family has no sensors or first-order force actuators (its actuators "
-                    "are [plant] inputs = \"fins\")", "false with model = \"remus100\"")
+        if sections["actuators"].enabled:
+            where.at("actuators.enabled").fail(
+                "is true, but the remus100 family has no first-order force actuators (its actuators "
+                "are [plant] inputs = \"fins\")", "false with model = \"remus100\"")
 
     def check_unchosen(self, plant, where):
         if plant.parameters:
@@ -199,8 +200,8 @@ class Remus100(PlantType):
                                               "model = \"remus100\"")
 
     def ocean(self, sections):
-        # the REMUS loop always takes the current; only sensors or first-order actuators need the ocean loop
-        return sections["sensors"].enabled or sections["actuators"].enabled
+        # the REMUS loop always takes the current and reads the sensors where they are on (its hold's flag)
+        return False
 
     def parameters(self, sc):
         values = {f"plant_{k}": v for k, v in sc.plant.remus100_values().items()}

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from functools import reduce
 from typing import ClassVar
 
-from .. import checks, manifest
+from .. import checks
 from ..checks import POSITIVE, number, setting, vector
 from ..navigation.noise import UPDATES, noise_model
 
@@ -36,14 +36,10 @@ class Navigation:
         "innovation gate: a measurement whose NIS exceeds this chi-square quantile is rejected (1: none is)")
 
     def check_sections(self, where, sections):
-        """What the filter needs of the other sections: the sensors on, a plant with the filter in its loop,
-        and measurements whose covariance is positive."""
+        """What the filter needs of the other sections: the sensors on, and measurements whose covariance is
+        positive (every plant has the filter in its loop)."""
         if not self.enabled:
             return
-        family = sections["plant"].model
-        if manifest.navigation_layouts(family) is None:
-            where.at("enabled").fail(f"the {family} loop has no navigation filter (no sensors)",
-                                     "plant.model = \"paper\" (docs/navigation.md)")
         sensors = sections["sensors"]
         if not sensors.enabled:
             where.at("enabled").fail("the filter fuses the sensors' samples, but sensors.enabled is false",

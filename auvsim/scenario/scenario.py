@@ -198,16 +198,17 @@ class Scenario:
         return _in_layout_order(values, self.layouts.state, "state")
 
     def exo(self, t):
-        """The exogenous signal at times ``t``: (len(t), len(EXO)).
+        """The exogenous signal at times ``t``: (len(t), the family's exo layout's length).
 
         The jet, the current, the disturbances and the sensor errors, with the
         random processes (Gauss-Markov currents, forces, sensor noise) at their
         mean; a run draws their realisation (:class:`auvsim.core.exogenous.ExoRows`).
         """
         t = np.atleast_1d(np.asarray(t, dtype=float))
-        out = np.empty((t.size, len(manifest.EXO)))
-        out[:, manifest.EXO.slice("jet")] = self.trajectory.jet(t)  # contiguous, then one strided copy
-        return self._environment.fill_deterministic(out, t, out[:, manifest.EXO.slice("jet")])
+        exo = self.layouts.exo
+        out = np.empty((t.size, len(exo)))
+        out[:, exo.slice("jet")] = self.trajectory.jet(t)  # contiguous, then one strided copy
+        return self._environment.fill_deterministic(out, t, out[:, exo.slice("jet")])
 
     @functools.cached_property
     def _environment(self):

@@ -57,12 +57,15 @@ class Sensors:
                                                   f"multiple of h = {h:g} s", "rates of 1 / (k h), k = 1, 2, ...")
 
     def periods(self, h):
-        """Sample period (in steps) of every plant state (0: not measured) in plant-state order."""
+        """Sample period (in steps) of every measured plant state, the REMUS 100's roll and roll rate included
+        (``environment.SAMPLED_LIKE``); a plant takes those of its states."""
         out = {}
         for group, names in SENSOR_GROUPS.items():
             steps = int(round(1.0 / (getattr(self, f"{group}_rate_hz") * h)))
             out.update({n: steps for n in names})
+        out.update({n: out[like] for n, like in environment.SAMPLED_LIKE.items()})
         return out
 
-    def process(self, seed, dt):
-        return environment.noise_process(self, seed, dt)
+    def process(self, seed, dt, names):
+        """The sensors' errors of the plant states whose noise columns are ``names`` (``noise_<state>``)."""
+        return environment.noise_process(self, seed, dt, names)

@@ -3,7 +3,7 @@
 Everything here is a function of time (and of the reference path, where a
 quantity depends on the place: the depth of a sheared current, the wave
 field), evaluated in NumPy on the run's half-step grid and handed to the
-compiled loop as columns of the exogenous rows (``manifest.EXO``): a new
+compiled loop as columns of the exogenous rows (the family's ``exo`` layout): a new
 current or sea state never needs regeneration.  Random processes are
 seeded from the scenario's ``[scenario] seed`` through
 :class:`numpy.random.SeedSequence` (one stream per process), generated in
@@ -35,7 +35,7 @@ import math
 
 import numpy as np
 
-from .. import libm, manifest
+from .. import libm
 
 G = 9.81  # m/s^2
 
@@ -55,6 +55,10 @@ SENSOR_GROUPS = {
     "velocity": ("u", "v", "w"),     # DVL (bottom track)
     "rates": ("q", "r"),             # AHRS gyros
 }
+#: The REMUS 100's roll and roll rate, which the paper's 5-DOF vehicle does not have: the AHRS samples roll
+#: with its pitch's noise and bias, the gyros the roll rate with the pitch rate's (a three-axis unit rated
+#: alike on both tilt axes), each an independent draw (docs/navigation.md §5.7).
+SAMPLED_LIKE = {"phi": "theta", "p": "q"}
 
 
 def rng(seed, process):
@@ -186,8 +190,8 @@ class Environment:
         seed = sc.scenario.seed
         self.current = sc.current.process(seed, dt_row, sc)
         self.disturbance = sc.disturbance.process(seed, dt_row, sc)
-        self.noise = sc.sensors.process(seed, dt_row)
-        self.columns = {group: manifest.EXO.slice(group) for group in ("disturbance", "current", "current_rate",
+        self.noise = sc.sensors.process(seed, dt_row, sc.layouts.exo.group_names("noise"))
+        self.columns = {group: sc.layouts.exo.slice(group) for group in ("disturbance", "current", "current_rate",
                                                                        "current_acceleration", "noise")}
         #: True when every column is the same at all times (no random process, no time dependence)
         self.time_invariant = all(s.time_invariant for s in (self.current, self.disturbance, self.noise))
@@ -420,16 +424,15 @@ def disturbance_process(section, seed, dt_row, sc):
 class _Noise(_Signal):
     """White noise plus a Gauss-Markov bias per plant state (zero where the state is not measured)."""
 
-    def __init__(self, section, seed, dt_row):
-        names = manifest.EXO.group_names("noise")
+    def __init__(self, section, seed, dt_row, names):
         order = [n[len("noise_"):] for n in names]
         white, bias, tau = np.zeros(len(order)), np.zeros(len(order)), np.ones(len(order))
         for group, states in SENSOR_GROUPS.items():
             for j, name in enumerate(states):
-                i = order.index(name)
-                white[i] = getattr(section, f"{group}_std")[j]
-                bias[i] = getattr(section, f"{group}_bias_std")[j]
-                tau[i] = getattr(section, f"{group}_bias_time")
+                for i in (k for k, n in enumerate(order) if n == name or SAMPLED_LIKE.get(n) == name):
+                    white[i] = getattr(section, f"{group}_std")[j]
+                    bias[i] = getattr(section, f"{group}_bias_std")[j]
+                    tau[i] = getattr(section, f"{group}_bias_time")
         self.white = white
         self.g = rng(seed, "noise_white")
         self.bias = GaussMarkov(rng(seed, "noise_bias"), dt_row, np.zeros(len(order)), bias, tau)
@@ -451,7 +454,8 @@ class _Noise(_Signal):
         return white + self.bias.samples(first_row, len(t))
 
 
-def noise_process(section, seed, dt_row):
+def noise_process(section, seed, dt_row, names):
+    """The sensors' errors of the plant states whose noise columns are ``names`` (``noise_<state>``)."""
     if not section.enabled:
-        return _Zero(len(manifest.EXO.group_names("noise")))
-    return _Noise(section, seed, dt_row)
+        return _Zero(len(names))
+    return _Noise(section, seed, dt_row, names)

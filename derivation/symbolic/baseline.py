@@ -84,9 +84,6 @@ class BaselineDesign:
         for name, allowed in (("family", BASELINE_FAMILIES), ("environment", ("still", "ocean"))):
             if getattr(self, name) not in allowed:
                 raise ValueError(f"BaselineDesign.{name}={getattr(self, name)!r}; allowed: {allowed}")
-        if self.family == PVS and self.environment != "still":
-            raise ValueError(f"BaselineDesign.family={PVS!r} exists only on the REMUS 100 with its fins "
-                             "(docs/baselines.md §2.5): environment='still'")
 
 
 def ssa(a):
@@ -430,13 +427,15 @@ def _pvs_quantities(design, law, out):
     commands and the forces (``tau`` is NaN here)."""
     s = symbols()
     theta_cmd, psi_cmd, _ = guidance(design.family)
-    out.update({k: law[k] for k in ("e_u", "e_q", "e_r", "u_d", "q_d", "r_d", "u_d_dot", "q_d_dot", "r_d_dot",
-                                    "tau", "commands", "regulated_u", "regulated_q", "regulated_r")})
+    seen = lambda e: seen_by_controller(sp.sympify(e), design)  # noqa: E731  (the REMUS loop with sensors)
+    out.update({k: seen(law[k]) for k in ("e_u", "e_q", "e_r", "u_d", "q_d", "r_d", "u_d_dot", "q_d_dot", "r_d_dot",
+                                          "tau", "regulated_u", "regulated_q", "regulated_r")})
+    out["commands"] = seen(law["commands"])
     out["q_d_dot_used"], out["r_d_dot_used"] = out["q_d_dot"], out["r_d_dot"]
     out["G"] = sp.ImmutableMatrix.zeros(3, 3)
     out["det"] = sp.Integer(1)
     out.update({k: sp.nan for k in NAN_OUTPUTS})
-    out["attitude_commands"] = sp.ImmutableMatrix([theta_cmd, psi_cmd])
+    out["attitude_commands"] = sp.ImmutableMatrix([seen(theta_cmd), seen(psi_cmd)])
     # only the controller's states: the plant is the REMUS 100's
     rhs = {k: sp.Integer(0) for k in s.S + s.what + s.filter}
     rhs.update(controller_rhs(design))

@@ -48,7 +48,7 @@ __all__ = ["Remus100Design", "INPUTS", "ARG_NAMES", "quantities", "evaluate", "p
 INPUTS = ("forces", "fins")
 #: The REMUS 100 closed loop's symbols that the paper's derivation does not have.
 EXTRA_NAMES = ("phi", "p") + tuple(f"plant_{n}" for n in REMUS100_PARAMS) + REMUS100_ACTUATOR_STATES \
-    + REMUS100_ACTUATOR_PARAMS
+    + REMUS100_ACTUATOR_PARAMS + ("meas_phi", "meas_p")
 #: Whether the propeller, stern planes and rudder are asked beyond their magnitude (1) or not (0): the
 #: flags a baseline's anti-windup reads on the fins (docs/baselines.md §2.4). Own symbols, computed by
 #: :func:`saturation_flags` from the allocation, so that the rates are not Piecewise in Abs(allocation).
@@ -65,16 +65,21 @@ PLANT_STATES = SR.STATE_NAMES
 @dataclass(frozen=True)
 class Remus100Design:
     """The paper's law (a :class:`.controller.Design`) or a baseline (a :class:`.baseline.BaselineDesign`,
-    docs/baselines.md) on the REMUS 100 with ``inputs`` "forces" or "fins"."""
+    docs/baselines.md) on the REMUS 100 with ``inputs`` "forces" or "fins".
 
-    law: Design = Design()
+    The law is that of the paper's loop with sensors (``environment="ocean"``): it reads the held measurement
+    where the hold's ``measuring`` flag is on (docs/navigation.md §5.7); the REMUS's own current, its fins and
+    propeller are this design's, not that loop's."""
+
+    law: Design = Design(environment="ocean")
     inputs: str = "forces"
 
     def __post_init__(self):
         if self.inputs not in INPUTS:
             raise ValueError(f"inputs={self.inputs!r}; allowed: {INPUTS}")
-        if _law(self.law).environment != "still":
-            raise ValueError("the REMUS 100 loop has no sensors or force actuators: environment='still'")
+        if _law(self.law).environment != "ocean":
+            # the paper's "ocean" loop: the law reads the held measurement where the sensors are on
+            raise ValueError("the REMUS 100's law is that of the loop with sensors: environment='ocean'")
         if _is_pvs(self.law) and self.inputs != "fins":
             raise ValueError(f"the baseline {PVS!r} commands the REMUS 100's fins (docs/baselines.md §2.5): "
                              f"inputs='fins', not {self.inputs!r}")
@@ -239,6 +244,9 @@ def quantities(design):
     out["U_r"] = plant(sp.sqrt(nu_r[0] ** 2 + nu_r[1] ** 2 + nu_r[2] ** 2))
     out["current_body"] = plant(nu_c)
     out["relative_velocity"] = plant(nu_r[0:3, 0])
+    # what the law sees: the held measurement where the sensors are on (roll and its rate too, unread by it)
+    out["measured"] = sp.Matrix([sp.Piecewise((_SYMS[f"meas_{n}"], s.measuring > sp.Rational(1, 2)), (_SYMS[n], True))
+                                 for n in PLANT_STATES])
     out["M"], out["b"], out["kinematics"] = M, plant(b), kin
     out["controller_rhs"] = {k: v for k, v in q["rhs"].items() if k in s.S + s.what + s.filter + s.baseline}
     if isinstance(law, BaselineDesign) and not _is_pvs(law) and design.inputs == "fins":
