@@ -101,6 +101,28 @@ def vector(n, **kw):
     return check
 
 
+def intervals(value, where):
+    """A list of ``[start, stop]`` pairs of finite numbers, each start before its stop, in increasing order and
+    not overlapping; a tuple of tuples (an empty list: none)."""
+    if not _is_sequence(value):
+        where.fail(f"expected a list of [start, stop] pairs, got {value!r}", intervals.describe())
+    pair = vector(2)
+    out = []
+    for i, v in enumerate(value):
+        w = where.at(f"[{i}]")
+        start, stop = pair(v, w)
+        if not start < stop:
+            w.fail(f"starts at {start:g} and stops at {stop:g}", "a start before its stop")
+        if out and start < out[-1][1]:
+            w.fail(f"starts at {start:g}, before the pair before it stops ({out[-1][1]:g})",
+                   "pairs in increasing order, not overlapping")
+        out.append((start, stop))
+    return tuple(out)
+
+
+intervals.describe = lambda: "a list of [start, stop] pairs (start < stop, increasing, not overlapping)"
+
+
 def choice(options):
     """One of the strings ``options``."""
 

@@ -1,7 +1,7 @@
 """The navigation study: the typical sensor set with and without the filter, against perfect navigation
 (docs/navigation.md §6-7), into docs/navigation/study.json.
 
-    python examples/navigation_study.py --out navigation_study [--workers 2]   # ~5 min on 2 cores
+    python examples/navigation_study.py --out navigation_study [--workers 2]   # 1144 runs in five campaigns
 
 Runs (or resumes) ``examples/campaigns/navigation_sensors.toml`` (twenty noise seeds, the filter on and off,
 the position fix with and without its bias, the paper's remedied law and the three baselines, paired) and
@@ -9,14 +9,16 @@ the position fix with and without its bias, the paper's remedied law and the thr
 sensor set and navigation: the fraction of runs that complete, the median and 95 % quantile of the worst corner
 error at b-f over the completed runs, the fraction of all runs that complete within 2 m, and the
 perfect-navigation run's corner error; then the sweep of the fix's rate, noise and bias
-(``navigation_sweep.toml``) and the DVL lost (``navigation_dvl_loss.toml``), each cell's completion, median
-corner error and fraction within 2 m.
+(``navigation_sweep.toml``), the DVL lost (``navigation_dvl_loss.toml``) and lost for a stretch of 30, 100 or
+300 s from 950 s (``navigation_dvl_outage.toml``), each cell's completion, median corner error and fraction within
+2 m.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 from pathlib import Path
 
@@ -26,7 +28,8 @@ from auvsim import files
 
 HERE = Path(__file__).resolve().parent
 FAMILIES = ("paper", "los_pid", "ilos_pid", "alos_smc")
-CAMPAIGNS = ("navigation_sensors", "navigation_perfect", "navigation_sweep", "navigation_dvl_loss")
+CAMPAIGNS = ("navigation_sensors", "navigation_perfect", "navigation_sweep", "navigation_dvl_loss",
+             "navigation_dvl_outage")
 
 
 def run_all(out, workers):
@@ -153,6 +156,41 @@ def dvl_loss_table(result):
     return "\n".join(lines)
 
 
+#: The outages of navigation_dvl_outage.toml: from 950 s (50 s before corner a), their length in seconds.
+OUTAGE_START_S = 950.0
+
+
+def dvl_outage_summary(ds):
+    """Per outage length, process model and family (navigation_dvl_outage.toml): :func:`_runs` of the ten seeds."""
+    family, process = ds["controller.family"].values, ds["navigation.filter"].values.astype(str)
+    outage = ds["sensors.velocity_outages"].values.astype(str)
+    def stop(value):  # the store keeps the pairs as text, "((950.0, 980.0),)"
+        return float(re.findall(r"[-+0-9.eE]+", value)[1])
+
+    out = {}
+    for value in sorted(set(outage), key=stop):
+        out[f"{stop(value) - OUTAGE_START_S:g}"] = {p: {f: _runs(ds, (outage == value) & (family == f) & (process == p))
+                                                 for f in FAMILIES} for p in PROCESSES}
+    return out
+
+
+def dvl_outage_table(result):
+    """The table of docs/navigation.md §7.3: rows family and process, columns the outage's length; completed,
+    median corner error, within 2 m."""
+    lengths = list(result)
+    lines = ["| family | filter | " + " | ".join(f"lost {n} s" for n in lengths) + " |",
+             "|---|---|" + "---|" * len(lengths)]
+    for f in FAMILIES:
+        for p in PROCESSES:
+            cells = []
+            for n in lengths:
+                v = result[n][p][f]
+                corner = "-" if v["corner_median"] is None else f"{v['corner_median']:.2f} m"
+                cells.append(f"{100 * v['completed']:.0f} %, {corner}, {100 * v['within_2m']:.0f} %")
+            lines.append(f"| {f} | {p} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", required=True, help="folder of the campaigns (created)")
@@ -165,13 +203,15 @@ def main(argv=None):
     out.mkdir(parents=True, exist_ok=True)
     data = run_all(out, args.workers)
     result = {"typical": summary(data), "sweep": sweep_summary(data["navigation_sweep"]),
-              "dvl_loss": dvl_loss_summary(data["navigation_dvl_loss"])}
+              "dvl_loss": dvl_loss_summary(data["navigation_dvl_loss"]),
+              "dvl_outage": dvl_outage_summary(data["navigation_dvl_outage"])}
     files.write_text_atomic(Path(args.json), json.dumps(result, indent=1) + "\n")
     print(table(result["typical"]))
     for bias in result["sweep"]:
         print(f"fix bias {bias}")
         print(sweep_table(result["sweep"], bias))
     print(dvl_loss_table(result["dvl_loss"]))
+    print(dvl_outage_table(result["dvl_outage"]))
 
 
 if __name__ == "__main__":

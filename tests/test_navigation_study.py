@@ -85,3 +85,65 @@ def test_the_dvl_loss_table_and_its_claims():
         for process in (kinematic, model_aided):
             assert process[f]["completed"] == 1.0
             assert abs(process[f]["corner_median"] - STUDY[f]["typical_filter"]["corner_median"]) < 0.3, f
+
+
+def test_the_dvl_outage_table_and_its_claims():
+    NS = _script()
+    outage, text = ALL["dvl_outage"], _text()
+    assert NS.dvl_outage_table(outage) in PAGE
+    assert list(outage) == ["30", "100", "300"]
+    assert all(v["runs"] == 10 for n in outage.values() for p in n.values() for v in p.values())
+    short, kinematic = outage["30"], {n: outage[n]["kinematic"]["paper"] for n in ("100", "300")}
+    assert short["kinematic"]["paper"]["completed"] == short["model_aided"]["paper"]["completed"] == 1.0
+    assert f"{round(10 * kinematic['100']['completed'])} of 10 complete with 100 s lost, " \
+           f"{round(10 * kinematic['300']['completed'])} of 10 with 300 s" in text
+    assert all(v["completed"] < 1.0 for v in kinematic.values())
+    assert f"grows to {kinematic['300']['corner_median']:.2f} m" in text
+    aided = [outage[n]["model_aided"]["paper"] for n in outage]
+    assert all(v["completed"] == 1.0 for v in aided)
+    assert f"at {min(v['corner_median'] for v in aided):.2f}-{max(v['corner_median'] for v in aided):.2f} m" in text
+    with_dvl = STUDY["paper"]["typical_filter"]["corner_median"]
+    assert all(abs(v["corner_median"] - with_dvl) < 0.2 for v in aided)  # "about what it has with the DVL"
+    for f in ("los_pid", "ilos_pid", "alos_smc"):
+        for n in outage:
+            for p in ("kinematic", "model_aided"):
+                v = outage[n][p][f]
+                assert v["completed"] == 1.0
+                assert abs(v["corner_median"] - STUDY[f]["typical_filter"]["corner_median"]) <= 0.3, (f, n, p)
+
+
+def test_what_is_not_met_quotes_the_data():
+    """docs/navigation.md §8: each number of the summary is the data's (consistency.json, study.json, the benchmark)."""
+    section = " ".join(PAGE[PAGE.index("## 8."):].split())
+    c = json.loads((REPO / "docs" / "navigation" / "consistency.json").read_text())
+    k, m = c["kinematic"], c["model_aided"]
+    assert f"({k['nees']['mean']:.2f} and {m['nees']['mean']:.2f} of 8)" in section
+    assert all(v["nees"]["mean"] < v["nees"]["band"][0] for v in (k, m))
+    assert f"velocity NIS ({k['nis']['velocity']['mean']:.2f} of 3)" in section
+    assert f"velocity NIS is {m['nis']['velocity']['mean']:.2f} of 3" in section
+    assert f"(e^2/P {m['normalised_error_squared']['theta']:.2f})" in section
+    inside = [100 * v["dead_reckoning"]["inside_2_sigma"] for v in (k, m)]
+    assert f"{inside[0]:.0f} % and {inside[1]:.0f} % of the runs end inside the 2-sigma ellipse" in section
+    for group in ("attitude",):  # inside with either process
+        assert all(v["nis"][group]["band"][0] <= v["nis"][group]["mean"] <= v["nis"][group]["band"][1] for v in (k, m))
+    for group in ("position", "depth"):  # inside with the model-aided one
+        assert m["nis"][group]["band"][0] <= m["nis"][group]["mean"] <= m["nis"][group]["band"][1]
+    paper = STUDY["paper"]
+    assert f"{paper['typical_filter']['corner_median'] - paper['perfect_corner_error']:.2f} m above perfect " \
+           "navigation, not within 0.5 m" in section
+    assert f"the median is {paper['unbiased_fix_filter']['corner_median'] - paper['perfect_corner_error']:.2f} m " \
+           "above perfect" in section
+    cost = json.loads((REPO / "docs" / "navigation_performance.json").read_text())
+    assert f"costs {cost['ratio_navigated_to_raw']['median']:.2f} times" in section
+    assert f"costs {cost['ratio_model_aided_to_raw']['median']:.2f} times" in section
+    perfect = [STUDY[f]["perfect_corner_error"] for f in ("los_pid", "ilos_pid", "alos_smc")]
+    assert min(perfect) > 2.0 and f"by {min(perfect):.2f}-{max(perfect):.2f} m" in section
+
+
+def test_the_study_has_the_runs_the_page_says():
+    from auvsim import campaign  # noqa: PLC0415
+
+    NS = _script()
+    n = sum(len(campaign.plan(campaign.load(REPO / "examples" / "campaigns" / f"{name}.toml")).runs)
+            for name in NS.CAMPAIGNS)
+    assert f"# {n} runs in five campaigns" in PAGE and len(NS.CAMPAIGNS) == 5

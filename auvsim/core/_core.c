@@ -299,7 +299,8 @@ static rollout_result rollout_loop(const variant *v, const sizes *sz, workspace 
         Py_ssize_t global = step0 + i;
         for (Py_ssize_t c = 0; c < se->n_channels; c++) {
             Py_ssize_t period = (Py_ssize_t)se->periods[c];
-            int due = period > 0 && global % period == 0;
+            /* a NaN sensor error is a sample the sensor does not give (an outage: [sensors] <group>_outages) */
+            int due = period > 0 && global % period == 0 && !isnan(e0[se->noise_start + c]);
             if (due) samples[c] = x[se->state_start + c] + e0[se->noise_start + c];
             if (fresh) fresh[c] = due ? 1.0 : 0.0;
         }

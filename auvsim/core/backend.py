@@ -142,8 +142,9 @@ class CasadiBackend:
             fresh = np.zeros(len(sensors))
             for c, name in enumerate(sensors):
                 period = int(s[name])
-                if period > 0 and k % period == 0:
-                    samples[c] = x[int(s["sensor_state_start"]) + c] + e0[int(s["sensor_noise_start"]) + c]
+                error = e0[int(s["sensor_noise_start"]) + c]
+                if period > 0 and k % period == 0 and not math.isnan(error):  # NaN: no sample (an outage)
+                    samples[c] = x[int(s["sensor_state_start"]) + c] + error
                     fresh[c] = 1.0
             if nav_every and k % nav_every == 0:
                 truth = x[int(s["sensor_state_start"]):int(s["sensor_state_start"]) + len(sensors)]

@@ -129,7 +129,7 @@ def replay(ds, sc, noise=None, gyro="linear"):
             x, P = np.asarray(x).ravel(), np.asarray(P)
         for g, names in UPDATES.items():
             # the first samples are the prior (as in the loop: derivation.navigation.build_loop_filter)
-            if g in noise.fused and i % period[g] == 0 and i > 0:
+            if g in noise.fused and i % period[g] == 0 and i > 0 and not sc.sensors.lost(g, t[i]):
                 x, P, _, v, a = ekf[f"update_{g}"](x, P, [meas[k][i] for k in names], noise.R[g], gate[g])
                 x, P = np.asarray(x).ravel(), np.asarray(P)
                 nis[g].append(float(v))

@@ -312,6 +312,13 @@ def navigation_figures(ds, scenario):
         ax.grid(alpha=0.3)
         ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
         _mark_corners(ax, corners, t[-1])
+    # where a sensor was lost ([sensors] <group>_outages): hatched, on every panel
+    for group, label in (("position", "fix lost"), ("velocity", "DVL lost")):
+        for k, (start, stop) in enumerate(getattr(scenario.sensors, f"{group}_outages")):
+            for ax in axes:
+                ax.axvspan(start, stop, color="0.85", hatch="//" if group == "position" else None, lw=0, zorder=0)
+            axes[0].text((start + stop) / 2, 0.02, label, transform=axes[0].get_xaxis_transform(), ha="center",
+                         fontsize=7, color="0.3")
     ax = axes[-1]
     for (entry, truth), color in zip(NAVIGATION_CURRENT, colors):
         band = 3.0 * np.sqrt(ds[f"nav_var_{entry}"].values)

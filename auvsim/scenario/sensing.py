@@ -6,6 +6,8 @@ import math
 from dataclasses import dataclass
 from typing import ClassVar
 
+import numpy as np
+
 from .. import checks
 from ..checks import NONNEGATIVE, POSITIVE, number, setting, vector
 from ..signals import environment
@@ -23,6 +25,8 @@ class Sensors:
     position_std: tuple = setting((0.5,) * 2, vector(2, **NONNEGATIVE), "m", "USBL/GNSS position: white noise std")
     position_bias_std: tuple = setting((0.5,) * 2, vector(2, **NONNEGATIVE), "m", "USBL/GNSS position: bias std")
     position_bias_time: float = setting(300.0, number(**POSITIVE), "s", "USBL/GNSS position: bias correlation time")
+    position_outages: tuple = setting(
+        (), checks.intervals, "s", "USBL/GNSS position: the fix lost, no samples from each start to its stop")
     depth_rate_hz: float = setting(10.0, number(**POSITIVE), "Hz", "pressure depth: samples per second (10 Hz)")
     depth_std: tuple = setting((0.05,) * 1, vector(1, **NONNEGATIVE), "m", "pressure depth: white noise std")
     depth_bias_std: tuple = setting((0.02,) * 1, vector(1, **NONNEGATIVE), "m", "pressure depth: bias std")
@@ -39,6 +43,8 @@ class Sensors:
     velocity_std: tuple = setting((0.01,) * 3, vector(3, **NONNEGATIVE), "m/s", "DVL velocity: white noise std")
     velocity_bias_std: tuple = setting((0.003,) * 3, vector(3, **NONNEGATIVE), "m/s", "DVL velocity: bias std")
     velocity_bias_time: float = setting(300.0, number(**POSITIVE), "s", "DVL velocity: bias correlation time")
+    velocity_outages: tuple = setting(
+        (), checks.intervals, "s", "DVL velocity: bottom lock lost, no samples from each start to its stop")
     rates_rate_hz: float = setting(20.0, number(**POSITIVE), "Hz", "gyro rates: samples per second (20 Hz)")
     rates_std: tuple = setting(
         (math.radians(0.05),) * 2, vector(2, **NONNEGATIVE), "rad/s", "gyro rates: white noise std")
@@ -64,6 +70,15 @@ class Sensors:
             steps = int(round(1.0 / (getattr(self, f"{group}_rate_hz") * h)))
             out.update({n: steps for n in names})
         out.update({n: out[like] for n, like in environment.SAMPLED_LIKE.items()})
+        return out
+
+    def lost(self, group, t):
+        """True where the sensor ``group`` gives no sample at times ``t`` (its ``<group>_outages``, each
+        ``start <= t < stop``); an array of the shape of ``t``."""
+        t = np.asarray(t, dtype=float)
+        out = np.zeros(t.shape, dtype=bool)
+        for start, stop in getattr(self, f"{group}_outages", ()):
+            out |= (t >= start) & (t < stop)
         return out
 
     def process(self, seed, dt, names):

@@ -422,7 +422,8 @@ def disturbance_process(section, seed, dt_row, sc):
 
 
 class _Noise(_Signal):
-    """White noise plus a Gauss-Markov bias per plant state (zero where the state is not measured)."""
+    """White noise plus a Gauss-Markov bias per plant state (zero where the state is not measured), NaN where its
+    sensor gives no sample (``[sensors] <group>_outages``): the loop then takes none (docs/navigation.md §7.3)."""
 
     def __init__(self, section, seed, dt_row, names):
         order = [n[len("noise_"):] for n in names]
@@ -438,9 +439,18 @@ class _Noise(_Signal):
         self.bias = GaussMarkov(rng(seed, "noise_bias"), dt_row, np.zeros(len(order)), bias, tau)
         self.kept = np.empty((0, len(order)))
         self.first = 0
+        #: (group, its columns) of the groups that lose their samples for stretches of the run
+        self.outages = [(group, [order.index(n) for n in states if n in order])
+                        for group, states in SENSOR_GROUPS.items() if getattr(section, f"{group}_outages", ())]
+        self.section = section
+
+    def _lose(self, out, t):
+        for group, columns in self.outages:
+            out[np.ix_(self.section.lost(group, t), columns)] = np.nan
+        return out
 
     def deterministic(self, t, jet=None):
-        return np.zeros((len(t), len(self.white)))
+        return self._lose(np.zeros((len(t), len(self.white))), t)
 
     def rows(self, first_row, t, jet=None):
         last = first_row + len(t)
@@ -451,7 +461,7 @@ class _Noise(_Signal):
         white = self.kept[first_row - self.first:last - self.first]
         drop = max(0, len(self.kept) - 2)
         self.kept, self.first = self.kept[drop:], self.first + drop
-        return white + self.bias.samples(first_row, len(t))
+        return self._lose(white + self.bias.samples(first_row, len(t)), t)
 
 
 def noise_process(section, seed, dt_row, names):
