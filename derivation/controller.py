@@ -101,8 +101,9 @@ class LawOptions:
         derived 5-DOF parameters as its model. Each plant is a variant family
         with its own layouts (``derivation.layout.FAMILY_LAYOUTS``). The
         REMUS plant always takes the current (zero current: exactly the
-        still-water plant), so it has ``environment="still"`` only (no sensors,
-        no first-order force actuators).
+        still-water plant) and reads its sensors through the hold's flag where
+        they are on, so it has ``environment="still"`` only (no first-order
+        force actuators).
     inputs : {"forces", "fins"}
         How the law's (tau_u, tau_q, tau_r) reach the REMUS 100: "forces" as
         ideal generalised forces X, M, N; "fins": allocated to shaft speed,

@@ -164,12 +164,16 @@ def dvl_outage_summary(ds):
     """Per outage length, process model and family (navigation_dvl_outage.toml): :func:`_runs` of the ten seeds."""
     family, process = ds["controller.family"].values, ds["navigation.filter"].values.astype(str)
     outage = ds["sensors.velocity_outages"].values.astype(str)
-    def stop(value):  # the store keeps the pairs as text, "((950.0, 980.0),)"
-        return float(re.findall(r"[-+0-9.eE]+", value)[1])
+    def pair(value):  # the store keeps the pairs as text, "((950.0, 980.0),)"
+        start, stop = (float(v) for v in re.findall(r"[-+0-9.eE]+", value))
+        if start != OUTAGE_START_S:
+            raise ValueError(f"navigation_dvl_outage.toml: an outage from {start:g} s, not {OUTAGE_START_S:g} s")
+        return start, stop
 
     out = {}
-    for value in sorted(set(outage), key=stop):
-        out[f"{stop(value) - OUTAGE_START_S:g}"] = {p: {f: _runs(ds, (outage == value) & (family == f) & (process == p))
+    for value in sorted(set(outage), key=lambda v: pair(v)[1]):
+        start, stop = pair(value)
+        out[f"{stop - start:g}"] = {p: {f: _runs(ds, (outage == value) & (family == f) & (process == p))
                                                  for f in FAMILIES} for p in PROCESSES}
     return out
 

@@ -40,7 +40,14 @@ def remus100():
     return sc, auvsim.simulate(sc, record_every=1)
 
 
-@pytest.mark.parametrize("run", ["navigated", "model_aided", "remus100"])
+@pytest.fixture(scope="module")
+def remus100_model_aided():
+    """The same with the model-aided process, whose model error is the paper vehicle's (it diverges there)."""
+    sc = _scenario(120.0, base="remus100_fins", filter="model_aided")
+    return sc, auvsim.simulate(sc, record_every=1)
+
+
+@pytest.mark.parametrize("run", ["navigated", "model_aided", "remus100", "remus100_model_aided"])
 def test_the_loop_filter_is_the_replayed_filter(run, request):
     """At every filter instant the loop's estimate, covariance and NIS are the replay's over the same samples, with
     either process model (the model-aided one with the surge forces the run applied)."""
@@ -63,14 +70,14 @@ def test_the_loop_filter_is_the_replayed_filter(run, request):
     for n in ("x", "y", "z", "theta", "psi", "u", "v", "w"):
         np.testing.assert_array_equal(ds[f"meas_{n}"].values, ds[f"nav_{n}"].values)
     np.testing.assert_array_equal(ds["meas_r"].values, ds["raw_r"].values - ds["nav_b_r"].values)
-    if run == "remus100":  # the states the filter does not hold pass their samples, which are not the truth
+    if run.startswith("remus100"):  # the states the filter does not hold pass their samples, not the truth
         for n in ("phi", "p"):
             np.testing.assert_array_equal(ds[f"meas_{n}"].values, ds[f"raw_{n}"].values)
             assert np.std(ds[f"meas_{n}"].values - ds[n].values) > 0
 
 
 @pytest.mark.parametrize(("base", "process"), [("paper_remedied", "kinematic"), ("paper_remedied", "model_aided"),
-                                               ("remus100_fins", "kinematic")])
+                                               ("remus100_fins", "kinematic"), ("remus100_fins", "model_aided")])
 def test_the_compiled_loop_is_the_casadi_loop(base, process):
     sc = _scenario(1.0, base=base, filter=process)
     compiled, casadi = (auvsim.simulate(sc, record_every=1, backend=b) for b in ("compiled", "casadi"))

@@ -115,3 +115,10 @@ def test_the_navigation_figure_marks_the_gaps(lost):
         assert len(spans) == 3
     finally:
         plots.plt.close(fig)
+
+
+def test_an_outage_from_the_start_is_refused():
+    """The controller and the filter start from the sensors' first samples (a hold of zeros otherwise)."""
+    with pytest.raises(ScenarioError) as info:
+        auvsim.load_scenario("paper_remedied_navigated").updated({"sensors": {"position_outages": [[0.0, 3.0]]}})
+    assert "sensors.position_outages[0]" in str(info.value) and "at or before the run's start" in str(info.value)

@@ -36,6 +36,12 @@ def test_the_remus_samples_roll_like_pitch():
     white = dict(zip((n[len("noise_"):] for n in names), noise.white))
     assert white["phi"] == white["theta"] == sc.sensors.attitude_std[0] > 0
     assert white["p"] == white["q"] == sc.sensors.rates_std[0] > 0
+    # and their biases: the same std and correlation time as pitch's and the pitch rate's
+    bias = noise.bias
+    order = [n[len("noise_"):] for n in names]
+    for n, like in environment.SAMPLED_LIKE.items():
+        i, j = order.index(n), order.index(like)
+        assert bias.std[i] == bias.std[j] > 0 and bias.a[i] == bias.a[j], n  # a: the decay per row, of tau
     rows = noise.rows(0, np.arange(2000) * sc.integrator.h / 2)
     phi, theta = rows[:, names.index("noise_phi")], rows[:, names.index("noise_theta")]
     assert abs(np.corrcoef(phi, theta)[0, 1]) < 0.1  # independent draws
@@ -95,6 +101,18 @@ def test_the_filter_on_the_remus(table):
         # consistent only with a model error so large that it is dead reckoning again
         assert rows["model-aided, model error 200x"]["nees"] < 16.0, name
         assert rows["model-aided, model error 200x"]["nav_rms"] < 1.1 * rows["kinematic filter"]["nav_rms"], name
+
+
+def test_the_page_states_what_the_table_shows(table):
+    rounded, los = table["remus100_fins_rounded"], table["remus100_fins_los_pid"]
+    kin = rounded["kinematic filter"]
+    assert f"misses them by {kin['corner']:.2f} m, against {rounded['perfect navigation']['corner']:.2f} m with " \
+           f"perfect navigation and {rounded['raw samples']['corner']:.2f} m on the raw samples" in PAGE
+    assert all(3.0 < rows["kinematic filter"]["nees"] < 5.0 for rows in table.values())  # "about half of 8"
+    default = [rows["model-aided, model error default"] for rows in (los, rounded)]
+    assert f"Its NEES is {default[0]['nees']:.0f} and {default[1]['nees']:.0f}" in PAGE
+    rms = sorted(v["nav_rms"] for v in default)
+    assert f"walks off by {rms[0]:.0f}-{rms[1]:.0f} m RMS" in PAGE
 
 
 def test_the_page_holds_the_remus_table(table):

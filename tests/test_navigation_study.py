@@ -120,6 +120,7 @@ def test_what_is_not_met_quotes_the_data():
     assert f"({k['nees']['mean']:.2f} and {m['nees']['mean']:.2f} of 8)" in section
     assert all(v["nees"]["mean"] < v["nees"]["band"][0] for v in (k, m))
     assert f"velocity NIS ({k['nis']['velocity']['mean']:.2f} of 3)" in section
+    assert k["nis"]["velocity"]["mean"] < k["nis"]["velocity"]["band"][0]
     assert f"velocity NIS is {m['nis']['velocity']['mean']:.2f} of 3" in section
     assert f"(e^2/P {m['normalised_error_squared']['theta']:.2f})" in section
     inside = [100 * v["dead_reckoning"]["inside_2_sigma"] for v in (k, m)]
@@ -135,6 +136,7 @@ def test_what_is_not_met_quotes_the_data():
            "above perfect" in section
     cost = json.loads((REPO / "docs" / "navigation_performance.json").read_text())
     assert f"costs {cost['ratio_navigated_to_raw']['median']:.2f} times" in section
+    assert cost["ratio_navigated_to_raw"]["median"] <= 1.5 < cost["ratio_model_aided_to_raw"]["median"]
     assert f"costs {cost['ratio_model_aided_to_raw']['median']:.2f} times" in section
     perfect = [STUDY[f]["perfect_corner_error"] for f in ("los_pid", "ilos_pid", "alos_smc")]
     assert min(perfect) > 2.0 and f"by {min(perfect):.2f}-{max(perfect):.2f} m" in section

@@ -244,7 +244,9 @@ class ExoChunk:
         """The chunk of a loop call's keyword arguments (the in-process backends' view of them)."""
         if arguments.get("rows") is not None:
             rows = np.asarray(arguments["rows"])
-            return cls(0, full=rows.reshape(-1, rows.shape[-1]))
+            if rows.ndim != 2:
+                raise ValueError(f"rows: expected (rows, columns), got shape {rows.shape}")
+            return cls(0, full=rows)
         blend = None
         if arguments.get("blend_weights") is not None:
             blend = (np.asarray(arguments["blend_weights"]), np.asarray(arguments["blend_offset"]))

@@ -314,7 +314,10 @@ def navigation_figures(ds, scenario):
         _mark_corners(ax, corners, t[-1])
     # where a sensor was lost ([sensors] <group>_outages): hatched, on every panel
     for group, label in (("position", "fix lost"), ("velocity", "DVL lost")):
-        for k, (start, stop) in enumerate(getattr(scenario.sensors, f"{group}_outages")):
+        for start, stop in getattr(scenario.sensors, f"{group}_outages"):
+            start, stop = max(start, t[0]), min(stop, t[-1])
+            if start >= stop:  # outside the run
+                continue
             for ax in axes:
                 ax.axvspan(start, stop, color="0.85", hatch="//" if group == "position" else None, lw=0, zorder=0)
             axes[0].text((start + stop) / 2, 0.02, label, transform=axes[0].get_xaxis_transform(), ha="center",

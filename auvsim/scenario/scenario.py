@@ -202,7 +202,9 @@ class Scenario:
 
         The jet, the current, the disturbances and the sensor errors, with the
         random processes (Gauss-Markov currents, forces, sensor noise) at their
-        mean; a run draws their realisation (:class:`auvsim.core.exogenous.ExoRows`).
+        mean, and NaN sensor errors where a sensor is lost (``[sensors]
+        <group>_outages``); a run draws their realisation
+        (:class:`auvsim.core.exogenous.ExoRows`).
         """
         t = np.atleast_1d(np.asarray(t, dtype=float))
         exo = self.layouts.exo

@@ -33,7 +33,7 @@ def parse(raw, top):
     for cls in SECTIONS:
         parse_section = _TAGGED.get(cls, lambda given, where, cls=cls: checks.parse_section(cls, given, where))
         out[cls.SECTION] = parse_section(raw.get(cls.SECTION, {}), top.at(cls.SECTION))
-    out["sensors"].check(top.at("sensors"), h=out["integrator"].h)
+    out["sensors"].check(top.at("sensors"), h=out["integrator"].h, t_start=out["integrator"].t_start)
     out["navigation"].check_sections(top.at("navigation"), out)
     if hasattr(out["current"], "check_horizon"):
         out["current"].check_horizon(out["integrator"].t_start, out["integrator"].t_final, top.at("current"))

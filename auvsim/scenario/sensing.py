@@ -13,6 +13,9 @@ from ..checks import NONNEGATIVE, POSITIVE, number, setting, vector
 from ..signals import environment
 from ..signals.environment import SENSOR_GROUPS
 
+#: The sensor groups that can be lost for stretches of a run (``<group>_outages``).
+OUTAGE_GROUPS = ("position", "velocity")
+
 
 @dataclass(frozen=True)
 class Sensors:
@@ -52,9 +55,16 @@ class Sensors:
         (math.radians(0.01),) * 2, vector(2, **NONNEGATIVE), "rad/s", "gyro rates: bias std")
     rates_bias_time: float = setting(300.0, number(**POSITIVE), "s", "gyro rates: bias correlation time")
 
-    def check(self, where, h=None):
+    def check(self, where, h=None, t_start=None):
         if h is None or not self.enabled:
             return
+        for group in OUTAGE_GROUPS:
+            outages = getattr(self, f"{group}_outages")
+            if t_start is not None and outages and outages[0][0] <= t_start:
+                # the loop and the filter start from the first samples: there must be some
+                where.at(f"{group}_outages").at("[0]").fail(
+                    f"starts at {outages[0][0]:g} s, at or before the run's start ({t_start:g} s): the controller "
+                    "and the filter start from the sensors' first samples", f"a start after {t_start:g} s")
         for group in SENSOR_GROUPS:
             rate = getattr(self, f"{group}_rate_hz")
             ratio = 1.0 / (rate * h)
