@@ -1,0 +1,70 @@
+"""The generated C gives the same bits on another instruction set: the closed-loop step of ``remedy_bio``
+(generated/auvsim_generated.c), compiled for this x86-64 host and, with Debian's ``gcc-aarch64-linux-gnu``, for
+aarch64, run there under ``qemu-user``, from 201 recorded states of ``paper_remedied`` (100 steps from each).
+
+Both builds use ``-O2 -std=c99``: GCC's ISO modes do not contract ``a * b + c`` into a fused multiply-add (its GNU
+modes do, and aarch64 has one: the last bits then differ). The C library's ``sin``, ``cos``, ``atan2`` and ``sqrt``
+are glibc's on both. ``.ci/run`` installs the cross compiler and qemu; without them this test skips, saying so.
+"""
+
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import auvsim
+
+REPO = Path(__file__).resolve().parent.parent
+GENERATED = REPO / "generated"
+HARNESS = Path(__file__).resolve().parent / "c" / "step_harness.c"
+FLAGS = ["-O2", "-std=c99", "-I", str(GENERATED)]
+CROSS, QEMU = "aarch64-linux-gnu-gcc", "qemu-aarch64"
+
+
+def _inputs(path):
+    """The harness's input file: the states of a run every 8 s, with their exogenous rows, parameters and hold."""
+    sc = auvsim.load_scenario("paper_remedied")
+    assert sc.variant == "remedy_bio"
+    ds = auvsim.simulate(sc, record_every=800, progress=False)
+    L, h = sc.layouts, sc.integrator.h
+    x = np.column_stack([ds[n].values for n in L.state.names])
+    t = ds["time"].values
+    exo = [sc.exo(t), sc.exo(t + h / 2), sc.exo(t + h)]
+    p, hold = sc.param_vector(), np.zeros(len(L.hold))
+    with open(path, "wb") as f:
+        np.array([len(t), x.shape[1], exo[0].shape[1], len(p), len(hold)], dtype=np.int64).tofile(f)
+        for i in range(len(t)):
+            for a in (x[i], exo[0][i], exo[1][i], exo[2][i], p, hold, [h]):
+                np.asarray(a, dtype=np.float64).tofile(f)
+    return x
+
+
+def _compile(compiler, out, extra=()):
+    return subprocess.Popen([compiler, *FLAGS, *extra, str(HARNESS), str(GENERATED / "auvsim_generated.c"), "-lm",
+                             "-o", str(out)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+@pytest.mark.slow
+def test_the_generated_step_gives_the_same_bits_on_aarch64(tmp_path):
+    missing = [tool for tool in (CROSS, QEMU) if shutil.which(tool) is None]
+    if missing:
+        pytest.skip(f"{', '.join(missing)} not installed (apt-get install gcc-aarch64-linux-gnu qemu-user; "
+                    ".ci/run does)")
+    host_cc = shutil.which("cc") or shutil.which("gcc")
+    builds = {"host": _compile(host_cc, tmp_path / "host"),  # the two compile side by side (about 90 s each)
+              "aarch64": _compile(CROSS, tmp_path / "aarch64", ["-static"])}
+    for name, build in builds.items():
+        log, _ = build.communicate(timeout=1200)
+        assert build.returncode == 0, f"{name} build failed:\n{log[-3000:]}"
+    start = _inputs(tmp_path / "inputs.bin")
+    run = {name: subprocess.run(command + [str(tmp_path / "inputs.bin")], capture_output=True, text=True, timeout=600,
+                                check=True).stdout
+           for name, command in (("host", [str(tmp_path / "host")]), ("aarch64", [QEMU, str(tmp_path / "aarch64")]))}
+    lines = run["host"].splitlines()
+    assert len(lines) == len(start) == 201
+    # the harness stepped: its states are not the recorded ones they started from
+    bits = np.array([[int(v, 16) for v in line.split()] for line in lines], dtype=np.uint64)
+    assert not np.array_equal(bits.view(np.float64), start)
+    assert run["aarch64"] == run["host"]
