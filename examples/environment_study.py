@@ -31,12 +31,7 @@ SEA_STATE = {0.3: 2, 0.875: 3, 1.875: 4, 3.25: 5}
 def run_all(out, workers):
     from auvsim import campaign  # noqa: PLC0415
 
-    data = {}
-    for name in CAMPAIGNS:
-        spec = campaign.load(HERE / "campaigns" / f"{name}.toml")
-        print(f"{name}: {len(campaign.plan(spec).runs)} runs", file=sys.stderr, flush=True)
-        data[name] = campaign.run(spec, out / name, workers=workers, progress=False)
-    return data
+    return campaign.run_files(HERE / "campaigns", CAMPAIGNS, out, workers=workers)
 
 
 def by_value(ds, key, values=None):

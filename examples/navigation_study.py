@@ -19,7 +19,6 @@ from __future__ import annotations
 import argparse
 import json
 import re
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -35,12 +34,7 @@ CAMPAIGNS = ("navigation_sensors", "navigation_perfect", "navigation_sweep", "na
 def run_all(out, workers):
     from auvsim import campaign  # noqa: PLC0415
 
-    data = {}
-    for name in CAMPAIGNS:
-        spec = campaign.load(HERE / "campaigns" / f"{name}.toml")
-        print(f"{name}: {len(campaign.plan(spec).runs)} runs", file=sys.stderr, flush=True)
-        data[name] = campaign.run(spec, out / name, workers=workers, progress=False)
-    return data
+    return campaign.run_files(HERE / "campaigns", CAMPAIGNS, out, workers=workers)
 
 
 #: The position fix's bias std of the study's two sensor sets (navigation_sensors.toml), as the store keeps it.

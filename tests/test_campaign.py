@@ -348,3 +348,22 @@ def test_a_real_dask_scheduler_and_workers_on_loopback(tmp_path):
                 p.wait(timeout=20)
             except subprocess.TimeoutExpired:
                 p.kill()
+
+
+def test_run_files_runs_each_file_into_its_folder(tmp_path):
+    """campaign.run_files (the study scripts' loop): each folder/<name>.toml into out/<name>, in order, saying how
+    many runs each has; a rerun resumes from the stores."""
+    for name, seed in (("first", 7), ("second", 8)):
+        (tmp_path / f"{name}.toml").write_text(SMALL.format(design="random", samples=2, seed=seed))
+    lines = []
+    data = campaign.run_files(tmp_path, ("first", "second"), tmp_path / "out", workers=1, log=lines.append)
+    assert list(data) == ["first", "second"]
+    assert lines[0] == "first: 4 runs" and "second: 4 runs" in lines
+    for name, ds in data.items():
+        assert ds.sizes["run"] == 4 and (tmp_path / "out" / name).is_dir()
+        direct = campaign.load_result(tmp_path / "out" / name)
+        np.testing.assert_array_equal(direct["E_max"].values, ds["E_max"].values)
+    assert not np.array_equal(data["first"]["E_max"].values, data["second"]["E_max"].values)
+    again = campaign.run_files(tmp_path, ("first",), tmp_path / "out", workers=1, log=lines.append)
+    assert any(line.startswith("resuming") for line in lines)
+    np.testing.assert_array_equal(again["first"]["E_max"].values, data["first"]["E_max"].values)

@@ -17,12 +17,14 @@ _LAZY = {
     "plan": ".design",
     "CampaignInterrupted": ".execute",
     "run": ".execute",
+    "run_files": ".execute",
     "Campaign": ".spec",
     "from_dict": ".spec",
     "load": ".spec",
     "load_result": ".store:load",
 }
 
-__all__ = ["Campaign", "CampaignInterrupted", "analysis", "execute", "from_dict", "load", "load_result", "plan", "run"]
+__all__ = ["Campaign", "CampaignInterrupted", "analysis", "execute", "from_dict", "load", "load_result", "plan", "run",
+           "run_files"]
 
 __getattr__, __dir__ = exports(__name__, _LAZY)

@@ -36,6 +36,7 @@ from concurrent.futures import (
     wait,
 )
 from multiprocessing import get_context
+from pathlib import Path
 
 from tqdm import tqdm
 
@@ -339,6 +340,23 @@ def check_trajectory_memory(campaign, plan, workers, allowed=None):
 
 def default_workers():
     return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1))
+
+
+def run_files(folder, names, out, workers=None, log=None):
+    """Run (or resume) the campaign files ``folder/<name>.toml`` in order, each into ``out/<name>``, without a
+    progress bar; ``log`` (a function of a line, as :func:`run`'s; default: standard error) hears how many runs
+    each has.  Returns ``{name: Dataset}``."""
+    import sys  # noqa: PLC0415
+
+    from . import spec as campaign_spec  # noqa: PLC0415
+
+    log = log or (lambda line: print(line, file=sys.stderr, flush=True))
+    data = {}
+    for name in names:
+        spec = campaign_spec.load(Path(folder) / f"{name}.toml")
+        log(f"{name}: {len(campaign_design.plan(spec).runs)} runs")
+        data[name] = run(spec, Path(out) / name, workers=workers, progress=False, log=log)
+    return data
 
 
 def run(campaign, out, executor="threads", workers=None, scheduler=None, progress=None, log=None):

@@ -16,7 +16,7 @@ import math
 from dataclasses import dataclass
 from functools import cached_property
 
-from .. import formatting, plants
+from .. import formatting, manifest, plants
 from ..metric_spec import Metric, Statistic, Value
 from . import monitor, results
 
@@ -90,14 +90,19 @@ class RunSummary:
         return value if scale == 1.0 else value * scale
 
 
-#: The plant states whose error (what the controller reads - truth) the monitor holds: meas_err_<name>.
-SEEN_STATES = ("x", "y", "z", "theta", "psi", "u", "v", "w", "q", "r")
+#: The plant states whose error (what the controller reads - truth) the monitor holds: meas_err_<name> (the
+#: paper's plant states; the REMUS 100's roll and its rate are not read by a law).
+SEEN_STATES = manifest.STATE.group_names("plant")
 POSITION_ERRORS = tuple(f"meas_err_{n}" for n in "xyz")
+
+
+def _has_position_errors(run):
+    return all(run.monitor.has(c) for c in POSITION_ERRORS)
 
 
 def _position_error_rms(run):
     """sqrt(rms(e_x)^2 + rms(e_y)^2 + rms(e_z)^2) over the run, None where the plant has no such channels."""
-    if not all(run.monitor.has(c) for c in POSITION_ERRORS):
+    if not _has_position_errors(run):
         return None
     values = [run.monitor.rms(c) for c in POSITION_ERRORS]
     return None if any(v is None for v in values) else math.sqrt(sum(v * v for v in values))
@@ -105,7 +110,7 @@ def _position_error_rms(run):
 
 def _corner_position_error_peak(run, corner):
     """The largest peak |error| of x, y and z in the corner's window (None if not reached or no channels)."""
-    if not all(run.monitor.has(c) for c in POSITION_ERRORS):
+    if not _has_position_errors(run):
         return None
     values = [run.statistic(Statistic("peak", c, "corner", missing=None), corner) for c in POSITION_ERRORS]
     return None if any(v is None for v in values) else max(values)

@@ -117,6 +117,7 @@ def replay(ds, sc, noise=None, gyro="linear"):
     accepted = {g: [] for g in UPDATES}
     update_time = {g: [] for g in UPDATES}
     t = ds["time"].values
+    lost = {g: sc.sensors.lost(g, t) for g in UPDATES}  # the instants where a group gave no sample
     # the loop samples before a step: the last row holds an older sample, and is no instant of the filter
     for i in range(0, n - 1, base):
         if i > 0:  # from the last instant to this one, the gyros' samples of the two as straight lines
@@ -129,7 +130,7 @@ def replay(ds, sc, noise=None, gyro="linear"):
             x, P = np.asarray(x).ravel(), np.asarray(P)
         for g, names in UPDATES.items():
             # the first samples are the prior (as in the loop: derivation.navigation.build_loop_filter)
-            if g in noise.fused and i % period[g] == 0 and i > 0 and not sc.sensors.lost(g, t[i]):
+            if g in noise.fused and i % period[g] == 0 and i > 0 and not lost[g][i]:
                 x, P, _, v, a = ekf[f"update_{g}"](x, P, [meas[k][i] for k in names], noise.R[g], gate[g])
                 x, P = np.asarray(x).ravel(), np.asarray(P)
                 nis[g].append(float(v))

@@ -13,6 +13,7 @@ import numpy as np  # noqa: E402
 
 from .. import interrupts  # noqa: E402
 from ..core import results  # noqa: E402
+from ..signals import environment  # noqa: E402
 
 DPI = 130
 #: Beyond this many corners they are not marked one by one (a reference of thousands of
@@ -313,7 +314,7 @@ def navigation_figures(ds, scenario):
         ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
         _mark_corners(ax, corners, t[-1])
     # where a sensor was lost ([sensors] <group>_outages): hatched, on every panel
-    for group, label in (("position", "fix lost"), ("velocity", "DVL lost")):
+    for group, label in environment.OUTAGE_GROUPS.items():
         for start, stop in getattr(scenario.sensors, f"{group}_outages"):
             start, stop = max(start, t[0]), min(stop, t[-1])
             if start >= stop:  # outside the run

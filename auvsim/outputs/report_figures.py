@@ -125,6 +125,15 @@ def _series_rows(ds, scenario):
             if any(c[0] in ds for c in curves)]
 
 
+def _mark_corners(fig, corners):
+    """A grey line at each corner through every panel of ``fig``, and its label above the first."""
+    for label, tc in corners:
+        fig.add_vline(x=tc, line=dict(color="#bbbbbb", width=1))
+    for label, tc in corners:
+        fig.add_annotation(x=tc, y=1.0, xref="x", yref="paper", text=label, showarrow=False, yanchor="bottom",
+                           font=dict(size=11, color="#555555"))
+
+
 def series_figure(ds, scenario, corners, max_points=MAX_POINTS):
     """The time series on one linked time axis (plotly Figure).
 
@@ -153,12 +162,7 @@ def series_figure(ds, scenario, corners, max_points=MAX_POINTS):
             for sign in (1, -1):
                 fig.add_hline(y=sign * limit, line=dict(color="#555555", width=1, dash="dot"), row=r, col=1)
         fig.update_yaxes(title_text=title, title_font=dict(size=11), row=r, col=1)
-    for label, tc in corners:
-        fig.add_vline(x=tc, line=dict(color="#bbbbbb", width=1))
-    # corner labels above the first panel
-    for label, tc in corners:
-        fig.add_annotation(x=tc, y=1.0, xref="x", yref="paper", text=label, showarrow=False, yanchor="bottom",
-                           font=dict(size=11, color="#555555"))
+    _mark_corners(fig, corners)
     n = len(rows)
     fig.update_xaxes(rangeslider=dict(visible=True, thickness=0.035), row=n, col=1)
     fig.update_xaxes(title_text="time [s]", row=n, col=1)
@@ -249,21 +253,22 @@ def navigation_figure(ds, scenario, corners, max_points=MAX_POINTS):
     fig = make_subplots(rows=len(NAVIGATION_PANELS), cols=1, shared_xaxes=True, vertical_spacing=0.02)
     colors = ("#1f77b4", "#d62728")
     fills = ("rgba(31,119,180,{})", "rgba(214,39,40,{})")
+    # the band at a stride of its own, its largest (light) and least (dark) over each stride: the velocity's band
+    # saws between the DVL's samples, and drawn at the error's extremes it was stripes
+    stride, _ = stride_indices(len(t), max_points)
+    t_stride = _f32(t[stride])
     for r, (label, entries, scale, units) in enumerate(NAVIGATION_PANELS, start=1):
         for k, entry in enumerate(entries):
             error, band = navigation_error(ds, entry)
             inside = float(np.mean(np.abs(error) <= band))
             idx, _, _ = minmax_indices(error, max_points, fine)
             x = _f32(t[idx])
-            # the band at a stride of its own, its largest (light) and least (dark) over each stride: the velocity's
-            # band saws between the DVL's samples, and drawn at the error's extremes it was stripes
-            stride, _ = stride_indices(len(t), max_points)
             group = f"nav_{entry}"
             for reduce, alpha, what in ((np.maximum, 0.12, "largest"), (np.minimum, 0.25, "least")):
                 bound = _f32(reduce.reduceat(band, stride) * scale)
-                fig.add_trace(go.Scatter(x=_f32(t[stride]), y=bound, mode="lines", line=dict(width=0),
+                fig.add_trace(go.Scatter(x=t_stride, y=bound, mode="lines", line=dict(width=0),
                                          legendgroup=group, showlegend=False, hoverinfo="skip"), row=r, col=1)
-                fig.add_trace(go.Scatter(x=_f32(t[stride]), y=-bound, mode="lines", line=dict(width=0),
+                fig.add_trace(go.Scatter(x=t_stride, y=-bound, mode="lines", line=dict(width=0),
                                          fill="tonexty", fillcolor=fills[k].format(alpha), legendgroup=group,
                                          name=f"{entry}: 3σ, its {what} per drawn interval", hoverinfo="skip"),
                               row=r, col=1)
@@ -271,10 +276,7 @@ def navigation_figure(ds, scenario, corners, max_points=MAX_POINTS):
                                      name=f"{entry} error ({100 * inside:.1f} % within 3σ)",
                                      line=dict(width=1.1, color=colors[k]), hovertemplate="%{y:.4g}"), row=r, col=1)
         fig.update_yaxes(title_text=f"{label} [{units}]", title_font=dict(size=11), row=r, col=1)
-    for label, tc in corners:
-        fig.add_vline(x=tc, line=dict(color="#bbbbbb", width=1))
-        fig.add_annotation(x=tc, y=1.0, xref="x", yref="paper", text=label, showarrow=False, yanchor="bottom",
-                           font=dict(size=11, color="#555555"))
+    _mark_corners(fig, corners)
     n = len(NAVIGATION_PANELS)
     fig.update_xaxes(title_text="time [s]", row=n, col=1)
     fig.update_layout(

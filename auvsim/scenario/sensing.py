@@ -11,10 +11,7 @@ import numpy as np
 from .. import checks
 from ..checks import NONNEGATIVE, POSITIVE, number, setting, vector
 from ..signals import environment
-from ..signals.environment import SENSOR_GROUPS
-
-#: The sensor groups that can be lost for stretches of a run (``<group>_outages``).
-OUTAGE_GROUPS = ("position", "velocity")
+from ..signals.environment import OUTAGE_GROUPS, SENSOR_GROUPS
 
 
 @dataclass(frozen=True)
@@ -84,10 +81,10 @@ class Sensors:
 
     def lost(self, group, t):
         """True where the sensor ``group`` gives no sample at times ``t`` (its ``<group>_outages``, each
-        ``start <= t < stop``); an array of the shape of ``t``."""
+        ``start <= t < stop``; never for a group that cannot be lost); an array of the shape of ``t``."""
         t = np.asarray(t, dtype=float)
         out = np.zeros(t.shape, dtype=bool)
-        for start, stop in getattr(self, f"{group}_outages", ()):
+        for start, stop in getattr(self, f"{group}_outages") if group in OUTAGE_GROUPS else ():
             out |= (t >= start) & (t < stop)
         return out
 

@@ -55,6 +55,9 @@ SENSOR_GROUPS = {
     "velocity": ("u", "v", "w"),     # DVL (bottom track)
     "rates": ("q", "r"),             # AHRS gyros
 }
+#: The sensor groups that can be lost for stretches of a run ([sensors] ``<group>_outages``), and what the
+#: navigation figure calls the loss.
+OUTAGE_GROUPS = {"position": "fix lost", "velocity": "DVL lost"}
 #: The REMUS 100's roll and roll rate, which the paper's 5-DOF vehicle does not have: the AHRS samples roll
 #: with its pitch's noise and bias, the gyros the roll rate with the pitch rate's (a three-axis unit rated
 #: alike on both tilt axes), each an independent draw (docs/navigation.md §5.7).
@@ -440,8 +443,8 @@ class _Noise(_Signal):
         self.kept = np.empty((0, len(order)))
         self.first = 0
         #: (group, its columns) of the groups that lose their samples for stretches of the run
-        self.outages = [(group, [order.index(n) for n in states if n in order])
-                        for group, states in SENSOR_GROUPS.items() if getattr(section, f"{group}_outages", ())]
+        self.outages = [(group, [order.index(n) for n in SENSOR_GROUPS[group] if n in order])
+                        for group in OUTAGE_GROUPS if getattr(section, f"{group}_outages")]
         self.section = section
 
     def _lose(self, out, t):
