@@ -100,8 +100,6 @@ def build_closed_loop(options=LawOptions()):
     omega = exo[layout.EXO.slice("disturbance")]
     disturbance = _named(omega, layout.DISTURBANCE_NAMES)
     current = exo[layout.EXO.slice("current")]
-    current_rate = exo[layout.EXO.slice("current_rate")]
-    current_acceleration = exo[layout.EXO.slice("current_acceleration")]
     tau_max = ca.vertcat(*(params[n] for n in layout.LIMIT_PARAMS))
 
     # The controller is built on symbols of the plant state it sees, then given either the
@@ -119,36 +117,21 @@ def build_closed_loop(options=LawOptions()):
     q = _substituted(q, seen, x_seen)
     _scalars(q)
 
-    # Zero-order hold of the command (within its limits), the actuators, then the limits.
+    # Zero-order hold of the command (within its limits), then the vehicle: actuators, limits, plant.
     tau_hold = ca.fmin(ca.fmax(q["tau"], -tau_max), tau_max)
     demand = ca.if_else(hold[layout.HOLD.index("hold")] > 0.5, hold[layout.HOLD.slice("tau")], q["tau"])
-    tau_act = x[layout.STATE.slice("actuator")]
-    if ocean:
-        actuators_on = params["actuator_on"] > 0.5
-        T = ca.vertcat(*(params[f"actuator_T_{a}"] for a in "uqr"))
-        rate = ca.vertcat(*(params[f"actuator_rate_{a}"] for a in "uqr"))
-        act_dot = ca.if_else(actuators_on, ca.fmin(ca.fmax((demand - tau_act) / T, -rate), rate), ca.DM.zeros(3))
-        produced = ca.if_else(actuators_on, tau_act, demand)
-    else:  # ideal actuators: their states stay where they start
-        act_dot, produced = ca.DM.zeros(3), demand
-    tau_applied = ca.fmin(ca.fmax(produced, -tau_max), tau_max)
-
-    theta, psi = state["theta"], state["psi"]
-    nu = x[layout.STATE.slice("velocity")]
-    if ocean:
-        nu_dot, nu_c, nu_r = model.dynamics_in_current(plant, theta, psi, nu, tau_applied, omega, current,
-                                                       current_rate, current_acceleration)
-    else:  # still water: Eq. (4) on the absolute velocity
-        nu_dot, nu_c, nu_r = model.dynamics(plant, theta, nu, tau_applied, omega), ca.DM.zeros(3), nu
+    v = paper_plant(x, demand, exo, params, tau_max, ocean)
     x_dot = ca.vertcat(*layout.STATE.tile({
-        "pose": model.kinematics(theta, psi, nu),
-        "velocity": nu_dot,
+        "pose": v["pose_dot"],
+        "velocity": v["velocity_dot"],
         "regulator": q["S_dot"],
         "estimate": q["what_dot"],
         "filter": q["filter_dot"],
-        "actuator": act_dot,
+        "actuator": v["actuator_dot"],
         "baseline": q["baseline_dot"],
     }, size=lambda e: e.numel()))
+    theta, psi = state["theta"], state["psi"]
+    tau_applied, nu_c, nu_r = v["tau_applied"], v["current_body"], v["relative_velocity"]
 
     # The true tracking errors (what the controller sees may be measured).
     R = model.rotation(theta, psi)
@@ -173,6 +156,42 @@ def build_closed_loop(options=LawOptions()):
         track_errors=baseline.path_frame_errors(x[layout.STATE.slice("position")], jet),
     )
     return ClosedLoop(x=x, exo=exo, p=p, hold=hold, x_dot=x_dot, quantities=q, layouts=layout.LAYOUTS)
+
+
+def paper_plant(x, demand, exo, params, tau_max, ocean):
+    """The paper vehicle's side of its loop: the actuators (a first-order lag with a rate limit, when
+    ``actuator_on``; ocean loop only), the limits of Assumption 1, and the plant of Eq. (3)-(4) in the
+    current of ``exo`` (still water unless ``ocean``; docs/environment.md), driven by ``demand``, the
+    force the controller asks of the actuators after the zero-order hold.
+
+    ``x``, ``exo``: the family's state and exogenous vectors (the plant reads its pose, velocity and
+    actuator entries, the disturbance and the current); ``params``: the parameters by name.  Returns the
+    rates of the pose, velocity and actuator groups, the applied force, and the current and the relative
+    velocity in the body frame.  The closed loop (:func:`build_closed_loop`) and the exported plant
+    (``derivation.export``) are both built on it, so their operations are the same."""
+    plant = {n: params[f"plant_{n}"] for n in layout.VEHICLE_PARAMS}
+    omega = exo[layout.EXO.slice("disturbance")]
+    tau_act = x[layout.STATE.slice("actuator")]
+    if ocean:
+        actuators_on = params["actuator_on"] > 0.5
+        T = ca.vertcat(*(params[f"actuator_T_{a}"] for a in "uqr"))
+        rate = ca.vertcat(*(params[f"actuator_rate_{a}"] for a in "uqr"))
+        act_dot = ca.if_else(actuators_on, ca.fmin(ca.fmax((demand - tau_act) / T, -rate), rate), ca.DM.zeros(3))
+        produced = ca.if_else(actuators_on, tau_act, demand)
+    else:  # ideal actuators: their states stay where they start
+        act_dot, produced = ca.DM.zeros(3), demand
+    tau_applied = ca.fmin(ca.fmax(produced, -tau_max), tau_max)
+
+    theta, psi = x[layout.STATE.index("theta")], x[layout.STATE.index("psi")]
+    nu = x[layout.STATE.slice("velocity")]
+    if ocean:
+        nu_dot, nu_c, nu_r = model.dynamics_in_current(
+            plant, theta, psi, nu, tau_applied, omega, exo[layout.EXO.slice("current")],
+            exo[layout.EXO.slice("current_rate")], exo[layout.EXO.slice("current_acceleration")])
+    else:  # still water: Eq. (4) on the absolute velocity
+        nu_dot, nu_c, nu_r = model.dynamics(plant, theta, nu, tau_applied, omega), ca.DM.zeros(3), nu
+    return {"pose_dot": model.kinematics(theta, psi, nu), "velocity_dot": nu_dot, "actuator_dot": act_dot,
+            "tau_applied": tau_applied, "current_body": nu_c, "relative_velocity": nu_r}
 
 
 #: Controller quantities that are 1x1 and are used as scalars.
@@ -281,7 +300,6 @@ def remus100_closed_loop(options):
     disturbance = _named(omega, layout.DISTURBANCE_NAMES)
     current = exo[EXO.slice("current")]
     current_rate = exo[EXO.slice("current_rate")]
-    current_acceleration = exo[EXO.slice("current_acceleration")]
 
     # The law on the 5-DOF part of the state (the builder reads its entries by name), built on symbols of the
     # plant state it sees, then given the held measurement where the sensors are on, else the true state (an
@@ -313,16 +331,8 @@ def remus100_closed_loop(options):
         rates = baseline.integrator_rates(q, tau_max, saturated)
         q["baseline_dot"] = ca.vertcat(rates, q["baseline_dot"][3:])
     act = x[X.slice("actuator")]
-    if options.inputs == "fins":
-        T = ca.vertcat(params["T_n"], params["T_delta_s"], params["T_delta_r"])
-        rate = ca.vertcat(params["n_rate_max"], params["delta_s_rate_max"], params["delta_r_rate_max"])
-        act_dot = _clip((command - act) / T, rate)
-        produced = remus100.actuator_forces(act[0], act[2], act[1], nu_r, plant)
-    else:  # ideal generalised forces: the actuator states stay where they start
-        act_dot = ca.DM.zeros(3)
-        produced = remus100.ideal_forces(limited[0], limited[1], limited[2])
-    loads = ca.vertcat(omega[0], omega[1], omega[2], 0, omega[3], omega[4])
-    plant_dot = remus100.rhs(x_plant, current, current_rate, produced + loads, plant, current_acceleration)
+    act_dot, produced, plant_dot = remus100_vehicle(x, exo, params, options.inputs,
+                                                    command if options.inputs == "fins" else limited, nu_r)
     x_dot = ca.vertcat(*X.tile({
         "pose": plant_dot[0:6],
         "velocity": plant_dot[6:12],
@@ -360,6 +370,33 @@ def remus100_closed_loop(options):
         measured=x_seen, measurement_error=x_seen - x_plant,
     )
     return ClosedLoop(x=x, exo=exo, p=p, hold=hold, x_dot=x_dot, quantities=q, layouts=vectors)
+
+
+def remus100_vehicle(x, exo, params, inputs, drive, nu_r):
+    """The REMUS 100's side of its loop (docs/remus100.md): with ``inputs="fins"`` the actuators, lagged
+    and rate-limited towards ``drive``, the commands ``(n, delta_s, delta_r)`` within their magnitude
+    limits, and the forces they produce at the relative velocity ``nu_r``; with ``"forces"`` ``drive`` is
+    the generalised force ``(X, M, N)`` within the limits of Assumption 1, applied as it is.  Then the
+    six-DOF plant in the current of ``exo`` with the disturbance as forces.
+
+    Returns the actuators' rates, the six produced forces and the plant's rates.  The closed loop
+    (:func:`remus100_closed_loop`) and the exported plant (``derivation.export``) are both built on it."""
+    X, EXO = layout.FAMILY_LAYOUTS["remus100"]["state"], layout.FAMILY_LAYOUTS["remus100"]["exo"]
+    plant = {n: params[f"plant_{n}"] for n in layout.REMUS100_PARAMS}
+    omega = exo[EXO.slice("disturbance")]
+    act = x[X.slice("actuator")]
+    if inputs == "fins":
+        T = ca.vertcat(params["T_n"], params["T_delta_s"], params["T_delta_r"])
+        rate = ca.vertcat(params["n_rate_max"], params["delta_s_rate_max"], params["delta_r_rate_max"])
+        act_dot = _clip((drive - act) / T, rate)
+        produced = remus100.actuator_forces(act[0], act[2], act[1], nu_r, plant)
+    else:  # ideal generalised forces: the actuator states stay where they start
+        act_dot = ca.DM.zeros(3)
+        produced = remus100.ideal_forces(drive[0], drive[1], drive[2])
+    loads = ca.vertcat(omega[0], omega[1], omega[2], 0, omega[3], omega[4])
+    plant_dot = remus100.rhs(x[X.slice("plant")], exo[EXO.slice("current")], exo[EXO.slice("current_rate")],
+                             produced + loads, plant, exo[EXO.slice("current_acceleration")])
+    return act_dot, produced, plant_dot
 
 
 def output_vector(cl, vector=None):
