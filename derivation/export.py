@@ -10,7 +10,7 @@ step.  Here the two sides are cut apart where a vehicle cuts them:
   entries the variant moves or reads).  ``output`` gives the command ``tau_cmd`` (Eq. 35's tau, before
   the limits), ``rates`` the states' rates, and ``rk4`` one step of the controller alone with ``y`` held:
   the states' RK4 step and the command within the limits at the step's start (what the loop's
-  zero-order hold samples).
+  zero-order hold samples); ``command`` that command alone.
 * the **plant** reads the force demanded of it (``u``), the exogenous entries it needs (the disturbance
   and the current) and its parameters; ``rates`` and ``rk4`` (``u`` held over the step).
 
@@ -93,8 +93,8 @@ def _rk4(rates, x0, stage_inputs, h):
 
 
 def build_controller_side(options, prefix):
-    """The controller of variant ``options`` alone: ``{prefix}_output_kernel``, ``{prefix}_rates_kernel`` and
-    ``{prefix}_rk4_kernel``."""
+    """The controller of variant ``options`` alone: ``{prefix}_output_kernel``, ``{prefix}_rates_kernel``,
+    ``{prefix}_rk4_kernel`` and ``{prefix}_command_kernel``."""
     vectors = layout.FAMILY_LAYOUTS[options.plant]
     X, P, JET = vectors["state"], vectors["param"], vectors["jet"]
     x = ca.SX.sym("x", len(X))
@@ -132,7 +132,9 @@ def build_controller_side(options, prefix):
     xc_next = _rk4(lambda xs, j: rates(xs, y0, j, pc0), xc0, [(jets[0],), (jets[1],), (jets[2],)], h)
     rk4 = ca.Function(f"{prefix}_rk4_kernel", [xc0, y0, *jets, pc0, h], [xc_next, tau_held],
                       ["xc", "y", "jet0", "jet_half", "jet1", "p", "h"], ["xc_next", "tau"], opts)
-    return Side({"output": output, "rates": rates, "rk4": rk4}, kept, pc)
+    command = ca.Function(f"{prefix}_command_kernel", [xc0, y0, jets[0], pc0], [tau_held],
+                          ["xc", "y", "jet", "p"], ["tau"], opts)
+    return Side({"output": output, "rates": rates, "rk4": rk4, "command": command}, kept, pc)
 
 
 def build_plant_side(options, prefix):

@@ -103,3 +103,40 @@ def test_an_output_folder_with_other_files_is_refused(tmp_path):
     with pytest.raises(ExportError, match="exists and holds other files \\(mine.txt\\)"):
         write_library(auvsim.load_scenario("paper_remedied"), tmp_path)
     assert (tmp_path / "mine.txt").read_text() == "keep me"
+
+
+def _auvsim(*args, cwd):
+    import sys  # noqa: PLC0415
+
+    return subprocess.run([sys.executable, "-m", "auvsim", *args], capture_output=True, text=True, timeout=300,
+                          cwd=cwd)
+
+
+def test_the_command_writes_the_library_and_the_fmus(tmp_path):
+    done = _auvsim("export", "paper_remedied", "--out", "ctrl", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    for rel in ("include/auvsim_controller.h", "src/auvsim_controller.c", "Makefile", "README.md", "export.json"):
+        assert (tmp_path / "ctrl" / rel).is_file(), rel
+    again = _auvsim("export", "paper_remedied", "--out", "ctrl", "--prefix", "vehicle", cwd=tmp_path)
+    assert again.returncode == 0, again.stderr  # an earlier export's folder is replaced whole
+    assert sorted(p.name for p in (tmp_path / "ctrl" / "include").iterdir()) == ["vehicle_controller.h",
+                                                                                 "vehicle_plant.h"]
+    done = _auvsim("export", "paper_remedied", "--fmu", "--out", "fmu", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert sorted(p.name for p in (tmp_path / "fmu").iterdir()) == ["auvsim_controller.fmu", "auvsim_plant.fmu",
+                                                                    "export.json"]
+
+
+@pytest.mark.parametrize("args, message", [
+    (("remus100_fins", "--out", "new"), "variant 'remus100_fins_remedy_bio' cannot be exported: its command is "
+                                        "allocated to the REMUS 100's fins"),
+    (("paper_remedied", "--out", "."), "exists and holds other files (mine.txt)"),
+    (("paper_remedied", "--out", "new", "--prefix", "Bad-Name"), "--prefix 'Bad-Name': a C identifier prefix"),
+    (("paper_remedied_navigated", "--out", "new"), "has [navigation] on"),
+])
+def test_bad_input_is_one_line(tmp_path, args, message):
+    (tmp_path / "mine.txt").write_text("keep me")
+    done = _auvsim("export", *args, cwd=tmp_path)
+    assert done.returncode == 2
+    assert done.stderr.count("\n") == 1 and message in done.stderr, done.stderr
+    assert not (tmp_path / "new").exists()

@@ -1,5 +1,5 @@
 """Command line: ``auvsim run``, ``verify``, ``reproduce``, ``campaign``, ``animate``, ``report``, ``tune``,
-``generate``.
+``export``, ``generate``.
 
 User errors (a bad scenario file, a bad option) end with one message on
 standard error and exit status 2, without a traceback.
@@ -15,6 +15,7 @@ from pathlib import Path
 from .. import interrupts
 from ..campaign import html as campaign_html
 from ..exceptions import AuvsimError
+from ..export import command as export_command
 from ..outputs import animate, report_page
 from . import tune as tune_command
 
@@ -234,6 +235,7 @@ def build_parser():
     animate.add_parser(sub)
     report_page.add_parser(sub)
     tune_command.add_parser(sub)
+    export_command.add_parser(sub)
 
     gen = sub.add_parser("generate", help="regenerate the C code and manifest in generated/")
     gen.add_argument("--out", default="generated", help="output directory (default: ./generated)")

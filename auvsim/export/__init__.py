@@ -1,6 +1,12 @@
-"""The verified controller out of Python: a standalone C99 library (:mod:`auvsim.export.library`) and FMUs
-(docs/export.md)."""
+"""The verified controller out of Python (docs/export.md): a standalone C99 library of a scenario's controller
+and plant (``library``: :func:`write_library`), FMI 2.0 Co-Simulation FMUs of both (``fmu``: :func:`write_fmus`),
+and the command ``auvsim export`` (``command``). Every name is imported when first used."""
 
-from .library import ExportError, write_library
+from ..lazy import exports
 
-__all__ = ["ExportError", "write_library"]
+_LAZY = {"library": ".library", "fmu": ".fmu", "names": ".names", "command": ".command",
+         "ExportError": ".library:ExportError", "write_library": ".library:write_library",
+         "write_fmus": ".fmu:write_fmus"}
+
+__getattr__, __dir__ = exports(__name__, _LAZY)
+__all__ = ["ExportError", "write_fmus", "write_library"]

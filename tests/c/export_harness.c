@@ -111,16 +111,13 @@ int main(int argc, char **argv) {
             for (int j = 0; j < NXP; j++) x[ps.xp[j]] = s.xp[j];
             continue;
         }
-        if (hold_every > 0 && i % hold_every == 0) { /* the command sampled: the library's own at the step's start */
-            auvsim_controller sample = c;
-            double y[NY];
+        if (hold_every > 0 && i % hold_every == 0) { /* the command sampled at the step's start */
+            double y[NY], jet[NJET];
             if (measuring) memcpy(y, meas, sizeof y);
             else gather(x, ps.y, NY, y);
-            gather(x, ps.xc, NXC, sample.xc);
-            sample.steps = 0;
-            double jet[NJET];
+            gather(x, ps.xc, NXC, c.xc);
             gather(e[0], ps.jet, NJET, jet);
-            if (auvsim_controller_step(&sample, y, jet, jet, jet, held)) return 71;
+            if (auvsim_controller_command(&c, y, jet, held)) return 71;
         }
         int holding = hold_every > 0;
         if (stage(&c, &s, &ps, x, e[0], measuring, meas, holding, held, k[0])) return 72;
