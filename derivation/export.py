@@ -20,9 +20,10 @@ harness that combines the two sides' stage values in the loop's RK4 formula give
 bits (tests/test_export.py), and where the controller sees a held measurement and its command is held
 (sampled control with sensors) the controller's ``rk4`` alone is the loop's step of its states.
 
-What cannot be cut this way is refused with a reason (:func:`unsupported`): a law that commands the
-REMUS 100's fins needs the relative velocity in its allocation, which on the vehicle is not a
-measurement the controller has.
+The navigation filter between the sensors and the controller is the loop's own kernel
+(:func:`build_navigation_side`). What cannot be cut this way is refused with a reason (:func:`unsupported`): a
+law that commands the REMUS 100's fins needs the relative velocity in its allocation, which on the vehicle is
+not a measurement the controller has.
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ from dataclasses import dataclass
 
 import casadi as ca
 
-from . import closed_loop, layout
+from . import closed_loop, layout, navigation
 from .controller import LawOptions
 
 #: The state groups of the controller (the rest, the plant's and its actuators', belong to the plant).
@@ -179,6 +180,13 @@ def build_plant_side(options, prefix):
     rk4 = ca.Function(f"{prefix}_rk4_kernel", [xp0, u0, *ws, pp0, h], [xp_next],
                       ["xp", "u", "w0", "w_half", "w1", "p", "h"], ["xp_next"], opts)
     return Side({"rates": rates, "rk4": rk4}, kept, pp, w_positions)
+
+
+def build_navigation_side(family, prefix):
+    """The navigation filter of the loop of ``family`` (``navigation.build_loop_filter``: predict, fuse what
+    is fresh, give the estimate the controller reads), named ``{prefix}_navigation_{family}``: the kernel the
+    exported controller runs at its filter instants, the loop's own."""
+    return navigation.build_loop_filter(family, prefix=prefix)
 
 
 def build(variant, prefix="auvsim"):

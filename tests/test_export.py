@@ -4,70 +4,23 @@ Makefile, driven in a C harness (tests/c/export_harness.c) by the exogenous rows
 control with sensors, where the discrete controller a vehicle runs (``<prefix>_controller_step``) is the loop's.
 """
 
-import json
-import shutil
 import subprocess
-from pathlib import Path
 
 import numpy as np
 import pytest
+from export_harness import (
+    RECORD_EVERY,
+    SAMPLED,
+    export_and_build,
+    host_compiler,
+    run,
+    same_bits,
+    simulated,
+    write_inputs,
+)
 
 import auvsim
-from auvsim.core.exogenous import ExoRows
 from auvsim.export import ExportError, write_library
-from auvsim.scenario import run_inputs
-
-HARNESS = Path(__file__).resolve().parent / "c" / "export_harness.c"
-RECORD_EVERY = 100
-SAMPLED = {"sensors": {"enabled": True}, "integrator": {"sample_period": 0.1}}
-
-
-def _cc():
-    compiler = shutil.which("cc") or shutil.which("gcc")
-    if compiler is None:
-        pytest.skip("no C compiler")
-    return compiler
-
-
-def _export(sc, folder):
-    write_library(sc, folder)
-    build = subprocess.run(["make", f"CC={_cc()}"], cwd=folder, capture_output=True, text=True, timeout=600)
-    assert build.returncode == 0, build.stdout + build.stderr
-    harness = folder / "harness"
-    link = subprocess.run([_cc(), "-O2", "-std=c99", "-ffp-contract=off", "-I", str(folder / "include"), str(HARNESS),
-                           "-L", str(folder), "-lauvsim_controller", "-lauvsim_plant", "-lm", "-o", str(harness)],
-                          capture_output=True, text=True, timeout=600)
-    assert link.returncode == 0, link.stderr
-    return json.loads((folder / "export.json").read_text()), harness
-
-
-def _harness_run(sc, info, harness, folder, mode, n_steps):
-    L = sc.layouts
-    ctl, pla = info["controller"], info["plant"]
-    positions = lambda entries: [e["position"] for e in entries]  # noqa: E731
-    seen = positions(ctl["measurement"])
-    noise = [L.exo.index(f"noise_{L.state.names[j]}") for j in seen] if sc.sensors.enabled else [0] * len(seen)
-    settings = run_inputs.loop_settings(sc)
-    periods = [int(settings[L.loop.index(f"period_{L.state.names[j]}")]) for j in seen]
-    rows = ExoRows(sc, n_steps).rows(0, n_steps)
-    with open(folder / "inputs.bin", "wb") as f:
-        np.array([mode, n_steps, RECORD_EVERY, len(L.state), len(L.exo), sc.integrator.hold_every,
-                  int(sc.sensors.enabled)], dtype=np.int64).tofile(f)
-        for block in (positions(ctl["state"]), positions(pla["state"]), seen, positions(pla["environment"]),
-                      positions(ctl["jet"]), noise, periods):
-            np.array(block, dtype=np.int64).tofile(f)
-        np.concatenate([sc.initial_state(), [sc.integrator.h], rows.ravel()]).astype(np.float64).tofile(f)
-    subprocess.run([str(harness), str(folder / "inputs.bin"), str(folder / "states.bin")], check=True, timeout=600)
-    return np.fromfile(folder / "states.bin", dtype=np.float64).reshape(-1, len(L.state))
-
-
-def _simulated(sc):
-    ds = auvsim.simulate(sc, record_every=RECORD_EVERY, progress=False)
-    return ds, np.column_stack([ds[n].values for n in sc.layouts.state.names])
-
-
-def _same_bits(a, b):
-    return a.shape == b.shape and np.array_equal(a.view(np.uint64), b.view(np.uint64))
 
 
 @pytest.mark.slow
@@ -75,20 +28,27 @@ def _same_bits(a, b):
     ("paper_remedied", {}, (0,)),
     ("remus100", {}, (0,)),
     ("paper_remedied", SAMPLED, (0, 1)),
-], ids=["default", "remus100", "sampled_with_sensors"])
+    ("paper_remedied_navigated", {"integrator": {"sample_period": 0.1}}, (1,)),
+    ("paper_remedied_navigated", {"integrator": {"sample_period": 0.1}, "navigation": {"filter": "model_aided"}},
+     (1,)),
+], ids=["default", "remus100", "sampled_with_sensors", "sampled_with_the_navigation_filter",
+        "sampled_with_the_model_aided_filter"])
 def test_the_exported_controller_and_plant_give_the_simulation_bit_for_bit(tmp_path, name, changes, modes):
+    if host_compiler() is None:
+        pytest.skip("no C compiler")
     sc = auvsim.load_scenario(name)
     if changes:
         sc = sc.updated(changes)
-    info, harness = _export(sc, tmp_path / "export")
-    ds, simulated = _simulated(sc)
+    info, harness = export_and_build(sc, tmp_path / "export")
+    ds, expected = simulated(sc)
     n_steps = sc.integrator.steps
-    assert len(simulated) == n_steps // RECORD_EVERY + 1  # the run completed: every row is compared
+    assert len(expected) == n_steps // RECORD_EVERY + 1  # the run completed: every row is compared
     for mode in modes:
-        states = _harness_run(sc, info, harness, tmp_path, mode, n_steps)
+        inputs = write_inputs(sc, info, tmp_path / "inputs.bin", mode, n_steps)
+        states = run([harness], inputs, tmp_path / "states.bin", len(sc.layouts.state))
         assert not np.array_equal(states[-1], states[0])  # the harness moved
-        assert _same_bits(states, simulated), (
-            f"mode {mode}: first differing row {np.argmax(np.any(states != simulated, axis=1))} of {len(states)}")
+        assert same_bits(states, expected), (
+            f"mode {mode}: first differing row {np.argmax(np.any(states != expected, axis=1))} of {len(states)}")
 
 
 def test_a_law_that_cannot_be_exported_says_which_and_why(tmp_path):
@@ -132,7 +92,7 @@ def test_the_command_writes_the_library_and_the_fmus(tmp_path):
                                         "allocated to the REMUS 100's fins"),
     (("paper_remedied", "--out", "."), "exists and holds other files (mine.txt)"),
     (("paper_remedied", "--out", "new", "--prefix", "Bad-Name"), "--prefix 'Bad-Name': a C identifier prefix"),
-    (("paper_remedied_navigated", "--out", "new"), "has [navigation] on"),
+    (("paper_remedied_navigated", "--fmu", "--out", "new"), "the FMUs do not carry the navigation filter"),
 ])
 def test_bad_input_is_one_line(tmp_path, args, message):
     (tmp_path / "mine.txt").write_text("keep me")

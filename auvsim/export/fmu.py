@@ -190,6 +190,9 @@ def write_fmus(sc, out, prefix="auvsim"):
     out = library.check_output(out)
     _platform()
     _compiler()
+    if sc.navigation.enabled:
+        raise ExportError(f"--fmu: scenario {sc.name!r} has [navigation] on; the FMUs do not carry the navigation "
+                          "filter (docs/export.md §7): export the library (without --fmu), which does")
     info, controller, plant = library.describe(sc, prefix)
     sources = library.sources(info, controller, plant)
     out.mkdir(parents=True, exist_ok=True)

@@ -29,6 +29,7 @@ from derivation import export as split
 
 from .. import files
 from ..exceptions import AuvsimError
+from ..scenario import run_inputs
 from . import names
 
 #: The description of an export in its folder (also what marks a folder as one).
@@ -96,9 +97,6 @@ def describe(sc, prefix="auvsim"):
     """What an export of scenario ``sc`` holds (the content of ``export.json``) and its CasADi functions.
 
     Raises :class:`ExportError` where the scenario's law cannot be exported, saying why."""
-    if sc.navigation.enabled:
-        raise ExportError(f"scenario {sc.name!r} has [navigation] on: the export does not include the navigation "
-                          "filter (docs/export.md §7); export it with [navigation] enabled = false")
     try:
         controller, plant = split.build(sc.variant, prefix)
     except ValueError as exc:
@@ -126,12 +124,22 @@ def describe(sc, prefix="auvsim"):
                                [p0[j] for j in plant.parameters], plant.parameters),
     }
     hold_every = sc.integrator.hold_every
+    navigation = None
+    if sc.navigation.enabled:
+        settings = run_inputs.loop_settings(sc)
+        nav = run_inputs.navigation_inputs(sc, settings)
+        F = nav.layouts["filter"]
+        navigation = {"filter": sc.navigation.filter, "every": int(settings[L.loop.index("navigation_every")]),
+                      "size": len(F), "raw_start": F.slice("raw").start, "force_sum": F.index("force_sum"),
+                      "parameters": _entries(names.navigation_parameters(sc, nav.layouts["param"].names),
+                                             nav.parameters, [None] * len(nav.parameters))}
+        controller.functions["navigation"] = split.build_navigation_side(L.family, f"{prefix}_controller")
     info = {
         "scenario": sc.name, "variant": sc.variant, "family": L.family, "prefix": prefix,
         "auvsim_version": _version(), "casadi_version": ca.__version__,
         "h": sc.integrator.h, "t_start": sc.integrator.t_start, "steps": sc.integrator.steps,
         "sample_every": hold_every, "measuring": bool(sc.sensors.enabled),
-        "controller": ctl, "plant": pla,
+        "controller": ctl, "plant": pla, "navigation": navigation,
     }
     return info, controller, plant
 
@@ -189,6 +197,7 @@ def sources(info, controller, plant):
         _define_block(P, "CONTROLLER_P", "Parameters p", ctl["parameters"], True),
         _define_block(P, "CONTROLLER_TAU", "Command tau (within tau_max)", ctl["command"], False)])
     values = dict(common, GUARD=f"{P}_CONTROLLER_H", nx=len(ctl["state"]), ny=len(ctl["measurement"]),
+                  **_navigation_values(info, common),
                   njet=len(ctl["jet"]), np=len(ctl["parameters"]), h=_c_number(info["h"]),
                   sample_every=max(1, info["sample_every"]), tables=tables,
                   default_p=", ".join(_c_number(e["default"]) for e in ctl["parameters"]),
@@ -216,6 +225,38 @@ def sources(info, controller, plant):
         else "the true state (the scenario has no [sensors])").encode()
     out[DESCRIPTION] = (json.dumps(info, indent=1) + "\n").encode()
     return out
+
+
+def _navigation_values(info, common):
+    """The controller templates' navigation pieces (empty without the filter)."""
+    nav = info["navigation"]
+    if nav is None:
+        return dict(navigation=0, navigation_sizes="", navigation_fields="", navigation_api="", navigation_defaults="",
+                    navigation_init="", navigation_force="", navigation_code="")
+    P = common["P"]
+    values = dict(common, nnav=nav["size"], nnp=len(nav["parameters"]), nav_every=nav["every"],
+                  raw_start=nav["raw_start"], family=info["family"],
+                  nav_tables=_define_block(P, "CONTROLLER_NP", "Navigation filter settings np", nav["parameters"],
+                                           True))
+    force = nav["force_sum"]
+    return dict(
+        navigation=1,
+        navigation_sizes=(f"\n#define {P}_CONTROLLER_NNAV {nav['size']}  /* the filter's vector (mean, covariance, "
+                          f"samples, record) */\n#define {P}_CONTROLLER_NNP {len(nav['parameters'])}  /* the filter's "
+                          f"settings */\n#define {P}_CONTROLLER_NAVIGATION_EVERY {nav['every']}  /* steps between "
+                          "filter instants (the default of init) */"),
+        navigation_fields=(f"\n    double nav[{P}_CONTROLLER_NNAV], nav_next[{P}_CONTROLLER_NNAV];"
+                           f"\n    double np[{P}_CONTROLLER_NNP];"
+                           f"\n    double estimate[{P}_CONTROLLER_NY]; /* the filter's estimate of the plant state */"
+                           "\n    long nav_every, nav_steps;"),
+        navigation_api=_template("navigation.h.in").substitute(values),
+        navigation_defaults=(f"\nstatic const double DEFAULT_NP[{P}_CONTROLLER_NNP] = "
+                             f"{{{', '.join(_c_number(e['default']) for e in nav['parameters'])}}};"),
+        navigation_init=f"\n    {common['p']}_controller_init_navigation(c, NULL, {nav['every']});",
+        # the surge force of the step, for the model-aided prediction to the next instant (the loop adds the
+        # applied force; with ideal actuators it is this command)
+        navigation_force=f"\n    c->nav[{force}] += c->tau[0];\n    c->nav[{force + 1}] += 1.0;",
+        navigation_code=_template("navigation.c.in").substitute(values))
 
 
 def write_library(sc, out, prefix="auvsim"):

@@ -92,3 +92,52 @@ def parameters(sc, names):
     if missing:
         raise KeyError(f"no unit is known for the parameters {missing}")
     return [known[n] for n in names]
+
+
+#: The filter state each process noise of the navigation filter drives (derivation/layout.py NAV_NOISE): the
+#: gyros' noise the attitude, the others their own state (docs/navigation.md §3).
+_NOISE_DRIVES = {"q": "theta", "r": "psi", "u": "u", "v": "v", "w": "w", "cn": "c_n", "ce": "c_e"}
+
+
+def _squared(unit):
+    return f"({unit})^2" if "/" in unit else f"{unit}^2"
+
+
+def _psd(unit):
+    """The unit of the PSD of white noise that drives a state of ``unit``'s rate: unit^2 / s."""
+    base, _, per = unit.partition("/")
+    return f"{base}^2/s^3" if per == "s" else f"{unit}^2/s"
+
+
+def navigation_parameters(sc, names):
+    """The :class:`Entry` of each setting of the navigation filter's kernel (the manifest's navigation ``param``
+    layout; auvsim.navigation.noise.parameter_vector builds its values from [sensors] and [navigation])."""
+    vehicle = _vehicle_parameters(sc)
+    out = []
+    for n in names:
+        kind, _, rest = n.partition("_")
+        if n == "nav_dt":
+            e = Entry(n, "s", "the filter's step (every how many loop steps it runs, times h)")
+        elif n == "model_aided":
+            e = Entry(n, "1", "1: the model-aided process, 0: the kinematic one ([navigation] filter)")
+        elif kind == "fuse":
+            e = Entry(n, "1", f"1: the {rest} measurements are fused ([navigation])")
+        elif kind == "k":
+            e = Entry(n, "1/s", f"decay rate of the Gauss-Markov bias {rest} (1 / its time constant)")
+        elif kind == "model":
+            e = Entry(n, vehicle[n].unit, f"in the model-aided process, {vehicle[n].description}")
+        elif kind == "Qc":
+            noise = rest[2:]
+            state = f"b_{noise[1:]}" if noise.startswith("b") and noise not in _NOISE_DRIVES else \
+                _NOISE_DRIVES[noise]
+            e = Entry(n, _psd(results._nav_unit(state)), f"power spectral density of the process noise on {state}")
+        elif kind == "R":
+            e = Entry(n, _squared(results._nav_unit(rest)), f"variance of the measurement of {rest}")
+        elif kind == "gate":
+            e = Entry(n, "1", f"chi-square gate of the {rest} update (inf: none rejected)")
+        elif kind == "P0":
+            e = Entry(n, _squared(results._nav_unit(rest)), f"initial variance of {rest}")
+        else:
+            raise KeyError(f"no unit is known for the navigation setting {n!r}")
+        out.append(e)
+    return out

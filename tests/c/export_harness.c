@@ -12,7 +12,10 @@
  * The sensors sample the state as the simulation's loop does (auvsim/core/_core.c): channel c every period[c]
  * steps, the state plus the error of the exogenous row, no sample where the error is NaN.
  *
- * Input file (int64 then float64): mode, n_steps, record_every, nx, nexo, hold_every, measuring, then the
+ * With the navigation filter (navigated: mode 1 only) the samples and their fresh flags go to
+ *   <prefix>_controller_step_sensed, and the controller reads the filter's estimate.
+ *
+ * Input file (int64 then float64): mode, n_steps, record_every, nx, nexo, hold_every, measuring, navigated, then the
  * positions (int64) of the controller's states in the loop's state (NX), of the plant's (NXP), of the seen
  * plant state (NY), of the plant's environment in the exogenous row (NW), of the jet (NJET), of the sensors'
  * errors (NY), and the sensors' periods (NY); then x0 (nx), h, and the 2 n_steps + 1 exogenous rows (nexo each).
@@ -65,10 +68,11 @@ static int stage(auvsim_controller *c, auvsim_plant *s, const positions *ps, con
 int main(int argc, char **argv) {
     if (argc != 3) return 64;
     FILE *f = fopen(argv[1], "rb"), *out = fopen(argv[2], "wb");
-    int64_t head[7];
-    if (!f || !out || !read_ints(f, head, 7)) return 65;
+    int64_t head[8];
+    if (!f || !out || !read_ints(f, head, 8)) return 65;
     int64_t mode = head[0], n = head[1], every = head[2], nx = head[3], nexo = head[4], hold_every = head[5];
-    int measuring = (int)head[6];
+    int measuring = (int)head[6], navigated = (int)head[7];
+    if (navigated && (mode != 1 || !AUVSIM_CONTROLLER_NAVIGATION)) return 73;
     positions ps;
     if (!read_ints(f, ps.xc, NXC) || !read_ints(f, ps.xp, NXP) || !read_ints(f, ps.y, NY) || !read_ints(f, ps.w, NW) ||
         !read_ints(f, ps.jet, NJET) || !read_ints(f, ps.noise, NY) || !read_ints(f, ps.period, NY))
@@ -81,7 +85,7 @@ int main(int argc, char **argv) {
         return 68;
     auvsim_controller c;
     auvsim_plant s;
-    double xc0[NXC > 0 ? NXC : 1], xp0[NXP], meas[NY], held[NT], tau[NT];
+    double xc0[NXC > 0 ? NXC : 1], xp0[NXP], meas[NY], fresh[NY], held[NT], tau[NT];
     gather(x, ps.xc, NXC, xc0);
     gather(x, ps.xp, NXP, xp0);
     if (auvsim_controller_init(&c, NULL, xc0, h, hold_every > 0 ? (long)hold_every : 1) ||
@@ -95,18 +99,23 @@ int main(int argc, char **argv) {
         const double *e[3] = {rows + (size_t)(2 * i) * (size_t)nexo, rows + (size_t)(2 * i + 1) * (size_t)nexo,
                               rows + (size_t)(2 * i + 2) * (size_t)nexo};
         if (measuring)
-            for (int j = 0; j < NY; j++)
-                if (ps.period[j] > 0 && i % ps.period[j] == 0 && !isnan(e[0][ps.noise[j]]))
-                    meas[j] = x[ps.y[j]] + e[0][ps.noise[j]];
+            for (int j = 0; j < NY; j++) {
+                fresh[j] = ps.period[j] > 0 && i % ps.period[j] == 0 && !isnan(e[0][ps.noise[j]]);
+                if (fresh[j] != 0.0) meas[j] = x[ps.y[j]] + e[0][ps.noise[j]];
+            }
         if (mode == 1) {
             double jets[3][NJET], w[3][NW];
             for (int r = 0; r < 3; r++) {
                 gather(e[r], ps.jet, NJET, jets[r]);
                 gather(e[r], ps.w, NW, w[r]);
             }
-            if (auvsim_controller_step(&c, meas, jets[0], jets[1], jets[2], tau) ||
-                auvsim_plant_step(&s, tau, w[0], w[1], w[2]))
-                return 70;
+            int status;
+#if AUVSIM_CONTROLLER_NAVIGATION
+            if (navigated) status = auvsim_controller_step_sensed(&c, meas, fresh, jets[0], jets[1], jets[2], tau);
+            else
+#endif
+                status = auvsim_controller_step(&c, meas, jets[0], jets[1], jets[2], tau);
+            if (status || auvsim_plant_step(&s, tau, w[0], w[1], w[2])) return 70;
             for (int j = 0; j < NXC; j++) x[ps.xc[j]] = c.xc[j];
             for (int j = 0; j < NXP; j++) x[ps.xp[j]] = s.xp[j];
             continue;
