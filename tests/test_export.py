@@ -4,7 +4,9 @@ Makefile, driven in a C harness (tests/c/export_harness.c) by the exogenous rows
 control with sensors, where the discrete controller a vehicle runs (``<prefix>_controller_step``) is the loop's.
 """
 
+import shutil
 import subprocess
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -22,6 +24,8 @@ from export_harness import (
 import auvsim
 from auvsim.export import ExportError, write_library
 
+HARNESS_DIR = Path(__file__).resolve().parent / "c"
+
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name, changes, modes", [
@@ -31,8 +35,10 @@ from auvsim.export import ExportError, write_library
     ("paper_remedied_navigated", {"integrator": {"sample_period": 0.1}}, (1,)),
     ("paper_remedied_navigated", {"integrator": {"sample_period": 0.1}, "navigation": {"filter": "model_aided"}},
      (1,)),
+    ("remus100", {"sensors": {"enabled": True}, "navigation": {"enabled": True},
+                  "integrator": {"sample_period": 0.1}}, (1,)),
 ], ids=["default", "remus100", "sampled_with_sensors", "sampled_with_the_navigation_filter",
-        "sampled_with_the_model_aided_filter"])
+        "sampled_with_the_model_aided_filter", "remus100_sampled_with_the_navigation_filter"])
 def test_the_exported_controller_and_plant_give_the_simulation_bit_for_bit(tmp_path, name, changes, modes):
     if host_compiler() is None:
         pytest.skip("no C compiler")
@@ -100,3 +106,54 @@ def test_bad_input_is_one_line(tmp_path, args, message):
     assert done.returncode == 2
     assert done.stderr.count("\n") == 1 and message in done.stderr, done.stderr
     assert not (tmp_path / "new").exists()
+
+
+def _symbols(library):
+    out = subprocess.run(["nm", "-P", str(library)], capture_output=True, text=True, check=True).stdout
+    return [line.split()[:2] for line in out.splitlines() if len(line.split()) >= 2 and not line.endswith(":")]
+
+
+def test_no_globals_no_allocation_every_symbol_prefixed_and_reentrant(tmp_path):
+    """What docs/export.md §2 says of the library, checked on the objects: its only data are read-only, it calls
+    no allocator, every symbol it defines carries its prefix (two exports link into one program), and two
+    controllers stepped interleaved each give the bits they give alone (tests/c/export_two_controllers.c)."""
+    cc = host_compiler()
+    if cc is None or shutil.which("nm") is None:
+        pytest.skip("no C compiler or nm")
+    for prefix, name in (("one", "paper_remedied"), ("two", "remus100")):
+        folder = tmp_path / prefix
+        write_library(auvsim.load_scenario(name), folder, prefix=prefix)
+        subprocess.run(["make", f"CC={cc}"], cwd=folder, check=True, capture_output=True)
+        symbols = _symbols(folder / f"lib{prefix}_controller.a") + _symbols(folder / f"lib{prefix}_plant.a")
+        kinds = {kind for _, kind in symbols}
+        assert kinds <= {"T", "t", "R", "r", "U"}, kinds  # code, read-only data, undefined: no .data, no .bss
+        undefined = {s for s, kind in symbols if kind == "U"}
+        assert not undefined & {"malloc", "calloc", "realloc", "free"}, undefined
+        assert all(s.startswith(f"{prefix}_") for s, kind in symbols if kind in ("T", "R")), \
+            [s for s, kind in symbols if kind in ("T", "R") and not s.startswith(f"{prefix}_")]
+    program = tmp_path / "two_in_one"
+    subprocess.run([cc, "-O2", "-std=c99", "-ffp-contract=off", "-Wall", "-Wextra", "-Werror", "-pedantic",
+                    "-I", str(tmp_path / "one" / "include"), "-I", str(tmp_path / "two" / "include"),
+                    str(HARNESS_DIR / "export_two_controllers.c"), "-L", str(tmp_path / "one"), "-L",
+                    str(tmp_path / "two"), "-lone_controller", "-ltwo_controller", "-lm", "-o", str(program)],
+                   check=True)
+    done = subprocess.run([str(program)], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0 and done.stdout.strip() == "ok", done.stdout
+
+
+def test_the_page_gives_the_benchmark_as_measured():
+    """docs/export.md §7 quotes docs/export_performance.json (python benchmarks/export.py), with its machine."""
+    import json  # noqa: PLC0415
+
+    docs = Path(__file__).resolve().parent.parent / "docs"
+    page = " ".join((docs / "export.md").read_text().split())
+    bench = json.loads((docs / "export_performance.json").read_text())
+    median = lambda key: bench[key]["median"]  # noqa: E731
+    assert f"measured on an {bench['machine']['cpu']} with two cores on {bench['machine']['date'][:10]}" in page
+    assert f"({bench['rounds']} rounds)" in page
+    assert f"takes {median('ns_per_controller_step'):.0f} ns per call" in page
+    assert f"({bench['ns_per_controller_step']['min']:.0f}-{bench['ns_per_controller_step']['max']:.0f})" in page
+    assert f"together {median('ns_per_exported_closed_loop_step'):.0f} ns per step" in page
+    assert f"simulation's loop {median('ns_per_simulation_loop_step'):.0f} ns per step" in page
+    r = bench["ratio_controller_step_to_loop_step"]
+    assert f"is {r['median']:.2f} times the loop's step" in page and f"{r['min']:.2f}-{r['max']:.2f}" in page

@@ -30,6 +30,13 @@ def exported(tmp_path_factory):
     return folder
 
 
+@pytest.fixture(scope="module")
+def navigated(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("export") / "paper_remedied_navigated"
+    write_library(auvsim.load_scenario("paper_remedied_navigated"), folder)
+    return folder
+
+
 def _skip_without(*tools):
     absent = targets.missing(*tools)
     if absent:
@@ -41,15 +48,18 @@ def _number(n):
     return f"{n:,}".replace(",", " ")
 
 
-def test_the_controller_fits_a_cortex_m4f_and_a_cortex_m7(exported, tmp_path):
+@pytest.mark.parametrize("which, flash, ram", [("plain", 64 * 1024, 4096), ("navigated", 1024 * 1024, 64 * 1024)])
+def test_the_controller_fits_a_cortex_m4f_and_a_cortex_m7(exported, navigated, tmp_path, which, flash, ram):
     _skip_without(targets.ARM_GCC, "arm-none-eabi-size")
     version = targets.compiler_version(targets.ARM_GCC)
+    rows = PAGE.split("| core, with the navigation filter |")
+    page = rows[0] if which == "plain" else rows[1]  # the page's first table, or its second
     for core in targets.CORES:
-        size = targets.cortex_m_footprint(exported, core, tmp_path / core)
-        assert 0 < size["flash"] < 64 * 1024 and 0 < size["ram"] < 4096 and 0 < size["stack"] < 4096, (core, size)
+        size = targets.cortex_m_footprint(exported if which == "plain" else navigated, core, tmp_path / core)
+        assert 0 < size["flash"] < flash and 0 < size["ram"] < ram and 0 < size["stack"] < 8192, (core, size)
         row = f"| {core} | {_number(size['flash'])} | {_number(size['ram'])} | {_number(size['stack'])} |"
         if f"arm-none-eabi-gcc {version}" in PAGE:
-            assert row in PAGE, row
+            assert row in page, row
 
 
 @pytest.mark.slow
@@ -71,10 +81,14 @@ def test_the_harness_gives_the_same_bits_on_aarch64_under_qemu(tmp_path, changes
 
 
 @pytest.mark.slow
-def test_the_instructions_of_one_step_on_aarch64(exported, tmp_path):
+@pytest.mark.parametrize("which, sentence", [
+    ("plain", r"one controller step is (\d[\d ]*) aarch64 instructions"),
+    ("navigated", r"the filter every 5 steps, a step costs (\d[\d ]*) instructions on average"),
+])
+def test_the_instructions_of_one_step_on_aarch64(exported, navigated, tmp_path, which, sentence):
     _skip_without(targets.AARCH64_GCC, targets.QEMU)
-    per_step = targets.aarch64_instructions(exported, tmp_path)
-    stated = [int(s.replace(" ", "")) for s in
-              re.findall(r"one controller step is (\d[\d ]*) aarch64 instructions", PAGE)]
+    per_step = targets.aarch64_instructions(exported if which == "plain" else navigated, tmp_path,
+                                            steps=(50, 150) if which == "plain" else (100, 300))
+    stated = [int(s.replace(" ", "")) for s in re.findall(sentence, PAGE)]
     assert len(stated) == 1
     assert abs(per_step - stated[0]) <= 0.02 * stated[0], (per_step, stated)

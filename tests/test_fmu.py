@@ -11,6 +11,7 @@ loop samples them, reproduces ``auvsim.simulate`` within the tolerances docs/exp
 """
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -25,6 +26,7 @@ from fmpy.fmi2 import FMU2Slave  # noqa: E402
 from fmpy.validation import validate_fmu  # noqa: E402
 
 T_FINAL = 200.0
+PAGE = " ".join((Path(__file__).resolve().parent.parent / "docs" / "export.md").read_text().split())
 SAMPLED = {"sensors": {"enabled": True}, "integrator": {"sample_period": 0.1}}
 
 
@@ -114,4 +116,6 @@ def test_the_two_fmus_stepped_together_reproduce_the_simulation(tmp_path, change
     assert position.max() < position_tolerance
     assert np.abs(cosimulated - simulated).max() < state_tolerance
     assert position.max() > 0  # not bit for bit: the reasons are in the module's docstring
+    # docs/export.md §6 gives the two largest differences
+    assert f"{position.max():.2e} m" in PAGE and f"{np.abs(cosimulated - simulated).max():.2e}" in PAGE
     assert np.linalg.norm(simulated[-1, :3] - simulated[0, :3]) > 50  # the vehicle went somewhere

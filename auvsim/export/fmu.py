@@ -63,35 +63,39 @@ class _Variables:
         return first
 
 
+def _fixed(info, side, initial_start):
+    """A side's variables up to its inputs: its parameters, its initial state (``initial_<state>``) and its step."""
+    entries = info[side]
+    v = _Variables()
+    offsets = {"P_START": v.block("", entries["parameters"], "parameter", "fixed", 0)}
+    offsets[initial_start] = v.block("initial_", entries["state"], "parameter", "fixed", 0)
+    offsets["STEP_VR"] = v.real("step", "parameter", "fixed", info["h"], "s", f"the {side}'s integration step", 0)
+    return v, offsets
+
+
+def _inputs(v, entries):
+    return v.block("", entries, "input", "continuous", 1, starts=[0.0] * len(entries))
+
+
 def _controller_variables(info):
     ctl = info["controller"]
-    v = _Variables()
-    offsets = {"P_START": v.block("", ctl["parameters"], "parameter", "fixed", 0)}
-    offsets["XC0_START"] = v.block("initial_", ctl["state"], "parameter", "fixed", 0)
-    offsets["STEP_VR"] = v.real("step", "parameter", "fixed", info["h"], "s", "the controller's integration step", 0)
-    offsets["Y_START"] = v.block("", ctl["measurement"], "input", "continuous", 1,
-                                 starts=[0.0] * len(ctl["measurement"]))
-    offsets["JET_START"] = v.block("", ctl["jet"], "input", "continuous", 1, starts=[0.0] * len(ctl["jet"]))
+    v, offsets = _fixed(info, "controller", "XC0_START")
+    offsets["Y_START"] = _inputs(v, ctl["measurement"])
+    offsets["JET_START"] = _inputs(v, ctl["jet"])
     offsets["TAU_START"] = v.block("", ctl["command"], "output", "discrete", 2, starts=[0.0] * 3)
     offsets["XC_START"] = v.block("", ctl["state"], "local", "continuous", 2)
     v.integers.append(dict(name="sample_every", start=max(1, info["sample_every"]),
                            description="steps between samples of the command"))
-    outputs = range(offsets["TAU_START"], offsets["TAU_START"] + 3)
-    return v, offsets, outputs
+    return v, offsets, range(offsets["TAU_START"], offsets["TAU_START"] + 3)
 
 
 def _plant_variables(info):
     pla = info["plant"]
-    v = _Variables()
-    offsets = {"P_START": v.block("", pla["parameters"], "parameter", "fixed", 0)}
-    offsets["XP0_START"] = v.block("initial_", pla["state"], "parameter", "fixed", 0)
-    offsets["STEP_VR"] = v.real("step", "parameter", "fixed", info["h"], "s", "the plant's integration step", 0)
-    offsets["U_START"] = v.block("", pla["demand"], "input", "continuous", 1, starts=[0.0] * 3)
-    offsets["W_START"] = v.block("", pla["environment"], "input", "continuous", 1,
-                                 starts=[0.0] * len(pla["environment"]))
+    v, offsets = _fixed(info, "plant", "XP0_START")
+    offsets["U_START"] = _inputs(v, pla["demand"])
+    offsets["W_START"] = _inputs(v, pla["environment"])
     offsets["XP_START"] = v.block("", pla["state"], "output", "continuous", 2)
-    outputs = range(offsets["XP_START"], offsets["XP_START"] + len(pla["state"]))
-    return v, offsets, outputs
+    return v, offsets, range(offsets["XP_START"], offsets["XP_START"] + len(pla["state"]))
 
 
 def _xml_double(value):
