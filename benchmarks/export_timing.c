@@ -36,9 +36,9 @@ int main(int argc, char **argv) {
     int64_t head[8];
     if (!f || !read_ints(f, head, 8)) return 65;
     int64_t n = head[1], nx = head[3], nexo = head[4];
-    int64_t xc_at[AUVSIM_CONTROLLER_NX], xp_at[AUVSIM_PLANT_NX], y_at[NY], w_at[AUVSIM_PLANT_NW], jet_at[NJET], skip[2 * NY];
+    int64_t xc_at[AUVSIM_CONTROLLER_NX], xp_at[AUVSIM_PLANT_NX], y_at[NY], w_at[AUVSIM_PLANT_NW], jet_at[NJET], skip[2 * NY + 3];
     if (!read_ints(f, xc_at, AUVSIM_CONTROLLER_NX) || !read_ints(f, xp_at, AUVSIM_PLANT_NX) || !read_ints(f, y_at, NY) ||
-        !read_ints(f, w_at, AUVSIM_PLANT_NW) || !read_ints(f, jet_at, NJET) || !read_ints(f, skip, 2 * NY))
+        !read_ints(f, w_at, AUVSIM_PLANT_NW) || !read_ints(f, jet_at, NJET) || !read_ints(f, skip, 2 * NY + 3))
         return 66;
     double *x0 = malloc(sizeof(double) * (size_t)nx), h;
     double *rows = malloc(sizeof(double) * (size_t)((2 * n + 1) * nexo));

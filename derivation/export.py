@@ -21,9 +21,9 @@ bits (tests/test_export.py), and where the controller sees a held measurement an
 (sampled control with sensors) the controller's ``rk4`` alone is the loop's step of its states.
 
 The navigation filter between the sensors and the controller is the loop's own kernel
-(:func:`build_navigation_side`). What cannot be cut this way is refused with a reason (:func:`unsupported`): a
-law that commands the REMUS 100's fins needs the relative velocity in its allocation, which on the vehicle is
-not a measurement the controller has.
+(:func:`build_navigation_side`). On the REMUS 100 with fins the allocation goes with the controller: the loop's
+reads the true relative velocity, the exported one that of the state the controller sees in the current it is
+told (:func:`_fin_allocation`), the same where the controller sees the true state and the true current.
 """
 
 from __future__ import annotations
@@ -41,15 +41,6 @@ CONTROLLER_GROUPS = ("regulator", "estimate", "filter", "baseline")
 PLANT_EXO_GROUPS = ("disturbance", "current", "current_rate", "current_acceleration")
 
 
-def unsupported(options):
-    """Why variant ``options`` cannot be exported (None if it can)."""
-    if options.plant == "remus100" and options.inputs == "fins":
-        return ("its command is allocated to the REMUS 100's fins and propeller at the vehicle's relative "
-                "velocity to the water, which the controller does not measure; export the law with "
-                "[plant] inputs = \"forces\"")
-    return None
-
-
 @dataclass
 class Side:
     """One side of the cut loop: its functions and the positions of its vectors in the loop's.
@@ -60,12 +51,15 @@ class Side:
         ``output``, ``rates``, ``rk4`` (controller) or ``rates``, ``rk4`` (plant).
     state, parameters, inputs : tuple of int
         Positions in the family's state, parameter and (plant) exogenous vectors.
+    fins : bool
+        The command is the REMUS 100's fin and propeller commands (else the forces X, M, N).
     """
 
     functions: dict
     state: tuple
     parameters: tuple
     inputs: tuple = ()
+    fins: bool = False
 
 
 def _subvector(symbol, positions):
@@ -93,14 +87,39 @@ def _rk4(rates, x0, stage_inputs, h):
     return x0 + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
 
 
+def _fin_allocation(q, y, water, params, tau_max):
+    """The REMUS 100's allocation of a law on the fins, as the loop's (``closed_loop.remus100_closed_loop``) but at
+    the relative velocity of the plant state the controller sees ``y`` in the water current it assumes
+    ``water`` (earth frame; the loop's reads the true state and the current): the commands ``(n, delta_s,
+    delta_r)`` within their magnitude limits; a baseline's anti-windup sees their saturation, as in the loop."""
+    plant = {n: params[f"plant_{n}"] for n in layout.REMUS100_PARAMS}
+    nu_r = closed_loop.remus100.relative_velocity(y, water)
+    magnitude = ca.vertcat(params["n_max"], params["delta_s_max"], params["delta_r_max"])
+    if "fin_commands" in q:  # a law that commands the actuators itself (docs/baselines.md §2.5)
+        allocation, command = closed_loop._fin_commands(q, params, nu_r, plant, magnitude)
+    else:
+        limited = closed_loop._clip(q["tau"], tau_max)
+        allocation = ca.vertcat(*closed_loop.remus100.allocation(limited[0], limited[1], limited[2], nu_r, plant))
+        command = closed_loop._clip(allocation, magnitude)
+    saturated = [ca.fabs(allocation[j]) > magnitude[j] for j in range(3)]
+    if "integrator_errors" in q:
+        q["baseline_dot"] = ca.vertcat(closed_loop.baseline.integrator_rates(q, tau_max, saturated),
+                                       q["baseline_dot"][3:])
+    return command
+
+
 def build_controller_side(options, prefix):
     """The controller of variant ``options`` alone: ``{prefix}_output_kernel``, ``{prefix}_rates_kernel``,
-    ``{prefix}_rk4_kernel`` and ``{prefix}_command_kernel``."""
+    ``{prefix}_rk4_kernel`` and ``{prefix}_command_kernel``, each with the inputs ``xc, y, jet(s), water, p``.
+
+    Its command is the law's force (X, M, N) (``fins``: False), or on the REMUS 100 with ``inputs="fins"`` the
+    fin and propeller commands of :func:`_fin_allocation` (``fins``: True; ``water`` is read there only)."""
     vectors = layout.FAMILY_LAYOUTS[options.plant]
     X, P, JET = vectors["state"], vectors["param"], vectors["jet"]
     x = ca.SX.sym("x", len(X))
     p = ca.SX.sym("p", len(P))
     jet = ca.SX.sym("jet", len(JET))
+    water = ca.SX.sym("water", 3)
     plant_names = X.group_names("plant")
     y = ca.SX.sym("y", len(plant_names))
     params = {n: p[i] for i, n in enumerate(P.names)}
@@ -108,9 +127,12 @@ def build_controller_side(options, prefix):
     tau_max = ca.vertcat(*(params[n] for n in layout.LIMIT_PARAMS))
     state = dict({n: x[i] for i, n in enumerate(X.names)}, **{n: y[i] for i, n in enumerate(plant_names)})
     q = closed_loop.build_law(state, jet, vehicle_model, params, tau_max, options)
+    closed_loop._scalars(q)
+    fins = options.plant == "remus100" and options.inputs == "fins"
+    command_expr = _fin_allocation(q, y, water, params, tau_max) if fins else q["tau"]
     positions = [j for g in CONTROLLER_GROUPS for j in range(*X.groups[g])]
     all_rates = ca.vertcat(q["S_dot"], q["what_dot"], q["filter_dot"], q["baseline_dot"])
-    both = ca.vertcat(q["tau"], all_rates)
+    both = ca.vertcat(command_expr, all_rates)
     read = set(_read(both, x))
     if read - set(positions):
         raise ValueError(f"the law of {options} reads plant states outside what it sees: "
@@ -121,21 +143,26 @@ def build_controller_side(options, prefix):
     xc, pcs = _subvector(x, kept), _subvector(p, pc)
     rates_c = ca.vertcat(*(all_rates[positions.index(j)] for j in kept)) if kept else ca.SX(0, 1)
     opts = {"cse": True}
-    output = ca.Function(f"{prefix}_output_kernel", [xc, y, jet, pcs], [ca.densify(q["tau"])],
-                         ["xc", "y", "jet", "p"], ["tau_cmd"], opts)
-    rates = ca.Function(f"{prefix}_rates_kernel", [xc, y, jet, pcs], [ca.densify(rates_c)],
-                        ["xc", "y", "jet", "p"], ["xc_dot"], opts)
+    names = ["xc", "y", "jet", "water", "p"]
+    output = ca.Function(f"{prefix}_output_kernel", [xc, y, jet, water, pcs], [ca.densify(command_expr)], names,
+                         ["command"], opts)
+    rates = ca.Function(f"{prefix}_rates_kernel", [xc, y, jet, water, pcs], [ca.densify(rates_c)], names,
+                        ["xc_dot"], opts)
     xc0, y0, pc0 = ca.SX.sym("xc", xc.numel()), ca.SX.sym("y", y.numel()), ca.SX.sym("p", pcs.numel())
+    water0 = ca.SX.sym("water", 3)
     jets = [ca.SX.sym(n, jet.numel()) for n in ("jet0", "jet_half", "jet1")]
     h = ca.SX.sym("h")
-    limits = ca.vertcat(*(pc0[pc.index(P.index(n))] for n in layout.LIMIT_PARAMS))
-    tau_held = ca.fmin(ca.fmax(output(xc0, y0, jets[0], pc0), -limits), limits)
-    xc_next = _rk4(lambda xs, j: rates(xs, y0, j, pc0), xc0, [(jets[0],), (jets[1],), (jets[2],)], h)
-    rk4 = ca.Function(f"{prefix}_rk4_kernel", [xc0, y0, *jets, pc0, h], [xc_next, tau_held],
-                      ["xc", "y", "jet0", "jet_half", "jet1", "p", "h"], ["xc_next", "tau"], opts)
-    command = ca.Function(f"{prefix}_command_kernel", [xc0, y0, jets[0], pc0], [tau_held],
-                          ["xc", "y", "jet", "p"], ["tau"], opts)
-    return Side({"output": output, "rates": rates, "rk4": rk4, "command": command}, kept, pc)
+    first = output(xc0, y0, jets[0], water0, pc0)
+    if fins:  # the fin commands are within their own limits already
+        held = first
+    else:
+        limits = ca.vertcat(*(pc0[pc.index(P.index(n))] for n in layout.LIMIT_PARAMS))
+        held = ca.fmin(ca.fmax(first, -limits), limits)
+    xc_next = _rk4(lambda xs, j: rates(xs, y0, j, water0, pc0), xc0, [(jets[0],), (jets[1],), (jets[2],)], h)
+    rk4 = ca.Function(f"{prefix}_rk4_kernel", [xc0, y0, *jets, water0, pc0, h], [xc_next, held],
+                      ["xc", "y", "jet0", "jet_half", "jet1", "water", "p", "h"], ["xc_next", "tau"], opts)
+    command = ca.Function(f"{prefix}_command_kernel", [xc0, y0, jets[0], water0, pc0], [held], names, ["tau"], opts)
+    return Side({"output": output, "rates": rates, "rk4": rk4, "command": command}, kept, pc, fins=fins)
 
 
 def build_plant_side(options, prefix):
@@ -148,9 +175,9 @@ def build_plant_side(options, prefix):
     params = {n: p[i] for i, n in enumerate(P.names)}
     tau_max = ca.vertcat(*(params[n] for n in layout.LIMIT_PARAMS))
     if options.plant == "remus100":
-        limited = closed_loop._clip(u, tau_max)
+        drive = u if options.inputs == "fins" else closed_loop._clip(u, tau_max)  # fin commands, or forces
         nu_r = closed_loop.remus100.relative_velocity(x[X.slice("plant")], exo[EXO.slice("current")])
-        act_dot, _, plant_dot = closed_loop.remus100_vehicle(x, exo, params, options.inputs, limited, nu_r)
+        act_dot, _, plant_dot = closed_loop.remus100_vehicle(x, exo, params, options.inputs, drive, nu_r)
         parts = {"pose": plant_dot[0:6], "velocity": plant_dot[6:12], "actuator": act_dot}
     else:
         v = closed_loop.paper_plant(x, u, exo, params, tau_max, options.environment == "ocean")
@@ -191,11 +218,6 @@ def build_navigation_side(family, prefix):
 
 def build(variant, prefix="auvsim"):
     """The two sides of a generated variant (``layout.GENERATED_VARIANTS``): ``(controller, plant)``, their
-    functions named ``{prefix}_controller_*`` and ``{prefix}_plant_*``.
-
-    Raises ValueError with the reason where the variant cannot be exported (:func:`unsupported`)."""
+    functions named ``{prefix}_controller_*`` and ``{prefix}_plant_*``."""
     options = LawOptions(**layout.GENERATED_VARIANTS[variant])
-    reason = unsupported(options)
-    if reason:
-        raise ValueError(f"variant {variant!r} cannot be exported: {reason}")
     return build_controller_side(options, f"{prefix}_controller"), build_plant_side(options, f"{prefix}_plant")

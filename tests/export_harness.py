@@ -57,7 +57,7 @@ def write_inputs(sc, info, path, mode, n_steps):
         np.array([mode, n_steps, RECORD_EVERY, len(L.state), len(L.exo), sc.integrator.hold_every,
                   int(sc.sensors.enabled), int(sc.navigation.enabled)], dtype=np.int64).tofile(f)
         for block in (positions(ctl["state"]), positions(pla["state"]), seen, positions(pla["environment"]),
-                      positions(ctl["jet"]), noise, periods):
+                      positions(ctl["jet"]), noise, periods, list(range(*L.exo.groups["current"]))):
             np.array(block, dtype=np.int64).tofile(f)
         np.concatenate([sc.initial_state(), [sc.integrator.h], rows.ravel()]).astype(np.float64).tofile(f)
     return path

@@ -37,8 +37,13 @@ HARNESS_DIR = Path(__file__).resolve().parent / "c"
      (1,)),
     ("remus100", {"sensors": {"enabled": True}, "navigation": {"enabled": True},
                   "integrator": {"sample_period": 0.1}}, (1,)),
+    ("remus100_fins", {}, (0,)),
+    ("remus100_fins", {"current": {"type": "constant", "speed": 0.2, "direction_deg": 60.0}}, (0,)),
+    ("remus100_fins_ilos_pid", {}, (0,)),
+    ("remus100_fins_pvs_autopilots", {}, (0,)),
 ], ids=["default", "remus100", "sampled_with_sensors", "sampled_with_the_navigation_filter",
-        "sampled_with_the_model_aided_filter", "remus100_sampled_with_the_navigation_filter"])
+        "sampled_with_the_model_aided_filter", "remus100_sampled_with_the_navigation_filter", "remus100_fins",
+        "remus100_fins_in_a_current", "remus100_fins_ilos_pid", "remus100_fins_pvs_autopilots"])
 def test_the_exported_controller_and_plant_give_the_simulation_bit_for_bit(tmp_path, name, changes, modes):
     if host_compiler() is None:
         pytest.skip("no C compiler")
@@ -55,13 +60,6 @@ def test_the_exported_controller_and_plant_give_the_simulation_bit_for_bit(tmp_p
         assert not np.array_equal(states[-1], states[0])  # the harness moved
         assert same_bits(states, expected), (
             f"mode {mode}: first differing row {np.argmax(np.any(states != expected, axis=1))} of {len(states)}")
-
-
-def test_a_law_that_cannot_be_exported_says_which_and_why(tmp_path):
-    sc = auvsim.load_scenario("remus100_fins")
-    with pytest.raises(ExportError, match="remus100_fins.*fins and propeller"):
-        write_library(sc, tmp_path / "out")
-    assert not (tmp_path / "out").exists()
 
 
 def test_an_output_folder_with_other_files_is_refused(tmp_path):
@@ -90,12 +88,12 @@ def test_the_command_writes_the_library_and_the_fmus(tmp_path):
     done = _auvsim("export", "paper_remedied", "--fmu", "--out", "fmu", cwd=tmp_path)
     assert done.returncode == 0, done.stderr
     assert sorted(p.name for p in (tmp_path / "fmu").iterdir()) == ["auvsim_controller.fmu", "auvsim_plant.fmu",
-                                                                    "export.json"]
+                                                                    "export.json", "fmi3"]
+    assert sorted(p.name for p in (tmp_path / "fmu" / "fmi3").iterdir()) == ["auvsim_controller.fmu",
+                                                                             "auvsim_plant.fmu"]
 
 
 @pytest.mark.parametrize("args, message", [
-    (("remus100_fins", "--out", "new"), "variant 'remus100_fins_remedy_bio' cannot be exported: its command is "
-                                        "allocated to the REMUS 100's fins"),
     (("paper_remedied", "--out", "."), "exists and holds other files (mine.txt)"),
     (("paper_remedied", "--out", "new", "--prefix", "Bad-Name"), "--prefix 'Bad-Name': a C identifier prefix"),
     (("paper_remedied_navigated", "--fmu", "--out", "new"), "the FMUs do not carry the navigation filter"),

@@ -112,12 +112,13 @@ def describe(sc, prefix="auvsim"):
         "jet": _entries([names.variable(n) for n in L.jet.names], [None] * len(L.jet), range(len(L.jet))),
         "parameters": _entries(names.parameters(sc, [L.param.names[j] for j in controller.parameters]),
                                [p0[j] for j in controller.parameters], controller.parameters),
-        "command": _entries(names.COMMAND, [None] * 3, [None] * 3),
+        "command": _entries(names.FIN_COMMAND if controller.fins else names.COMMAND, [None] * 3, [None] * 3),
     }
     pla = {
         "state": _entries([names.variable(L.state.names[j]) for j in plant.state], [x0[j] for j in plant.state],
                           plant.state),
-        "demand": _entries([names.variable(f"tau_{a}_demand") for a in "uqr"], [None] * 3, [None] * 3),
+        "demand": _entries(names.FIN_COMMAND if controller.fins else
+                           [names.variable(f"tau_{a}_demand") for a in "uqr"], [None] * 3, [None] * 3),
         "environment": _entries([names.variable(L.exo.names[j]) for j in plant.inputs], [None] * len(plant.inputs),
                                 plant.inputs),
         "parameters": _entries(names.parameters(sc, [L.param.names[j] for j in plant.parameters]),
@@ -135,7 +136,7 @@ def describe(sc, prefix="auvsim"):
                                              nav.parameters, [None] * len(nav.parameters))}
         controller.functions["navigation"] = split.build_navigation_side(L.family, f"{prefix}_controller")
     info = {
-        "scenario": sc.name, "variant": sc.variant, "family": L.family, "prefix": prefix,
+        "scenario": sc.name, "variant": sc.variant, "family": L.family, "prefix": prefix, "fins": controller.fins,
         "auvsim_version": _version(), "casadi_version": ca.__version__,
         "h": sc.integrator.h, "t_start": sc.integrator.t_start, "steps": sc.integrator.steps,
         "sample_every": hold_every, "measuring": bool(sc.sensors.enabled),
@@ -195,11 +196,11 @@ def sources(info, controller, plant):
         _define_block(P, "CONTROLLER_JET", "The reference's jet (position and its first three derivatives)",
                       ctl["jet"], False),
         _define_block(P, "CONTROLLER_P", "Parameters p", ctl["parameters"], True),
-        _define_block(P, "CONTROLLER_TAU", "Command tau (within tau_max)", ctl["command"], False)])
+        _define_block(P, "CONTROLLER_TAU", "Command tau (within its limits)", ctl["command"], False)])
     values = dict(common, GUARD=f"{P}_CONTROLLER_H", nx=len(ctl["state"]), ny=len(ctl["measurement"]),
-                  **_navigation_values(info, common),
+                  **_navigation_values(info, common), **_water_values(info, common),
                   njet=len(ctl["jet"]), np=len(ctl["parameters"]), h=_c_number(info["h"]),
-                  sample_every=max(1, info["sample_every"]), tables=tables,
+                  sample_every=max(1, info["sample_every"]), tables=tables, fins=int(info["fins"]),
                   default_p=", ".join(_c_number(e["default"]) for e in ctl["parameters"]),
                   default_xc=", ".join(_c_number(e["default"]) for e in ctl["state"]) or "0.0",
                   **_work_sizes(controller.functions.values()))
@@ -225,6 +226,20 @@ def sources(info, controller, plant):
         else "the true state (the scenario has no [sensors])").encode()
     out[DESCRIPTION] = (json.dumps(info, indent=1) + "\n").encode()
     return out
+
+
+def _water_values(info, common):
+    """The controller templates' pieces of the fin allocation's current (empty for a law on forces)."""
+    if not info["fins"]:
+        return dict(water_api="", water_code="", command_kind="the forces X [N], M [N m], N [N m] within tau_max")
+    p = common["p"]
+    return dict(
+        command_kind="the propeller speed [rpm], the stern-plane and rudder angles [rad] within their limits",
+        water_api=(f"\n/* The water current [m/s] (north, east, down) the fin allocation assumes (zero after init): the "
+                   f"allocation\n * inverts the fins' lift at the velocity of y relative to it. */\nvoid "
+                   f"{p}_controller_set_water({p}_controller *c, const double water[3]);\n"),
+        water_code=(f"\nvoid {p}_controller_set_water({p}_controller *c, const double water[3]) {{\n"
+                    "    memcpy(c->water, water, sizeof c->water);\n}\n"))
 
 
 def _navigation_values(info, common):

@@ -33,6 +33,8 @@ class Entry(NamedTuple):
 COMMAND = tuple(Entry(f"tau_{a}", unit, f"{what} commanded, within tau_max_{a} (held between samples)")
                 for a, unit, what in (("u", "N", "surge force"), ("q", "N m", "pitch moment"),
                                       ("r", "N m", "yaw moment")))
+#: On the REMUS 100 with fins: the actuator commands (the loop's ``*_cmd`` outputs).
+FIN_COMMAND = tuple(Entry(n, *results.VARIABLES[n]) for n in ("n_cmd", "delta_s_cmd", "delta_r_cmd"))
 
 
 def variable(name):

@@ -18,7 +18,8 @@
  * Input file (int64 then float64): mode, n_steps, record_every, nx, nexo, hold_every, measuring, navigated, then the
  * positions (int64) of the controller's states in the loop's state (NX), of the plant's (NXP), of the seen
  * plant state (NY), of the plant's environment in the exogenous row (NW), of the jet (NJET), of the sensors'
- * errors (NY), and the sensors' periods (NY); then x0 (nx), h, and the 2 n_steps + 1 exogenous rows (nexo each).
+ * errors (NY), the sensors' periods (NY) and the current (3); then x0 (nx), h, and the 2 n_steps + 1 exogenous
+ * rows (nexo each). A fin allocation is told the current of each stage (<prefix>_controller_set_water).
  * Output file: float64 rows of nx, the state at steps 0, record_every, ... and after the last step.
  */
 #include <math.h>
@@ -38,7 +39,7 @@
 #define NT AUVSIM_CONTROLLER_NTAU
 
 typedef struct {
-    int64_t xc[NXC > 0 ? NXC : 1], xp[NXP], y[NY], w[NW], jet[NJET], noise[NY], period[NY];
+    int64_t xc[NXC > 0 ? NXC : 1], xp[NXP], y[NY], w[NW], jet[NJET], noise[NY], period[NY], current[3];
 } positions;
 
 static int read_ints(FILE *f, int64_t *out, size_t n) { return fread(out, sizeof(int64_t), n, f) == n; }
@@ -58,6 +59,11 @@ static int stage(auvsim_controller *c, auvsim_plant *s, const positions *ps, con
     gather(e, ps->w, NW, w);
     if (measuring) memcpy(y, meas, sizeof y);
     else gather(xs, ps->y, NY, y);
+#if AUVSIM_CONTROLLER_FINS
+    double water[3];
+    gather(e, ps->current, 3, water);
+    auvsim_controller_set_water(c, water);
+#endif
     if (auvsim_controller_output(c, xc, y, jet, tau) || auvsim_controller_rates(c, xc, y, jet, xc_dot)) return 1;
     if (auvsim_plant_rates(s, xp, holding ? held : tau, w, xp_dot)) return 1;
     for (int j = 0; j < NXC; j++) k[ps->xc[j]] = xc_dot[j];
@@ -75,7 +81,8 @@ int main(int argc, char **argv) {
     if (navigated && (mode != 1 || !AUVSIM_CONTROLLER_NAVIGATION)) return 73;
     positions ps;
     if (!read_ints(f, ps.xc, NXC) || !read_ints(f, ps.xp, NXP) || !read_ints(f, ps.y, NY) || !read_ints(f, ps.w, NW) ||
-        !read_ints(f, ps.jet, NJET) || !read_ints(f, ps.noise, NY) || !read_ints(f, ps.period, NY))
+        !read_ints(f, ps.jet, NJET) || !read_ints(f, ps.noise, NY) || !read_ints(f, ps.period, NY) ||
+        !read_ints(f, ps.current, 3))
         return 66;
     double *x = malloc(sizeof(double) * (size_t)nx), *xs = malloc(sizeof(double) * (size_t)nx), h;
     double *k[4], *rows = malloc(sizeof(double) * (size_t)((2 * n + 1) * nexo));
