@@ -31,6 +31,8 @@ import math
 
 import casadi as ca
 
+from .c_source import check_dense
+
 #: Directions per vector (4 doubles: one AVX2 register, two SSE2 registers).
 LANES = 4
 #: The C vector type of the tangent kernels (defined in the generated source).
@@ -88,12 +90,7 @@ def split(f, seed_inputs, tangent_outputs, nominal_name, tangent_name):
     so far, and its two local helpers name the operands; apart, the pieces would share that state.
     """
     seed_inputs, tangent_outputs = tuple(seed_inputs), tuple(tangent_outputs)
-    for i in range(f.n_in()):
-        if not f.sparsity_in(i).is_dense():
-            raise TangentError(f"{f.name()}: input {f.name_in(i)} is not dense")
-    for o in range(f.n_out()):
-        if not f.sparsity_out(o).is_dense():
-            raise TangentError(f"{f.name()}: output {f.name_out(o)} is not dense")
+    check_dense(f, TangentError)
     nominal_inputs = [i for i in range(f.n_in()) if i not in seed_inputs]
     symbols = {i: ca.SX.sym(f.name_in(i), f.numel_in(i)) for i in nominal_inputs}
     work = {}                # slot -> ("n", SX, key) or ("t", C operand)

@@ -21,6 +21,8 @@ import zipfile
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
+from derivation import c_source
+
 from .. import files
 from . import library
 from .library import ExportError
@@ -175,7 +177,7 @@ def _wrapper(info, side, guid, v, offsets, version=2):
         common, side=side, guid=guid, model_code=model, n_real=n_real, n_integer=max(1, len(v.integers)),
         offsets="\n".join(f"#define {k} {n}" for k, n in offsets.items()),
         real_kind=", ".join(str(r["kind"]) for r in reals),
-        real_start=", ".join(library._c_number(float(r["start"])) for r in reals),
+        real_start=", ".join(c_source.c_literal(float(r["start"])) for r in reals),
         integer_start=", ".join(str(int(r["start"])) for r in v.integers) or "0")
 
 

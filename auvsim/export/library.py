@@ -13,7 +13,6 @@ cast to ``void`` at its start, so that the generated code compiles with ``-Wall 
 from __future__ import annotations
 
 import json
-import math
 import os
 import re
 import shutil
@@ -76,15 +75,6 @@ def check_prefix(prefix):
         raise ExportError(f"--prefix {prefix!r}: a C identifier prefix is 1 to 24 lower-case letters, digits and "
                           "underscores, starting with a letter")
     return prefix
-
-
-def _c_number(value):
-    if math.isnan(value):
-        return "NAN"
-    if math.isinf(value):
-        return "INFINITY" if value > 0 else "-INFINITY"
-    text = repr(float(value))
-    return text if any(c in text for c in ".en") else text + ".0"
 
 
 def _entries(entries, values, positions):
@@ -199,10 +189,10 @@ def sources(info, controller, plant):
         _define_block(P, "CONTROLLER_TAU", "Command tau (within its limits)", ctl["command"], False)])
     values = dict(common, GUARD=f"{P}_CONTROLLER_H", nx=len(ctl["state"]), ny=len(ctl["measurement"]),
                   **_navigation_values(info, common), **_water_values(info, common),
-                  njet=len(ctl["jet"]), np=len(ctl["parameters"]), h=_c_number(info["h"]),
+                  njet=len(ctl["jet"]), np=len(ctl["parameters"]), h=c_source.c_literal(info["h"]),
                   sample_every=max(1, info["sample_every"]), tables=tables, fins=int(info["fins"]),
-                  default_p=", ".join(_c_number(e["default"]) for e in ctl["parameters"]),
-                  default_xc=", ".join(_c_number(e["default"]) for e in ctl["state"]) or "0.0",
+                  default_p=", ".join(c_source.c_literal(e["default"]) for e in ctl["parameters"]),
+                  default_xc=", ".join(c_source.c_literal(e["default"]) for e in ctl["state"]) or "0.0",
                   **_work_sizes(controller.functions.values()))
     out[f"include/{p}_controller.h"] = _template("controller.h.in").substitute(values).encode()
     out[f"src/{p}_controller.c"] = _template("controller.c.in").substitute(values).encode()
@@ -214,8 +204,8 @@ def sources(info, controller, plant):
         _define_block(P, "PLANT_P", "Parameters p", pla["parameters"], True)])
     values = dict(common, GUARD=f"{P}_PLANT_H", nx=len(pla["state"]), nw=max(1, len(pla["environment"])),
                   np=len(pla["parameters"]), tables=tables,
-                  default_p=", ".join(_c_number(e["default"]) for e in pla["parameters"]),
-                  default_xp=", ".join(_c_number(e["default"]) for e in pla["state"]),
+                  default_p=", ".join(c_source.c_literal(e["default"]) for e in pla["parameters"]),
+                  default_xp=", ".join(c_source.c_literal(e["default"]) for e in pla["state"]),
                   **_work_sizes(plant.functions.values()))
     out[f"include/{p}_plant.h"] = _template("plant.h.in").substitute(values).encode()
     out[f"src/{p}_plant.c"] = _template("plant.c.in").substitute(values).encode()
@@ -266,7 +256,7 @@ def _navigation_values(info, common):
                            "\n    long nav_every, nav_steps;"),
         navigation_api=_template("navigation.h.in").substitute(values),
         navigation_defaults=(f"\nstatic const double DEFAULT_NP[{P}_CONTROLLER_NNP] = "
-                             f"{{{', '.join(_c_number(e['default']) for e in nav['parameters'])}}};"),
+                             f"{{{', '.join(c_source.c_literal(e['default']) for e in nav['parameters'])}}};"),
         navigation_init=f"\n    {common['p']}_controller_init_navigation(c, NULL, {nav['every']});",
         # the surge force of the step, for the model-aided prediction to the next instant (the loop adds the
         # applied force; with ideal actuators it is this command)

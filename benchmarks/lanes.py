@@ -1,0 +1,89 @@
+"""What runs in SIMD lanes save per closed-loop step (issue 26; derivation/lanes_c.py).
+
+    python benchmarks/lanes.py [--repeats 9] [--out docs/lanes_performance.json]
+
+For each variant (paper_remedied's, the REMUS 100 on fins, the ocean loop with sensors, a current and
+actuators), builds CasADi's scalar step kernel and its lane version with the extension's flags (-O2 -std=c99
+-ffp-contract=off), and times in one process (benchmarks/lanes_timing.c), repeat after repeat, one step per run
+over the 160 input sets of tests/test_lanes.py: the scalar kernel, the AVX2 lanes (4 runs per call) and the
+baseline build (two passes of 2). The ratios are taken within each repeat. The kernels only: no loop, no
+event checks, no exogenous rows (what a batch loop adds is measured when it exists). A measurement, not a test.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import common
+import numpy as np
+
+from auvsim import files
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent / "tests"))
+import test_lanes  # noqa: E402  (the kernels and the input sets, shared with the test)
+
+CASES = {"paper_remedied": ("paper_remedied", {}), "remus100_fins": ("remus100_fins", {}),
+         "ocean": ("paper_remedied", {"sensors": {"enabled": True}, "current": {"type": "constant", "speed": 0.2},
+                                      "actuators": {"enabled": True}})}
+
+
+def measure(repeats, work):
+    cc = shutil.which("cc") or shutil.which("gcc")
+    out = {"machine": common.machine(), "repeats": repeats, "flags": "-O2 -std=c99 -ffp-contract=off",
+           "compiler": subprocess.run([cc, "--version"], capture_output=True, text=True).stdout.splitlines()[0],
+           "cases": {}}
+    import auvsim  # noqa: PLC0415
+
+    for name, (scenario, changes) in CASES.items():
+        folder = Path(work) / name
+        folder.mkdir()
+        sc = auvsim.load_scenario(scenario).updated(changes) if changes else auvsim.load_scenario(scenario)
+        step = test_lanes._kernels(sc.variant, folder)
+        sets, sizes = test_lanes._input_sets(scenario, changes, step, np.random.default_rng(7))
+        with open(folder / "inputs.bin", "wb") as f:
+            np.array([len(sets), *sizes], dtype=np.int64).tofile(f)
+            sets.astype(np.float64).tofile(f)
+        binary = folder / "timing"
+        subprocess.run([cc, "-O2", "-std=c99", "-ffp-contract=off", "-I", str(folder), "-I",
+                        str(HERE.parent / "tests" / "c"), str(HERE / "lanes_timing.c"),
+                        str(folder / "lanes_scalar.c"), str(folder / "lanes_vector.c"), "-lm",
+                        f"-DSTEP={step.name()}", "-o", str(binary)], check=True)
+        rows = subprocess.run([str(binary), str(folder / "inputs.bin"), str(repeats)], check=True, capture_output=True,
+                              text=True).stdout.splitlines()
+        ns = np.array([[float(v) for v in r.split()[:3]] for r in rows])
+        stats = lambda a: {"median": common.median(a), "min": float(min(a)), "max": float(max(a))}  # noqa: E731
+        out["cases"][name] = {
+            "variant": sc.variant, "sets": len(sets),
+            "ns_per_run_step": {k: stats(ns[:, j]) for j, k in enumerate(("scalar", "avx2", "generic"))},
+            "ratio_to_scalar": {k: stats(ns[:, j] / ns[:, 0]) for j, k in ((1, "avx2"), (2, "generic"))},
+        }
+    return out
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=9)
+    parser.add_argument("--out", default=str(HERE.parent / "docs" / "lanes_performance.json"))
+    args = parser.parse_args(argv)
+    if not Path(args.out).parent.is_dir():
+        parser.error(f"--out {args.out}: no folder {Path(args.out).parent}")
+    with tempfile.TemporaryDirectory() as work:
+        result = measure(args.repeats, work)
+    files.write_text_atomic(Path(args.out), json.dumps(result, indent=1) + "\n")
+    for name, case in result["cases"].items():
+        ns, r = case["ns_per_run_step"], case["ratio_to_scalar"]
+        print(f"{name} ({case['variant']}): scalar {ns['scalar']['median']:.0f} ns, AVX2 lanes "
+              f"{ns['avx2']['median']:.0f} ns ({r['avx2']['median']:.2f}x), baseline lanes "
+              f"{ns['generic']['median']:.0f} ns ({r['generic']['median']:.2f}x) per run-step")
+    print(f"measured on {result['machine']['cpu']}, {result['machine']['cores']} cores, {result['machine']['date']}")
+
+
+if __name__ == "__main__":
+    main()
