@@ -3,11 +3,19 @@
 import math
 from pathlib import Path
 
+import fallback_guard
 import pytest
 
 import auvsim
 
 REPO = Path(__file__).resolve().parent.parent
+
+
+def pytest_configure(config):
+    """Stop before any test where only the CasADi fallback is there (tests/fallback_guard.py)."""
+    message = fallback_guard.refusal(fallback_guard.compiled_error())
+    if message:
+        pytest.exit(message, returncode=4)
 NO_DISTURBANCE = {"disturbance": {"constant": [0.0] * 5}}
 
 
