@@ -15,6 +15,9 @@ def add_parser(subparsers):
     p.add_argument("--out", required=True, help="folder to write (new, empty, or written by an earlier export)")
     p.add_argument("--fmu", action="store_true", help="write the FMUs instead of the library's sources")
     p.add_argument("--prefix", default="auvsim", help="prefix of every exported C symbol (default: auvsim)")
+    p.add_argument("--reference", action="store_true",
+                   help="also write the scenario's reference as C (<prefix>_reference_jet; helix, waypoints, "
+                   "section5 and the shaped start)")
     p.set_defaults(func=main)
     return p
 
@@ -24,10 +27,15 @@ def main(args):
     from . import fmu, library  # noqa: PLC0415
 
     library.check_prefix(args.prefix)
+    if args.fmu and args.reference:
+        raise library.ExportError("--reference: the FMUs take the reference's jet as inputs; the generator is "
+                                  "written with the library (without --fmu)")
     library.check_output(args.out)
     sc = load_scenario(args.scenario)
-    write = fmu.write_fmus if args.fmu else library.write_library
-    paths = write(sc, args.out, prefix=args.prefix)
+    if args.fmu:
+        paths = fmu.write_fmus(sc, args.out, prefix=args.prefix)
+    else:
+        paths = library.write_library(sc, args.out, prefix=args.prefix, reference=args.reference)
     print(f"{sc.name}: {sc.law_description()}")
     for path in paths:
         print(f"  wrote {path}")

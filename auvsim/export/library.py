@@ -167,14 +167,21 @@ def _work_sizes(functions):
     return {k: max(1, v) for k, v in zip(("sz_arg", "sz_res", "sz_iw", "sz_w"), sizes)}
 
 
-def sources(info, controller, plant):
-    """The files of an export (relative path -> bytes), from :func:`describe`'s results."""
+def sources(info, controller, plant, trajectory=None):
+    """The files of an export (relative path -> bytes), from :func:`describe`'s results; with ``trajectory``
+    (the scenario's reference) also its generator (:mod:`auvsim.export.reference`)."""
+    from . import reference  # noqa: PLC0415 (it imports this module's ExportError)
+
     p = info["prefix"]
     P = p.upper()
     common = {"p": p, "P": P, "scenario": info["scenario"], "variant": info["variant"],
               "auvsim_version": info["auvsim_version"], "casadi_version": info["casadi_version"]}
+    out = reference.sources(trajectory, info) if trajectory is not None else {}
+    info["reference"] = trajectory is not None
+    reference_lib = f"lib{p}_reference.a" if trajectory is not None else ""
+    common.update(reference_lib=reference_lib, reference_rule=(
+        f"\n{reference_lib}: $(OBJ)/{p}_reference.o\n\t$(AR) rcs $@ $^\n" if reference_lib else ""))
     ctl, pla = info["controller"], info["plant"]
-    out = {}
     for side, functions in (("controller", controller.functions), ("plant", plant.functions)):
         base = f"{p}_{side}_kernels"
         c, h = c_source.generate(base, list(functions.values()))
@@ -264,16 +271,17 @@ def _navigation_values(info, common):
         navigation_code=_template("navigation.c.in").substitute(values))
 
 
-def write_library(sc, out, prefix="auvsim"):
-    """Export scenario ``sc``'s controller and plant into the folder ``out`` (see the module's docstring);
-    return the paths written. The folder is written whole or not at all (built beside it, then renamed)."""
+def write_library(sc, out, prefix="auvsim", reference=False):
+    """Export scenario ``sc``'s controller and plant into the folder ``out`` (see the module's docstring),
+    with ``reference`` also the generator of its reference; return the paths written. The folder is written
+    whole or not at all (built beside it, then renamed)."""
     check_prefix(prefix)
     if ca.__version__ != codegen.CASADI_VERSION:
         raise ExportError(f"the export is verified with casadi {codegen.CASADI_VERSION}; this is casadi "
                           f"{ca.__version__}")
     out = check_output(out)
     info, controller, plant = describe(sc, prefix)
-    content = sources(info, controller, plant)
+    content = sources(info, controller, plant, sc.trajectory if reference else None)
     staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent if str(out.parent) else "."))
     try:
         for rel, data in content.items():
