@@ -5,7 +5,7 @@ and the command ``auvsim export`` (``command``). Every name is imported when fir
 from ..lazy import exports
 
 _LAZY = {"library": ".library", "fmu": ".fmu", "names": ".names", "command": ".command",
-         "ExportError": ".library:ExportError", "write_library": ".library:write_library",
+         "ExportError": ".errors:ExportError", "write_library": ".library:write_library",
          "write_fmus": ".fmu:write_fmus"}
 
 __getattr__, __dir__ = exports(__name__, _LAZY)

@@ -25,7 +25,7 @@ from derivation import c_source
 
 from .. import files
 from . import library
-from .library import ExportError
+from .errors import ExportError
 
 #: The FMI platform folder of the shared library built here, by FMI version.
 _PLATFORMS = {("Linux", "x86_64"): {2: "linux64", 3: "x86_64-linux"}}

@@ -27,18 +27,14 @@ from derivation import c_source, codegen
 from derivation import export as split
 
 from .. import files
-from ..exceptions import AuvsimError
 from ..scenario import run_inputs
 from . import names
+from .errors import ExportError
 
 #: The description of an export in its folder (also what marks a folder as one).
 DESCRIPTION = "export.json"
 _PREFIX = re.compile(r"[a-z][a-z0-9_]{0,23}")
 _DEFINITION = re.compile(r"^((?:static |CASADI_SYMBOL_EXPORT )?[\w ]+?\**\s*\b(\w+))\(([^()]*)\) \{$")
-
-
-class ExportError(AuvsimError):
-    """A scenario, a prefix or an output folder the export cannot use; the message says which and why."""
 
 
 def quiet_unused(source):
@@ -170,7 +166,7 @@ def _work_sizes(functions):
 def sources(info, controller, plant, trajectory=None):
     """The files of an export (relative path -> bytes), from :func:`describe`'s results; with ``trajectory``
     (the scenario's reference) also its generator (:mod:`auvsim.export.reference`)."""
-    from . import reference  # noqa: PLC0415 (it imports this module's ExportError)
+    from . import reference  # noqa: PLC0415 (only where a reference is exported)
 
     p = info["prefix"]
     P = p.upper()

@@ -19,7 +19,7 @@ import numpy as np
 from derivation import c_source
 
 from ..signals import references as refs
-from .library import ExportError
+from .errors import ExportError
 
 #: jet index of derivative level k (0..3) of axis a (0, 1, 2 for x, y, z): COLUMN[k][a]
 COLUMN = refs.COLUMN
