@@ -16,6 +16,24 @@ def pytest_configure(config):
     message = fallback_guard.refusal(fallback_guard.compiled_error())
     if message:
         pytest.exit(message, returncode=4)
+
+
+#: Test modules that derive the SymPy twins, which derivation/symbolic caches in each process
+#: (functools.lru_cache): with pytest-xdist (pyproject.toml's addopts, ``--dist loadgroup``) one worker runs
+#: them all, in order, so that each design is derived once, as in a single process (else test_verify.py and
+#: test_symbolic_baseline.py derive again what test_crosscheck.py has: 93 s and 53 s more, measured).
+SYMPY_MODULES = frozenset({
+    "test_baselines.py", "test_crosscheck.py", "test_derivation.py", "test_hardening.py", "test_navigation.py",
+    "test_remus100.py", "test_symbolic_baseline.py", "test_symbolic_control.py", "test_symbolic_designs.py",
+    "test_symbolic_errata.py", "test_symbolic_kinematics.py", "test_symbolic_lyapunov.py", "test_verify.py"})
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        if item.path.name in SYMPY_MODULES:
+            item.add_marker(pytest.mark.xdist_group("sympy"))
+
+
 NO_DISTURBANCE = {"disturbance": {"constant": [0.0] * 5}}
 
 

@@ -46,7 +46,19 @@ def _clean(stderr):
 
 
 # --- the mechanism, in this process ---------------------------------------------------
-def test_a_signal_raises_outside_deferred_blocks_and_only_requests_inside():
+@pytest.fixture
+def interpreter_signals():
+    """SIGINT and SIGTERM handled as in a fresh interpreter (a command's process) for the test, then put back:
+    a pytest-xdist worker runs its tests with other handlers (SIGINT ignored)."""
+    kept = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    yield
+    for signum, handler in kept.items():
+        signal.signal(signum, handler)
+
+
+def test_a_signal_raises_outside_deferred_blocks_and_only_requests_inside(interpreter_signals):
     with interrupts.handled() as installed:
         assert installed
         with pytest.raises(interrupts.Interrupted) as raised:
@@ -125,19 +137,21 @@ def test_ctrl_c_while_the_command_imports_is_one_line(tmp_path):
 def _run_with_signals(out, delays, signum=signal.SIGINT):
     """``auvsim run`` of the default scenario, ``signum`` sent ``delays`` seconds after the simulation starts
     (its first line, the law, is printed then).  Returns (status, stderr, seconds from that line to the line
-    printed once every output is saved)."""
+    printed once every output is saved, whether the command had ended before the first signal was due)."""
     proc = _auvsim("run", "--out", out, "--no-progress", env={**os.environ, "PYTHONUNBUFFERED": "1"})
     proc.stdout.readline()
     started = time.perf_counter()
-    for delay in delays:
+    missed = False
+    for i, delay in enumerate(delays):
         time.sleep(max(0.0, started + delay - time.perf_counter()))
+        missed = missed or (i == 0 and proc.poll() is not None)
         proc.send_signal(signum)
     saved = None
     for line in proc.stdout:
         if saved is None and line.startswith("simulated "):
             saved = time.perf_counter() - started
     _, stderr = proc.communicate(timeout=300)
-    return proc.returncode, stderr, saved
+    return proc.returncode, stderr, saved, missed
 
 
 def _check_saved(out, stderr, status):
@@ -164,17 +178,23 @@ def _check_saved(out, stderr, status):
 def test_ctrl_c_at_any_moment_of_a_run_saves_it_and_exits_130(tmp_path):
     """The default run with its figures (about 3 s here from the start of the simulation to the saved
     outputs, most of it saving and drawing), Ctrl-C at fractions of that time, once repeated three times."""
-    status, stderr, whole = _run_with_signals(tmp_path / "whole", [])
+    status, stderr, whole, _ = _run_with_signals(tmp_path / "whole", [])
     assert status == 0, stderr
     for i, fraction in enumerate((0.02, 0.05, 0.15, 0.3, 0.45, 0.6, 0.7, 0.8)):
-        delays = [fraction * whole] + ([fraction * whole + 0.05, fraction * whole + 0.1] if i == 4 else [])
-        status, stderr, _ = _run_with_signals(tmp_path / f"at{i}", delays)
-        _check_saved(tmp_path / f"at{i}", stderr, status)
+        for attempt in range(4):  # the run was over before the signal (a machine less loaded than for `whole`)
+            at = fraction * whole * 0.5 ** attempt
+            out = tmp_path / f"at{i}_{attempt}"
+            status, stderr, _, missed = _run_with_signals(out, [at] + ([at + 0.05, at + 0.1] if i == 4 else []))
+            if not missed:
+                break
+        assert not missed, f"every run ended before its signal at {fraction} of {whole:.1f} s"
+        _check_saved(out, stderr, status)
 
 
 def test_sigterm_is_a_ctrl_c_exit_143(tmp_path):
     out = tmp_path / "out"
-    status, stderr, _ = _run_with_signals(out, [1.0], signum=signal.SIGTERM)
+    status, stderr, _, missed = _run_with_signals(out, [1.0], signum=signal.SIGTERM)
+    assert not missed
     assert status == 143, stderr
     _check_saved(out, stderr, status)
     assert "interrupted (SIGTERM)" in stderr
@@ -291,7 +311,7 @@ def test_workers_start_without_the_sigint_script_where_it_cannot_run(tmp_path, m
     assert ds.sizes["run"] == 2 and bool(ds["completed"].values.all())
 
 
-def test_a_second_ctrl_c_while_the_handlers_are_restored_leaves_nothing_behind(monkeypatch):
+def test_a_second_ctrl_c_while_the_handlers_are_restored_leaves_nothing_behind(monkeypatch, interpreter_signals):
     """A reviewer's case: the second Ctrl-C lands right after SIGINT's handler is put back.  It used to leave
     the request set and the handlers 'installed', so that every later simulation stopped after one chunk."""
     real = signal.signal
