@@ -7,17 +7,25 @@ actuators), builds CasADi's scalar step kernel and its lane version with the ext
 -ffp-contract=off), and times in one process (benchmarks/lanes_timing.c), repeat after repeat, one step per run
 over the 160 input sets of tests/test_lanes.py: the scalar kernel, the AVX2 lanes (4 runs per call) and the
 baseline build (two passes of 2). The ratios are taken within each repeat. The kernels only: no loop, no
-event checks, no exogenous rows (what a batch loop adds is measured when it exists). A measurement, not a test.
+event checks, no exogenous rows. Beside them, two numbers that bound what a batch loop over these kernels could
+give: the compiler's CPU time for the scalar kernel's C and for its lane version's (each file alone, the same
+flags: what generating the lanes into the extension would add to the build), and a metrics-only run of the
+scenario in the simulation's loop, timed between the repeats, whose share spent in the scalar kernel
+(its ns per step times the steps the run made over the run's wall time) bounds the run's gain: a run in lanes costs at
+least 1 - share * (1 - lanes ratio) of a plain run, with the share of the two timings' minima (the least
+disturbed on a shared machine; at most 1) and the median ratio. A measurement, not a test.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import resource
 import shutil
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 import common
@@ -34,12 +42,22 @@ CASES = {"paper_remedied": ("paper_remedied", {}), "remus100_fins": ("remus100_f
                                       "actuators": {"enabled": True}})}
 
 
+def _compile_cpu_s(cc, source, folder):
+    """The compiler's CPU time (user + system of the child) for one C file alone, with the extension's flags."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    subprocess.run([cc, "-O2", "-std=c99", "-ffp-contract=off", "-fvisibility=hidden", "-c", "-I", str(folder),
+                    str(source), "-o", str(source.with_suffix(".o"))], check=True)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
 def measure(repeats, work):
     cc = shutil.which("cc") or shutil.which("gcc")
     out = {"machine": common.machine(), "repeats": repeats, "flags": "-O2 -std=c99 -ffp-contract=off",
            "compiler": subprocess.run([cc, "--version"], capture_output=True, text=True).stdout.splitlines()[0],
            "cases": {}}
     import auvsim  # noqa: PLC0415
+    from auvsim.core import simulation  # noqa: PLC0415
 
     for name, (scenario, changes) in CASES.items():
         folder = Path(work) / name
@@ -55,14 +73,30 @@ def measure(repeats, work):
                         str(HERE.parent / "tests" / "c"), str(HERE / "lanes_timing.c"),
                         str(folder / "lanes_scalar.c"), str(folder / "lanes_vector.c"), "-lm",
                         f"-DSTEP={step.name()}", "-o", str(binary)], check=True)
-        rows = subprocess.run([str(binary), str(folder / "inputs.bin"), str(repeats)], check=True, capture_output=True,
-                              text=True).stdout.splitlines()
+        rows, run_s = [], []
+        # the run's caches (jet, kernels) warm, as in a campaign's task; its steps (it may end at an event)
+        steps = simulation.simulate_metrics(sc)["steps_done"]
+        for _ in range(repeats):  # the kernels and the plain run in turn: the same machine state for both
+            rows += subprocess.run([str(binary), str(folder / "inputs.bin"), "1"], check=True, capture_output=True,
+                                   text=True).stdout.splitlines()
+            started = time.perf_counter()
+            simulation.simulate_metrics(sc)
+            run_s.append(time.perf_counter() - started)
         ns = np.array([[float(v) for v in r.split()[:3]] for r in rows])
         stats = lambda a: {"median": common.median(a), "min": float(min(a)), "max": float(max(a))}  # noqa: E731
+        share = np.array([n * 1e-9 * steps / s for n, s in zip(ns[:, 0], run_s)])
+        lanes_ratio = ns[:, 1] / ns[:, 0]
         out["cases"][name] = {
             "variant": sc.variant, "sets": len(sets),
             "ns_per_run_step": {k: stats(ns[:, j]) for j, k in enumerate(("scalar", "avx2", "generic"))},
             "ratio_to_scalar": {k: stats(ns[:, j] / ns[:, 0]) for j, k in ((1, "avx2"), (2, "generic"))},
+            "compile_cpu_s": {k: _compile_cpu_s(cc, folder / f"lanes_{k}.c", folder) for k in ("scalar", "vector")},
+            "lines": {k: len((folder / f"lanes_{k}.c").read_text().splitlines()) for k in ("scalar", "vector")},
+            "metrics_run": {"steps": steps, "wall_s": stats(run_s), "kernel_share": stats(share),
+                            # the least disturbed timings of each (their minima) give the share the bound uses
+                            "kernel_share_of_minima": float(min(ns[:, 0]) * 1e-9 * steps / min(run_s)),
+                            "per_run_ratio_at_best": float(1 - min(1.0, min(ns[:, 0]) * 1e-9 * steps / min(run_s))
+                                                           * (1 - common.median(lanes_ratio)))},
         }
     return out
 
@@ -81,7 +115,10 @@ def main(argv=None):
         ns, r = case["ns_per_run_step"], case["ratio_to_scalar"]
         print(f"{name} ({case['variant']}): scalar {ns['scalar']['median']:.0f} ns, AVX2 lanes "
               f"{ns['avx2']['median']:.0f} ns ({r['avx2']['median']:.2f}x), baseline lanes "
-              f"{ns['generic']['median']:.0f} ns ({r['generic']['median']:.2f}x) per run-step")
+              f"{ns['generic']['median']:.0f} ns ({r['generic']['median']:.2f}x) per run-step; compile "
+              f"{case['compile_cpu_s']['scalar']:.1f} s scalar, {case['compile_cpu_s']['vector']:.1f} s lanes; the "
+              f"kernel is {case['metrics_run']['kernel_share_of_minima']:.0%} of a metrics-only run: a run in lanes "
+              f"costs at least {case['metrics_run']['per_run_ratio_at_best']:.2f} of a plain run")
     print(f"measured on {result['machine']['cpu']}, {result['machine']['cores']} cores, {result['machine']['date']}")
 
 

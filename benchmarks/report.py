@@ -11,6 +11,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import build_report
+import lanes_report
 from common import median as med
 
 #: The figures, by the name the document links them under.
@@ -37,7 +39,10 @@ def render(out_dir):
         raise SystemExit(f"{out_dir / 'performance.json'} has no settings (written by an older run.py, which "
                          "kept them in its code): run `python benchmarks/run.py` again to measure afresh")
     figures(R, out_dir)
-    (out_dir / "performance.md").write_text(markdown(R))
+    # the last sections, on the lanes and on the build and the tests, from their own files
+    # (benchmarks/lanes_report.py, benchmarks/build_report.py)
+    (out_dir / "performance.md").write_text(
+        markdown(R) + "\n".join(lanes_report.section(out_dir) + build_report.section(out_dir)))
     return R
 
 
