@@ -2,11 +2,17 @@
 (generated/auvsim_generated.c), compiled for this x86-64 host and, with Debian's ``gcc-aarch64-linux-gnu``, for
 aarch64, run there under ``qemu-user``, from 201 recorded states of ``paper_remedied`` (100 steps from each).
 
+The step is compiled from a file of its own that CasADi's generator writes for that function alone
+(``derivation.c_source.generate``, as derivation/codegen.py writes generated/), after the test has found its
+code, character for character, in generated/auvsim_generated.c (the name of CasADi's internal function aside):
+the same C, without the 180 000 lines of the other variants, which took a minute per compiler (issue 26).
+
 Both builds use ``-O2 -std=c99``: GCC's ISO modes do not contract ``a * b + c`` into a fused multiply-add (its GNU
 modes do, and aarch64 has one: the last bits then differ). The C library's ``sin``, ``cos``, ``atan2`` and ``sqrt``
 are glibc's on both. ``.ci/run`` installs the cross compiler and qemu; without them this test skips, saying so.
 """
 
+import re
 import shutil
 import subprocess
 from pathlib import Path
@@ -15,12 +21,46 @@ import numpy as np
 import pytest
 
 import auvsim
+from derivation import c_source, closed_loop, layout
+from derivation.controller import LawOptions
 
 REPO = Path(__file__).resolve().parent.parent
 GENERATED = REPO / "generated"
 HARNESS = Path(__file__).resolve().parent / "c" / "step_harness.c"
-FLAGS = ["-O2", "-std=c99", "-I", str(GENERATED)]
+FLAGS = ["-O2", "-std=c99"]
 CROSS, QEMU = "aarch64-linux-gnu-gcc", "qemu-aarch64"
+VARIANT = "remedy_bio"
+#: CasADi's internal function of a generated kernel, from its signature to its closing brace.
+WORK_FUNCTION = re.compile(r"^static int (casadi_f\d+)\(const casadi_real\*\* arg.*?^}\n", re.S | re.M)
+
+
+def _in_generated(source_text):
+    """Whether the work function of a one-function CasADi file is, character for character, one of
+    generated/auvsim_generated.c's (CasADi numbers its internal functions by their place in the file)."""
+    work = WORK_FUNCTION.findall(source_text)
+    assert len(work) == 1, work
+    body = WORK_FUNCTION.search(source_text).group(0)
+    pattern = re.escape(body).replace(re.escape(work[0]), r"casadi_f\d+")
+    return re.search(pattern, (GENERATED / "auvsim_generated.c").read_text()) is not None
+
+
+def _step_source(folder):
+    """The variant's step alone as auvsim_generated.c / .h in ``folder``, its code found in generated/."""
+    step = closed_loop.build_functions(VARIANT, LawOptions(**layout.GENERATED_VARIANTS[VARIANT]))["step"]
+    source, header = c_source.generate("auvsim_generated", [step])
+    assert _in_generated(source.decode()), (
+        f"{step.name()}'s code is not generated/auvsim_generated.c's (python -m derivation.codegen)")
+    (folder / "auvsim_generated.c").write_bytes(source)
+    (folder / "auvsim_generated.h").write_bytes(header)
+    return folder / "auvsim_generated.c"
+
+
+def test_the_step_compiled_alone_is_the_generated_files_code(tmp_path):
+    """The check above finds the step's code in generated/ and can fail: one sum made a difference is not found."""
+    text = _step_source(tmp_path).read_text()
+    body = WORK_FUNCTION.search(text).group(0)
+    changed = body.replace("+", "-", 1)
+    assert changed != body and not _in_generated(text.replace(body, changed))
 
 
 def _inputs(path):
@@ -41,8 +81,8 @@ def _inputs(path):
     return x
 
 
-def _compile(compiler, out, extra=()):
-    return subprocess.Popen([compiler, *FLAGS, *extra, str(HARNESS), str(GENERATED / "auvsim_generated.c"), "-lm",
+def _compile(compiler, source, out, extra=()):
+    return subprocess.Popen([compiler, *FLAGS, "-I", str(source.parent), *extra, str(HARNESS), str(source), "-lm",
                              "-o", str(out)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
 
 
@@ -53,8 +93,9 @@ def test_the_generated_step_gives_the_same_bits_on_aarch64(tmp_path):
         pytest.skip(f"{', '.join(missing)} not installed (apt-get install gcc-aarch64-linux-gnu qemu-user; "
                     ".ci/run does)")
     host_cc = shutil.which("cc") or shutil.which("gcc")
-    builds = {"host": _compile(host_cc, tmp_path / "host"),  # the two compile side by side (about 90 s each)
-              "aarch64": _compile(CROSS, tmp_path / "aarch64", ["-static"])}
+    source = _step_source(tmp_path)
+    builds = {"host": _compile(host_cc, source, tmp_path / "host"),
+              "aarch64": _compile(CROSS, source, tmp_path / "aarch64", ["-static"])}
     for name, build in builds.items():
         log, _ = build.communicate(timeout=1200)
         assert build.returncode == 0, f"{name} build failed:\n{log[-3000:]}"
