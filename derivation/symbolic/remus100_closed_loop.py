@@ -105,7 +105,9 @@ def _renaming():
 
 
 def _min_max(value, bound):
-    return sp.Min(sp.Max(value, -bound), bound)
+    """``value`` limited to ``+-bound``, left unevaluated: SymPy's Min and Max look for comparable arguments
+    (factor_terms of the law's whole expressions), which was two thirds of this twin's derivation (issue 26)."""
+    return sp.Min(sp.Max(value, -bound, evaluate=False), bound, evaluate=False)
 
 
 def propeller_speed(thrust, nu_r):
@@ -224,7 +226,9 @@ def quantities(design):
     nu_c, _ = SR.current()
 
     def plant(e):
-        return e.xreplace(rename)
+        # unevaluated: xreplace rebuilds every node it renames in, and a rebuilt Min or Max would simplify again
+        with sp.evaluate(False):
+            return e.xreplace(rename)
 
     M = plant(M)
     masses = {s.plant_m11: M[0, 0], s.plant_m55: M[4, 4], s.plant_m66: M[5, 5]}
