@@ -251,8 +251,15 @@ def applied_inputs(tau=None, environment="still"):
         produced = demand
         if environment == "ocean":
             produced = sp.Piecewise((act, s.actuator_on > sp.Rational(1, 2)), (demand, True))
-        out.append(sp.Min(sp.Max(produced, -t_max), t_max))
+        out.append(limited(produced, t_max))
     return tuple(out)
+
+
+def limited(value, bound):
+    """``min(max(value, -bound), bound)``, left unevaluated: SymPy's Min and Max otherwise search their
+    arguments, the law's whole expressions, for comparable terms (factor_terms), at every construction and at
+    every rebuild by ``xreplace``: two thirds of the REMUS 100 twin's derivation (issue 26)."""
+    return sp.Min(sp.Max(value, -bound, evaluate=False), bound, evaluate=False)
 
 
 def actuator_rhs(tau=None, environment="still"):
@@ -262,7 +269,7 @@ def actuator_rhs(tau=None, environment="still"):
     out = {}
     for demand, act, axis in zip(demanded_inputs(tau), s.actuator, "uqr"):
         T, rate = s.all[f"actuator_T_{axis}"], s.all[f"actuator_rate_{axis}"]
-        lagged = sp.Min(sp.Max((demand - act) / T, -rate), rate)
+        lagged = limited((demand - act) / T, rate)
         out[act] = (sp.Piecewise((lagged, s.actuator_on > sp.Rational(1, 2)), (0, True))
                     if environment == "ocean" else sp.Integer(0))
     return out
@@ -273,7 +280,8 @@ def seen_by_controller(expr, design):
     if design.environment != "ocean":
         return expr
     s = symbols()
-    return expr.xreplace(dict(zip(s.plant_state, s.seen)))
+    with sp.evaluate(False):  # a rebuilt Min or Max would search its arguments again (:func:`limited`)
+        return expr.xreplace(dict(zip(s.plant_state, s.seen)))
 
 
 @lru_cache(maxsize=None)

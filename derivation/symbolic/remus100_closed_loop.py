@@ -37,7 +37,7 @@ from ..layout import REMUS100_ACTUATOR_PARAMS, REMUS100_ACTUATOR_STATES, REMUS10
 from . import remus100 as SR
 from .baseline import PVS, BaselineDesign, recorded_quantities_of
 from .baseline import controller_rhs as baseline_controller_rhs  # the name controller_rhs is a key here
-from .closed_loop import applied_inputs, demanded_inputs, recorded_lyapunov
+from .closed_loop import applied_inputs, demanded_inputs, limited, recorded_lyapunov
 from .controller import Design, as_design
 from .numeric import ARG_NAMES as PAPER_ARG_NAMES
 from .symbols import symbols
@@ -102,12 +102,6 @@ def _renaming():
     out.update(zip(SR.S.current_rate, s.current_rate))
     out.update(zip(SR.S.current_acceleration, s.current_acceleration))
     return out
-
-
-def _min_max(value, bound):
-    """``value`` limited to ``+-bound``, left unevaluated: SymPy's Min and Max look for comparable arguments
-    (factor_terms of the law's whole expressions), which was two thirds of this twin's derivation (issue 26)."""
-    return sp.Min(sp.Max(value, -bound, evaluate=False), bound, evaluate=False)
 
 
 def propeller_speed(thrust, nu_r):
@@ -209,13 +203,13 @@ def quantities(design):
         alloc = [e.xreplace({SR.S.u: nu_r[0], SR.S.v: nu_r[1], SR.S.w: nu_r[2],
                              SR.S.tau_u: lim[0], SR.S.tau_q: lim[1], SR.S.tau_r: lim[2]})
                  for e in SR.allocation()]
-    command = [_min_max(a, b) for a, b in zip(alloc, bounds)]
+    command = [limited(a, b) for a, b in zip(alloc, bounds)]
     act = [_SYMS[n] for n in REMUS100_ACTUATOR_STATES]
     if design.inputs == "fins":
         produced = SR.actuator_forces(n=act[0], delta_r=act[2], delta_s=act[1], nu_r=nu_r)
         T = [_SYMS[n] for n in ("T_n", "T_delta_s", "T_delta_r")]
         rate = [_SYMS[n] for n in ("n_rate_max", "delta_s_rate_max", "delta_r_rate_max")]
-        act_rhs = [_min_max((c - a) / t, r) for c, a, t, r in zip(command, act, T, rate)]
+        act_rhs = [limited((c - a) / t, r) for c, a, t, r in zip(command, act, T, rate)]
     else:
         produced = sp.Matrix([lim[0], 0, 0, 0, lim[1], lim[2]])
         act_rhs = [sp.Integer(0)] * 3
@@ -226,7 +220,7 @@ def quantities(design):
     nu_c, _ = SR.current()
 
     def plant(e):
-        # unevaluated: xreplace rebuilds every node it renames in, and a rebuilt Min or Max would simplify again
+        # unevaluated: xreplace rebuilds every node it renames in, and a rebuilt Min or Max would search again
         with sp.evaluate(False):
             return e.xreplace(rename)
 
