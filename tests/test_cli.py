@@ -59,11 +59,6 @@ def test_metrics_per_corner_are_those_of_every_step(on_spiral):
     json.loads(metrics.to_json(m))  # strict JSON
 
 
-def test_generate_command(tmp_path, capsys):
-    assert cli.main(["generate", "--out", str(tmp_path)]) == 0
-    assert (tmp_path / "manifest.json").exists() and (tmp_path / "auvsim_generated.c").exists()
-
-
 def test_fallback_warns_and_matches(monkeypatch, paper_exact):
     def broken():
         raise ImportError("simulated missing extension")

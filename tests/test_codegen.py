@@ -9,15 +9,18 @@ import casadi
 import pytest
 
 from auvsim import manifest
+from auvsim.commands import cli
 from derivation import codegen, layout
 
 REPO = Path(__file__).resolve().parent.parent
 GENERATED = REPO / "generated"
 
 
-def test_generated_code_is_fresh(tmp_path):
-    written = codegen.generate(tmp_path)
-    names = sorted(p.name for p in written)
+def test_generated_code_is_fresh(tmp_path, capsys):
+    """``auvsim generate`` (the command README gives; derivation.codegen.generate) writes generated/ as it is,
+    byte for byte: one derivation checks both the command and the freshness (issue 26: they were two)."""
+    assert cli.main(["generate", "--out", str(tmp_path)]) == 0
+    names = sorted(Path(line).name for line in capsys.readouterr().out.split())
     assert names == sorted(p.name for p in GENERATED.iterdir() if p.is_file())
     for name in names:
         assert (tmp_path / name).read_bytes() == (GENERATED / name).read_bytes(), (
