@@ -20,7 +20,7 @@ def test_generated_code_is_fresh(tmp_path, capsys):
     """``auvsim generate`` (the command README gives; derivation.codegen.generate) writes generated/ as it is,
     byte for byte: one derivation checks both the command and the freshness (issue 26: they were two)."""
     assert cli.main(["generate", "--out", str(tmp_path)]) == 0
-    names = sorted(Path(line).name for line in capsys.readouterr().out.split())
+    names = sorted(Path(line).name for line in capsys.readouterr().out.splitlines())
     assert names == sorted(p.name for p in GENERATED.iterdir() if p.is_file())
     for name in names:
         assert (tmp_path / name).read_bytes() == (GENERATED / name).read_bytes(), (
