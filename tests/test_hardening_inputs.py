@@ -318,7 +318,11 @@ def test_generate_checks_its_folder_first(tmp_path, capsys, where, words):
 
 @pytest.mark.parametrize("address, words", [("not an address", "cannot connect (ValueError"),
                                             ("tcp://127.0.0.1:1", "cannot connect (OSError: Timed out")])
-def test_a_bad_scheduler_address_is_one_line(tmp_path, capsys, address, words):
+def test_a_bad_scheduler_address_is_one_line(tmp_path, capsys, monkeypatch, address, words):
+    from auvsim.campaign import execute
+
+    # the connection's timeout, 10 s in use, shortened: the same refusal without the wait (issue 26)
+    monkeypatch.setattr(execute, "CONNECT_TIMEOUT_S", 1)
     path = tmp_path / "c.toml"
     path.write_text('[campaign]\nbase = "on_spiral"\ndesign = "random"\nsamples = 2\nt_final = 2.0\n'
                     '[vary."vehicle.m11"]\ndistribution = "uniform"\nscale = "relative"\nlow = 0.9\nhigh = 1.1\n')
