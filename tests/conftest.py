@@ -28,6 +28,7 @@ SYMPY_MODULES = frozenset({
     "test_symbolic_errata.py", "test_symbolic_kinematics.py", "test_symbolic_lyapunov.py", "test_verify.py"})
 
 
+@pytest.hookimpl(tryfirst=True)  # before xdist's own hook reads the groups (older pytest-xdist reads them there)
 def pytest_collection_modifyitems(config, items):
     for item in items:
         if item.path.name in SYMPY_MODULES:

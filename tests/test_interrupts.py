@@ -151,6 +151,8 @@ def _run_with_signals(out, delays, signum=signal.SIGINT):
         if saved is None and line.startswith("simulated "):
             saved = time.perf_counter() - started
     _, stderr = proc.communicate(timeout=300)
+    # status 0: the command ended between the check above and the signal, which it then never saw
+    missed = missed or (bool(delays) and proc.returncode == 0)
     return proc.returncode, stderr, saved, missed
 
 
@@ -178,15 +180,22 @@ def _check_saved(out, stderr, status):
 def test_ctrl_c_at_any_moment_of_a_run_saves_it_and_exits_130(tmp_path):
     """The default run with its figures (about 3 s here from the start of the simulation to the saved
     outputs, most of it saving and drawing), Ctrl-C at fractions of that time, once repeated three times."""
-    status, stderr, whole, _ = _run_with_signals(tmp_path / "whole", [])
-    assert status == 0, stderr
+    def measured(name):
+        status, stderr, whole, _ = _run_with_signals(tmp_path / name, [])
+        assert status == 0, stderr
+        return whole
+
+    whole = measured("whole")
     for i, fraction in enumerate((0.02, 0.05, 0.15, 0.3, 0.45, 0.6, 0.7, 0.8)):
-        for attempt in range(4):  # the run was over before the signal (a machine less loaded than for `whole`)
-            at = fraction * whole * 0.5 ** attempt
+        for attempt in range(4):
+            at = fraction * whole
             out = tmp_path / f"at{i}_{attempt}"
             status, stderr, _, missed = _run_with_signals(out, [at] + ([at + 0.05, at + 0.1] if i == 4 else []))
             if not missed:
                 break
+            # the run was over before the signal (the machine less loaded than for `whole`): the same
+            # moment of the run again, of its duration measured again, so that the late moments stay late
+            whole = measured(f"whole{i}_{attempt}")
         assert not missed, f"every run ended before its signal at {fraction} of {whole:.1f} s"
         _check_saved(out, stderr, status)
 
