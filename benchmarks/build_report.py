@@ -21,8 +21,8 @@ DEFAULT_LABEL, SERIAL_LABEL = "two_workers", "serial"
 SLOWEST_ROWS = 30
 #: What the heaviest test files check, for the paragraph on what limits the suite.
 HEAVY_FILES = {
-    "tests/test_crosscheck.py": "the SymPy twin of every variant at random points; the REMUS 100 fin variants' "
-                                "derivations and their common subexpressions dominate",
+    "tests/test_crosscheck.py": "the SymPy twin of every variant at random points, derived and lambdified per "
+                                "variant",
     "tests/test_export_targets.py": "the exported controller cross-compiled for Cortex-M4F and M7, and its harness "
                                     "under qemu-aarch64 with instruction counts",
     "tests/test_export.py": "the exported controller and plant against `simulate` bit for bit",
@@ -39,7 +39,8 @@ def _load(docs_dir, name):
 
 
 def _machine(m):
-    return f"{m['cpu']}, {m.get('cores', '?')} cores, {m['date']}"
+    code = f", code {m['revision']}" if m.get("revision") else ""
+    return f"{m['cpu']}, {m.get('cores', '?')} cores, {m['date']}{code}"
 
 
 def _pf(ok):
@@ -97,7 +98,7 @@ def _levers_lines(sb):
 def _limits_lines(c, sb):
     """What the measurements say limits the compile target, every number computed from the two files."""
     total = c["total_cpu_s"]
-    sens = [r for r in c["files"] if "sensitivity" in r["file"]]
+    sens = [r for r in c["files"] if r["file"].startswith("generated/auvsim_sensitivity_")]
     fins = [r for r in sens if "remus100_fins" in r["file"]]
     sens_cpu, fins_cpu = sum(r["median_cpu_s"] for r in sens), sum(r["median_cpu_s"] for r in fins)
     rest = max((total - sens_cpu) / 2, max(r["median_cpu_s"] for r in c["files"] if r not in sens))
@@ -109,9 +110,8 @@ def _limits_lines(c, sb):
            f"{COMPILE_TARGET_S:.0f} s target."]
     compare = c.get("compare")
     if compare:
-        out.append(f"- `{' '.join(compare['flags'])}` (another strategy of GCC's register allocator, the pass that "
-                   f"`-ftime-report` shows longest on the tangent kernels) changes the total CPU by a factor "
-                   f"{compare['total_cpu_s'] / total:.2f}.")
+        out.append(f"- `{' '.join(compare['flags'])}` (another strategy of GCC's register allocator) changes the "
+                   f"total CPU by a factor {compare['total_cpu_s'] / total:.2f}.")
     if sb is not None:
         for variant, v in sb["variants"].items():
             ref = next(iter(v["builds"].values()))
@@ -129,6 +129,14 @@ def _limits_lines(c, sb):
                        + ", ".join(f"`{n}` ({r:.2f})" for r, n in sorted(kept))) if kept else (
                 f"none keeps both the run time within {RUNTIME_BOUND - 1:.0%} and the bits")
             out.append(f"- `{variant}`: " + "; ".join(parts) + f". {verdict[0].upper() + verdict[1:]}.")
+        names = [list(v["builds"])[1:] for v in sb["variants"].values()]
+        common = [n for n in names[0] if all(n in other for other in names[1:])]
+        good = [n for n in common if all(v["builds"][n]["ratio_to_extension"] <= RUNTIME_BOUND
+                                         and v["builds"][n]["differing_inputs_of_2000"] == 0
+                                         for v in sb["variants"].values())]
+        out.append("- A build's flags are every variant's: a lever counts where it holds on each variant measured. "
+                   + (f"Those that do: {', '.join(f'`{n}`' for n in good)}." if good else "None does.")
+                   + " Compile times here are one sample each.")
     out += ["", "What would meet it changes what the build holds, not how it is compiled: fewer kernels (the fin "
             "variants' sensitivities built only for the variants a user tunes, or at first use), or a derivation "
             "that gives smaller expressions. Both are decisions about features and stay open (issue 26)."]
@@ -146,6 +154,13 @@ def _tests_lines(t):
         out.append(f"| {label} | `{' '.join(shown)}` | {r['wall_s']:.0f} s | {r['summed_test_s']:.0f} s | "
                    f"{r['summary_line'].strip('= ')} | {r['load_average_at_start']:.1f} / "
                    f"{r['load_average_at_end']:.1f} | {_machine(r['machine'])} |")
+    for label in labels:
+        failed = t[label].get("failed")
+        if failed is None:
+            out += ["", f"`{label}`: its failed tests were not recorded (an older benchmarks/test_durations.py)."]
+        elif failed:
+            out += ["", f"`{label}` failed: " + "; ".join(f"`{node}` ({(message.splitlines() or [''])[0][:160]})"
+                                                         for node, message in failed) + "."]
     if DEFAULT_LABEL in t:
         wall = t[DEFAULT_LABEL]["wall_s"]
         out += ["", f"README's test command runs pytest as `{DEFAULT_LABEL}` does (pyproject.toml's addopts): "
@@ -161,8 +176,7 @@ def _tests_lines(t):
                 f"{top_s:.0f} s ({top_s / serial['summed_test_s']:.0%}): "
                 + ", ".join(f"`{name.removeprefix('tests/')}` {s:.0f} s"
                             + (f" ({HEAVY_FILES[name]})" if name in HEAVY_FILES else "") for name, s in top)
-                + ". Each makes a check no other test makes: halving the suite means dropping such checks, which "
-                "the issue excludes."]
+                + "."]
     if SERIAL_LABEL in t:
         serial = t[SERIAL_LABEL]
         others = {label: dict(map(tuple, t[label]["slowest"])) for label in labels if label != SERIAL_LABEL}

@@ -80,9 +80,26 @@ def cpu_model():
 
 
 def machine():
-    """The machine, Python and date a timing is measured on."""
+    """The machine, Python, date and code (:func:`revision`) a timing is measured on."""
     return {"cpu": cpu_model(), "cores": os.cpu_count(), "python": platform.python_version(),
-            "date": time.strftime("%Y-%m-%d %H:%M")}
+            "date": time.strftime("%Y-%m-%d %H:%M"), "revision": revision()}
+
+
+def revision():
+    """The repository's commit, with ``+changes`` where files differ from it; None outside a git checkout."""
+    import subprocess  # noqa: PLC0415
+
+    repo = Path(__file__).resolve().parent.parent
+    try:
+        head = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], cwd=repo, capture_output=True, text=True,
+                              timeout=30)
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=repo,
+                               capture_output=True, text=True, timeout=30)
+    except OSError:
+        return None
+    if head.returncode != 0:
+        return None
+    return head.stdout.strip() + ("+changes" if dirty.stdout.strip() else "")
 
 
 def median(values):

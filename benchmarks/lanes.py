@@ -11,9 +11,9 @@ event checks, no exogenous rows. Beside them, two numbers that bound what a batc
 give: the compiler's CPU time for the scalar kernel's C and for its lane version's (each file alone, the same
 flags: what generating the lanes into the extension would add to the build), and a metrics-only run of the
 scenario in the simulation's loop, timed between the repeats, whose share spent in the scalar kernel
-(its ns per step times the steps the run made over the run's wall time) bounds the run's gain: a run in lanes costs at
-least 1 - share * (1 - lanes ratio) of a plain run, with the share of the two timings' minima (the least
-disturbed on a shared machine; at most 1) and the median ratio. A measurement, not a test.
+(its ns per step times the steps the run made over the run's wall time) bounds the run's gain: a run in lanes
+costs about 1 - share * (1 - lanes ratio) of a plain run (per repeat), and never less than the lanes ratio
+itself (the share is at most 1). A measurement, not a test.
 """
 
 from __future__ import annotations
@@ -77,8 +77,9 @@ def measure(repeats, work):
         # the run's caches (jet, kernels) warm, as in a campaign's task; its steps (it may end at an event)
         steps = simulation.simulate_metrics(sc)["steps_done"]
         for _ in range(repeats):  # the kernels and the plain run in turn: the same machine state for both
-            rows += subprocess.run([str(binary), str(folder / "inputs.bin"), "1"], check=True, capture_output=True,
-                                   text=True).stdout.splitlines()
+            # two repeats per process, the second kept: the first finds the process, its caches and pages cold
+            rows += subprocess.run([str(binary), str(folder / "inputs.bin"), "2"], check=True, capture_output=True,
+                                   text=True).stdout.splitlines()[1:]
             started = time.perf_counter()
             simulation.simulate_metrics(sc)
             run_s.append(time.perf_counter() - started)
@@ -93,10 +94,10 @@ def measure(repeats, work):
             "compile_cpu_s": {k: _compile_cpu_s(cc, folder / f"lanes_{k}.c", folder) for k in ("scalar", "vector")},
             "lines": {k: len((folder / f"lanes_{k}.c").read_text().splitlines()) for k in ("scalar", "vector")},
             "metrics_run": {"steps": steps, "wall_s": stats(run_s), "kernel_share": stats(share),
-                            # the least disturbed timings of each (their minima) give the share the bound uses
-                            "kernel_share_of_minima": float(min(ns[:, 0]) * 1e-9 * steps / min(run_s)),
-                            "per_run_ratio_at_best": float(1 - min(1.0, min(ns[:, 0]) * 1e-9 * steps / min(run_s))
-                                                           * (1 - common.median(lanes_ratio)))},
+                            # per repeat: the loop's other work stays, the kernel's share shrinks by the ratio
+                            "per_run_ratio_estimate": stats(1 - np.minimum(share, 1.0) * (1 - lanes_ratio)),
+                            # the share is at most 1: a run in lanes costs at least the kernel's ratio
+                            "per_run_ratio_bound": common.median(lanes_ratio)},
         }
     return out
 
@@ -117,8 +118,9 @@ def main(argv=None):
               f"{ns['avx2']['median']:.0f} ns ({r['avx2']['median']:.2f}x), baseline lanes "
               f"{ns['generic']['median']:.0f} ns ({r['generic']['median']:.2f}x) per run-step; compile "
               f"{case['compile_cpu_s']['scalar']:.1f} s scalar, {case['compile_cpu_s']['vector']:.1f} s lanes; the "
-              f"kernel is {case['metrics_run']['kernel_share_of_minima']:.0%} of a metrics-only run: a run in lanes "
-              f"costs at least {case['metrics_run']['per_run_ratio_at_best']:.2f} of a plain run")
+              f"kernel is {case['metrics_run']['kernel_share']['median']:.0%} of a metrics-only run: a run in lanes "
+              f"costs about {case['metrics_run']['per_run_ratio_estimate']['median']:.2f} of a plain run, at least "
+              f"{case['metrics_run']['per_run_ratio_bound']:.2f}")
     print(f"measured on {result['machine']['cpu']}, {result['machine']['cores']} cores, {result['machine']['date']}")
 
 

@@ -15,7 +15,8 @@ PER_RUN_TARGET = 0.5
 
 
 def _machine(m):
-    return f"{m['cpu']}, {m.get('cores', '?')} cores, {m['date']}"
+    code = f", code {m['revision']}" if m.get("revision") else ""
+    return f"{m['cpu']}, {m.get('cores', '?')} cores, {m['date']}{code}"
 
 
 def section(docs_dir):
@@ -42,37 +43,51 @@ def section(docs_dir):
                    f"{ns['generic']['median']:.0f} | {r['generic']['median']:.2f} |")
     with_run = {n: c for n, c in cases.items() if "metrics_run" in c}
     if with_run:
-        out += ["", "What a batch loop over these kernels could give a campaign's run, at best: the kernel's share of a "
+        out += ["", "What a batch loop over these kernels could give a campaign's run: the kernel's share of a "
                 "metrics-only run of the scenario in the simulation's loop (the scalar kernel's ns per step times "
-                "the steps the run made, over the run's wall time, runs and kernels timed in turn: per repeat, median and range, where above 100 % "
-                "is the noise between the two timings on this shared machine; and of the two timings' minima, the "
-                "least disturbed), the per-run cost that the minima's share allows with the lanes' median ratio "
-                "(1 - share x (1 - ratio), the share at most 1; the loop's own work, the exogenous rows and the "
-                "monitor, do not shrink), and the compiler's CPU time for the kernel's C, scalar and "
-                "in lanes (each file alone, the extension's flags: what generating the lanes into the extension "
-                "would add to its build):", "",
-                "| case | run, s | steps | kernel share per repeat | of the minima | per-run cost in lanes, at best | target | compile scalar, "
+                "the steps the run made, over the run's wall time; runs and kernels timed in turn, per repeat: "
+                "median and range, above 100 % where the two timings' noise on this shared machine puts it), the "
+                "per-run cost in lanes that gives (1 - share x (1 - ratio) per repeat, the share at most 1: the "
+                "loop's own work, the exogenous rows and the monitor, do not shrink), and its lower bound, the "
+                "lanes' ratio itself (a run cannot gain more than its kernel); and the compiler's CPU time for the "
+                "kernel's C, scalar and in lanes (each file alone, the extension's flags: what generating the lanes "
+                "into the extension would add to its build; one sample each):", "",
+                "| case | run, s | steps | kernel share | per-run cost in lanes | at least | target | compile scalar, "
                 "CPU s | compile lanes, CPU s | lines scalar / lanes |",
                 "|---|---|---|---|---|---|---|---|---|---|"]
         for name, c in with_run.items():
             m = c["metrics_run"]
-            best = m["per_run_ratio_at_best"]
+            share, cost, bound = m["kernel_share"], m["per_run_ratio_estimate"], m["per_run_ratio_bound"]
             out.append(f"| {name} | {m['wall_s']['median']:.3f} | {m['steps']:,} | "
-                       f"{m['kernel_share']['median']:.0%} ({m['kernel_share']['min']:.0%}-{m['kernel_share']['max']:.0%}) | "
-                       f"{m['kernel_share_of_minima']:.0%} | {best:.2f} | {PER_RUN_TARGET} "
-                       f"{'**met**' if best <= PER_RUN_TARGET else '**not met**'} | "
+                       f"{share['median']:.0%} ({share['min']:.0%}-{share['max']:.0%}) | "
+                       f"{cost['median']:.2f} ({cost['min']:.2f}-{cost['max']:.2f}) | {bound:.2f} | "
+                       f"{PER_RUN_TARGET}: {_verdict(m)} | "
                        f"{c['compile_cpu_s']['scalar']:.1f} | {c['compile_cpu_s']['vector']:.1f} | "
                        f"{c['lines']['scalar']:,} / {c['lines']['vector']:,} |")
-        best = min(c["metrics_run"]["per_run_ratio_at_best"] for c in with_run.values())
-        added = sum(c["compile_cpu_s"]["vector"] for c in with_run.values())
         text = ""
         if "paper_remedied" in with_run:
-            paper = with_run["paper_remedied"]["metrics_run"]["per_run_ratio_at_best"]
-            text = (f"The robustness campaign runs `paper_remedied`: a run of it in lanes costs at best {paper:.2f} of a "
-                    f"plain run, against the target of {PER_RUN_TARGET}, "
-                    f"{'**met**' if paper <= PER_RUN_TARGET else '**not met**'}. ")
-        text += (f"The best case here costs {best:.2f}: the kernel's library calls stay scalar, lane by lane. "
-                 f"Generating the lanes for these {len(with_run)} variants would add {added:.0f} s of compiler CPU to "
-                 "a build that is already above its target (the section on the build below).")
-        out += ["", text]
+            m = with_run["paper_remedied"]["metrics_run"]
+            text = (f"The robustness campaign runs `paper_remedied`: a run of it in lanes would cost about "
+                    f"{m['per_run_ratio_estimate']['median']:.2f} of a plain run and at least "
+                    f"{m['per_run_ratio_bound']:.2f}, against the target of {PER_RUN_TARGET}: "
+                    f"{_verdict(m)}. ")
+        added = sum(c["compile_cpu_s"]["vector"] for c in with_run.values())
+        text += (f"The lanes run the arithmetic 4 wide and call the C library's functions lane by lane, as the "
+                 f"scalar code calls them (their bits). Generating the lanes of these {len(with_run)} variants would "
+                 f"add {added:.0f} s of compiler CPU to the build")
+        build = Path(docs_dir) / "compile_performance.json"
+        if build.exists():
+            c = json.loads(build.read_text())
+            text += (f", whose {c['total_cpu_s']:.0f} s of CPU need at best {c['two_cores_at_best_s']:.0f} s on two "
+                     "cores (the section on the build below)")
+        out += ["", text + "."]
     return out
+
+
+def _verdict(m):
+    """The target against what the kernels allow: a batch loop over them is not built, so nothing is met."""
+    if m["per_run_ratio_bound"] > PER_RUN_TARGET:
+        return "**not met**, out of reach of the kernel"
+    if m["per_run_ratio_estimate"]["median"] <= PER_RUN_TARGET:
+        return "within reach (no batch loop is built)"
+    return "**not met** with the loop's other work"
