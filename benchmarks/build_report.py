@@ -38,7 +38,8 @@ def _load(docs_dir, name):
     return json.loads(path.read_text()) if path.exists() else None
 
 
-def _machine(m):
+def machine_text(m):
+    """The machine, date and code of a measurement, as the pages name them."""
     code = f", code {m['revision']}" if m.get("revision") else ""
     return f"{m['cpu']}, {m.get('cores', '?')} cores, {m['date']}{code}"
 
@@ -49,7 +50,7 @@ def _pf(ok):
 
 def _compile_lines(c):
     out = ["### The compile, file by file", "",
-           f"`python benchmarks/compile.py` ({_machine(c['machine'])}; {c['compiler']}; {c['rounds']} round(s), "
+           f"`python benchmarks/compile.py` ({machine_text(c['machine'])}; {c['compiler']}; {c['rounds']} round(s), "
            "every file compiled alone, one after the other, with the build's flags"
            + (f" and `{' '.join(c['flags'])}`" if c.get("flags") else "") + ")."]
     compare = c.get("compare")
@@ -79,7 +80,7 @@ def _compile_lines(c):
 
 def _levers_lines(sb):
     out = ["", "### Levers on one kernel: compile time against run time and bits", "",
-           f"`python benchmarks/step_build.py` ({_machine(sb['machine'])}; {sb['compiler']}; {sb['repeats']} repeats, "
+           f"`python benchmarks/step_build.py` ({machine_text(sb['machine'])}; {sb['compiler']}; {sb['repeats']} repeats, "
            "the builds timed in turn in one harness): the closed-loop step of a variant as the extension has it "
            "(one SX function, the four RK4 stages inlined) and as four calls of the variant's rhs (each stage "
            "compiled once), with other flags. *ratio*: ns per step over the extension's build, median of the "
@@ -153,7 +154,7 @@ def _tests_lines(t):
         shown = [a for a in r["command"][3:] if not a.startswith("--junitxml=")]  # a temporary file's name
         out.append(f"| {label} | `{' '.join(shown)}` | {r['wall_s']:.0f} s | {r['summed_test_s']:.0f} s | "
                    f"{r['summary_line'].strip('= ')} | {r['load_average_at_start']:.1f} / "
-                   f"{r['load_average_at_end']:.1f} | {_machine(r['machine'])} |")
+                   f"{r['load_average_at_end']:.1f} | {machine_text(r['machine'])} |")
     for label in labels:
         failed = t[label].get("failed")
         if failed is None:

@@ -10,13 +10,10 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from build_report import machine_text as _machine
+
 #: A campaign's run in lanes at most this fraction of one plain metrics-only run (issue 26).
 PER_RUN_TARGET = 0.5
-
-
-def _machine(m):
-    code = f", code {m['revision']}" if m.get("revision") else ""
-    return f"{m['cpu']}, {m.get('cores', '?')} cores, {m['date']}{code}"
 
 
 def section(docs_dir):

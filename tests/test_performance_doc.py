@@ -5,6 +5,7 @@ docs/test_durations.json)."""
 
 import importlib.util
 import json
+import sys
 from pathlib import Path
 
 import pytest
@@ -14,6 +15,8 @@ DOCS = REPO / "docs"
 
 
 def _module(name):
+    if str(REPO / "benchmarks") not in sys.path:  # the renderers import each other, as report.py runs them
+        sys.path.insert(0, str(REPO / "benchmarks"))
     spec = importlib.util.spec_from_file_location(name, REPO / "benchmarks" / f"{name}.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
