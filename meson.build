@@ -49,7 +49,7 @@ py.extension_module('_sensitivity',
 # and `auvsim generate` build the CasADi functions from it).
 install_dir = py.get_install_dir()
 install_subdir('auvsim', install_dir : install_dir,
-  exclude_files : ['core/_core.c', 'core/_loop_common.h', 'tune/_sensitivity.c', 'tune/_sensitivity_loops.h', '_libm.c'],
+  exclude_files : ['core/_core.c', 'core/_loop_common.h', 'core/_lanes_loop.h', 'tune/_sensitivity.c', 'tune/_sensitivity_loops.h', '_libm.c'],
   exclude_directories : ['__pycache__', 'campaign/__pycache__', 'commands/__pycache__', 'core/__pycache__',
                          'outputs/__pycache__', 'plants/__pycache__', 'scenario/__pycache__', 'signals/__pycache__',
                          'tune/__pycache__'])

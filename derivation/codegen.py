@@ -21,7 +21,7 @@ from pathlib import Path
 
 import casadi as ca
 
-from . import c_source, layout, navigation, sensitivity
+from . import c_source, lanes_c, layout, navigation, sensitivity
 from .closed_loop import FUNCTION_KINDS, build_functions
 from .controller import LAW_OPTION_VALUES, LawOptions
 
@@ -93,6 +93,7 @@ def _meson_sources():
     """``generated/meson.build``: the generated C files each extension compiles, so that a new family or
     sensitivity variant needs no hand edit of the project's meson.build."""
     core = [f"{source}.c" for source in (*FAMILY_SOURCES.values(), NAVIGATION_SOURCE)]
+    core += [f"{lanes_c.source_name(v)}.c" for v in lanes_c.LANES_VARIANTS]
     sens = [f"{sensitivity.source_name(v)}.c" for v in sensitivity.SENSITIVITY_VARIANTS]
     sens += [f"{sensitivity.tangent_source_name(v)}.c" for v in sensitivity.SENSITIVITY_VARIANTS]
     quoted = lambda names: ", ".join(f"'{n}'" for n in names)  # noqa: E731
@@ -185,6 +186,7 @@ def generate(outdir=DEFAULT_OUTDIR):
     files[REGISTRY_NAME] = _registry(functions).encode()
     manifest = _manifest(functions, hashes, _navigation_manifest(filters, files[f"{NAVIGATION_SOURCE}.c"]))
     files[MANIFEST_NAME] = (json.dumps(manifest, indent=1, sort_keys=True) + "\n").encode()
+    files.update(lanes_c.generated_files(functions))  # runs in lanes (derivation/lanes_c.py)
     files.update(sensitivity.generate_files())  # the tuning kernels (derivation/sensitivity.py)
     for name, data in files.items():  # unchanged files keep their times: the build recompiles only what changed
         target = outdir / name

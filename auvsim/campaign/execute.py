@@ -119,8 +119,9 @@ def run_task(payload):
 
     The task's scenarios are built first, one after the other, then run: Python code that follows
     a long rollout finds the caches cold (the rollout streams the reference jet through them), and
-    building the scenarios together saves about 0.5 ms a run (docs/campaigns.md §2).  A run's
-    ``wall`` is its build and its run.  When a stop is requested (:mod:`auvsim.interrupts`: a signal,
+    building the scenarios together saves about 0.5 ms a run (docs/campaigns.md §2).  A task that keeps
+    metrics only runs them in SIMD lanes (:func:`_run_in_lanes`; docs/performance.md, "Runs in SIMD lanes"),
+    each run's metrics those of the run alone.  A run's ``wall`` is its build and its run.  When a stop is requested (:mod:`auvsim.interrupts`: a signal,
     or the coordinating process through the task's ``stop_token``), the run in progress ends within a
     chunk and the task returns at once, its last record of status ``"interrupted"``: the coordinating
     process never stores such a task.
@@ -133,6 +134,8 @@ def run_task(payload):
         for item in payload["runs"]:
             started = time.perf_counter()
             built.append((build_scenario(item["scenario"], source), time.perf_counter() - started))
+        if payload["keep"] != "trajectories" and payload.get("lanes", True):
+            return _run_in_lanes(payload, built)
         records = []
         for item, (scenario_or_failure, build_s) in zip(payload["runs"], built):
             started = time.perf_counter()
@@ -147,6 +150,29 @@ def run_task(payload):
     return records
 
 
+def _run_in_lanes(payload, built):
+    """The records of a metrics-only task whose runs go through :func:`auvsim.core.lanes.simulate_metrics_lanes`
+    (several runs of one variant in the SIMD lanes of one step, each run's metrics those of the run alone; a run's
+    ``wall`` is its build and the time from its start to its end, which it shares with the runs beside it)."""
+    from ..core import lanes, metrics  # noqa: PLC0415
+
+    scenarios = [sc for (sc, _), _ in built if sc is not None]
+    outcomes = iter(lanes.simulate_metrics_lanes(scenarios))
+    records = []
+    for item, ((sc, error), build_s) in zip(payload["runs"], built):
+        flat, status = None, error
+        if sc is not None:
+            outcome = next(outcomes)
+            if outcome.interrupted:
+                records.append(_interrupted_record(item["run"]))
+                break
+            build_s += outcome.wall
+            flat, status = (None, _failure(outcome.error)) if outcome.error is not None else (
+                metrics.flatten(outcome.metrics), "ok")
+        records.append({"run": item["run"], "metrics": flat, "status": status, "trajectory": None, "wall": build_s})
+    return records
+
+
 def _interrupted_record(run):
     return {"run": run, "metrics": None, "status": INTERRUPTED, "trajectory": None, "wall": 0.0}
 
@@ -157,9 +183,9 @@ def tasks_of(plan, campaign):
     return [plan.runs[i:i + size] for i in range(0, len(plan.runs), size)]
 
 
-def _payload(campaign, runs, stop_token=None):
+def _payload(campaign, runs, stop_token=None, lanes=True):
     return {"source": campaign.base_source, "keep": campaign.keep, "record_every": campaign.record_every,
-            "stop_token": stop_token,
+            "stop_token": stop_token, "lanes": lanes,
             "runs": [{"run": r.run, "scenario": campaign_design.scenario_table(campaign, r)} for r in runs]}
 
 
@@ -359,7 +385,7 @@ def run_files(folder, names, out, workers=None, log=None):
     return data
 
 
-def run(campaign, out, executor="threads", workers=None, scheduler=None, progress=None, log=None):
+def run(campaign, out, executor="threads", workers=None, scheduler=None, progress=None, log=None, lanes=True):
     """Run (or resume) a campaign into the folder ``out``; return its consolidated Dataset.
 
     Parameters
@@ -381,6 +407,9 @@ def run(campaign, out, executor="threads", workers=None, scheduler=None, progres
         Called with one line of text when the folder already holds tasks: how
         many are reused and which stored tasks failed their checks (and are
         run again, :meth:`Store.check_task`).  Default: standard error.
+    lanes : bool
+        Run the runs of a metrics-only campaign in SIMD lanes (:mod:`auvsim.core.lanes`: each run's metrics are
+        those of the run alone, bit for bit); False runs them one after the other (for comparisons).
 
     Returns
     -------
@@ -421,8 +450,8 @@ def run(campaign, out, executor="threads", workers=None, scheduler=None, progres
                         unit="run", desc=campaign.name, smoothing=0.1,
                         disable=not (sys.stderr.isatty() if progress is None else progress))
 
-        signum = _run_tasks(campaign, tasks, todo, folder, corners, (executor, workers, scheduler), progress_bar) \
-            if todo else None
+        signum = _run_tasks(campaign, tasks, todo, folder, corners, (executor, workers, scheduler), progress_bar,
+                            lanes) if todo else None
         if signum is not None:
             saved = sum(1 for i in range(len(tasks)) if folder.done(i, trajectories))
             raise CampaignInterrupted(f"interrupted ({interrupts.signal_name(signum)}): {saved} of {len(tasks)} tasks "
@@ -438,7 +467,7 @@ GRACE_S = 10.0
 CONNECT_TIMEOUT_S = 10
 
 
-def _run_tasks(campaign, tasks, todo, folder, corners, where, progress_bar):
+def _run_tasks(campaign, tasks, todo, folder, corners, where, progress_bar, lanes=True):
     """Run the tasks ``todo`` and store each as it finishes; on a stop request (a signal, checked every
     :data:`POLL_S`), tell the workers to stop, store what finished whole, cancel the rest.  Returns the
     signal number of the stop, or None.  The progress bar starts once the tasks are submitted."""
@@ -452,7 +481,7 @@ def _run_tasks(campaign, tasks, todo, folder, corners, where, progress_bar):
 
     with interrupts.deferred(raise_at_end=False), _pool(*where) as (pool, stop_workers):
         with _children_ignore_sigint():  # a process pool starts its processes here
-            pending = {pool.submit(run_task, _payload(campaign, tasks[i], token)): i for i in todo}
+            pending = {pool.submit(run_task, _payload(campaign, tasks[i], token, lanes)): i for i in todo}
         with progress_bar() as bar:
             try:
                 while pending and interrupts.requested() is None:

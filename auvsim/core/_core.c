@@ -19,6 +19,7 @@
 #include <string.h>
 
 #include "auvsim_families.h"
+#include "auvsim_lanes.h"
 #include "auvsim_registry.h"
 #include "_loop_common.h"
 
@@ -525,6 +526,8 @@ done:
     return ret;
 }
 
+#include "_lanes_loop.h"
+
 PyDoc_STRVAR(evaluate_doc,
 "evaluate(variant, kind, inputs, outputs)\n"
 "--\n\n"
@@ -570,6 +573,9 @@ static PyObject *py_casadi_version(PyObject *self, PyObject *noargs) {
 
 static PyMethodDef methods[] = {
     {"rollout", (PyCFunction)(void (*)(void))py_rollout, METH_VARARGS | METH_KEYWORDS, rollout_doc},
+    {"rollout_lanes", (PyCFunction)(void (*)(void))py_rollout_lanes, METH_VARARGS | METH_KEYWORDS, rollout_lanes_doc},
+    {"lanes_variants", py_lanes_variants, METH_NOARGS, "Names of the variants with a lanes step (rollout_lanes)."},
+    {"lanes_build", py_lanes_build, METH_VARARGS, lanes_build_doc},
     {"evaluate", py_evaluate, METH_VARARGS, evaluate_doc},
     {"variants", py_variants, METH_NOARGS, "Names of the compiled variants, in index order."},
     {"sizes", py_sizes, METH_VARARGS, "sizes(variant): the vector sizes of a variant's generated functions."},
@@ -582,4 +588,7 @@ static struct PyModuleDef module = {
     -1, methods,
 };
 
-PyMODINIT_FUNC PyInit__core(void) { return PyModule_Create(&module); }
+PyMODINIT_FUNC PyInit__core(void) {
+    lanes_use_avx2 = cpu_has_avx2();
+    return PyModule_Create(&module);
+}

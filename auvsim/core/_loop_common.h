@@ -429,6 +429,39 @@ static int theta_limit_reached(const checks *ck, const double *x) {
 
 static Py_ssize_t sparsity_numel(const casadi_int *sp) { return (Py_ssize_t)(sp[0] * sp[1]); }
 
+/* Whether this CPU runs the AVX2 builds of the vector kernels (the tangent kernels, the lanes steps), which the
+ * generated headers compile where the compiler targets x86-64 (AUVSIM_HAVE_AVX2). */
+#ifndef AUVSIM_HAVE_AVX2
+#define AUVSIM_HAVE_AVX2 0
+#endif
+static int cpu_has_avx2(void) {
+#if AUVSIM_HAVE_AVX2
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2") ? 1 : 0;
+#else
+    return 0;
+#endif
+}
+
+/* The `build=None` call of a vector kernel family's build switch (tangent_build, lanes_build): the build in use
+ * (*use_avx2: 1 AVX2, 0 the baseline) as "avx2" or "generic"; with an argument, choose it and return the previous
+ * one.  `what` names the kernels in the error. */
+static PyObject *choose_build(PyObject *args, int *use_avx2, const char *what) {
+    const char *build = NULL;
+    if (!PyArg_ParseTuple(args, "|z", &build)) return NULL;
+    PyObject *previous = PyUnicode_FromString(*use_avx2 ? "avx2" : "generic");
+    if (!previous || !build) return previous;
+    if (strcmp(build, "generic") == 0) *use_avx2 = 0;
+    else if (strcmp(build, "avx2") == 0 && cpu_has_avx2()) *use_avx2 = 1;
+    else {
+        Py_DECREF(previous);
+        PyErr_Format(PyExc_ValueError, "%s build %s is not available here (generic%s)", what, build,
+                     cpu_has_avx2() ? ", avx2" : "");
+        return NULL;
+    }
+    return previous;
+}
+
 /* Call one generated kernel once on Python buffers (the `evaluate` of both extensions): inputs
  * and outputs are sequences of float64 buffers of the kernel's sizes; None on success. */
 static PyObject *evaluate_kernel(const kernel *k, const char *name, int kind, PyObject *oin, PyObject *oout) {

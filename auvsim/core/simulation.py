@@ -147,7 +147,7 @@ def check_record_size(sc, record_every=None):
     return size
 
 
-def _backend_of(backend):
+def backend_of(backend):
     """The backend named ``backend`` (:func:`get_backend`), or ``backend`` itself if it is one."""
     if isinstance(backend, str):
         try:
@@ -346,16 +346,33 @@ class _Run:
     attributes: dict
 
 
-def _execute(scenario, t_final, record_every, progress, backend, chunk_steps, statistics=None):
+@dataclass
+class Pending:
+    """A run ready to step (:func:`prepare`): its scenario and backend, loop state, record, exogenous rows, the
+    steps of its horizon, its recording interval and the steps per call of its chunks."""
+
+    scenario: object
+    backend: object
+    state: LoopState
+    record: Recorder
+    rows: ExoRows
+    n_total: int
+    record_every: int
+    chunk_steps: int
+
+
+def prepare(scenario, backend, record_every, *, t_final=None, chunk_steps=None, statistics=None):
+    """The :class:`Pending` run of ``scenario`` (a Scenario, a name or a path): the scenario checked (its record's
+    size), its rows, its initial state and an empty record.  ``chunk_steps`` None: the chunks of a metrics-only
+    run (:data:`METRICS_CHUNK_STEPS` where the rows are read in place, else :data:`DEFAULT_CHUNK_STEPS`)."""
     sc = load_scenario(scenario)
     if t_final is not None:
         sc = sc.updated({"integrator": {"t_final": t_final}})
-    be = _backend_of(backend)
+    be = backend_of(backend)
     k = _check_positive_int(sc.output.record_every if record_every is None else record_every, "record_every")
     if chunk_steps is not None:
         chunk_steps = _check_positive_int(chunk_steps, "chunk_steps")
     check_record_size(sc, k)
-    t_end = sc.integrator.t_final
     n_total = sc.run_inputs.n_steps
     rows = ExoRows(sc, n_total)
     if chunk_steps is None:  # metrics only: one call where the chunks cost no memory
@@ -363,11 +380,34 @@ def _execute(scenario, t_final, record_every, progress, backend, chunk_steps, st
     navigation = sc.run_inputs.navigation
     state = LoopState(x=sc.run_inputs.initial_state.copy(), hold=sc.run_inputs.initial_hold.copy(),
                       monitor=Monitor(sc, statistics), nav=None if navigation is None else navigation.initial.copy())
-    rec = Recorder(n_total // k + 2, sc.layouts, navigation)
-    run_loop(sc, be, state, rec, rows, n_total, k, chunk_steps, sys.stderr.isatty() if progress is None else progress)
-    final_record(sc, be, state, rec, rows)
+    return Pending(sc, be, state, Recorder(n_total // k + 2, sc.layouts, navigation), rows, n_total, k, chunk_steps)
+
+
+def complete(pending):
+    """The :class:`_Run` of a pending run that stopped: its last state recorded, its event and attributes."""
+    sc, state, rec = pending.scenario, pending.state, pending.record
+    final_record(sc, pending.backend, state, rec, pending.rows)
     event = event_of_run(sc, state, rec)
-    return _Run(sc, state, rec, attributes(sc, be, state, event, k, t_end, n_total))
+    return _Run(sc, state, rec, attributes(sc, pending.backend, state, event, pending.record_every,
+                                           sc.integrator.t_final, pending.n_total))
+
+
+def _execute(scenario, t_final, record_every, progress, backend, chunk_steps, statistics=None):
+    pending = prepare(scenario, backend, record_every, t_final=t_final, chunk_steps=chunk_steps, statistics=statistics)
+    run_loop(pending.scenario, pending.backend, pending.state, pending.record, pending.rows, pending.n_total,
+             pending.record_every, pending.chunk_steps, sys.stderr.isatty() if progress is None else progress)
+    return complete(pending)
+
+
+def metrics_of(run):
+    """The metrics of a finished metrics-only run (:func:`auvsim.core.metrics.from_monitor`)."""
+    from . import metrics  # noqa: PLC0415
+
+    sc, rec = run.scenario, run.record
+    last = rec.n - 1
+    t_end = sc.integrator.t_start + rec.index[last] * sc.integrator.h
+    e_final = float(rec.y[last, sc.layouts.output.index("E")])
+    return metrics.from_monitor(run.state.monitor, run.attributes, float(t_end), e_final, sc)
 
 
 def simulate_metrics(scenario, *, progress=False, backend="auto", chunk_steps=None):
@@ -379,17 +419,13 @@ def simulate_metrics(scenario, *, progress=False, backend="auto", chunk_steps=No
     for (:data:`auvsim.core.metrics.MONITOR_STATISTICS`).  The metrics equal those
     of :func:`simulate_with_metrics`.  ``chunk_steps`` (steps per call into the
     loop) defaults to :data:`METRICS_CHUNK_STEPS` where the chunks read the
-    cached jet in place, and to :data:`DEFAULT_CHUNK_STEPS` otherwise.
+    cached jet in place, and to :data:`DEFAULT_CHUNK_STEPS` otherwise.  Many runs
+    at once: :func:`auvsim.core.lanes.simulate_metrics_lanes`.
     """
     from . import metrics  # noqa: PLC0415
 
-    run = _execute(scenario, None, MAX_RECORD_EVERY, progress, backend, chunk_steps,
-                   statistics=metrics.MONITOR_STATISTICS)
-    sc, rec = run.scenario, run.record
-    last = rec.n - 1
-    t_end = sc.integrator.t_start + rec.index[last] * sc.integrator.h
-    e_final = float(rec.y[last, sc.layouts.output.index("E")])
-    return metrics.from_monitor(run.state.monitor, run.attributes, float(t_end), e_final, sc)
+    return metrics_of(_execute(scenario, None, MAX_RECORD_EVERY, progress, backend, chunk_steps,
+                               statistics=metrics.MONITOR_STATISTICS))
 
 
 def evaluate(scenario, t, state, *, hold=None, backend="auto"):
@@ -416,7 +452,7 @@ def evaluate(scenario, t, state, *, hold=None, backend="auto"):
         order), as an array.
     """
     sc = load_scenario(scenario)
-    be = _backend_of(backend)
+    be = backend_of(backend)
     L = sc.layouts
     names = L.state.names
     if isinstance(state, dict):

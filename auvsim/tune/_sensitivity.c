@@ -62,14 +62,6 @@ static const variant VARIANTS[] = {AUVSIM_SENSITIVITY_VARIANTS(VARIANT_ENTRY)};
  * (PyInit) and by tangent_build(), both under the GIL; a loop reads it before releasing the GIL. */
 static int use_avx2 = 0;
 
-static int avx2_available(void) {
-#if AUVSIM_HAVE_AVX2
-    __builtin_cpu_init();
-    return __builtin_cpu_supports("avx2") ? 1 : 0;
-#else
-    return 0;
-#endif
-}
 
 static tangent_fn tangent_build(const tangent *t) { return use_avx2 && t->avx2 ? t->avx2 : t->generic; }
 
@@ -375,7 +367,7 @@ static PyObject *py_evaluate_tangent(PyObject *self, PyObject *args) {
     }
     const tangent *t = &v->t[kind];
     tangent_fn fn = strcmp(build, "generic") == 0 ? t->generic : strcmp(build, "avx2") == 0 ? t->avx2 : NULL;
-    if (!fn || (fn == t->avx2 && !avx2_available())) {
+    if (!fn || (fn == t->avx2 && !cpu_has_avx2())) {
         PyErr_Format(PyExc_ValueError, "tangent build %s is not available here", build);
         return NULL;
     }
@@ -443,21 +435,7 @@ PyDoc_STRVAR(tangent_build_doc,
 "\"generic\"); with an argument, choose it (for tests; both give the same numbers) and return\n"
 "the previous one.");
 
-static PyObject *py_tangent_build(PyObject *self, PyObject *args) {
-    const char *build = NULL;
-    if (!PyArg_ParseTuple(args, "|z", &build)) return NULL;
-    PyObject *previous = PyUnicode_FromString(use_avx2 ? "avx2" : "generic");
-    if (!previous || !build) return previous;
-    if (strcmp(build, "generic") == 0) use_avx2 = 0;
-    else if (strcmp(build, "avx2") == 0 && avx2_available()) use_avx2 = 1;
-    else {
-        Py_DECREF(previous);
-        PyErr_Format(PyExc_ValueError, "tangent build %s is not available here (generic%s)", build,
-                     avx2_available() ? ", avx2" : "");
-        return NULL;
-    }
-    return previous;
-}
+static PyObject *py_tangent_build(PyObject *self, PyObject *args) { return choose_build(args, &use_avx2, "tangent"); }
 
 static PyObject *py_variants(PyObject *self, PyObject *noargs) {
     PyObject *names = PyTuple_New(N_VARIANTS);
@@ -488,6 +466,6 @@ static struct PyModuleDef module = {
 };
 
 PyMODINIT_FUNC PyInit__sensitivity(void) {
-    use_avx2 = avx2_available();
+    use_avx2 = cpu_has_avx2();
     return PyModule_Create(&module);
 }
