@@ -12,6 +12,11 @@ cc = meson.get_compiler('c')
 # No fused multiply-adds: the loop's shaped start (exo_fill) and the monitor repeat NumPy's products and
 # sums bit for bit, and the kernels' results must not depend on whether the target has FMA.
 hidden += cc.get_supported_arguments(['-ffp-contract=off'])
+# fmax and fmin as calls in the order the source writes them: C leaves fmax(+0, -0) and the NaN of two NaNs
+# unspecified, and GCC takes the builtins as commutative (it may swap or merge fmax(a, b) and fmax(b, a)), so
+# without this the kernels' zeros' signs would be the compiler's choice; the lanes steps write the C library's
+# selection on vectors (derivation/lanes_c.py; tests/test_lanes.py holds them against these calls).
+hidden += cc.get_supported_arguments(['-fno-builtin-fmax', '-fno-builtin-fmin'])
 generated_warnings = cc.get_supported_arguments(['-Wno-unused-parameter', '-Wno-unused-variable',
                                                  '-Wno-unused-function', '-Wno-maybe-uninitialized'])
 

@@ -3,8 +3,8 @@
     python benchmarks/lanes.py [--repeats 9] [--out docs/lanes_performance.json]
 
 For each variant (paper_remedied's, the REMUS 100 on fins, the ocean loop with sensors, a current and
-actuators), builds CasADi's scalar step kernel and its lane version with the extension's flags (-O2 -std=c99
--ffp-contract=off), and times in one process (benchmarks/lanes_timing.c), repeat after repeat, one step per run
+actuators), builds CasADi's scalar step kernel and its lane version with the extension's flags (tests/test_lanes.py
+EXTENSION_FLAGS), and times in one process (benchmarks/lanes_timing.c), repeat after repeat, one step per run
 over the 160 input sets of tests/test_lanes.py: the scalar kernel, the AVX2 lanes (4 runs per call) and the
 baseline build (two passes of 2). The ratios are taken within each repeat. The kernels only: no loop, no
 event checks, no exogenous rows. Beside them, two numbers that bound what a batch loop over these kernels could
@@ -45,7 +45,7 @@ CASES = {"paper_remedied": ("paper_remedied", {}), "remus100_fins": ("remus100_f
 def _compile_cpu_s(cc, source, folder):
     """The compiler's CPU time (user + system of the child) for one C file alone, with the extension's flags."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    subprocess.run([cc, "-O2", "-std=c99", "-ffp-contract=off", "-fvisibility=hidden", "-c", "-I", str(folder),
+    subprocess.run([cc, *test_lanes.EXTENSION_FLAGS, "-fvisibility=hidden", "-c", "-I", str(folder),
                     str(source), "-o", str(source.with_suffix(".o"))], check=True)
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     return (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
@@ -53,7 +53,7 @@ def _compile_cpu_s(cc, source, folder):
 
 def measure(repeats, work):
     cc = shutil.which("cc") or shutil.which("gcc")
-    out = {"machine": common.machine(), "repeats": repeats, "flags": "-O2 -std=c99 -ffp-contract=off",
+    out = {"machine": common.machine(), "repeats": repeats, "flags": " ".join(test_lanes.EXTENSION_FLAGS),
            "compiler": subprocess.run([cc, "--version"], capture_output=True, text=True).stdout.splitlines()[0],
            "cases": {}}
     import auvsim  # noqa: PLC0415
@@ -69,7 +69,7 @@ def measure(repeats, work):
             np.array([len(sets), *sizes], dtype=np.int64).tofile(f)
             sets.astype(np.float64).tofile(f)
         binary = folder / "timing"
-        subprocess.run([cc, "-O2", "-std=c99", "-ffp-contract=off", "-I", str(folder), "-I",
+        subprocess.run([cc, *test_lanes.EXTENSION_FLAGS, "-I", str(folder), "-I",
                         str(HERE.parent / "tests" / "c"), str(HERE / "lanes_timing.c"),
                         str(folder / "lanes_scalar.c"), str(folder / "lanes_vector.c"), "-lm",
                         f"-DSTEP={step.name()}", "-o", str(binary)], check=True)

@@ -35,7 +35,7 @@ sys.path.insert(0, str(REPO))
 from derivation import closed_loop, layout  # noqa: E402
 from derivation.controller import LawOptions  # noqa: E402
 
-BASE_FLAGS = ["-std=c99", "-fvisibility=hidden", "-ffp-contract=off"]  # the extension's (meson.build)
+BASE_FLAGS = ["-std=c99", "-fvisibility=hidden", "-ffp-contract=off", "-fno-builtin-fmax", "-fno-builtin-fmin"]  # meson.build
 #: (name, shape, optimization flags): the first is the extension's build, the reference of the bits.
 BUILDS = (("inlined_O2", "inlined", ["-O2"]),
           ("inlined_O2_ira_priority", "inlined", ["-O2", "-fira-algorithm=priority"]),

@@ -2,6 +2,10 @@
 #include <math.h>
 #include "auvsim_lanes_remedy_bio.h"
 void sincos(double, double *, double *); /* the C library's (a GNU extension; not in C99) */
+static inline auvsim_lanes_half auvsim_sqrt_half(auvsim_lanes_half x) {
+  for (int l = 0; l < 2; l++) x[l] = sqrt(x[l]);
+  return x;
+}
 
 #if AUVSIM_HAVE_AVX2
 #define AUVSIM_V auvsim_lanes
@@ -11,6 +15,8 @@ void sincos(double, double *, double *); /* the C library's (a GNU extension; no
 #define AUVSIM_B(x) ((auvsim_lanes){(x), (x), (x), (x)})
 #define AUVSIM_MB(x) ((AUVSIM_M){(x), (x), (x), (x)})
 #define AUVSIM_TRUTH(mask) __builtin_convertvector(-(mask), AUVSIM_V)
+#define AUVSIM_SELECT(mask, a, b) ((AUVSIM_V)(((mask) & (AUVSIM_M)(a)) | (~(mask) & (AUVSIM_M)(b))))
+#define AUVSIM_SQRT(x) __builtin_ia32_sqrtpd256(x)
 
 __attribute__((target("avx2")))
 void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const auvsim_lanes *restrict arg1, const auvsim_lanes *restrict arg2, const auvsim_lanes *restrict arg3, const auvsim_lanes *restrict arg4, const auvsim_lanes *restrict arg5, const auvsim_lanes *restrict arg6, auvsim_lanes *restrict res0, auvsim_lanes *restrict res1) {
@@ -103,8 +109,8 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w40 = in1[AUVSIM_AT(5)];
   w41 = w40 * w40;
   w41 = w39 + w41;
-  for (int l = 0; l < AUVSIM_W; l++) w41[l] = sqrt(w41[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w39[l] = sqrt(w39[l]);
+  w41 = AUVSIM_SQRT(w41);
+  w39 = AUVSIM_SQRT(w39);
   w42 = w40 / w39;
   for (int l = 0; l < AUVSIM_W; l++) w43[l] = atan(w42[l]);
   w44 = -w43;
@@ -172,7 +178,7 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w68 = w67 * w67;
   w65 = w65 + w68;
   w68 = w63 + w65;
-  for (int l = 0; l < AUVSIM_W; l++) w68[l] = sqrt(w68[l]);
+  w68 = AUVSIM_SQRT(w68);
   w61 = w61 / w68;
   w69 = w48 * w64;
   w69 = w69 / w68;
@@ -316,8 +322,8 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w29 = w32 + w29;
   w36 = in4[AUVSIM_AT(60)];
   w70 = -w36;
-  for (int l = 0; l < AUVSIM_W; l++) w29[l] = fmax(w29[l], w70[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w29[l] = fmin(w29[l], w36[l]);
+  w29 = AUVSIM_SELECT((w29 > w70) | (w70 != w70), w29, w70);
+  w29 = AUVSIM_SELECT((w29 < w36) | (w36 != w36), w29, w36);
   w55 = in1[AUVSIM_AT(12)];
   w55 = w29 + w55;
   w55 = w55 / w30;
@@ -399,7 +405,7 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w107 = w107 / w39;
   w108 = w107 * w107;
   w108 = w63 + w108;
-  for (int l = 0; l < AUVSIM_W; l++) w108[l] = sqrt(w108[l]);
+  w108 = AUVSIM_SQRT(w108);
   w109 = w105 / w108;
   w95 = w95 + w109;
   w110 = w95 * w39;
@@ -415,8 +421,8 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w112 = w97 + w112;
   w113 = in4[AUVSIM_AT(62)];
   w114 = -w113;
-  for (int l = 0; l < AUVSIM_W; l++) w112[l] = fmax(w112[l], w114[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w112[l] = fmin(w112[l], w113[l]);
+  w112 = AUVSIM_SELECT((w112 > w114) | (w114 != w114), w112, w114);
+  w112 = AUVSIM_SELECT((w112 < w113) | (w113 != w113), w112, w113);
   w115 = in1[AUVSIM_AT(16)];
   w115 = w112 + w115;
   w115 = w115 / w96;
@@ -475,7 +481,7 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w139 = w139 / w41;
   w140 = w139 * w139;
   w140 = w63 + w140;
-  for (int l = 0; l < AUVSIM_W; l++) w140[l] = sqrt(w140[l]);
+  w140 = AUVSIM_SQRT(w140);
   w138 = w138 / w140;
   w133 = w133 - w138;
   w141 = w133 * w41;
@@ -491,8 +497,8 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w142 = w31 + w142;
   w143 = in4[AUVSIM_AT(61)];
   w144 = -w143;
-  for (int l = 0; l < AUVSIM_W; l++) w142[l] = fmax(w142[l], w144[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w142[l] = fmin(w142[l], w143[l]);
+  w142 = AUVSIM_SELECT((w142 > w144) | (w144 != w144), w142, w144);
+  w142 = AUVSIM_SELECT((w142 < w143) | (w143 != w143), w142, w143);
   w145 = in1[AUVSIM_AT(15)];
   w145 = w142 + w145;
   w145 = w145 / w125;
@@ -522,8 +528,8 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w156 = in2[AUVSIM_AT(5)];
   w157 = w156 * w156;
   w157 = w155 + w157;
-  for (int l = 0; l < AUVSIM_W; l++) w157[l] = sqrt(w157[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w155[l] = sqrt(w155[l]);
+  w157 = AUVSIM_SQRT(w157);
+  w155 = AUVSIM_SQRT(w155);
   w158 = w156 / w155;
   for (int l = 0; l < AUVSIM_W; l++) w159[l] = atan(w158[l]);
   w160 = -w159;
@@ -593,7 +599,7 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w182 = w181 * w181;
   w179 = w179 + w182;
   w179 = w63 + w179;
-  for (int l = 0; l < AUVSIM_W; l++) w179[l] = sqrt(w179[l]);
+  w179 = AUVSIM_SQRT(w179);
   w176 = w176 / w179;
   w182 = w48 * w178;
   w182 = w182 / w179;
@@ -732,7 +738,7 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w45 = w45 + w77;
   w45 = w8 - w45;
   w77 = AUVSIM_B(0.0);
-  for (int l = 0; l < AUVSIM_W; l++) w76[l] = fmax(w45[l], w77[l]);
+  w76 = AUVSIM_SELECT((w45 > w77) | (w77 != w77), w45, w77);
   w192 = w192 * w76;
   w76 = in4[AUVSIM_AT(42)];
   w69 = w76 * w64;
@@ -740,7 +746,7 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w69 = in4[AUVSIM_AT(48)];
   w150 = w69 + w64;
   w23 = -w45;
-  for (int l = 0; l < AUVSIM_W; l++) w23[l] = fmax(w23[l], w77[l]);
+  w23 = AUVSIM_SELECT((w23 > w77) | (w77 != w77), w23, w77);
   w150 = w150 * w23;
   w192 = w192 - w150;
   w150 = w15 * w192;
@@ -768,8 +774,8 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w163 = w163 - w174;
   w163 = (AUVSIM_V)((AUVSIM_M)w163 & (w33 != 0));
   w163 = w32 + w163;
-  for (int l = 0; l < AUVSIM_W; l++) w163[l] = fmax(w163[l], w70[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w163[l] = fmin(w163[l], w36[l]);
+  w163 = AUVSIM_SELECT((w163 > w70) | (w70 != w70), w163, w70);
+  w163 = AUVSIM_SELECT((w163 < w36) | (w36 != w36), w163, w36);
   w185 = in2[AUVSIM_AT(12)];
   w163 = w163 + w185;
   w163 = w163 / w30;
@@ -887,7 +893,7 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w108 = w108 / w155;
   w109 = w108 * w108;
   w109 = w63 + w109;
-  for (int l = 0; l < AUVSIM_W; l++) w109[l] = sqrt(w109[l]);
+  w109 = AUVSIM_SQRT(w109);
   w205 = w4 / w109;
   w201 = w201 + w205;
   w206 = w201 * w155;
@@ -897,7 +903,7 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w206 = in4[AUVSIM_AT(47)];
   w10 = w206 - w110;
   w35 = w16 - w35;
-  for (int l = 0; l < AUVSIM_W; l++) w107[l] = fmax(w35[l], w77[l]);
+  w107 = AUVSIM_SELECT((w35 > w77) | (w77 != w77), w35, w77);
   w10 = w10 * w107;
   w107 = in4[AUVSIM_AT(44)];
   w105 = w107 * w110;
@@ -905,7 +911,7 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w105 = in4[AUVSIM_AT(50)];
   w73 = w105 + w110;
   w207 = -w35;
-  for (int l = 0; l < AUVSIM_W; l++) w207[l] = fmax(w207[l], w77[l]);
+  w207 = AUVSIM_SELECT((w207 > w77) | (w77 != w77), w207, w77);
   w73 = w73 * w207;
   w10 = w10 - w73;
   w73 = w15 * w10;
@@ -933,8 +939,8 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w66 = w66 - w213;
   w66 = (AUVSIM_V)((AUVSIM_M)w66 & (w33 != 0));
   w66 = w97 + w66;
-  for (int l = 0; l < AUVSIM_W; l++) w66[l] = fmax(w66[l], w114[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w66[l] = fmin(w66[l], w113[l]);
+  w66 = AUVSIM_SELECT((w66 > w114) | (w114 != w114), w66, w114);
+  w66 = AUVSIM_SELECT((w66 < w113) | (w113 != w113), w66, w113);
   w214 = in2[AUVSIM_AT(16)];
   w66 = w66 + w214;
   w66 = w66 / w96;
@@ -1035,7 +1041,7 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w78 = w78 / w157;
   w46 = w78 * w78;
   w46 = w63 + w46;
-  for (int l = 0; l < AUVSIM_W; l++) w46[l] = sqrt(w46[l]);
+  w46 = AUVSIM_SQRT(w46);
   w140 = w140 / w46;
   w89 = w89 - w140;
   w137 = w89 * w157;
@@ -1045,7 +1051,7 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w137 = in4[AUVSIM_AT(46)];
   w21 = w137 - w141;
   w67 = w20 - w67;
-  for (int l = 0; l < AUVSIM_W; l++) w139[l] = fmax(w67[l], w77[l]);
+  w139 = AUVSIM_SELECT((w67 > w77) | (w77 != w77), w67, w77);
   w21 = w21 * w139;
   w139 = in4[AUVSIM_AT(43)];
   w136 = w139 * w141;
@@ -1053,7 +1059,7 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w136 = in4[AUVSIM_AT(49)];
   w37 = w136 + w141;
   w12 = -w67;
-  for (int l = 0; l < AUVSIM_W; l++) w12[l] = fmax(w12[l], w77[l]);
+  w12 = AUVSIM_SELECT((w12 > w77) | (w77 != w77), w12, w77);
   w37 = w37 * w12;
   w21 = w21 - w37;
   w37 = w15 * w21;
@@ -1081,8 +1087,8 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w132 = w132 - w49;
   w132 = (AUVSIM_V)((AUVSIM_M)w132 & (w33 != 0));
   w132 = w31 + w132;
-  for (int l = 0; l < AUVSIM_W; l++) w132[l] = fmax(w132[l], w144[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w132[l] = fmin(w132[l], w143[l]);
+  w132 = AUVSIM_SELECT((w132 > w144) | (w144 != w144), w132, w144);
+  w132 = AUVSIM_SELECT((w132 < w143) | (w143 != w143), w132, w143);
   w133 = in2[AUVSIM_AT(15)];
   w132 = w132 + w133;
   w132 = w132 / w125;
@@ -1165,7 +1171,7 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w240 = w239 * w239;
   w237 = w237 + w240;
   w237 = w63 + w237;
-  for (int l = 0; l < AUVSIM_W; l++) w237[l] = sqrt(w237[l]);
+  w237 = AUVSIM_SQRT(w237);
   w175 = w175 / w237;
   w240 = w48 * w236;
   w240 = w240 / w237;
@@ -1268,13 +1274,13 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w170 = w170 * w171;
   w160 = w160 + w170;
   w55 = w55 - w160;
-  for (int l = 0; l < AUVSIM_W; l++) w160[l] = fmax(w55[l], w77[l]);
+  w160 = AUVSIM_SELECT((w55 > w77) | (w77 != w77), w55, w77);
   w236 = w236 * w160;
   w160 = w76 * w150;
   w236 = w236 - w160;
   w150 = w69 + w150;
   w160 = -w55;
-  for (int l = 0; l < AUVSIM_W; l++) w160[l] = fmax(w160[l], w77[l]);
+  w160 = AUVSIM_SELECT((w160 > w77) | (w77 != w77), w160, w77);
   w150 = w150 * w160;
   w236 = w236 - w150;
   w150 = w15 * w236;
@@ -1298,8 +1304,8 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w227 = w227 - w174;
   w227 = (AUVSIM_V)((AUVSIM_M)w227 & (w33 != 0));
   w227 = w32 + w227;
-  for (int l = 0; l < AUVSIM_W; l++) w227[l] = fmax(w227[l], w70[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w227[l] = fmin(w227[l], w36[l]);
+  w227 = AUVSIM_SELECT((w227 > w70) | (w70 != w70), w227, w70);
+  w227 = AUVSIM_SELECT((w227 < w36) | (w36 != w36), w227, w36);
   w227 = w227 + w185;
   w227 = w227 / w30;
   w224 = w224 + w227;
@@ -1458,7 +1464,7 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w89 = w89 / w157;
   w13 = w89 * w89;
   w13 = w63 + w13;
-  for (int l = 0; l < AUVSIM_W; l++) w13[l] = sqrt(w13[l]);
+  w13 = AUVSIM_SQRT(w13);
   w188 = w188 / w13;
   w245 = w245 - w188;
   w78 = w245 * w157;
@@ -1467,13 +1473,13 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w140 = w140 - w78;
   w78 = w137 - w37;
   w145 = w145 - w181;
-  for (int l = 0; l < AUVSIM_W; l++) w181[l] = fmax(w145[l], w77[l]);
+  w181 = AUVSIM_SELECT((w145 > w77) | (w77 != w77), w145, w77);
   w78 = w78 * w181;
   w181 = w139 * w37;
   w78 = w78 - w181;
   w37 = w136 + w37;
   w181 = -w145;
-  for (int l = 0; l < AUVSIM_W; l++) w181[l] = fmax(w181[l], w77[l]);
+  w181 = AUVSIM_SELECT((w181 > w77) | (w77 != w77), w181, w77);
   w37 = w37 * w181;
   w78 = w78 - w37;
   w37 = w15 * w78;
@@ -1497,8 +1503,8 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w140 = w140 - w49;
   w140 = (AUVSIM_V)((AUVSIM_M)w140 & (w33 != 0));
   w140 = w31 + w140;
-  for (int l = 0; l < AUVSIM_W; l++) w140[l] = fmax(w140[l], w144[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w140[l] = fmin(w140[l], w143[l]);
+  w140 = AUVSIM_SELECT((w140 > w144) | (w144 != w144), w140, w144);
+  w140 = AUVSIM_SELECT((w140 < w143) | (w143 != w143), w140, w143);
   w140 = w140 + w133;
   w140 = w140 / w125;
   w58 = w58 + w140;
@@ -1583,7 +1589,7 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w164 = w164 / w155;
   w109 = w164 * w164;
   w109 = w63 + w109;
-  for (int l = 0; l < AUVSIM_W; l++) w109[l] = sqrt(w109[l]);
+  w109 = AUVSIM_SQRT(w109);
   w205 = w195 / w109;
   w116 = w116 + w205;
   w180 = w116 * w155;
@@ -1592,13 +1598,13 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w18 = w18 - w180;
   w180 = w206 - w73;
   w115 = w115 - w62;
-  for (int l = 0; l < AUVSIM_W; l++) w62[l] = fmax(w115[l], w77[l]);
+  w62 = AUVSIM_SELECT((w115 > w77) | (w77 != w77), w115, w77);
   w180 = w180 * w62;
   w62 = w107 * w73;
   w180 = w180 - w62;
   w73 = w105 + w73;
   w62 = -w115;
-  for (int l = 0; l < AUVSIM_W; l++) w62[l] = fmax(w62[l], w77[l]);
+  w62 = AUVSIM_SELECT((w62 > w77) | (w77 != w77), w62, w77);
   w73 = w73 * w62;
   w180 = w180 - w73;
   w73 = w15 * w180;
@@ -1622,8 +1628,8 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w18 = w18 - w213;
   w18 = (AUVSIM_V)((AUVSIM_M)w18 & (w33 != 0));
   w18 = w97 + w18;
-  for (int l = 0; l < AUVSIM_W; l++) w18[l] = fmax(w18[l], w114[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w18[l] = fmin(w18[l], w113[l]);
+  w18 = AUVSIM_SELECT((w18 > w114) | (w114 != w114), w18, w114);
+  w18 = AUVSIM_SELECT((w18 < w113) | (w113 != w113), w18, w113);
   w18 = w18 + w214;
   w18 = w18 / w96;
   w215 = w215 + w18;
@@ -1657,8 +1663,8 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w40 = in3[AUVSIM_AT(5)];
   w108 = w40 * w40;
   w108 = w133 + w108;
-  for (int l = 0; l < AUVSIM_W; l++) w108[l] = sqrt(w108[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w133[l] = sqrt(w133[l]);
+  w108 = AUVSIM_SQRT(w108);
+  w133 = AUVSIM_SQRT(w133);
   w4 = w40 / w133;
   for (int l = 0; l < AUVSIM_W; l++) w184[l] = atan(w4[l]);
   w179 = -w184;
@@ -1718,7 +1724,7 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w153 = w234 * w234;
   w9 = w9 + w153;
   w9 = w63 + w9;
-  for (int l = 0; l < AUVSIM_W; l++) w9[l] = sqrt(w9[l]);
+  w9 = AUVSIM_SQRT(w9);
   w235 = w235 / w9;
   w153 = w48 * w85;
   w153 = w153 / w9;
@@ -1855,13 +1861,13 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w175 = w175 * w176;
   w161 = w161 + w175;
   w163 = w163 - w161;
-  for (int l = 0; l < AUVSIM_W; l++) w161[l] = fmax(w163[l], w77[l]);
+  w161 = AUVSIM_SELECT((w163 > w77) | (w77 != w77), w163, w77);
   w85 = w85 * w161;
   w161 = w76 * w150;
   w85 = w85 - w161;
   w150 = w69 + w150;
   w161 = -w163;
-  for (int l = 0; l < AUVSIM_W; l++) w161[l] = fmax(w161[l], w77[l]);
+  w161 = AUVSIM_SELECT((w161 > w77) | (w77 != w77), w161, w77);
   w150 = w150 * w161;
   w85 = w85 - w150;
   w150 = w1 * w85;
@@ -1885,8 +1891,8 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w34 = w34 - w174;
   w34 = (AUVSIM_V)((AUVSIM_M)w34 & (w33 != 0));
   w32 = w32 + w34;
-  for (int l = 0; l < AUVSIM_W; l++) w32[l] = fmax(w32[l], w70[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w32[l] = fmin(w32[l], w36[l]);
+  w32 = AUVSIM_SELECT((w32 > w70) | (w70 != w70), w32, w70);
+  w32 = AUVSIM_SELECT((w32 < w36) | (w36 != w36), w32, w36);
   w70 = in3[AUVSIM_AT(12)];
   w32 = w32 + w70;
   w32 = w32 / w30;
@@ -2026,7 +2032,7 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w189 = w189 / w108;
   w159 = w189 * w189;
   w159 = w63 + w159;
-  for (int l = 0; l < AUVSIM_W; l++) w159[l] = sqrt(w159[l]);
+  w159 = AUVSIM_SQRT(w159);
   w198 = w198 / w159;
   w123 = w123 - w198;
   w226 = w123 * w108;
@@ -2035,13 +2041,13 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w128 = w128 - w226;
   w226 = w137 - w37;
   w132 = w132 - w239;
-  for (int l = 0; l < AUVSIM_W; l++) w239[l] = fmax(w132[l], w77[l]);
+  w239 = AUVSIM_SELECT((w132 > w77) | (w77 != w77), w132, w77);
   w226 = w226 * w239;
   w239 = w139 * w37;
   w226 = w226 - w239;
   w37 = w136 + w37;
   w239 = -w132;
-  for (int l = 0; l < AUVSIM_W; l++) w239[l] = fmax(w239[l], w77[l]);
+  w239 = AUVSIM_SELECT((w239 > w77) | (w77 != w77), w239, w77);
   w37 = w37 * w239;
   w226 = w226 - w37;
   w37 = w1 * w226;
@@ -2065,8 +2071,8 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w126 = w126 - w49;
   w126 = (AUVSIM_V)((AUVSIM_M)w126 & (w33 != 0));
   w31 = w31 + w126;
-  for (int l = 0; l < AUVSIM_W; l++) w31[l] = fmax(w31[l], w144[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w31[l] = fmin(w31[l], w143[l]);
+  w31 = AUVSIM_SELECT((w31 > w144) | (w144 != w144), w31, w144);
+  w31 = AUVSIM_SELECT((w31 < w143) | (w143 != w143), w31, w143);
   w144 = in3[AUVSIM_AT(15)];
   w31 = w31 + w144;
   w31 = w31 / w125;
@@ -2150,7 +2156,7 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w215 = w215 / w133;
   w182 = w215 * w215;
   w182 = w63 + w182;
-  for (int l = 0; l < AUVSIM_W; l++) w182[l] = sqrt(w182[l]);
+  w182 = AUVSIM_SQRT(w182);
   w155 = w103 / w182;
   w102 = w102 + w155;
   w147 = w102 * w133;
@@ -2159,13 +2165,13 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w100 = w100 - w147;
   w147 = w206 - w73;
   w66 = w66 - w152;
-  for (int l = 0; l < AUVSIM_W; l++) w152[l] = fmax(w66[l], w77[l]);
+  w152 = AUVSIM_SELECT((w66 > w77) | (w77 != w77), w66, w77);
   w147 = w147 * w152;
   w152 = w107 * w73;
   w147 = w147 - w152;
   w73 = w105 + w73;
   w152 = -w66;
-  for (int l = 0; l < AUVSIM_W; l++) w152[l] = fmax(w152[l], w77[l]);
+  w152 = AUVSIM_SELECT((w152 > w77) | (w77 != w77), w152, w77);
   w73 = w73 * w152;
   w147 = w147 - w73;
   w73 = w1 * w147;
@@ -2189,8 +2195,8 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w98 = w98 - w213;
   w33 = (AUVSIM_V)((AUVSIM_M)w98 & (w33 != 0));
   w97 = w97 + w33;
-  for (int l = 0; l < AUVSIM_W; l++) w97[l] = fmax(w97[l], w114[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w97[l] = fmin(w97[l], w113[l]);
+  w97 = AUVSIM_SELECT((w97 > w114) | (w114 != w114), w97, w114);
+  w97 = AUVSIM_SELECT((w97 < w113) | (w113 != w113), w97, w113);
   w114 = in3[AUVSIM_AT(16)];
   w97 = w97 + w114;
   w97 = w97 / w96;
@@ -2209,13 +2215,13 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w56 = w56 * w235;
   w186 = w186 + w56;
   w227 = w227 - w186;
-  for (int l = 0; l < AUVSIM_W; l++) w186[l] = fmax(w227[l], w77[l]);
+  w186 = AUVSIM_SELECT((w227 > w77) | (w77 != w77), w227, w77);
   w178 = w178 * w186;
   w76 = w76 * w150;
   w178 = w178 - w76;
   w69 = w69 + w150;
   w150 = -w227;
-  for (int l = 0; l < AUVSIM_W; l++) w150[l] = fmax(w150[l], w77[l]);
+  w150 = AUVSIM_SELECT((w150 > w77) | (w77 != w77), w150, w77);
   w69 = w69 * w150;
   w178 = w178 - w69;
   w192 = w192 + w178;
@@ -2276,13 +2282,13 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w234 = w234 / w108;
   w234 = w234 - w185;
   w140 = w140 - w234;
-  for (int l = 0; l < AUVSIM_W; l++) w185[l] = fmax(w140[l], w77[l]);
+  w185 = AUVSIM_SELECT((w140 > w77) | (w77 != w77), w140, w77);
   w137 = w137 * w185;
   w139 = w139 * w37;
   w137 = w137 - w139;
   w136 = w136 + w37;
   w37 = -w140;
-  for (int l = 0; l < AUVSIM_W; l++) w37[l] = fmax(w37[l], w77[l]);
+  w37 = AUVSIM_SELECT((w37 > w77) | (w77 != w77), w37, w77);
   w136 = w136 * w37;
   w137 = w137 - w136;
   w21 = w21 + w137;
@@ -2335,13 +2341,13 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w204 = w204 / w133;
   w27 = w27 - w204;
   w18 = w18 - w27;
-  for (int l = 0; l < AUVSIM_W; l++) w204[l] = fmax(w18[l], w77[l]);
+  w204 = AUVSIM_SELECT((w18 > w77) | (w77 != w77), w18, w77);
   w206 = w206 * w204;
   w107 = w107 * w73;
   w206 = w206 - w107;
   w105 = w105 + w73;
   w73 = -w18;
-  for (int l = 0; l < AUVSIM_W; l++) w73[l] = fmax(w73[l], w77[l]);
+  w73 = AUVSIM_SELECT((w73 > w77) | (w77 != w77), w73, w77);
   w105 = w105 * w73;
   w206 = w206 - w105;
   w10 = w10 + w206;
@@ -2504,7 +2510,7 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   out1[AUVSIM_AT(4)] = w47;
   out1[AUVSIM_AT(5)] = w129;
   out1[AUVSIM_AT(6)] = w101;
-  for (int l = 0; l < AUVSIM_W; l++) w65[l] = sqrt(w65[l]);
+  w65 = AUVSIM_SQRT(w65);
   out1[AUVSIM_AT(7)] = w65;
   out1[AUVSIM_AT(8)] = w45;
   out1[AUVSIM_AT(9)] = w67;
@@ -2533,7 +2539,7 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
   w63 = in1[AUVSIM_AT(19)];
   w63 = w63 * w63;
   w113 = w113 + w63;
-  for (int l = 0; l < AUVSIM_W; l++) w113[l] = sqrt(w113[l]);
+  w113 = AUVSIM_SQRT(w113);
   out1[AUVSIM_AT(18)] = w113;
   out1[AUVSIM_AT(19)] = w77;
   out1[AUVSIM_AT(20)] = w77;
@@ -2576,6 +2582,8 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
 #undef AUVSIM_B
 #undef AUVSIM_MB
 #undef AUVSIM_TRUTH
+#undef AUVSIM_SELECT
+#undef AUVSIM_SQRT
 #endif
 
 #define AUVSIM_V auvsim_lanes_half
@@ -2585,6 +2593,8 @@ void auvsim_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const 
 #define AUVSIM_B(x) ((auvsim_lanes_half){(x), (x)})
 #define AUVSIM_MB(x) ((AUVSIM_M){(x), (x)})
 #define AUVSIM_TRUTH(mask) __builtin_convertvector(-(mask), AUVSIM_V)
+#define AUVSIM_SELECT(mask, a, b) ((AUVSIM_V)(((mask) & (AUVSIM_M)(a)) | (~(mask) & (AUVSIM_M)(b))))
+#define AUVSIM_SQRT(x) auvsim_sqrt_half(x)
 
 void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, const auvsim_lanes *restrict arg1, const auvsim_lanes *restrict arg2, const auvsim_lanes *restrict arg3, const auvsim_lanes *restrict arg4, const auvsim_lanes *restrict arg5, const auvsim_lanes *restrict arg6, auvsim_lanes *restrict res0, auvsim_lanes *restrict res1) {
   for (int pass = 0; pass < 2; pass++) {
@@ -2677,8 +2687,8 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w40 = in1[AUVSIM_AT(5)];
     w41 = w40 * w40;
     w41 = w39 + w41;
-    for (int l = 0; l < AUVSIM_W; l++) w41[l] = sqrt(w41[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w39[l] = sqrt(w39[l]);
+    w41 = AUVSIM_SQRT(w41);
+    w39 = AUVSIM_SQRT(w39);
     w42 = w40 / w39;
     for (int l = 0; l < AUVSIM_W; l++) w43[l] = atan(w42[l]);
     w44 = -w43;
@@ -2746,7 +2756,7 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w68 = w67 * w67;
     w65 = w65 + w68;
     w68 = w63 + w65;
-    for (int l = 0; l < AUVSIM_W; l++) w68[l] = sqrt(w68[l]);
+    w68 = AUVSIM_SQRT(w68);
     w61 = w61 / w68;
     w69 = w48 * w64;
     w69 = w69 / w68;
@@ -2890,8 +2900,8 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w29 = w32 + w29;
     w36 = in4[AUVSIM_AT(60)];
     w70 = -w36;
-    for (int l = 0; l < AUVSIM_W; l++) w29[l] = fmax(w29[l], w70[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w29[l] = fmin(w29[l], w36[l]);
+    w29 = AUVSIM_SELECT((w29 > w70) | (w70 != w70), w29, w70);
+    w29 = AUVSIM_SELECT((w29 < w36) | (w36 != w36), w29, w36);
     w55 = in1[AUVSIM_AT(12)];
     w55 = w29 + w55;
     w55 = w55 / w30;
@@ -2973,7 +2983,7 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w107 = w107 / w39;
     w108 = w107 * w107;
     w108 = w63 + w108;
-    for (int l = 0; l < AUVSIM_W; l++) w108[l] = sqrt(w108[l]);
+    w108 = AUVSIM_SQRT(w108);
     w109 = w105 / w108;
     w95 = w95 + w109;
     w110 = w95 * w39;
@@ -2989,8 +2999,8 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w112 = w97 + w112;
     w113 = in4[AUVSIM_AT(62)];
     w114 = -w113;
-    for (int l = 0; l < AUVSIM_W; l++) w112[l] = fmax(w112[l], w114[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w112[l] = fmin(w112[l], w113[l]);
+    w112 = AUVSIM_SELECT((w112 > w114) | (w114 != w114), w112, w114);
+    w112 = AUVSIM_SELECT((w112 < w113) | (w113 != w113), w112, w113);
     w115 = in1[AUVSIM_AT(16)];
     w115 = w112 + w115;
     w115 = w115 / w96;
@@ -3049,7 +3059,7 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w139 = w139 / w41;
     w140 = w139 * w139;
     w140 = w63 + w140;
-    for (int l = 0; l < AUVSIM_W; l++) w140[l] = sqrt(w140[l]);
+    w140 = AUVSIM_SQRT(w140);
     w138 = w138 / w140;
     w133 = w133 - w138;
     w141 = w133 * w41;
@@ -3065,8 +3075,8 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w142 = w31 + w142;
     w143 = in4[AUVSIM_AT(61)];
     w144 = -w143;
-    for (int l = 0; l < AUVSIM_W; l++) w142[l] = fmax(w142[l], w144[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w142[l] = fmin(w142[l], w143[l]);
+    w142 = AUVSIM_SELECT((w142 > w144) | (w144 != w144), w142, w144);
+    w142 = AUVSIM_SELECT((w142 < w143) | (w143 != w143), w142, w143);
     w145 = in1[AUVSIM_AT(15)];
     w145 = w142 + w145;
     w145 = w145 / w125;
@@ -3096,8 +3106,8 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w156 = in2[AUVSIM_AT(5)];
     w157 = w156 * w156;
     w157 = w155 + w157;
-    for (int l = 0; l < AUVSIM_W; l++) w157[l] = sqrt(w157[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w155[l] = sqrt(w155[l]);
+    w157 = AUVSIM_SQRT(w157);
+    w155 = AUVSIM_SQRT(w155);
     w158 = w156 / w155;
     for (int l = 0; l < AUVSIM_W; l++) w159[l] = atan(w158[l]);
     w160 = -w159;
@@ -3167,7 +3177,7 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w182 = w181 * w181;
     w179 = w179 + w182;
     w179 = w63 + w179;
-    for (int l = 0; l < AUVSIM_W; l++) w179[l] = sqrt(w179[l]);
+    w179 = AUVSIM_SQRT(w179);
     w176 = w176 / w179;
     w182 = w48 * w178;
     w182 = w182 / w179;
@@ -3306,7 +3316,7 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w45 = w45 + w77;
     w45 = w8 - w45;
     w77 = AUVSIM_B(0.0);
-    for (int l = 0; l < AUVSIM_W; l++) w76[l] = fmax(w45[l], w77[l]);
+    w76 = AUVSIM_SELECT((w45 > w77) | (w77 != w77), w45, w77);
     w192 = w192 * w76;
     w76 = in4[AUVSIM_AT(42)];
     w69 = w76 * w64;
@@ -3314,7 +3324,7 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w69 = in4[AUVSIM_AT(48)];
     w150 = w69 + w64;
     w23 = -w45;
-    for (int l = 0; l < AUVSIM_W; l++) w23[l] = fmax(w23[l], w77[l]);
+    w23 = AUVSIM_SELECT((w23 > w77) | (w77 != w77), w23, w77);
     w150 = w150 * w23;
     w192 = w192 - w150;
     w150 = w15 * w192;
@@ -3342,8 +3352,8 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w163 = w163 - w174;
     w163 = (AUVSIM_V)((AUVSIM_M)w163 & (w33 != 0));
     w163 = w32 + w163;
-    for (int l = 0; l < AUVSIM_W; l++) w163[l] = fmax(w163[l], w70[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w163[l] = fmin(w163[l], w36[l]);
+    w163 = AUVSIM_SELECT((w163 > w70) | (w70 != w70), w163, w70);
+    w163 = AUVSIM_SELECT((w163 < w36) | (w36 != w36), w163, w36);
     w185 = in2[AUVSIM_AT(12)];
     w163 = w163 + w185;
     w163 = w163 / w30;
@@ -3461,7 +3471,7 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w108 = w108 / w155;
     w109 = w108 * w108;
     w109 = w63 + w109;
-    for (int l = 0; l < AUVSIM_W; l++) w109[l] = sqrt(w109[l]);
+    w109 = AUVSIM_SQRT(w109);
     w205 = w4 / w109;
     w201 = w201 + w205;
     w206 = w201 * w155;
@@ -3471,7 +3481,7 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w206 = in4[AUVSIM_AT(47)];
     w10 = w206 - w110;
     w35 = w16 - w35;
-    for (int l = 0; l < AUVSIM_W; l++) w107[l] = fmax(w35[l], w77[l]);
+    w107 = AUVSIM_SELECT((w35 > w77) | (w77 != w77), w35, w77);
     w10 = w10 * w107;
     w107 = in4[AUVSIM_AT(44)];
     w105 = w107 * w110;
@@ -3479,7 +3489,7 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w105 = in4[AUVSIM_AT(50)];
     w73 = w105 + w110;
     w207 = -w35;
-    for (int l = 0; l < AUVSIM_W; l++) w207[l] = fmax(w207[l], w77[l]);
+    w207 = AUVSIM_SELECT((w207 > w77) | (w77 != w77), w207, w77);
     w73 = w73 * w207;
     w10 = w10 - w73;
     w73 = w15 * w10;
@@ -3507,8 +3517,8 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w66 = w66 - w213;
     w66 = (AUVSIM_V)((AUVSIM_M)w66 & (w33 != 0));
     w66 = w97 + w66;
-    for (int l = 0; l < AUVSIM_W; l++) w66[l] = fmax(w66[l], w114[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w66[l] = fmin(w66[l], w113[l]);
+    w66 = AUVSIM_SELECT((w66 > w114) | (w114 != w114), w66, w114);
+    w66 = AUVSIM_SELECT((w66 < w113) | (w113 != w113), w66, w113);
     w214 = in2[AUVSIM_AT(16)];
     w66 = w66 + w214;
     w66 = w66 / w96;
@@ -3609,7 +3619,7 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w78 = w78 / w157;
     w46 = w78 * w78;
     w46 = w63 + w46;
-    for (int l = 0; l < AUVSIM_W; l++) w46[l] = sqrt(w46[l]);
+    w46 = AUVSIM_SQRT(w46);
     w140 = w140 / w46;
     w89 = w89 - w140;
     w137 = w89 * w157;
@@ -3619,7 +3629,7 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w137 = in4[AUVSIM_AT(46)];
     w21 = w137 - w141;
     w67 = w20 - w67;
-    for (int l = 0; l < AUVSIM_W; l++) w139[l] = fmax(w67[l], w77[l]);
+    w139 = AUVSIM_SELECT((w67 > w77) | (w77 != w77), w67, w77);
     w21 = w21 * w139;
     w139 = in4[AUVSIM_AT(43)];
     w136 = w139 * w141;
@@ -3627,7 +3637,7 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w136 = in4[AUVSIM_AT(49)];
     w37 = w136 + w141;
     w12 = -w67;
-    for (int l = 0; l < AUVSIM_W; l++) w12[l] = fmax(w12[l], w77[l]);
+    w12 = AUVSIM_SELECT((w12 > w77) | (w77 != w77), w12, w77);
     w37 = w37 * w12;
     w21 = w21 - w37;
     w37 = w15 * w21;
@@ -3655,8 +3665,8 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w132 = w132 - w49;
     w132 = (AUVSIM_V)((AUVSIM_M)w132 & (w33 != 0));
     w132 = w31 + w132;
-    for (int l = 0; l < AUVSIM_W; l++) w132[l] = fmax(w132[l], w144[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w132[l] = fmin(w132[l], w143[l]);
+    w132 = AUVSIM_SELECT((w132 > w144) | (w144 != w144), w132, w144);
+    w132 = AUVSIM_SELECT((w132 < w143) | (w143 != w143), w132, w143);
     w133 = in2[AUVSIM_AT(15)];
     w132 = w132 + w133;
     w132 = w132 / w125;
@@ -3739,7 +3749,7 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w240 = w239 * w239;
     w237 = w237 + w240;
     w237 = w63 + w237;
-    for (int l = 0; l < AUVSIM_W; l++) w237[l] = sqrt(w237[l]);
+    w237 = AUVSIM_SQRT(w237);
     w175 = w175 / w237;
     w240 = w48 * w236;
     w240 = w240 / w237;
@@ -3842,13 +3852,13 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w170 = w170 * w171;
     w160 = w160 + w170;
     w55 = w55 - w160;
-    for (int l = 0; l < AUVSIM_W; l++) w160[l] = fmax(w55[l], w77[l]);
+    w160 = AUVSIM_SELECT((w55 > w77) | (w77 != w77), w55, w77);
     w236 = w236 * w160;
     w160 = w76 * w150;
     w236 = w236 - w160;
     w150 = w69 + w150;
     w160 = -w55;
-    for (int l = 0; l < AUVSIM_W; l++) w160[l] = fmax(w160[l], w77[l]);
+    w160 = AUVSIM_SELECT((w160 > w77) | (w77 != w77), w160, w77);
     w150 = w150 * w160;
     w236 = w236 - w150;
     w150 = w15 * w236;
@@ -3872,8 +3882,8 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w227 = w227 - w174;
     w227 = (AUVSIM_V)((AUVSIM_M)w227 & (w33 != 0));
     w227 = w32 + w227;
-    for (int l = 0; l < AUVSIM_W; l++) w227[l] = fmax(w227[l], w70[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w227[l] = fmin(w227[l], w36[l]);
+    w227 = AUVSIM_SELECT((w227 > w70) | (w70 != w70), w227, w70);
+    w227 = AUVSIM_SELECT((w227 < w36) | (w36 != w36), w227, w36);
     w227 = w227 + w185;
     w227 = w227 / w30;
     w224 = w224 + w227;
@@ -4032,7 +4042,7 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w89 = w89 / w157;
     w13 = w89 * w89;
     w13 = w63 + w13;
-    for (int l = 0; l < AUVSIM_W; l++) w13[l] = sqrt(w13[l]);
+    w13 = AUVSIM_SQRT(w13);
     w188 = w188 / w13;
     w245 = w245 - w188;
     w78 = w245 * w157;
@@ -4041,13 +4051,13 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w140 = w140 - w78;
     w78 = w137 - w37;
     w145 = w145 - w181;
-    for (int l = 0; l < AUVSIM_W; l++) w181[l] = fmax(w145[l], w77[l]);
+    w181 = AUVSIM_SELECT((w145 > w77) | (w77 != w77), w145, w77);
     w78 = w78 * w181;
     w181 = w139 * w37;
     w78 = w78 - w181;
     w37 = w136 + w37;
     w181 = -w145;
-    for (int l = 0; l < AUVSIM_W; l++) w181[l] = fmax(w181[l], w77[l]);
+    w181 = AUVSIM_SELECT((w181 > w77) | (w77 != w77), w181, w77);
     w37 = w37 * w181;
     w78 = w78 - w37;
     w37 = w15 * w78;
@@ -4071,8 +4081,8 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w140 = w140 - w49;
     w140 = (AUVSIM_V)((AUVSIM_M)w140 & (w33 != 0));
     w140 = w31 + w140;
-    for (int l = 0; l < AUVSIM_W; l++) w140[l] = fmax(w140[l], w144[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w140[l] = fmin(w140[l], w143[l]);
+    w140 = AUVSIM_SELECT((w140 > w144) | (w144 != w144), w140, w144);
+    w140 = AUVSIM_SELECT((w140 < w143) | (w143 != w143), w140, w143);
     w140 = w140 + w133;
     w140 = w140 / w125;
     w58 = w58 + w140;
@@ -4157,7 +4167,7 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w164 = w164 / w155;
     w109 = w164 * w164;
     w109 = w63 + w109;
-    for (int l = 0; l < AUVSIM_W; l++) w109[l] = sqrt(w109[l]);
+    w109 = AUVSIM_SQRT(w109);
     w205 = w195 / w109;
     w116 = w116 + w205;
     w180 = w116 * w155;
@@ -4166,13 +4176,13 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w18 = w18 - w180;
     w180 = w206 - w73;
     w115 = w115 - w62;
-    for (int l = 0; l < AUVSIM_W; l++) w62[l] = fmax(w115[l], w77[l]);
+    w62 = AUVSIM_SELECT((w115 > w77) | (w77 != w77), w115, w77);
     w180 = w180 * w62;
     w62 = w107 * w73;
     w180 = w180 - w62;
     w73 = w105 + w73;
     w62 = -w115;
-    for (int l = 0; l < AUVSIM_W; l++) w62[l] = fmax(w62[l], w77[l]);
+    w62 = AUVSIM_SELECT((w62 > w77) | (w77 != w77), w62, w77);
     w73 = w73 * w62;
     w180 = w180 - w73;
     w73 = w15 * w180;
@@ -4196,8 +4206,8 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w18 = w18 - w213;
     w18 = (AUVSIM_V)((AUVSIM_M)w18 & (w33 != 0));
     w18 = w97 + w18;
-    for (int l = 0; l < AUVSIM_W; l++) w18[l] = fmax(w18[l], w114[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w18[l] = fmin(w18[l], w113[l]);
+    w18 = AUVSIM_SELECT((w18 > w114) | (w114 != w114), w18, w114);
+    w18 = AUVSIM_SELECT((w18 < w113) | (w113 != w113), w18, w113);
     w18 = w18 + w214;
     w18 = w18 / w96;
     w215 = w215 + w18;
@@ -4231,8 +4241,8 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w40 = in3[AUVSIM_AT(5)];
     w108 = w40 * w40;
     w108 = w133 + w108;
-    for (int l = 0; l < AUVSIM_W; l++) w108[l] = sqrt(w108[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w133[l] = sqrt(w133[l]);
+    w108 = AUVSIM_SQRT(w108);
+    w133 = AUVSIM_SQRT(w133);
     w4 = w40 / w133;
     for (int l = 0; l < AUVSIM_W; l++) w184[l] = atan(w4[l]);
     w179 = -w184;
@@ -4292,7 +4302,7 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w153 = w234 * w234;
     w9 = w9 + w153;
     w9 = w63 + w9;
-    for (int l = 0; l < AUVSIM_W; l++) w9[l] = sqrt(w9[l]);
+    w9 = AUVSIM_SQRT(w9);
     w235 = w235 / w9;
     w153 = w48 * w85;
     w153 = w153 / w9;
@@ -4429,13 +4439,13 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w175 = w175 * w176;
     w161 = w161 + w175;
     w163 = w163 - w161;
-    for (int l = 0; l < AUVSIM_W; l++) w161[l] = fmax(w163[l], w77[l]);
+    w161 = AUVSIM_SELECT((w163 > w77) | (w77 != w77), w163, w77);
     w85 = w85 * w161;
     w161 = w76 * w150;
     w85 = w85 - w161;
     w150 = w69 + w150;
     w161 = -w163;
-    for (int l = 0; l < AUVSIM_W; l++) w161[l] = fmax(w161[l], w77[l]);
+    w161 = AUVSIM_SELECT((w161 > w77) | (w77 != w77), w161, w77);
     w150 = w150 * w161;
     w85 = w85 - w150;
     w150 = w1 * w85;
@@ -4459,8 +4469,8 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w34 = w34 - w174;
     w34 = (AUVSIM_V)((AUVSIM_M)w34 & (w33 != 0));
     w32 = w32 + w34;
-    for (int l = 0; l < AUVSIM_W; l++) w32[l] = fmax(w32[l], w70[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w32[l] = fmin(w32[l], w36[l]);
+    w32 = AUVSIM_SELECT((w32 > w70) | (w70 != w70), w32, w70);
+    w32 = AUVSIM_SELECT((w32 < w36) | (w36 != w36), w32, w36);
     w70 = in3[AUVSIM_AT(12)];
     w32 = w32 + w70;
     w32 = w32 / w30;
@@ -4600,7 +4610,7 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w189 = w189 / w108;
     w159 = w189 * w189;
     w159 = w63 + w159;
-    for (int l = 0; l < AUVSIM_W; l++) w159[l] = sqrt(w159[l]);
+    w159 = AUVSIM_SQRT(w159);
     w198 = w198 / w159;
     w123 = w123 - w198;
     w226 = w123 * w108;
@@ -4609,13 +4619,13 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w128 = w128 - w226;
     w226 = w137 - w37;
     w132 = w132 - w239;
-    for (int l = 0; l < AUVSIM_W; l++) w239[l] = fmax(w132[l], w77[l]);
+    w239 = AUVSIM_SELECT((w132 > w77) | (w77 != w77), w132, w77);
     w226 = w226 * w239;
     w239 = w139 * w37;
     w226 = w226 - w239;
     w37 = w136 + w37;
     w239 = -w132;
-    for (int l = 0; l < AUVSIM_W; l++) w239[l] = fmax(w239[l], w77[l]);
+    w239 = AUVSIM_SELECT((w239 > w77) | (w77 != w77), w239, w77);
     w37 = w37 * w239;
     w226 = w226 - w37;
     w37 = w1 * w226;
@@ -4639,8 +4649,8 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w126 = w126 - w49;
     w126 = (AUVSIM_V)((AUVSIM_M)w126 & (w33 != 0));
     w31 = w31 + w126;
-    for (int l = 0; l < AUVSIM_W; l++) w31[l] = fmax(w31[l], w144[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w31[l] = fmin(w31[l], w143[l]);
+    w31 = AUVSIM_SELECT((w31 > w144) | (w144 != w144), w31, w144);
+    w31 = AUVSIM_SELECT((w31 < w143) | (w143 != w143), w31, w143);
     w144 = in3[AUVSIM_AT(15)];
     w31 = w31 + w144;
     w31 = w31 / w125;
@@ -4724,7 +4734,7 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w215 = w215 / w133;
     w182 = w215 * w215;
     w182 = w63 + w182;
-    for (int l = 0; l < AUVSIM_W; l++) w182[l] = sqrt(w182[l]);
+    w182 = AUVSIM_SQRT(w182);
     w155 = w103 / w182;
     w102 = w102 + w155;
     w147 = w102 * w133;
@@ -4733,13 +4743,13 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w100 = w100 - w147;
     w147 = w206 - w73;
     w66 = w66 - w152;
-    for (int l = 0; l < AUVSIM_W; l++) w152[l] = fmax(w66[l], w77[l]);
+    w152 = AUVSIM_SELECT((w66 > w77) | (w77 != w77), w66, w77);
     w147 = w147 * w152;
     w152 = w107 * w73;
     w147 = w147 - w152;
     w73 = w105 + w73;
     w152 = -w66;
-    for (int l = 0; l < AUVSIM_W; l++) w152[l] = fmax(w152[l], w77[l]);
+    w152 = AUVSIM_SELECT((w152 > w77) | (w77 != w77), w152, w77);
     w73 = w73 * w152;
     w147 = w147 - w73;
     w73 = w1 * w147;
@@ -4763,8 +4773,8 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w98 = w98 - w213;
     w33 = (AUVSIM_V)((AUVSIM_M)w98 & (w33 != 0));
     w97 = w97 + w33;
-    for (int l = 0; l < AUVSIM_W; l++) w97[l] = fmax(w97[l], w114[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w97[l] = fmin(w97[l], w113[l]);
+    w97 = AUVSIM_SELECT((w97 > w114) | (w114 != w114), w97, w114);
+    w97 = AUVSIM_SELECT((w97 < w113) | (w113 != w113), w97, w113);
     w114 = in3[AUVSIM_AT(16)];
     w97 = w97 + w114;
     w97 = w97 / w96;
@@ -4783,13 +4793,13 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w56 = w56 * w235;
     w186 = w186 + w56;
     w227 = w227 - w186;
-    for (int l = 0; l < AUVSIM_W; l++) w186[l] = fmax(w227[l], w77[l]);
+    w186 = AUVSIM_SELECT((w227 > w77) | (w77 != w77), w227, w77);
     w178 = w178 * w186;
     w76 = w76 * w150;
     w178 = w178 - w76;
     w69 = w69 + w150;
     w150 = -w227;
-    for (int l = 0; l < AUVSIM_W; l++) w150[l] = fmax(w150[l], w77[l]);
+    w150 = AUVSIM_SELECT((w150 > w77) | (w77 != w77), w150, w77);
     w69 = w69 * w150;
     w178 = w178 - w69;
     w192 = w192 + w178;
@@ -4850,13 +4860,13 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w234 = w234 / w108;
     w234 = w234 - w185;
     w140 = w140 - w234;
-    for (int l = 0; l < AUVSIM_W; l++) w185[l] = fmax(w140[l], w77[l]);
+    w185 = AUVSIM_SELECT((w140 > w77) | (w77 != w77), w140, w77);
     w137 = w137 * w185;
     w139 = w139 * w37;
     w137 = w137 - w139;
     w136 = w136 + w37;
     w37 = -w140;
-    for (int l = 0; l < AUVSIM_W; l++) w37[l] = fmax(w37[l], w77[l]);
+    w37 = AUVSIM_SELECT((w37 > w77) | (w77 != w77), w37, w77);
     w136 = w136 * w37;
     w137 = w137 - w136;
     w21 = w21 + w137;
@@ -4909,13 +4919,13 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w204 = w204 / w133;
     w27 = w27 - w204;
     w18 = w18 - w27;
-    for (int l = 0; l < AUVSIM_W; l++) w204[l] = fmax(w18[l], w77[l]);
+    w204 = AUVSIM_SELECT((w18 > w77) | (w77 != w77), w18, w77);
     w206 = w206 * w204;
     w107 = w107 * w73;
     w206 = w206 - w107;
     w105 = w105 + w73;
     w73 = -w18;
-    for (int l = 0; l < AUVSIM_W; l++) w73[l] = fmax(w73[l], w77[l]);
+    w73 = AUVSIM_SELECT((w73 > w77) | (w77 != w77), w73, w77);
     w105 = w105 * w73;
     w206 = w206 - w105;
     w10 = w10 + w206;
@@ -5078,7 +5088,7 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     out1[AUVSIM_AT(4)] = w47;
     out1[AUVSIM_AT(5)] = w129;
     out1[AUVSIM_AT(6)] = w101;
-    for (int l = 0; l < AUVSIM_W; l++) w65[l] = sqrt(w65[l]);
+    w65 = AUVSIM_SQRT(w65);
     out1[AUVSIM_AT(7)] = w65;
     out1[AUVSIM_AT(8)] = w45;
     out1[AUVSIM_AT(9)] = w67;
@@ -5107,7 +5117,7 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
     w63 = in1[AUVSIM_AT(19)];
     w63 = w63 * w63;
     w113 = w113 + w63;
-    for (int l = 0; l < AUVSIM_W; l++) w113[l] = sqrt(w113[l]);
+    w113 = AUVSIM_SQRT(w113);
     out1[AUVSIM_AT(18)] = w113;
     out1[AUVSIM_AT(19)] = w77;
     out1[AUVSIM_AT(20)] = w77;
@@ -5151,3 +5161,5 @@ void auvsim_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, con
 #undef AUVSIM_B
 #undef AUVSIM_MB
 #undef AUVSIM_TRUTH
+#undef AUVSIM_SELECT
+#undef AUVSIM_SQRT

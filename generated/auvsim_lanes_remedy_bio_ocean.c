@@ -2,6 +2,10 @@
 #include <math.h>
 #include "auvsim_lanes_remedy_bio_ocean.h"
 void sincos(double, double *, double *); /* the C library's (a GNU extension; not in C99) */
+static inline auvsim_lanes_half auvsim_sqrt_half(auvsim_lanes_half x) {
+  for (int l = 0; l < 2; l++) x[l] = sqrt(x[l]);
+  return x;
+}
 
 #if AUVSIM_HAVE_AVX2
 #define AUVSIM_V auvsim_lanes
@@ -11,6 +15,8 @@ void sincos(double, double *, double *); /* the C library's (a GNU extension; no
 #define AUVSIM_B(x) ((auvsim_lanes){(x), (x), (x), (x)})
 #define AUVSIM_MB(x) ((AUVSIM_M){(x), (x), (x), (x)})
 #define AUVSIM_TRUTH(mask) __builtin_convertvector(-(mask), AUVSIM_V)
+#define AUVSIM_SELECT(mask, a, b) ((AUVSIM_V)(((mask) & (AUVSIM_M)(a)) | (~(mask) & (AUVSIM_M)(b))))
+#define AUVSIM_SQRT(x) __builtin_ia32_sqrtpd256(x)
 
 __attribute__((target("avx2")))
 void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, const auvsim_lanes *restrict arg1, const auvsim_lanes *restrict arg2, const auvsim_lanes *restrict arg3, const auvsim_lanes *restrict arg4, const auvsim_lanes *restrict arg5, const auvsim_lanes *restrict arg6, auvsim_lanes *restrict res0, auvsim_lanes *restrict res1) {
@@ -134,8 +140,8 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w52 = in1[AUVSIM_AT(5)];
   w53 = w52 * w52;
   w53 = w51 + w53;
-  for (int l = 0; l < AUVSIM_W; l++) w53[l] = sqrt(w53[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w51[l] = sqrt(w51[l]);
+  w53 = AUVSIM_SQRT(w53);
+  w51 = AUVSIM_SQRT(w51);
   w54 = w52 / w51;
   for (int l = 0; l < AUVSIM_W; l++) w55[l] = atan(w54[l]);
   w56 = -w55;
@@ -258,7 +264,7 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w111 = w110 * w110;
   w108 = w108 + w111;
   w108 = w106 + w108;
-  for (int l = 0; l < AUVSIM_W; l++) w108[l] = sqrt(w108[l]);
+  w108 = AUVSIM_SQRT(w108);
   w104 = w104 / w108;
   w111 = w66 * w107;
   w111 = w111 / w108;
@@ -405,8 +411,8 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w41 = w41 + w112;
   w112 = in4[AUVSIM_AT(60)];
   w105 = -w112;
-  for (int l = 0; l < AUVSIM_W; l++) w41[l] = fmax(w41[l], w105[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w41[l] = fmin(w41[l], w112[l]);
+  w41 = AUVSIM_SELECT((w41 > w105) | (w105 != w105), w41, w105);
+  w41 = AUVSIM_SELECT((w41 < w112) | (w112 != w112), w41, w112);
   w116 = in1[AUVSIM_AT(12)];
   w52 = in4[AUVSIM_AT(16)];
   w100 = in1[AUVSIM_AT(20)];
@@ -568,7 +574,7 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w145 = w145 / w51;
   w146 = w145 * w145;
   w146 = w106 + w146;
-  for (int l = 0; l < AUVSIM_W; l++) w146[l] = sqrt(w146[l]);
+  w146 = AUVSIM_SQRT(w146);
   w147 = w143 / w146;
   w141 = w141 + w147;
   w148 = w141 * w51;
@@ -586,8 +592,8 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w122 = w122 + w151;
   w151 = in4[AUVSIM_AT(62)];
   w152 = -w151;
-  for (int l = 0; l < AUVSIM_W; l++) w122[l] = fmax(w122[l], w152[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w122[l] = fmin(w122[l], w151[l]);
+  w122 = AUVSIM_SELECT((w122 > w152) | (w152 != w152), w122, w152);
+  w122 = AUVSIM_SELECT((w122 < w151) | (w151 != w151), w122, w151);
   w153 = in1[AUVSIM_AT(16)];
   w153 = w122 + w153;
   w153 = w153 / w124;
@@ -649,7 +655,7 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w177 = w177 / w53;
   w178 = w177 * w177;
   w178 = w106 + w178;
-  for (int l = 0; l < AUVSIM_W; l++) w178[l] = sqrt(w178[l]);
+  w178 = AUVSIM_SQRT(w178);
   w176 = w176 / w178;
   w171 = w171 - w176;
   w179 = w171 * w53;
@@ -667,8 +673,8 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w162 = w162 + w181;
   w181 = in4[AUVSIM_AT(61)];
   w182 = -w181;
-  for (int l = 0; l < AUVSIM_W; l++) w162[l] = fmax(w162[l], w182[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w162[l] = fmin(w162[l], w181[l]);
+  w162 = AUVSIM_SELECT((w162 > w182) | (w182 != w182), w162, w182);
+  w162 = AUVSIM_SELECT((w162 < w181) | (w181 != w181), w162, w181);
   w183 = in1[AUVSIM_AT(15)];
   w183 = w162 + w183;
   w183 = w183 / w160;
@@ -716,8 +722,8 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w48 = w48 / w196;
   w197 = in4[AUVSIM_AT(67)];
   w198 = -w197;
-  for (int l = 0; l < AUVSIM_W; l++) w48[l] = fmax(w48[l], w198[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w48[l] = fmin(w48[l], w197[l]);
+  w48 = AUVSIM_SELECT((w48 > w198) | (w198 != w198), w48, w198);
+  w48 = AUVSIM_SELECT((w48 < w197) | (w197 != w197), w48, w197);
   w199 = w15 * w48;
   w199 = (AUVSIM_V)((AUVSIM_M)w199 & (w39 != 0));
   w199 = w40 + w199;
@@ -730,8 +736,8 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w206 = in2[AUVSIM_AT(5)];
   w207 = w206 * w206;
   w207 = w205 + w207;
-  for (int l = 0; l < AUVSIM_W; l++) w207[l] = sqrt(w207[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w205[l] = sqrt(w205[l]);
+  w207 = AUVSIM_SQRT(w207);
+  w205 = AUVSIM_SQRT(w205);
   w208 = w206 / w205;
   for (int l = 0; l < AUVSIM_W; l++) w209[l] = atan(w208[l]);
   w210 = -w209;
@@ -841,7 +847,7 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w247 = w246 * w246;
   w244 = w244 + w247;
   w244 = w106 + w244;
-  for (int l = 0; l < AUVSIM_W; l++) w244[l] = sqrt(w244[l]);
+  w244 = AUVSIM_SQRT(w244);
   w241 = w241 / w244;
   w247 = w66 * w243;
   w247 = w247 / w244;
@@ -981,7 +987,7 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w57 = w57 + w99;
   w57 = w72 - w57;
   w99 = AUVSIM_B(0.0);
-  for (int l = 0; l < AUVSIM_W; l++) w95[l] = fmax(w57[l], w99[l]);
+  w95 = AUVSIM_SELECT((w57 > w99) | (w99 != w99), w57, w99);
   w229 = w229 * w95;
   w95 = in4[AUVSIM_AT(42)];
   w111 = w95 * w107;
@@ -989,7 +995,7 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w111 = in4[AUVSIM_AT(48)];
   w217 = w111 + w107;
   w237 = -w57;
-  for (int l = 0; l < AUVSIM_W; l++) w237[l] = fmax(w237[l], w99[l]);
+  w237 = AUVSIM_SELECT((w237 > w99) | (w99 != w99), w237, w99);
   w217 = w217 * w237;
   w229 = w229 - w217;
   w217 = w15 * w229;
@@ -1019,8 +1025,8 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w215 = w44 + w215;
   w216 = (AUVSIM_V)((AUVSIM_M)w215 & (w42 != 0));
   w200 = w200 + w216;
-  for (int l = 0; l < AUVSIM_W; l++) w200[l] = fmax(w200[l], w105[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w200[l] = fmin(w200[l], w112[l]);
+  w200 = AUVSIM_SELECT((w200 > w105) | (w105 != w105), w200, w105);
+  w200 = AUVSIM_SELECT((w200 < w112) | (w112 != w112), w200, w112);
   w216 = in2[AUVSIM_AT(12)];
   w208 = in2[AUVSIM_AT(20)];
   w236 = w23 * w208;
@@ -1151,8 +1157,8 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w150 = w150 / w188;
   w153 = in4[AUVSIM_AT(69)];
   w259 = -w153;
-  for (int l = 0; l < AUVSIM_W; l++) w150[l] = fmax(w150[l], w259[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w150[l] = fmin(w150[l], w153[l]);
+  w150 = AUVSIM_SELECT((w150 > w259) | (w259 != w259), w150, w259);
+  w150 = AUVSIM_SELECT((w150 < w153) | (w153 != w153), w150, w153);
   w200 = w15 * w150;
   w200 = (AUVSIM_V)((AUVSIM_M)w200 & (w39 != 0));
   w200 = w98 + w200;
@@ -1226,7 +1232,7 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w147 = w147 / w205;
   w272 = w147 * w147;
   w272 = w106 + w272;
-  for (int l = 0; l < AUVSIM_W; l++) w272[l] = sqrt(w272[l]);
+  w272 = AUVSIM_SQRT(w272);
   w273 = w146 / w272;
   w221 = w221 + w273;
   w74 = w221 * w205;
@@ -1236,7 +1242,7 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w74 = in4[AUVSIM_AT(47)];
   w145 = w74 - w148;
   w47 = w87 - w47;
-  for (int l = 0; l < AUVSIM_W; l++) w143[l] = fmax(w47[l], w99[l]);
+  w143 = AUVSIM_SELECT((w47 > w99) | (w99 != w99), w47, w99);
   w145 = w145 * w143;
   w143 = in4[AUVSIM_AT(44)];
   w115 = w143 * w148;
@@ -1244,7 +1250,7 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w115 = in4[AUVSIM_AT(50)];
   w274 = w115 + w148;
   w275 = -w47;
-  for (int l = 0; l < AUVSIM_W; l++) w275[l] = fmax(w275[l], w99[l]);
+  w275 = AUVSIM_SELECT((w275 > w99) | (w99 != w99), w275, w99);
   w274 = w274 * w275;
   w145 = w145 - w274;
   w274 = w15 * w145;
@@ -1274,8 +1280,8 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w109 = w121 + w109;
   w282 = (AUVSIM_V)((AUVSIM_M)w109 & (w42 != 0));
   w126 = w126 + w282;
-  for (int l = 0; l < AUVSIM_W; l++) w126[l] = fmax(w126[l], w152[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w126[l] = fmin(w126[l], w151[l]);
+  w126 = AUVSIM_SELECT((w126 > w152) | (w152 != w152), w126, w152);
+  w126 = AUVSIM_SELECT((w126 < w151) | (w151 != w151), w126, w151);
   w282 = in2[AUVSIM_AT(16)];
   w126 = w126 + w282;
   w126 = w126 / w124;
@@ -1301,8 +1307,8 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w180 = w180 / w191;
   w286 = in4[AUVSIM_AT(68)];
   w287 = -w286;
-  for (int l = 0; l < AUVSIM_W; l++) w180[l] = fmax(w180[l], w287[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w180[l] = fmin(w180[l], w286[l]);
+  w180 = AUVSIM_SELECT((w180 > w287) | (w287 != w287), w180, w287);
+  w180 = AUVSIM_SELECT((w180 < w286) | (w286 != w286), w180, w286);
   w288 = w15 * w180;
   w288 = (AUVSIM_V)((AUVSIM_M)w288 & (w39 != 0));
   w288 = w161 + w288;
@@ -1388,7 +1394,7 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w64 = w64 / w207;
   w175 = w64 * w64;
   w175 = w106 + w175;
-  for (int l = 0; l < AUVSIM_W; l++) w175[l] = sqrt(w175[l]);
+  w175 = AUVSIM_SQRT(w175);
   w88 = w88 / w175;
   w51 = w51 - w88;
   w177 = w51 * w207;
@@ -1398,7 +1404,7 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w177 = in4[AUVSIM_AT(46)];
   w21 = w177 - w179;
   w110 = w63 - w110;
-  for (int l = 0; l < AUVSIM_W; l++) w174[l] = fmax(w110[l], w99[l]);
+  w174 = AUVSIM_SELECT((w110 > w99) | (w99 != w99), w110, w99);
   w21 = w21 * w174;
   w174 = in4[AUVSIM_AT(43)];
   w49 = w174 * w179;
@@ -1406,7 +1412,7 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w49 = in4[AUVSIM_AT(49)];
   w77 = w49 + w179;
   w91 = -w110;
-  for (int l = 0; l < AUVSIM_W; l++) w91[l] = fmax(w91[l], w99[l]);
+  w91 = AUVSIM_SELECT((w91 > w99) | (w99 != w99), w91, w99);
   w77 = w77 * w91;
   w21 = w21 - w77;
   w77 = w15 * w21;
@@ -1436,8 +1442,8 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w170 = w43 + w170;
   w291 = (AUVSIM_V)((AUVSIM_M)w170 & (w42 != 0));
   w289 = w289 + w291;
-  for (int l = 0; l < AUVSIM_W; l++) w289[l] = fmax(w289[l], w182[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w289[l] = fmin(w289[l], w181[l]);
+  w289 = AUVSIM_SELECT((w289 > w182) | (w182 != w182), w289, w182);
+  w289 = AUVSIM_SELECT((w289 < w181) | (w181 != w181), w289, w181);
   w291 = in2[AUVSIM_AT(15)];
   w289 = w289 + w291;
   w289 = w289 / w160;
@@ -1479,8 +1485,8 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w296 = w296 / w37;
   w215 = w215 - w199;
   w215 = w215 / w196;
-  for (int l = 0; l < AUVSIM_W; l++) w215[l] = fmax(w215[l], w198[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w215[l] = fmin(w215[l], w197[l]);
+  w215 = AUVSIM_SELECT((w215 > w198) | (w198 != w198), w215, w198);
+  w215 = AUVSIM_SELECT((w215 < w197) | (w197 != w197), w215, w197);
   w199 = w15 * w215;
   w199 = (AUVSIM_V)((AUVSIM_M)w199 & (w39 != 0));
   w199 = w40 + w199;
@@ -1586,7 +1592,7 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w323 = w322 * w322;
   w19 = w19 + w323;
   w19 = w106 + w19;
-  for (int l = 0; l < AUVSIM_W; l++) w19[l] = sqrt(w19[l]);
+  w19 = AUVSIM_SQRT(w19);
   w240 = w240 / w19;
   w323 = w66 * w136;
   w323 = w323 / w19;
@@ -1690,13 +1696,13 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w232 = w232 * w239;
   w210 = w210 + w232;
   w218 = w218 - w210;
-  for (int l = 0; l < AUVSIM_W; l++) w210[l] = fmax(w218[l], w99[l]);
+  w210 = AUVSIM_SELECT((w218 > w99) | (w99 != w99), w218, w99);
   w136 = w136 * w210;
   w210 = w95 * w217;
   w136 = w136 - w210;
   w217 = w111 + w217;
   w210 = -w218;
-  for (int l = 0; l < AUVSIM_W; l++) w210[l] = fmax(w210[l], w99[l]);
+  w210 = AUVSIM_SELECT((w210 > w99) | (w99 != w99), w210, w99);
   w217 = w217 * w210;
   w136 = w136 - w217;
   w217 = w15 * w136;
@@ -1722,8 +1728,8 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w305 = w44 + w305;
   w232 = (AUVSIM_V)((AUVSIM_M)w305 & (w42 != 0));
   w301 = w301 + w232;
-  for (int l = 0; l < AUVSIM_W; l++) w301[l] = fmax(w301[l], w105[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w301[l] = fmin(w301[l], w112[l]);
+  w301 = AUVSIM_SELECT((w301 > w105) | (w105 != w105), w301, w105);
+  w301 = AUVSIM_SELECT((w301 < w112) | (w112 != w112), w301, w112);
   w232 = w186 * w208;
   w239 = w300 * w254;
   w232 = w232 + w239;
@@ -1884,8 +1890,8 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w235 = w235 / w160;
   w170 = w170 - w288;
   w170 = w170 / w191;
-  for (int l = 0; l < AUVSIM_W; l++) w170[l] = fmax(w170[l], w287[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w170[l] = fmin(w170[l], w286[l]);
+  w170 = AUVSIM_SELECT((w170 > w287) | (w287 != w287), w170, w287);
+  w170 = AUVSIM_SELECT((w170 < w286) | (w286 != w286), w170, w286);
   w288 = w15 * w170;
   w288 = (AUVSIM_V)((AUVSIM_M)w288 & (w39 != 0));
   w288 = w161 + w288;
@@ -1971,7 +1977,7 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w178 = w178 / w207;
   w64 = w178 * w178;
   w64 = w106 + w64;
-  for (int l = 0; l < AUVSIM_W; l++) w64[l] = sqrt(w64[l]);
+  w64 = AUVSIM_SQRT(w64);
   w51 = w51 / w64;
   w314 = w314 - w51;
   w78 = w314 * w207;
@@ -1980,13 +1986,13 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w88 = w88 - w78;
   w78 = w177 - w77;
   w213 = w213 - w246;
-  for (int l = 0; l < AUVSIM_W; l++) w246[l] = fmax(w213[l], w99[l]);
+  w246 = AUVSIM_SELECT((w213 > w99) | (w99 != w99), w213, w99);
   w78 = w78 * w246;
   w246 = w174 * w77;
   w78 = w78 - w246;
   w77 = w49 + w77;
   w246 = -w213;
-  for (int l = 0; l < AUVSIM_W; l++) w246[l] = fmax(w246[l], w99[l]);
+  w246 = AUVSIM_SELECT((w246 > w99) | (w99 != w99), w246, w99);
   w77 = w77 * w246;
   w78 = w78 - w77;
   w77 = w15 * w78;
@@ -2012,8 +2018,8 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w88 = w43 + w88;
   w184 = (AUVSIM_V)((AUVSIM_M)w88 & (w42 != 0));
   w267 = w267 + w184;
-  for (int l = 0; l < AUVSIM_W; l++) w267[l] = fmax(w267[l], w182[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w267[l] = fmin(w267[l], w181[l]);
+  w267 = AUVSIM_SELECT((w267 > w182) | (w182 != w182), w267, w182);
+  w267 = AUVSIM_SELECT((w267 < w181) | (w181 != w181), w267, w181);
   w267 = w267 + w291;
   w267 = w267 / w160;
   w235 = w235 + w267;
@@ -2037,8 +2043,8 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w299 = w299 / w124;
   w109 = w109 - w200;
   w109 = w109 / w188;
-  for (int l = 0; l < AUVSIM_W; l++) w109[l] = fmax(w109[l], w259[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w109[l] = fmin(w109[l], w153[l]);
+  w109 = AUVSIM_SELECT((w109 > w259) | (w259 != w259), w109, w259);
+  w109 = AUVSIM_SELECT((w109 < w153) | (w153 != w153), w109, w153);
   w200 = w15 * w109;
   w200 = (AUVSIM_V)((AUVSIM_M)w200 & (w39 != 0));
   w200 = w98 + w200;
@@ -2107,7 +2113,7 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w272 = w272 / w205;
   w273 = w272 * w272;
   w273 = w106 + w273;
-  for (int l = 0; l < AUVSIM_W; l++) w273[l] = sqrt(w273[l]);
+  w273 = AUVSIM_SQRT(w273);
   w245 = w225 / w273;
   w311 = w311 + w245;
   w283 = w311 * w205;
@@ -2116,13 +2122,13 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w18 = w18 - w283;
   w283 = w74 - w274;
   w227 = w227 - w126;
-  for (int l = 0; l < AUVSIM_W; l++) w126[l] = fmax(w227[l], w99[l]);
+  w126 = AUVSIM_SELECT((w227 > w99) | (w99 != w99), w227, w99);
   w283 = w283 * w126;
   w126 = w143 * w274;
   w283 = w283 - w126;
   w274 = w115 + w274;
   w126 = -w227;
-  for (int l = 0; l < AUVSIM_W; l++) w126[l] = fmax(w126[l], w99[l]);
+  w126 = AUVSIM_SELECT((w126 > w99) | (w99 != w99), w126, w99);
   w274 = w274 * w126;
   w283 = w283 - w274;
   w274 = w15 * w283;
@@ -2148,8 +2154,8 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w18 = w121 + w18;
   w220 = (AUVSIM_V)((AUVSIM_M)w18 & (w42 != 0));
   w295 = w295 + w220;
-  for (int l = 0; l < AUVSIM_W; l++) w295[l] = fmax(w295[l], w152[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w295[l] = fmin(w295[l], w151[l]);
+  w295 = AUVSIM_SELECT((w295 > w152) | (w152 != w152), w295, w152);
+  w295 = AUVSIM_SELECT((w295 < w151) | (w151 != w151), w295, w151);
   w295 = w295 + w282;
   w295 = w295 / w124;
   w299 = w299 + w295;
@@ -2196,8 +2202,8 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w220 = w220 / w37;
   w305 = w305 - w199;
   w305 = w305 / w196;
-  for (int l = 0; l < AUVSIM_W; l++) w305[l] = fmax(w305[l], w198[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w305[l] = fmin(w305[l], w197[l]);
+  w305 = AUVSIM_SELECT((w305 > w198) | (w198 != w198), w305, w198);
+  w305 = AUVSIM_SELECT((w305 < w197) | (w197 != w197), w305, w197);
   w199 = w1 * w305;
   w199 = (AUVSIM_V)((AUVSIM_M)w199 & (w39 != 0));
   w199 = w40 + w199;
@@ -2210,8 +2216,8 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w291 = in3[AUVSIM_AT(5)];
   w184 = w291 * w291;
   w184 = w183 + w184;
-  for (int l = 0; l < AUVSIM_W; l++) w184[l] = sqrt(w184[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w183[l] = sqrt(w183[l]);
+  w184 = AUVSIM_SQRT(w184);
+  w183 = AUVSIM_SQRT(w183);
   w204 = w291 / w183;
   for (int l = 0; l < AUVSIM_W; l++) w222[l] = atan(w204[l]);
   w176 = -w222;
@@ -2313,7 +2319,7 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w301 = w187 * w187;
   w193 = w193 + w301;
   w193 = w106 + w193;
-  for (int l = 0; l < AUVSIM_W; l++) w193[l] = sqrt(w193[l]);
+  w193 = AUVSIM_SQRT(w193);
   w59 = w59 / w193;
   w301 = w66 * w156;
   w301 = w301 / w193;
@@ -2451,13 +2457,13 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w240 = w240 * w241;
   w211 = w211 + w240;
   w308 = w308 - w211;
-  for (int l = 0; l < AUVSIM_W; l++) w211[l] = fmax(w308[l], w99[l]);
+  w211 = AUVSIM_SELECT((w308 > w99) | (w99 != w99), w308, w99);
   w156 = w156 * w211;
   w211 = w95 * w217;
   w156 = w156 - w211;
   w217 = w111 + w217;
   w211 = -w308;
-  for (int l = 0; l < AUVSIM_W; l++) w211[l] = fmax(w211[l], w99[l]);
+  w211 = AUVSIM_SELECT((w211 > w99) | (w99 != w99), w211, w99);
   w217 = w217 * w211;
   w156 = w156 - w217;
   w217 = w1 * w156;
@@ -2483,8 +2489,8 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w44 = w44 + w46;
   w46 = (AUVSIM_V)((AUVSIM_M)w44 & (w42 != 0));
   w33 = w33 + w46;
-  for (int l = 0; l < AUVSIM_W; l++) w33[l] = fmax(w33[l], w105[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w33[l] = fmin(w33[l], w112[l]);
+  w33 = AUVSIM_SELECT((w33 > w105) | (w105 != w105), w33, w105);
+  w33 = AUVSIM_SELECT((w33 < w112) | (w112 != w112), w33, w112);
   w105 = in3[AUVSIM_AT(12)];
   w46 = in3[AUVSIM_AT(20)];
   w211 = w294 * w46;
@@ -2622,8 +2628,8 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w157 = w157 / w160;
   w88 = w88 - w288;
   w88 = w88 / w191;
-  for (int l = 0; l < AUVSIM_W; l++) w88[l] = fmax(w88[l], w287[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w88[l] = fmin(w88[l], w286[l]);
+  w88 = AUVSIM_SELECT((w88 > w287) | (w287 != w287), w88, w287);
+  w88 = AUVSIM_SELECT((w88 < w286) | (w286 != w286), w88, w286);
   w288 = w1 * w88;
   w288 = (AUVSIM_V)((AUVSIM_M)w288 & (w39 != 0));
   w288 = w161 + w288;
@@ -2709,7 +2715,7 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w209 = w209 / w184;
   w304 = w209 * w209;
   w304 = w106 + w304;
-  for (int l = 0; l < AUVSIM_W; l++) w304[l] = sqrt(w304[l]);
+  w304 = AUVSIM_SQRT(w304);
   w234 = w234 / w304;
   w169 = w169 - w234;
   w51 = w169 * w184;
@@ -2718,13 +2724,13 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w165 = w165 - w51;
   w51 = w177 - w77;
   w303 = w303 - w322;
-  for (int l = 0; l < AUVSIM_W; l++) w322[l] = fmax(w303[l], w99[l]);
+  w322 = AUVSIM_SELECT((w303 > w99) | (w99 != w99), w303, w99);
   w51 = w51 * w322;
   w322 = w174 * w77;
   w51 = w51 - w322;
   w77 = w49 + w77;
   w322 = -w303;
-  for (int l = 0; l < AUVSIM_W; l++) w322[l] = fmax(w322[l], w99[l]);
+  w322 = AUVSIM_SELECT((w322 > w99) | (w99 != w99), w322, w99);
   w77 = w77 * w322;
   w51 = w51 - w77;
   w77 = w1 * w51;
@@ -2750,8 +2756,8 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w43 = w43 + w163;
   w163 = (AUVSIM_V)((AUVSIM_M)w43 & (w42 != 0));
   w159 = w159 + w163;
-  for (int l = 0; l < AUVSIM_W; l++) w159[l] = fmax(w159[l], w182[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w159[l] = fmin(w159[l], w181[l]);
+  w159 = AUVSIM_SELECT((w159 > w182) | (w182 != w182), w159, w182);
+  w159 = AUVSIM_SELECT((w159 < w181) | (w181 != w181), w159, w181);
   w182 = in3[AUVSIM_AT(15)];
   w159 = w159 + w182;
   w159 = w159 / w160;
@@ -2774,8 +2780,8 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w123 = w123 / w124;
   w18 = w18 - w200;
   w18 = w18 / w188;
-  for (int l = 0; l < AUVSIM_W; l++) w18[l] = fmax(w18[l], w259[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w18[l] = fmin(w18[l], w153[l]);
+  w18 = AUVSIM_SELECT((w18 > w259) | (w259 != w259), w18, w259);
+  w18 = AUVSIM_SELECT((w18 < w153) | (w153 != w153), w18, w153);
   w200 = w1 * w18;
   w200 = (AUVSIM_V)((AUVSIM_M)w200 & (w39 != 0));
   w200 = w98 + w200;
@@ -2844,7 +2850,7 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w75 = w75 / w183;
   w205 = w75 * w75;
   w205 = w106 + w205;
-  for (int l = 0; l < AUVSIM_W; l++) w205[l] = sqrt(w205[l]);
+  w205 = AUVSIM_SQRT(w205);
   w302 = w140 / w205;
   w139 = w139 + w302;
   w231 = w139 * w183;
@@ -2853,13 +2859,13 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w137 = w137 - w231;
   w231 = w74 - w274;
   w226 = w226 - w202;
-  for (int l = 0; l < AUVSIM_W; l++) w202[l] = fmax(w226[l], w99[l]);
+  w202 = AUVSIM_SELECT((w226 > w99) | (w99 != w99), w226, w99);
   w231 = w231 * w202;
   w202 = w143 * w274;
   w231 = w231 - w202;
   w274 = w115 + w274;
   w202 = -w226;
-  for (int l = 0; l < AUVSIM_W; l++) w202[l] = fmax(w202[l], w99[l]);
+  w202 = AUVSIM_SELECT((w202 > w99) | (w99 != w99), w202, w99);
   w274 = w274 * w202;
   w231 = w231 - w274;
   w274 = w1 * w231;
@@ -2885,8 +2891,8 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w121 = w121 + w45;
   w42 = (AUVSIM_V)((AUVSIM_M)w121 & (w42 != 0));
   w26 = w26 + w42;
-  for (int l = 0; l < AUVSIM_W; l++) w26[l] = fmax(w26[l], w152[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w26[l] = fmin(w26[l], w151[l]);
+  w26 = AUVSIM_SELECT((w26 > w152) | (w152 != w152), w26, w152);
+  w26 = AUVSIM_SELECT((w26 < w151) | (w151 != w151), w26, w151);
   w152 = in3[AUVSIM_AT(16)];
   w26 = w26 + w152;
   w26 = w26 / w124;
@@ -2905,13 +2911,13 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w38 = w38 * w59;
   w9 = w9 + w38;
   w71 = w71 - w9;
-  for (int l = 0; l < AUVSIM_W; l++) w9[l] = fmax(w71[l], w99[l]);
+  w9 = AUVSIM_SELECT((w71 > w99) | (w99 != w99), w71, w99);
   w243 = w243 * w9;
   w95 = w95 * w217;
   w243 = w243 - w95;
   w111 = w111 + w217;
   w217 = -w71;
-  for (int l = 0; l < AUVSIM_W; l++) w217[l] = fmax(w217[l], w99[l]);
+  w217 = AUVSIM_SELECT((w217 > w99) | (w99 != w99), w217, w99);
   w111 = w111 * w217;
   w243 = w243 - w111;
   w229 = w229 + w243;
@@ -2972,13 +2978,13 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w187 = w187 / w184;
   w187 = w187 - w216;
   w62 = w62 - w187;
-  for (int l = 0; l < AUVSIM_W; l++) w216[l] = fmax(w62[l], w99[l]);
+  w216 = AUVSIM_SELECT((w62 > w99) | (w99 != w99), w62, w99);
   w177 = w177 * w216;
   w174 = w174 * w77;
   w177 = w177 - w174;
   w49 = w49 + w77;
   w77 = -w62;
-  for (int l = 0; l < AUVSIM_W; l++) w77[l] = fmax(w77[l], w99[l]);
+  w77 = AUVSIM_SELECT((w77 > w99) | (w99 != w99), w77, w99);
   w49 = w49 * w77;
   w177 = w177 - w49;
   w21 = w21 + w177;
@@ -3031,13 +3037,13 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w271 = w271 / w183;
   w34 = w34 - w271;
   w86 = w86 - w34;
-  for (int l = 0; l < AUVSIM_W; l++) w271[l] = fmax(w86[l], w99[l]);
+  w271 = AUVSIM_SELECT((w86 > w99) | (w99 != w99), w86, w99);
   w74 = w74 * w271;
   w143 = w143 * w274;
   w74 = w74 - w143;
   w115 = w115 + w274;
   w274 = -w86;
-  for (int l = 0; l < AUVSIM_W; l++) w274[l] = fmax(w274[l], w99[l]);
+  w274 = AUVSIM_SELECT((w274 > w99) | (w99 != w99), w274, w99);
   w115 = w115 * w274;
   w74 = w74 - w115;
   w145 = w145 + w74;
@@ -3163,8 +3169,8 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w48 = w48 + w305;
   w44 = w44 - w199;
   w44 = w44 / w196;
-  for (int l = 0; l < AUVSIM_W; l++) w44[l] = fmax(w44[l], w198[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w44[l] = fmin(w44[l], w197[l]);
+  w44 = AUVSIM_SELECT((w44 > w198) | (w198 != w198), w44, w198);
+  w44 = AUVSIM_SELECT((w44 < w197) | (w197 != w197), w44, w197);
   w48 = w48 + w44;
   w48 = w2 * w48;
   w48 = (AUVSIM_V)((AUVSIM_M)w48 & (w39 != 0));
@@ -3176,8 +3182,8 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w180 = w180 + w88;
   w43 = w43 - w288;
   w43 = w43 / w191;
-  for (int l = 0; l < AUVSIM_W; l++) w43[l] = fmax(w43[l], w287[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w43[l] = fmin(w43[l], w286[l]);
+  w43 = AUVSIM_SELECT((w43 > w287) | (w287 != w287), w43, w287);
+  w43 = AUVSIM_SELECT((w43 < w286) | (w286 != w286), w43, w286);
   w180 = w180 + w43;
   w180 = w2 * w180;
   w180 = (AUVSIM_V)((AUVSIM_M)w180 & (w39 != 0));
@@ -3189,8 +3195,8 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w150 = w150 + w18;
   w121 = w121 - w200;
   w121 = w121 / w188;
-  for (int l = 0; l < AUVSIM_W; l++) w121[l] = fmax(w121[l], w259[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w121[l] = fmin(w121[l], w153[l]);
+  w121 = AUVSIM_SELECT((w121 > w259) | (w259 != w259), w121, w259);
+  w121 = AUVSIM_SELECT((w121 < w153) | (w153 != w153), w121, w153);
   w150 = w150 + w121;
   w2 = w2 * w150;
   w39 = (AUVSIM_V)((AUVSIM_M)w2 & (w39 != 0));
@@ -3254,7 +3260,7 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w13 = w13 + w6;
   w13 = w13 * w13;
   w7 = w7 + w13;
-  for (int l = 0; l < AUVSIM_W; l++) w7[l] = sqrt(w7[l]);
+  w7 = AUVSIM_SQRT(w7);
   out1[AUVSIM_AT(7)] = w7;
   out1[AUVSIM_AT(8)] = w57;
   out1[AUVSIM_AT(9)] = w110;
@@ -3280,7 +3286,7 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
   w27 = w27 + w25;
   w32 = w32 * w32;
   w27 = w27 + w32;
-  for (int l = 0; l < AUVSIM_W; l++) w27[l] = sqrt(w27[l]);
+  w27 = AUVSIM_SQRT(w27);
   out1[AUVSIM_AT(18)] = w27;
   w83 = w83 - w0;
   out1[AUVSIM_AT(19)] = w83;
@@ -3333,6 +3339,8 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
 #undef AUVSIM_B
 #undef AUVSIM_MB
 #undef AUVSIM_TRUTH
+#undef AUVSIM_SELECT
+#undef AUVSIM_SQRT
 #endif
 
 #define AUVSIM_V auvsim_lanes_half
@@ -3342,6 +3350,8 @@ void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, 
 #define AUVSIM_B(x) ((auvsim_lanes_half){(x), (x)})
 #define AUVSIM_MB(x) ((AUVSIM_M){(x), (x)})
 #define AUVSIM_TRUTH(mask) __builtin_convertvector(-(mask), AUVSIM_V)
+#define AUVSIM_SELECT(mask, a, b) ((AUVSIM_V)(((mask) & (AUVSIM_M)(a)) | (~(mask) & (AUVSIM_M)(b))))
+#define AUVSIM_SQRT(x) auvsim_sqrt_half(x)
 
 void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg0, const auvsim_lanes *restrict arg1, const auvsim_lanes *restrict arg2, const auvsim_lanes *restrict arg3, const auvsim_lanes *restrict arg4, const auvsim_lanes *restrict arg5, const auvsim_lanes *restrict arg6, auvsim_lanes *restrict res0, auvsim_lanes *restrict res1) {
   for (int pass = 0; pass < 2; pass++) {
@@ -3465,8 +3475,8 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w52 = in1[AUVSIM_AT(5)];
     w53 = w52 * w52;
     w53 = w51 + w53;
-    for (int l = 0; l < AUVSIM_W; l++) w53[l] = sqrt(w53[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w51[l] = sqrt(w51[l]);
+    w53 = AUVSIM_SQRT(w53);
+    w51 = AUVSIM_SQRT(w51);
     w54 = w52 / w51;
     for (int l = 0; l < AUVSIM_W; l++) w55[l] = atan(w54[l]);
     w56 = -w55;
@@ -3589,7 +3599,7 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w111 = w110 * w110;
     w108 = w108 + w111;
     w108 = w106 + w108;
-    for (int l = 0; l < AUVSIM_W; l++) w108[l] = sqrt(w108[l]);
+    w108 = AUVSIM_SQRT(w108);
     w104 = w104 / w108;
     w111 = w66 * w107;
     w111 = w111 / w108;
@@ -3736,8 +3746,8 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w41 = w41 + w112;
     w112 = in4[AUVSIM_AT(60)];
     w105 = -w112;
-    for (int l = 0; l < AUVSIM_W; l++) w41[l] = fmax(w41[l], w105[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w41[l] = fmin(w41[l], w112[l]);
+    w41 = AUVSIM_SELECT((w41 > w105) | (w105 != w105), w41, w105);
+    w41 = AUVSIM_SELECT((w41 < w112) | (w112 != w112), w41, w112);
     w116 = in1[AUVSIM_AT(12)];
     w52 = in4[AUVSIM_AT(16)];
     w100 = in1[AUVSIM_AT(20)];
@@ -3899,7 +3909,7 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w145 = w145 / w51;
     w146 = w145 * w145;
     w146 = w106 + w146;
-    for (int l = 0; l < AUVSIM_W; l++) w146[l] = sqrt(w146[l]);
+    w146 = AUVSIM_SQRT(w146);
     w147 = w143 / w146;
     w141 = w141 + w147;
     w148 = w141 * w51;
@@ -3917,8 +3927,8 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w122 = w122 + w151;
     w151 = in4[AUVSIM_AT(62)];
     w152 = -w151;
-    for (int l = 0; l < AUVSIM_W; l++) w122[l] = fmax(w122[l], w152[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w122[l] = fmin(w122[l], w151[l]);
+    w122 = AUVSIM_SELECT((w122 > w152) | (w152 != w152), w122, w152);
+    w122 = AUVSIM_SELECT((w122 < w151) | (w151 != w151), w122, w151);
     w153 = in1[AUVSIM_AT(16)];
     w153 = w122 + w153;
     w153 = w153 / w124;
@@ -3980,7 +3990,7 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w177 = w177 / w53;
     w178 = w177 * w177;
     w178 = w106 + w178;
-    for (int l = 0; l < AUVSIM_W; l++) w178[l] = sqrt(w178[l]);
+    w178 = AUVSIM_SQRT(w178);
     w176 = w176 / w178;
     w171 = w171 - w176;
     w179 = w171 * w53;
@@ -3998,8 +4008,8 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w162 = w162 + w181;
     w181 = in4[AUVSIM_AT(61)];
     w182 = -w181;
-    for (int l = 0; l < AUVSIM_W; l++) w162[l] = fmax(w162[l], w182[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w162[l] = fmin(w162[l], w181[l]);
+    w162 = AUVSIM_SELECT((w162 > w182) | (w182 != w182), w162, w182);
+    w162 = AUVSIM_SELECT((w162 < w181) | (w181 != w181), w162, w181);
     w183 = in1[AUVSIM_AT(15)];
     w183 = w162 + w183;
     w183 = w183 / w160;
@@ -4047,8 +4057,8 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w48 = w48 / w196;
     w197 = in4[AUVSIM_AT(67)];
     w198 = -w197;
-    for (int l = 0; l < AUVSIM_W; l++) w48[l] = fmax(w48[l], w198[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w48[l] = fmin(w48[l], w197[l]);
+    w48 = AUVSIM_SELECT((w48 > w198) | (w198 != w198), w48, w198);
+    w48 = AUVSIM_SELECT((w48 < w197) | (w197 != w197), w48, w197);
     w199 = w15 * w48;
     w199 = (AUVSIM_V)((AUVSIM_M)w199 & (w39 != 0));
     w199 = w40 + w199;
@@ -4061,8 +4071,8 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w206 = in2[AUVSIM_AT(5)];
     w207 = w206 * w206;
     w207 = w205 + w207;
-    for (int l = 0; l < AUVSIM_W; l++) w207[l] = sqrt(w207[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w205[l] = sqrt(w205[l]);
+    w207 = AUVSIM_SQRT(w207);
+    w205 = AUVSIM_SQRT(w205);
     w208 = w206 / w205;
     for (int l = 0; l < AUVSIM_W; l++) w209[l] = atan(w208[l]);
     w210 = -w209;
@@ -4172,7 +4182,7 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w247 = w246 * w246;
     w244 = w244 + w247;
     w244 = w106 + w244;
-    for (int l = 0; l < AUVSIM_W; l++) w244[l] = sqrt(w244[l]);
+    w244 = AUVSIM_SQRT(w244);
     w241 = w241 / w244;
     w247 = w66 * w243;
     w247 = w247 / w244;
@@ -4312,7 +4322,7 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w57 = w57 + w99;
     w57 = w72 - w57;
     w99 = AUVSIM_B(0.0);
-    for (int l = 0; l < AUVSIM_W; l++) w95[l] = fmax(w57[l], w99[l]);
+    w95 = AUVSIM_SELECT((w57 > w99) | (w99 != w99), w57, w99);
     w229 = w229 * w95;
     w95 = in4[AUVSIM_AT(42)];
     w111 = w95 * w107;
@@ -4320,7 +4330,7 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w111 = in4[AUVSIM_AT(48)];
     w217 = w111 + w107;
     w237 = -w57;
-    for (int l = 0; l < AUVSIM_W; l++) w237[l] = fmax(w237[l], w99[l]);
+    w237 = AUVSIM_SELECT((w237 > w99) | (w99 != w99), w237, w99);
     w217 = w217 * w237;
     w229 = w229 - w217;
     w217 = w15 * w229;
@@ -4350,8 +4360,8 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w215 = w44 + w215;
     w216 = (AUVSIM_V)((AUVSIM_M)w215 & (w42 != 0));
     w200 = w200 + w216;
-    for (int l = 0; l < AUVSIM_W; l++) w200[l] = fmax(w200[l], w105[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w200[l] = fmin(w200[l], w112[l]);
+    w200 = AUVSIM_SELECT((w200 > w105) | (w105 != w105), w200, w105);
+    w200 = AUVSIM_SELECT((w200 < w112) | (w112 != w112), w200, w112);
     w216 = in2[AUVSIM_AT(12)];
     w208 = in2[AUVSIM_AT(20)];
     w236 = w23 * w208;
@@ -4482,8 +4492,8 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w150 = w150 / w188;
     w153 = in4[AUVSIM_AT(69)];
     w259 = -w153;
-    for (int l = 0; l < AUVSIM_W; l++) w150[l] = fmax(w150[l], w259[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w150[l] = fmin(w150[l], w153[l]);
+    w150 = AUVSIM_SELECT((w150 > w259) | (w259 != w259), w150, w259);
+    w150 = AUVSIM_SELECT((w150 < w153) | (w153 != w153), w150, w153);
     w200 = w15 * w150;
     w200 = (AUVSIM_V)((AUVSIM_M)w200 & (w39 != 0));
     w200 = w98 + w200;
@@ -4557,7 +4567,7 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w147 = w147 / w205;
     w272 = w147 * w147;
     w272 = w106 + w272;
-    for (int l = 0; l < AUVSIM_W; l++) w272[l] = sqrt(w272[l]);
+    w272 = AUVSIM_SQRT(w272);
     w273 = w146 / w272;
     w221 = w221 + w273;
     w74 = w221 * w205;
@@ -4567,7 +4577,7 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w74 = in4[AUVSIM_AT(47)];
     w145 = w74 - w148;
     w47 = w87 - w47;
-    for (int l = 0; l < AUVSIM_W; l++) w143[l] = fmax(w47[l], w99[l]);
+    w143 = AUVSIM_SELECT((w47 > w99) | (w99 != w99), w47, w99);
     w145 = w145 * w143;
     w143 = in4[AUVSIM_AT(44)];
     w115 = w143 * w148;
@@ -4575,7 +4585,7 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w115 = in4[AUVSIM_AT(50)];
     w274 = w115 + w148;
     w275 = -w47;
-    for (int l = 0; l < AUVSIM_W; l++) w275[l] = fmax(w275[l], w99[l]);
+    w275 = AUVSIM_SELECT((w275 > w99) | (w99 != w99), w275, w99);
     w274 = w274 * w275;
     w145 = w145 - w274;
     w274 = w15 * w145;
@@ -4605,8 +4615,8 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w109 = w121 + w109;
     w282 = (AUVSIM_V)((AUVSIM_M)w109 & (w42 != 0));
     w126 = w126 + w282;
-    for (int l = 0; l < AUVSIM_W; l++) w126[l] = fmax(w126[l], w152[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w126[l] = fmin(w126[l], w151[l]);
+    w126 = AUVSIM_SELECT((w126 > w152) | (w152 != w152), w126, w152);
+    w126 = AUVSIM_SELECT((w126 < w151) | (w151 != w151), w126, w151);
     w282 = in2[AUVSIM_AT(16)];
     w126 = w126 + w282;
     w126 = w126 / w124;
@@ -4632,8 +4642,8 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w180 = w180 / w191;
     w286 = in4[AUVSIM_AT(68)];
     w287 = -w286;
-    for (int l = 0; l < AUVSIM_W; l++) w180[l] = fmax(w180[l], w287[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w180[l] = fmin(w180[l], w286[l]);
+    w180 = AUVSIM_SELECT((w180 > w287) | (w287 != w287), w180, w287);
+    w180 = AUVSIM_SELECT((w180 < w286) | (w286 != w286), w180, w286);
     w288 = w15 * w180;
     w288 = (AUVSIM_V)((AUVSIM_M)w288 & (w39 != 0));
     w288 = w161 + w288;
@@ -4719,7 +4729,7 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w64 = w64 / w207;
     w175 = w64 * w64;
     w175 = w106 + w175;
-    for (int l = 0; l < AUVSIM_W; l++) w175[l] = sqrt(w175[l]);
+    w175 = AUVSIM_SQRT(w175);
     w88 = w88 / w175;
     w51 = w51 - w88;
     w177 = w51 * w207;
@@ -4729,7 +4739,7 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w177 = in4[AUVSIM_AT(46)];
     w21 = w177 - w179;
     w110 = w63 - w110;
-    for (int l = 0; l < AUVSIM_W; l++) w174[l] = fmax(w110[l], w99[l]);
+    w174 = AUVSIM_SELECT((w110 > w99) | (w99 != w99), w110, w99);
     w21 = w21 * w174;
     w174 = in4[AUVSIM_AT(43)];
     w49 = w174 * w179;
@@ -4737,7 +4747,7 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w49 = in4[AUVSIM_AT(49)];
     w77 = w49 + w179;
     w91 = -w110;
-    for (int l = 0; l < AUVSIM_W; l++) w91[l] = fmax(w91[l], w99[l]);
+    w91 = AUVSIM_SELECT((w91 > w99) | (w99 != w99), w91, w99);
     w77 = w77 * w91;
     w21 = w21 - w77;
     w77 = w15 * w21;
@@ -4767,8 +4777,8 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w170 = w43 + w170;
     w291 = (AUVSIM_V)((AUVSIM_M)w170 & (w42 != 0));
     w289 = w289 + w291;
-    for (int l = 0; l < AUVSIM_W; l++) w289[l] = fmax(w289[l], w182[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w289[l] = fmin(w289[l], w181[l]);
+    w289 = AUVSIM_SELECT((w289 > w182) | (w182 != w182), w289, w182);
+    w289 = AUVSIM_SELECT((w289 < w181) | (w181 != w181), w289, w181);
     w291 = in2[AUVSIM_AT(15)];
     w289 = w289 + w291;
     w289 = w289 / w160;
@@ -4810,8 +4820,8 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w296 = w296 / w37;
     w215 = w215 - w199;
     w215 = w215 / w196;
-    for (int l = 0; l < AUVSIM_W; l++) w215[l] = fmax(w215[l], w198[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w215[l] = fmin(w215[l], w197[l]);
+    w215 = AUVSIM_SELECT((w215 > w198) | (w198 != w198), w215, w198);
+    w215 = AUVSIM_SELECT((w215 < w197) | (w197 != w197), w215, w197);
     w199 = w15 * w215;
     w199 = (AUVSIM_V)((AUVSIM_M)w199 & (w39 != 0));
     w199 = w40 + w199;
@@ -4917,7 +4927,7 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w323 = w322 * w322;
     w19 = w19 + w323;
     w19 = w106 + w19;
-    for (int l = 0; l < AUVSIM_W; l++) w19[l] = sqrt(w19[l]);
+    w19 = AUVSIM_SQRT(w19);
     w240 = w240 / w19;
     w323 = w66 * w136;
     w323 = w323 / w19;
@@ -5021,13 +5031,13 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w232 = w232 * w239;
     w210 = w210 + w232;
     w218 = w218 - w210;
-    for (int l = 0; l < AUVSIM_W; l++) w210[l] = fmax(w218[l], w99[l]);
+    w210 = AUVSIM_SELECT((w218 > w99) | (w99 != w99), w218, w99);
     w136 = w136 * w210;
     w210 = w95 * w217;
     w136 = w136 - w210;
     w217 = w111 + w217;
     w210 = -w218;
-    for (int l = 0; l < AUVSIM_W; l++) w210[l] = fmax(w210[l], w99[l]);
+    w210 = AUVSIM_SELECT((w210 > w99) | (w99 != w99), w210, w99);
     w217 = w217 * w210;
     w136 = w136 - w217;
     w217 = w15 * w136;
@@ -5053,8 +5063,8 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w305 = w44 + w305;
     w232 = (AUVSIM_V)((AUVSIM_M)w305 & (w42 != 0));
     w301 = w301 + w232;
-    for (int l = 0; l < AUVSIM_W; l++) w301[l] = fmax(w301[l], w105[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w301[l] = fmin(w301[l], w112[l]);
+    w301 = AUVSIM_SELECT((w301 > w105) | (w105 != w105), w301, w105);
+    w301 = AUVSIM_SELECT((w301 < w112) | (w112 != w112), w301, w112);
     w232 = w186 * w208;
     w239 = w300 * w254;
     w232 = w232 + w239;
@@ -5215,8 +5225,8 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w235 = w235 / w160;
     w170 = w170 - w288;
     w170 = w170 / w191;
-    for (int l = 0; l < AUVSIM_W; l++) w170[l] = fmax(w170[l], w287[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w170[l] = fmin(w170[l], w286[l]);
+    w170 = AUVSIM_SELECT((w170 > w287) | (w287 != w287), w170, w287);
+    w170 = AUVSIM_SELECT((w170 < w286) | (w286 != w286), w170, w286);
     w288 = w15 * w170;
     w288 = (AUVSIM_V)((AUVSIM_M)w288 & (w39 != 0));
     w288 = w161 + w288;
@@ -5302,7 +5312,7 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w178 = w178 / w207;
     w64 = w178 * w178;
     w64 = w106 + w64;
-    for (int l = 0; l < AUVSIM_W; l++) w64[l] = sqrt(w64[l]);
+    w64 = AUVSIM_SQRT(w64);
     w51 = w51 / w64;
     w314 = w314 - w51;
     w78 = w314 * w207;
@@ -5311,13 +5321,13 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w88 = w88 - w78;
     w78 = w177 - w77;
     w213 = w213 - w246;
-    for (int l = 0; l < AUVSIM_W; l++) w246[l] = fmax(w213[l], w99[l]);
+    w246 = AUVSIM_SELECT((w213 > w99) | (w99 != w99), w213, w99);
     w78 = w78 * w246;
     w246 = w174 * w77;
     w78 = w78 - w246;
     w77 = w49 + w77;
     w246 = -w213;
-    for (int l = 0; l < AUVSIM_W; l++) w246[l] = fmax(w246[l], w99[l]);
+    w246 = AUVSIM_SELECT((w246 > w99) | (w99 != w99), w246, w99);
     w77 = w77 * w246;
     w78 = w78 - w77;
     w77 = w15 * w78;
@@ -5343,8 +5353,8 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w88 = w43 + w88;
     w184 = (AUVSIM_V)((AUVSIM_M)w88 & (w42 != 0));
     w267 = w267 + w184;
-    for (int l = 0; l < AUVSIM_W; l++) w267[l] = fmax(w267[l], w182[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w267[l] = fmin(w267[l], w181[l]);
+    w267 = AUVSIM_SELECT((w267 > w182) | (w182 != w182), w267, w182);
+    w267 = AUVSIM_SELECT((w267 < w181) | (w181 != w181), w267, w181);
     w267 = w267 + w291;
     w267 = w267 / w160;
     w235 = w235 + w267;
@@ -5368,8 +5378,8 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w299 = w299 / w124;
     w109 = w109 - w200;
     w109 = w109 / w188;
-    for (int l = 0; l < AUVSIM_W; l++) w109[l] = fmax(w109[l], w259[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w109[l] = fmin(w109[l], w153[l]);
+    w109 = AUVSIM_SELECT((w109 > w259) | (w259 != w259), w109, w259);
+    w109 = AUVSIM_SELECT((w109 < w153) | (w153 != w153), w109, w153);
     w200 = w15 * w109;
     w200 = (AUVSIM_V)((AUVSIM_M)w200 & (w39 != 0));
     w200 = w98 + w200;
@@ -5438,7 +5448,7 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w272 = w272 / w205;
     w273 = w272 * w272;
     w273 = w106 + w273;
-    for (int l = 0; l < AUVSIM_W; l++) w273[l] = sqrt(w273[l]);
+    w273 = AUVSIM_SQRT(w273);
     w245 = w225 / w273;
     w311 = w311 + w245;
     w283 = w311 * w205;
@@ -5447,13 +5457,13 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w18 = w18 - w283;
     w283 = w74 - w274;
     w227 = w227 - w126;
-    for (int l = 0; l < AUVSIM_W; l++) w126[l] = fmax(w227[l], w99[l]);
+    w126 = AUVSIM_SELECT((w227 > w99) | (w99 != w99), w227, w99);
     w283 = w283 * w126;
     w126 = w143 * w274;
     w283 = w283 - w126;
     w274 = w115 + w274;
     w126 = -w227;
-    for (int l = 0; l < AUVSIM_W; l++) w126[l] = fmax(w126[l], w99[l]);
+    w126 = AUVSIM_SELECT((w126 > w99) | (w99 != w99), w126, w99);
     w274 = w274 * w126;
     w283 = w283 - w274;
     w274 = w15 * w283;
@@ -5479,8 +5489,8 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w18 = w121 + w18;
     w220 = (AUVSIM_V)((AUVSIM_M)w18 & (w42 != 0));
     w295 = w295 + w220;
-    for (int l = 0; l < AUVSIM_W; l++) w295[l] = fmax(w295[l], w152[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w295[l] = fmin(w295[l], w151[l]);
+    w295 = AUVSIM_SELECT((w295 > w152) | (w152 != w152), w295, w152);
+    w295 = AUVSIM_SELECT((w295 < w151) | (w151 != w151), w295, w151);
     w295 = w295 + w282;
     w295 = w295 / w124;
     w299 = w299 + w295;
@@ -5527,8 +5537,8 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w220 = w220 / w37;
     w305 = w305 - w199;
     w305 = w305 / w196;
-    for (int l = 0; l < AUVSIM_W; l++) w305[l] = fmax(w305[l], w198[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w305[l] = fmin(w305[l], w197[l]);
+    w305 = AUVSIM_SELECT((w305 > w198) | (w198 != w198), w305, w198);
+    w305 = AUVSIM_SELECT((w305 < w197) | (w197 != w197), w305, w197);
     w199 = w1 * w305;
     w199 = (AUVSIM_V)((AUVSIM_M)w199 & (w39 != 0));
     w199 = w40 + w199;
@@ -5541,8 +5551,8 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w291 = in3[AUVSIM_AT(5)];
     w184 = w291 * w291;
     w184 = w183 + w184;
-    for (int l = 0; l < AUVSIM_W; l++) w184[l] = sqrt(w184[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w183[l] = sqrt(w183[l]);
+    w184 = AUVSIM_SQRT(w184);
+    w183 = AUVSIM_SQRT(w183);
     w204 = w291 / w183;
     for (int l = 0; l < AUVSIM_W; l++) w222[l] = atan(w204[l]);
     w176 = -w222;
@@ -5644,7 +5654,7 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w301 = w187 * w187;
     w193 = w193 + w301;
     w193 = w106 + w193;
-    for (int l = 0; l < AUVSIM_W; l++) w193[l] = sqrt(w193[l]);
+    w193 = AUVSIM_SQRT(w193);
     w59 = w59 / w193;
     w301 = w66 * w156;
     w301 = w301 / w193;
@@ -5782,13 +5792,13 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w240 = w240 * w241;
     w211 = w211 + w240;
     w308 = w308 - w211;
-    for (int l = 0; l < AUVSIM_W; l++) w211[l] = fmax(w308[l], w99[l]);
+    w211 = AUVSIM_SELECT((w308 > w99) | (w99 != w99), w308, w99);
     w156 = w156 * w211;
     w211 = w95 * w217;
     w156 = w156 - w211;
     w217 = w111 + w217;
     w211 = -w308;
-    for (int l = 0; l < AUVSIM_W; l++) w211[l] = fmax(w211[l], w99[l]);
+    w211 = AUVSIM_SELECT((w211 > w99) | (w99 != w99), w211, w99);
     w217 = w217 * w211;
     w156 = w156 - w217;
     w217 = w1 * w156;
@@ -5814,8 +5824,8 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w44 = w44 + w46;
     w46 = (AUVSIM_V)((AUVSIM_M)w44 & (w42 != 0));
     w33 = w33 + w46;
-    for (int l = 0; l < AUVSIM_W; l++) w33[l] = fmax(w33[l], w105[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w33[l] = fmin(w33[l], w112[l]);
+    w33 = AUVSIM_SELECT((w33 > w105) | (w105 != w105), w33, w105);
+    w33 = AUVSIM_SELECT((w33 < w112) | (w112 != w112), w33, w112);
     w105 = in3[AUVSIM_AT(12)];
     w46 = in3[AUVSIM_AT(20)];
     w211 = w294 * w46;
@@ -5953,8 +5963,8 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w157 = w157 / w160;
     w88 = w88 - w288;
     w88 = w88 / w191;
-    for (int l = 0; l < AUVSIM_W; l++) w88[l] = fmax(w88[l], w287[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w88[l] = fmin(w88[l], w286[l]);
+    w88 = AUVSIM_SELECT((w88 > w287) | (w287 != w287), w88, w287);
+    w88 = AUVSIM_SELECT((w88 < w286) | (w286 != w286), w88, w286);
     w288 = w1 * w88;
     w288 = (AUVSIM_V)((AUVSIM_M)w288 & (w39 != 0));
     w288 = w161 + w288;
@@ -6040,7 +6050,7 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w209 = w209 / w184;
     w304 = w209 * w209;
     w304 = w106 + w304;
-    for (int l = 0; l < AUVSIM_W; l++) w304[l] = sqrt(w304[l]);
+    w304 = AUVSIM_SQRT(w304);
     w234 = w234 / w304;
     w169 = w169 - w234;
     w51 = w169 * w184;
@@ -6049,13 +6059,13 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w165 = w165 - w51;
     w51 = w177 - w77;
     w303 = w303 - w322;
-    for (int l = 0; l < AUVSIM_W; l++) w322[l] = fmax(w303[l], w99[l]);
+    w322 = AUVSIM_SELECT((w303 > w99) | (w99 != w99), w303, w99);
     w51 = w51 * w322;
     w322 = w174 * w77;
     w51 = w51 - w322;
     w77 = w49 + w77;
     w322 = -w303;
-    for (int l = 0; l < AUVSIM_W; l++) w322[l] = fmax(w322[l], w99[l]);
+    w322 = AUVSIM_SELECT((w322 > w99) | (w99 != w99), w322, w99);
     w77 = w77 * w322;
     w51 = w51 - w77;
     w77 = w1 * w51;
@@ -6081,8 +6091,8 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w43 = w43 + w163;
     w163 = (AUVSIM_V)((AUVSIM_M)w43 & (w42 != 0));
     w159 = w159 + w163;
-    for (int l = 0; l < AUVSIM_W; l++) w159[l] = fmax(w159[l], w182[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w159[l] = fmin(w159[l], w181[l]);
+    w159 = AUVSIM_SELECT((w159 > w182) | (w182 != w182), w159, w182);
+    w159 = AUVSIM_SELECT((w159 < w181) | (w181 != w181), w159, w181);
     w182 = in3[AUVSIM_AT(15)];
     w159 = w159 + w182;
     w159 = w159 / w160;
@@ -6105,8 +6115,8 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w123 = w123 / w124;
     w18 = w18 - w200;
     w18 = w18 / w188;
-    for (int l = 0; l < AUVSIM_W; l++) w18[l] = fmax(w18[l], w259[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w18[l] = fmin(w18[l], w153[l]);
+    w18 = AUVSIM_SELECT((w18 > w259) | (w259 != w259), w18, w259);
+    w18 = AUVSIM_SELECT((w18 < w153) | (w153 != w153), w18, w153);
     w200 = w1 * w18;
     w200 = (AUVSIM_V)((AUVSIM_M)w200 & (w39 != 0));
     w200 = w98 + w200;
@@ -6175,7 +6185,7 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w75 = w75 / w183;
     w205 = w75 * w75;
     w205 = w106 + w205;
-    for (int l = 0; l < AUVSIM_W; l++) w205[l] = sqrt(w205[l]);
+    w205 = AUVSIM_SQRT(w205);
     w302 = w140 / w205;
     w139 = w139 + w302;
     w231 = w139 * w183;
@@ -6184,13 +6194,13 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w137 = w137 - w231;
     w231 = w74 - w274;
     w226 = w226 - w202;
-    for (int l = 0; l < AUVSIM_W; l++) w202[l] = fmax(w226[l], w99[l]);
+    w202 = AUVSIM_SELECT((w226 > w99) | (w99 != w99), w226, w99);
     w231 = w231 * w202;
     w202 = w143 * w274;
     w231 = w231 - w202;
     w274 = w115 + w274;
     w202 = -w226;
-    for (int l = 0; l < AUVSIM_W; l++) w202[l] = fmax(w202[l], w99[l]);
+    w202 = AUVSIM_SELECT((w202 > w99) | (w99 != w99), w202, w99);
     w274 = w274 * w202;
     w231 = w231 - w274;
     w274 = w1 * w231;
@@ -6216,8 +6226,8 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w121 = w121 + w45;
     w42 = (AUVSIM_V)((AUVSIM_M)w121 & (w42 != 0));
     w26 = w26 + w42;
-    for (int l = 0; l < AUVSIM_W; l++) w26[l] = fmax(w26[l], w152[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w26[l] = fmin(w26[l], w151[l]);
+    w26 = AUVSIM_SELECT((w26 > w152) | (w152 != w152), w26, w152);
+    w26 = AUVSIM_SELECT((w26 < w151) | (w151 != w151), w26, w151);
     w152 = in3[AUVSIM_AT(16)];
     w26 = w26 + w152;
     w26 = w26 / w124;
@@ -6236,13 +6246,13 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w38 = w38 * w59;
     w9 = w9 + w38;
     w71 = w71 - w9;
-    for (int l = 0; l < AUVSIM_W; l++) w9[l] = fmax(w71[l], w99[l]);
+    w9 = AUVSIM_SELECT((w71 > w99) | (w99 != w99), w71, w99);
     w243 = w243 * w9;
     w95 = w95 * w217;
     w243 = w243 - w95;
     w111 = w111 + w217;
     w217 = -w71;
-    for (int l = 0; l < AUVSIM_W; l++) w217[l] = fmax(w217[l], w99[l]);
+    w217 = AUVSIM_SELECT((w217 > w99) | (w99 != w99), w217, w99);
     w111 = w111 * w217;
     w243 = w243 - w111;
     w229 = w229 + w243;
@@ -6303,13 +6313,13 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w187 = w187 / w184;
     w187 = w187 - w216;
     w62 = w62 - w187;
-    for (int l = 0; l < AUVSIM_W; l++) w216[l] = fmax(w62[l], w99[l]);
+    w216 = AUVSIM_SELECT((w62 > w99) | (w99 != w99), w62, w99);
     w177 = w177 * w216;
     w174 = w174 * w77;
     w177 = w177 - w174;
     w49 = w49 + w77;
     w77 = -w62;
-    for (int l = 0; l < AUVSIM_W; l++) w77[l] = fmax(w77[l], w99[l]);
+    w77 = AUVSIM_SELECT((w77 > w99) | (w99 != w99), w77, w99);
     w49 = w49 * w77;
     w177 = w177 - w49;
     w21 = w21 + w177;
@@ -6362,13 +6372,13 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w271 = w271 / w183;
     w34 = w34 - w271;
     w86 = w86 - w34;
-    for (int l = 0; l < AUVSIM_W; l++) w271[l] = fmax(w86[l], w99[l]);
+    w271 = AUVSIM_SELECT((w86 > w99) | (w99 != w99), w86, w99);
     w74 = w74 * w271;
     w143 = w143 * w274;
     w74 = w74 - w143;
     w115 = w115 + w274;
     w274 = -w86;
-    for (int l = 0; l < AUVSIM_W; l++) w274[l] = fmax(w274[l], w99[l]);
+    w274 = AUVSIM_SELECT((w274 > w99) | (w99 != w99), w274, w99);
     w115 = w115 * w274;
     w74 = w74 - w115;
     w145 = w145 + w74;
@@ -6494,8 +6504,8 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w48 = w48 + w305;
     w44 = w44 - w199;
     w44 = w44 / w196;
-    for (int l = 0; l < AUVSIM_W; l++) w44[l] = fmax(w44[l], w198[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w44[l] = fmin(w44[l], w197[l]);
+    w44 = AUVSIM_SELECT((w44 > w198) | (w198 != w198), w44, w198);
+    w44 = AUVSIM_SELECT((w44 < w197) | (w197 != w197), w44, w197);
     w48 = w48 + w44;
     w48 = w2 * w48;
     w48 = (AUVSIM_V)((AUVSIM_M)w48 & (w39 != 0));
@@ -6507,8 +6517,8 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w180 = w180 + w88;
     w43 = w43 - w288;
     w43 = w43 / w191;
-    for (int l = 0; l < AUVSIM_W; l++) w43[l] = fmax(w43[l], w287[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w43[l] = fmin(w43[l], w286[l]);
+    w43 = AUVSIM_SELECT((w43 > w287) | (w287 != w287), w43, w287);
+    w43 = AUVSIM_SELECT((w43 < w286) | (w286 != w286), w43, w286);
     w180 = w180 + w43;
     w180 = w2 * w180;
     w180 = (AUVSIM_V)((AUVSIM_M)w180 & (w39 != 0));
@@ -6520,8 +6530,8 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w150 = w150 + w18;
     w121 = w121 - w200;
     w121 = w121 / w188;
-    for (int l = 0; l < AUVSIM_W; l++) w121[l] = fmax(w121[l], w259[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w121[l] = fmin(w121[l], w153[l]);
+    w121 = AUVSIM_SELECT((w121 > w259) | (w259 != w259), w121, w259);
+    w121 = AUVSIM_SELECT((w121 < w153) | (w153 != w153), w121, w153);
     w150 = w150 + w121;
     w2 = w2 * w150;
     w39 = (AUVSIM_V)((AUVSIM_M)w2 & (w39 != 0));
@@ -6585,7 +6595,7 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w13 = w13 + w6;
     w13 = w13 * w13;
     w7 = w7 + w13;
-    for (int l = 0; l < AUVSIM_W; l++) w7[l] = sqrt(w7[l]);
+    w7 = AUVSIM_SQRT(w7);
     out1[AUVSIM_AT(7)] = w7;
     out1[AUVSIM_AT(8)] = w57;
     out1[AUVSIM_AT(9)] = w110;
@@ -6611,7 +6621,7 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
     w27 = w27 + w25;
     w32 = w32 * w32;
     w27 = w27 + w32;
-    for (int l = 0; l < AUVSIM_W; l++) w27[l] = sqrt(w27[l]);
+    w27 = AUVSIM_SQRT(w27);
     out1[AUVSIM_AT(18)] = w27;
     w83 = w83 - w0;
     out1[AUVSIM_AT(19)] = w83;
@@ -6665,3 +6675,5 @@ void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg
 #undef AUVSIM_B
 #undef AUVSIM_MB
 #undef AUVSIM_TRUTH
+#undef AUVSIM_SELECT
+#undef AUVSIM_SQRT

@@ -17,7 +17,7 @@ typedef double auvsim_lanes_half __attribute__((vector_size(16), may_alias));
 typedef long long auvsim_lanes_mask __attribute__((vector_size(32), may_alias));
 typedef long long auvsim_lanes_half_mask __attribute__((vector_size(16), may_alias));
 #endif
-/* auvsim_remedy_bio_ocean_step_lanes: 7 inputs, 2 outputs; 2858 vector and 150 lane-by-lane operations */
+/* auvsim_remedy_bio_ocean_step_lanes: 7 inputs, 2 outputs; 2950 vector and 58 lane-by-lane operations */
 void auvsim_remedy_bio_ocean_step_lanes_generic(const auvsim_lanes *restrict arg0, const auvsim_lanes *restrict arg1, const auvsim_lanes *restrict arg2, const auvsim_lanes *restrict arg3, const auvsim_lanes *restrict arg4, const auvsim_lanes *restrict arg5, const auvsim_lanes *restrict arg6, auvsim_lanes *restrict res0, auvsim_lanes *restrict res1);
 #if AUVSIM_HAVE_AVX2
 void auvsim_remedy_bio_ocean_step_lanes_avx2(const auvsim_lanes *restrict arg0, const auvsim_lanes *restrict arg1, const auvsim_lanes *restrict arg2, const auvsim_lanes *restrict arg3, const auvsim_lanes *restrict arg4, const auvsim_lanes *restrict arg5, const auvsim_lanes *restrict arg6, auvsim_lanes *restrict res0, auvsim_lanes *restrict res1);

@@ -2,6 +2,10 @@
 #include <math.h>
 #include "auvsim_lanes_remedy_linear.h"
 void sincos(double, double *, double *); /* the C library's (a GNU extension; not in C99) */
+static inline auvsim_lanes_half auvsim_sqrt_half(auvsim_lanes_half x) {
+  for (int l = 0; l < 2; l++) x[l] = sqrt(x[l]);
+  return x;
+}
 
 #if AUVSIM_HAVE_AVX2
 #define AUVSIM_V auvsim_lanes
@@ -11,6 +15,8 @@ void sincos(double, double *, double *); /* the C library's (a GNU extension; no
 #define AUVSIM_B(x) ((auvsim_lanes){(x), (x), (x), (x)})
 #define AUVSIM_MB(x) ((AUVSIM_M){(x), (x), (x), (x)})
 #define AUVSIM_TRUTH(mask) __builtin_convertvector(-(mask), AUVSIM_V)
+#define AUVSIM_SELECT(mask, a, b) ((AUVSIM_V)(((mask) & (AUVSIM_M)(a)) | (~(mask) & (AUVSIM_M)(b))))
+#define AUVSIM_SQRT(x) __builtin_ia32_sqrtpd256(x)
 
 __attribute__((target("avx2")))
 void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, const auvsim_lanes *restrict arg1, const auvsim_lanes *restrict arg2, const auvsim_lanes *restrict arg3, const auvsim_lanes *restrict arg4, const auvsim_lanes *restrict arg5, const auvsim_lanes *restrict arg6, auvsim_lanes *restrict res0, auvsim_lanes *restrict res1) {
@@ -101,8 +107,8 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w40 = in1[AUVSIM_AT(5)];
   w41 = w40 * w40;
   w41 = w39 + w41;
-  for (int l = 0; l < AUVSIM_W; l++) w41[l] = sqrt(w41[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w39[l] = sqrt(w39[l]);
+  w41 = AUVSIM_SQRT(w41);
+  w39 = AUVSIM_SQRT(w39);
   w42 = w40 / w39;
   for (int l = 0; l < AUVSIM_W; l++) w43[l] = atan(w42[l]);
   w44 = -w43;
@@ -170,7 +176,7 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w68 = w67 * w67;
   w65 = w65 + w68;
   w68 = w63 + w65;
-  for (int l = 0; l < AUVSIM_W; l++) w68[l] = sqrt(w68[l]);
+  w68 = AUVSIM_SQRT(w68);
   w61 = w61 / w68;
   w69 = w48 * w64;
   w69 = w69 / w68;
@@ -322,8 +328,8 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w36 = w32 + w36;
   w70 = in4[AUVSIM_AT(60)];
   w55 = -w70;
-  for (int l = 0; l < AUVSIM_W; l++) w36[l] = fmax(w36[l], w55[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w36[l] = fmin(w36[l], w70[l]);
+  w36 = AUVSIM_SELECT((w36 > w55) | (w55 != w55), w36, w55);
+  w36 = AUVSIM_SELECT((w36 < w70) | (w70 != w70), w36, w70);
   w74 = in1[AUVSIM_AT(12)];
   w74 = w36 + w74;
   w74 = w74 / w30;
@@ -405,7 +411,7 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w108 = w108 / w39;
   w109 = w108 * w108;
   w109 = w63 + w109;
-  for (int l = 0; l < AUVSIM_W; l++) w109[l] = sqrt(w109[l]);
+  w109 = AUVSIM_SQRT(w109);
   w110 = w106 / w109;
   w96 = w96 + w110;
   w111 = w96 * w39;
@@ -466,8 +472,8 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w66 = w98 + w66;
   w109 = in4[AUVSIM_AT(62)];
   w110 = -w109;
-  for (int l = 0; l < AUVSIM_W; l++) w66[l] = fmax(w66[l], w110[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w66[l] = fmin(w66[l], w109[l]);
+  w66 = AUVSIM_SELECT((w66 > w110) | (w110 != w110), w66, w110);
+  w66 = AUVSIM_SELECT((w66 < w109) | (w109 != w109), w66, w109);
   w115 = in1[AUVSIM_AT(16)];
   w115 = w66 + w115;
   w115 = w115 / w97;
@@ -526,7 +532,7 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w134 = w134 / w41;
   w135 = w134 * w134;
   w135 = w63 + w135;
-  for (int l = 0; l < AUVSIM_W; l++) w135[l] = sqrt(w135[l]);
+  w135 = AUVSIM_SQRT(w135);
   w133 = w133 / w135;
   w129 = w129 - w133;
   w136 = w129 * w41;
@@ -595,8 +601,8 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w128 = w31 + w128;
   w39 = in4[AUVSIM_AT(61)];
   w133 = -w39;
-  for (int l = 0; l < AUVSIM_W; l++) w128[l] = fmax(w128[l], w133[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w128[l] = fmin(w128[l], w39[l]);
+  w128 = AUVSIM_SELECT((w128 > w133) | (w133 != w133), w128, w133);
+  w128 = AUVSIM_SELECT((w128 < w39) | (w39 != w39), w128, w39);
   w13 = in1[AUVSIM_AT(15)];
   w13 = w128 + w13;
   w13 = w13 / w121;
@@ -626,8 +632,8 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w71 = in2[AUVSIM_AT(5)];
   w68 = w71 * w71;
   w68 = w131 + w68;
-  for (int l = 0; l < AUVSIM_W; l++) w68[l] = sqrt(w68[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w131[l] = sqrt(w131[l]);
+  w68 = AUVSIM_SQRT(w68);
+  w131 = AUVSIM_SQRT(w131);
   w75 = w71 / w131;
   for (int l = 0; l < AUVSIM_W; l++) w49[l] = atan(w75[l]);
   w129 = -w49;
@@ -697,7 +703,7 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w160 = w159 * w159;
   w157 = w157 + w160;
   w157 = w63 + w157;
-  for (int l = 0; l < AUVSIM_W; l++) w157[l] = sqrt(w157[l]);
+  w157 = AUVSIM_SQRT(w157);
   w154 = w154 / w157;
   w160 = w48 * w156;
   w160 = w160 / w157;
@@ -858,8 +864,8 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w141 = w141 - w161;
   w141 = (AUVSIM_V)((AUVSIM_M)w141 & (w33 != 0));
   w141 = w32 + w141;
-  for (int l = 0; l < AUVSIM_W; l++) w141[l] = fmax(w141[l], w55[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w141[l] = fmin(w141[l], w70[l]);
+  w141 = AUVSIM_SELECT((w141 > w55) | (w55 != w55), w141, w55);
+  w141 = AUVSIM_SELECT((w141 < w70) | (w70 != w70), w141, w70);
   w145 = in2[AUVSIM_AT(12)];
   w141 = w141 + w145;
   w141 = w141 / w30;
@@ -936,7 +942,7 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w182 = w182 / w131;
   w183 = w182 * w182;
   w183 = w63 + w183;
-  for (int l = 0; l < AUVSIM_W; l++) w183[l] = sqrt(w183[l]);
+  w183 = AUVSIM_SQRT(w183);
   w184 = w42 / w183;
   w176 = w176 + w184;
   w185 = w176 * w131;
@@ -1008,8 +1014,8 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w181 = w181 - w186;
   w181 = (AUVSIM_V)((AUVSIM_M)w181 & (w33 != 0));
   w181 = w98 + w181;
-  for (int l = 0; l < AUVSIM_W; l++) w181[l] = fmax(w181[l], w110[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w181[l] = fmin(w181[l], w109[l]);
+  w181 = AUVSIM_SELECT((w181 > w110) | (w110 != w110), w181, w110);
+  w181 = AUVSIM_SELECT((w181 < w109) | (w109 != w109), w181, w109);
   w187 = in2[AUVSIM_AT(16)];
   w181 = w181 + w187;
   w181 = w181 / w97;
@@ -1061,7 +1067,7 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w194 = w194 / w68;
   w195 = w194 * w194;
   w195 = w63 + w195;
-  for (int l = 0; l < AUVSIM_W; l++) w195[l] = sqrt(w195[l]);
+  w195 = AUVSIM_SQRT(w195);
   w193 = w193 / w195;
   w90 = w90 - w193;
   w196 = w90 * w68;
@@ -1141,8 +1147,8 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w74 = w74 - w149;
   w74 = (AUVSIM_V)((AUVSIM_M)w74 & (w33 != 0));
   w74 = w31 + w74;
-  for (int l = 0; l < AUVSIM_W; l++) w74[l] = fmax(w74[l], w133[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w74[l] = fmin(w74[l], w39[l]);
+  w74 = AUVSIM_SELECT((w74 > w133) | (w133 != w133), w74, w133);
+  w74 = AUVSIM_SELECT((w74 < w39) | (w39 != w39), w74, w39);
   w194 = in2[AUVSIM_AT(15)];
   w74 = w74 + w194;
   w74 = w74 / w121;
@@ -1225,7 +1231,7 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w206 = w205 * w205;
   w203 = w203 + w206;
   w203 = w63 + w203;
-  for (int l = 0; l < AUVSIM_W; l++) w203[l] = sqrt(w203[l]);
+  w203 = AUVSIM_SQRT(w203);
   w153 = w153 / w203;
   w206 = w48 * w202;
   w206 = w206 / w203;
@@ -1347,8 +1353,8 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w9 = w9 - w161;
   w9 = (AUVSIM_V)((AUVSIM_M)w9 & (w33 != 0));
   w9 = w32 + w9;
-  for (int l = 0; l < AUVSIM_W; l++) w9[l] = fmax(w9[l], w55[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w9[l] = fmin(w9[l], w70[l]);
+  w9 = AUVSIM_SELECT((w9 > w55) | (w55 != w55), w9, w55);
+  w9 = AUVSIM_SELECT((w9 < w70) | (w70 != w70), w9, w70);
   w9 = w9 + w145;
   w9 = w9 / w30;
   w191 = w191 + w9;
@@ -1459,7 +1465,7 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w108 = w108 / w68;
   w21 = w108 * w108;
   w21 = w63 + w21;
-  for (int l = 0; l < AUVSIM_W; l++) w21[l] = sqrt(w21[l]);
+  w21 = AUVSIM_SQRT(w21);
   w209 = w209 / w21;
   w58 = w58 - w209;
   w198 = w58 * w68;
@@ -1535,8 +1541,8 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w200 = w200 - w149;
   w200 = (AUVSIM_V)((AUVSIM_M)w200 & (w33 != 0));
   w200 = w31 + w200;
-  for (int l = 0; l < AUVSIM_W; l++) w200[l] = fmax(w200[l], w133[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w200[l] = fmin(w200[l], w39[l]);
+  w200 = AUVSIM_SELECT((w200 > w133) | (w133 != w133), w200, w133);
+  w200 = AUVSIM_SELECT((w200 < w39) | (w39 != w39), w200, w39);
   w200 = w200 + w194;
   w200 = w200 / w121;
   w62 = w62 + w200;
@@ -1581,7 +1587,7 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w194 = w194 / w131;
   w167 = w194 * w194;
   w167 = w63 + w167;
-  for (int l = 0; l < AUVSIM_W; l++) w167[l] = sqrt(w167[l]);
+  w167 = AUVSIM_SQRT(w167);
   w49 = w150 / w167;
   w116 = w116 + w49;
   w157 = w116 * w131;
@@ -1649,8 +1655,8 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w141 = w141 - w186;
   w141 = (AUVSIM_V)((AUVSIM_M)w141 & (w33 != 0));
   w141 = w98 + w141;
-  for (int l = 0; l < AUVSIM_W; l++) w141[l] = fmax(w141[l], w110[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w141[l] = fmin(w141[l], w109[l]);
+  w141 = AUVSIM_SELECT((w141 > w110) | (w110 != w110), w141, w110);
+  w141 = AUVSIM_SELECT((w141 < w109) | (w109 != w109), w141, w109);
   w141 = w141 + w187;
   w141 = w141 / w97;
   w59 = w59 + w141;
@@ -1684,8 +1690,8 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w146 = in3[AUVSIM_AT(5)];
   w10 = w146 * w146;
   w10 = w78 + w10;
-  for (int l = 0; l < AUVSIM_W; l++) w10[l] = sqrt(w10[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w78[l] = sqrt(w78[l]);
+  w10 = AUVSIM_SQRT(w10);
+  w78 = AUVSIM_SQRT(w78);
   w90 = w146 / w78;
   for (int l = 0; l < AUVSIM_W; l++) w167[l] = atan(w90[l]);
   w49 = -w167;
@@ -1745,7 +1751,7 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w209 = w154 * w154;
   w203 = w203 + w209;
   w203 = w63 + w203;
-  for (int l = 0; l < AUVSIM_W; l++) w203[l] = sqrt(w203[l]);
+  w203 = AUVSIM_SQRT(w203);
   w201 = w201 / w203;
   w209 = w48 * w150;
   w209 = w209 / w203;
@@ -1901,8 +1907,8 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w34 = w34 - w161;
   w34 = (AUVSIM_V)((AUVSIM_M)w34 & (w33 != 0));
   w32 = w32 + w34;
-  for (int l = 0; l < AUVSIM_W; l++) w32[l] = fmax(w32[l], w55[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w32[l] = fmin(w32[l], w70[l]);
+  w32 = AUVSIM_SELECT((w32 > w55) | (w55 != w55), w32, w55);
+  w32 = AUVSIM_SELECT((w32 < w70) | (w70 != w70), w32, w70);
   w55 = in3[AUVSIM_AT(12)];
   w32 = w32 + w55;
   w32 = w32 / w30;
@@ -1994,7 +2000,7 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w117 = w117 / w10;
   w118 = w117 * w117;
   w118 = w63 + w118;
-  for (int l = 0; l < AUVSIM_W; l++) w118[l] = sqrt(w118[l]);
+  w118 = AUVSIM_SQRT(w118);
   w173 = w173 / w118;
   w119 = w119 - w173;
   w164 = w119 * w10;
@@ -2070,8 +2076,8 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w122 = w122 - w149;
   w122 = (AUVSIM_V)((AUVSIM_M)w122 & (w33 != 0));
   w31 = w31 + w122;
-  for (int l = 0; l < AUVSIM_W; l++) w31[l] = fmax(w31[l], w133[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w31[l] = fmin(w31[l], w39[l]);
+  w31 = AUVSIM_SELECT((w31 > w133) | (w133 != w133), w31, w133);
+  w31 = AUVSIM_SELECT((w31 < w39) | (w39 != w39), w31, w39);
   w133 = in3[AUVSIM_AT(15)];
   w31 = w31 + w133;
   w31 = w31 / w121;
@@ -2115,7 +2121,7 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w59 = w59 / w78;
   w162 = w59 * w59;
   w162 = w63 + w162;
-  for (int l = 0; l < AUVSIM_W; l++) w162[l] = sqrt(w162[l]);
+  w162 = AUVSIM_SQRT(w162);
   w9 = w104 / w162;
   w103 = w103 + w9;
   w95 = w103 * w78;
@@ -2183,8 +2189,8 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w99 = w99 - w186;
   w33 = (AUVSIM_V)((AUVSIM_M)w99 & (w33 != 0));
   w98 = w98 + w33;
-  for (int l = 0; l < AUVSIM_W; l++) w98[l] = fmax(w98[l], w110[l]);
-  for (int l = 0; l < AUVSIM_W; l++) w98[l] = fmin(w98[l], w109[l]);
+  w98 = AUVSIM_SELECT((w98 > w110) | (w110 != w110), w98, w110);
+  w98 = AUVSIM_SELECT((w98 < w109) | (w109 != w109), w98, w109);
   w110 = in3[AUVSIM_AT(16)];
   w98 = w98 + w110;
   w98 = w98 / w97;
@@ -2195,26 +2201,26 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   out0[AUVSIM_AT(9)] = w16;
   w16 = in0[AUVSIM_AT(10)];
   w93 = w64 - w16;
-  for (int l = 0; l < AUVSIM_W; l++) w92[l] = fmax(w45[l], w170[l]);
+  w92 = AUVSIM_SELECT((w45 > w170) | (w170 != w170), w45, w170);
   w93 = w93 * w92;
   w92 = w7 * w16;
   w93 = w93 - w92;
   w92 = in4[AUVSIM_AT(48)];
   w98 = w92 + w16;
   w97 = -w45;
-  for (int l = 0; l < AUVSIM_W; l++) w97[l] = fmax(w97[l], w170[l]);
+  w97 = AUVSIM_SELECT((w97 > w170) | (w170 != w170), w97, w170);
   w98 = w98 * w97;
   w93 = w93 - w98;
   w98 = w15 * w93;
   w98 = w16 + w98;
   w97 = w64 - w98;
-  for (int l = 0; l < AUVSIM_W; l++) w110[l] = fmax(w156[l], w170[l]);
+  w110 = AUVSIM_SELECT((w156 > w170) | (w170 != w170), w156, w170);
   w97 = w97 * w110;
   w110 = w7 * w98;
   w97 = w97 - w110;
   w98 = w92 + w98;
   w156 = -w156;
-  for (int l = 0; l < AUVSIM_W; l++) w156[l] = fmax(w156[l], w170[l]);
+  w156 = AUVSIM_SELECT((w156 > w170) | (w170 != w170), w156, w170);
   w98 = w98 * w156;
   w97 = w97 - w98;
   w98 = AUVSIM_B(2.) * w97;
@@ -2222,13 +2228,13 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w97 = w15 * w97;
   w97 = w16 + w97;
   w98 = w64 - w97;
-  for (int l = 0; l < AUVSIM_W; l++) w156[l] = fmax(w139[l], w170[l]);
+  w156 = AUVSIM_SELECT((w139 > w170) | (w170 != w170), w139, w170);
   w98 = w98 * w156;
   w156 = w7 * w97;
   w98 = w98 - w156;
   w97 = w92 + w97;
   w139 = -w139;
-  for (int l = 0; l < AUVSIM_W; l++) w139[l] = fmax(w139[l], w170[l]);
+  w139 = AUVSIM_SELECT((w139 > w170) | (w170 != w170), w139, w170);
   w97 = w97 * w139;
   w98 = w98 - w97;
   w97 = AUVSIM_B(2.) * w98;
@@ -2236,13 +2242,13 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w98 = w1 * w98;
   w98 = w16 + w98;
   w64 = w64 - w98;
-  for (int l = 0; l < AUVSIM_W; l++) w97[l] = fmax(w204[l], w170[l]);
+  w97 = AUVSIM_SELECT((w204 > w170) | (w170 != w170), w204, w170);
   w64 = w64 * w97;
   w7 = w7 * w98;
   w64 = w64 - w7;
   w92 = w92 + w98;
   w98 = -w204;
-  for (int l = 0; l < AUVSIM_W; l++) w98[l] = fmax(w98[l], w170[l]);
+  w98 = AUVSIM_SELECT((w98 > w170) | (w170 != w170), w98, w170);
   w92 = w92 * w98;
   w64 = w64 - w92;
   w93 = w93 + w64;
@@ -2251,26 +2257,26 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   out0[AUVSIM_AT(10)] = w16;
   w16 = in0[AUVSIM_AT(11)];
   w93 = w136 - w16;
-  for (int l = 0; l < AUVSIM_W; l++) w64[l] = fmax(w82[l], w170[l]);
+  w64 = AUVSIM_SELECT((w82 > w170) | (w170 != w170), w82, w170);
   w93 = w93 * w64;
   w64 = w43 * w16;
   w93 = w93 - w64;
   w64 = in4[AUVSIM_AT(49)];
   w92 = w64 + w16;
   w98 = -w82;
-  for (int l = 0; l < AUVSIM_W; l++) w98[l] = fmax(w98[l], w170[l]);
+  w98 = AUVSIM_SELECT((w98 > w170) | (w170 != w170), w98, w170);
   w92 = w92 * w98;
   w93 = w93 - w92;
   w92 = w15 * w93;
   w92 = w16 + w92;
   w98 = w136 - w92;
-  for (int l = 0; l < AUVSIM_W; l++) w7[l] = fmax(w188[l], w170[l]);
+  w7 = AUVSIM_SELECT((w188 > w170) | (w170 != w170), w188, w170);
   w98 = w98 * w7;
   w7 = w43 * w92;
   w98 = w98 - w7;
   w92 = w64 + w92;
   w188 = -w188;
-  for (int l = 0; l < AUVSIM_W; l++) w188[l] = fmax(w188[l], w170[l]);
+  w188 = AUVSIM_SELECT((w188 > w170) | (w170 != w170), w188, w170);
   w92 = w92 * w188;
   w98 = w98 - w92;
   w92 = AUVSIM_B(2.) * w98;
@@ -2278,13 +2284,13 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w98 = w15 * w98;
   w98 = w16 + w98;
   w92 = w136 - w98;
-  for (int l = 0; l < AUVSIM_W; l++) w188[l] = fmax(w74[l], w170[l]);
+  w188 = AUVSIM_SELECT((w74 > w170) | (w170 != w170), w74, w170);
   w92 = w92 * w188;
   w188 = w43 * w98;
   w92 = w92 - w188;
   w98 = w64 + w98;
   w74 = -w74;
-  for (int l = 0; l < AUVSIM_W; l++) w74[l] = fmax(w74[l], w170[l]);
+  w74 = AUVSIM_SELECT((w74 > w170) | (w170 != w170), w74, w170);
   w98 = w98 * w74;
   w92 = w92 - w98;
   w98 = AUVSIM_B(2.) * w92;
@@ -2292,13 +2298,13 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w92 = w1 * w92;
   w92 = w16 + w92;
   w136 = w136 - w92;
-  for (int l = 0; l < AUVSIM_W; l++) w98[l] = fmax(w200[l], w170[l]);
+  w98 = AUVSIM_SELECT((w200 > w170) | (w170 != w170), w200, w170);
   w136 = w136 * w98;
   w43 = w43 * w92;
   w136 = w136 - w43;
   w64 = w64 + w92;
   w92 = -w200;
-  for (int l = 0; l < AUVSIM_W; l++) w92[l] = fmax(w92[l], w170[l]);
+  w92 = AUVSIM_SELECT((w92 > w170) | (w170 != w170), w92, w170);
   w64 = w64 * w92;
   w136 = w136 - w64;
   w93 = w93 + w136;
@@ -2307,26 +2313,26 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   out0[AUVSIM_AT(11)] = w16;
   w16 = in0[AUVSIM_AT(12)];
   w93 = w111 - w16;
-  for (int l = 0; l < AUVSIM_W; l++) w136[l] = fmax(w96[l], w170[l]);
+  w136 = AUVSIM_SELECT((w96 > w170) | (w170 != w170), w96, w170);
   w93 = w93 * w136;
   w136 = w112 * w16;
   w93 = w93 - w136;
   w136 = in4[AUVSIM_AT(50)];
   w64 = w136 + w16;
   w92 = -w96;
-  for (int l = 0; l < AUVSIM_W; l++) w92[l] = fmax(w92[l], w170[l]);
+  w92 = AUVSIM_SELECT((w92 > w170) | (w170 != w170), w92, w170);
   w64 = w64 * w92;
   w93 = w93 - w64;
   w64 = w15 * w93;
   w64 = w16 + w64;
   w92 = w111 - w64;
-  for (int l = 0; l < AUVSIM_W; l++) w43[l] = fmax(w115[l], w170[l]);
+  w43 = AUVSIM_SELECT((w115 > w170) | (w170 != w170), w115, w170);
   w92 = w92 * w43;
   w43 = w112 * w64;
   w92 = w92 - w43;
   w64 = w136 + w64;
   w115 = -w115;
-  for (int l = 0; l < AUVSIM_W; l++) w115[l] = fmax(w115[l], w170[l]);
+  w115 = AUVSIM_SELECT((w115 > w170) | (w170 != w170), w115, w170);
   w64 = w64 * w115;
   w92 = w92 - w64;
   w64 = AUVSIM_B(2.) * w92;
@@ -2334,13 +2340,13 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w15 = w15 * w92;
   w15 = w16 + w15;
   w92 = w111 - w15;
-  for (int l = 0; l < AUVSIM_W; l++) w64[l] = fmax(w181[l], w170[l]);
+  w64 = AUVSIM_SELECT((w181 > w170) | (w170 != w170), w181, w170);
   w92 = w92 * w64;
   w64 = w112 * w15;
   w92 = w92 - w64;
   w15 = w136 + w15;
   w181 = -w181;
-  for (int l = 0; l < AUVSIM_W; l++) w181[l] = fmax(w181[l], w170[l]);
+  w181 = AUVSIM_SELECT((w181 > w170) | (w170 != w170), w181, w170);
   w15 = w15 * w181;
   w92 = w92 - w15;
   w15 = AUVSIM_B(2.) * w92;
@@ -2348,13 +2354,13 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w92 = w1 * w92;
   w92 = w16 + w92;
   w111 = w111 - w92;
-  for (int l = 0; l < AUVSIM_W; l++) w15[l] = fmax(w141[l], w170[l]);
+  w15 = AUVSIM_SELECT((w141 > w170) | (w170 != w170), w141, w170);
   w111 = w111 * w15;
   w112 = w112 * w92;
   w111 = w111 - w112;
   w136 = w136 + w92;
   w92 = -w141;
-  for (int l = 0; l < AUVSIM_W; l++) w92[l] = fmax(w92[l], w170[l]);
+  w92 = AUVSIM_SELECT((w92 > w170) | (w170 != w170), w92, w170);
   w136 = w136 * w92;
   w111 = w111 - w136;
   w93 = w93 + w111;
@@ -2517,7 +2523,7 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   out1[AUVSIM_AT(4)] = w47;
   out1[AUVSIM_AT(5)] = w125;
   out1[AUVSIM_AT(6)] = w102;
-  for (int l = 0; l < AUVSIM_W; l++) w65[l] = sqrt(w65[l]);
+  w65 = AUVSIM_SQRT(w65);
   out1[AUVSIM_AT(7)] = w65;
   out1[AUVSIM_AT(8)] = w45;
   out1[AUVSIM_AT(9)] = w82;
@@ -2546,7 +2552,7 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
   w63 = in1[AUVSIM_AT(19)];
   w63 = w63 * w63;
   w109 = w109 + w63;
-  for (int l = 0; l < AUVSIM_W; l++) w109[l] = sqrt(w109[l]);
+  w109 = AUVSIM_SQRT(w109);
   out1[AUVSIM_AT(18)] = w109;
   out1[AUVSIM_AT(19)] = w170;
   out1[AUVSIM_AT(20)] = w170;
@@ -2589,6 +2595,8 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
 #undef AUVSIM_B
 #undef AUVSIM_MB
 #undef AUVSIM_TRUTH
+#undef AUVSIM_SELECT
+#undef AUVSIM_SQRT
 #endif
 
 #define AUVSIM_V auvsim_lanes_half
@@ -2598,6 +2606,8 @@ void auvsim_remedy_linear_step_lanes_avx2(const auvsim_lanes *restrict arg0, con
 #define AUVSIM_B(x) ((auvsim_lanes_half){(x), (x)})
 #define AUVSIM_MB(x) ((AUVSIM_M){(x), (x)})
 #define AUVSIM_TRUTH(mask) __builtin_convertvector(-(mask), AUVSIM_V)
+#define AUVSIM_SELECT(mask, a, b) ((AUVSIM_V)(((mask) & (AUVSIM_M)(a)) | (~(mask) & (AUVSIM_M)(b))))
+#define AUVSIM_SQRT(x) auvsim_sqrt_half(x)
 
 void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, const auvsim_lanes *restrict arg1, const auvsim_lanes *restrict arg2, const auvsim_lanes *restrict arg3, const auvsim_lanes *restrict arg4, const auvsim_lanes *restrict arg5, const auvsim_lanes *restrict arg6, auvsim_lanes *restrict res0, auvsim_lanes *restrict res1) {
   for (int pass = 0; pass < 2; pass++) {
@@ -2688,8 +2698,8 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w40 = in1[AUVSIM_AT(5)];
     w41 = w40 * w40;
     w41 = w39 + w41;
-    for (int l = 0; l < AUVSIM_W; l++) w41[l] = sqrt(w41[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w39[l] = sqrt(w39[l]);
+    w41 = AUVSIM_SQRT(w41);
+    w39 = AUVSIM_SQRT(w39);
     w42 = w40 / w39;
     for (int l = 0; l < AUVSIM_W; l++) w43[l] = atan(w42[l]);
     w44 = -w43;
@@ -2757,7 +2767,7 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w68 = w67 * w67;
     w65 = w65 + w68;
     w68 = w63 + w65;
-    for (int l = 0; l < AUVSIM_W; l++) w68[l] = sqrt(w68[l]);
+    w68 = AUVSIM_SQRT(w68);
     w61 = w61 / w68;
     w69 = w48 * w64;
     w69 = w69 / w68;
@@ -2909,8 +2919,8 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w36 = w32 + w36;
     w70 = in4[AUVSIM_AT(60)];
     w55 = -w70;
-    for (int l = 0; l < AUVSIM_W; l++) w36[l] = fmax(w36[l], w55[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w36[l] = fmin(w36[l], w70[l]);
+    w36 = AUVSIM_SELECT((w36 > w55) | (w55 != w55), w36, w55);
+    w36 = AUVSIM_SELECT((w36 < w70) | (w70 != w70), w36, w70);
     w74 = in1[AUVSIM_AT(12)];
     w74 = w36 + w74;
     w74 = w74 / w30;
@@ -2992,7 +3002,7 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w108 = w108 / w39;
     w109 = w108 * w108;
     w109 = w63 + w109;
-    for (int l = 0; l < AUVSIM_W; l++) w109[l] = sqrt(w109[l]);
+    w109 = AUVSIM_SQRT(w109);
     w110 = w106 / w109;
     w96 = w96 + w110;
     w111 = w96 * w39;
@@ -3053,8 +3063,8 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w66 = w98 + w66;
     w109 = in4[AUVSIM_AT(62)];
     w110 = -w109;
-    for (int l = 0; l < AUVSIM_W; l++) w66[l] = fmax(w66[l], w110[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w66[l] = fmin(w66[l], w109[l]);
+    w66 = AUVSIM_SELECT((w66 > w110) | (w110 != w110), w66, w110);
+    w66 = AUVSIM_SELECT((w66 < w109) | (w109 != w109), w66, w109);
     w115 = in1[AUVSIM_AT(16)];
     w115 = w66 + w115;
     w115 = w115 / w97;
@@ -3113,7 +3123,7 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w134 = w134 / w41;
     w135 = w134 * w134;
     w135 = w63 + w135;
-    for (int l = 0; l < AUVSIM_W; l++) w135[l] = sqrt(w135[l]);
+    w135 = AUVSIM_SQRT(w135);
     w133 = w133 / w135;
     w129 = w129 - w133;
     w136 = w129 * w41;
@@ -3182,8 +3192,8 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w128 = w31 + w128;
     w39 = in4[AUVSIM_AT(61)];
     w133 = -w39;
-    for (int l = 0; l < AUVSIM_W; l++) w128[l] = fmax(w128[l], w133[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w128[l] = fmin(w128[l], w39[l]);
+    w128 = AUVSIM_SELECT((w128 > w133) | (w133 != w133), w128, w133);
+    w128 = AUVSIM_SELECT((w128 < w39) | (w39 != w39), w128, w39);
     w13 = in1[AUVSIM_AT(15)];
     w13 = w128 + w13;
     w13 = w13 / w121;
@@ -3213,8 +3223,8 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w71 = in2[AUVSIM_AT(5)];
     w68 = w71 * w71;
     w68 = w131 + w68;
-    for (int l = 0; l < AUVSIM_W; l++) w68[l] = sqrt(w68[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w131[l] = sqrt(w131[l]);
+    w68 = AUVSIM_SQRT(w68);
+    w131 = AUVSIM_SQRT(w131);
     w75 = w71 / w131;
     for (int l = 0; l < AUVSIM_W; l++) w49[l] = atan(w75[l]);
     w129 = -w49;
@@ -3284,7 +3294,7 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w160 = w159 * w159;
     w157 = w157 + w160;
     w157 = w63 + w157;
-    for (int l = 0; l < AUVSIM_W; l++) w157[l] = sqrt(w157[l]);
+    w157 = AUVSIM_SQRT(w157);
     w154 = w154 / w157;
     w160 = w48 * w156;
     w160 = w160 / w157;
@@ -3445,8 +3455,8 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w141 = w141 - w161;
     w141 = (AUVSIM_V)((AUVSIM_M)w141 & (w33 != 0));
     w141 = w32 + w141;
-    for (int l = 0; l < AUVSIM_W; l++) w141[l] = fmax(w141[l], w55[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w141[l] = fmin(w141[l], w70[l]);
+    w141 = AUVSIM_SELECT((w141 > w55) | (w55 != w55), w141, w55);
+    w141 = AUVSIM_SELECT((w141 < w70) | (w70 != w70), w141, w70);
     w145 = in2[AUVSIM_AT(12)];
     w141 = w141 + w145;
     w141 = w141 / w30;
@@ -3523,7 +3533,7 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w182 = w182 / w131;
     w183 = w182 * w182;
     w183 = w63 + w183;
-    for (int l = 0; l < AUVSIM_W; l++) w183[l] = sqrt(w183[l]);
+    w183 = AUVSIM_SQRT(w183);
     w184 = w42 / w183;
     w176 = w176 + w184;
     w185 = w176 * w131;
@@ -3595,8 +3605,8 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w181 = w181 - w186;
     w181 = (AUVSIM_V)((AUVSIM_M)w181 & (w33 != 0));
     w181 = w98 + w181;
-    for (int l = 0; l < AUVSIM_W; l++) w181[l] = fmax(w181[l], w110[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w181[l] = fmin(w181[l], w109[l]);
+    w181 = AUVSIM_SELECT((w181 > w110) | (w110 != w110), w181, w110);
+    w181 = AUVSIM_SELECT((w181 < w109) | (w109 != w109), w181, w109);
     w187 = in2[AUVSIM_AT(16)];
     w181 = w181 + w187;
     w181 = w181 / w97;
@@ -3648,7 +3658,7 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w194 = w194 / w68;
     w195 = w194 * w194;
     w195 = w63 + w195;
-    for (int l = 0; l < AUVSIM_W; l++) w195[l] = sqrt(w195[l]);
+    w195 = AUVSIM_SQRT(w195);
     w193 = w193 / w195;
     w90 = w90 - w193;
     w196 = w90 * w68;
@@ -3728,8 +3738,8 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w74 = w74 - w149;
     w74 = (AUVSIM_V)((AUVSIM_M)w74 & (w33 != 0));
     w74 = w31 + w74;
-    for (int l = 0; l < AUVSIM_W; l++) w74[l] = fmax(w74[l], w133[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w74[l] = fmin(w74[l], w39[l]);
+    w74 = AUVSIM_SELECT((w74 > w133) | (w133 != w133), w74, w133);
+    w74 = AUVSIM_SELECT((w74 < w39) | (w39 != w39), w74, w39);
     w194 = in2[AUVSIM_AT(15)];
     w74 = w74 + w194;
     w74 = w74 / w121;
@@ -3812,7 +3822,7 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w206 = w205 * w205;
     w203 = w203 + w206;
     w203 = w63 + w203;
-    for (int l = 0; l < AUVSIM_W; l++) w203[l] = sqrt(w203[l]);
+    w203 = AUVSIM_SQRT(w203);
     w153 = w153 / w203;
     w206 = w48 * w202;
     w206 = w206 / w203;
@@ -3934,8 +3944,8 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w9 = w9 - w161;
     w9 = (AUVSIM_V)((AUVSIM_M)w9 & (w33 != 0));
     w9 = w32 + w9;
-    for (int l = 0; l < AUVSIM_W; l++) w9[l] = fmax(w9[l], w55[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w9[l] = fmin(w9[l], w70[l]);
+    w9 = AUVSIM_SELECT((w9 > w55) | (w55 != w55), w9, w55);
+    w9 = AUVSIM_SELECT((w9 < w70) | (w70 != w70), w9, w70);
     w9 = w9 + w145;
     w9 = w9 / w30;
     w191 = w191 + w9;
@@ -4046,7 +4056,7 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w108 = w108 / w68;
     w21 = w108 * w108;
     w21 = w63 + w21;
-    for (int l = 0; l < AUVSIM_W; l++) w21[l] = sqrt(w21[l]);
+    w21 = AUVSIM_SQRT(w21);
     w209 = w209 / w21;
     w58 = w58 - w209;
     w198 = w58 * w68;
@@ -4122,8 +4132,8 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w200 = w200 - w149;
     w200 = (AUVSIM_V)((AUVSIM_M)w200 & (w33 != 0));
     w200 = w31 + w200;
-    for (int l = 0; l < AUVSIM_W; l++) w200[l] = fmax(w200[l], w133[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w200[l] = fmin(w200[l], w39[l]);
+    w200 = AUVSIM_SELECT((w200 > w133) | (w133 != w133), w200, w133);
+    w200 = AUVSIM_SELECT((w200 < w39) | (w39 != w39), w200, w39);
     w200 = w200 + w194;
     w200 = w200 / w121;
     w62 = w62 + w200;
@@ -4168,7 +4178,7 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w194 = w194 / w131;
     w167 = w194 * w194;
     w167 = w63 + w167;
-    for (int l = 0; l < AUVSIM_W; l++) w167[l] = sqrt(w167[l]);
+    w167 = AUVSIM_SQRT(w167);
     w49 = w150 / w167;
     w116 = w116 + w49;
     w157 = w116 * w131;
@@ -4236,8 +4246,8 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w141 = w141 - w186;
     w141 = (AUVSIM_V)((AUVSIM_M)w141 & (w33 != 0));
     w141 = w98 + w141;
-    for (int l = 0; l < AUVSIM_W; l++) w141[l] = fmax(w141[l], w110[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w141[l] = fmin(w141[l], w109[l]);
+    w141 = AUVSIM_SELECT((w141 > w110) | (w110 != w110), w141, w110);
+    w141 = AUVSIM_SELECT((w141 < w109) | (w109 != w109), w141, w109);
     w141 = w141 + w187;
     w141 = w141 / w97;
     w59 = w59 + w141;
@@ -4271,8 +4281,8 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w146 = in3[AUVSIM_AT(5)];
     w10 = w146 * w146;
     w10 = w78 + w10;
-    for (int l = 0; l < AUVSIM_W; l++) w10[l] = sqrt(w10[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w78[l] = sqrt(w78[l]);
+    w10 = AUVSIM_SQRT(w10);
+    w78 = AUVSIM_SQRT(w78);
     w90 = w146 / w78;
     for (int l = 0; l < AUVSIM_W; l++) w167[l] = atan(w90[l]);
     w49 = -w167;
@@ -4332,7 +4342,7 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w209 = w154 * w154;
     w203 = w203 + w209;
     w203 = w63 + w203;
-    for (int l = 0; l < AUVSIM_W; l++) w203[l] = sqrt(w203[l]);
+    w203 = AUVSIM_SQRT(w203);
     w201 = w201 / w203;
     w209 = w48 * w150;
     w209 = w209 / w203;
@@ -4488,8 +4498,8 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w34 = w34 - w161;
     w34 = (AUVSIM_V)((AUVSIM_M)w34 & (w33 != 0));
     w32 = w32 + w34;
-    for (int l = 0; l < AUVSIM_W; l++) w32[l] = fmax(w32[l], w55[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w32[l] = fmin(w32[l], w70[l]);
+    w32 = AUVSIM_SELECT((w32 > w55) | (w55 != w55), w32, w55);
+    w32 = AUVSIM_SELECT((w32 < w70) | (w70 != w70), w32, w70);
     w55 = in3[AUVSIM_AT(12)];
     w32 = w32 + w55;
     w32 = w32 / w30;
@@ -4581,7 +4591,7 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w117 = w117 / w10;
     w118 = w117 * w117;
     w118 = w63 + w118;
-    for (int l = 0; l < AUVSIM_W; l++) w118[l] = sqrt(w118[l]);
+    w118 = AUVSIM_SQRT(w118);
     w173 = w173 / w118;
     w119 = w119 - w173;
     w164 = w119 * w10;
@@ -4657,8 +4667,8 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w122 = w122 - w149;
     w122 = (AUVSIM_V)((AUVSIM_M)w122 & (w33 != 0));
     w31 = w31 + w122;
-    for (int l = 0; l < AUVSIM_W; l++) w31[l] = fmax(w31[l], w133[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w31[l] = fmin(w31[l], w39[l]);
+    w31 = AUVSIM_SELECT((w31 > w133) | (w133 != w133), w31, w133);
+    w31 = AUVSIM_SELECT((w31 < w39) | (w39 != w39), w31, w39);
     w133 = in3[AUVSIM_AT(15)];
     w31 = w31 + w133;
     w31 = w31 / w121;
@@ -4702,7 +4712,7 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w59 = w59 / w78;
     w162 = w59 * w59;
     w162 = w63 + w162;
-    for (int l = 0; l < AUVSIM_W; l++) w162[l] = sqrt(w162[l]);
+    w162 = AUVSIM_SQRT(w162);
     w9 = w104 / w162;
     w103 = w103 + w9;
     w95 = w103 * w78;
@@ -4770,8 +4780,8 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w99 = w99 - w186;
     w33 = (AUVSIM_V)((AUVSIM_M)w99 & (w33 != 0));
     w98 = w98 + w33;
-    for (int l = 0; l < AUVSIM_W; l++) w98[l] = fmax(w98[l], w110[l]);
-    for (int l = 0; l < AUVSIM_W; l++) w98[l] = fmin(w98[l], w109[l]);
+    w98 = AUVSIM_SELECT((w98 > w110) | (w110 != w110), w98, w110);
+    w98 = AUVSIM_SELECT((w98 < w109) | (w109 != w109), w98, w109);
     w110 = in3[AUVSIM_AT(16)];
     w98 = w98 + w110;
     w98 = w98 / w97;
@@ -4782,26 +4792,26 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     out0[AUVSIM_AT(9)] = w16;
     w16 = in0[AUVSIM_AT(10)];
     w93 = w64 - w16;
-    for (int l = 0; l < AUVSIM_W; l++) w92[l] = fmax(w45[l], w170[l]);
+    w92 = AUVSIM_SELECT((w45 > w170) | (w170 != w170), w45, w170);
     w93 = w93 * w92;
     w92 = w7 * w16;
     w93 = w93 - w92;
     w92 = in4[AUVSIM_AT(48)];
     w98 = w92 + w16;
     w97 = -w45;
-    for (int l = 0; l < AUVSIM_W; l++) w97[l] = fmax(w97[l], w170[l]);
+    w97 = AUVSIM_SELECT((w97 > w170) | (w170 != w170), w97, w170);
     w98 = w98 * w97;
     w93 = w93 - w98;
     w98 = w15 * w93;
     w98 = w16 + w98;
     w97 = w64 - w98;
-    for (int l = 0; l < AUVSIM_W; l++) w110[l] = fmax(w156[l], w170[l]);
+    w110 = AUVSIM_SELECT((w156 > w170) | (w170 != w170), w156, w170);
     w97 = w97 * w110;
     w110 = w7 * w98;
     w97 = w97 - w110;
     w98 = w92 + w98;
     w156 = -w156;
-    for (int l = 0; l < AUVSIM_W; l++) w156[l] = fmax(w156[l], w170[l]);
+    w156 = AUVSIM_SELECT((w156 > w170) | (w170 != w170), w156, w170);
     w98 = w98 * w156;
     w97 = w97 - w98;
     w98 = AUVSIM_B(2.) * w97;
@@ -4809,13 +4819,13 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w97 = w15 * w97;
     w97 = w16 + w97;
     w98 = w64 - w97;
-    for (int l = 0; l < AUVSIM_W; l++) w156[l] = fmax(w139[l], w170[l]);
+    w156 = AUVSIM_SELECT((w139 > w170) | (w170 != w170), w139, w170);
     w98 = w98 * w156;
     w156 = w7 * w97;
     w98 = w98 - w156;
     w97 = w92 + w97;
     w139 = -w139;
-    for (int l = 0; l < AUVSIM_W; l++) w139[l] = fmax(w139[l], w170[l]);
+    w139 = AUVSIM_SELECT((w139 > w170) | (w170 != w170), w139, w170);
     w97 = w97 * w139;
     w98 = w98 - w97;
     w97 = AUVSIM_B(2.) * w98;
@@ -4823,13 +4833,13 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w98 = w1 * w98;
     w98 = w16 + w98;
     w64 = w64 - w98;
-    for (int l = 0; l < AUVSIM_W; l++) w97[l] = fmax(w204[l], w170[l]);
+    w97 = AUVSIM_SELECT((w204 > w170) | (w170 != w170), w204, w170);
     w64 = w64 * w97;
     w7 = w7 * w98;
     w64 = w64 - w7;
     w92 = w92 + w98;
     w98 = -w204;
-    for (int l = 0; l < AUVSIM_W; l++) w98[l] = fmax(w98[l], w170[l]);
+    w98 = AUVSIM_SELECT((w98 > w170) | (w170 != w170), w98, w170);
     w92 = w92 * w98;
     w64 = w64 - w92;
     w93 = w93 + w64;
@@ -4838,26 +4848,26 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     out0[AUVSIM_AT(10)] = w16;
     w16 = in0[AUVSIM_AT(11)];
     w93 = w136 - w16;
-    for (int l = 0; l < AUVSIM_W; l++) w64[l] = fmax(w82[l], w170[l]);
+    w64 = AUVSIM_SELECT((w82 > w170) | (w170 != w170), w82, w170);
     w93 = w93 * w64;
     w64 = w43 * w16;
     w93 = w93 - w64;
     w64 = in4[AUVSIM_AT(49)];
     w92 = w64 + w16;
     w98 = -w82;
-    for (int l = 0; l < AUVSIM_W; l++) w98[l] = fmax(w98[l], w170[l]);
+    w98 = AUVSIM_SELECT((w98 > w170) | (w170 != w170), w98, w170);
     w92 = w92 * w98;
     w93 = w93 - w92;
     w92 = w15 * w93;
     w92 = w16 + w92;
     w98 = w136 - w92;
-    for (int l = 0; l < AUVSIM_W; l++) w7[l] = fmax(w188[l], w170[l]);
+    w7 = AUVSIM_SELECT((w188 > w170) | (w170 != w170), w188, w170);
     w98 = w98 * w7;
     w7 = w43 * w92;
     w98 = w98 - w7;
     w92 = w64 + w92;
     w188 = -w188;
-    for (int l = 0; l < AUVSIM_W; l++) w188[l] = fmax(w188[l], w170[l]);
+    w188 = AUVSIM_SELECT((w188 > w170) | (w170 != w170), w188, w170);
     w92 = w92 * w188;
     w98 = w98 - w92;
     w92 = AUVSIM_B(2.) * w98;
@@ -4865,13 +4875,13 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w98 = w15 * w98;
     w98 = w16 + w98;
     w92 = w136 - w98;
-    for (int l = 0; l < AUVSIM_W; l++) w188[l] = fmax(w74[l], w170[l]);
+    w188 = AUVSIM_SELECT((w74 > w170) | (w170 != w170), w74, w170);
     w92 = w92 * w188;
     w188 = w43 * w98;
     w92 = w92 - w188;
     w98 = w64 + w98;
     w74 = -w74;
-    for (int l = 0; l < AUVSIM_W; l++) w74[l] = fmax(w74[l], w170[l]);
+    w74 = AUVSIM_SELECT((w74 > w170) | (w170 != w170), w74, w170);
     w98 = w98 * w74;
     w92 = w92 - w98;
     w98 = AUVSIM_B(2.) * w92;
@@ -4879,13 +4889,13 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w92 = w1 * w92;
     w92 = w16 + w92;
     w136 = w136 - w92;
-    for (int l = 0; l < AUVSIM_W; l++) w98[l] = fmax(w200[l], w170[l]);
+    w98 = AUVSIM_SELECT((w200 > w170) | (w170 != w170), w200, w170);
     w136 = w136 * w98;
     w43 = w43 * w92;
     w136 = w136 - w43;
     w64 = w64 + w92;
     w92 = -w200;
-    for (int l = 0; l < AUVSIM_W; l++) w92[l] = fmax(w92[l], w170[l]);
+    w92 = AUVSIM_SELECT((w92 > w170) | (w170 != w170), w92, w170);
     w64 = w64 * w92;
     w136 = w136 - w64;
     w93 = w93 + w136;
@@ -4894,26 +4904,26 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     out0[AUVSIM_AT(11)] = w16;
     w16 = in0[AUVSIM_AT(12)];
     w93 = w111 - w16;
-    for (int l = 0; l < AUVSIM_W; l++) w136[l] = fmax(w96[l], w170[l]);
+    w136 = AUVSIM_SELECT((w96 > w170) | (w170 != w170), w96, w170);
     w93 = w93 * w136;
     w136 = w112 * w16;
     w93 = w93 - w136;
     w136 = in4[AUVSIM_AT(50)];
     w64 = w136 + w16;
     w92 = -w96;
-    for (int l = 0; l < AUVSIM_W; l++) w92[l] = fmax(w92[l], w170[l]);
+    w92 = AUVSIM_SELECT((w92 > w170) | (w170 != w170), w92, w170);
     w64 = w64 * w92;
     w93 = w93 - w64;
     w64 = w15 * w93;
     w64 = w16 + w64;
     w92 = w111 - w64;
-    for (int l = 0; l < AUVSIM_W; l++) w43[l] = fmax(w115[l], w170[l]);
+    w43 = AUVSIM_SELECT((w115 > w170) | (w170 != w170), w115, w170);
     w92 = w92 * w43;
     w43 = w112 * w64;
     w92 = w92 - w43;
     w64 = w136 + w64;
     w115 = -w115;
-    for (int l = 0; l < AUVSIM_W; l++) w115[l] = fmax(w115[l], w170[l]);
+    w115 = AUVSIM_SELECT((w115 > w170) | (w170 != w170), w115, w170);
     w64 = w64 * w115;
     w92 = w92 - w64;
     w64 = AUVSIM_B(2.) * w92;
@@ -4921,13 +4931,13 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w15 = w15 * w92;
     w15 = w16 + w15;
     w92 = w111 - w15;
-    for (int l = 0; l < AUVSIM_W; l++) w64[l] = fmax(w181[l], w170[l]);
+    w64 = AUVSIM_SELECT((w181 > w170) | (w170 != w170), w181, w170);
     w92 = w92 * w64;
     w64 = w112 * w15;
     w92 = w92 - w64;
     w15 = w136 + w15;
     w181 = -w181;
-    for (int l = 0; l < AUVSIM_W; l++) w181[l] = fmax(w181[l], w170[l]);
+    w181 = AUVSIM_SELECT((w181 > w170) | (w170 != w170), w181, w170);
     w15 = w15 * w181;
     w92 = w92 - w15;
     w15 = AUVSIM_B(2.) * w92;
@@ -4935,13 +4945,13 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w92 = w1 * w92;
     w92 = w16 + w92;
     w111 = w111 - w92;
-    for (int l = 0; l < AUVSIM_W; l++) w15[l] = fmax(w141[l], w170[l]);
+    w15 = AUVSIM_SELECT((w141 > w170) | (w170 != w170), w141, w170);
     w111 = w111 * w15;
     w112 = w112 * w92;
     w111 = w111 - w112;
     w136 = w136 + w92;
     w92 = -w141;
-    for (int l = 0; l < AUVSIM_W; l++) w92[l] = fmax(w92[l], w170[l]);
+    w92 = AUVSIM_SELECT((w92 > w170) | (w170 != w170), w92, w170);
     w136 = w136 * w92;
     w111 = w111 - w136;
     w93 = w93 + w111;
@@ -5104,7 +5114,7 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     out1[AUVSIM_AT(4)] = w47;
     out1[AUVSIM_AT(5)] = w125;
     out1[AUVSIM_AT(6)] = w102;
-    for (int l = 0; l < AUVSIM_W; l++) w65[l] = sqrt(w65[l]);
+    w65 = AUVSIM_SQRT(w65);
     out1[AUVSIM_AT(7)] = w65;
     out1[AUVSIM_AT(8)] = w45;
     out1[AUVSIM_AT(9)] = w82;
@@ -5133,7 +5143,7 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
     w63 = in1[AUVSIM_AT(19)];
     w63 = w63 * w63;
     w109 = w109 + w63;
-    for (int l = 0; l < AUVSIM_W; l++) w109[l] = sqrt(w109[l]);
+    w109 = AUVSIM_SQRT(w109);
     out1[AUVSIM_AT(18)] = w109;
     out1[AUVSIM_AT(19)] = w170;
     out1[AUVSIM_AT(20)] = w170;
@@ -5177,3 +5187,5 @@ void auvsim_remedy_linear_step_lanes_generic(const auvsim_lanes *restrict arg0, 
 #undef AUVSIM_B
 #undef AUVSIM_MB
 #undef AUVSIM_TRUTH
+#undef AUVSIM_SELECT
+#undef AUVSIM_SQRT

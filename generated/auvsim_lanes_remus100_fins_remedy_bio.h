@@ -17,7 +17,7 @@ typedef double auvsim_lanes_half __attribute__((vector_size(16), may_alias));
 typedef long long auvsim_lanes_mask __attribute__((vector_size(32), may_alias));
 typedef long long auvsim_lanes_half_mask __attribute__((vector_size(16), may_alias));
 #endif
-/* auvsim_remus100_fins_remedy_bio_step_lanes: 7 inputs, 2 outputs; 5986 vector and 235 lane-by-lane operations */
+/* auvsim_remus100_fins_remedy_bio_step_lanes: 7 inputs, 2 outputs; 6140 vector and 81 lane-by-lane operations */
 void auvsim_remus100_fins_remedy_bio_step_lanes_generic(const auvsim_lanes *restrict arg0, const auvsim_lanes *restrict arg1, const auvsim_lanes *restrict arg2, const auvsim_lanes *restrict arg3, const auvsim_lanes *restrict arg4, const auvsim_lanes *restrict arg5, const auvsim_lanes *restrict arg6, auvsim_lanes *restrict res0, auvsim_lanes *restrict res1);
 #if AUVSIM_HAVE_AVX2
 void auvsim_remus100_fins_remedy_bio_step_lanes_avx2(const auvsim_lanes *restrict arg0, const auvsim_lanes *restrict arg1, const auvsim_lanes *restrict arg2, const auvsim_lanes *restrict arg3, const auvsim_lanes *restrict arg4, const auvsim_lanes *restrict arg5, const auvsim_lanes *restrict arg6, auvsim_lanes *restrict res0, auvsim_lanes *restrict res1);

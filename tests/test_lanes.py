@@ -16,6 +16,8 @@ from derivation import c_source, closed_loop, lanes_c, layout
 from derivation.controller import LawOptions
 
 HARNESS = Path(__file__).resolve().parent / "c" / "lanes_harness.c"
+#: The extension's flags for its kernels (meson.build): no fused multiply-adds, fmax and fmin called as written.
+EXTENSION_FLAGS = ["-O2", "-std=c99", "-ffp-contract=off", "-fno-builtin-fmax", "-fno-builtin-fmin"]
 
 
 def _kernels(variant, folder):
@@ -78,7 +80,7 @@ def test_every_lane_gives_the_scalar_kernel_s_bits(tmp_path, scenario, changes):
         np.array([len(sets), *sizes], dtype=np.int64).tofile(f)
         sets.astype(np.float64).tofile(f)
     binary = tmp_path / "harness"
-    subprocess.run([cc, "-O2", "-std=c99", "-ffp-contract=off", "-I", str(tmp_path), "-I", str(HARNESS.parent),
+    subprocess.run([cc, *EXTENSION_FLAGS, "-I", str(tmp_path), "-I", str(HARNESS.parent),
                     str(HARNESS), str(tmp_path / "lanes_scalar.c"), str(tmp_path / "lanes_vector.c"), "-lm",
                     f"-DSTEP={step.name()}", "-o", str(binary)], check=True, capture_output=True)
     outs = [tmp_path / n for n in ("scalar.out", "avx2.out", "generic.out")]
@@ -88,3 +90,56 @@ def test_every_lane_gives_the_scalar_kernel_s_bits(tmp_path, scenario, changes):
     assert np.array_equal(scalar, generic)
     assert np.array_equal(scalar, avx2)
     assert len(np.unique(scalar.reshape(len(sets), -1)[:, 0])) == len(sets)  # the sets differ
+
+
+#: Signed zeros, ones, infinities, a subnormal, two NaNs with distinct payloads and signs (bit patterns).
+SPECIAL = np.array([0x0000000000000000, 0x8000000000000000, 0x3FF0000000000000, 0xBFF0000000000000,
+                    0x7FF0000000000000, 0xFFF0000000000000, 0x0000000000000001, 0x7FF8000000000001,
+                    0xFFF8000000000002, 0x400C000000000000], dtype=np.uint64).view(np.float64)
+
+
+def test_sqrt_fmax_and_fmin_in_lanes_give_the_c_library_s_bits(tmp_path):
+    """The lanes' sqrt (a vector instruction in the AVX2 build) and fmax/fmin (glibc's selections written on
+    vectors, derivation/lanes_c.py) against the scalar code's calls of the C library, on every pair of special
+    values: signed zeros (fmax(+0, -0) = -0), infinities, a subnormal, NaNs of two payloads (which one comes
+    out), negative square roots.  With GCC's builtins (without -fno-builtin-fmax/-fmin) the scalar code itself
+    swaps or merges fmax(a, b) and fmax(b, a) and this test fails on the zeros and the pairs of NaNs."""
+    import casadi as ca
+
+    cc = shutil.which("cc") or shutil.which("gcc")
+    if cc is None:
+        pytest.skip("no C compiler")
+    a, b, c, d, e, g, h = (ca.SX.sym(n) for n in "abcdegh")
+    out0 = ca.vertcat(ca.fmax(a, b), ca.fmin(a, b), ca.sqrt(a), ca.fmax(b, a), ca.fmin(b, a), ca.sqrt(b))
+    out1 = ca.vertcat(ca.fmax(c + d, e), ca.fmin(g, h * d))
+    f = ca.Function("auvsim_special_step", [a, b, c, d, e, g, h], [out0, out1])
+    scalar_c, scalar_h = c_source.generate("lanes_scalar", [f])
+    (tmp_path / "lanes_scalar.c").write_bytes(scalar_c)
+    (tmp_path / "lanes_scalar.h").write_bytes(scalar_h)
+    source, header = lanes_c.lane_source({"auvsim_special_step_lanes": f}, "lanes_vector")
+    assert "fmax(" not in source and "fmin(" not in source  # on vectors, not lane by lane
+    (tmp_path / "lanes_vector.c").write_text(source)
+    (tmp_path / "lanes_vector.h").write_text(header)
+    pairs = [(x, y) for x in SPECIAL for y in SPECIAL]
+    rng = np.random.default_rng(3)
+    sets = np.array([[x, y, *rng.choice(SPECIAL, 5)] for x, y in pairs])
+    with open(tmp_path / "inputs.bin", "wb") as fh:
+        np.array([len(sets), *([1] * 7)], dtype=np.int64).tofile(fh)
+        sets.astype(np.float64).tofile(fh)
+    binary = tmp_path / "harness"
+    subprocess.run([cc, *EXTENSION_FLAGS, "-I", str(tmp_path), "-I", str(HARNESS.parent),
+                    str(HARNESS), str(tmp_path / "lanes_scalar.c"), str(tmp_path / "lanes_vector.c"), "-lm",
+                    "-DSTEP=auvsim_special_step", "-o", str(binary)], check=True, capture_output=True)
+    outs = [tmp_path / n for n in ("scalar.out", "avx2.out", "generic.out")]
+    subprocess.run([str(binary), str(tmp_path / "inputs.bin"), *map(str, outs)], check=True, timeout=60)
+    scalar, avx2, generic = (np.fromfile(o, dtype=np.uint64).reshape(len(sets), -1) for o in outs)
+    for build, got in (("generic", generic), ("avx2", avx2)):
+        bad = np.argwhere(got != scalar)
+        assert not len(bad), [(build, [f"{v:016x}" for v in sets[r].view(np.uint64)], k, f"{scalar[r, k]:016x}",
+                               f"{got[r, k]:016x}") for r, k in bad[:3]]
+    # the scalar code is the C library's: fmax(+0, -0) = -0, and of two NaNs the first
+    zero, negzero, nan_a, nan_b = SPECIAL.view(np.uint64)[[0, 1, 7, 8]]
+    row = 1  # the pair (+0, -0)
+    assert scalar[row, 0] == negzero and scalar[row, 3] == zero
+    nan_row = 7 * len(SPECIAL) + 8  # (NaN A, NaN B)
+    assert scalar[nan_row, 0] == nan_a and scalar[nan_row, 3] == nan_b

@@ -85,9 +85,10 @@ static void scatter(double *dst, const double *src, Py_ssize_t n, int lane) {
 }
 
 /* The part of a step before the kernel, for one lane at chunk step i: its rows, the sensors' samples and
- * the sampled hold, as the scalar loop does them, then the lane's inputs into the vectors. */
+ * the sampled hold, as the scalar loop does them, then the lane's inputs into the vectors (the first stage's
+ * row from `first_row` on: after a step, it is the last stage's row of that step, already in place). */
 static void lane_prepare(const variant *v, const sizes *sz, workspace *ws, lane_run *r, lane_vectors *lv, int l,
-                         Py_ssize_t i) {
+                         Py_ssize_t i, int first_row) {
     const double *e[3];
     exo_stage(&r->ex, i, e);
     Py_ssize_t global = r->step0 + i;
@@ -106,7 +107,7 @@ static void lane_prepare(const variant *v, const sizes *sz, workspace *ws, lane_
         for (Py_ssize_t j = 0; j < sm->ntau; j++) r->hold[sm->tau_start + j] = ws->control[sm->applied_start + j];
     }
     gather(lv->x, r->x, sz->nx, l);
-    for (int k = 0; k < 3; k++) gather(lv->e[k], e[k], sz->nexo, l);
+    for (int k = first_row; k < 3; k++) gather(lv->e[k], e[k], sz->nexo, l);
     gather(lv->hold, r->hold, sz->nhold, l);
 }
 
@@ -136,7 +137,12 @@ static void lanes_loop(const variant *v, lanes_step_fn step, const sizes *sz, wo
         lv->h[l] = runs[l].ls.h;
     }
     for (Py_ssize_t k = 0;; k++) {
-        for (int l = 0; l < n; l++) lane_prepare(v, sz, ws, &runs[l], lv, l, runs[l].start + k);
+        if (k > 0) { /* every lane's step k starts at the time its step k - 1 ended: the same row */
+            double *last = lv->e[2];
+            lv->e[2] = lv->e[0];
+            lv->e[0] = last;
+        }
+        for (int l = 0; l < n; l++) lane_prepare(v, sz, ws, &runs[l], lv, l, runs[l].start + k, k > 0);
         if (k == 0)
             for (int l = n; l < AUVSIM_LANES; l++) {
                 double *vectors[7] = {lv->x, lv->e[0], lv->e[1], lv->e[2], lv->p, lv->hold, lv->h};
