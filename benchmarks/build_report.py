@@ -41,7 +41,8 @@ def _load(docs_dir, name):
 def machine_text(m):
     """The machine, date and code of a measurement, as the pages name them."""
     code = f", code {m['revision']}" if m.get("revision") else ""
-    return f"{m['cpu']}, {m.get('cores', '?')} cores, {m['date']}{code}"
+    load = f", load {' / '.join(f'{v:.1f}' for v in m['load'])} as it started" if m.get("load") else ""
+    return f"{m['cpu']}, {m.get('cores', '?')} cores, {m['date']}{code}{load}"
 
 
 def _pf(ok):

@@ -80,9 +80,11 @@ def cpu_model():
 
 
 def machine():
-    """The machine, Python, date and code (:func:`revision`) a timing is measured on."""
+    """The machine, Python, date, code (:func:`revision`) and load (the 1-, 5- and 15-minute averages as the
+    measurement starts) a timing is measured on."""
     return {"cpu": cpu_model(), "cores": os.cpu_count(), "python": platform.python_version(),
-            "date": time.strftime("%Y-%m-%d %H:%M"), "revision": revision()}
+            "date": time.strftime("%Y-%m-%d %H:%M"), "revision": revision(),
+            "load": [round(v, 2) for v in os.getloadavg()]}
 
 
 def revision():

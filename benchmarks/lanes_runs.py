@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import sys
 import tempfile
@@ -96,6 +97,7 @@ def measure(runs, repeats, campaign_repeats):
                 common.log(f"campaign {mode}: {walls[mode][-1]:.1f} s")
     if not campaign_repeats:
         return out
+    out["load_at_end"] = [round(v, 2) for v in os.getloadavg()]
     out["campaign_s"] = {mode: _spread(v) for mode, v in walls.items()}
     out["campaign_ratio"] = _spread([a / b for a, b in zip(walls["lanes"], walls["alone"])])
     out["campaign_per_run_over_single"] = {
