@@ -43,7 +43,7 @@ def measure(rounds, work):
     cc = export_harness.host_compiler()
     subprocess.run(["make", f"CC={cc}"], cwd=folder, check=True, capture_output=True)
     driver = Path(work) / "export_timing"
-    subprocess.run([cc, "-O2", "-std=c99", "-ffp-contract=off", "-I", str(folder / "include"),
+    subprocess.run([cc, "-O2", "-std=c99", "-ffp-contract=off", "-fno-builtin-fmax", "-fno-builtin-fmin", "-I", str(folder / "include"),
                     str(HERE / "export_timing.c"), "-L", str(folder), "-lauvsim_controller", "-lauvsim_plant", "-lm",
                     "-o", str(driver)], check=True)
     inputs = export_harness.write_inputs(sc, info, Path(work) / "inputs.bin", 1, sc.integrator.steps)

@@ -35,7 +35,7 @@ def export_and_build(sc, folder):
     if build.returncode != 0:
         raise AssertionError(build.stdout + build.stderr)
     harness = Path(folder) / "harness"
-    link = subprocess.run([cc, "-O2", "-std=c99", "-ffp-contract=off", "-I", str(Path(folder) / "include"),
+    link = subprocess.run([cc, "-O2", "-std=c99", "-ffp-contract=off", "-fno-builtin-fmax", "-fno-builtin-fmin", "-I", str(Path(folder) / "include"),
                            str(SOURCE), "-L", str(folder), "-lauvsim_controller", "-lauvsim_plant", "-lm", "-o",
                            str(harness)], capture_output=True, text=True, timeout=600)
     if link.returncode != 0:

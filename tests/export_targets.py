@@ -17,7 +17,7 @@ import subprocess
 from pathlib import Path
 
 C_DIR = Path(__file__).resolve().parent / "c"
-STRICT = ["-std=c99", "-ffp-contract=off", "-Wall", "-Wextra", "-Werror", "-pedantic"]
+STRICT = ["-std=c99", "-ffp-contract=off", "-fno-builtin-fmax", "-fno-builtin-fmin", "-Wall", "-Wextra", "-Werror", "-pedantic"]
 ARM_GCC, AARCH64_GCC, QEMU = "arm-none-eabi-gcc", "aarch64-linux-gnu-gcc", "qemu-aarch64"
 CORES = {
     "Cortex-M4F": ["-mcpu=cortex-m4", "-mfpu=fpv4-sp-d16", "-mfloat-abi=hard", "-mthumb"],

@@ -59,6 +59,27 @@ def test_metrics_per_corner_are_those_of_every_step(on_spiral):
     json.loads(metrics.to_json(m))  # strict JSON
 
 
+def test_the_rms_of_the_applied_inputs_is_that_of_the_inputs_within_the_limits(on_spiral):
+    """Guards metrics.json ``inputs.tau_<a>.rms_applied`` (campaign: ``tau_<a>_rms_applied``): the RMS of the
+    *applied* input, the commanded tau of Eq. (29)-(30) after the limits tau_max (docs/environment.md §4), not
+    of the command. Independent expectation: sqrt(mean(tau^2)) of a record of every step, as E_rms above.
+    The limits cut the command here, so an RMS of the command instead of the applied input fails."""
+    sc = on_spiral.updated({"integrator": {"t_final": 1100.0}, "limits": {"tau_max": [500.0, 100.0, 100.0]},
+                            "events": {"det_threshold": 0.0, "det_sign_change": False}})
+    from auvsim.core import metrics  # noqa: PLC0415
+
+    full = auvsim.simulate(sc, record_every=1)
+    m = metrics.compute(full, sc)
+    cut = []
+    for i, a in enumerate("uqr"):
+        applied, commanded = full[f"tau_{a}"].values, full[f"tau_{a}_cmd"].values
+        assert np.all(np.abs(applied) <= sc.limits.tau_max[i]), a  # the applied input is within its limit
+        rms = np.sqrt(np.mean(applied**2))
+        assert m["inputs"][f"tau_{a}"]["rms_applied"] == pytest.approx(rms, rel=1e-12), a
+        cut.append(np.sqrt(np.mean(commanded**2)) > 1.001 * rms)
+    assert any(cut), "the limits do not cut the command: the check has no teeth"
+
+
 def test_fallback_warns_and_matches(monkeypatch, paper_exact):
     def broken():
         raise ImportError("simulated missing extension")

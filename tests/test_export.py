@@ -130,7 +130,7 @@ def test_no_globals_no_allocation_every_symbol_prefixed_and_reentrant(tmp_path):
         assert all(s.startswith(f"{prefix}_") for s, kind in symbols if kind in ("T", "R")), \
             [s for s, kind in symbols if kind in ("T", "R") and not s.startswith(f"{prefix}_")]
     program = tmp_path / "two_in_one"
-    subprocess.run([cc, "-O2", "-std=c99", "-ffp-contract=off", "-Wall", "-Wextra", "-Werror", "-pedantic",
+    subprocess.run([cc, "-O2", "-std=c99", "-ffp-contract=off", "-fno-builtin-fmax", "-fno-builtin-fmin", "-Wall", "-Wextra", "-Werror", "-pedantic",
                     "-I", str(tmp_path / "one" / "include"), "-I", str(tmp_path / "two" / "include"),
                     str(HARNESS_DIR / "export_two_controllers.c"), "-L", str(tmp_path / "one"), "-L",
                     str(tmp_path / "two"), "-lone_controller", "-ltwo_controller", "-lm", "-o", str(program)],

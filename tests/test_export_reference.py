@@ -48,7 +48,7 @@ def _build(sc, folder):
                           text=True, timeout=300)
     assert done.returncode == 0, done.stdout + done.stderr  # -std=c99 -Wall -Wextra -Werror -pedantic
     binary = folder / "reference"
-    done = subprocess.run([cc, "-O2", "-std=c99", "-ffp-contract=off", "-I", str(folder / "include"),
+    done = subprocess.run([cc, "-O2", "-std=c99", "-ffp-contract=off", "-fno-builtin-fmax", "-fno-builtin-fmin", "-I", str(folder / "include"),
                            str(HARNESS_DIR / "export_reference.c"), "-L", str(folder), "-lauvsim_reference", "-lm",
                            "-o", str(binary)], capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr

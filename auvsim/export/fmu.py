@@ -31,7 +31,7 @@ from .errors import ExportError
 _PLATFORMS = {("Linux", "x86_64"): {2: "linux64", 3: "x86_64-linux"}}
 #: The FMI versions written: 2.0 (what every importing tool reads) and 3.0.
 VERSIONS = (2, 3)
-_FLAGS = ["-O2", "-std=c99", "-ffp-contract=off", "-fPIC", "-shared", "-fvisibility=hidden", "-Wall", "-Wextra",
+_FLAGS = ["-O2", "-std=c99", "-ffp-contract=off", "-fno-builtin-fmax", "-fno-builtin-fmin", "-fPIC", "-shared", "-fvisibility=hidden", "-Wall", "-Wextra",
           "-Werror", "-pedantic"]
 
 
