@@ -126,9 +126,13 @@ def _batch(path):
                 "(1, 5, 15 minutes): on this shared machine other work (another engineer's tests, a helper's "
                 "builds) takes cores, and it slows the two sides of a pair unequally; the ratios are taken pair by "
                 "pair."]
-    out += ["", "The per-run figure of the campaign is its wall time x the workers / the runs, over one plain run "
-            "(runs that end early at an event make it smaller than a run of the whole horizon). The issue's "
-            f"campaign target is stated for a machine where one run takes 0.24 s; here one takes {single:.3f} s.",
+    alone_each = one["alone_s"]["median"] / d["runs"]
+    out += ["", "The ratios are the figures to read: each is taken within a pair timed in turn. The per-run columns "
+            f"divide by the one plain run timed at the start ({single:.3f} s), while the {d['runs']} runs one by "
+            f"one took {alone_each:.3f} s each (median): the campaign's runs differ from its base (events end "
+            "some early), and this machine's speed drifts between minutes. The campaign's per-run figure is its "
+            "wall time x the workers / the runs. The issue's campaign target is stated for a machine where one "
+            f"run takes 0.24 s; here the one plain run took {single:.3f} s.",
             "", "Multi-condition tuning (`auvsim tune --conditions`) does not run in lanes: every evaluation of its "
             "objective needs the gradient of every condition's run, whose tangent kernels already fill the 4 lanes "
             "of a vector with directions (docs/tuning.md); runs in lanes there would need the sensitivity loops "
