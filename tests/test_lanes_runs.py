@@ -78,6 +78,10 @@ def test_every_run_in_lanes_equals_the_run_alone(case, build, chunk_steps, monke
     for k, (sc, outcome) in enumerate(zip(scenarios, outcomes)):
         assert outcome.error is None, outcome.error
         _assert_same_metrics(outcome.metrics, simulation.simulate_metrics(sc), f"{case} run {k}")
+    for sc, o in zip(scenarios, outcomes):  # the run's own loop time, as a run alone reports it
+        assert 0 < o.metrics["wall_time_s"] <= o.wall
+        if sc.integrator.t_final > 100 and o.metrics["completed"]:
+            assert o.metrics["wall_time_s"] > 0.5 * o.wall, (o.metrics["wall_time_s"], o.wall)
     completed = [o.metrics["completed"] for o in outcomes]
     assert completed[2] is False and outcomes[2].metrics["event"]["name"] == "theta_limit"
     assert completed.count(True) >= 4, completed
@@ -117,6 +121,19 @@ def test_a_run_that_raises_is_an_outcome_and_the_others_run():
     assert outcomes[1].error is not None and "max_record_mb" in str(outcomes[1].error)
     for k in (0, 2):
         _assert_same_metrics(outcomes[k].metrics, simulation.simulate_metrics(good), f"run {k}")
+
+
+def test_a_call_into_the_lanes_that_raises_runs_its_runs_alone(monkeypatch):
+    """Where the C loop refuses a call, its runs run alone: each gets the outcome it gets alone."""
+    from auvsim.core import _core
+
+    def refuse(**kw):
+        raise ValueError("refused")
+
+    monkeypatch.setattr(_core, "rollout_lanes", refuse)
+    scenarios = _batch(*CASES["paper"], np.random.default_rng(5))[:3]
+    for k, (sc, outcome) in enumerate(zip(scenarios, lanes.simulate_metrics_lanes(scenarios))):
+        _assert_same_metrics(outcome.metrics, simulation.simulate_metrics(sc), f"run {k}")
 
 
 def test_rollout_lanes_refuses_bad_lanes():

@@ -67,8 +67,8 @@ class Outcome:
 class _Lane:
     """A run in a lane: its pending run, the chunk of rows it is in and where in that chunk."""
 
-    def __init__(self, pending, started):
-        self.pending, self.started = pending, started
+    def __init__(self, pending, started, loop_started):
+        self.pending, self.started, self.loop_started = pending, started, loop_started
         self.chunk = None
         self.chunk_step, self.chunk_steps, self.position = 0, 0, 0
 
@@ -116,6 +116,8 @@ def _run_alone(sc, backend, chunk_steps):
 
 
 def _finish(lane):
+    # the run's wall_time_s, as the scalar loop's: its loop's time (run_loop set the first step's alone)
+    lane.pending.state.wall = time.perf_counter() - lane.loop_started
     try:
         result = simulation.metrics_of(simulation.complete(lane.pending))
     except Exception as exc:  # noqa: BLE001
@@ -131,11 +133,12 @@ def _start(sc, be, chunk_steps):
         pending = simulation.prepare(sc, be, simulation.MAX_RECORD_EVERY, chunk_steps=chunk_steps,
                                      statistics=metrics.MONITOR_STATISTICS)
         # the first step records the run's first row: the scalar loop's, one step
+        loop_started = time.perf_counter()
         simulation.run_loop(sc, be, pending.state, pending.record, pending.rows, min(1, pending.n_total),
                             pending.record_every, 1, False)
     except Exception as exc:  # noqa: BLE001
         return None, Outcome(error=exc, wall=time.perf_counter() - started)
-    lane = _Lane(pending, started)
+    lane = _Lane(pending, started, loop_started)
     if pending.state.stop is not None or pending.state.step >= pending.n_total:
         if pending.state.stop == events.INTERRUPTED:
             return None, Outcome(wall=time.perf_counter() - started)
@@ -160,7 +163,13 @@ def _run_group(be, variant_index, scenarios, indices, out, chunk_steps):
             return
         if not lanes:
             continue
-        results = core.rollout_lanes(variant=variant_index, lanes=[lane.arguments() for _, lane in lanes])
+        try:
+            results = core.rollout_lanes(variant=variant_index, lanes=[lane.arguments() for _, lane in lanes])
+        except Exception:  # noqa: BLE001  (these runs then run alone, where each one's error is its own outcome)
+            for i, _ in lanes:
+                out[i] = _run_alone(scenarios[i], be, chunk_steps)
+            lanes = []
+            continue
         running = []
         for (i, lane), (done, code) in zip(lanes, results):
             if lane.commit(done, code):
