@@ -65,9 +65,7 @@ def measure(repeats, work):
         sc = auvsim.load_scenario(scenario).updated(changes) if changes else auvsim.load_scenario(scenario)
         step = test_lanes._kernels(sc.variant, folder)
         sets, sizes = test_lanes._input_sets(scenario, changes, step, np.random.default_rng(7))
-        with open(folder / "inputs.bin", "wb") as f:
-            np.array([len(sets), *sizes], dtype=np.int64).tofile(f)
-            sets.astype(np.float64).tofile(f)
+        test_lanes.write_inputs(folder / "inputs.bin", sets, sizes)
         binary = folder / "timing"
         subprocess.run([cc, *test_lanes.EXTENSION_FLAGS, "-I", str(folder), "-I",
                         str(HERE.parent / "tests" / "c"), str(HERE / "lanes_timing.c"),

@@ -20,15 +20,45 @@ HARNESS = Path(__file__).resolve().parent / "c" / "lanes_harness.c"
 EXTENSION_FLAGS = ["-O2", "-std=c99", "-ffp-contract=off", "-fno-builtin-fmax", "-fno-builtin-fmin"]
 
 
-def _kernels(variant, folder):
-    step = closed_loop.build_functions(variant, LawOptions(**layout.GENERATED_VARIANTS[variant]))["step"]
-    scalar_c, scalar_h = c_source.generate("lanes_scalar", [step])
+def _write_kernels(f, folder):
+    """CasADi's scalar C of ``f`` (lanes_scalar.c/.h) and its lane version (lanes_vector.c/.h) into ``folder``;
+    returns the lane version's source."""
+    scalar_c, scalar_h = c_source.generate("lanes_scalar", [f])
     (folder / "lanes_scalar.c").write_bytes(scalar_c)
     (folder / "lanes_scalar.h").write_bytes(scalar_h)
-    source, header = lanes_c.lane_source({f"{step.name()}_lanes": step}, "lanes_vector")
+    source, header = lanes_c.lane_source({f"{f.name()}_lanes": f}, "lanes_vector")
     (folder / "lanes_vector.c").write_text(source)
     (folder / "lanes_vector.h").write_text(header)
+    return source
+
+
+def _kernels(variant, folder):
+    step = closed_loop.build_functions(variant, LawOptions(**layout.GENERATED_VARIANTS[variant]))["step"]
+    _write_kernels(step, folder)
     return step
+
+
+def write_inputs(path, sets, sizes):
+    """The input sets in the harnesses' file format (tests/c/lanes_sets.h)."""
+    with open(path, "wb") as f:
+        np.array([len(sets), *sizes], dtype=np.int64).tofile(f)
+        sets.astype(np.float64).tofile(f)
+
+
+def _outputs_of_the_three(folder, sets, sizes, step_name, timeout):
+    """The harness over the kernels in ``folder``: every set's outputs (as bits) of the scalar kernel, the AVX2
+    lanes and the baseline lanes, one row per set."""
+    cc = shutil.which("cc") or shutil.which("gcc")
+    if cc is None:
+        pytest.skip("no C compiler")
+    write_inputs(folder / "inputs.bin", sets, sizes)
+    binary = folder / "harness"
+    subprocess.run([cc, *EXTENSION_FLAGS, "-I", str(folder), "-I", str(HARNESS.parent),
+                    str(HARNESS), str(folder / "lanes_scalar.c"), str(folder / "lanes_vector.c"), "-lm",
+                    f"-DSTEP={step_name}", "-o", str(binary)], check=True, capture_output=True)
+    outs = [folder / n for n in ("scalar.out", "avx2.out", "generic.out")]
+    subprocess.run([str(binary), str(folder / "inputs.bin"), *map(str, outs)], check=True, timeout=timeout)
+    return tuple(np.fromfile(o, dtype=np.uint64).reshape(len(sets), -1) for o in outs)
 
 
 def _input_sets(scenario, changes, step, rng):
@@ -70,26 +100,14 @@ def _input_sets(scenario, changes, step, rng):
                         "actuators": {"enabled": True}}),
 ], ids=["paper_remedied", "remus100_fins", "ocean"])
 def test_every_lane_gives_the_scalar_kernel_s_bits(tmp_path, scenario, changes):
-    cc = shutil.which("cc") or shutil.which("gcc")
-    if cc is None:
-        pytest.skip("no C compiler")
     sc = auvsim.load_scenario(scenario).updated(changes) if changes else auvsim.load_scenario(scenario)
     step = _kernels(sc.variant, tmp_path)
     sets, sizes = _input_sets(scenario, changes, step, np.random.default_rng(7))
-    with open(tmp_path / "inputs.bin", "wb") as f:
-        np.array([len(sets), *sizes], dtype=np.int64).tofile(f)
-        sets.astype(np.float64).tofile(f)
-    binary = tmp_path / "harness"
-    subprocess.run([cc, *EXTENSION_FLAGS, "-I", str(tmp_path), "-I", str(HARNESS.parent),
-                    str(HARNESS), str(tmp_path / "lanes_scalar.c"), str(tmp_path / "lanes_vector.c"), "-lm",
-                    f"-DSTEP={step.name()}", "-o", str(binary)], check=True, capture_output=True)
-    outs = [tmp_path / n for n in ("scalar.out", "avx2.out", "generic.out")]
-    subprocess.run([str(binary), str(tmp_path / "inputs.bin"), *map(str, outs)], check=True, timeout=300)
-    scalar, avx2, generic = (np.fromfile(o, dtype=np.uint64) for o in outs)
-    assert len(scalar) == len(sets) * (step.numel_out(0) + step.numel_out(1))
+    scalar, avx2, generic = _outputs_of_the_three(tmp_path, sets, sizes, step.name(), 300)
+    assert scalar.size == len(sets) * (step.numel_out(0) + step.numel_out(1))
     assert np.array_equal(scalar, generic)
     assert np.array_equal(scalar, avx2)
-    assert len(np.unique(scalar.reshape(len(sets), -1)[:, 0])) == len(sets)  # the sets differ
+    assert len(np.unique(scalar[:, 0])) == len(sets)  # the sets differ
 
 
 #: Signed zeros, ones, infinities, a subnormal, two NaNs with distinct payloads and signs (bit patterns).
@@ -106,33 +124,16 @@ def test_sqrt_fmax_and_fmin_in_lanes_give_the_c_library_s_bits(tmp_path):
     swaps or merges fmax(a, b) and fmax(b, a) and this test fails on the zeros and the pairs of NaNs."""
     import casadi as ca
 
-    cc = shutil.which("cc") or shutil.which("gcc")
-    if cc is None:
-        pytest.skip("no C compiler")
     a, b, c, d, e, g, h = (ca.SX.sym(n) for n in "abcdegh")
     out0 = ca.vertcat(ca.fmax(a, b), ca.fmin(a, b), ca.sqrt(a), ca.fmax(b, a), ca.fmin(b, a), ca.sqrt(b))
     out1 = ca.vertcat(ca.fmax(c + d, e), ca.fmin(g, h * d))
     f = ca.Function("auvsim_special_step", [a, b, c, d, e, g, h], [out0, out1])
-    scalar_c, scalar_h = c_source.generate("lanes_scalar", [f])
-    (tmp_path / "lanes_scalar.c").write_bytes(scalar_c)
-    (tmp_path / "lanes_scalar.h").write_bytes(scalar_h)
-    source, header = lanes_c.lane_source({"auvsim_special_step_lanes": f}, "lanes_vector")
+    source = _write_kernels(f, tmp_path)
     assert "fmax(" not in source and "fmin(" not in source  # on vectors, not lane by lane
-    (tmp_path / "lanes_vector.c").write_text(source)
-    (tmp_path / "lanes_vector.h").write_text(header)
     pairs = [(x, y) for x in SPECIAL for y in SPECIAL]
     rng = np.random.default_rng(3)
     sets = np.array([[x, y, *rng.choice(SPECIAL, 5)] for x, y in pairs])
-    with open(tmp_path / "inputs.bin", "wb") as fh:
-        np.array([len(sets), *([1] * 7)], dtype=np.int64).tofile(fh)
-        sets.astype(np.float64).tofile(fh)
-    binary = tmp_path / "harness"
-    subprocess.run([cc, *EXTENSION_FLAGS, "-I", str(tmp_path), "-I", str(HARNESS.parent),
-                    str(HARNESS), str(tmp_path / "lanes_scalar.c"), str(tmp_path / "lanes_vector.c"), "-lm",
-                    "-DSTEP=auvsim_special_step", "-o", str(binary)], check=True, capture_output=True)
-    outs = [tmp_path / n for n in ("scalar.out", "avx2.out", "generic.out")]
-    subprocess.run([str(binary), str(tmp_path / "inputs.bin"), *map(str, outs)], check=True, timeout=60)
-    scalar, avx2, generic = (np.fromfile(o, dtype=np.uint64).reshape(len(sets), -1) for o in outs)
+    scalar, avx2, generic = _outputs_of_the_three(tmp_path, sets, [1] * 7, f.name(), 60)
     for build, got in (("generic", generic), ("avx2", avx2)):
         bad = np.argwhere(got != scalar)
         assert not len(bad), [(build, [f"{v:016x}" for v in sets[r].view(np.uint64)], k, f"{scalar[r, k]:016x}",

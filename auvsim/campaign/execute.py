@@ -121,10 +121,10 @@ def run_task(payload):
     a long rollout finds the caches cold (the rollout streams the reference jet through them), and
     building the scenarios together saves about 0.5 ms a run (docs/campaigns.md §2).  A task that keeps
     metrics only runs them in SIMD lanes (:func:`_run_in_lanes`; docs/performance.md, "Runs in SIMD lanes"),
-    each run's metrics those of the run alone.  A run's ``wall`` is its build and its run.  When a stop is requested (:mod:`auvsim.interrupts`: a signal,
-    or the coordinating process through the task's ``stop_token``), the run in progress ends within a
-    chunk and the task returns at once, its last record of status ``"interrupted"``: the coordinating
-    process never stores such a task.
+    each run's metrics those of the run alone.  A run's ``wall`` is its build and its run.  When a stop
+    is requested (:mod:`auvsim.interrupts`: a signal, or the coordinating process through the task's
+    ``stop_token``), the run in progress ends within a chunk and the task returns at once, its last record
+    of status ``"interrupted"``: the coordinating process never stores such a task.
     """
     source = payload["source"]
     with interrupts.scope(payload.get("stop_token")):

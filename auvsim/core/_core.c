@@ -278,6 +278,30 @@ static void navigate(const nav_run *nr, const loop_settings *ls, workspace *ws, 
     memcpy(nr->nav, ws->nav_next, sizeof(double) * (size_t)nr->n_nav);
 }
 
+/* The sensors' samples of the step at `global` (exogenous row e0): channel c, where due, takes the plant state
+ * plus its error into samples[c]; fresh[c] (if fresh) says whether it did. */
+static void sample_sensors(const sensors *se, Py_ssize_t global, const double *e0, const double *x, double *samples,
+                           double *fresh) {
+    for (Py_ssize_t c = 0; c < se->n_channels; c++) {
+        Py_ssize_t period = (Py_ssize_t)se->periods[c];
+        /* a NaN sensor error is a sample the sensor does not give (an outage: [sensors] <group>_outages) */
+        int due = period > 0 && global % period == 0 && !isnan(e0[se->noise_start + c]);
+        if (due) samples[c] = x[se->state_start + c] + e0[se->noise_start + c];
+        if (fresh) fresh[c] = due ? 1.0 : 0.0;
+    }
+}
+
+/* At a sampling instant of the zero-order hold, the control kernel's applied input into the hold. */
+static void sample_hold(const variant *v, const sampling *sm, workspace *ws, Py_ssize_t global, const double *x,
+                        const double *e0, const double *p, double *hold) {
+    if (!(sm->every > 0 && global % sm->every == 0)) return;
+    ws->arg[0] = x; ws->arg[1] = e0; ws->arg[2] = p; ws->arg[3] = hold;
+    ws->res[0] = ws->control;
+    run_kernel(&v->k[K_CONTROL], ws);
+    hold[sm->flag_index] = 1.0;
+    for (Py_ssize_t j = 0; j < sm->ntau; j++) hold[sm->tau_start + j] = ws->control[sm->applied_start + j];
+}
+
 static rollout_result rollout_loop(const variant *v, const sizes *sz, workspace *ws, const loop_settings *ls,
                                    double *x, exo_rows *exo, const double *p, double *hold, double *det_prev,
                                    Py_ssize_t n_steps, Py_ssize_t step0, Py_ssize_t record_every, double *rec_x,
@@ -289,7 +313,7 @@ static rollout_result rollout_loop(const variant *v, const sizes *sz, workspace 
     const navigation *nv = &ls->nv;
     double h = ls->h;
     Py_ssize_t segment = 0;
-    double *x_next = ws->x_next, *aux = ws->aux, *control = ws->control;
+    double *x_next = ws->x_next, *aux = ws->aux;
     /* the sensors' samples: to the controller (the hold), or to the navigation filter with their fresh flags */
     double *samples = nr->k ? nr->nav + nv->raw_start : hold + se->meas_start;
     double *fresh = nr->k ? ws->fresh : NULL;
@@ -298,21 +322,9 @@ static rollout_result rollout_loop(const variant *v, const sizes *sz, workspace 
         exo_stage(exo, i, e);
         const double *e0 = e[0];
         Py_ssize_t global = step0 + i;
-        for (Py_ssize_t c = 0; c < se->n_channels; c++) {
-            Py_ssize_t period = (Py_ssize_t)se->periods[c];
-            /* a NaN sensor error is a sample the sensor does not give (an outage: [sensors] <group>_outages) */
-            int due = period > 0 && global % period == 0 && !isnan(e0[se->noise_start + c]);
-            if (due) samples[c] = x[se->state_start + c] + e0[se->noise_start + c];
-            if (fresh) fresh[c] = due ? 1.0 : 0.0;
-        }
+        sample_sensors(se, global, e0, x, samples, fresh);
         if (nr->k && global % nv->every == 0) navigate(nr, ls, ws, x, hold);
-        if (sm->every > 0 && global % sm->every == 0) {
-            ws->arg[0] = x; ws->arg[1] = e0; ws->arg[2] = p; ws->arg[3] = hold;
-            ws->res[0] = control;
-            run_kernel(&v->k[K_CONTROL], ws);
-            hold[sm->flag_index] = 1.0;
-            for (Py_ssize_t j = 0; j < sm->ntau; j++) hold[sm->tau_start + j] = control[sm->applied_start + j];
-        }
+        sample_hold(v, sm, ws, global, x, e0, p, hold);
         ws->arg[0] = x; ws->arg[1] = e[0]; ws->arg[2] = e[1]; ws->arg[3] = e[2];
         ws->arg[4] = p; ws->arg[5] = hold; ws->arg[6] = &h;
         ws->res[0] = x_next; ws->res[1] = aux;

@@ -92,20 +92,8 @@ static void lane_prepare(const variant *v, const sizes *sz, workspace *ws, lane_
     const double *e[3];
     exo_stage(&r->ex, i, e);
     Py_ssize_t global = r->step0 + i;
-    const sensors *se = &r->ls.se;
-    const sampling *sm = &r->ls.sm;
-    for (Py_ssize_t c = 0; c < se->n_channels; c++) {
-        Py_ssize_t period = (Py_ssize_t)se->periods[c];
-        if (period > 0 && global % period == 0 && !isnan(e[0][se->noise_start + c]))
-            r->hold[se->meas_start + c] = r->x[se->state_start + c] + e[0][se->noise_start + c];
-    }
-    if (sm->every > 0 && global % sm->every == 0) {
-        ws->arg[0] = r->x; ws->arg[1] = e[0]; ws->arg[2] = r->p; ws->arg[3] = r->hold;
-        ws->res[0] = ws->control;
-        run_kernel(&v->k[K_CONTROL], ws);
-        r->hold[sm->flag_index] = 1.0;
-        for (Py_ssize_t j = 0; j < sm->ntau; j++) r->hold[sm->tau_start + j] = ws->control[sm->applied_start + j];
-    }
+    sample_sensors(&r->ls.se, global, e[0], r->x, r->hold + r->ls.se.meas_start, NULL);
+    sample_hold(v, &r->ls.sm, ws, global, r->x, e[0], r->p, r->hold);
     gather(lv->x, r->x, sz->nx, l);
     for (int k = first_row; k < 3; k++) gather(lv->e[k], e[k], sz->nexo, l);
     gather(lv->hold, r->hold, sz->nhold, l);

@@ -62,7 +62,6 @@ static const variant VARIANTS[] = {AUVSIM_SENSITIVITY_VARIANTS(VARIANT_ENTRY)};
  * (PyInit) and by tangent_build(), both under the GIL; a loop reads it before releasing the GIL. */
 static int use_avx2 = 0;
 
-
 static tangent_fn tangent_build(const tangent *t) { return use_avx2 && t->avx2 ? t->avx2 : t->generic; }
 
 /* Sizes of one variant, from its kernels' sparsities; nd (directions) and nb (vectors of lanes)
