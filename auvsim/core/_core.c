@@ -278,19 +278,6 @@ static void navigate(const nav_run *nr, const loop_settings *ls, workspace *ws, 
     memcpy(nr->nav, ws->nav_next, sizeof(double) * (size_t)nr->n_nav);
 }
 
-/* The sensors' samples of the step at `global` (exogenous row e0): channel c, where due, takes the plant state
- * plus its error into samples[c]; fresh[c] (if fresh) says whether it did. */
-static void sample_sensors(const sensors *se, Py_ssize_t global, const double *e0, const double *x, double *samples,
-                           double *fresh) {
-    for (Py_ssize_t c = 0; c < se->n_channels; c++) {
-        Py_ssize_t period = (Py_ssize_t)se->periods[c];
-        /* a NaN sensor error is a sample the sensor does not give (an outage: [sensors] <group>_outages) */
-        int due = period > 0 && global % period == 0 && !isnan(e0[se->noise_start + c]);
-        if (due) samples[c] = x[se->state_start + c] + e0[se->noise_start + c];
-        if (fresh) fresh[c] = due ? 1.0 : 0.0;
-    }
-}
-
 /* At a sampling instant of the zero-order hold, the control kernel's applied input into the hold. */
 static void sample_hold(const variant *v, const sampling *sm, workspace *ws, Py_ssize_t global, const double *x,
                         const double *e0, const double *p, double *hold) {

@@ -1,8 +1,9 @@
 /*
- * What the two C loops share (auvsim/core/_core.c's rollout and auvsim/tune/_sensitivity.c's loops):
- * the shape of a generated CasADi kernel, the float64 buffers of a call (one set, released at
- * once), the loop settings read by name (generated/auvsim_loop.h), the exogenous rows of a chunk,
- * the event codes, and the event checks of one step with the order in which they apply.  Included by
+ * What the C loops share (auvsim/core/_core.c's rollout, its lanes' loop and auvsim/tune/_sensitivity.c's
+ * loops): the shape of a generated CasADi kernel, the float64 buffers of a call (one set, released at
+ * once), the loop settings read by name (generated/auvsim_loop.h), the exogenous rows of a chunk, the
+ * sensors' samples, the event codes, and the event checks of one step with the order in which they apply,
+ * and the switch between the builds of the vector kernels.  Included by
  * both extensions; every function is static, so each extension has its own copy and nothing is
  * exported.  Include after Python.h and a generated header that defines casadi_real and casadi_int.
  */
@@ -401,6 +402,19 @@ static void exo_stage(exo_rows *ex, Py_ssize_t i, const double *e[3]) {
     }
     ex->staged = i;
     for (int k = 0; k < 3; k++) e[k] = ex->rows[k];
+}
+
+/* The sensors' samples of the step at `global` (exogenous row e0): channel c, where due, takes the plant state
+ * plus its error into samples[c]; fresh[c] (if fresh) says whether it did. */
+static void sample_sensors(const sensors *se, Py_ssize_t global, const double *e0, const double *x, double *samples,
+                           double *fresh) {
+    for (Py_ssize_t c = 0; c < se->n_channels; c++) {
+        Py_ssize_t period = (Py_ssize_t)se->periods[c];
+        /* a NaN sensor error is a sample the sensor does not give (an outage: [sensors] <group>_outages) */
+        int due = period > 0 && global % period == 0 && !isnan(e0[se->noise_start + c]);
+        if (due) samples[c] = x[se->state_start + c] + e0[se->noise_start + c];
+        if (fresh) fresh[c] = due ? 1.0 : 0.0;
+    }
 }
 
 /*
