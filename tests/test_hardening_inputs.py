@@ -88,10 +88,14 @@ def test_an_exponent_tower_is_refused_at_once(tmp_path, section):
     ("reference", "t + sqrt(1.25 - t)", "1.25"),  # the edge of its domain
     ("current", "0.1*tan(t/10)", "15.708"),
 ])
-def test_a_pole_between_the_steps_is_refused(tmp_path, section, text, at):
-    """SymPy proves where it is not continuous (within a deadline of 2 s)."""
+def test_a_pole_between_the_steps_is_refused(tmp_path, monkeypatch, section, text, at):
+    """SymPy proves where it is not continuous. Its deadline (2 s) is lengthened here: on a loaded machine the
+    proof ran out of time and the grid's scan refused the file instead, with its own message (CI, 2026-12-25)."""
     from auvsim import load_scenario
     from auvsim.exceptions import ScenarioError
+    from auvsim.signals import expressions
+
+    monkeypatch.setattr(expressions, "CONTINUITY_DEADLINE_S", 60.0)
 
     path = tmp_path / "pole.toml"
     table = {"reference": f'[reference]\ntype = "expression"\nx = "{text}"\ny = "0.5*t"\nz = "10"\n',

@@ -144,10 +144,11 @@ class _Deadline(BaseException):
     """Raised by the alarm into SymPy (a BaseException: SymPy's ``except Exception`` must not swallow it)."""
 
 
-def discontinuity(expr, t0, t1, variable="t", deadline_s=CONTINUITY_DEADLINE_S):
+def discontinuity(expr, t0, t1, variable="t", deadline_s=None):
     """Where ``expr`` (of the real symbol ``variable``) is not continuous on ``[t0, t1]``: a text naming the
     first such time (a pole, a jump, the edge of its domain), or None when SymPy proves it continuous there,
-    or cannot decide within ``deadline_s`` (then the check grid of the scenario is what remains).
+    or cannot decide within ``deadline_s`` (default :data:`CONTINUITY_DEADLINE_S`, read at the call; then the
+    check grid of the scenario is what remains).
 
     A pole between two points of any grid is found: ``tan(t)`` on [0, 2] s has one at pi/2.  The deadline
     is an interval timer, so it holds in the main thread only, and only where the caller runs no timer of its
@@ -165,6 +166,7 @@ def discontinuity(expr, t0, t1, variable="t", deadline_s=CONTINUITY_DEADLINE_S):
         return None  # the caller's own alarm (a watchdog) is left alone: the grid and the scan remain
     symbol = sp.Symbol(variable, real=True)
     interval = sp.Interval(float(t0), float(t1))
+    deadline_s = CONTINUITY_DEADLINE_S if deadline_s is None else deadline_s
 
     active = [True]
 
