@@ -56,7 +56,7 @@ def number(lo=None, hi=None, lo_open=False, hi_open=False, allow_inf=False, inte
         if lo is not None:
             parts.append(f"{'>' if lo_open else '>='} {lo:g}")
         if hi is not None:
-            parts.append(f"{'<' if hi_open else '<='} {hi:g}")
+            parts.append(f"{'and ' if lo is not None else ''}{'<' if hi_open else '<='} {hi:g}")
         if allow_inf:
             parts.append("or inf")
         return " ".join(parts)
@@ -97,7 +97,8 @@ def vector(n, **kw):
             where.fail(f"expected a list of {n} numbers, got {value!r}", f"{n} values, each {item.describe()}")
         return tuple(item(v, where.at(f"[{i}]")) for i, v in enumerate(value))
 
-    check.describe = lambda: f"a list of {n} numbers"
+    bounds = item.describe().partition(" ")[2].partition(" ")[2]  # "a number >= 0" -> ">= 0"
+    check.describe = lambda: f"a list of {n} numbers" + (f", each {bounds}" if bounds else "")
     return check
 
 

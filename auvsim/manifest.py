@@ -160,9 +160,18 @@ CONTROL = layout("control")
 STEP_AUX = layout("step_aux")
 OUTPUT = layout("output")
 LOOP = layout("loop")
+#: Names of the closed-loop state vector of the paper's family, in order (position, attitude, velocities,
+#: regulator states S, estimates, command filters, ...): the order of the ``state`` :func:`auvsim.evaluate`
+#: takes and of a result's state variables.  A scenario's own family: ``sc.layouts.state.names``.
 STATE_NAMES = STATE.names
 EXO_NAMES = EXO.names
+#: Names of the parameter vector of the paper's family, in order (the plant's and the controller's model of
+#: the vehicle, the gains, the limits, ...): the order of :meth:`auvsim.Scenario.param_vector`.  A scenario's
+#: own family: ``sc.layouts.param.names``.
 PARAM_NAMES = PARAM.names
+#: Names of the outputs of the paper's family, in order (commanded and applied inputs, errors, virtual
+#: controls, ``decoupling_det``, V5, E, ...): the keys :func:`auvsim.evaluate` returns them by, and recorded
+#: variables of a result.  A scenario's own family: ``sc.layouts.output.names``.
 OUTPUT_NAMES = OUTPUT.names
 CONTROL_NAMES = CONTROL.names
 HOLD_NAMES = HOLD.names

@@ -13,6 +13,9 @@ import math
 
 import numpy as np
 
+__all__ = ["bootstrap_interval", "failure_drivers", "metric", "paired", "paired_metrics", "robustness",
+           "sobol_indices", "success_map", "worst_corner_error"]
+
 #: The right-angle corners of the Section 5 reference, where the paper claims E within 2 m.
 RIGHT_ANGLE_CORNERS = ("b", "c", "d", "e", "f")
 #: Metrics compared between two settings (lower is better for every one of them).
@@ -26,7 +29,21 @@ PAIRED_METRICS = ("e_u_peak", "e_q_peak", "e_r_peak", "e_u_peak_at_corners", "e_
 
 
 def worst_corner_error(ds, corners=RIGHT_ANGLE_CORNERS):
-    """Per run, the largest E over the given corners (NaN where a corner was not reached)."""
+    """Per run, the largest E over the given corners (NaN where a corner was not reached).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A campaign's consolidated result (:func:`auvsim.campaign.run`, dimension ``run``), with ``corner_E_max``.
+    corners : sequence of str
+        Corner labels of the reference; those the result has no column for are left out (none: every run NaN).
+        Default: the right-angle corners of the Section 5 reference, :data:`RIGHT_ANGLE_CORNERS`.
+
+    Returns
+    -------
+    ndarray (runs,)
+        The largest ``corner_E_max`` over ``corners``, m; NaN for a run that did not reach one of them.
+    """
     present = [c for c in corners if c in ds["corner"].values]
     if not present:
         return np.full(ds.sizes["run"], np.nan)
@@ -36,14 +53,49 @@ def worst_corner_error(ds, corners=RIGHT_ANGLE_CORNERS):
 
 
 def metric(ds, name):
-    """A metric per run, including the derived ``corner_E_max_worst``."""
+    """A metric per run, including the derived ``corner_E_max_worst``.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A campaign's consolidated result (:func:`auvsim.campaign.run`, dimension ``run``).
+    name : str
+        A variable of ``ds`` with dimension ``run`` (a metric: docs/results_reference.rst), or
+        ``"corner_E_max_worst"``: :func:`worst_corner_error` over :data:`RIGHT_ANGLE_CORNERS`.
+
+    Returns
+    -------
+    ndarray of float (runs,)
+        NaN where a run did not give the metric.
+    """
     if name == "corner_E_max_worst":
         return worst_corner_error(ds)
     return ds[name].values.astype(float)
 
 
 def bootstrap_interval(values, statistic=np.mean, n=10_000, seed=0, level=0.95):
-    """Percentile bootstrap interval of ``statistic`` of the finite ``values``."""
+    """Percentile bootstrap interval of ``statistic`` of the finite ``values``.
+
+    Parameters
+    ----------
+    values : array_like
+        The sample; NaN and infinite values are left out.
+    statistic : callable
+        The statistic, called as ``statistic(resamples, axis=1)`` on an (n, size) array of resamples (a NumPy
+        reduction: ``np.mean``, ``np.median``, ...).  Default: the mean.
+    n : int
+        Number of resamples.
+    seed : int
+        Seed of the resampling (:func:`numpy.random.default_rng`): the same seed gives the same interval.
+    level : float
+        Confidence level, in (0, 1): the interval spans the quantiles ``(1 - level) / 2`` and
+        ``(1 + level) / 2`` of the resampled statistic.
+
+    Returns
+    -------
+    (float, float)
+        The interval's lower and upper end; ``(nan, nan)`` with fewer than two finite values.
+    """
     values = np.asarray(values, dtype=float)
     values = values[np.isfinite(values)]
     if values.size < 2:
@@ -61,6 +113,17 @@ def bootstrap_interval(values, statistic=np.mean, n=10_000, seed=0, level=0.95):
 def robustness(ds, threshold=2.0, corners=RIGHT_ANGLE_CORNERS, worst=5):
     """Fraction that completes, corner errors, and the worst runs.
 
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A campaign's consolidated result (:func:`auvsim.campaign.run`, dimension ``run``).
+    threshold : float
+        The corner error that counts as a success, m (the paper claims E within 2 m at the corners).
+    corners : sequence of str
+        The corners whose largest error is judged (default: :data:`RIGHT_ANGLE_CORNERS`).
+    worst : int
+        How many of the worst runs ``worst_runs`` lists.
+
     Returns
     -------
     dict
@@ -68,7 +131,8 @@ def robustness(ds, threshold=2.0, corners=RIGHT_ANGLE_CORNERS, worst=5):
         ``events`` (name -> count), ``worst_corner`` quantiles of the largest
         corner error over ``corners`` among completed runs, ``within``
         (fraction of all runs that complete with every corner within
-        ``threshold``, with its bootstrap interval), per-corner quantiles, and
+        ``threshold``, with its bootstrap interval ``within_interval``; ``completed_interval`` likewise;
+        ``threshold_m``, the threshold), ``corners``: per-corner median, q95, max and runs that reached it, and
         ``worst_runs`` (run, outcome, error, coordinates) sorted worst first
         (runs ended by an event come first); ``corners_reached``, the corners of ``corners`` that a run
         reached (none: the horizon ends before the first, and ``within`` says nothing).
@@ -132,7 +196,19 @@ VELOCITY_ERROR_METRICS = tuple(n for n in PAIRED_METRICS if n.startswith(("e_u",
 
 def paired_metrics(campaign):
     """The metrics a campaign's settings are paired on: :data:`PAIRED_METRICS`, without the velocity errors
-    when its settings compare controller families."""
+    when its settings compare controller families.
+
+    Parameters
+    ----------
+    campaign : Campaign
+        The campaign (:func:`auvsim.campaign.load`); its ``[compare]`` keys decide.
+
+    Returns
+    -------
+    tuple of str
+        :data:`PAIRED_METRICS`, without :data:`VELOCITY_ERROR_METRICS` where ``[compare]`` varies
+        ``controller.family`` (e_u, e_q, e_r mean other things for another family).
+    """
     if any(key == "controller.family" for key, _ in campaign.compare):
         return tuple(n for n in PAIRED_METRICS if n not in VELOCITY_ERROR_METRICS)
     return PAIRED_METRICS
@@ -141,15 +217,27 @@ def paired_metrics(campaign):
 def paired(ds, setting_a, setting_b, names=PAIRED_METRICS, seed=0):
     """Paired differences a - b over the conditions run under both settings.
 
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A campaign's consolidated result (:func:`auvsim.campaign.run`, dimension ``run``),
+        with ``condition`` and ``setting``.
+    setting_a, setting_b : int
+        The settings compared (indices of :attr:`Campaign.settings`, the ``setting`` of ``ds``).
+    names : sequence of str
+        The metrics compared (:func:`metric`; default: :data:`PAIRED_METRICS`, see :func:`paired_metrics`).
+    seed : int
+        Seed of the bootstrap intervals (:func:`bootstrap_interval`).
+
     Returns
     -------
     dict
         metric -> ``pairs`` (conditions with both values finite),
         ``dropped`` (conditions where a run did not give the metric),
         ``mean``, ``mean_interval``, ``median``, ``median_interval``,
-        ``relative_median`` (median of (a - b) / b), ``a_better`` and
+        ``relative_median`` (median of (a - b) / b) and ``relative_median_interval``, ``a_better`` and
         ``b_better`` (the fractions of pairs with a < b and a > b; lower is
-        better for every metric here; the rest are ties).
+        better for every metric here; the rest are ties), and ``differences`` (the array of a - b).
     """
     setting = ds["setting"].values
     condition = ds["condition"].values
@@ -188,12 +276,30 @@ def sobol_indices(ds, plan, names, seed=0):
     a failure counts as a bad outcome rather than being dropped (SALib needs
     every sample).
 
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A campaign's consolidated result (:func:`auvsim.campaign.run`, dimension ``run``),
+        with ``condition`` and ``setting``.
+    plan : Plan
+        The campaign's plan (:func:`auvsim.campaign.plan`): its SALib problem.
+    names : sequence of str
+        The metrics analysed (:func:`metric`); a metric no run gave is left out.
+    seed : int
+        Seed of SALib's bootstrap of the confidence intervals (SALib is given ``seed + 1``: it draws unseeded
+        for 0).
+
     Returns
     -------
     dict
         metric -> {``S1``, ``S1_conf``, ``ST``, ``ST_conf``: parameter -> value;
         ``replaced``: runs whose value was replaced}; per setting if there are
         several (keyed ``metric@setting``).
+
+    Raises
+    ------
+    ValueError
+        When the plan is not of a Saltelli design (``design = "saltelli"``).
     """
     from SALib.analyze import sobol  # noqa: PLC0415
 
@@ -228,6 +334,26 @@ def success_map(ds, x, y, value="completed", xs=None, ys=None):
     """A metric over two grid keys: (x values, y values, table[y, x]) of the mean over repeated runs.
 
     ``xs``, ``ys``: the values in the order to show them (default: sorted).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A campaign's consolidated result (:func:`auvsim.campaign.run`, dimension ``run``).
+    x, y : str
+        The coordinates of ``ds`` (dotted ``[grid]`` or ``[compare]`` keys) along the table's columns and rows.
+    value : str
+        The metric averaged (:func:`metric`; default: ``"completed"``, the fraction of runs that complete).
+    xs, ys : array_like, optional
+        The values of ``x`` and ``y`` in the order to show them, as the coordinates hold them (a vector value:
+        its text, ``"300/100/inf"``); default: every value, sorted.
+
+    Returns
+    -------
+    xs, ys : ndarray
+        The values along the columns and the rows.
+    table : ndarray (len(ys), len(xs))
+        The mean of ``value`` over the runs at each pair of values (NaN where there is no run, or none gave
+        the metric).
     """
     xs = np.unique(ds.coords[x].values) if xs is None else np.asarray(xs, dtype=object)
     ys = np.unique(ds.coords[y].values) if ys is None else np.asarray(ys, dtype=object)
@@ -248,6 +374,24 @@ def failure_drivers(ds, plan, top=8):
     that did not complete, against 50 % for all runs, and the Mann-Whitney
     two-sided p-value of the draws of failed against completed runs.  Sorted
     by p-value; only for random-type designs.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A campaign's consolidated result (:func:`auvsim.campaign.run`, dimension ``run``),
+        with ``condition`` and ``completed``.
+    plan : Plan
+        The campaign's plan (:func:`auvsim.campaign.plan`): the design in the unit hypercube, whose values are
+        the draws' quantiles.
+    top : int
+        How many of the parameters (those of the smallest p-values) are returned.
+
+    Returns
+    -------
+    list of dict
+        ``parameter`` (a varied element, ``key`` or ``key[i]``), ``median_quantile_failed``, ``p_value`` and
+        ``failed`` (the number of runs that did not complete), smallest p-value first; empty when nothing is
+        varied or fewer than 3 runs fail or fewer than 3 complete.
     """
     from scipy import stats  # noqa: PLC0415
 

@@ -132,7 +132,22 @@ def coordinate(value):
 
 
 def plan(campaign):
-    """Every run of ``campaign``, in order (:class:`Plan`)."""
+    """Every run of ``campaign``, in order (:class:`Plan`).
+
+    Run ``r`` is condition ``r // n_settings`` under setting ``r % n_settings``; the same campaign gives the
+    same plan, bitwise (the module's docstring says how the seeds are drawn).
+
+    Parameters
+    ----------
+    campaign : Campaign
+        A validated campaign (:func:`auvsim.campaign.load`, :func:`auvsim.campaign.from_dict`).
+
+    Returns
+    -------
+    Plan
+        The runs (each with its scenario changes, seed and coordinates), the counts of conditions and
+        settings, the design in the unit hypercube and, for a Saltelli design, SALib's problem.
+    """
     base = campaign.base_scenario()
     sequence = np.random.SeedSequence(campaign.seed)
     design_sequence, condition_sequence = sequence.spawn(2)

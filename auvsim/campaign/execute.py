@@ -371,7 +371,36 @@ def default_workers():
 def run_files(folder, names, out, workers=None, log=None):
     """Run (or resume) the campaign files ``folder/<name>.toml`` in order, each into ``out/<name>``, without a
     progress bar; ``log`` (a function of a line, as :func:`run`'s; default: standard error) hears how many runs
-    each has.  Returns ``{name: Dataset}``."""
+    each has.  Returns ``{name: Dataset}``.
+
+    Parameters
+    ----------
+    folder : str or Path
+        The folder of the campaign files.
+    names : iterable of str
+        The campaigns to run, by file name without ``.toml``, in this order.
+    out : str or Path
+        The folder whose subfolder ``<name>`` is each campaign's folder (:func:`run`'s ``out``: a rerun
+        runs only what is missing).
+    workers : int, optional
+        Worker threads of each campaign (default: the usable cores).
+    log : callable, optional
+        Called with one line of text: each campaign's number of runs, and what :func:`run` reports
+        (default: print to standard error).
+
+    Returns
+    -------
+    dict
+        Name -> the campaign's consolidated ``xarray.Dataset`` (as :func:`run` returns it).
+
+    Raises
+    ------
+    ScenarioError
+        When a campaign file is missing or invalid (:func:`auvsim.campaign.load`); the campaigns before it
+        have run.
+    CampaignInterrupted
+        On Ctrl-C; the finished tasks are kept.
+    """
     import sys  # noqa: PLC0415
 
     from . import spec as campaign_spec  # noqa: PLC0415

@@ -138,22 +138,41 @@ class Distribution:
 class Campaign:
     """A validated campaign.
 
+    Made by :func:`from_dict` or :func:`load`; the keys of ``[campaign]`` are in docs/campaign_reference.rst
+    (:data:`CAMPAIGN_KEYS`).
+
     Attributes
     ----------
     name, description, source : str
+        The campaign's name and description (``[campaign]``), and the file (or "<dict>") it came from.
     base_raw : dict
-        The base scenario's table (with its own base resolved).
+        The base scenario's table (with its own base resolved, and ``t_final`` set where the campaign sets it).
     base_source : str
+        Where the base scenario came from (``"<built-in NAME>"`` or its path).
     design : str
+        How the ``[vary]`` distributions are sampled: one of :data:`DESIGNS`.
     samples : int
+        Sampled conditions (saltelli: the base sample N; 1 for the grid design).
     seed : int
+        Entropy of the :class:`numpy.random.SeedSequence` of the design and of every run's random processes.
     keep : str
+        What is stored per run: ``"metrics"``, or ``"trajectories"`` too (:data:`KEEP`).
     record_every : int
+        The kept trajectories' recording interval, in steps.
     runs_per_task : int
+        Runs per stored task (the unit a worker runs and a resumed campaign skips).
     t_final : float or None
+        The base scenario's end time as the campaign overrides it, s (None: the base's own).
+    replicates : int
+        How many times every condition runs, each time with its own seed.
     vary : tuple of Distribution
+        The ``[vary]`` distributions, in the order given.
     grid : tuple of (key, tuple of values)
+        The ``[grid]`` values (full factorial, crossed with the samples).
     compare : tuple of (key, tuple of values)
+        The ``[compare]`` values: every condition runs under each of their combinations (:attr:`settings`).
+    raw : dict
+        The campaign's tables as given.
     """
 
     name: str
@@ -294,18 +313,36 @@ def set_value(raw, parts, value):
 
 
 # --- parsing ----------------------------------------------------------------------------------
-_CAMPAIGN_KEYS = {
-    "name": (checks.text(200), "unnamed"),
-    "description": (checks.text(10_000), ""),
-    "base": (checks.STRING, "paper_remedied"),
-    "design": (checks.choice(DESIGNS), None),
-    "samples": (number(lo=1, hi=10**7, integer=True), None),
-    "seed": (number(lo=0, hi=2**63 - 1, integer=True), 0),
-    "keep": (checks.choice(KEEP), "metrics"),
-    "record_every": (number(lo=1, hi=scenario.MAX_STEPS, integer=True), 100),
-    "runs_per_task": (number(lo=1, hi=100_000, integer=True), None),
-    "replicates": (number(lo=1, hi=100_000, integer=True), 1),
-    "t_final": (checks.optional(number()), None),
+#: [campaign] key -> (check, default, description): what :func:`from_dict` accepts (docs/campaign_reference.rst
+#: is generated from it).
+CAMPAIGN_KEYS = {
+    "name": (checks.text(200), "unnamed", "name shown in the report and the stored dataset"),
+    "description": (checks.text(10_000), "", "what the campaign asks"),
+    "base": (checks.STRING, "paper_remedied", "the base scenario: a built-in name or a TOML path relative to "
+             "this file"),
+    "design": (checks.choice(DESIGNS), None, "how the [vary] distributions are sampled; absent: random with "
+               "[vary], else grid"),
+    "samples": (number(lo=1, hi=10**7, integer=True), None, "sampled conditions (saltelli: the base sample N; "
+                "sobol: a power of 2); not used by the grid design"),
+    "seed": (number(lo=0, hi=2**63 - 1, integer=True), 0, "the numpy.random.SeedSequence of the design and of "
+             "every run's random processes"),
+    "keep": (checks.choice(KEEP), "metrics", "what is stored per run: its metrics, or also its trajectory "
+             "decimated to record_every"),
+    "record_every": (number(lo=1, hi=scenario.MAX_STEPS, integer=True), 100, "the kept trajectories' recording "
+                     "interval, in steps (keep = \"trajectories\")"),
+    "runs_per_task": (number(lo=1, hi=100_000, integer=True), None, "runs per stored task (absent: 16); a task "
+                      "is the unit a worker runs and a resumed campaign skips"),
+    "replicates": (number(lo=1, hi=100_000, integer=True), 1, "every condition this many times, each with its "
+                   "own seed"),
+    "t_final": (checks.optional(number()), None, "overrides the base scenario's integrator.t_final [s]"),
+}
+#: [vary."key"] entry -> description; the distribution's own parameters are :data:`DISTRIBUTIONS`.
+VARY_KEYS = {
+    "distribution": "the distribution of the draw: " + " | ".join(DISTRIBUTIONS),
+    "scale": "absolute (the draw is the value, the default) | relative (the draw multiplies the base value) | "
+             "offset (the draw is added to it)",
+    "elements": "indices of the elements of a vector key that are drawn (absent: every element, each its own "
+                "draw)",
 }
 
 
@@ -314,7 +351,7 @@ def _parse_distribution(key, table, base_value, where):
         where.fail(f"expected a table with distribution and its parameters, got {table!r}")
     kind = checks.choice(tuple(DISTRIBUTIONS))(table.get("distribution"), where.at("distribution"))
     names = DISTRIBUTIONS[kind]
-    allowed = {"distribution", "scale", "elements", *names}
+    allowed = {*VARY_KEYS, *names}
     unknown = sorted(set(table) - allowed)
     if unknown:
         where.at(unknown[0]).fail(f"not a parameter of {kind}", ", ".join(sorted(allowed)))
@@ -395,7 +432,37 @@ def _check_values(entries, base):
 
 
 def from_dict(raw, source="<dict>", folder=None):
-    """Validate a campaign given as a dict (the parsed TOML)."""
+    """Validate a campaign given as a dict (the parsed TOML).
+
+    Parameters
+    ----------
+    raw : dict
+        The tables of a campaign file: ``[campaign]`` (:data:`CAMPAIGN_KEYS`), ``[vary."key"]``, ``[grid]``,
+        ``[compare]`` (the module's docstring shows one).
+    source : str
+        Where the table came from, as the error messages and :attr:`Campaign.source` name it.
+    folder : str or Path, optional
+        The folder a relative ``base`` path is taken from (default: the working directory).
+
+    Returns
+    -------
+    Campaign
+
+    Raises
+    ------
+    ScenarioError
+        Naming ``source``, the key (``vary."vehicle.m11".high``), what is wrong and what is allowed: an unknown
+        section, key or distribution parameter, an invalid value, an invalid base scenario, a key given in more
+        than one of [vary], [grid], [compare], a design that does not fit the tables, or more than
+        :data:`MAX_RUNS` runs.
+
+    Notes
+    -----
+    This function is long because it validates the file in one pass, in the order its reader meets it:
+    ``[campaign]`` and the base scenario, then ``[vary]``, ``[grid]`` and ``[compare]`` against that base, then
+    the checks across them (keys given twice, the design against the tables, the number of runs); each block
+    reads what the blocks before it built.
+    """
     top = Where(source, "")
     if not isinstance(raw, dict):
         top.fail(f"expected a table of sections, got {type(raw).__name__}")
@@ -406,11 +473,11 @@ def from_dict(raw, source="<dict>", folder=None):
     where = top.at("campaign")
     if not isinstance(head, dict):
         where.fail(f"expected a table [campaign], got {head!r}")
-    extra = sorted(set(head) - set(_CAMPAIGN_KEYS))
+    extra = sorted(set(head) - set(CAMPAIGN_KEYS))
     if extra:
-        where.at(extra[0]).fail("unknown key", ", ".join(_CAMPAIGN_KEYS))
-    values = {k: (check(head[k], where.at(k)) if k in head else default) for k, (check, default) in
-              _CAMPAIGN_KEYS.items()}
+        where.at(extra[0]).fail("unknown key", ", ".join(CAMPAIGN_KEYS))
+    values = {k: (check(head[k], where.at(k)) if k in head else default) for k, (check, default, _) in
+              CAMPAIGN_KEYS.items()}
     base_raw, base_source, base_folder = scenario.read_table(values["base"], folder, where.at("base"))
     base_raw = scenario.resolve_base(base_raw, base_source, base_folder or Path.cwd())
     if values["t_final"] is not None:
@@ -479,7 +546,23 @@ def from_dict(raw, source="<dict>", folder=None):
 
 
 def load(path):
-    """Load a campaign file (TOML); relative ``base`` paths are taken from its folder."""
+    """Load a campaign file (TOML); relative ``base`` paths are taken from its folder.
+
+    Parameters
+    ----------
+    path : str or Path
+        The campaign file (relative: to the working directory).
+
+    Returns
+    -------
+    Campaign
+
+    Raises
+    ------
+    ScenarioError
+        When the file is missing, cannot be read or is not valid TOML, or the campaign is invalid (as for
+        :func:`from_dict`).
+    """
     path = Path(path)
     if not path.is_file():
         raise ScenarioError(str(path), "", "is a folder, not a campaign file" if path.is_dir() else "no such file")

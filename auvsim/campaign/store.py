@@ -370,7 +370,25 @@ def campaign_attributes(campaign, plan, fingerprint_text):
 
 
 def load(folder):
-    """The consolidated result of a campaign folder."""
+    """The consolidated result of a campaign folder.
+
+    Parameters
+    ----------
+    folder : str or Path
+        The folder a campaign ran into (``out`` of :func:`auvsim.campaign.run`); its ``campaign.nc`` is read
+        (fully into memory).  The kept trajectories (``keep = "trajectories"``) are apart, in its
+        ``trajectories.nc``.
+
+    Returns
+    -------
+    xarray.Dataset
+        The dataset :func:`auvsim.campaign.run` returned: dimension ``run`` (and ``corner``).
+
+    Raises
+    ------
+    FileNotFoundError
+        When the folder holds no ``campaign.nc`` (a campaign not run, or not finished, into it).
+    """
     path = Path(folder) / "campaign.nc"
     with xr.open_dataset(path, engine="h5netcdf") as ds:
         return ds.load()

@@ -11,6 +11,8 @@ import xarray as xr
 from .. import plants
 from ..files import atomic_path
 
+__all__ = ["event_of", "load", "load_result", "save", "scenario_of", "to_csv"]
+
 #: name -> (units, description).  Every recorded variable has an entry: the common ones here, and each
 #: plant's own (:attr:`auvsim.plants.base.PlantType.variables`).
 VARIABLES = {
@@ -199,6 +201,22 @@ def save(ds, path, compress=True):
 
     A save that is killed leaves no half-written file at ``path`` (and the
     previous file there, if any, intact).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A result (:func:`auvsim.simulate`).
+    path : str or Path
+        The file to write (conventionally ``result.nc``); its folder is made if it does not exist, and a file
+        already there is replaced.
+    compress : bool
+        Compress every data variable (:data:`COMPRESSION`: zlib level 1 with shuffle); False writes them as
+        they are.
+
+    Returns
+    -------
+    Path
+        ``path``.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -209,14 +227,41 @@ def save(ds, path, compress=True):
 
 
 def load(path):
-    """Read a result written by :func:`save` (fully into memory)."""
+    """Read a result written by :func:`save` (fully into memory).
+
+    Unchecked: :func:`load_result` says, in one line, what is wrong with a file that is not a result.
+
+    Parameters
+    ----------
+    path : str or Path
+        The NetCDF file.
+
+    Returns
+    -------
+    xarray.Dataset
+    """
     # phony_dims given: h5netcdf warns of its changed default on an HDF5 file that is not NetCDF
     with xr.open_dataset(path, engine="h5netcdf", phony_dims="access") as ds:
         return ds.load()
 
 
 def to_csv(ds, path):
-    """Export every time series as one CSV column (units in the header), through a temporary file."""
+    """Export every time series as one CSV column (units in the header), through a temporary file.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A result (:func:`auvsim.simulate`): its variables of dimension ``time`` become the columns, after
+        ``time [s]``, each headed ``name [units]``, in 10 significant digits (the monitor's statistics,
+        which have no time dimension, are left out).
+    path : str or Path
+        The file to write (a file there is replaced; its folder must exist).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     path = Path(path)
     names = [n for n in ds.data_vars if ds[n].dims == ("time",)]  # the time series, not the monitor
     header = ",".join(["time [s]"] + [f"{n} [{ds[n].attrs.get('units', '')}]" for n in names])
@@ -227,7 +272,19 @@ def to_csv(ds, path):
 
 
 def event_of(ds):
-    """The event dict stored in a result's attributes, or None for a completed run."""
+    """The event dict stored in a result's attributes, or None for a completed run.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A result (:func:`auvsim.simulate`, :func:`load`): its ``event_json`` attribute is read.
+
+    Returns
+    -------
+    dict or None
+        ``name``, ``time`` (s), ``message``, ``detail`` and ``state`` (the last accepted state by name) of
+        the event that ended the run (:class:`auvsim.core.events.Event`); None when the run completed.
+    """
     return event_of_attributes(ds.attrs)
 
 
@@ -291,9 +348,21 @@ def load_result(path, what="RESULT"):
 def scenario_of(ds):
     """The scenario a result was run with, rebuilt from its ``scenario_json`` attribute.
 
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A result (:func:`auvsim.simulate`, :func:`load_result`).
+
     Returns
     -------
     Scenario
         Named after the result's scenario, its source ``"NAME (result)"``.
+
+    Raises
+    ------
+    KeyError
+        When ``ds`` has no ``scenario_json`` attribute (not an auvsim result: :func:`load_result` checks).
+    ScenarioError
+        When the stored scenario is not valid in this version of auvsim.
     """
     return from_dict(json.loads(ds.attrs["scenario_json"]), source=f"{ds.attrs.get('scenario', 'result')} (result)")

@@ -434,7 +434,10 @@ def evaluate(scenario, t, state, *, hold=None, backend="auto"):
     Parameters
     ----------
     scenario : Scenario or str
+        A scenario, a built-in name or a TOML path (:func:`auvsim.load_scenario`): its parameter vector and
+        its exogenous signal (the reference jet, the current, ...) at ``t``, random processes at their mean.
     t : float
+        The time, s.
     state : array_like or dict
         In the order of the state layout of the scenario's family
         (``sc.layouts.state``; ``auvsim.STATE_NAMES`` for the paper's
@@ -442,6 +445,10 @@ def evaluate(scenario, t, state, *, hold=None, backend="auto"):
     hold : array_like, optional
         The hold inputs of the plant's layout (``manifest.PAPER.hold``: the zero-order hold's flag and forces,
         then the sensors' measuring flag and measurements, 15 for the paper's family); default: no hold.
+    backend : {"auto", "compiled", "casadi"} or backend object
+        What evaluates the generated functions (:func:`auvsim.core.backend.get_backend`): "auto" is the
+        compiled extension, or the in-process CasADi functions (with a warning) where it is absent; an object
+        with ``rollout`` and ``evaluate`` methods is used as it is.
 
     Returns
     -------
@@ -450,6 +457,14 @@ def evaluate(scenario, t, state, *, hold=None, backend="auto"):
         ``decoupling_det``, every output of the family's output layout by
         name, and ``xdot``, the closed-loop right-hand side (in state
         order), as an array.
+
+    Raises
+    ------
+    ArgumentError
+        A ``state`` or ``hold`` of the wrong length (or a mapping that lacks names or has unknown ones), or an
+        unknown ``backend``.
+    ScenarioError
+        When ``scenario`` names no valid scenario.
     """
     sc = load_scenario(scenario)
     be = backend_of(backend)

@@ -47,6 +47,8 @@ import numpy as np
 from .. import files, interrupts
 from ..exceptions import AuvsimError
 
+__all__ = ["AnimationError", "write_animation"]
+
 # matplotlib (through .animation_frames and .plots, which select the Agg backend) is imported when an animation
 # is drawn, so that registering the command line costs nothing.
 

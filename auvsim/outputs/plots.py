@@ -15,6 +15,8 @@ from .. import interrupts  # noqa: E402
 from ..core import results  # noqa: E402
 from ..signals import environment  # noqa: E402
 
+__all__ = ["write_figures"]
+
 DPI = 130
 #: Beyond this many corners they are not marked one by one (a reference of thousands of
 #: waypoints would spend minutes and gigabytes on labels); the figure says so instead.
@@ -345,6 +347,31 @@ def write_figures(ds, scenario, outdir):
 
     ``outdir`` is a folder, or a callable mapping a file name to the path to
     write (``auvsim.files.StagedOutputs.path``).
+
+    The figures: ``path_3d``, ``path_xy``, ``path_xz`` (the path against the reference), ``errors``,
+    ``velocities``, ``inputs``, ``regulation`` (time series), the plant's own (the REMUS 100's actuators and
+    roll) and, where the navigation filter is on, ``navigation``; each is written as ``<name>.png``.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A result (:func:`auvsim.simulate`, :func:`auvsim.core.results.load_result`).
+    scenario : Scenario
+        The scenario the result was run with (:func:`auvsim.core.results.scenario_of`): its reference,
+        corners, limits and plant.
+    outdir : str or Path or callable
+        The folder to write into (made if it does not exist), or a function of a file name that returns the
+        path to write it to.
+
+    Returns
+    -------
+    list
+        The paths written, in the order above.
+
+    Raises
+    ------
+    auvsim.interrupts.Interrupted
+        When a stop is requested (Ctrl-C) between two figures; the figures already written stay.
     """
     if callable(outdir):
         path_for = outdir

@@ -54,6 +54,8 @@ from .. import files, formatting
 from . import html_page
 from .decimation import Decimation
 
+__all__ = ["build_html", "write_report"]
+
 # ----------------------------------------------------------------------------------------------------
 # the page
 

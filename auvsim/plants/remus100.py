@@ -76,6 +76,21 @@ def _parameter_changes(value, where):
 _parameter_changes.describe = lambda: "a table of REMUS 100 parameters (derivation/remus100_parameters.py)"
 
 
+def describe_parameters():
+    """(name, default, allowed, unit, source) of every [plant.parameters] key, for the scenario reference."""
+    rows = []
+    for name, (value, unit, source) in remus100_parameters.PARAMETERS.items():
+        low, high, what = _RANGES.get(name, (None, None, ""))
+        if low is None and high is None:
+            allowed = "a number"
+        elif high is None:
+            allowed = f"{'>' if what.endswith('(positive)') else '>='} {low:g}: {what}"
+        else:
+            allowed = f"<= {high:g}: {what}" if low is None else f"{low:g} to {high:g}: {what}"
+        rows.append((name, _PARAMETERS[name], allowed, unit, source))
+    return rows
+
+
 def _actuator_setting(names, unit, doc, degrees=False, allow_inf=False, high=None):
     """A [plant] actuator setting: default from derivation/remus100_parameters.py ACTUATORS; at most ``high``
     (fins: 60 deg, beyond which a control surface stalls and its lift model means nothing)."""

@@ -10,6 +10,7 @@ the TOML files of ``builtin/``.  The package imports the plants and the signals,
 from .actuation import Actuators, Limits
 from .controller import Controller, variant_for
 from .initial import Initial
+from .navigation import Navigation
 from .plant import Plant
 from .reference import REFERENCE_TYPES, ReferenceSettings
 from .run import MAX_STEPS, Events, Integrator, Output, ScenarioInfo
@@ -21,6 +22,6 @@ from .vehicle import Vehicle
 from .water import CURRENT_TYPES, CurrentSettings, Disturbance
 
 __all__ = ["CURRENT_TYPES", "MAX_STEPS", "REFERENCE_TYPES", "SECTIONS", "SECTION_NAMES", "Actuators", "Controller",
-           "CurrentSettings", "Disturbance", "Events", "Initial", "Integrator", "Limits", "Output", "Plant",
-           "ReferenceSettings", "Scenario", "ScenarioInfo", "Sensors", "Vehicle", "builtin_names", "defaults",
+           "CurrentSettings", "Disturbance", "Events", "Initial", "Integrator", "Limits", "Navigation", "Output",
+           "Plant", "ReferenceSettings", "Scenario", "ScenarioInfo", "Sensors", "Vehicle", "builtin_names", "defaults",
            "from_dict", "load_scenario", "merged", "read_table", "resolve_base", "variant_for"]

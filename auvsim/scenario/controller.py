@@ -156,7 +156,22 @@ class Controller:
 
 
 def variant_for(options):
-    """The generated variant with these options, or None (see :meth:`Controller.law_options`)."""
+    """The generated variant with these options, or None (see :meth:`Controller.law_options`).
+
+    Parameters
+    ----------
+    options : dict
+        Every structural option of the generated loop, ``derivation.controller.LawOptions`` field -> value
+        (:attr:`auvsim.Scenario.law_options`).
+
+    Returns
+    -------
+    str or None
+        The name of the generated variant (``manifest.json``) whose options are ``options``; where
+        ``virtual_velocity_limit`` is ``"none"`` and no variant has it, the variant with ``"smooth"`` and the
+        same other options (with ``virtual_velocity_max`` = inf the limit is the identity: the same law).
+        None when no variant matches.
+    """
     variants = manifest.load()["variants"]
     for name, variant in variants.items():
         if variant["options"] == options:

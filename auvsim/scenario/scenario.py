@@ -44,14 +44,48 @@ from .water import CurrentSettings, Disturbance
 class Scenario:
     """A validated scenario: one typed section per TOML section, and the built reference.
 
+    Each section is the attribute of its name (``sc.controller.k``, ``sc.reference.type``, ...), in file order
+    (:data:`auvsim.scenario.SECTION_NAMES`); :attr:`sections` gives them all by name.  Build one with
+    :func:`load_scenario` or :func:`from_dict`, change one with :meth:`updated`.
+
     Attributes
     ----------
-    scenario, plant, vehicle, controller, reference, initial, disturbance, limits, integrator, events, output
-        The sections (``sc.controller.k``, ``sc.reference.type``, ...).
+    scenario : ScenarioInfo
+        ``[scenario]``: name and description.
+    plant : Plant
+        ``[plant]``: the plant model, its inputs and its own keys.
+    vehicle : Vehicle
+        ``[vehicle]``: the parameters of Eq. (4) (docs/model.md §3-4).
+    controller : Controller
+        ``[controller]``: the law's structure, gains and regulator constants (docs/law.md §8-9).
+    reference : ReferenceSettings
+        ``[reference]``: the reference trajectory's settings, a subclass chosen by its ``type``.
+    initial : Initial
+        ``[initial]``: the initial closed-loop state.
+    disturbance : Disturbance
+        ``[disturbance]``: forces and moments on (u, v, w, q, r).
+    current : CurrentSettings
+        ``[current]``: the water current in the earth frame, a subclass chosen by its ``type``
+        (docs/environment.md §1).
+    sensors : Sensors
+        ``[sensors]``: what the controller measures, when it is not the true state (docs/environment.md §3).
+    navigation : Navigation
+        ``[navigation]``: the extended Kalman filter that fuses the ``[sensors]`` samples, when it is on.
+    actuators : Actuators
+        ``[actuators]``: first-order lag and rate limit per input channel.
+    limits : Limits
+        ``[limits]``: the input limits of Assumption 1.
+    integrator : Integrator
+        ``[integrator]``: RK4 step, start and end times, optional sampled control.
+    events : Events
+        ``[events]``: what ends a run early.
+    output : Output
+        ``[output]``: what a run records and writes.
     source : str
         The file (or "<dict>") it came from.
     raw : dict
-        The input as given (for :meth:`updated` and for the result's record).
+        The input as given, its ``[scenario] base`` merged in (for :meth:`updated` and for the result's
+        record).
     trajectory : references.Reference
         The reference trajectory built from ``[reference]``.
     """
@@ -254,6 +288,28 @@ def from_dict(raw, source="<dict>", folder=None):
 
     ``folder`` is where a relative ``[scenario] base`` path is looked up
     (default: the working directory).
+
+    Parameters
+    ----------
+    raw : dict
+        The tables of a scenario file: section name -> {key: value} (:data:`SECTION_NAMES`); a key it does not
+        give takes its default (``paper_exact``'s value), or its base's value where ``[scenario] base`` names
+        one (a built-in name or a TOML path, merged under ``raw`` recursively).
+    source : str
+        Where the table came from, as the error messages and :attr:`Scenario.source` name it.
+    folder : str or Path, optional
+        The folder a relative ``[scenario] base`` path is taken from (default: the working directory).
+
+    Returns
+    -------
+    Scenario
+        The validated scenario, its reference trajectory built; its ``raw`` is ``raw`` with the base merged in.
+
+    Raises
+    ------
+    ScenarioError
+        Naming ``source``, the key, what is wrong and what is allowed: an unknown section or key, an invalid
+        value, a base that cannot be read or a cycle of bases, or options for which no variant is generated.
     """
     top = Where(source, "")
     if not isinstance(raw, dict):
@@ -296,6 +352,24 @@ def load_scenario(name_or_path="paper_remedied"):
 
     A file may name a ``[scenario] base`` (a built-in or another file) whose
     values it changes.
+
+    Parameters
+    ----------
+    name_or_path : str or Path or Scenario
+        A built-in name (:func:`auvsim.scenario.builtin_names`; a bare name is looked up among the built-ins
+        first, so that a file of that name in the working directory never hides one), or the path of a TOML
+        file (relative: to the working directory; its relative ``base`` paths: to its folder).  A
+        :class:`Scenario` is returned as it is.  Default: ``"paper_remedied"``.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ScenarioError
+        When no file or built-in has that name, the file cannot be read or is not valid TOML, or the scenario
+        is invalid (as for :func:`from_dict`).
     """
     if isinstance(name_or_path, Scenario):
         return name_or_path

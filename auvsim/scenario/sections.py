@@ -18,6 +18,8 @@ from .water import CurrentSettings, Disturbance
 #: Every section class in file order; [reference] and [current] are parsed by their ``type``.
 SECTIONS = (ScenarioInfo, Plant, Vehicle, Controller, ReferenceSettings, Initial, Disturbance, CurrentSettings, Sensors,
             Navigation, Actuators, Limits, Integrator, Events, Output)
+#: The section names of a scenario file (``[scenario]``, ``[plant]``, ...), in file order: the ``SECTION`` of each
+#: class of :data:`SECTIONS`; any other top-level table is refused.
 SECTION_NAMES = tuple(cls.SECTION for cls in SECTIONS)
 #: Sections whose ``type`` key chooses their settings class.
 _TAGGED = {ReferenceSettings: reference.parse, CurrentSettings: water.parse_current}

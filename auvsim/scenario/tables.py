@@ -31,6 +31,31 @@ def check_depth(table, where):
 
 
 def merged(base, changes, where):
+    """A new table: ``base`` with ``changes`` merged in, tables key by key at every depth.
+
+    A table in ``changes`` merges into the table of the same key in ``base`` (which keeps its other keys);
+    any other value replaces the base's.  Neither argument is modified (the values are copied).
+
+    Parameters
+    ----------
+    base : dict
+        The table changed (a scenario's tables, or a table inside them).
+    changes : dict
+        The keys to set: ``{section: {key: value}}`` at the top level (``{"controller": {"model": {"m11":
+        230}}}`` changes one model key and keeps the others).
+    where : auvsim.checks.Where
+        Where ``changes`` is, for the error messages.  At the top level (``where.key == ""``) the nesting of
+        ``changes`` is checked (at most :data:`MAX_TABLE_DEPTH` deep) and a section must be given as a table.
+
+    Returns
+    -------
+    dict
+
+    Raises
+    ------
+    ScenarioError
+        A key that is not a string, tables nested too deeply, or a section that is not a table.
+    """
     if where.key == "":
         check_depth(changes, where)
     out = copy.deepcopy(base)
@@ -54,7 +79,32 @@ MAX_BASE_DEPTH = 32
 
 
 def resolve_base(raw, source, folder, seen=()):
-    """``raw`` with its ``[scenario] base`` (recursively) merged under it; ``base`` removed."""
+    """``raw`` with its ``[scenario] base`` (recursively) merged under it; ``base`` removed.
+
+    Parameters
+    ----------
+    raw : dict
+        A scenario's tables, as read (:func:`read_table`).
+    source : str
+        Where ``raw`` came from: the error messages name it, and the chain of bases is checked for cycles by it.
+    folder : str or Path or None
+        The folder a relative ``base`` path is taken from (that of the file ``raw`` came from; None: the
+        working directory).
+    seen : tuple of str
+        The sources of the files whose base chain leads to ``raw`` (the recursion's; default: none).
+
+    Returns
+    -------
+    dict
+        ``raw`` itself when it names no base, else a new table: the resolved base with ``raw`` merged over it
+        (:func:`merged`).
+
+    Raises
+    ------
+    ScenarioError
+        A ``base`` that is not a string or cannot be read, a cycle of bases, or a chain of more than
+        :data:`MAX_BASE_DEPTH` bases.
+    """
     info = raw.get("scenario", {})
     base = info.get("base") if isinstance(info, dict) else None
     if base is None:
@@ -97,6 +147,31 @@ def read_table(name, folder=None, where=None):
     """The parsed TOML of a built-in name or a file path; returns (raw, source, folder of the file).
 
     A relative path is taken relative to ``folder`` (default: the working directory).
+
+    Parameters
+    ----------
+    name : str or Path
+        A built-in scenario's name (:func:`builtin_names`; a bare name is looked up there before the file
+        system), or the path of a TOML file.
+    folder : str or Path, optional
+        The folder a relative path is taken from (default: the working directory).
+    where : auvsim.checks.Where, optional
+        The key that names the file (``scenario.base``, ``campaign.base``): a missing file is reported there.
+        Default: the message names the file itself.
+
+    Returns
+    -------
+    raw : dict
+        The file's tables, as ``tomllib`` reads them (its ``base`` not resolved: :func:`resolve_base`).
+    source : str
+        ``"<built-in NAME>"`` or the file's path.
+    folder : Path or None
+        The file's folder, where its relative paths are taken from (None for a built-in).
+
+    Raises
+    ------
+    ScenarioError
+        No such file or built-in (or a folder), a file that cannot be read, or text that is not valid TOML.
     """
     name = str(name)
     if _is_builtin_name(name):

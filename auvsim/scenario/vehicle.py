@@ -1,4 +1,4 @@
-"""[vehicle]: the paper's 5-DOF vehicle of Eq. (4), d_ii = linear + quadratic |.| (docs/model.md §3-4).
+"""[vehicle]: the paper's 5-DOF vehicle of Eq. (4), d_ii = linear + quadratic ``|.|`` (docs/model.md §3-4).
 
 The parameters of the paper's plant, and the form of the controller's model of any plant (the
 controller's model is the paper's 5-DOF model: [controller.model] changes it key by key).
@@ -26,7 +26,7 @@ def _damping(default, unit, doc):
 
 @dataclass(frozen=True)
 class Vehicle:
-    """[vehicle]: Eq. (4) parameters, d_ii = linear + quadratic |.| (docs/model.md §3-4)."""
+    """[vehicle]: Eq. (4) parameters, d_ii = linear + quadratic ``|.|`` (docs/model.md §3-4)."""
 
     SECTION: ClassVar[str] = "vehicle"
     m11: float = _mass(215.0, "surge mass incl. added mass")

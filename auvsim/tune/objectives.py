@@ -12,16 +12,16 @@ and what the gradient means there, is in docs/tuning.md §2.
 Terms (t0 and T the start and end of the horizon; windows from each corner to
 the next, as in :func:`auvsim.core.metrics.corner_windows`):
 
-- ``tracking``: (1 / (T - t0)) int E^2 dt, m^2 (mean square position error).
-- ``corner_pnorm``: mean over the corner windows w of ((1 / |w|) int_w E^P dt)^(1/P), m:
+- ``tracking``: ``(1 / (T - t0)) int E^2 dt``, m^2 (mean square position error).
+- ``corner_pnorm``: mean over the corner windows w of ``((1 / |w|) int_w E^P dt)^(1/P)``, m:
   a smooth maximum of E in each window (the p-norm tends to the maximum as P grows).
-- ``corner_lse``: mean over the windows of shift + (1/beta) log((1/|w|) int_w exp(beta (E - shift)) dt), m
+- ``corner_lse``: mean over the windows of ``shift + (1/beta) log((1/|w|) int_w exp(beta (E - shift)) dt)``, m
   (log-sum-exp; tends to the maximum as beta grows).
-- ``input_energy``: (1 / (T - t0)) int sum_j (tau_j / tau_scale_j)^2 dt of the applied inputs, 1.
-- ``beyond_limits``: int sum_j s((|tau_cmd,j| - tau_max,j) / (width tau_max,j)) dt, s: the time the commands
+- ``input_energy``: ``(1 / (T - t0)) int sum_j (tau_j / tau_scale_j)^2 dt`` of the applied inputs, 1.
+- ``beyond_limits``: ``int sum_j s((|tau_cmd,j| - tau_max,j) / (width tau_max,j)) dt``, s: the time the commands
   spend beyond their limits, the indicator replaced by a logistic step s of relative width ``beyond_width``.
-- ``det_margin``: (1 / (T - t0)) int max(0, 1 - |det(I - G)| / det_margin)^2 dt, 1: a barrier that keeps
-  |det(I - G)| of the exact law away from zero (docs/law.md §5).
+- ``det_margin``: ``(1 / (T - t0)) int max(0, 1 - |det(I - G)| / det_margin)^2 dt``, 1: a barrier that keeps
+  ``|det(I - G)|`` of the exact law away from zero (docs/law.md §5).
 
 A run that an event ends early adds ``incomplete_weight`` (T - t_end) / (T - t0),
 which is piecewise constant in the parameters (zero gradient): it makes an
@@ -40,6 +40,8 @@ import numpy as np
 
 from ..exceptions import ArgumentError
 from .sensitivity import COST, COST_PARAMS
+
+__all__ = ["GRADIENT_MODES", "TERMS", "Objective", "evaluate", "parse", "value_and_gradient"]
 
 #: Term name -> (unit, description).
 TERMS = {
@@ -79,9 +81,12 @@ class Objective:
     beyond_width : float
         Relative width of the logistic step of ``beyond_limits``.
     det_margin : float
-        |det(I - G)| below which ``det_margin`` grows.
+        ``|det(I - G)|`` below which ``det_margin`` grows.
     incomplete_weight : float
         Added per unit fraction of the horizon a run does not complete.
+    corners : tuple of str or None
+        Labels of the reference's corners whose windows the corner terms average over (None: every corner
+        inside the horizon).
     """
 
     weights: tuple
@@ -104,6 +109,19 @@ class Objective:
 
 def parse(text, **settings):
     """An :class:`Objective` from ``"name[=weight],..."`` (names from :data:`TERMS`, weights >= 0).
+
+    Parameters
+    ----------
+    text : str
+        Comma-separated terms, each a name of :data:`TERMS` with an optional ``=weight`` (a finite number
+        >= 0; default 1), each term at most once and at least one weight > 0 (``"tracking,corner_pnorm=0.5"``).
+    **settings
+        Other fields of :class:`Objective` (``p_norm``, ``lse_beta``, ``det_margin``, ...); the others keep
+        their defaults.  They are checked when the objective is used (``cost_parameters``), not here.
+
+    Returns
+    -------
+    Objective
 
     Raises
     ------
@@ -192,7 +210,25 @@ class Value:
 
 
 def evaluate(objective, sc, result):
-    """The objective of a :class:`~auvsim.tune.sensitivity.SensitivityResult` and its gradient wrt ``result.params``."""
+    """The objective of a :class:`~auvsim.tune.sensitivity.SensitivityResult` and its gradient wrt ``result.params``.
+
+    Parameters
+    ----------
+    objective : Objective
+        The terms and their weights.
+    sc : Scenario
+        The scenario that was run: its step, horizon and corners (the corner windows).
+    result : auvsim.tune.sensitivity.SensitivityResult
+        A forward run with sensitivities (:func:`auvsim.tune.sensitivity.run`) whose snapshots include
+        ``snapshot_steps(objective, sc)``.
+
+    Returns
+    -------
+    Value
+        ``value`` (the weighted sum of the terms plus ``incomplete_weight`` times the fraction of the horizon
+        not run), ``gradient`` (with respect to ``result.params``), ``terms`` (each term's value, unweighted,
+        and ``incomplete``), ``completed`` and ``t_end``.
+    """
     steps = list(result.snapshot_steps)
     h, t0 = sc.integrator.h, sc.integrator.t_start
     span = sc.integrator.t_final - t0
@@ -260,6 +296,40 @@ def value_and_gradient(objective, sc, params, *, p=None, threads=1, backend="com
     directions that ``threads`` can share) or "adjoint" (:func:`auvsim.tune.sensitivity.adjoint`: the
     gradient of this objective only, at a cost that does not grow with the number of parameters;
     the result then has no ``dcosts``).
+
+    Parameters
+    ----------
+    objective : Objective
+        The objective (:func:`parse`); its settings are checked against the scenario first.
+    sc : Scenario
+        The scenario to run (a :class:`~auvsim.scenario.Scenario`, not a name).
+    params : sequence of str
+        Names of the parameter layout of the scenario's family (``sc.layouts.param``) to differentiate with
+        respect to; the gradient has one entry per name, in this order.
+    p : array_like, optional
+        The parameter vector to run with, in the order of ``sc.layouts.param`` (default: the scenario's own,
+        ``sc.param_vector()``).
+    threads : int
+        Threads over the groups of directions (forward mode only; the adjoint runs on one).
+    backend : {"compiled", "casadi"}
+        The kernels of the forward mode; the adjoint runs on "compiled" only.
+    pool : concurrent.futures.Executor, optional
+        Where the forward mode's groups run (default: a pool of ``threads`` made for this call); not used by
+        the adjoint.
+    mode : {"forward", "adjoint"}
+        How the gradient is computed (:data:`GRADIENT_MODES`).
+
+    Returns
+    -------
+    Value
+        As :func:`evaluate` gives it, and ``result``, the run's
+        :class:`~auvsim.tune.sensitivity.SensitivityResult`.
+
+    Raises
+    ------
+    ArgumentError
+        An unknown ``mode``, objective settings out of range, corner terms for a scenario with no corner inside
+        its horizon, or ``mode="adjoint"`` with another backend than "compiled".
     """
     from . import sensitivity  # noqa: PLC0415
 
