@@ -1,5 +1,8 @@
 """README.md, read by a test: its code blocks run, its command synopses are the parser's, its numbers are checked.
 
+The pages that took README's long sections (issue 27: docs/findings.md, docs/usage.md, docs/architecture.md)
+are read with it, as one text: their numbers are checked the same way.
+
 * ``sh`` blocks: the install and test commands, which ``.ci/run`` runs as written.
 * ``console`` blocks: every ``$`` command runs (in a temporary folder), and what the prose says they
   write is there, of the sizes it states.
@@ -30,7 +33,9 @@ import pytest
 import auvsim
 
 REPO = Path(__file__).resolve().parent.parent
-README = (REPO / "README.md").read_text()
+#: README and the pages read with it (their blocks and prose as one text).
+PAGES = ("README.md", "docs/findings.md", "docs/usage.md", "docs/architecture.md")
+README = "\n\n".join((REPO / page).read_text() for page in PAGES)
 FENCE = re.compile(r"^```(\w+)\n(.*?)^```\n", re.S | re.M)
 
 
@@ -55,7 +60,8 @@ def prose():
 # --- the blocks ----------------------------------------------------------------------------------
 def test_the_install_and_test_commands_are_what_ci_runs():
     """.ci/run runs the test command's every step, in order (its venv at a path of its own)."""
-    install, tests = blocks("sh")
+    install, tests, docs = blocks("sh")
+    assert docs.strip() == 'pip install ".[docs]" && sphinx-build -W -b html docs docs/_build/html'
     assert install.strip() == ("python3 -m venv .venv && . .venv/bin/activate && pip install . && "
                                "auvsim run paper_remedied --out out")
     assert tests.strip() == 'python3 -m venv .venv && . .venv/bin/activate && pip install ".[test]" && pytest'
