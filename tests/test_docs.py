@@ -14,6 +14,7 @@ import html.parser
 import importlib
 import inspect
 import os
+import re
 import subprocess
 import sys
 import tomllib
@@ -268,3 +269,12 @@ def test_the_site_has_the_pages_the_issue_asks_for(site):
         assert (site / f"{name}.html").exists(), name
     architecture = (site / "architecture.html").read_text(encoding="utf-8")
     assert "architecture.svg" in architecture
+
+
+def test_no_page_loads_anything_from_the_network(site):
+    """The site opens offline: no script, stylesheet or image is fetched from another host."""
+    remote = re.compile(r'<(?:script|link|img)\b[^>]*\b(?:src|href)="(?:https?:)?//[^"]*"')
+    pages = sorted(site.rglob("*.html"))
+    assert len(pages) > 40
+    found = {str(p.relative_to(site)): remote.findall(p.read_text(encoding="utf-8")) for p in pages}
+    assert not any(found.values()), {k: v[:3] for k, v in found.items() if v}
