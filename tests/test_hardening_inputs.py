@@ -405,3 +405,25 @@ def test_a_campaign_too_large_to_plan_is_refused_at_once(tmp_path, capsys, table
     path.write_text(f'[campaign]\nbase = "on_spiral"\ndesign = "{design}"\nt_final = 2.0\n' + table)
     _one_line_error(capsys, ["campaign", str(path), "--out", str(tmp_path / "o"), "--no-progress"],
                     "(allowed: at most 200,000 runs", within_s=10)
+
+
+@pytest.mark.parametrize("text, words", [
+    ('[campaign]\nsamples = ' + "1" * 5000 + "\n", "cannot be read: Exceeds the limit"),
+    ('[campaign]\nname = ' + "[" * 50_000 + '"a"' + "]" * 50_000 + "\n", "nests arrays or tables too deeply"),
+])
+def test_bad_campaign_files_are_one_line(tmp_path, capsys, text, words):
+    """A campaign file is read as a scenario file is (an integer of 5000 digits, arrays nested 50 000 deep)."""
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    _one_line_error(capsys, ["campaign", str(path), "--out", str(tmp_path / "o"), "--no-progress"], words)
+
+
+def test_a_folder_without_a_campaign_result_is_one_line(tmp_path):
+    from auvsim import campaign
+    from auvsim.exceptions import AuvsimError
+
+    with pytest.raises(AuvsimError, match=r"campaign\.nc: no such file"):
+        campaign.load_result(tmp_path)
+    (tmp_path / "campaign.nc").write_text("not NetCDF")
+    with pytest.raises(AuvsimError, match=r"campaign\.nc: cannot be read as a campaign result"):
+        campaign.load_result(tmp_path)

@@ -38,7 +38,6 @@ import copy
 import dataclasses
 import itertools
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -47,6 +46,7 @@ import numpy as np
 from .. import checks, libm, plants, scenario
 from ..checks import Where, number
 from ..exceptions import ScenarioError
+from ..scenario import tables as scenario_tables
 
 DESIGNS = ("grid", "random", "lhs", "sobol", "saltelli")
 KEEP = ("metrics", "trajectories")
@@ -567,10 +567,9 @@ def load(path):
     if not path.is_file():
         raise ScenarioError(str(path), "", "is a folder, not a campaign file" if path.is_dir() else "no such file")
     try:
-        raw = tomllib.loads(path.read_text())
+        text = path.read_text()
     except (OSError, UnicodeDecodeError) as exc:
         raise ScenarioError(str(path), "", f"cannot be read: {exc}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(str(path), "", f"is not valid TOML: {exc}") from None
+    raw = scenario_tables.parse_toml(text, str(path))  # the scenario reader's errors (deep nesting, huge integers)
     return from_dict(raw, source=str(path), folder=path.parent)
 

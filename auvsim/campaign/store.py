@@ -386,9 +386,16 @@ def load(folder):
 
     Raises
     ------
-    FileNotFoundError
-        When the folder holds no ``campaign.nc`` (a campaign not run, or not finished, into it).
+    AuvsimError
+        When the folder holds no ``campaign.nc`` (a campaign not run, or not finished, into it), or it cannot
+        be read: one line naming the file.
     """
     path = Path(folder) / "campaign.nc"
-    with xr.open_dataset(path, engine="h5netcdf") as ds:
-        return ds.load()
+    if not path.is_file():
+        raise AuvsimError(f"{path}: no such file (the folder of a finished campaign holds it; a campaign run again "
+                          "into the folder resumes and writes it)")
+    try:
+        with xr.open_dataset(path, engine="h5netcdf") as ds:
+            return ds.load()
+    except OSError as exc:
+        raise AuvsimError(f"{path}: cannot be read as a campaign result: {exc}") from None

@@ -194,12 +194,17 @@ def read_table(name, folder=None, where=None):
             text = path.read_text()
         except (OSError, UnicodeDecodeError) as exc:
             raise ScenarioError(source, "", f"cannot be read: {exc}") from None
+    return parse_toml(text, source), source, base_folder
+
+
+def parse_toml(text, source):
+    """The tables of a TOML text (a scenario or campaign file); every way it can fail is a one-line
+    :class:`~auvsim.exceptions.ScenarioError` naming ``source``."""
     try:
-        raw = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(source, "", f"is not valid TOML: {exc}") from None
     except RecursionError:  # arrays or tables nested thousands deep (a scenario needs four levels)
         raise ScenarioError(source, "", "nests arrays or tables too deeply to be read", "a few levels") from None
     except ValueError as exc:  # an integer beyond Python's 4300 digits
         raise ScenarioError(source, "", f"cannot be read: {exc}") from None
-    return raw, source, base_folder
