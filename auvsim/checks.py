@@ -224,7 +224,8 @@ def text(max_characters):
 BOOL = typed(bool, "true or false")
 
 
-def setting(default, check, unit="", doc="", *, params=None, states=None, exo=None, to_vector=None):
+def setting(default, check, unit="", doc="", *, required=False, params=None, states=None, exo=None,
+            to_vector=None):
     """A dataclass field of a scenario section.
 
     Parameters
@@ -235,14 +236,17 @@ def setting(default, check, unit="", doc="", *, params=None, states=None, exo=No
         ``check(value, where) -> value``; raises through ``where.fail``.
     unit, doc : str
         For the documentation and the scenario listing.
+    required : bool
+        The key has no default (``default`` is None): the section's ``check`` refuses its absence, and the
+        scenario reference says "required" (tests/test_docs.py holds the two to each other).
     params, states, exo : tuple of str, optional
         Names in the parameter, state or exogenous layout this value sets
         (one per element of a vector value, or one for a scalar).
     to_vector : callable, optional
         Converts the value to what those entries hold (e.g. degrees to radians).
     """
-    metadata = {"check": check, "unit": unit, "doc": doc, "params": params, "states": states, "exo": exo,
-                "to_vector": to_vector}
+    metadata = {"check": check, "unit": unit, "doc": doc, "required": required, "params": params, "states": states,
+                "exo": exo, "to_vector": to_vector}
     return field(default=default, metadata=metadata)
 
 
@@ -306,10 +310,11 @@ def entries(section, kind):
 
 
 def describe_fields(cls):
-    """(key, default, allowed, unit, doc) of every key of a section class, for listings and docs."""
+    """(key, default, allowed, unit, doc, required) of every key of a section class, for listings and docs."""
     rows = []
     for f in dataclasses.fields(cls):
         if f.init and "check" in f.metadata:
             describe = getattr(f.metadata["check"], "describe", lambda: "")
-            rows.append((f.name, f.default, describe(), f.metadata["unit"], f.metadata["doc"]))
+            rows.append((f.name, f.default, describe(), f.metadata["unit"], f.metadata["doc"],
+                         f.metadata.get("required", False)))
     return rows

@@ -427,3 +427,9 @@ def test_a_folder_without_a_campaign_result_is_one_line(tmp_path):
     (tmp_path / "campaign.nc").write_text("not NetCDF")
     with pytest.raises(AuvsimError, match=r"campaign\.nc: cannot be read as a campaign result"):
         campaign.load_result(tmp_path)
+    import auvsim
+
+    ds = auvsim.simulate(auvsim.load_scenario("on_spiral").updated({"integrator": {"t_final": 0.1}}))
+    auvsim.core.results.save(ds, tmp_path / "campaign.nc")  # a run's result under the campaign's name
+    with pytest.raises(AuvsimError, match=r"campaign\.nc: is not a campaign result"):
+        campaign.load_result(tmp_path)

@@ -6,9 +6,12 @@ every setting with the same draws and the same seed for its random processes,
 so that differences between settings are paired.  Run ``r`` is condition
 ``r // n_settings`` under setting ``r % n_settings``.
 
-Seeds: one :class:`numpy.random.SeedSequence` from the campaign's ``seed``;
-each condition gets its own child (``spawn``), which gives the condition's
-draws (random design) and the seed of its run's random processes.  The same
+Seeds: one :class:`numpy.random.SeedSequence` from the campaign's ``seed``,
+spawned in two: the first gives the design (the random design draws each
+sample from a child of its own; the other designs are seeded from one child),
+the second a child per condition (a sample at a grid point), the seed of its
+run's random processes.  The conditions at the grid points of one sample share
+its draws.  The same
 campaign file therefore gives the same runs bitwise, on any executor and in
 any order of execution; another seed gives other runs.  Latin hypercube and
 Sobol designs come from :mod:`scipy.stats.qmc`, Saltelli designs (for Sobol

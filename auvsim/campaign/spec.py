@@ -217,6 +217,7 @@ class Campaign:
                 * math.prod(len(v) for _, v in self.compare))
 
     def base_scenario(self):
+        """The base scenario (``[campaign] base``, with ``t_final`` applied), validated."""
         return scenario.from_dict(self.base_raw, source=self.base_source)
 
 
@@ -349,7 +350,9 @@ VARY_KEYS = {
 def _parse_distribution(key, table, base_value, where):
     if not isinstance(table, dict):
         where.fail(f"expected a table with distribution and its parameters, got {table!r}")
-    kind = checks.choice(tuple(DISTRIBUTIONS))(table.get("distribution"), where.at("distribution"))
+    if "distribution" not in table:
+        where.at("distribution").fail("missing: every varied key needs its distribution", ", ".join(DISTRIBUTIONS))
+    kind = checks.choice(tuple(DISTRIBUTIONS))(table["distribution"], where.at("distribution"))
     names = DISTRIBUTIONS[kind]
     allowed = {*VARY_KEYS, *names}
     unknown = sorted(set(table) - allowed)

@@ -396,6 +396,9 @@ def load(folder):
                           "into the folder resumes and writes it)")
     try:
         with xr.open_dataset(path, engine="h5netcdf") as ds:
-            return ds.load()
+            ds = ds.load()
     except OSError as exc:
         raise AuvsimError(f"{path}: cannot be read as a campaign result: {exc}") from None
+    if "run" not in ds.dims:
+        raise AuvsimError(f"{path}: is not a campaign result (no run dimension: a run's result.nc?)")
+    return ds

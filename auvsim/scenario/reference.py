@@ -80,7 +80,8 @@ class WaypointsReference(ReferenceSettings):
     """type = "waypoints": a polyline at constant speed; every interior point is a corner."""
 
     type: str = setting("waypoints", checks.STRING)
-    points: tuple = setting(None, checks.optional(checks.points), "m", "[x, y, z] points, at least two")
+    points: tuple = setting(None, checks.optional(checks.points), "m", "[x, y, z] points, at least two",
+                            required=True)
     speed: float = setting(1.0, number(**POSITIVE), "m/s", "speed along the polyline")
     t_start: float = setting(0.0, number(), "s", "time at the first point")
     labels: tuple = setting(None, checks.optional(checks.strings), "", "a label per point")
@@ -120,9 +121,9 @@ class ExpressionReference(ReferenceSettings):
     """type = "expression": x, y, z as expressions of t; the jet by symbolic differentiation."""
 
     type: str = setting("expression", checks.STRING)
-    x: str = setting(None, checks.optional(_expression_of_t), "m", "x_d(t)")
-    y: str = setting(None, checks.optional(_expression_of_t), "m", "y_d(t)")
-    z: str = setting(None, checks.optional(_expression_of_t), "m", "z_d(t)")
+    x: str = setting(None, checks.optional(_expression_of_t), "m", "x_d(t)", required=True)
+    y: str = setting(None, checks.optional(_expression_of_t), "m", "y_d(t)", required=True)
+    z: str = setting(None, checks.optional(_expression_of_t), "m", "z_d(t)", required=True)
     corner_times: tuple = setting(None, checks.optional(checks.numbers_list), "s", "times to treat as corners")
 
     def check(self, where):
@@ -143,10 +144,6 @@ class ExpressionReference(ReferenceSettings):
 REFERENCE_TYPES = {"section5": Section5Reference, "helix": HelixReference, "waypoints": WaypointsReference,
                    "expression": ExpressionReference}
 
-
-def parse(given, where):
-    """The [reference] table as the settings class of its ``type``."""
-    return checks.parse_tagged(given, where, ReferenceSettings, REFERENCE_TYPES, "section5")
 
 
 #: Built base references (without the shaped start) and their checks on the check grid, by settings

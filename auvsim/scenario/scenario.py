@@ -127,10 +127,12 @@ class Scenario:
 
     @property
     def name(self):
+        """``[scenario] name``: the name the outputs show."""
         return self.scenario.name
 
     @property
     def description(self):
+        """``[scenario] description``: one line on what the scenario is."""
         return self.scenario.description
 
     # -- derived run-time inputs ------------------------------------------
@@ -239,6 +241,16 @@ class Scenario:
         mean, and NaN sensor errors where a sensor is lost (``[sensors]
         <group>_outages``); a run draws their realisation
         (:class:`auvsim.core.exogenous.ExoRows`).
+
+        Parameters
+        ----------
+        t : float or array_like
+            Times [s].
+
+        Returns
+        -------
+        numpy.ndarray
+            One row per time, in the order of ``self.layouts.exo.names``.
         """
         t = np.atleast_1d(np.asarray(t, dtype=float))
         exo = self.layouts.exo
@@ -256,6 +268,24 @@ class Scenario:
 
         Tables merge key by key at every depth (``{"controller": {"model":
         {"m11": 230}}}`` keeps the other model keys); other values replace.
+        A ``[reference]`` or ``[current]`` given another ``type`` merges too:
+        the keys set before stay (``paper_remedied``'s ``initial_blend_time``
+        of 60 s), and one that only the old type takes is refused.
+
+        Parameters
+        ----------
+        changes : dict
+            ``{section: {key: value}}``, as a scenario file's tables (docs/scenario_reference.rst).
+
+        Returns
+        -------
+        Scenario
+            The changed scenario; this one is unchanged (scenarios are frozen).
+
+        Raises
+        ------
+        ScenarioError
+            When the changed scenario is invalid: the key, what is wrong and what is allowed.
         """
         if not isinstance(changes, dict):
             raise ScenarioError(self.source, "", f"changes must be a table of sections, got {changes!r}")

@@ -21,8 +21,10 @@ SECTIONS = (ScenarioInfo, Plant, Vehicle, Controller, ReferenceSettings, Initial
 #: The section names of a scenario file (``[scenario]``, ``[plant]``, ...), in file order: the ``SECTION`` of each
 #: class of :data:`SECTIONS`; any other top-level table is refused.
 SECTION_NAMES = tuple(cls.SECTION for cls in SECTIONS)
-#: Sections whose ``type`` key chooses their settings class.
-_TAGGED = {ReferenceSettings: reference.parse, CurrentSettings: water.parse_current}
+#: Sections whose ``type`` key chooses their settings class: base class -> {type: its class}; the base's own
+#: fields are the keys every type shares, and its ``type`` default the type of an absent key (docs/
+#: scenario_reference.rst is generated from this table).
+TYPES = {ReferenceSettings: reference.REFERENCE_TYPES, CurrentSettings: water.CURRENT_TYPES}
 
 
 def parse(raw, top):
@@ -33,8 +35,9 @@ def parse(raw, top):
         top.at(unknown[0]).fail("unknown section", ", ".join(SECTION_NAMES))
     out = {}
     for cls in SECTIONS:
-        parse_section = _TAGGED.get(cls, lambda given, where, cls=cls: checks.parse_section(cls, given, where))
-        out[cls.SECTION] = parse_section(raw.get(cls.SECTION, {}), top.at(cls.SECTION))
+        given, where = raw.get(cls.SECTION, {}), top.at(cls.SECTION)
+        out[cls.SECTION] = (checks.parse_tagged(given, where, cls, TYPES[cls], cls.type) if cls in TYPES
+                            else checks.parse_section(cls, given, where))
     out["sensors"].check(top.at("sensors"), h=out["integrator"].h, t_start=out["integrator"].t_start)
     out["navigation"].check_sections(top.at("navigation"), out)
     if hasattr(out["current"], "check_horizon"):

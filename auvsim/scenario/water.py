@@ -107,10 +107,6 @@ CURRENT_TYPES = {"none": NoCurrent, "constant": ConstantCurrent, "gauss_markov":
                  "profile": ProfileCurrent, "expression": ExpressionCurrent}
 
 
-def parse_current(given, where):
-    """The [current] table as the settings class of its ``type``."""
-    return checks.parse_tagged(given, where, CurrentSettings, CURRENT_TYPES, "none")
-
 
 _FIVE = "N, N, N, N m, N m"
 

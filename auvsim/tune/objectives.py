@@ -61,6 +61,10 @@ MAX_P_NORM = 64.0
 #: The largest beta of corner_lse [1/m]: 1/beta is its resolution in E (1 mm here; beyond, the term is the
 #: largest E to rounding and exp(beta (E - shift)) overflows for E 0.7 m above the shift).
 MAX_LSE_BETA = 1e3
+#: The ranges :func:`cost_parameters` holds the settings to: name -> (low, high, whether low itself is refused);
+#: the others (``lse_shift``, ``tau_scale``, ``incomplete_weight``) are any number (docs/objective_reference.rst).
+SETTING_RANGES = {"p_norm": (2.0, MAX_P_NORM, False), "lse_beta": (0.0, MAX_LSE_BETA, True),
+                  "beyond_width": (0.0, math.inf, True), "det_margin": (0.0, math.inf, True)}
 _NUMBER = re.compile(r"[+]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?\Z")
 
 
@@ -101,9 +105,11 @@ class Objective:
 
     @property
     def names(self):
+        """The term names, in the order given."""
         return tuple(n for n, _ in self.weights)
 
     def describe(self):
+        """The objective as text: ``"1 corner_pnorm + 0.1 input_energy"``."""
         return " + ".join(f"{w:g} {n}" for n, w in self.weights)
 
 
