@@ -13,6 +13,7 @@ import dataclasses
 import html.parser
 import importlib
 import inspect
+import math
 import os
 import re
 import subprocess
@@ -27,8 +28,7 @@ import auvsim
 from auvsim import checks
 from auvsim.campaign import spec
 from auvsim.exceptions import ArgumentError, ScenarioError
-from auvsim.plants import remus100
-from auvsim.scenario import reference, sections, water
+from auvsim.scenario import sections
 from auvsim.tune import objectives
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -106,8 +106,9 @@ def by_key(table):
 
 
 def schema():
-    """table id -> (section, type or None, {key: default}) as the validator accepts them."""
-    tagged = {reference.ReferenceSettings: reference.REFERENCE_TYPES, water.CurrentSettings: water.CURRENT_TYPES}
+    """table id -> (section, type or None, {key: default}) as the validator accepts them: the section classes'
+    fields (what :func:`auvsim.checks.parse_section` accepts), the types of :data:`sections.TYPES` (what the
+    parser selects by ``type``), and the REMUS 100 plant's own table of ``[plant.parameters]``."""
     out = {}
 
     def accepted(cls):
@@ -115,11 +116,14 @@ def schema():
 
     for cls in sections.SECTIONS:
         out[f"keys-{cls.SECTION}"] = (cls.SECTION, None, accepted(cls))
-        for kind, sub in tagged.get(cls, {}).items():
+        for kind, sub in sections.TYPES.get(cls, {}).items():
             own = {k: v for k, v in accepted(sub).items() if k not in accepted(cls)}
             if own:
                 out[f"keys-{cls.SECTION}-{kind}"] = (cls.SECTION, kind, own)
-    out["keys-plant-parameters"] = ("plant.parameters", None, {n: v for n, v, *_ in remus100.describe_parameters()})
+    remus = auvsim.load_scenario("remus100")
+    table = remus.plant_type.parameter_table(remus)
+    assert set(table) == set(remus.plant_type.parameter_names())
+    out["keys-plant-parameters"] = ("plant.parameters", None, table)
     return {nodes.make_id(name): value for name, value in out.items()}  # docutils' ids: "gauss_markov" -> "gauss-markov"
 
 
@@ -140,47 +144,74 @@ def test_the_scenario_reference_lists_every_key_the_validator_accepts_and_no_oth
                 assert key in keys_of(tables[f"keys-{section}"]), f"[{section}] {key} of paper_exact.toml not shown"
 
 
-def probe(section, kind, key, value):
-    """Validate a scenario that sets one key (and the type that owns it); the error, if any."""
-    table = {key: value}
+#: A value for each key that a type requires, so that a probe of its other keys can validate.
+REQUIRED_SAMPLES = {"points": [[0.0, 0.0, 0.0], [100.0, 0.0, 10.0]], "x": "0.5*t", "y": "0", "z": "0"}
+
+
+def required_keys(section, kind):
+    """The keys the section's type marks ``required`` (:func:`auvsim.checks.setting`)."""
+    cls = next(c for c in sections.SECTIONS if c.SECTION == section)
+    sub = sections.TYPES[cls][kind] if kind else cls
+    return [f.name for f in dataclasses.fields(sub) if f.metadata.get("required")]
+
+
+def probe(section, kind, table):
+    """Validate a scenario that sets ``table`` in ``section`` (of type ``kind``, with the keys that type
+    requires); the plant's own keys with its model. Returns (scenario, None) or (None, the error)."""
     if section == "plant.parameters":
         raw = {"plant": {"model": "remus100", "parameters": table}}
     else:
-        raw = {section: {**({"type": kind} if kind else {}), **table}}
+        required = {k: REQUIRED_SAMPLES[k] for k in required_keys(section, kind) if k not in table}
+        raw = {section: {**({"type": kind} if kind else {}), **required, **table}}
     try:
         return auvsim.scenario.from_dict(raw), None
     except ScenarioError as exc:
+        if section == "plant" and "model" not in table:  # a key of the REMUS 100 plant
+            return probe(section, kind, {"model": "remus100", **table})
         return None, exc
 
 
-def test_every_key_on_the_scenario_reference_is_accepted_with_the_default_it_shows(site):
+def test_every_default_on_the_scenario_reference_is_what_the_validator_gives(site):
+    """Each shown default, parsed as TOML and validated alone, gives the section's default; "absent" keys
+    validate when absent; "required" keys are refused when absent."""
     tables = page(site, "scenario_reference").tables
     expected = schema()
     for table_id, table in tables.items():
         section, kind, keys = expected[table_id]
         for key, row in by_key(table).items():
-            default = row["default"]
-            if default == "absent":
-                assert keys[key] is None, f"{table_id}.{key}: shown absent, the default is {keys[key]!r}"
-                sc, error = probe(section, kind, key, [])  # any value: only whether the key is known counts
+            where = f"{table_id}.{key} (page: {row['default']})"
+            if row["default"] == "required":
+                others = {k: REQUIRED_SAMPLES[k] for k in required_keys(section, kind) if k != key}
+                with pytest.raises(ScenarioError, match=rf"{section}\.{key}: missing"):
+                    auvsim.scenario.from_dict({section: {"type": kind, **others}})
+                continue
+            if row["default"] == "absent":
+                assert keys[key] is None, f"{where}: the default is {keys[key]!r}"
+                sc, error = probe(section, kind, {})
+                assert error is None, f"{where}: {error}"
+                got = getattr(getattr(sc, section), key) if section != "plant.parameters" else None
+                assert got is None, f"{where}: gives {got!r}"
+                continue
+            value = tomllib.loads(f"v = {row['default']}")["v"]
+            sc, error = probe(section, kind, {key: value})
+            assert error is None, f"{where}: refused: {error}"
+            if section == "plant.parameters":
+                got = sc.plant_type.parameter_table(sc)[key]
             else:
-                value = tomllib.loads(f"v = {default}")["v"]
-                sc, error = probe(section, kind, key, value)
-                if sc is not None and section != "plant.parameters" and key != "type":
-                    got = getattr(getattr(sc, section), key)
-                    assert got == keys[key], f"{table_id}.{key}: the page's default {default} gives {got!r}"
-            if error is not None:
-                problem = error.problem
-                assert not (problem == "unknown key" or problem.startswith("not used by type")
-                            or problem == "is not a REMUS 100 parameter"), f"{table_id}.{key}: refused: {error}"
+                got = getattr(getattr(sc, section), key)
+            assert got == keys[key], f"{where}: validates to {got!r}, the default is {keys[key]!r}"
 
 
-def test_the_probe_tells_an_unknown_key():
-    """The probe itself can fail: a key that does not exist is refused as unknown."""
-    _, error = probe("vehicle", None, "m12", 1.0)
+def test_the_probe_can_fail():
+    """The probe itself can fail: an unknown key, a key of another type, a value out of range."""
+    _, error = probe("vehicle", None, {"m12": 1.0})
     assert error is not None and error.problem == "unknown key"
-    _, error = probe("reference", "helix", "points", [[0.0, 0.0, 0.0]])
+    _, error = probe("reference", "helix", {"points": [[0.0, 0.0, 0.0]]})
     assert error is not None and error.problem.startswith("not used by type")
+    _, error = probe("vehicle", None, {"m11": -215.0})
+    assert error is not None and error.key == "vehicle.m11"
+    _, error = probe("plant.parameters", None, {"rho": 1.0})
+    assert error is not None and "rho" in error.key
 
 
 def test_the_allowed_column_is_the_validators_description(site):
@@ -188,6 +219,8 @@ def test_the_allowed_column_is_the_validators_description(site):
     row = by_key(tables["keys-vehicle"])["m11"]
     assert row["allowed"] == checks.describe_fields(sections.SECTIONS[2])[0][2] == "a number > 0"
     assert row["unit"] == "kg" and row["type"] == "float"
+    for cls, types in sections.TYPES.items():  # a type key lists the types the parser selects
+        assert by_key(tables[f"keys-{cls.SECTION}"])["type"]["allowed"] == " | ".join(types)
 
 
 # --- the campaign and objective references ----------------------------------------------------------
@@ -200,15 +233,24 @@ def test_the_campaign_reference_is_the_campaign_validator(site):
     assert {row[0]: row[1] for row in tables["keys-distributions"][1:]} == \
         {k: ", ".join(v) for k, v in spec.DISTRIBUTIONS.items()}
     assert keys_of(tables["keys-designs"]) == list(spec.DESIGNS)
-    base = {"campaign": {"base": "paper_remedied", "t_final": 1.0}, "compare": {"controller.regulator": ["bio"]}}
+    base = {"campaign": {"t_final": 1.0}, "compare": {"controller.regulator": ["bio"]}}
+    plain = spec.from_dict(base)
     for key, row in by_key(tables["keys-campaign"]).items():
         raw = {**base, "campaign": {**base["campaign"]}}
-        if row["default"] != "absent":
-            raw["campaign"][key] = tomllib.loads(f"v = {row['default']}")["v"]
-        try:
-            spec.from_dict(raw)
-        except ScenarioError as exc:
-            assert exc.problem != "unknown key", f"campaign.{key}: {exc}"
+        if row["default"] == "absent":  # absent means derived from the rest (the design, the samples, ...)
+            assert spec.CAMPAIGN_KEYS[key][1] is None, key
+            continue
+        value = tomllib.loads(f"v = {row['default']}")["v"]
+        raw["campaign"][key] = value
+        spec.from_dict(raw)  # the default, given, validates
+        if key == "base":
+            assert plain.base_source == f"<built-in {value}>"
+        elif key != "t_final":
+            assert getattr(plain, key) == value, f"campaign.{key}: the page says {value!r}"
+    with pytest.raises(ScenarioError, match=r"distribution: missing"):
+        spec.from_dict({"campaign": {"samples": 2, "t_final": 1.0},
+                        "vary": {"vehicle.m11": {"low": 0.9, "high": 1.1}}})  # the page: "required"
+    assert by_key(tables["keys-vary"])["distribution"]["default"] == "required"
     for kind, names in spec.DISTRIBUTIONS.items():
         values = {"low": 0.9, "high": 1.1, "mean": 1.0, "std": 0.1, "mu": 0.0, "sigma": 0.1}
         table = {"distribution": kind, "scale": "relative", **{n: values[n] for n in names}}
@@ -225,10 +267,26 @@ def test_the_objective_reference_is_the_objective_parser(site):
     settings = by_key(tables["keys-objective-settings"])
     fields = {f.name: f.default for f in dataclasses.fields(objectives.Objective)}
     assert set(settings) == set(fields) - {"weights", "corners"}
+    sc = auvsim.load_scenario("paper_remedied")
+    tune_source = (ROOT / "auvsim" / "commands" / "tune.py").read_text()
     for name, row in settings.items():
         value = None if row["default"] == "absent" else tomllib.loads(f"v = {row['default']}")["v"]
         assert value == fields[name], f"{name}: the page says {row['default']}, the default is {fields[name]!r}"
         assert getattr(objectives.parse("tracking", **{name: value}), name) == value
+        for flag in row["set by"].split(", ") if row["set by"] else ():
+            assert f'"{flag}"' in tune_source, f"{name}: auvsim tune has no option {flag!r}"
+        if name not in objectives.SETTING_RANGES:
+            assert row["allowed"] in ("any number", "any numbers, or absent"), name
+            continue
+        low, high, low_open = objectives.SETTING_RANGES[name]
+        inside = [low * (1 + 1e-9) + 1e-12 if low_open else low] + ([high] if math.isfinite(high) else [1e300])
+        outside = [low] if low_open else [low - 1e-9]
+        outside += [high * (1 + 1e-9)] if math.isfinite(high) else [math.inf]
+        for v in inside:
+            objectives.cost_parameters(objectives.parse("tracking", **{name: v}), sc)
+        for v in outside:
+            with pytest.raises(ArgumentError, match=name):
+                objectives.cost_parameters(objectives.parse("tracking", **{name: v}), sc)
     with pytest.raises(ArgumentError):
         objectives.parse("not_a_term")
 
@@ -242,8 +300,16 @@ def test_the_api_page_has_an_entry_for_every_public_name(site):
     ids = page(site, "api").ids
     names = [f"{m}.{n}" for m, n in test_docstrings.public_names()
              if not inspect.ismodule(getattr(importlib.import_module(m), n))]
+    for m, n in test_docstrings.public_names():  # the classes' methods and properties (``:members:``)
+        obj = getattr(importlib.import_module(m), n)
+        if inspect.isclass(obj) and not issubclass(obj, BaseException) and not hasattr(obj, "SECTION"):
+            first = next(f"{mm}.{nn}" for mm, nn in test_docstrings.public_names()
+                         if getattr(importlib.import_module(mm), nn) is obj)
+            names += [f"{first}.{name}" for name, member in vars(obj).items()
+                      if not name.startswith("_") and (isinstance(member, property) or inspect.isfunction(member))]
     missing = [n for n in names if n not in ids]
-    assert len(names) > 60 and not missing, f"not on docs/api.rst's page: {missing}"
+    assert len(names) > 60 and "auvsim.Scenario.updated" in names and not missing, \
+        f"not on docs/api.rst's page: {missing}"
 
 
 def test_the_results_page_lists_every_variable_of_a_run_with_its_unit(site):

@@ -3,7 +3,7 @@
 The public API is the ``__all__`` of each module that docs/api.rst documents (``.. auvsim-api:: module``).
 Each name needs a docstring; a function or class documents every parameter of its signature in its numpydoc
 ``Parameters`` section (a dataclass: each field under ``Parameters`` or ``Attributes``), and nothing that is
-not a parameter; a scenario section class (a ``SECTION`` attribute) gives every key a description (its table
+not a parameter, and so does each public method of a class (a property: a docstring); a scenario section class (a ``SECTION`` attribute) gives every key a description (its table
 is the scenario reference, docs/scenario_reference.rst); a constant has a ``#:`` comment.
 """
 
@@ -89,6 +89,27 @@ def problems(module, name):
         wanted = signature_names(obj)
     out = [f"parameter {p!r} is not documented" for p in sorted(wanted - given)]
     out += [f"documents {p!r}, which is not a parameter" for p in sorted(given - wanted)]
+    if inspect.isclass(obj):
+        out += member_problems(obj)
+    return out
+
+
+def member_problems(cls):
+    """The public methods and properties a class defines (docs/api.rst lists them: ``:members:``), each
+    documented as a function is."""
+    out = []
+    for name, member in vars(cls).items():
+        if name.startswith("_"):
+            continue
+        function = member.fget if isinstance(member, property) else getattr(member, "__func__", member)
+        if not inspect.isfunction(function):
+            continue
+        if not inspect.getdoc(function):
+            out.append(f"{name}: no docstring")
+        elif not isinstance(member, property):
+            given, wanted = documented(FunctionDoc(function), "Parameters"), signature_names(function)
+            out += [f"{name}: parameter {p!r} is not documented" for p in sorted(wanted - given)]
+            out += [f"{name}: documents {p!r}, which is not a parameter" for p in sorted(given - wanted)]
     return out
 
 
@@ -122,3 +143,25 @@ def test_the_checker_finds_an_undocumented_parameter():
     module.f, module.__all__ = f, ["f"]
     assert problems(module, "f") == ["parameter '**options' is not documented", "parameter 'b' is not documented",
                                      "documents 'c', which is not a parameter"]
+
+
+    class C:
+        """A class.
+
+        Parameters
+        ----------
+        x : int
+        """
+
+        def __init__(self, x):
+            self.x = x
+
+        def shifted(self, by):
+            """Summary, no parameters."""
+
+        @property
+        def double(self):
+            return 2 * self.x
+
+    module.C, module.__all__ = C, ["C"]
+    assert problems(module, "C") == ["shifted: parameter 'by' is not documented", "double: no docstring"]

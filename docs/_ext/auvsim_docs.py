@@ -88,16 +88,23 @@ def key_table(name, rows, header=("key", "type", "default", "allowed", "unit", "
     return lines + [""]
 
 
-def section_rows(cls, skip=()):
-    """The rows of every key of a scenario section class (:func:`auvsim.checks.describe_fields`)."""
+def section_rows(cls, skip=(), types=None):
+    """The rows of every key of a scenario section class (:func:`auvsim.checks.describe_fields`); ``types``:
+    the names its ``type`` key selects, for a section whose type chooses its keys."""
     from auvsim import checks
 
     rows = []
-    for key, default, allowed, unit, doc in checks.describe_fields(cls):
+    for key, default, allowed, unit, doc, required in checks.describe_fields(cls):
         if key in skip:
             continue
-        rows.append((key, toml_type(default, allowed), literal(toml_value(default)), escape(allowed),
-                     escape(unit), escape(doc)))
+        if key == "type" and types:
+            allowed = " | ".join(types)
+        kind = toml_type(default, allowed)
+        if required:
+            allowed, shown = allowed.removesuffix(", or absent"), "required"
+        else:
+            shown = literal(toml_value(default))
+        rows.append((key, kind, shown, escape(allowed), escape(unit), escape(doc)))
     return rows
 
 
@@ -112,13 +119,12 @@ def docstring(obj):
 def scenario_reference():
     """The lines of the scenario reference: one subsection per section, tagged sections one more per type."""
     from auvsim.plants import remus100
-    from auvsim.scenario import reference, sections, water
+    from auvsim.scenario import sections
 
-    tagged = {reference.ReferenceSettings: reference.REFERENCE_TYPES, water.CurrentSettings: water.CURRENT_TYPES}
     lines = []
     for cls in sections.SECTIONS:
         lines += heading(f"[{cls.SECTION}]", "-") + docstring(cls)
-        lines += key_table(cls.SECTION, section_rows(cls))
+        lines += key_table(cls.SECTION, section_rows(cls, types=sections.TYPES.get(cls)))
         if cls.SECTION == "plant":
             lines += heading("[plant.parameters]", "~")
             lines += ["The REMUS 100's run-time parameters (``[plant] model = \"remus100\"``), each with its source;",
@@ -128,7 +134,7 @@ def scenario_reference():
             lines += key_table("plant-parameters", rows, header=("key", "type", "default", "allowed", "unit",
                                                                   "source"))
         common = {f.name for f in dataclasses.fields(cls)}
-        for kind, sub in tagged.get(cls, {}).items():
+        for kind, sub in sections.TYPES.get(cls, {}).items():
             lines += heading(f'type = "{kind}"', "~") + docstring(sub)
             rows = section_rows(sub, skip=common)
             lines += key_table(f"{cls.SECTION}-{kind}", rows) if rows else ["No keys beyond the common ones.", ""]
@@ -149,8 +155,9 @@ def campaign_reference():
     lines += heading('[vary."key"]', "-")
     lines += ["One table per varied scenario key (a dotted key such as ``vehicle.m11``); the key must be numeric",
               "in the base scenario.", ""]
-    rows = [(key, "string" if key != "elements" else "array", literal(toml_value({"scale": "absolute"}.get(key))),
-             "", "", escape(doc)) for key, doc in spec.VARY_KEYS.items()]
+    shown = {"distribution": "required", "scale": literal(toml_value("absolute")), "elements": "absent"}
+    rows = [(key, "string" if key != "elements" else "array", shown[key], "", "", escape(doc))
+            for key, doc in spec.VARY_KEYS.items()]
     lines += key_table("vary", rows)
     lines += ["The parameters of each distribution (a number, or a list with one per drawn element):", ""]
     rows = [(kind, escape(", ".join(names)), escape(_DISTRIBUTION_NOTES.get(kind, ""))) for kind, names
@@ -171,7 +178,8 @@ _DISTRIBUTION_NOTES = {"uniform": "uniform on [low, high)", "normal": "normal wi
                        "lognormal": "the log of the draw is normal(mu, sigma)",
                        "truncnormal": "normal(mean, std) truncated to [low, high]"}
 _DESIGN_NOTES = {"grid": "no random draws: the [grid] and [compare] values only",
-                 "random": "independent draws, each condition from its own child of the campaign's SeedSequence",
+                 "random": "independent draws, each sample from its own child of the campaign's design SeedSequence "
+                           "(the conditions at the grid points of one sample share its draws)",
                  "lhs": "a Latin hypercube (scipy.stats.qmc.LatinHypercube)",
                  "sobol": "a scrambled Sobol sequence (scipy.stats.qmc.Sobol; samples a power of 2)",
                  "saltelli": "Saltelli's design for first-order and total Sobol indices (SALib; N (d + 2) runs for d "
@@ -199,11 +207,20 @@ def objective_reference():
         if f.name in ("weights", "corners"):
             continue
         kind, text = described.get(f.name, ("", ""))
-        rows.append((f.name, escape(kind), literal(toml_value(f.default)), escape(text),
-                     escape(", ".join(_OBJECTIVE_FLAGS.get(f.name, ())))))
-    lines += key_table("objective-settings", rows, header=("setting", "type", "default", "meaning", "set by"),
-                       widths=(16, 12, 10, 47, 15))
+        rows.append((f.name, escape(kind), literal(toml_value(f.default)),
+                     escape(range_text(*objectives.SETTING_RANGES[f.name])) if f.name in objectives.SETTING_RANGES
+                     else "any number" if kind == "float" else "any numbers, or absent", text,  # the docstring's text is reStructuredText already
+                     ", ".join(literal(flag) for flag in _OBJECTIVE_FLAGS.get(f.name, ()))))
+    lines += key_table("objective-settings", rows, header=("setting", "type", "default", "allowed", "meaning",
+                                                           "set by"), widths=(14, 12, 9, 13, 40, 12))
     return lines
+
+
+def range_text(low, high, low_open):
+    """``[2, 64]``, ``(0, 1000]``, ``> 0`` of an interval (its high end closed, or infinite)."""
+    if math.isinf(high):
+        return f"{'>' if low_open else '>='} {low:g}, finite"
+    return f"{'(' if low_open else '['}{low:g}, {high:g}]"
 
 
 #: The command-line options of ``auvsim tune`` that set an Objective's settings (auvsim/commands/tune.py).
@@ -274,7 +291,10 @@ def api_lines(module_name, seen):
             lines += [f".. py:data:: {name}", "", *(f"   {line}" for line in comment.splitlines()), "",
                       f"   Value: ``{short_value(obj)}``" if "`" not in short_value(obj) else "", ""]
             continue
-        lines += [f".. {directive}:: {module_name}.{name}", ""]
+        lines += [f".. {directive}:: {module_name}.{name}"]
+        if directive == "autoclass" and not hasattr(obj, "SECTION"):
+            lines += ["   :members:"]  # a section's keys are its reference table; its methods are the validator's
+        lines += [""]
     return lines
 
 
