@@ -4,7 +4,8 @@ One build of docs/ (``sphinx -W``, the gallery's examples run in it) serves ever
 campaign and objective references are held against the validators (every key they accept is on the page,
 every key on the page is accepted, and the page's default is the value the validator gives), the API page
 has an entry for every public name, the results page lists every variable of a run with its unit, and every
-example of the gallery shows its figure.
+example of the gallery shows its figure. Where ``unshare -rn`` works (Linux with user namespaces, as in CI)
+the build runs with no network at all, which proves that it fetches nothing.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import inspect
 import math
 import os
 import re
+import shutil
 import subprocess
 import sys
 import tomllib
@@ -74,12 +76,25 @@ class Tables(html.parser.HTMLParser):
             self._cell.append(data)
 
 
+def _without_network():
+    """``unshare -rn``: a command prefix that runs it with no network at all (a new, empty network namespace),
+    or None where the system cannot (no util-linux, no user namespaces)."""
+    if shutil.which("unshare") is None:
+        return None
+    done = subprocess.run(["unshare", "-rn", "true"], capture_output=True)
+    return ["unshare", "-rn"] if done.returncode == 0 else None
+
+
+OFFLINE = _without_network()
+
+
 @pytest.fixture(scope="module")
 def site(tmp_path_factory):
-    """The built site's folder (a failed build fails every test here, with Sphinx's output)."""
+    """The built site's folder (a failed build fails every test here, with Sphinx's output); built with no
+    network where the system allows it (:data:`OFFLINE`)."""
     out = tmp_path_factory.mktemp("site")
     env = dict(os.environ, MPLBACKEND="Agg")
-    proc = subprocess.run([sys.executable, "-m", "sphinx", "-W", "--keep-going", "-q", "-b", "html",
+    proc = subprocess.run([*(OFFLINE or []), sys.executable, "-m", "sphinx", "-W", "--keep-going", "-q", "-b", "html",
                            "-d", str(out / "doctrees"), str(DOCS), str(out / "html")],
                           cwd=out, env=env, capture_output=True, text=True, timeout=1800)
     assert proc.returncode == 0, f"the docs build failed:\n{proc.stdout[-4000:]}\n{proc.stderr[-8000:]}"
@@ -344,3 +359,11 @@ def test_no_page_loads_anything_from_the_network(site):
     assert len(pages) > 40
     found = {str(p.relative_to(site)): remote.findall(p.read_text(encoding="utf-8")) for p in pages}
     assert not any(found.values()), {k: v[:3] for k, v in found.items() if v}
+
+
+@pytest.mark.skipif(OFFLINE is None, reason="unshare -rn is not available: the build ran with the network")
+def test_the_site_builds_without_a_network(site):
+    """The build above ran in a network namespace of its own, with no interface up: nothing was fetched."""
+    done = subprocess.run([*OFFLINE, sys.executable, "-c", "import socket; socket.create_connection(('pypi.org', "
+                           "443), timeout=5)"], capture_output=True, text=True)
+    assert done.returncode != 0 and (site / "index.html").exists()
