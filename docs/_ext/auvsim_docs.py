@@ -77,7 +77,7 @@ def toml_type(default, allowed):
 
 
 def key_table(name, rows, header=("key", "type", "default", "allowed", "unit", "description"),
-              widths=(14, 8, 13, 20, 8, 37)):
+              widths=(20, 8, 12, 18, 7, 35)):
     """A ``list-table`` of key rows (the first column a key, written as a literal)."""
     lines = [".. list-table::", "   :header-rows: 1", f"   :widths: {' '.join(map(str, widths))}",
              f"   :name: keys-{name}", "   :class: auvsim-keys", ""]
@@ -309,6 +309,10 @@ class _Generated(SphinxDirective):
         raise NotImplementedError
 
     def run(self):
+        self.env.note_dependency(__file__)  # a change of this generator rebuilds the page
+        generated = getattr(self.env, "auvsim_generated", set())
+        generated.add(self.env.docname)
+        self.env.auvsim_generated = generated
         node = nodes.section()
         node.document = self.state.document
         source = f"<{self.name}>"
@@ -367,7 +371,13 @@ class ResultsVariables(_Generated):
         return results_variables()
 
 
+def _always_outdated(app, env, added, changed, removed):
+    """The generated pages read the code, which Sphinx does not watch: rebuild them at every build."""
+    return sorted(getattr(env, "auvsim_generated", set()) - set(removed))
+
+
 def setup(app):
+    app.connect("env-get-outdated", _always_outdated)
     for name, directive in (("auvsim-scenario-reference", ScenarioReference),
                             ("auvsim-campaign-reference", CampaignReference),
                             ("auvsim-objective-reference", ObjectiveReference), ("auvsim-api", Api),
