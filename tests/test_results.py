@@ -25,3 +25,9 @@ def test_netcdf_and_csv_round_trip(on_spiral, tmp_path):
     series = [n for n in ds.data_vars if ds[n].dims == ("time",)]
     assert table.shape == (ds.sizes["time"], 1 + len(series)) and len(series) > 60
     np.testing.assert_allclose(table[:, 1], ds["x"].values, rtol=1e-9)
+
+
+def test_csv_makes_its_folder_as_netcdf_does(tmp_path):
+    ds = auvsim.simulate(auvsim.load_scenario("on_spiral").updated({"integrator": {"t_final": 0.05}}))
+    path = results.to_csv(ds, tmp_path / "new" / "folder" / "result.csv")
+    assert path.read_text().startswith("time [s],")

@@ -141,3 +141,10 @@ def test_a_zero_objective_at_the_start_is_drawn_not_divided(tmp_path, capsys):
     history = json.loads((out / "history.json").read_text())
     assert history["history"][0]["value"] == 0
     assert (out / "convergence.png").stat().st_size > 0
+
+
+def test_an_unknown_objective_setting_is_named():
+    """A misspelt setting is an ArgumentError naming it and the settings there are (it was a TypeError)."""
+    with pytest.raises(ArgumentError, match=r"'pnorm' does not exist; allowed: p_norm, lse_beta"):
+        objectives.parse("corner_pnorm", pnorm=4.0)
+    assert objectives.parse("corner_pnorm", p_norm=4.0).p_norm == 4.0

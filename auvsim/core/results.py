@@ -255,7 +255,8 @@ def to_csv(ds, path):
         ``time [s]``, each headed ``name [units]``, in 10 significant digits (the monitor's statistics,
         which have no time dimension, are left out).
     path : str or Path
-        The file to write (a file there is replaced; its folder must exist).
+        The file to write; its folder is made if it does not exist (as :func:`save` does), and a file already
+        there is replaced.
 
     Returns
     -------
@@ -263,6 +264,7 @@ def to_csv(ds, path):
         ``path``.
     """
     path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
     names = [n for n in ds.data_vars if ds[n].dims == ("time",)]  # the time series, not the monitor
     header = ",".join(["time [s]"] + [f"{n} [{ds[n].attrs.get('units', '')}]" for n in names])
     table = np.column_stack([ds["time"].values] + [ds[n].values for n in names])

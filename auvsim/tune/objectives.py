@@ -132,7 +132,7 @@ def parse(text, **settings):
     Raises
     ------
     ArgumentError
-        Naming the part of the text that is wrong and what is allowed.
+        Naming the part of the text that is wrong and what is allowed, or a setting that does not exist.
     """
     if not isinstance(text, str) or not text.strip():
         raise ArgumentError(f"--objective: expected name[=weight],... with names from {', '.join(TERMS)}")
@@ -153,6 +153,10 @@ def parse(text, **settings):
         weights.append((name, value))
     if not any(value > 0 for _, value in weights):
         raise ArgumentError(f"--objective: every weight of {text.strip()!r} is 0: there is nothing to minimise")
+    known = [f.name for f in dataclasses.fields(Objective) if f.name != "weights"]
+    unknown = sorted(set(settings) - set(known))
+    if unknown:
+        raise ArgumentError(f"objective setting {unknown[0]!r} does not exist; allowed: {', '.join(known)}")
     return Objective(weights=tuple(weights), **settings)
 
 
