@@ -77,20 +77,18 @@ class _Lane:
         state, rows = self.pending.state, self.pending.rows
         if self.chunk is None or self.position == self.chunk_steps:
             self.chunk_step = state.step
-            self.chunk_steps = rows.chunk_length(state.step, min(self.pending.chunk_steps, self.pending.n_total - state.step))
+            left = self.pending.n_total - state.step
+            self.chunk_steps = rows.chunk_length(state.step, min(self.pending.chunk_steps, left))
             self.chunk, self.position = rows.chunk(state.step, self.chunk_steps), 0
-        self.buffers = {"x": state.x.copy(), "hold": state.hold.copy(), "det_prev": state.det_prev.copy(),
-                        **state.monitor.buffers()}
+        self.buffers = state.copies()
         return {"settings": self.pending.scenario.run_inputs.settings, "p": self.pending.scenario.run_inputs.parameters,
                 "n_steps": self.chunk_steps, "step0": self.chunk_step, "start": self.position,
                 **self.chunk.arguments, **self.buffers}
 
     def commit(self, done, code):
         """Take the call's steps; True where the run has ended."""
-        state, b = self.pending.state, self.buffers
-        state.x, state.hold, state.det_prev = b["x"], b["hold"], b["det_prev"]
-        state.monitor.commit(b)
-        state.step += done
+        state = self.pending.state
+        state.commit(self.buffers, done)
         self.position += done
         if code:
             state.stop = events.CODE_NAMES[code]

@@ -91,6 +91,18 @@ class LoopState:
     stop: str | None = None
     wall: float = 0.0
 
+    def copies(self):
+        """Copies of what a rollout call advances, by its arguments' names: ``x``, ``hold``, ``det_prev`` and the
+        monitor's buffers (the call works on these; :meth:`commit` takes them)."""
+        return {"x": self.x.copy(), "hold": self.hold.copy(), "det_prev": self.det_prev.copy(),
+                **self.monitor.buffers()}
+
+    def commit(self, copies, done):
+        """Take a call's ``copies`` (:meth:`copies`) and its ``done`` steps."""
+        self.x, self.hold, self.det_prev = copies["x"], copies["hold"], copies["det_prev"]
+        self.monitor.commit(copies)
+        self.step += done
+
 
 def row_bytes(layouts=manifest.PAPER, navigation=None):
     """Bytes per recorded row: the state, the outputs, the reference position, the step index and the
@@ -185,15 +197,14 @@ def run_loop(sc, be, state, rec, rows, n_total, record_every, chunk_steps, progr
             while state.step < n_total:
                 n = rows.chunk_length(state.step, min(chunk_steps, n_total - state.step))
                 exo = rows.chunk(state.step, n)
-                x, hold, det_prev = state.x.copy(), state.hold.copy(), state.det_prev.copy()
+                work = state.copies()
                 nav = None if state.nav is None else state.nav.copy()
                 navigation = {} if nav is None else run.navigation.arguments(nav, rec.nav[rec.n:])
-                monitor = state.monitor.buffers()
                 try:
                     done, code, n_rec = be.rollout(
-                        **run.loop_arguments(), p=run.parameters, x=x, hold=hold, det_prev=det_prev, n_steps=n,
-                        step0=state.step, record_every=record_every, rec_x=rec.x[rec.n:], rec_y=rec.y[rec.n:],
-                        **exo.arguments, **monitor, **navigation)
+                        **run.loop_arguments(), p=run.parameters, n_steps=n, step0=state.step,
+                        record_every=record_every, rec_x=rec.x[rec.n:], rec_y=rec.y[rec.n:], **exo.arguments,
+                        **work, **navigation)
                 except KeyboardInterrupt:  # raised by a backend before it changed anything
                     state.stop = events.INTERRUPTED
                     break
@@ -202,9 +213,8 @@ def run_loop(sc, be, state, rec, rows, n_total, record_every, chunk_steps, progr
                 rec.index[rec.n:rec.n + n_rec] = recorded
                 rec.reference[rec.n:rec.n + n_rec] = exo.jet_columns(2 * (recorded - state.step), reference_columns)
                 rec.n += n_rec
-                state.x, state.hold, state.det_prev, state.nav = x, hold, det_prev, nav
-                state.monitor.commit(monitor)
-                state.step += done
+                state.commit(work, done)
+                state.nav = nav
                 bar.update(done)
                 if code:
                     state.stop = events.CODE_NAMES[code]
