@@ -569,10 +569,6 @@ def load(path):
     path = Path(path)
     if not path.is_file():
         raise ScenarioError(str(path), "", "is a folder, not a campaign file" if path.is_dir() else "no such file")
-    try:
-        text = path.read_text()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ScenarioError(str(path), "", f"cannot be read: {exc}") from None
-    raw = scenario_tables.parse_toml(text, str(path))  # the scenario reader's errors (deep nesting, huge integers)
+    raw = scenario_tables.read_toml(path)  # as a scenario file is read (deep nesting, huge integers: one line)
     return from_dict(raw, source=str(path), folder=path.parent)
 

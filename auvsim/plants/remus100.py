@@ -67,10 +67,18 @@ def _parameter_changes(value, where):
         low, high, what = _RANGES.get(key, (None, None, ""))
         below = low is not None and (out[key] <= low if what.endswith("(positive)") else out[key] < low)
         if below or (high is not None and out[key] > high):
-            span = f"{'>' if what.endswith('(positive)') else '>='} {low:g}" if high is None else \
-                (f"<= {high:g}" if low is None else f"{low:g} to {high:g}")
-            where.at(key).fail(f"is {out[key]:g} {_PARAMETER_UNITS[key]}", f"{span}: {what}")
+            where.at(key).fail(f"is {out[key]:g} {_PARAMETER_UNITS[key]}", _allowed(key))
     return out
+
+
+def _allowed(name):
+    """What [plant.parameters] accepts for ``name``: its range and what bounds it (:data:`_RANGES`)."""
+    low, high, what = _RANGES.get(name, (None, None, ""))
+    if low is None and high is None:
+        return "a number"
+    span = f"{'>' if what.endswith('(positive)') else '>='} {low:g}" if high is None else \
+        (f"<= {high:g}" if low is None else f"{low:g} to {high:g}")
+    return f"{span}: {what}"
 
 
 _parameter_changes.describe = lambda: "a table of REMUS 100 parameters (derivation/remus100_parameters.py)"
@@ -78,17 +86,8 @@ _parameter_changes.describe = lambda: "a table of REMUS 100 parameters (derivati
 
 def describe_parameters():
     """(name, default, allowed, unit, source) of every [plant.parameters] key, for the scenario reference."""
-    rows = []
-    for name, (value, unit, source) in remus100_parameters.PARAMETERS.items():
-        low, high, what = _RANGES.get(name, (None, None, ""))
-        if low is None and high is None:
-            allowed = "a number"
-        elif high is None:
-            allowed = f"{'>' if what.endswith('(positive)') else '>='} {low:g}: {what}"
-        else:
-            allowed = f"<= {high:g}: {what}" if low is None else f"{low:g} to {high:g}: {what}"
-        rows.append((name, _PARAMETERS[name], allowed, unit, source))
-    return rows
+    return [(name, _PARAMETERS[name], _allowed(name), unit, source)
+            for name, (value, unit, source) in remus100_parameters.PARAMETERS.items()]
 
 
 def _actuator_setting(names, unit, doc, degrees=False, allow_inf=False, high=None):

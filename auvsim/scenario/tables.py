@@ -177,24 +177,27 @@ def read_table(name, folder=None, where=None):
     if _is_builtin_name(name):
         source = f"<built-in {name}>"
         text = resources.files("auvsim.scenario").joinpath("builtin", f"{name}.toml").read_text()
-        base_folder = None
-    else:
-        path = Path(name)
-        if folder is not None and not path.is_absolute():
-            path = Path(folder) / path
-        if not path.is_file():
-            problem = "is a folder, not a scenario file" if path.is_dir() else "no such file or built-in scenario"
-            allowed = "a TOML file path or one of " + ", ".join(builtin_names())
-            if where is not None:
-                where.fail(f"{name!r} {problem}", allowed)
-            raise ScenarioError(name, "", problem, allowed)
-        source = str(path)
-        base_folder = path.parent
-        try:
-            text = path.read_text()
-        except (OSError, UnicodeDecodeError) as exc:
-            raise ScenarioError(source, "", f"cannot be read: {exc}") from None
-    return parse_toml(text, source), source, base_folder
+        return parse_toml(text, source), source, None
+    path = Path(name)
+    if folder is not None and not path.is_absolute():
+        path = Path(folder) / path
+    if not path.is_file():
+        problem = "is a folder, not a scenario file" if path.is_dir() else "no such file or built-in scenario"
+        allowed = "a TOML file path or one of " + ", ".join(builtin_names())
+        if where is not None:
+            where.fail(f"{name!r} {problem}", allowed)
+        raise ScenarioError(name, "", problem, allowed)
+    return read_toml(path), str(path), path.parent
+
+
+def read_toml(path):
+    """The tables of the TOML file ``path`` (a scenario or campaign file); every way it can fail is a one-line
+    :class:`~auvsim.exceptions.ScenarioError` naming it."""
+    try:
+        text = Path(path).read_text()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ScenarioError(str(path), "", f"cannot be read: {exc}") from None
+    return parse_toml(text, str(path))
 
 
 def parse_toml(text, source):
