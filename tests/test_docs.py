@@ -139,7 +139,7 @@ def schema():
     table = remus.plant_type.parameter_table(remus)
     assert set(table) == set(remus.plant_type.parameter_names())
     out["keys-plant-parameters"] = ("plant.parameters", None, table)
-    return {nodes.make_id(name): value for name, value in out.items()}  # docutils' ids: "gauss_markov" -> "gauss-markov"
+    return {nodes.make_id(name): value for name, value in out.items()}  # docutils' ids: gauss_markov -> gauss-markov
 
 
 def test_the_scenario_reference_lists_every_key_the_validator_accepts_and_no_other(site):
@@ -313,15 +313,16 @@ def test_the_api_page_has_an_entry_for_every_public_name(site):
     import test_docstrings  # the same list of modules as the docstring test
 
     ids = page(site, "api").ids
-    names = [f"{m}.{n}" for m, n in test_docstrings.public_names()
-             if not inspect.ismodule(getattr(importlib.import_module(m), n))]
-    for m, n in test_docstrings.public_names():  # the classes' methods and properties (``:members:``)
+    names, classes = [], set()  # a class's members are listed where the page first documents it
+    for m, n in test_docstrings.public_names():
         obj = getattr(importlib.import_module(m), n)
-        if inspect.isclass(obj) and not issubclass(obj, BaseException) and not hasattr(obj, "SECTION"):
-            first = next(f"{mm}.{nn}" for mm, nn in test_docstrings.public_names()
-                         if getattr(importlib.import_module(mm), nn) is obj)
-            names += [f"{first}.{name}" for name, member in vars(obj).items()
-                      if not name.startswith("_") and (isinstance(member, property) or inspect.isfunction(member))]
+        if inspect.ismodule(obj):
+            continue
+        names.append(f"{m}.{n}")
+        if inspect.isclass(obj) and not issubclass(obj, BaseException) and not hasattr(obj, "SECTION") \
+                and id(obj) not in classes:  # its methods and properties (``:members:``)
+            classes.add(id(obj))
+            names += [f"{m}.{n}.{name}" for name, _, _ in test_docstrings.public_members(obj)]
     missing = [n for n in names if n not in ids]
     assert len(names) > 60 and "auvsim.Scenario.updated" in names and not missing, \
         f"not on docs/api.rst's page: {missing}"

@@ -3,8 +3,9 @@
 The public API is the ``__all__`` of each module that docs/api.rst documents (``.. auvsim-api:: module``).
 Each name needs a docstring; a function or class documents every parameter of its signature in its numpydoc
 ``Parameters`` section (a dataclass: each field under ``Parameters`` or ``Attributes``), and nothing that is
-not a parameter, and so does each public method of a class (a property: a docstring); a scenario section class (a ``SECTION`` attribute) gives every key a description (its table
-is the scenario reference, docs/scenario_reference.rst); a constant has a ``#:`` comment.
+not a parameter, and so does each public method of a class (a property: a docstring); a scenario section
+class (a ``SECTION`` attribute) gives every key a description (its table is the scenario reference,
+docs/scenario_reference.rst); a constant has a ``#:`` comment.
 """
 
 from __future__ import annotations
@@ -87,29 +88,37 @@ def problems(module, name):
         doc = FunctionDoc(obj)
         given = documented(doc, "Parameters")
         wanted = signature_names(obj)
-    out = [f"parameter {p!r} is not documented" for p in sorted(wanted - given)]
-    out += [f"documents {p!r}, which is not a parameter" for p in sorted(given - wanted)]
+    out = parameter_problems(given, wanted)
     if inspect.isclass(obj):
         out += member_problems(obj)
     return out
 
 
-def member_problems(cls):
-    """The public methods and properties a class defines (docs/api.rst lists them: ``:members:``), each
-    documented as a function is."""
-    out = []
+def parameter_problems(given, wanted, prefix=""):
+    """The parameters ``wanted`` (the signature's) that ``given`` (the docstring's) lacks, and the other way."""
+    return ([f"{prefix}parameter {p!r} is not documented" for p in sorted(wanted - given)]
+            + [f"{prefix}documents {p!r}, which is not a parameter" for p in sorted(given - wanted)])
+
+
+def public_members(cls):
+    """(name, function, is a property) of the public methods and properties ``cls`` itself defines: what
+    docs/api.rst lists of a class (``:members:``)."""
     for name, member in vars(cls).items():
-        if name.startswith("_"):
-            continue
         function = member.fget if isinstance(member, property) else getattr(member, "__func__", member)
-        if not inspect.isfunction(function):
-            continue
+        if not name.startswith("_") and inspect.isfunction(function):
+            yield name, function, isinstance(member, property)
+
+
+def member_problems(cls):
+    """The public methods and properties of a class, each documented as a function is (a property: a
+    docstring)."""
+    out = []
+    for name, function, is_property in public_members(cls):
         if not inspect.getdoc(function):
             out.append(f"{name}: no docstring")
-        elif not isinstance(member, property):
-            given, wanted = documented(FunctionDoc(function), "Parameters"), signature_names(function)
-            out += [f"{name}: parameter {p!r} is not documented" for p in sorted(wanted - given)]
-            out += [f"{name}: documents {p!r}, which is not a parameter" for p in sorted(given - wanted)]
+        elif not is_property:
+            out += parameter_problems(documented(FunctionDoc(function), "Parameters"), signature_names(function),
+                                      prefix=f"{name}: ")
     return out
 
 

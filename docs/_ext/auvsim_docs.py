@@ -207,10 +207,12 @@ def objective_reference():
         if f.name in ("weights", "corners"):
             continue
         kind, text = described.get(f.name, ("", ""))
-        rows.append((f.name, escape(kind), literal(toml_value(f.default)),
-                     escape(range_text(*objectives.SETTING_RANGES[f.name])) if f.name in objectives.SETTING_RANGES
-                     else "any number" if kind == "float" else "any numbers, or absent", text,  # the docstring's text is reStructuredText already
-                     ", ".join(literal(flag) for flag in _OBJECTIVE_FLAGS.get(f.name, ()))))
+        if f.name in objectives.SETTING_RANGES:
+            allowed = escape(range_text(*objectives.SETTING_RANGES[f.name]))
+        else:
+            allowed = "any number" if kind == "float" else "any numbers, or absent"
+        flags = ", ".join(literal(flag) for flag in _OBJECTIVE_FLAGS.get(f.name, ()))
+        rows.append((f.name, escape(kind), literal(toml_value(f.default)), allowed, text, flags))  # text: RST
     lines += key_table("objective-settings", rows, header=("setting", "type", "default", "allowed", "meaning",
                                                            "set by"), widths=(14, 12, 9, 13, 40, 12))
     return lines
@@ -287,9 +289,9 @@ def api_lines(module_name, seen):
         elif callable(obj):
             directive = "autofunction"
         else:
-            comment = data_comment(defining_module(module, name), name)
+            comment, value = data_comment(defining_module(module, name), name), short_value(obj)
             lines += [f".. py:data:: {name}", "", *(f"   {line}" for line in comment.splitlines()), "",
-                      f"   Value: ``{short_value(obj)}``" if "`" not in short_value(obj) else "", ""]
+                      f"   Value: ``{value}``" if "`" not in value else "", ""]
             continue
         lines += [f".. {directive}:: {module_name}.{name}"]
         if directive == "autoclass" and not hasattr(obj, "SECTION"):
@@ -299,17 +301,16 @@ def api_lines(module_name, seen):
 
 
 class _Generated(SphinxDirective):
-    """A directive whose content is reStructuredText written by a function."""
+    """A directive whose content is reStructuredText written by :meth:`lines` (here: a generator function of
+    this module; the API's takes the module's name)."""
 
     has_content = False
-    required_arguments = 0
-    optional_arguments = 1
+    write = None  # the generator function, set by :func:`generated`
 
     def lines(self):
-        raise NotImplementedError
+        return type(self).write()
 
     def run(self):
-        self.env.note_dependency(__file__)  # a change of this generator rebuilds the page
         generated = getattr(self.env, "auvsim_generated", set())
         generated.add(self.env.docname)
         self.env.auvsim_generated = generated
@@ -321,24 +322,13 @@ class _Generated(SphinxDirective):
         return node.children
 
 
-class ScenarioReference(_Generated):
-    def lines(self):
-        return scenario_reference()
-
-
-class CampaignReference(_Generated):
-    def lines(self):
-        return campaign_reference()
-
-
-class ObjectiveReference(_Generated):
-    def lines(self):
-        return objective_reference()
+def generated(write):
+    """The directive class of a generator function that takes no argument."""
+    return type(write.__name__, (_Generated,), {"write": staticmethod(write)})
 
 
 class Api(_Generated):
     required_arguments = 1
-    optional_arguments = 0
 
     def lines(self):
         return api_lines(self.arguments[0], self.env.temp_data.setdefault("auvsim_api_seen", {}))
@@ -366,21 +356,23 @@ def results_variables():
                      widths=(18, 12, 12, 43, 15))
 
 
-class ResultsVariables(_Generated):
-    def lines(self):
-        return results_variables()
-
-
 def _always_outdated(app, env, added, changed, removed):
     """The generated pages read the code, which Sphinx does not watch: rebuild them at every build."""
     return sorted(getattr(env, "auvsim_generated", set()) - set(removed))
 
 
+def _merge_generated(app, env, docnames, other):
+    """A parallel build's readers each note their generated pages: the main environment takes them all."""
+    env.auvsim_generated = getattr(env, "auvsim_generated", set()) | getattr(other, "auvsim_generated", set())
+
+
 def setup(app):
     app.connect("env-get-outdated", _always_outdated)
-    for name, directive in (("auvsim-scenario-reference", ScenarioReference),
-                            ("auvsim-campaign-reference", CampaignReference),
-                            ("auvsim-objective-reference", ObjectiveReference), ("auvsim-api", Api),
-                            ("auvsim-results-variables", ResultsVariables)):
-        app.add_directive(name, directive)
+    app.connect("env-merge-info", _merge_generated)
+    for name, write in (("auvsim-scenario-reference", scenario_reference),
+                        ("auvsim-campaign-reference", campaign_reference),
+                        ("auvsim-objective-reference", objective_reference),
+                        ("auvsim-results-variables", results_variables)):
+        app.add_directive(name, generated(write))
+    app.add_directive("auvsim-api", Api)
     return {"parallel_read_safe": True, "parallel_write_safe": True}
